@@ -1,6 +1,7 @@
 //! `fopid`: tune, pack, simulate and study fractional-order PID speed control of a PMSM.
 //!
-//! Each subcommand lives in its own module under `cmd/` with its own clap `Args` and `run`.
+//! Each subcommand lives in its own module under `cmd/` with its own clap `Args` and `run`;
+//! this file only dispatches.
 
 use clap::{Parser, Subcommand};
 
@@ -18,12 +19,30 @@ struct Cli {
 enum Command {
     /// Tune the simplified FOPID (Kd = 1/(a·Ki), λ = μ) from ωc, φm and a.
     Tune(cmd::tune::TuneArgs),
+    /// Build both FMUs and write target/fmu/FopidController.fmu and target/fmu/PmsmPlant.fmu.
+    Pack(cmd::pack::PackArgs),
+    /// Co-simulate an SSP system (.ssd or .ssp) of FMUs with a fixed-step master.
+    Sim(cmd::sim::SimArgs),
+    /// Sweep the design grid for the optimal coefficient a (paper section 3.1).
+    Sweep(cmd::sweep::SweepArgs),
+    /// Fit the estimation model of a (eqs. 21–23) to a sweep.
+    Fit(cmd::fit::FitArgs),
+    /// Tune, pack, co-simulate a speed step and a load step, and write out/.
+    Demo(cmd::demo::DemoArgs),
+    /// Regenerate the paper's simulation study as a report with figures and tables.
+    Report(cmd::report::ReportArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Tune(args) => cmd::tune::run(args),
+        Command::Pack(args) => cmd::pack::run(args),
+        Command::Sim(args) => cmd::sim::run(args),
+        Command::Sweep(args) => cmd::sweep::run(args),
+        Command::Fit(args) => cmd::fit::run(args),
+        Command::Demo(args) => cmd::demo::run(args),
+        Command::Report(args) => cmd::report::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,3 +1,9 @@
-//! One module per subcommand.
+//! One module per subcommand; each owns its clap `Args` and a `run`.
 
+pub mod demo;
+pub mod fit;
+pub mod pack;
+pub mod report;
+pub mod sim;
+pub mod sweep;
 pub mod tune;

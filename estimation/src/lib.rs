@@ -1,0 +1,1 @@
+//! estimation (placeholder: being written).
