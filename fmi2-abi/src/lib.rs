@@ -5,8 +5,12 @@
 //! Written once here and shared: the export layer (`fmi2-export`) implements these signatures,
 //! and the importer (`cosim`) loads them with `libloading`. Nothing else in the workspace spells
 //! out the C ABI. The layout follows the FMI 2.0.4 standard headers (default platform "default").
+//!
+//! [`host`] adds the one piece a Rust *host* cannot write in stable Rust: a C-variadic logger
+//! callback (a few lines of C, built by `build.rs`) that formats the FMU's message and passes the
+//! text to a plain Rust function.
 
-#![allow(non_camel_case_types, non_snake_case)]
+#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
 use std::os::raw::{c_char, c_int, c_uint, c_void};
 
@@ -244,11 +248,8 @@ pub type fmi2DoStepTYPE = unsafe extern "C" fn(
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status;
 pub type fmi2CancelStepTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
-pub type fmi2GetStatusTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Status,
-) -> fmi2Status;
+pub type fmi2GetStatusTYPE =
+    unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status;
 pub type fmi2GetRealStatusTYPE =
     unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status;
 pub type fmi2GetIntegerStatusTYPE = unsafe extern "C" fn(
@@ -261,11 +262,8 @@ pub type fmi2GetBooleanStatusTYPE = unsafe extern "C" fn(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status;
-pub type fmi2GetStringStatusTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2String,
-) -> fmi2Status;
+pub type fmi2GetStringStatusTYPE =
+    unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
 
 /// The 25 functions common to Model Exchange and Co-Simulation.
 pub const COMMON_FUNCTIONS: [&str; 25] = [
@@ -308,6 +306,8 @@ pub const COSIMULATION_FUNCTIONS: [&str; 9] = [
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
 ];
+
+pub mod host;
 
 #[cfg(test)]
 mod tests {
