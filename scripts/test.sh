@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# THE test command of fopid-fmu: build everything, pack the FMUs, run the Rust tests, then the
+# Python/FMPy suite against the packed FMUs. Works from a fresh clone, non-interactively (CI=true).
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+
+section() {
+    printf '\n==== %s ====\n' "$1"
+}
+
+start=$SECONDS
+
+section "cargo build --release --workspace"
+cargo build --release --workspace
+
+section "pack FMUs into target/fmu/"
+cargo run --release -p tools -- pack
+
+section "cargo test --workspace --release"
+cargo test --workspace --release
+
+section "Python venv (target/venv)"
+bash scripts/venv.sh
+
+section "pytest tests/python (FMPy, validators, exact reference)"
+# Every artefact was built above, so a missing one is a failure here, never a skip.
+FOPID_REQUIRE_ALL=1 target/venv/bin/python -m pytest tests/python -q
+
+section "all tests passed in $((SECONDS - start)) s"
