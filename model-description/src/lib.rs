@@ -1,1 +1,56 @@
-//! model-description (placeholder: being written).
+//! FMI 2.0 `modelDescription.xml` as Rust types.
+//!
+//! This crate is the single place in the workspace that knows the XML format of an FMU's
+//! model description (FMI 2.0.x standard, section 2.2). It offers:
+//!
+//! * the data model: [`ModelDescription`] and one type per schema element
+//!   ([`CoSimulation`], [`Unit`], [`SimpleType`], [`ScalarVariable`] with its [`VariableValue`],
+//!   [`ModelStructure`] with its [`Unknown`]s, ...) and the enums [`Causality`],
+//!   [`Variability`], [`Initial`], [`DependencyKind`];
+//! * the writer [`ModelDescription::to_xml`]: UTF-8 with the XML declaration, pretty-printed,
+//!   attribute names exactly as the standard spells them, booleans `true`/`false`, and every
+//!   `f64` in a form that reads back bit-exact ([`format_f64`]);
+//! * the reader [`ModelDescription::from_xml`] / [`ModelDescription::from_xml_bytes`]: tolerant
+//!   of unknown elements and attributes (Annotations, SourceFiles, vendor extensions) so that
+//!   other tools' files load, and strict about what it does read: malformed XML, a missing
+//!   required attribute or element and an unparsable value each give a typed [`Error`] with
+//!   the line and column and the element concerned;
+//! * the static checks [`ModelDescription::validate`]: the rules of the standard that a schema
+//!   cannot express (causality/variability/initial table, start-value rules, unique names and
+//!   value references, units and declared types, min ≤ start ≤ max, the exact content of the
+//!   ModelStructure lists, ...). Each [`Problem`] names its [`Rule`] and the variable concerned.
+//!
+//! Reading does not validate: a master can load a slightly non-conforming file and decide
+//! itself whether to call [`ModelDescription::validate`].
+//!
+//! ```
+//! use model_description::*;
+//!
+//! let mut md = ModelDescription::new("Gain", "{8c4e810f-3df3-4a00-8276-176fa3c9f000}");
+//! md.co_simulation = Some(CoSimulation::new("Gain"));
+//! let mut u = ScalarVariable::new("u", 0, VariableValue::Real(RealVariable {
+//!     start: Some(0.0),
+//!     ..Default::default()
+//! }));
+//! u.causality = Causality::Input;
+//! let mut y = ScalarVariable::new("y", 1, VariableValue::Real(RealVariable::default()));
+//! y.causality = Causality::Output;
+//! md.model_variables = vec![u, y];
+//! md.model_structure.outputs = vec![Unknown::with_dependencies(2, vec![1])];
+//! md.model_structure.initial_unknowns = vec![Unknown::with_dependencies(2, vec![1])];
+//! assert_eq!(md.validate(), Ok(()));
+//!
+//! let xml = md.to_xml();
+//! assert_eq!(ModelDescription::from_xml(&xml).unwrap(), md);
+//! ```
+
+mod error;
+mod read;
+mod types;
+pub mod validate;
+mod write;
+
+pub use error::{Error, Position};
+pub use types::*;
+pub use validate::{Problem, Rule};
+pub use write::{escape_attribute, format_f64};

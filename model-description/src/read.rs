@@ -1,0 +1,585 @@
+//! The reader: XML text → a small element tree (with source positions) → the typed model.
+//!
+//! It ignores elements and attributes it does not know (Annotations, VendorAnnotations,
+//! SourceFiles, namespaced schema hints...), so files written by other tools load.
+
+use crate::error::{Error, Position};
+use crate::types::*;
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::{Reader, XmlVersion};
+
+/// One element of the parsed document.
+struct Node {
+    name: String,
+    attributes: Vec<(String, String)>,
+    children: Vec<Node>,
+    /// Byte offset of the element's `<`.
+    offset: usize,
+}
+
+fn xml_error(text: &str, offset: u64, message: impl std::fmt::Display) -> Error {
+    Error::Xml {
+        position: Position::of_offset(text, offset as usize),
+        message: message.to_string(),
+    }
+}
+
+fn node_of(text: &str, start: &BytesStart<'_>, offset: usize) -> Result<Node, Error> {
+    let name = start.local_name().as_ref().to_string();
+    let mut attributes = Vec::new();
+    for attribute in start.attributes() {
+        let attribute = attribute.map_err(|e| xml_error(text, offset as u64, e))?;
+        let value = attribute
+            .normalized_value(XmlVersion::Explicit1_0)
+            .map_err(|e| xml_error(text, offset as u64, e))?;
+        attributes.push((
+            attribute.key.local_name().as_ref().to_string(),
+            value.into_owned(),
+        ));
+    }
+    Ok(Node {
+        name,
+        attributes,
+        children: Vec::new(),
+        offset,
+    })
+}
+
+/// Parses well-formed XML into its root element.
+fn parse_tree(text: &str) -> Result<Node, Error> {
+    let mut reader = Reader::from_str(text);
+    let mut stack: Vec<Node> = Vec::new();
+    let mut root: Option<Node> = None;
+    loop {
+        let offset = reader.buffer_position() as usize;
+        let event = reader
+            .read_event()
+            .map_err(|e| xml_error(text, reader.error_position(), e))?;
+        let finished = match event {
+            Event::Start(start) => {
+                stack.push(node_of(text, &start, offset)?);
+                None
+            }
+            Event::Empty(start) => Some(node_of(text, &start, offset)?),
+            Event::End(_) => stack.pop(),
+            Event::Text(t) => {
+                if stack.is_empty() && !t.trim().is_empty() {
+                    return Err(xml_error(
+                        text,
+                        offset as u64,
+                        "text outside the root element",
+                    ));
+                }
+                None
+            }
+            Event::Eof => {
+                if let Some(open) = stack.last() {
+                    return Err(xml_error(
+                        text,
+                        text.len() as u64,
+                        format!("unexpected end of document: <{}> is not closed", open.name),
+                    ));
+                }
+                return root.ok_or_else(|| {
+                    xml_error(text, text.len() as u64, "document has no root element")
+                });
+            }
+            _ => None,
+        };
+        if let Some(node) = finished {
+            match stack.last_mut() {
+                Some(parent) => parent.children.push(node),
+                None if root.is_none() => root = Some(node),
+                None => {
+                    return Err(xml_error(
+                        text,
+                        node.offset as u64,
+                        format!("a second root element <{}>", node.name),
+                    ))
+                }
+            }
+        }
+    }
+}
+
+/// A value that can be read from an attribute.
+trait AttributeValue: Sized {
+    /// What a valid value looks like, for the error message.
+    fn expected() -> String;
+    fn parse_attribute(text: &str) -> Option<Self>;
+}
+
+impl AttributeValue for String {
+    fn expected() -> String {
+        "a string".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        Some(text.to_string())
+    }
+}
+
+impl AttributeValue for f64 {
+    fn expected() -> String {
+        "a real number (xs:double)".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        match text.trim() {
+            "INF" | "+INF" => Some(f64::INFINITY),
+            "-INF" => Some(f64::NEG_INFINITY),
+            "NaN" => Some(f64::NAN),
+            t => {
+                // Rust also accepts "inf"/"nan" spellings, which xs:double does not.
+                let lower = t.to_ascii_lowercase();
+                if lower.contains("inf") || lower.contains("nan") {
+                    None
+                } else {
+                    t.parse().ok()
+                }
+            }
+        }
+    }
+}
+
+impl AttributeValue for u32 {
+    fn expected() -> String {
+        "an unsigned 32-bit integer".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        text.trim().parse().ok()
+    }
+}
+
+impl AttributeValue for i32 {
+    fn expected() -> String {
+        "a signed 32-bit integer".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        text.trim().parse().ok()
+    }
+}
+
+impl AttributeValue for bool {
+    fn expected() -> String {
+        "a boolean (true, false, 1 or 0)".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        match text.trim() {
+            "true" | "1" => Some(true),
+            "false" | "0" => Some(false),
+            _ => None,
+        }
+    }
+}
+
+macro_rules! enum_attribute {
+    ($($t:ty),+) => {$(
+        impl AttributeValue for $t {
+            fn expected() -> String {
+                format!(
+                    "one of {}",
+                    <$t>::ALL.iter().map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
+                )
+            }
+            fn parse_attribute(text: &str) -> Option<Self> {
+                text.trim().parse().ok()
+            }
+        }
+    )+};
+}
+enum_attribute!(
+    Causality,
+    Variability,
+    Initial,
+    DependencyKind,
+    NamingConventionText
+);
+
+/// A space-separated list attribute (xs:list).
+struct List<T>(Vec<T>);
+
+impl<T: AttributeValue> AttributeValue for List<T> {
+    fn expected() -> String {
+        format!("a space-separated list, each item {}", T::expected())
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        text.split_whitespace()
+            .map(T::parse_attribute)
+            .collect::<Option<Vec<_>>>()
+            .map(List)
+    }
+}
+
+/// An element being read, with a human-readable description for error messages.
+struct Element<'d> {
+    node: &'d Node,
+    text: &'d str,
+    label: String,
+}
+
+impl<'d> Element<'d> {
+    fn new(node: &'d Node, text: &'d str) -> Self {
+        Element {
+            node,
+            text,
+            label: format!("<{}>", node.name),
+        }
+    }
+
+    fn labelled(node: &'d Node, text: &'d str, label: String) -> Self {
+        Element { node, text, label }
+    }
+
+    fn position(&self) -> Position {
+        Position::of_offset(self.text, self.node.offset)
+    }
+
+    fn raw(&self, name: &str) -> Option<&'d str> {
+        self.node
+            .attributes
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
+        match self.raw(name) {
+            None => Ok(None),
+            Some(raw) => match T::parse_attribute(raw) {
+                Some(v) => Ok(Some(v)),
+                None => Err(Error::InvalidAttribute {
+                    element: self.label.clone(),
+                    attribute: name,
+                    value: raw.to_string(),
+                    expected: T::expected(),
+                    position: self.position(),
+                }),
+            },
+        }
+    }
+
+    fn req<T: AttributeValue>(&self, name: &'static str) -> Result<T, Error> {
+        self.opt(name)?.ok_or_else(|| Error::MissingAttribute {
+            element: self.label.clone(),
+            attribute: name,
+            position: self.position(),
+        })
+    }
+
+    fn or<T: AttributeValue>(&self, name: &'static str, default: T) -> Result<T, Error> {
+        Ok(self.opt(name)?.unwrap_or(default))
+    }
+
+    fn children(&self, name: &'static str) -> impl Iterator<Item = &'d Node> + 'd {
+        self.node.children.iter().filter(move |c| c.name == name)
+    }
+
+    fn child(&self, name: &'static str) -> Option<&'d Node> {
+        self.node.children.iter().find(|c| c.name == name)
+    }
+
+    fn sub(&self, node: &'d Node) -> Element<'d> {
+        Element::labelled(
+            node,
+            self.text,
+            format!("<{}> in {}", node.name, self.label),
+        )
+    }
+}
+
+impl ModelDescription {
+    /// Reads a `modelDescription.xml` from text.
+    pub fn from_xml(text: &str) -> Result<Self, Error> {
+        let root = parse_tree(text)?;
+        if root.name != "fmiModelDescription" {
+            return Err(Error::WrongRoot {
+                found: root.name.clone(),
+                position: Position::of_offset(text, root.offset),
+            });
+        }
+        read_root(&Element::new(&root, text))
+    }
+
+    /// Reads a `modelDescription.xml` from raw bytes (as stored in an FMU archive): UTF-8,
+    /// with or without a byte-order mark.
+    pub fn from_xml_bytes(bytes: &[u8]) -> Result<Self, Error> {
+        let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        let text = std::str::from_utf8(bytes).map_err(|e| Error::Encoding {
+            message: e.to_string(),
+        })?;
+        Self::from_xml(text)
+    }
+}
+
+fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
+    let naming: Option<NamingConventionText> = root.opt("variableNamingConvention")?;
+    let mut md = ModelDescription {
+        fmi_version: root.req("fmiVersion")?,
+        model_name: root.req("modelName")?,
+        guid: root.req("guid")?,
+        description: root.opt("description")?,
+        author: root.opt("author")?,
+        version: root.opt("version")?,
+        copyright: root.opt("copyright")?,
+        license: root.opt("license")?,
+        generation_tool: root.opt("generationTool")?,
+        generation_date_and_time: root.opt("generationDateAndTime")?,
+        variable_naming_convention: naming.map(Into::into).unwrap_or_default(),
+        number_of_event_indicators: root.opt("numberOfEventIndicators")?,
+        ..ModelDescription::new("", "")
+    };
+
+    if let Some(node) = root.child("ModelExchange") {
+        let e = root.sub(node);
+        md.model_exchange = Some(ModelExchange {
+            model_identifier: e.req("modelIdentifier")?,
+            needs_execution_tool: e.or("needsExecutionTool", false)?,
+            completed_integrator_step_not_needed: e
+                .or("completedIntegratorStepNotNeeded", false)?,
+            can_be_instantiated_only_once_per_process: e
+                .or("canBeInstantiatedOnlyOncePerProcess", false)?,
+            can_not_use_memory_management_functions: e
+                .or("canNotUseMemoryManagementFunctions", false)?,
+            can_get_and_set_fmu_state: e.or("canGetAndSetFMUstate", false)?,
+            can_serialize_fmu_state: e.or("canSerializeFMUstate", false)?,
+            provides_directional_derivative: e.or("providesDirectionalDerivative", false)?,
+        });
+    }
+    if let Some(node) = root.child("CoSimulation") {
+        let e = root.sub(node);
+        md.co_simulation = Some(CoSimulation {
+            model_identifier: e.req("modelIdentifier")?,
+            needs_execution_tool: e.or("needsExecutionTool", false)?,
+            can_handle_variable_communication_step_size: e
+                .or("canHandleVariableCommunicationStepSize", false)?,
+            can_interpolate_inputs: e.or("canInterpolateInputs", false)?,
+            max_output_derivative_order: e.or("maxOutputDerivativeOrder", 0)?,
+            can_run_asynchronuously: e.or("canRunAsynchronuously", false)?,
+            can_be_instantiated_only_once_per_process: e
+                .or("canBeInstantiatedOnlyOncePerProcess", false)?,
+            can_not_use_memory_management_functions: e
+                .or("canNotUseMemoryManagementFunctions", false)?,
+            can_get_and_set_fmu_state: e.or("canGetAndSetFMUstate", false)?,
+            can_serialize_fmu_state: e.or("canSerializeFMUstate", false)?,
+            provides_directional_derivative: e.or("providesDirectionalDerivative", false)?,
+        });
+    }
+    if let Some(node) = root.child("UnitDefinitions") {
+        let list = root.sub(node);
+        for unit in list.children("Unit") {
+            md.unit_definitions.push(read_unit(&list.sub(unit))?);
+        }
+    }
+    if let Some(node) = root.child("TypeDefinitions") {
+        let list = root.sub(node);
+        for simple_type in list.children("SimpleType") {
+            md.type_definitions
+                .push(read_simple_type(&list.sub(simple_type))?);
+        }
+    }
+    if let Some(node) = root.child("LogCategories") {
+        let list = root.sub(node);
+        for category in list.children("Category") {
+            let e = list.sub(category);
+            md.log_categories.push(LogCategory {
+                name: e.req("name")?,
+                description: e.opt("description")?,
+            });
+        }
+    }
+    if let Some(node) = root.child("DefaultExperiment") {
+        let e = root.sub(node);
+        md.default_experiment = Some(DefaultExperiment {
+            start_time: e.opt("startTime")?,
+            stop_time: e.opt("stopTime")?,
+            tolerance: e.opt("tolerance")?,
+            step_size: e.opt("stepSize")?,
+        });
+    }
+    let variables = root.child("ModelVariables").ok_or(Error::MissingElement {
+        element: root.label.clone(),
+        child: "ModelVariables",
+        position: root.position(),
+    })?;
+    for (i, node) in root.sub(variables).children("ScalarVariable").enumerate() {
+        md.model_variables
+            .push(read_variable(node, root.text, i + 1)?);
+    }
+    let structure = root.child("ModelStructure").ok_or(Error::MissingElement {
+        element: root.label.clone(),
+        child: "ModelStructure",
+        position: root.position(),
+    })?;
+    let structure = root.sub(structure);
+    md.model_structure = ModelStructure {
+        outputs: read_unknowns(&structure, "Outputs")?,
+        derivatives: read_unknowns(&structure, "Derivatives")?,
+        initial_unknowns: read_unknowns(&structure, "InitialUnknowns")?,
+    };
+    Ok(md)
+}
+
+fn read_unit(e: &Element<'_>) -> Result<Unit, Error> {
+    let mut unit = Unit {
+        name: e.req("name")?,
+        base_unit: None,
+        display_units: Vec::new(),
+    };
+    let e = Element::labelled(e.node, e.text, format!("<Unit> \"{}\"", unit.name));
+    if let Some(node) = e.child("BaseUnit") {
+        let b = e.sub(node);
+        unit.base_unit = Some(BaseUnit {
+            kg: b.or("kg", 0)?,
+            m: b.or("m", 0)?,
+            s: b.or("s", 0)?,
+            a: b.or("A", 0)?,
+            k: b.or("K", 0)?,
+            mol: b.or("mol", 0)?,
+            cd: b.or("cd", 0)?,
+            rad: b.or("rad", 0)?,
+            factor: b.or("factor", 1.0)?,
+            offset: b.or("offset", 0.0)?,
+        });
+    }
+    for node in e.children("DisplayUnit") {
+        let d = e.sub(node);
+        unit.display_units.push(DisplayUnit {
+            name: d.req("name")?,
+            factor: d.or("factor", 1.0)?,
+            offset: d.or("offset", 0.0)?,
+        });
+    }
+    Ok(unit)
+}
+
+const TYPE_ELEMENTS: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enumeration"];
+
+fn type_element<'d>(e: &Element<'d>) -> Result<&'d Node, Error> {
+    e.node
+        .children
+        .iter()
+        .find(|c| TYPE_ELEMENTS.contains(&c.name.as_str()))
+        .ok_or(Error::MissingElement {
+            element: e.label.clone(),
+            child: "Real, Integer, Boolean, String or Enumeration",
+            position: e.position(),
+        })
+}
+
+fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
+    let name: String = e.req("name")?;
+    let e = Element::labelled(e.node, e.text, format!("<SimpleType> \"{name}\""));
+    let node = type_element(&e)?;
+    let t = e.sub(node);
+    let kind = match node.name.as_str() {
+        "Real" => SimpleTypeKind::Real(RealType {
+            quantity: t.opt("quantity")?,
+            unit: t.opt("unit")?,
+            display_unit: t.opt("displayUnit")?,
+            relative_quantity: t.opt("relativeQuantity")?,
+            min: t.opt("min")?,
+            max: t.opt("max")?,
+            nominal: t.opt("nominal")?,
+            unbounded: t.opt("unbounded")?,
+        }),
+        "Integer" => SimpleTypeKind::Integer(IntegerType {
+            quantity: t.opt("quantity")?,
+            min: t.opt("min")?,
+            max: t.opt("max")?,
+        }),
+        "Boolean" => SimpleTypeKind::Boolean,
+        "String" => SimpleTypeKind::String,
+        _ => {
+            let mut items = Vec::new();
+            for item in t.children("Item") {
+                let i = t.sub(item);
+                items.push(EnumerationItem {
+                    name: i.req("name")?,
+                    value: i.req("value")?,
+                    description: i.opt("description")?,
+                });
+            }
+            SimpleTypeKind::Enumeration(EnumerationType {
+                quantity: t.opt("quantity")?,
+                items,
+            })
+        }
+    };
+    Ok(SimpleType {
+        name,
+        description: e.opt("description")?,
+        kind,
+    })
+}
+
+fn read_variable(node: &Node, text: &str, index: usize) -> Result<ScalarVariable, Error> {
+    let e = Element::labelled(node, text, format!("<ScalarVariable> number {index}"));
+    let name: String = e.req("name")?;
+    let e = Element::labelled(node, text, format!("<ScalarVariable> \"{name}\""));
+    let t = e.sub(type_element(&e)?);
+    let value = match t.node.name.as_str() {
+        "Real" => VariableValue::Real(RealVariable {
+            declared_type: t.opt("declaredType")?,
+            quantity: t.opt("quantity")?,
+            unit: t.opt("unit")?,
+            display_unit: t.opt("displayUnit")?,
+            relative_quantity: t.opt("relativeQuantity")?,
+            min: t.opt("min")?,
+            max: t.opt("max")?,
+            nominal: t.opt("nominal")?,
+            unbounded: t.opt("unbounded")?,
+            start: t.opt("start")?,
+            derivative: t.opt("derivative")?,
+            reinit: t.opt("reinit")?,
+        }),
+        "Integer" => VariableValue::Integer(IntegerVariable {
+            declared_type: t.opt("declaredType")?,
+            quantity: t.opt("quantity")?,
+            min: t.opt("min")?,
+            max: t.opt("max")?,
+            start: t.opt("start")?,
+        }),
+        "Boolean" => VariableValue::Boolean(BooleanVariable {
+            declared_type: t.opt("declaredType")?,
+            start: t.opt("start")?,
+        }),
+        "String" => VariableValue::String(StringVariable {
+            declared_type: t.opt("declaredType")?,
+            start: t.opt("start")?,
+        }),
+        _ => VariableValue::Enumeration(EnumerationVariable {
+            declared_type: t.req("declaredType")?,
+            quantity: t.opt("quantity")?,
+            min: t.opt("min")?,
+            max: t.opt("max")?,
+            start: t.opt("start")?,
+        }),
+    };
+    Ok(ScalarVariable {
+        name,
+        value_reference: e.req("valueReference")?,
+        description: e.opt("description")?,
+        causality: e.or("causality", Causality::Local)?,
+        variability: e.or("variability", Variability::Continuous)?,
+        initial: e.opt("initial")?,
+        can_handle_multiple_set_per_time_instant: e.opt("canHandleMultipleSetPerTimeInstant")?,
+        value,
+    })
+}
+
+fn read_unknowns(structure: &Element<'_>, list: &'static str) -> Result<Vec<Unknown>, Error> {
+    let mut unknowns = Vec::new();
+    if let Some(node) = structure.child(list) {
+        let list = structure.sub(node);
+        for node in list.children("Unknown") {
+            let u = list.sub(node);
+            let dependencies: Option<List<u32>> = u.opt("dependencies")?;
+            let kinds: Option<List<DependencyKind>> = u.opt("dependenciesKind")?;
+            unknowns.push(Unknown {
+                index: u.req("index")?,
+                dependencies: dependencies.map(|l| l.0),
+                dependencies_kind: kinds.map(|l| l.0),
+            });
+        }
+    }
+    Ok(unknowns)
+}

@@ -1,0 +1,641 @@
+//! The data model: one Rust type per element of the FMI 2.0 `fmiModelDescription` schema.
+//!
+//! Attributes the standard gives a default (for example `causality="local"`) are stored as plain
+//! values holding that default; attributes whose absence carries meaning are `Option`s.
+
+use std::fmt;
+use std::str::FromStr;
+
+/// Root element `fmiModelDescription`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    /// `fmiVersion`; must be `"2.0"` for this standard.
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub description: Option<String>,
+    pub author: Option<String>,
+    pub version: Option<String>,
+    pub copyright: Option<String>,
+    pub license: Option<String>,
+    pub generation_tool: Option<String>,
+    pub generation_date_and_time: Option<String>,
+    pub variable_naming_convention: VariableNamingConvention,
+    pub number_of_event_indicators: Option<u32>,
+    pub model_exchange: Option<ModelExchange>,
+    pub co_simulation: Option<CoSimulation>,
+    pub unit_definitions: Vec<Unit>,
+    pub type_definitions: Vec<SimpleType>,
+    pub log_categories: Vec<LogCategory>,
+    pub default_experiment: Option<DefaultExperiment>,
+    pub model_variables: Vec<ScalarVariable>,
+    pub model_structure: ModelStructure,
+}
+
+impl ModelDescription {
+    /// An empty description with `fmiVersion="2.0"` and the given name and GUID; everything
+    /// else empty or absent.
+    pub fn new(model_name: impl Into<String>, guid: impl Into<String>) -> Self {
+        ModelDescription {
+            fmi_version: "2.0".to_string(),
+            model_name: model_name.into(),
+            guid: guid.into(),
+            description: None,
+            author: None,
+            version: None,
+            copyright: None,
+            license: None,
+            generation_tool: None,
+            generation_date_and_time: None,
+            variable_naming_convention: VariableNamingConvention::Flat,
+            number_of_event_indicators: None,
+            model_exchange: None,
+            co_simulation: None,
+            unit_definitions: Vec::new(),
+            type_definitions: Vec::new(),
+            log_categories: Vec::new(),
+            default_experiment: None,
+            model_variables: Vec::new(),
+            model_structure: ModelStructure::default(),
+        }
+    }
+
+    /// The variable with this name, if any.
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.model_variables.iter().find(|v| v.name == name)
+    }
+
+    /// The variable at a 1-based ModelVariables index (as used by ModelStructure), if in range.
+    pub fn variable_at(&self, index: u32) -> Option<&ScalarVariable> {
+        (index as usize)
+            .checked_sub(1)
+            .and_then(|i| self.model_variables.get(i))
+    }
+
+    /// The 1-based ModelVariables index of the variable with this name, if any.
+    pub fn index_of(&self, name: &str) -> Option<u32> {
+        self.model_variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i as u32 + 1)
+    }
+
+    /// The modelIdentifier of the CoSimulation element, if present.
+    pub fn co_simulation_model_identifier(&self) -> Option<&str> {
+        self.co_simulation
+            .as_ref()
+            .map(|cs| cs.model_identifier.as_str())
+    }
+
+    /// The type definition with this name, if any.
+    pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {
+        self.type_definitions.iter().find(|t| t.name == name)
+    }
+
+    /// The unit definition with this name, if any.
+    pub fn unit(&self, name: &str) -> Option<&Unit> {
+        self.unit_definitions.iter().find(|u| u.name == name)
+    }
+}
+
+/// `variableNamingConvention` (default `flat`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VariableNamingConvention {
+    #[default]
+    Flat,
+    Structured,
+}
+
+/// `ModelExchange` element (read and written so that files describing both interfaces survive).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ModelExchange {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub completed_integrator_step_not_needed: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+/// `CoSimulation` element. All flags default to `false`, `maxOutputDerivativeOrder` to 0.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CoSimulation {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    /// Spelled `canRunAsynchronuously` in the standard (sic).
+    pub can_run_asynchronuously: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+impl CoSimulation {
+    /// A CoSimulation element with this modelIdentifier and every capability flag off.
+    pub fn new(model_identifier: impl Into<String>) -> Self {
+        CoSimulation {
+            model_identifier: model_identifier.into(),
+            ..Default::default()
+        }
+    }
+}
+
+/// `UnitDefinitions/Unit`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Unit {
+    pub name: String,
+    pub base_unit: Option<BaseUnit>,
+    pub display_units: Vec<DisplayUnit>,
+}
+
+/// `Unit/BaseUnit`: SI exponents plus `factor` (default 1) and `offset` (default 0):
+/// value in SI = factor * value + offset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseUnit {
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub a: i32,
+    pub k: i32,
+    pub mol: i32,
+    pub cd: i32,
+    pub rad: i32,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+impl Default for BaseUnit {
+    fn default() -> Self {
+        BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            k: 0,
+            mol: 0,
+            cd: 0,
+            rad: 0,
+            factor: 1.0,
+            offset: 0.0,
+        }
+    }
+}
+
+/// `Unit/DisplayUnit`: display value = factor * unit value + offset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DisplayUnit {
+    pub name: String,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+/// `TypeDefinitions/SimpleType`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimpleType {
+    pub name: String,
+    pub description: Option<String>,
+    pub kind: SimpleTypeKind,
+}
+
+/// The single type element inside a `SimpleType`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimpleTypeKind {
+    Real(RealType),
+    Integer(IntegerType),
+    Boolean,
+    String,
+    Enumeration(EnumerationType),
+}
+
+impl SimpleTypeKind {
+    /// The base type of this definition.
+    pub fn base_type(&self) -> BaseType {
+        match self {
+            SimpleTypeKind::Real(_) => BaseType::Real,
+            SimpleTypeKind::Integer(_) => BaseType::Integer,
+            SimpleTypeKind::Boolean => BaseType::Boolean,
+            SimpleTypeKind::String => BaseType::String,
+            SimpleTypeKind::Enumeration(_) => BaseType::Enumeration,
+        }
+    }
+}
+
+/// `SimpleType/Real` attributes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RealType {
+    pub quantity: Option<String>,
+    pub unit: Option<String>,
+    pub display_unit: Option<String>,
+    pub relative_quantity: Option<bool>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub nominal: Option<f64>,
+    pub unbounded: Option<bool>,
+}
+
+/// `SimpleType/Integer` attributes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct IntegerType {
+    pub quantity: Option<String>,
+    pub min: Option<i32>,
+    pub max: Option<i32>,
+}
+
+/// `SimpleType/Enumeration`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EnumerationType {
+    pub quantity: Option<String>,
+    pub items: Vec<EnumerationItem>,
+}
+
+/// `Enumeration/Item`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnumerationItem {
+    pub name: String,
+    pub value: i32,
+    pub description: Option<String>,
+}
+
+/// `LogCategories/Category`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogCategory {
+    pub name: String,
+    pub description: Option<String>,
+}
+
+/// `DefaultExperiment`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+/// `ModelVariables/ScalarVariable`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: Option<String>,
+    /// Default `local`.
+    pub causality: Causality,
+    /// Default `continuous`.
+    pub variability: Variability,
+    /// Absent means "the default of the causality/variability combination"; see
+    /// [`ScalarVariable::effective_initial`].
+    pub initial: Option<Initial>,
+    pub can_handle_multiple_set_per_time_instant: Option<bool>,
+    /// The type element (`Real`, `Integer`, ...) with its attributes.
+    pub value: VariableValue,
+}
+
+impl ScalarVariable {
+    /// A local continuous variable with no description and no initial attribute.
+    pub fn new(name: impl Into<String>, value_reference: u32, value: VariableValue) -> Self {
+        ScalarVariable {
+            name: name.into(),
+            value_reference,
+            description: None,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            initial: None,
+            can_handle_multiple_set_per_time_instant: None,
+            value,
+        }
+    }
+
+    /// The base type of the variable's type element.
+    pub fn base_type(&self) -> BaseType {
+        self.value.base_type()
+    }
+
+    /// The `initial` value in force: the explicit attribute, or the default of the
+    /// causality/variability combination (FMI 2.0 section 2.2.7). `None` for the
+    /// combinations that take no `initial` (inputs, the independent variable) and for
+    /// combinations the standard forbids.
+    pub fn effective_initial(&self) -> Option<Initial> {
+        match self.initial {
+            Some(i) => Some(i),
+            None => crate::validate::initial_case(self.causality, self.variability)
+                .and_then(|case| case.default_initial()),
+        }
+    }
+
+    /// Whether the type element carries a `start` attribute.
+    pub fn has_start(&self) -> bool {
+        self.value.has_start()
+    }
+}
+
+/// The type element of a `ScalarVariable`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VariableValue {
+    Real(RealVariable),
+    Integer(IntegerVariable),
+    Boolean(BooleanVariable),
+    String(StringVariable),
+    Enumeration(EnumerationVariable),
+}
+
+impl VariableValue {
+    /// The base type (element name) of this type element.
+    pub fn base_type(&self) -> BaseType {
+        match self {
+            VariableValue::Real(_) => BaseType::Real,
+            VariableValue::Integer(_) => BaseType::Integer,
+            VariableValue::Boolean(_) => BaseType::Boolean,
+            VariableValue::String(_) => BaseType::String,
+            VariableValue::Enumeration(_) => BaseType::Enumeration,
+        }
+    }
+
+    /// The `declaredType` attribute, if any.
+    pub fn declared_type(&self) -> Option<&str> {
+        match self {
+            VariableValue::Real(v) => v.declared_type.as_deref(),
+            VariableValue::Integer(v) => v.declared_type.as_deref(),
+            VariableValue::Boolean(v) => v.declared_type.as_deref(),
+            VariableValue::String(v) => v.declared_type.as_deref(),
+            VariableValue::Enumeration(v) => Some(v.declared_type.as_str()),
+        }
+    }
+
+    /// Whether a `start` attribute is present.
+    pub fn has_start(&self) -> bool {
+        match self {
+            VariableValue::Real(v) => v.start.is_some(),
+            VariableValue::Integer(v) => v.start.is_some(),
+            VariableValue::Boolean(v) => v.start.is_some(),
+            VariableValue::String(v) => v.start.is_some(),
+            VariableValue::Enumeration(v) => v.start.is_some(),
+        }
+    }
+}
+
+/// `ScalarVariable/Real`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RealVariable {
+    pub declared_type: Option<String>,
+    pub quantity: Option<String>,
+    pub unit: Option<String>,
+    pub display_unit: Option<String>,
+    pub relative_quantity: Option<bool>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub nominal: Option<f64>,
+    pub unbounded: Option<bool>,
+    pub start: Option<f64>,
+    /// 1-based ModelVariables index of the state this variable is the derivative of.
+    pub derivative: Option<u32>,
+    pub reinit: Option<bool>,
+}
+
+/// `ScalarVariable/Integer`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct IntegerVariable {
+    pub declared_type: Option<String>,
+    pub quantity: Option<String>,
+    pub min: Option<i32>,
+    pub max: Option<i32>,
+    pub start: Option<i32>,
+}
+
+/// `ScalarVariable/Boolean`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BooleanVariable {
+    pub declared_type: Option<String>,
+    pub start: Option<bool>,
+}
+
+/// `ScalarVariable/String`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StringVariable {
+    pub declared_type: Option<String>,
+    pub start: Option<String>,
+}
+
+/// `ScalarVariable/Enumeration` (`declaredType` is required by the standard).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EnumerationVariable {
+    pub declared_type: String,
+    pub quantity: Option<String>,
+    pub min: Option<i32>,
+    pub max: Option<i32>,
+    pub start: Option<i32>,
+}
+
+/// `ModelStructure`: the three ordered lists of unknowns.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ModelStructure {
+    pub outputs: Vec<Unknown>,
+    pub derivatives: Vec<Unknown>,
+    pub initial_unknowns: Vec<Unknown>,
+}
+
+/// `Unknown` in a ModelStructure list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unknown {
+    /// 1-based index into ModelVariables.
+    pub index: u32,
+    /// `None`: attribute absent (may depend on all knowns); `Some(vec![])`: depends on none.
+    pub dependencies: Option<Vec<u32>>,
+    pub dependencies_kind: Option<Vec<DependencyKind>>,
+}
+
+impl Unknown {
+    /// An unknown with no dependency information.
+    pub fn new(index: u32) -> Self {
+        Unknown {
+            index,
+            dependencies: None,
+            dependencies_kind: None,
+        }
+    }
+
+    /// An unknown with an explicit (possibly empty) dependency list and no kinds.
+    pub fn with_dependencies(index: u32, dependencies: Vec<u32>) -> Self {
+        Unknown {
+            index,
+            dependencies: Some(dependencies),
+            dependencies_kind: None,
+        }
+    }
+}
+
+/// The base types of FMI 2.0 variables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+macro_rules! xml_enum {
+    ($(#[$meta:meta])* $name:ident { $($variant:ident => $text:literal),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $name {
+            $($variant),+
+        }
+
+        impl $name {
+            /// Every value, in the standard's order.
+            pub const ALL: &'static [$name] = &[$($name::$variant),+];
+
+            /// The spelling used in the XML file.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($name::$variant => $text),+
+                }
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+
+        impl FromStr for $name {
+            type Err = UnknownEnumValue;
+
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                match s {
+                    $($text => Ok($name::$variant),)+
+                    _ => Err(UnknownEnumValue {
+                        type_name: stringify!($name),
+                        value: s.to_string(),
+                        allowed: &[$($text),+],
+                    }),
+                }
+            }
+        }
+    };
+}
+
+xml_enum!(
+    /// `causality` of a ScalarVariable.
+    Causality {
+        Parameter => "parameter",
+        CalculatedParameter => "calculatedParameter",
+        Input => "input",
+        Output => "output",
+        Local => "local",
+        Independent => "independent",
+    }
+);
+
+xml_enum!(
+    /// `variability` of a ScalarVariable.
+    Variability {
+        Constant => "constant",
+        Fixed => "fixed",
+        Tunable => "tunable",
+        Discrete => "discrete",
+        Continuous => "continuous",
+    }
+);
+
+xml_enum!(
+    /// `initial` of a ScalarVariable.
+    Initial {
+        Exact => "exact",
+        Approx => "approx",
+        Calculated => "calculated",
+    }
+);
+
+xml_enum!(
+    /// An entry of `dependenciesKind` in ModelStructure.
+    DependencyKind {
+        Dependent => "dependent",
+        Constant => "constant",
+        Fixed => "fixed",
+        Tunable => "tunable",
+        Discrete => "discrete",
+    }
+);
+
+xml_enum!(
+    /// Spelling of `variableNamingConvention` (used by the reader and writer).
+    NamingConventionText {
+        Flat => "flat",
+        Structured => "structured",
+    }
+);
+
+impl VariableNamingConvention {
+    /// The spelling used in the XML file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            VariableNamingConvention::Flat => "flat",
+            VariableNamingConvention::Structured => "structured",
+        }
+    }
+}
+
+impl From<NamingConventionText> for VariableNamingConvention {
+    fn from(t: NamingConventionText) -> Self {
+        match t {
+            NamingConventionText::Flat => VariableNamingConvention::Flat,
+            NamingConventionText::Structured => VariableNamingConvention::Structured,
+        }
+    }
+}
+
+#[allow(clippy::derivable_impls)] // the enum is macro-generated
+impl Default for Causality {
+    fn default() -> Self {
+        Causality::Local
+    }
+}
+
+#[allow(clippy::derivable_impls)] // the enum is macro-generated
+impl Default for Variability {
+    fn default() -> Self {
+        Variability::Continuous
+    }
+}
+
+impl fmt::Display for BaseType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+            BaseType::Enumeration => "Enumeration",
+        })
+    }
+}
+
+/// A string that is not one of an enumeration's spellings.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownEnumValue {
+    pub type_name: &'static str,
+    pub value: String,
+    pub allowed: &'static [&'static str],
+}
+
+impl fmt::Display for UnknownEnumValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "\"{}\" is not a valid {} (allowed: {})",
+            self.value,
+            self.type_name,
+            self.allowed.join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownEnumValue {}

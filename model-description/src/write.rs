@@ -1,0 +1,459 @@
+//! The writer: a pretty-printed, UTF-8 `modelDescription.xml` whose numbers read back bit-exact.
+
+use crate::types::*;
+
+/// Formats an f64 as an `xs:double` that parses back to the same bits: Rust's shortest
+/// round-trip digits, in exponent form for very large or very small magnitudes, and
+/// `INF`/`-INF`/`NaN` for the non-finite values.
+pub fn format_f64(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".to_string()
+    } else if x.is_infinite() {
+        if x > 0.0 { "INF" } else { "-INF" }.to_string()
+    } else if x != 0.0 && (x.abs() >= 1e16 || x.abs() < 1e-5) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Escapes text for a double-quoted attribute value; tab, newline and carriage return become
+/// character references so that attribute-value normalisation keeps them.
+pub fn escape_attribute(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\t' => out.push_str("&#9;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Attributes of one element, in the order they will be written.
+#[derive(Default)]
+struct Attrs(Vec<(&'static str, String)>);
+
+impl Attrs {
+    fn text(mut self, name: &'static str, value: &str) -> Self {
+        self.0.push((name, value.to_string()));
+        self
+    }
+    fn opt_text(self, name: &'static str, value: &Option<String>) -> Self {
+        match value {
+            Some(v) => self.text(name, v),
+            None => self,
+        }
+    }
+    fn show<T: std::fmt::Display>(mut self, name: &'static str, value: T) -> Self {
+        self.0.push((name, value.to_string()));
+        self
+    }
+    fn opt_show<T: std::fmt::Display>(self, name: &'static str, value: Option<T>) -> Self {
+        match value {
+            Some(v) => self.show(name, v),
+            None => self,
+        }
+    }
+    fn real(mut self, name: &'static str, value: f64) -> Self {
+        self.0.push((name, format_f64(value)));
+        self
+    }
+    fn opt_real(self, name: &'static str, value: Option<f64>) -> Self {
+        match value {
+            Some(v) => self.real(name, v),
+            None => self,
+        }
+    }
+}
+
+/// Builds indented XML text.
+struct Out {
+    text: String,
+    depth: usize,
+}
+
+impl Out {
+    fn start_tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
+        for _ in 0..self.depth {
+            self.text.push_str("  ");
+        }
+        self.text.push('<');
+        self.text.push_str(name);
+        for (key, value) in attrs.0 {
+            self.text.push(' ');
+            self.text.push_str(key);
+            self.text.push_str("=\"");
+            self.text.push_str(&escape_attribute(&value));
+            self.text.push('"');
+        }
+        self.text.push_str(if empty { "/>\n" } else { ">\n" });
+        if !empty {
+            self.depth += 1;
+        }
+    }
+
+    fn empty(&mut self, name: &str, attrs: Attrs) {
+        self.start_tag(name, attrs, true);
+    }
+
+    fn open(&mut self, name: &str, attrs: Attrs) {
+        self.start_tag(name, attrs, false);
+    }
+
+    fn close(&mut self, name: &str) {
+        self.depth -= 1;
+        for _ in 0..self.depth {
+            self.text.push_str("  ");
+        }
+        self.text.push_str("</");
+        self.text.push_str(name);
+        self.text.push_str(">\n");
+    }
+}
+
+fn join<T: std::fmt::Display>(items: &[T]) -> String {
+    items
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl ModelDescription {
+    /// Serialises the description as a complete `modelDescription.xml` (UTF-8, with the XML
+    /// declaration, two-space indentation, elements in schema order).
+    pub fn to_xml(&self) -> String {
+        let mut out = Out {
+            text: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
+            depth: 0,
+        };
+        let root = Attrs::default()
+            .text("fmiVersion", &self.fmi_version)
+            .text("modelName", &self.model_name)
+            .text("guid", &self.guid)
+            .opt_text("description", &self.description)
+            .opt_text("author", &self.author)
+            .opt_text("version", &self.version)
+            .opt_text("copyright", &self.copyright)
+            .opt_text("license", &self.license)
+            .opt_text("generationTool", &self.generation_tool)
+            .opt_text("generationDateAndTime", &self.generation_date_and_time)
+            .text(
+                "variableNamingConvention",
+                self.variable_naming_convention.as_str(),
+            )
+            .opt_show("numberOfEventIndicators", self.number_of_event_indicators);
+        out.open("fmiModelDescription", root);
+
+        if let Some(me) = &self.model_exchange {
+            write_model_exchange(&mut out, me);
+        }
+        if let Some(cs) = &self.co_simulation {
+            write_co_simulation(&mut out, cs);
+        }
+        if !self.unit_definitions.is_empty() {
+            out.open("UnitDefinitions", Attrs::default());
+            for unit in &self.unit_definitions {
+                write_unit(&mut out, unit);
+            }
+            out.close("UnitDefinitions");
+        }
+        if !self.type_definitions.is_empty() {
+            out.open("TypeDefinitions", Attrs::default());
+            for simple_type in &self.type_definitions {
+                write_simple_type(&mut out, simple_type);
+            }
+            out.close("TypeDefinitions");
+        }
+        if !self.log_categories.is_empty() {
+            out.open("LogCategories", Attrs::default());
+            for category in &self.log_categories {
+                out.empty(
+                    "Category",
+                    Attrs::default()
+                        .text("name", &category.name)
+                        .opt_text("description", &category.description),
+                );
+            }
+            out.close("LogCategories");
+        }
+        if let Some(de) = &self.default_experiment {
+            out.empty(
+                "DefaultExperiment",
+                Attrs::default()
+                    .opt_real("startTime", de.start_time)
+                    .opt_real("stopTime", de.stop_time)
+                    .opt_real("tolerance", de.tolerance)
+                    .opt_real("stepSize", de.step_size),
+            );
+        }
+        if self.model_variables.is_empty() {
+            out.empty("ModelVariables", Attrs::default());
+        } else {
+            out.open("ModelVariables", Attrs::default());
+            for variable in &self.model_variables {
+                write_variable(&mut out, variable);
+            }
+            out.close("ModelVariables");
+        }
+        write_model_structure(&mut out, &self.model_structure);
+        out.close("fmiModelDescription");
+        out.text
+    }
+}
+
+fn write_model_exchange(out: &mut Out, me: &ModelExchange) {
+    out.empty(
+        "ModelExchange",
+        Attrs::default()
+            .text("modelIdentifier", &me.model_identifier)
+            .show("needsExecutionTool", me.needs_execution_tool)
+            .show(
+                "completedIntegratorStepNotNeeded",
+                me.completed_integrator_step_not_needed,
+            )
+            .show(
+                "canBeInstantiatedOnlyOncePerProcess",
+                me.can_be_instantiated_only_once_per_process,
+            )
+            .show(
+                "canNotUseMemoryManagementFunctions",
+                me.can_not_use_memory_management_functions,
+            )
+            .show("canGetAndSetFMUstate", me.can_get_and_set_fmu_state)
+            .show("canSerializeFMUstate", me.can_serialize_fmu_state)
+            .show(
+                "providesDirectionalDerivative",
+                me.provides_directional_derivative,
+            ),
+    );
+}
+
+fn write_co_simulation(out: &mut Out, cs: &CoSimulation) {
+    out.empty(
+        "CoSimulation",
+        Attrs::default()
+            .text("modelIdentifier", &cs.model_identifier)
+            .show("needsExecutionTool", cs.needs_execution_tool)
+            .show(
+                "canHandleVariableCommunicationStepSize",
+                cs.can_handle_variable_communication_step_size,
+            )
+            .show("canInterpolateInputs", cs.can_interpolate_inputs)
+            .show("maxOutputDerivativeOrder", cs.max_output_derivative_order)
+            .show("canRunAsynchronuously", cs.can_run_asynchronuously)
+            .show(
+                "canBeInstantiatedOnlyOncePerProcess",
+                cs.can_be_instantiated_only_once_per_process,
+            )
+            .show(
+                "canNotUseMemoryManagementFunctions",
+                cs.can_not_use_memory_management_functions,
+            )
+            .show("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state)
+            .show("canSerializeFMUstate", cs.can_serialize_fmu_state)
+            .show(
+                "providesDirectionalDerivative",
+                cs.provides_directional_derivative,
+            ),
+    );
+}
+
+fn write_unit(out: &mut Out, unit: &Unit) {
+    let attrs = Attrs::default().text("name", &unit.name);
+    if unit.base_unit.is_none() && unit.display_units.is_empty() {
+        out.empty("Unit", attrs);
+        return;
+    }
+    out.open("Unit", attrs);
+    if let Some(b) = &unit.base_unit {
+        // Exponents of 0, factor 1 and offset 0 are the defaults; omit them like other tools do.
+        let exponent = |name: &'static str, value: i32, attrs: Attrs| {
+            if value != 0 {
+                attrs.show(name, value)
+            } else {
+                attrs
+            }
+        };
+        let mut attrs = Attrs::default();
+        attrs = exponent("kg", b.kg, attrs);
+        attrs = exponent("m", b.m, attrs);
+        attrs = exponent("s", b.s, attrs);
+        attrs = exponent("A", b.a, attrs);
+        attrs = exponent("K", b.k, attrs);
+        attrs = exponent("mol", b.mol, attrs);
+        attrs = exponent("cd", b.cd, attrs);
+        attrs = exponent("rad", b.rad, attrs);
+        if b.factor.to_bits() != 1.0f64.to_bits() {
+            attrs = attrs.real("factor", b.factor);
+        }
+        if b.offset.to_bits() != 0.0f64.to_bits() {
+            attrs = attrs.real("offset", b.offset);
+        }
+        out.empty("BaseUnit", attrs);
+    }
+    for d in &unit.display_units {
+        let mut attrs = Attrs::default().text("name", &d.name);
+        if d.factor.to_bits() != 1.0f64.to_bits() {
+            attrs = attrs.real("factor", d.factor);
+        }
+        if d.offset.to_bits() != 0.0f64.to_bits() {
+            attrs = attrs.real("offset", d.offset);
+        }
+        out.empty("DisplayUnit", attrs);
+    }
+    out.close("Unit");
+}
+
+fn real_type_attrs(t: &RealType) -> Attrs {
+    Attrs::default()
+        .opt_text("quantity", &t.quantity)
+        .opt_text("unit", &t.unit)
+        .opt_text("displayUnit", &t.display_unit)
+        .opt_show("relativeQuantity", t.relative_quantity)
+        .opt_real("min", t.min)
+        .opt_real("max", t.max)
+        .opt_real("nominal", t.nominal)
+        .opt_show("unbounded", t.unbounded)
+}
+
+fn write_simple_type(out: &mut Out, t: &SimpleType) {
+    out.open(
+        "SimpleType",
+        Attrs::default()
+            .text("name", &t.name)
+            .opt_text("description", &t.description),
+    );
+    match &t.kind {
+        SimpleTypeKind::Real(r) => out.empty("Real", real_type_attrs(r)),
+        SimpleTypeKind::Integer(i) => out.empty(
+            "Integer",
+            Attrs::default()
+                .opt_text("quantity", &i.quantity)
+                .opt_show("min", i.min)
+                .opt_show("max", i.max),
+        ),
+        SimpleTypeKind::Boolean => out.empty("Boolean", Attrs::default()),
+        SimpleTypeKind::String => out.empty("String", Attrs::default()),
+        SimpleTypeKind::Enumeration(e) => {
+            out.open(
+                "Enumeration",
+                Attrs::default().opt_text("quantity", &e.quantity),
+            );
+            for item in &e.items {
+                out.empty(
+                    "Item",
+                    Attrs::default()
+                        .text("name", &item.name)
+                        .show("value", item.value)
+                        .opt_text("description", &item.description),
+                );
+            }
+            out.close("Enumeration");
+        }
+    }
+    out.close("SimpleType");
+}
+
+fn write_variable(out: &mut Out, v: &ScalarVariable) {
+    out.open(
+        "ScalarVariable",
+        Attrs::default()
+            .text("name", &v.name)
+            .show("valueReference", v.value_reference)
+            .opt_text("description", &v.description)
+            .text("causality", v.causality.as_str())
+            .text("variability", v.variability.as_str())
+            .opt_show("initial", v.initial)
+            .opt_show(
+                "canHandleMultipleSetPerTimeInstant",
+                v.can_handle_multiple_set_per_time_instant,
+            ),
+    );
+    match &v.value {
+        VariableValue::Real(r) => out.empty(
+            "Real",
+            Attrs::default()
+                .opt_text("declaredType", &r.declared_type)
+                .opt_text("quantity", &r.quantity)
+                .opt_text("unit", &r.unit)
+                .opt_text("displayUnit", &r.display_unit)
+                .opt_show("relativeQuantity", r.relative_quantity)
+                .opt_real("min", r.min)
+                .opt_real("max", r.max)
+                .opt_real("nominal", r.nominal)
+                .opt_show("unbounded", r.unbounded)
+                .opt_real("start", r.start)
+                .opt_show("derivative", r.derivative)
+                .opt_show("reinit", r.reinit),
+        ),
+        VariableValue::Integer(i) => out.empty(
+            "Integer",
+            Attrs::default()
+                .opt_text("declaredType", &i.declared_type)
+                .opt_text("quantity", &i.quantity)
+                .opt_show("min", i.min)
+                .opt_show("max", i.max)
+                .opt_show("start", i.start),
+        ),
+        VariableValue::Boolean(b) => out.empty(
+            "Boolean",
+            Attrs::default()
+                .opt_text("declaredType", &b.declared_type)
+                .opt_show("start", b.start),
+        ),
+        VariableValue::String(s) => out.empty(
+            "String",
+            Attrs::default()
+                .opt_text("declaredType", &s.declared_type)
+                .opt_text("start", &s.start),
+        ),
+        VariableValue::Enumeration(e) => out.empty(
+            "Enumeration",
+            Attrs::default()
+                .text("declaredType", &e.declared_type)
+                .opt_text("quantity", &e.quantity)
+                .opt_show("min", e.min)
+                .opt_show("max", e.max)
+                .opt_show("start", e.start),
+        ),
+    }
+    out.close("ScalarVariable");
+}
+
+fn write_unknowns(out: &mut Out, list_name: &str, unknowns: &[Unknown]) {
+    if unknowns.is_empty() {
+        return;
+    }
+    out.open(list_name, Attrs::default());
+    for u in unknowns {
+        let mut attrs = Attrs::default().show("index", u.index);
+        if let Some(deps) = &u.dependencies {
+            attrs = attrs.text("dependencies", &join(deps));
+        }
+        if let Some(kinds) = &u.dependencies_kind {
+            attrs = attrs.text("dependenciesKind", &join(kinds));
+        }
+        out.empty("Unknown", attrs);
+    }
+    out.close(list_name);
+}
+
+fn write_model_structure(out: &mut Out, ms: &ModelStructure) {
+    if ms.outputs.is_empty() && ms.derivatives.is_empty() && ms.initial_unknowns.is_empty() {
+        out.empty("ModelStructure", Attrs::default());
+        return;
+    }
+    out.open("ModelStructure", Attrs::default());
+    write_unknowns(out, "Outputs", &ms.outputs);
+    write_unknowns(out, "Derivatives", &ms.derivatives);
+    write_unknowns(out, "InitialUnknowns", &ms.initial_unknowns);
+    out.close("ModelStructure");
+}
