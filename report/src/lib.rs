@@ -1,1 +1,13 @@
-//! report (placeholder: being written).
+//! `report`: the paper's PMSM simulation study (Zheng et al., Entropy 2021, section 4)
+//! regenerated as SVG figures and Markdown/HTML tables, each number side by side with the
+//! paper's printed value.
+//!
+//! * [`plot`]: figure descriptions (line charts, stacked panels, region maps) rendered to SVG.
+//! * [`table`]: tables rendered as Markdown and HTML from the same cells.
+//! * [`error`]: the crate's typed error.
+
+pub mod error;
+pub mod plot;
+pub mod table;
+
+pub use error::{ReportError, Result};
