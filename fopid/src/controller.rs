@@ -2,11 +2,27 @@
 //!
 //! CONTRACT (owned by the core-numerics helper): `FopidParams` (+ `validate`, `eval`),
 //! `OutputLimits`, `ControllerConfig`, `DiscreteFopid::{new, step, reset, output}`.
+//!
+//! The discrete controller realises s^−λ as (1/s)·s^(1−λ): the fractional operator s^(1−λ)
+//! (order in (−1, 1)) followed by an exact trapezoidal integrator, so a constant error makes the
+//! output ramp without bound (true integral action) whatever the approximation of s^(1−λ).
+//! s^μ is a [`FractionalOperator`] of order μ.
+//!
+//! # Anti-windup
+//! With [`OutputLimits`], the output is clamped and the integrator uses *conditional
+//! integration* (clamping): on a sample where the unclamped output lies beyond a limit and the
+//! integrator update would push it further out, the integrator keeps its previous value. It
+//! needs no extra tuning constant (back-calculation needs a tracking time constant that the
+//! paper does not give), and because the integrator is the last stage of the integral path,
+//! freezing it holds the whole integral term exactly, so the output leaves saturation as soon
+//! as the error changes sign.
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
-use crate::{Approximation, Result};
+use crate::error::{finite, positive};
+use crate::fractional::FractionalOperator;
+use crate::{Approximation, Error, Result};
 
 /// Gains and orders of C(s) = Kp (1 + Ki s^−λ + Kd s^μ).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -21,11 +37,33 @@ pub struct FopidParams {
 impl FopidParams {
     /// Finite gains, Kp > 0, Ki ≥ 0, Kd ≥ 0, λ and μ in (0, 2).
     pub fn validate(&self) -> Result<()> {
-        todo!()
+        positive("Kp", self.kp)?;
+        non_negative("Ki", self.ki)?;
+        non_negative("Kd", self.kd)?;
+        crate::error::in_open_range("lambda", self.lambda, 0.0, 2.0, "in (0, 2)")?;
+        crate::error::in_open_range("mu", self.mu, 0.0, 2.0, "in (0, 2)")?;
+        Ok(())
     }
+
     /// C(s) at a complex s (principal branch of s^α).
     pub fn eval(&self, s: Complex64) -> Complex64 {
-        todo!("{s}")
+        Complex64::new(self.kp, 0.0)
+            * (Complex64::new(1.0, 0.0)
+                + s.powf(-self.lambda) * self.ki
+                + s.powf(self.mu) * self.kd)
+    }
+}
+
+fn non_negative(name: &'static str, value: f64) -> Result<f64> {
+    finite(name, value)?;
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::OutOfRange {
+            name,
+            value,
+            expected: ">= 0",
+        })
     }
 }
 
@@ -34,6 +72,21 @@ impl FopidParams {
 pub struct OutputLimits {
     pub min: f64,
     pub max: f64,
+}
+
+impl OutputLimits {
+    /// Finite, min < max.
+    pub fn validate(&self) -> Result<()> {
+        finite("output limit min", self.min)?;
+        finite("output limit max", self.max)?;
+        if self.min >= self.max {
+            return Err(Error::InvalidArgument(format!(
+                "output limits must satisfy min < max, got min = {}, max = {}",
+                self.min, self.max
+            )));
+        }
+        Ok(())
+    }
 }
 
 /// Everything the discrete controller needs.
@@ -46,25 +99,114 @@ pub struct ControllerConfig {
     pub limits: Option<OutputLimits>,
 }
 
+impl ControllerConfig {
+    /// Validates gains and orders, Ts > 0 finite, the approximation and the limits.
+    pub fn validate(&self) -> Result<()> {
+        self.params.validate()?;
+        positive("sample period Ts", self.ts)?;
+        self.approximation.validate()?;
+        if let Some(limits) = self.limits {
+            limits.validate()?;
+        }
+        Ok(())
+    }
+}
+
 /// The discrete FOPID: error in, control out, one call per sample.
+///
+/// `step` is allocation-free and costs O(sections) with Oustaloup, O(memory) with
+/// Grünwald–Letnikov.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DiscreteFopid {
-    // owned by the core-numerics helper
+    config: ControllerConfig,
+    /// s^(1−λ) in front of the integrator.
+    integral_fraction: FractionalOperator,
+    /// s^μ.
+    derivative: FractionalOperator,
+    /// Trapezoidal integrator: its input at the previous sample and its output.
+    integrator_input: f64,
+    integrator: f64,
+    output: f64,
 }
 
 impl DiscreteFopid {
     pub fn new(config: ControllerConfig) -> Result<Self> {
-        todo!("{config:?}")
+        config.validate()?;
+        let p = config.params;
+        Ok(DiscreteFopid {
+            integral_fraction: FractionalOperator::new(
+                1.0 - p.lambda,
+                config.ts,
+                config.approximation,
+            )?,
+            derivative: FractionalOperator::new(p.mu, config.ts, config.approximation)?,
+            config,
+            integrator_input: 0.0,
+            integrator: 0.0,
+            output: 0.0,
+        })
     }
+
     /// One sample: error e_k = r_k − y_k in, control u_k out.
+    ///
+    /// A non-finite error is treated as 0 for the internal states (so one bad sample cannot
+    /// poison the filters forever) and the previous output is held.
     pub fn step(&mut self, error: f64) -> f64 {
-        todo!("{error}")
+        if !error.is_finite() {
+            // Keep the states consistent: feed zero, but report the held output.
+            let held = self.output;
+            self.step(0.0);
+            self.output = held;
+            return held;
+        }
+        let p = self.config.params;
+        let frac = self.integral_fraction.step(error);
+        let deriv = self.derivative.step(error);
+        let candidate = self.integrator + 0.5 * self.config.ts * (frac + self.integrator_input);
+        self.integrator_input = frac;
+        let law = |integral: f64| p.kp * (error + p.ki * integral + p.kd * deriv);
+        let mut u = law(candidate);
+        match self.config.limits {
+            None => self.integrator = candidate,
+            Some(OutputLimits { min, max }) => {
+                let winding_up = (u > max && candidate > self.integrator)
+                    || (u < min && candidate < self.integrator);
+                if winding_up {
+                    u = law(self.integrator);
+                } else {
+                    self.integrator = candidate;
+                }
+                u = u.clamp(min, max);
+            }
+        }
+        // Overflow of the unclamped law (huge errors): keep the last finite output.
+        if u.is_finite() {
+            self.output = u;
+        }
+        self.output
     }
+
     /// Last output.
     pub fn output(&self) -> f64 {
-        todo!()
+        self.output
     }
+
+    /// Back to rest: all past errors zero, output zero.
     pub fn reset(&mut self) {
-        todo!()
+        self.integral_fraction.reset();
+        self.derivative.reset();
+        self.integrator_input = 0.0;
+        self.integrator = 0.0;
+        self.output = 0.0;
+    }
+
+    /// The configuration this controller was built from.
+    pub fn config(&self) -> ControllerConfig {
+        self.config
+    }
+
+    /// Present value of the integrator (the state held by anti-windup).
+    pub fn integral_state(&self) -> f64 {
+        self.integrator
     }
 }

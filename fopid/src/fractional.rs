@@ -4,35 +4,389 @@
 //!
 //! CONTRACT (owned by the core-numerics helper): `Approximation` (with documented `Default`) and
 //! `FractionalOperator::{new, step, reset}`.
+//!
+//! # Splitting
+//! α = n + f with n = trunc(α) (towards zero) and f in (−1, 1). The integer part is exact in the
+//! discrete sense: each 1/s is a trapezoidal (Tustin) integrator, whose frequency response has
+//! no phase error at all (only a magnitude factor (ωTs/2)/tan(ωTs/2), 0.007 dB at 1000 rad/s
+//! for Ts = 1e-4), and each s is a backward difference (1 − z⁻¹)/Ts (Tustin's differentiator has
+//! a pole at z = −1 and rings forever). The controller never needs that differentiator, since
+//! the paper's μ is in (0, 1).
+//!
+//! # Oustaloup
+//! 2N+1 first-order sections (s + ω'_k)/(s + ω_k), k = −N…N, with
+//! ω'_k = ωb (ωh/ωb)^((k+N+(1−f)/2)/(2N+1)), ω_k = ωb (ωh/ωb)^((k+N+(1+f)/2)/(2N+1)) and gain
+//! ωh^f (`order` is N, so there are 2N+1 sections). Each section is discretised by the bilinear
+//! transform prewarped at [`PREWARP_RAD_S`] (the servo's crossover region), so the discrete
+//! response equals the continuous filter's at a slightly warped frequency (0.08 % at 1000 rad/s
+//! for Ts = 1e-4) and the phase stays flat. Poles above the Nyquist frequency map to the
+//! negative real axis inside the unit circle: stable, and their ringing decays within a few
+//! samples. The sections run as a cascade; never multiplied out.
+//!
+//! # Grünwald–Letnikov
+//! y_k = Ts^−f Σ_{j<memory} w_j x_{k−j}, w_0 = 1, w_j = w_{j−1}(1 − (f+1)/j): an FIR of
+//! `memory` taps, O(memory) per sample, exact at the start while k < memory. Its frequency
+//! response is that of the backward difference raised to f, so its phase lags by fωTs/2.
+//!
+//! # Accuracy of the defaults (discrete response at Ts = 1e-4 s vs the analytic (jω)^α)
+//! Maximum over ω in [1, 1000] rad/s and α on a grid of step 0.01 (checked by the test
+//! `numerics_fractional`):
+//!
+//! | approximation | α range | max magnitude error | max phase error |
+//! |---|---|---|---|
+//! | Oustaloup, [`Approximation::default`] (ωb 1e-2, ωh 1e5, N 5) | (−2, 1) | 0.012 dB | 0.08° |
+//! | Oustaloup default | [1, 2) (backward-difference s) | 0.012 dB | 2.95° |
+//! | GL, memory [`DEFAULT_GL_MEMORY`] = 10 000 (1 s at 1e-4) | (−2, 1) | 1.1 dB | 9.5° |
+//! | GL default | [1, 2) | 0.4 dB | 3.2° |
+//!
+//! (The GL rows are dominated by the truncated memory at the low end of the band, below about
+//! 10/(memory·Ts) rad/s, and by the half-sample lag at the top; over [10, 1000] rad/s it is far
+//! better: see the README.)
 
+use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
-use crate::Result;
+use crate::error::{finite, in_open_range, positive};
+use crate::{Error, Result};
+
+/// Frequency (rad/s) at which the bilinear transform of the Oustaloup sections is prewarped, i.e.
+/// exact: the middle of the servo's crossover range 35–70 rad/s. Used when ωp·Ts < 1; for coarser
+/// sampling the prewarp frequency is 1/Ts.
+pub const PREWARP_RAD_S: f64 = 50.0;
+
+/// Default memory (samples) of Grünwald–Letnikov: 1 s at Ts = 1e-4 s.
+pub const DEFAULT_GL_MEMORY: usize = 10_000;
+
+/// Largest accepted Oustaloup order N (2N+1 sections).
+pub const MAX_OUSTALOUP_ORDER: usize = 100;
+
+/// Largest accepted Grünwald–Letnikov memory (samples).
+pub const MAX_GL_MEMORY: usize = 10_000_000;
 
 /// Which approximation of s^α to use, and its settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Approximation {
     /// Oustaloup's recursive filter with 2N+1 zero/pole pairs on [wb, wh] rad/s, discretised.
+    /// `order` is N.
     Oustaloup { wb: f64, wh: f64, order: usize },
     /// Grünwald–Letnikov with a memory of `memory` samples.
     GrunwaldLetnikov { memory: usize },
 }
 
+impl Default for Approximation {
+    /// Oustaloup on [1e-2, 1e5] rad/s with N = 5 (11 sections): with the paper's controllers at
+    /// Ts = 1e-4 s the sampled closed loop follows the exact continuous step response within
+    /// 0.5 % (see the module docs for the operator's own error bounds).
+    fn default() -> Self {
+        Approximation::Oustaloup {
+            wb: 1.0e-2,
+            wh: 1.0e5,
+            order: 5,
+        }
+    }
+}
+
+impl Approximation {
+    /// Grünwald–Letnikov with [`DEFAULT_GL_MEMORY`].
+    pub fn default_grunwald_letnikov() -> Self {
+        Approximation::GrunwaldLetnikov {
+            memory: DEFAULT_GL_MEMORY,
+        }
+    }
+
+    /// Checks the settings: 0 < wb < wh finite, 1 ≤ order ≤ [`MAX_OUSTALOUP_ORDER`],
+    /// 1 ≤ memory ≤ [`MAX_GL_MEMORY`].
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Approximation::Oustaloup { wb, wh, order } => {
+                positive("Oustaloup wb", wb)?;
+                positive("Oustaloup wh", wh)?;
+                if wb >= wh {
+                    return Err(Error::InvalidArgument(format!(
+                        "Oustaloup band must satisfy wb < wh, got wb = {wb}, wh = {wh}"
+                    )));
+                }
+                if !(1..=MAX_OUSTALOUP_ORDER).contains(&order) {
+                    return Err(Error::OutOfRange {
+                        name: "Oustaloup order",
+                        value: order as f64,
+                        expected: "an integer in 1..=100",
+                    });
+                }
+            }
+            Approximation::GrunwaldLetnikov { memory } => {
+                if !(1..=MAX_GL_MEMORY).contains(&memory) {
+                    return Err(Error::OutOfRange {
+                        name: "Grünwald–Letnikov memory",
+                        value: memory as f64,
+                        expected: "an integer in 1..=10000000",
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// y_k = b0 x_k + b1 x_{k−1} − a1 y_{k−1}, transposed direct form II.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct FirstOrderSection {
+    b0: f64,
+    b1: f64,
+    a1: f64,
+    state: f64,
+}
+
+impl FirstOrderSection {
+    #[inline]
+    fn step(&mut self, x: f64) -> f64 {
+        let y = self.b0 * x + self.state;
+        self.state = self.b1 * x - self.a1 * y;
+        y
+    }
+
+    fn response(&self, zinv: Complex64) -> Complex64 {
+        (zinv * self.b1 + self.b0) / (zinv * self.a1 + 1.0)
+    }
+}
+
+/// One exact integer-order stage.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+enum IntegerStage {
+    /// Trapezoidal integrator y_k = y_{k−1} + Ts/2 (x_k + x_{k−1}).
+    Integrator { prev_x: f64, y: f64 },
+    /// Backward difference y_k = (x_k − x_{k−1})/Ts.
+    Differentiator { prev_x: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+enum FractionalPart {
+    /// f = 0.
+    Identity,
+    Oustaloup {
+        gain: f64,
+        sections: Vec<FirstOrderSection>,
+    },
+    GrunwaldLetnikov {
+        /// Ts^−f w_j.
+        weights: Vec<f64>,
+        /// Ring buffer of the last `weights.len()` inputs; `head` is where x_k goes.
+        history: Vec<f64>,
+        head: usize,
+    },
+}
+
 /// A discrete-time s^α operating at sample period `ts`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FractionalOperator {
-    // owned by the core-numerics helper
+    alpha: f64,
+    ts: f64,
+    approximation: Approximation,
+    integer: Vec<IntegerStage>,
+    fractional: FractionalPart,
 }
 
 impl FractionalOperator {
+    /// s^α at sample period `ts` (s): α finite in (−2, 2), ts > 0 finite, valid `approx`.
     pub fn new(alpha: f64, ts: f64, approx: Approximation) -> Result<Self> {
-        todo!("{alpha} {ts} {approx:?}")
+        in_open_range("fractional order alpha", alpha, -2.0, 2.0, "in (-2, 2)")?;
+        positive("sample period Ts", ts)?;
+        approx.validate()?;
+        let n = alpha.trunc();
+        let f = alpha - n;
+        let integer = (0..n.abs() as usize)
+            .map(|_| {
+                if n < 0.0 {
+                    IntegerStage::Integrator {
+                        prev_x: 0.0,
+                        y: 0.0,
+                    }
+                } else {
+                    IntegerStage::Differentiator { prev_x: 0.0 }
+                }
+            })
+            .collect();
+        let fractional = if f == 0.0 {
+            FractionalPart::Identity
+        } else {
+            match approx {
+                Approximation::Oustaloup { wb, wh, order } => oustaloup(f, ts, wb, wh, order)?,
+                Approximation::GrunwaldLetnikov { memory } => {
+                    let scale = ts.powf(-f);
+                    let mut weights = Vec::with_capacity(memory);
+                    let mut w = 1.0;
+                    for j in 0..memory {
+                        if j > 0 {
+                            w *= 1.0 - (f + 1.0) / j as f64;
+                        }
+                        weights.push(w * scale);
+                    }
+                    finite_all("Grünwald–Letnikov weight", &weights)?;
+                    FractionalPart::GrunwaldLetnikov {
+                        history: vec![0.0; memory],
+                        weights,
+                        head: 0,
+                    }
+                }
+            }
+        };
+        Ok(FractionalOperator {
+            alpha,
+            ts,
+            approximation: approx,
+            integer,
+            fractional,
+        })
     }
-    /// One sample: input x_k, returns y_k.
+
+    /// One sample: input x_k, returns y_k. Allocation-free; O(sections) for Oustaloup and
+    /// O(memory) for Grünwald–Letnikov.
     pub fn step(&mut self, x: f64) -> f64 {
-        todo!("{x}")
+        let mut v = match &mut self.fractional {
+            FractionalPart::Identity => x,
+            FractionalPart::Oustaloup { gain, sections } => {
+                let mut v = x * *gain;
+                for s in sections.iter_mut() {
+                    v = s.step(v);
+                }
+                v
+            }
+            FractionalPart::GrunwaldLetnikov {
+                weights,
+                history,
+                head,
+            } => {
+                let len = history.len();
+                history[*head] = x;
+                // x_{k−j} sits at head − j (mod len): newest run 0..=head reversed, then the
+                // older run head+1..len reversed; two contiguous zips, no modulo in the loop.
+                let (newer, older) = history.split_at(*head + 1);
+                let (w_newer, w_older) = weights.split_at(newer.len());
+                let mut acc = 0.0;
+                for (w, h) in w_newer.iter().zip(newer.iter().rev()) {
+                    acc += w * h;
+                }
+                for (w, h) in w_older.iter().zip(older.iter().rev()) {
+                    acc += w * h;
+                }
+                *head = if *head + 1 == len { 0 } else { *head + 1 };
+                acc
+            }
+        };
+        for stage in self.integer.iter_mut() {
+            v = match stage {
+                IntegerStage::Integrator { prev_x, y } => {
+                    *y += 0.5 * self.ts * (v + *prev_x);
+                    *prev_x = v;
+                    *y
+                }
+                IntegerStage::Differentiator { prev_x } => {
+                    let d = (v - *prev_x) / self.ts;
+                    *prev_x = v;
+                    d
+                }
+            };
+        }
+        v
     }
+
+    /// Back to rest (all past inputs zero).
     pub fn reset(&mut self) {
-        todo!()
+        match &mut self.fractional {
+            FractionalPart::Identity => {}
+            FractionalPart::Oustaloup { sections, .. } => {
+                sections.iter_mut().for_each(|s| s.state = 0.0)
+            }
+            FractionalPart::GrunwaldLetnikov { history, head, .. } => {
+                history.iter_mut().for_each(|h| *h = 0.0);
+                *head = 0;
+            }
+        }
+        for stage in self.integer.iter_mut() {
+            *stage = match stage {
+                IntegerStage::Integrator { .. } => IntegerStage::Integrator {
+                    prev_x: 0.0,
+                    y: 0.0,
+                },
+                IntegerStage::Differentiator { .. } => IntegerStage::Differentiator { prev_x: 0.0 },
+            };
+        }
     }
+
+    /// The order α.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+
+    /// The sample period Ts (s).
+    pub fn ts(&self) -> f64 {
+        self.ts
+    }
+
+    /// The approximation in use.
+    pub fn approximation(&self) -> Approximation {
+        self.approximation
+    }
+
+    /// Frequency response of the discrete operator, H(e^{jωTs}), at ω rad/s (0 < ω < π/Ts).
+    pub fn freq_response(&self, w: f64) -> Complex64 {
+        let zinv = Complex64::from_polar(1.0, -w * self.ts);
+        let mut h = match &self.fractional {
+            FractionalPart::Identity => Complex64::new(1.0, 0.0),
+            FractionalPart::Oustaloup { gain, sections } => sections
+                .iter()
+                .fold(Complex64::new(*gain, 0.0), |acc, s| acc * s.response(zinv)),
+            FractionalPart::GrunwaldLetnikov { weights, .. } => {
+                // Horner in z⁻¹ from the oldest tap.
+                weights
+                    .iter()
+                    .rev()
+                    .fold(Complex64::new(0.0, 0.0), |acc, &wj| acc * zinv + wj)
+            }
+        };
+        for stage in &self.integer {
+            h *= match stage {
+                IntegerStage::Integrator { .. } => (zinv + 1.0) / (-zinv + 1.0) * (0.5 * self.ts),
+                IntegerStage::Differentiator { .. } => (-zinv + 1.0) / self.ts,
+            };
+        }
+        h
+    }
+}
+
+fn finite_all(name: &'static str, values: &[f64]) -> Result<()> {
+    values.iter().try_for_each(|&v| finite(name, v).map(|_| ()))
+}
+
+/// The 2N+1 bilinear-discretised Oustaloup sections for s^f, f in (−1, 1).
+fn oustaloup(f: f64, ts: f64, wb: f64, wh: f64, order: usize) -> Result<FractionalPart> {
+    let n = order as f64;
+    let count = 2.0 * n + 1.0;
+    let ratio = wh / wb;
+    let wp = if PREWARP_RAD_S * ts < 1.0 {
+        PREWARP_RAD_S
+    } else {
+        1.0 / ts
+    };
+    // s → c (z − 1)/(z + 1), exact at ωp.
+    let c = wp / (0.5 * wp * ts).tan();
+    let mut sections = Vec::with_capacity(2 * order + 1);
+    for i in 0..(2 * order + 1) {
+        let k = i as f64 - n;
+        let zero = wb * ratio.powf((k + n + 0.5 * (1.0 - f)) / count);
+        let pole = wb * ratio.powf((k + n + 0.5 * (1.0 + f)) / count);
+        let d = c + pole;
+        sections.push(FirstOrderSection {
+            b0: (c + zero) / d,
+            b1: (zero - c) / d,
+            a1: (pole - c) / d,
+            state: 0.0,
+        });
+    }
+    let gain = wh.powf(f);
+    finite("Oustaloup gain wh^alpha", gain)?;
+    for s in &sections {
+        finite_all("Oustaloup section coefficient", &[s.b0, s.b1, s.a1])?;
+    }
+    Ok(FractionalPart::Oustaloup { gain, sections })
 }
