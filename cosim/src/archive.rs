@@ -1,0 +1,116 @@
+//! Safe extraction of zip archives (FMUs and SSPs) into a private directory.
+//!
+//! Every entry name is checked on its raw bytes before anything is written: absolute paths
+//! (`/x`, `C:x`), backslashes, NUL bytes and any `..` component are rejected outright rather
+//! than "sanitised", because an archive that contains them is broken or hostile and silently
+//! rewriting names could load the wrong file.
+
+use std::fs;
+use std::io;
+use std::path::{Component, Path, PathBuf};
+
+/// Why an archive could not be extracted (the caller adds the archive's path).
+#[derive(Debug)]
+pub(crate) enum ExtractError {
+    /// The file is not a readable zip archive.
+    NotAnArchive(String),
+    /// An entry whose name would escape the extraction folder or is otherwise unsafe.
+    UnsafeEntry { name: String, reason: &'static str },
+    /// Reading an entry or writing it to disk failed.
+    Io(String),
+}
+
+impl std::fmt::Display for ExtractError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ExtractError::NotAnArchive(m) => write!(f, "not a valid zip archive: {m}"),
+            ExtractError::UnsafeEntry { name, reason } => {
+                write!(f, "rejected archive entry '{name}': {reason}")
+            }
+            ExtractError::Io(m) => write!(f, "cannot extract: {m}"),
+        }
+    }
+}
+
+/// Checks one raw entry name; returns the relative path to write it to.
+pub(crate) fn checked_entry_path(raw: &[u8]) -> Result<PathBuf, (String, &'static str)> {
+    let name = String::from_utf8_lossy(raw).into_owned();
+    let reject = |reason| Err((name.clone(), reason));
+    if raw.contains(&0) {
+        return reject("contains a NUL byte");
+    }
+    if raw.contains(&b'\\') {
+        return reject("contains a backslash");
+    }
+    if raw.first() == Some(&b'/') {
+        return reject("is an absolute path");
+    }
+    if raw.len() >= 2 && raw[1] == b':' && raw[0].is_ascii_alphabetic() {
+        return reject("starts with a drive letter");
+    }
+    let path = PathBuf::from(&name);
+    for component in path.components() {
+        match component {
+            Component::Normal(_) | Component::CurDir => {}
+            Component::ParentDir => return reject("contains '..' (escapes the folder)"),
+            Component::RootDir | Component::Prefix(_) => return reject("is an absolute path"),
+        }
+    }
+    Ok(path)
+}
+
+/// Extracts every entry of the archive at `archive` into `dest` (which must exist).
+pub(crate) fn extract_safely(archive: &Path, dest: &Path) -> Result<(), ExtractError> {
+    let file = fs::File::open(archive).map_err(|e| ExtractError::Io(e.to_string()))?;
+    let mut zip = zip::ZipArchive::new(io::BufReader::new(file))
+        .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
+    // Check all names first so that a hostile archive leaves nothing behind.
+    let mut paths = Vec::with_capacity(zip.len());
+    for i in 0..zip.len() {
+        let entry = zip
+            .by_index(i)
+            .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
+        let path = checked_entry_path(entry.name_raw())
+            .map_err(|(name, reason)| ExtractError::UnsafeEntry { name, reason })?;
+        paths.push((path, entry.is_dir()));
+    }
+    for (i, (relative, is_dir)) in paths.into_iter().enumerate() {
+        let target = dest.join(&relative);
+        if is_dir {
+            fs::create_dir_all(&target).map_err(|e| ExtractError::Io(e.to_string()))?;
+            continue;
+        }
+        if let Some(parent) = target.parent() {
+            fs::create_dir_all(parent).map_err(|e| ExtractError::Io(e.to_string()))?;
+        }
+        let mut entry = zip
+            .by_index(i)
+            .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
+        let mut out = fs::File::create(&target).map_err(|e| ExtractError::Io(e.to_string()))?;
+        io::copy(&mut entry, &mut out)
+            .map_err(|e| ExtractError::Io(format!("{}: {e}", relative.display())))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn entry_names_that_escape_are_rejected() {
+        assert!(checked_entry_path(b"modelDescription.xml").is_ok());
+        assert!(checked_entry_path(b"binaries/linux64/x.so").is_ok());
+        assert!(checked_entry_path(b"./resources/a").is_ok());
+        for (name, reason) in [
+            (&b"../evil"[..], "contains '..' (escapes the folder)"),
+            (b"a/../../evil", "contains '..' (escapes the folder)"),
+            (b"/abs", "is an absolute path"),
+            (b"bin\\x.so", "contains a backslash"),
+            (b"C:x", "starts with a drive letter"),
+            (b"a\0b", "contains a NUL byte"),
+        ] {
+            assert_eq!(checked_entry_path(name).unwrap_err().1, reason);
+        }
+    }
+}

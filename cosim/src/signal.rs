@@ -1,0 +1,270 @@
+//! External signals for inputs that no connection drives.
+//!
+//! Syntax (the value of `--input comp.var=SIGNAL`):
+//! * `const:V`: V at all times;
+//! * `step:T0:V0:V1`: V0 before T0, V1 from T0 on;
+//! * `csv:FILE` or `csv:FILE:linear` (also `csv:FILE:hold`, the default): a table with time in
+//!   the first column and the value in the second, comma-, semicolon- or whitespace-separated;
+//!   lines that do not start with a number (a header) and `#` comments are skipped. Piecewise
+//!   constant by default (the value of the last row at or before t); `linear` interpolates.
+//!   Before the first row the first value holds, after the last row the last value.
+//!
+//! The master evaluates a signal once per communication step, at the communication point at the
+//! *start* of the step, and holds it over the step. Time comparisons allow a relative slack of
+//! 1e-12 so that a communication point computed as t0 + k·h that lands a rounding error before a
+//! switching time still counts as "at" it.
+
+use std::path::Path;
+
+use crate::{Error, Result};
+
+/// How a table signal is evaluated between its rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    /// The value of the last row at or before t (zero-order hold).
+    Hold,
+    /// Linear between the two rows around t.
+    Linear,
+}
+
+/// A scalar signal of time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Signal {
+    Constant(f64),
+    Step {
+        time: f64,
+        before: f64,
+        after: f64,
+    },
+    Table {
+        times: Vec<f64>,
+        values: Vec<f64>,
+        interpolation: Interpolation,
+    },
+}
+
+/// Slack for "t has reached a switching time": communication points are t0 + k·h in floating
+/// point, so they can land an ulp or so before the intended instant.
+fn reached(t: f64, switch: f64) -> bool {
+    t >= switch - 1e-12 * switch.abs().max(1.0)
+}
+
+fn parse_number(spec: &str, what: &str, text: &str) -> Result<f64> {
+    text.trim().parse::<f64>().map_err(|_| Error::Signal {
+        spec: spec.to_string(),
+        message: format!("{what} '{text}' is not a number"),
+    })
+}
+
+impl Signal {
+    /// Parses a signal specification; relative CSV paths are taken relative to `base_dir`.
+    pub fn parse(spec: &str, base_dir: &Path) -> Result<Signal> {
+        let bad = |message: String| Error::Signal {
+            spec: spec.to_string(),
+            message,
+        };
+        let (kind, rest) = spec.split_once(':').ok_or_else(|| {
+            bad("expected const:V, step:T0:V0:V1 or csv:FILE[:linear|:hold]".to_string())
+        })?;
+        match kind {
+            "const" => Ok(Signal::Constant(parse_number(spec, "value", rest)?)),
+            "step" => {
+                let parts: Vec<&str> = rest.split(':').collect();
+                if parts.len() != 3 {
+                    return Err(bad(format!(
+                        "a step takes three fields T0:V0:V1, got {}",
+                        parts.len()
+                    )));
+                }
+                let time = parse_number(spec, "step time", parts[0])?;
+                if !time.is_finite() {
+                    return Err(bad(format!("step time {time} is not finite")));
+                }
+                Ok(Signal::Step {
+                    time,
+                    before: parse_number(spec, "value before the step", parts[1])?,
+                    after: parse_number(spec, "value after the step", parts[2])?,
+                })
+            }
+            "csv" => {
+                let (file, interpolation) = if let Some(f) = rest.strip_suffix(":linear") {
+                    (f, Interpolation::Linear)
+                } else if let Some(f) = rest.strip_suffix(":hold") {
+                    (f, Interpolation::Hold)
+                } else {
+                    (rest, Interpolation::Hold)
+                };
+                if file.is_empty() {
+                    return Err(bad("missing file name after csv:".to_string()));
+                }
+                let path = base_dir.join(file);
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| bad(format!("cannot read table {}: {e}", path.display())))?;
+                let (times, values) =
+                    parse_table(&text).map_err(|m| bad(format!("{}: {m}", path.display())))?;
+                Ok(Signal::Table {
+                    times,
+                    values,
+                    interpolation,
+                })
+            }
+            other => Err(bad(format!(
+                "unknown signal kind '{other}' (expected const, step or csv)"
+            ))),
+        }
+    }
+
+    /// The signal's value at time `t`.
+    pub fn value_at(&self, t: f64) -> f64 {
+        match self {
+            Signal::Constant(v) => *v,
+            Signal::Step {
+                time,
+                before,
+                after,
+            } => {
+                if reached(t, *time) {
+                    *after
+                } else {
+                    *before
+                }
+            }
+            Signal::Table {
+                times,
+                values,
+                interpolation,
+            } => {
+                // Number of rows at or before t (never 0 past the guard below).
+                let n = times.partition_point(|&ti| reached(t, ti));
+                if n == 0 {
+                    return values[0];
+                }
+                if n == times.len() {
+                    return values[n - 1];
+                }
+                match interpolation {
+                    Interpolation::Hold => values[n - 1],
+                    Interpolation::Linear => {
+                        let (t0, t1) = (times[n - 1], times[n]);
+                        let (v0, v1) = (values[n - 1], values[n]);
+                        if t1 > t0 {
+                            v0 + (v1 - v0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+                        } else {
+                            v1
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Reads (time, value) rows; times must be finite and non-decreasing, at least one row.
+fn parse_table(text: &str) -> std::result::Result<(Vec<f64>, Vec<f64>), String> {
+    let mut times = Vec::new();
+    let mut values = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut fields = line
+            .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+            .filter(|f| !f.is_empty());
+        let first = fields.next().unwrap_or("");
+        let Ok(time) = first.parse::<f64>() else {
+            if times.is_empty() && values.is_empty() {
+                continue; // a header line
+            }
+            return Err(format!(
+                "line {}: time '{first}' is not a number",
+                number + 1
+            ));
+        };
+        let second = fields
+            .next()
+            .ok_or_else(|| format!("line {}: missing the value column", number + 1))?;
+        let value = second
+            .parse::<f64>()
+            .map_err(|_| format!("line {}: value '{second}' is not a number", number + 1))?;
+        if !time.is_finite() {
+            return Err(format!("line {}: time {time} is not finite", number + 1));
+        }
+        if let Some(&last) = times.last() {
+            if time < last {
+                return Err(format!(
+                    "line {}: time {time} goes back before {last}",
+                    number + 1
+                ));
+            }
+        }
+        times.push(time);
+        values.push(value);
+    }
+    if times.is_empty() {
+        return Err("the table has no rows".to_string());
+    }
+    Ok((times, values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_and_step() {
+        let dir = Path::new(".");
+        assert_eq!(Signal::parse("const:2.5", dir).unwrap().value_at(7.0), 2.5);
+        let s = Signal::parse("step:0.5:1:3", dir).unwrap();
+        assert_eq!(s.value_at(0.0), 1.0);
+        assert_eq!(s.value_at(0.499), 1.0);
+        assert_eq!(s.value_at(0.5), 3.0);
+        // 5000 steps of 1e-4 accumulate to slightly less than 0.5 in floating point.
+        let t = (0..5000).fold(0.0, |t, _| t + 1e-4);
+        assert!(t != 0.5);
+        assert_eq!(s.value_at(t), 3.0);
+    }
+
+    #[test]
+    fn malformed_specs_are_rejected_with_the_spec_named() {
+        let dir = Path::new(".");
+        for spec in [
+            "",
+            "const",
+            "const:x",
+            "step:1:2",
+            "ramp:1",
+            "step:a:1:2",
+            "csv:",
+        ] {
+            let err = Signal::parse(spec, dir).unwrap_err().to_string();
+            assert!(err.contains(&format!("'{spec}'")), "{err}");
+        }
+    }
+
+    #[test]
+    fn tables_hold_or_interpolate() {
+        let (times, values) = parse_table("time,value\n0,0\n1,10\n# c\n2;30\n").unwrap();
+        assert_eq!(times, vec![0.0, 1.0, 2.0]);
+        let hold = Signal::Table {
+            times: times.clone(),
+            values: values.clone(),
+            interpolation: Interpolation::Hold,
+        };
+        let linear = Signal::Table {
+            times,
+            values,
+            interpolation: Interpolation::Linear,
+        };
+        assert_eq!(hold.value_at(-1.0), 0.0);
+        assert_eq!(hold.value_at(0.5), 0.0);
+        assert_eq!(hold.value_at(1.5), 10.0);
+        assert_eq!(hold.value_at(9.0), 30.0);
+        assert_eq!(linear.value_at(0.5), 5.0);
+        assert_eq!(linear.value_at(1.25), 15.0);
+        assert_eq!(linear.value_at(9.0), 30.0);
+        assert!(parse_table("0,1\n-1,2\n").is_err());
+        assert!(parse_table("0\n").is_err());
+        assert!(parse_table("t,v\n").is_err());
+    }
+}
