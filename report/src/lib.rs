@@ -11,3 +11,6 @@ pub mod plot;
 pub mod table;
 
 pub use error::{ReportError, Result};
+pub mod loops;
+pub mod paper;
+pub mod study;
