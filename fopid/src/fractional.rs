@@ -29,19 +29,22 @@
 //! response is that of the backward difference raised to f, so its phase lags by fωTs/2.
 //!
 //! # Accuracy of the defaults (discrete response at Ts = 1e-4 s vs the analytic (jω)^α)
-//! Maximum over ω in [1, 1000] rad/s and α on a grid of step 0.01 (checked by the test
-//! `numerics_fractional`):
+//! Maximum over ω in [1, 1000] rad/s (400 log-spaced points) and α on a grid (step 0.01 for
+//! Oustaloup, 0.1 for GL), checked against these bounds by the test `numerics_fractional`:
 //!
-//! | approximation | α range | max magnitude error | max phase error |
+//! | approximation | α | max magnitude error | max phase error |
 //! |---|---|---|---|
-//! | Oustaloup, [`Approximation::default`] (ωb 1e-2, ωh 1e5, N 5) | (−2, 1) | 0.012 dB | 0.08° |
-//! | Oustaloup default | [1, 2) (backward-difference s) | 0.012 dB | 2.95° |
-//! | GL, memory [`DEFAULT_GL_MEMORY`] = 10 000 (1 s at 1e-4) | (−2, 1) | 1.1 dB | 9.5° |
-//! | GL default | [1, 2) | 0.4 dB | 3.2° |
+//! | Oustaloup, [`Approximation::default`] (ωb 1e-2, ωh 1e5, N 5) | (−2, 1) | 0.03 dB | 0.58° |
+//! | Oustaloup default, over 35–70 rad/s only | (−2, 1) | 0.021 dB | 0.16° |
+//! | Oustaloup default | [1, 2) (backward-difference s) | 0.025 dB | 3.45° |
+//! | GL, memory [`DEFAULT_GL_MEMORY`] = 10 000 (1 s at 1e-4) | (−2, 1) | 13.1 dB | 54° |
+//! | GL default | [1, 2) | 1.4 dB | 6.3° |
 //!
-//! (The GL rows are dominated by the truncated memory at the low end of the band, below about
-//! 10/(memory·Ts) rad/s, and by the half-sample lag at the top; over [10, 1000] rad/s it is far
-//! better: see the README.)
+//! Oustaloup's worst phase error sits at 1000 rad/s and comes from the band edge ωh (the top
+//! pole alone lags atan(1000/1e5) = 0.57°); inside the band it is the N = 5 ripple. GL's worst case is the
+//! truncated memory at the low end of the band for f near −1 (weights decaying like j^(−1−f));
+//! in the time domain that truncation only starts to matter after `memory` samples, so over a
+//! 1 s run with memory 10 000 GL is the full Grünwald–Letnikov sum.
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
