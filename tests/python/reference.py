@@ -229,3 +229,48 @@ def load_metrics(t, y, t_load: float, nominal: float, band_pct: float):
     outside = np.abs(y[after] - nominal) > band_pct / 100.0 * abs(nominal)
     recovery = float(t[after][outside][-1] - t_load) if np.any(outside) else 0.0
     return drop, recovery
+
+
+def oustaloup(alpha: float, wb: float, wh: float, order: int):
+    """Oustaloup's continuous approximation of s^α (−1 < α < 1) on [ωb, ωh], 2N+1 pairs:
+
+    O(s) = ωh^α Π_k (s + ω'_k)/(s + ω_k), k = −N…N,
+    ω'_k = ωb (ωh/ωb)^((k+N+(1−α)/2)/(2N+1)),  ω_k = ωb (ωh/ωb)^((k+N+(1+α)/2)/(2N+1)).
+    Returned as a function of complex s (evaluated as a product, never expanded).
+    """
+    n = int(order)
+    k = np.arange(-n, n + 1)
+    ratio = wh / wb
+    zeros = wb * ratio ** ((k + n + (1.0 - alpha) / 2.0) / (2 * n + 1))
+    poles = wb * ratio ** ((k + n + (1.0 + alpha) / 2.0) / (2 * n + 1))
+    gain = wh**alpha
+
+    def filt(s):
+        s = np.asarray(s, dtype=complex)
+        out = np.full(s.shape, gain, dtype=complex)
+        for z, p in zip(zeros, poles):
+            out *= (s + z) / (s + p)
+        return out
+
+    return filt
+
+
+def oustaloup_controller_step(controller: Fopid, times, wb, wh, order, error: float = 1.0):
+    """Exact output, for a constant error, of C with every fractional part replaced by Oustaloup.
+
+    The split follows the GUIDE: s^−λ = s^−⌈λ⌉ · s^(⌈λ⌉−λ) keeps true integral action, s^μ =
+    s^⌊μ⌋ · s^(μ−⌊μ⌋); each fractional factor (in [0, 1)) is Oustaloup's filter on [ωb, ωh].
+    The rational transform is inverted by Talbot (accurate to ~1e-9 for such functions).
+    """
+    c = controller
+    int_i = math.ceil(c.lam)
+    frac_i = oustaloup(int_i - c.lam, wb, wh, order)
+    int_d = math.floor(c.mu)
+    frac_d = oustaloup(c.mu - int_d, wb, wh, order)
+
+    def transform(s):
+        integral = c.ki * s ** (-float(int_i)) * frac_i(s)
+        derivative = c.kd * s ** float(int_d) * frac_d(s)
+        return c.kp * error * (1.0 + integral + derivative) / s
+
+    return talbot(transform, times)
