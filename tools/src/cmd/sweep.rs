@@ -1,10 +1,149 @@
-//! `fopid sweep` (placeholder: being written).
+//! `fopid sweep`: the optimal coefficient a over the design grid (paper section 3.1), and
+//! `fopid sweep merge` to join the shards of a cluster run.
 
-use clap::Args;
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::{Args, Subcommand};
+use estimation::search::SearchConfig;
+use estimation::sweep::{self, Grid, Shard, SweepConfig};
+
+/// The design grid; every axis is `start:stop:step` or comma-separated values.
+#[derive(Args, Clone)]
+pub struct GridArgs {
+    /// τ1 values (1/s) [default: 90:180:10]
+    #[arg(long, value_name = "LIST")]
+    tau1: Option<String>,
+    /// τ2 values (1/s²) [default: 6000:11000:200]
+    #[arg(long, value_name = "LIST")]
+    tau2: Option<String>,
+    /// Crossover frequencies ωc (rad/s) [default: 34:70:2]
+    #[arg(long, value_name = "LIST")]
+    wc: Option<String>,
+    /// Phase margins φm (degrees) [default: 30:60:2]
+    #[arg(long, value_name = "LIST")]
+    pm: Option<String>,
+}
+
+impl GridArgs {
+    fn grid(&self) -> anyhow::Result<Grid> {
+        let mut grid = Grid::paper();
+        let axes: [(&'static str, &Option<String>, &mut Vec<f64>); 4] = [
+            ("tau1", &self.tau1, &mut grid.tau1),
+            ("tau2", &self.tau2, &mut grid.tau2),
+            ("wc", &self.wc, &mut grid.wc),
+            ("pm", &self.pm, &mut grid.pm),
+        ];
+        for (name, text, axis) in axes {
+            if let Some(text) = text {
+                *axis = sweep::parse_list(name, text)?;
+            }
+        }
+        grid.validate()?;
+        Ok(grid)
+    }
+}
+
+/// For each design point (τ1, τ2, ωc, φm) the a in [0.001, 500] minimising the ITAE of the
+/// unit-step response of the tuned loop, to a resolution of 0.001.
+///
+/// Method: the simplified FOPID is tuned from (ωc, φm, a) by eqs. 2-4 (root with the smallest λ);
+/// loops with right-half-plane closed-loop poles (Nyquist count) are rejected. ITAE = ∫₀² t|e(t)|dt
+/// (horizon 2 s) where e(t) is computed from the exact transfer function (no approximation of
+/// s^λ) by a fixed-Talbot inverse Laplace transform with 48 nodes at 400 uniform times,
+/// integrated by the trapezoidal rule split at zero crossings with an end correction. The
+/// optimum is found by the paper's refinement: 41 log-spaced a over [0.001, 500], then
+/// repeated 5-point grids over the bracket around the best until the spacing is ≤ 0.001.
+///
+/// Output: CSV with columns tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status (status ok,
+/// no_root or unstable), rows in τ1, τ2, ωc, φm nested order, identical bytes for any thread
+/// count or sharding; written atomically.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<SweepCommand>,
+    #[command(flatten)]
+    grid: GridArgs,
+    /// Plant gain K (does not change a: Kp scales as 1/K) [default: 47979.257, eq. 29]
+    #[arg(long, default_value_t = 47979.257)]
+    k: f64,
+    /// Output CSV file
+    #[arg(long, default_value = "sweep.csv")]
+    out: PathBuf,
+    /// Compute only share I of N (I in 1..=N, as Slurm's SLURM_ARRAY_TASK_ID for --array=1-N)
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Worker threads [default: one per core]
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join shard CSVs into the full sweep (checks completeness and overlaps against the grid).
+    Merge(MergeArgs),
+}
 
 #[derive(Args)]
-pub struct SweepArgs {}
+struct MergeArgs {
+    /// Shard CSV files written by `fopid sweep --shard I/N`
+    #[arg(required = true)]
+    shards: Vec<PathBuf>,
+    /// Merged output CSV
+    #[arg(long)]
+    out: PathBuf,
+    /// The grid the shards were computed on (same options as the sweep)
+    #[command(flatten)]
+    grid: GridArgs,
+}
 
-pub fn run(_args: SweepArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`fopid sweep` is not implemented yet")
+pub fn run(args: SweepArgs) -> anyhow::Result<()> {
+    if let Some(SweepCommand::Merge(merge)) = args.command {
+        let grid = merge.grid.grid()?;
+        let paths: Vec<&std::path::Path> = merge.shards.iter().map(|p| p.as_path()).collect();
+        let text = sweep::merge(&grid, &paths)?;
+        sweep::write_atomic(&merge.out, &text)?;
+        eprintln!(
+            "merged {} shard(s), {} design points -> {}",
+            paths.len(),
+            grid.len(),
+            merge.out.display()
+        );
+        return Ok(());
+    }
+    let grid = args.grid.grid()?;
+    let shard = match &args.shard {
+        Some(text) => Shard::parse(text)?,
+        None => Shard::ALL,
+    };
+    if args.threads == Some(0) {
+        anyhow::bail!("--threads must be at least 1");
+    }
+    let config = SweepConfig {
+        grid,
+        k: args.k,
+        search: SearchConfig::default(),
+        shard,
+        threads: args.threads,
+        progress: true,
+    };
+    let points = shard.range(config.grid.len()).len();
+    let start = std::time::Instant::now();
+    let outcome = sweep::run(&config)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    sweep::write_atomic(&args.out, &sweep::to_csv(&outcome.rows))
+        .with_context(|| format!("writing the sweep to {}", args.out.display()))?;
+    let failed = outcome
+        .rows
+        .iter()
+        .filter(|r| r.optimum.status != estimation::search::Status::Ok)
+        .count();
+    eprintln!(
+        "{points} design points ({failed} without an optimum) in {elapsed:.1} s, {:.1} ITAE \
+         evaluations per point -> {}",
+        outcome.evaluations as f64 / points.max(1) as f64,
+        args.out.display()
+    );
+    Ok(())
 }

@@ -1,0 +1,506 @@
+//! The design grid of section 3.1, its sharding, the parallel sweep and the sweep CSV.
+//!
+//! Row order is deterministic: τ1 outermost, then τ2, ωc, φm (the flat index of a design point
+//! is ((i1·n2 + i2)·nw + iw)·np + ip). Shard `I/N` (I in 1..=N, matching Slurm's
+//! `SLURM_ARRAY_TASK_ID` for `--array=1-N`) is the contiguous block of flat indices
+//! [⌊(I−1)·T/N⌋, ⌊I·T/N⌋), so concatenating shards 1..N in order gives the full sweep, byte for
+//! byte. Each row depends only on its design point, so the bytes do not depend on the number
+//! of threads either.
+
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::Path;
+
+use fopid::Plant;
+use rayon::prelude::*;
+
+use crate::error::io_error;
+use crate::response::ItaeEngine;
+use crate::search::{optimal_a, Optimum, SearchConfig, Status};
+use crate::{EstimationError, Result};
+
+/// The CSV header, exactly.
+pub const CSV_HEADER: &str = "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status";
+
+/// The four axes of the design grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    pub tau1: Vec<f64>,
+    pub tau2: Vec<f64>,
+    pub wc: Vec<f64>,
+    pub pm: Vec<f64>,
+}
+
+impl Grid {
+    /// The paper's grid: τ1 = 90..180 step 10, τ2 = 6000..11000 step 200, ωc = 34..70 step 2,
+    /// φm = 30..60 step 2 (10 × 26 × 19 × 16 = 79,040 points).
+    pub fn paper() -> Self {
+        let r = |a: f64, b: f64, s: f64| range_values(a, b, s).expect("valid paper range");
+        Self {
+            tau1: r(90.0, 180.0, 10.0),
+            tau2: r(6000.0, 11000.0, 200.0),
+            wc: r(34.0, 70.0, 2.0),
+            pm: r(30.0, 60.0, 2.0),
+        }
+    }
+
+    /// Number of design points.
+    pub fn len(&self) -> usize {
+        self.tau1.len() * self.tau2.len() * self.wc.len() * self.pm.len()
+    }
+
+    /// True when some axis is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// (τ1, τ2, ωc, φm) of flat index `index`.
+    pub fn point(&self, index: usize) -> (f64, f64, f64, f64) {
+        let ip = index % self.pm.len();
+        let rest = index / self.pm.len();
+        let iw = rest % self.wc.len();
+        let rest = rest / self.wc.len();
+        let i2 = rest % self.tau2.len();
+        let i1 = rest / self.tau2.len();
+        (self.tau1[i1], self.tau2[i2], self.wc[iw], self.pm[ip])
+    }
+
+    /// Checks every axis value: τ1, τ2, ωc > 0 and φm in (0, 90) degrees.
+    pub fn validate(&self) -> Result<()> {
+        for (name, values) in [("tau1", &self.tau1), ("tau2", &self.tau2), ("wc", &self.wc)] {
+            for &v in values {
+                crate::error::check_positive(name, v)?;
+            }
+        }
+        for &v in &self.pm {
+            if !(v.is_finite() && v > 0.0 && v < 90.0) {
+                return Err(EstimationError::InvalidValue {
+                    name: "pm",
+                    value: v,
+                    expected: "a phase margin in (0, 90) degrees",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Values start, start+step, … ≤ stop (with a tolerance of 1e-9·step), rounded to 12
+/// significant digits so that 0.1-type steps print cleanly.
+fn range_values(start: f64, stop: f64, step: f64) -> Option<Vec<f64>> {
+    if !(start.is_finite() && stop.is_finite() && step.is_finite() && step > 0.0 && stop >= start) {
+        return None;
+    }
+    let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
+    if count > 1_000_000 {
+        return None;
+    }
+    Some(
+        (0..count)
+            .map(|i| round_sig(start + step * i as f64))
+            .collect(),
+    )
+}
+
+fn round_sig(v: f64) -> f64 {
+    format!("{v:.12e}").parse().unwrap_or(v)
+}
+
+/// Parses a grid axis: `start:stop:step` or comma-separated values (one value allowed).
+pub fn parse_list(name: &'static str, text: &str) -> Result<Vec<f64>> {
+    let bad = |reason: &str| EstimationError::BadList {
+        name,
+        text: text.to_string(),
+        reason: reason.to_string(),
+    };
+    let number = |s: &str| -> Result<f64> {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad(&format!("{:?} is not a finite number", s.trim())))
+    };
+    if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad("a range must be start:stop:step"));
+        }
+        let (start, stop, step) = (number(parts[0])?, number(parts[1])?, number(parts[2])?);
+        if step <= 0.0 {
+            return Err(bad("step must be > 0"));
+        }
+        if stop < start {
+            return Err(bad("stop must be ≥ start"));
+        }
+        range_values(start, stop, step).ok_or_else(|| bad("more than 1,000,000 values"))
+    } else {
+        let values = text.split(',').map(number).collect::<Result<Vec<f64>>>()?;
+        if values.is_empty() {
+            return Err(bad("no values"));
+        }
+        Ok(values)
+    }
+}
+
+/// One share of a sweep: `index` in 1..=`count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole grid.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `I/N` with 1 ≤ I ≤ N.
+    pub fn parse(text: &str) -> Result<Self> {
+        let bad = |reason: &str| EstimationError::BadShard {
+            text: text.to_string(),
+            reason: reason.to_string(),
+        };
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| bad("expected I/N, e.g. 3/8"))?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .map_err(|_| bad("I is not a whole number"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| bad("N is not a whole number"))?;
+        if count == 0 {
+            return Err(bad("N must be ≥ 1"));
+        }
+        if index == 0 || index > count {
+            return Err(bad("I must be in 1..=N (shards are numbered from 1)"));
+        }
+        Ok(Self { index, count })
+    }
+
+    /// The flat indices of this share of `total` points.
+    pub fn range(&self, total: usize) -> std::ops::Range<usize> {
+        let lo = (self.index - 1) * total / self.count;
+        let hi = self.index * total / self.count;
+        lo..hi
+    }
+}
+
+/// Everything a sweep needs.
+#[derive(Debug, Clone)]
+pub struct SweepConfig {
+    pub grid: Grid,
+    /// Plant gain K (does not affect a: Kp scales as 1/K, so C·G is unchanged).
+    pub k: f64,
+    pub search: SearchConfig,
+    pub shard: Shard,
+    /// Worker threads (None: rayon's default, one per core).
+    pub threads: Option<usize>,
+    /// Show a progress bar on stderr when it is a terminal.
+    pub progress: bool,
+}
+
+/// One CSV row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepRow {
+    pub tau1: f64,
+    pub tau2: f64,
+    pub wc: f64,
+    pub pm: f64,
+    pub optimum: Optimum,
+}
+
+impl SweepRow {
+    /// The row as CSV (no newline). Floats use Rust's shortest round-trip form, which is
+    /// deterministic; non-ok rows have `nan` in the numeric result columns.
+    pub fn to_csv(&self) -> String {
+        let o = &self.optimum;
+        let mut s = String::new();
+        let _ = write!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{}",
+            self.tau1,
+            self.tau2,
+            self.wc,
+            self.pm,
+            num(o.a_opt),
+            num(o.itae),
+            num(o.params.kp),
+            num(o.params.ki),
+            num(o.params.lambda),
+            o.status.as_str()
+        );
+        s
+    }
+}
+
+fn num(v: f64) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Summary of a run.
+#[derive(Debug, Clone)]
+pub struct SweepOutcome {
+    pub rows: Vec<SweepRow>,
+    /// Total ITAE evaluations.
+    pub evaluations: usize,
+}
+
+/// Runs the sweep (the configured shard) with the default engine (T = 2 s, 400 time points,
+/// 48 Talbot nodes).
+pub fn run(config: &SweepConfig) -> Result<SweepOutcome> {
+    run_with_engine(config, &ItaeEngine::paper_default())
+}
+
+/// Runs the sweep with a given engine.
+pub fn run_with_engine(config: &SweepConfig, engine: &ItaeEngine) -> Result<SweepOutcome> {
+    config.grid.validate()?;
+    config.search.validate()?;
+    crate::error::check_positive("K", config.k)?;
+    let range = config.shard.range(config.grid.len());
+    let bar = if config.progress && std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(range.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} {per_sec} ETA {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let work = || -> Vec<SweepRow> {
+        range
+            .clone()
+            .into_par_iter()
+            .map(|index| {
+                let (tau1, tau2, wc, pm) = config.grid.point(index);
+                let plant = Plant {
+                    k: config.k,
+                    tau1,
+                    tau2,
+                };
+                let optimum = optimal_a(engine, &config.search, &plant, wc, pm);
+                bar.inc(1);
+                SweepRow {
+                    tau1,
+                    tau2,
+                    wc,
+                    pm,
+                    optimum,
+                }
+            })
+            .collect()
+    };
+    let rows = match config.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(|e| EstimationError::Threads {
+                threads: n,
+                reason: e.to_string(),
+            })?
+            .install(work),
+        None => work(),
+    };
+    bar.finish_and_clear();
+    let evaluations = rows.iter().map(|r| r.optimum.evaluations).sum();
+    Ok(SweepOutcome { rows, evaluations })
+}
+
+/// The CSV text of rows (header + one line per row).
+pub fn to_csv(rows: &[SweepRow]) -> String {
+    let mut out = String::with_capacity(rows.len() * 96 + 64);
+    out.push_str(CSV_HEADER);
+    out.push('\n');
+    for row in rows {
+        out.push_str(&row.to_csv());
+        out.push('\n');
+    }
+    out
+}
+
+/// Writes `text` to `path` atomically: a temporary file beside it, then a rename.
+pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| io_error(path, std::io::Error::other("not a file path")))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp.{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp)?;
+        file.write_all(text.as_bytes())?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io_error(path, e));
+    }
+    Ok(())
+}
+
+/// One parsed CSV record (numbers as text too, so that merge can copy bytes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvRecord {
+    pub tau1: f64,
+    pub tau2: f64,
+    pub wc: f64,
+    pub pm: f64,
+    pub a_opt: f64,
+    pub itae: f64,
+    pub kp: f64,
+    pub ki: f64,
+    pub lambda: f64,
+    pub status: Status,
+    /// The line as read.
+    pub line: String,
+}
+
+/// Reads a sweep CSV, checking the header and every field.
+pub fn read_csv(path: &Path) -> Result<Vec<CsvRecord>> {
+    let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
+    parse_csv(&path.display().to_string(), &text)
+}
+
+/// Parses sweep CSV text (`origin` names it in errors).
+pub fn parse_csv(origin: &str, text: &str) -> Result<Vec<CsvRecord>> {
+    let bad = |reason: String| EstimationError::BadCsv {
+        path: origin.to_string(),
+        reason,
+    };
+    let mut lines = text.lines();
+    match lines.next() {
+        Some(h) if h.trim_end() == CSV_HEADER => {}
+        Some(h) => return Err(bad(format!("header is {h:?}, expected {CSV_HEADER:?}"))),
+        None => return Err(bad("empty file (no header)".into())),
+    }
+    let mut out = Vec::new();
+    for (n, line) in lines.enumerate() {
+        let line_no = n + 2;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 10 {
+            return Err(bad(format!(
+                "line {line_no}: {} fields, expected 10",
+                f.len()
+            )));
+        }
+        let parse = |i: usize| -> Result<f64> {
+            f[i].trim().parse::<f64>().map_err(|_| {
+                bad(format!(
+                    "line {line_no}: column {} is {:?}, not a number",
+                    CSV_HEADER.split(',').nth(i).unwrap_or("?"),
+                    f[i]
+                ))
+            })
+        };
+        let status = Status::parse(f[9].trim()).ok_or_else(|| {
+            bad(format!(
+                "line {line_no}: unknown status {:?} (ok, no_root, unstable)",
+                f[9]
+            ))
+        })?;
+        out.push(CsvRecord {
+            tau1: parse(0)?,
+            tau2: parse(1)?,
+            wc: parse(2)?,
+            pm: parse(3)?,
+            a_opt: parse(4)?,
+            itae: parse(5)?,
+            kp: parse(6)?,
+            ki: parse(7)?,
+            lambda: parse(8)?,
+            status,
+            line: line.trim_end().to_string(),
+        });
+    }
+    Ok(out)
+}
+
+/// Joins shard CSVs into the full sweep of `grid`: every design point must appear exactly
+/// once, with no point outside the grid. Returns the merged CSV text in grid order.
+pub fn merge(grid: &Grid, shards: &[&Path]) -> Result<String> {
+    if shards.is_empty() {
+        return Err(EstimationError::BadCsv {
+            path: "(none)".into(),
+            reason: "no shard files given".into(),
+        });
+    }
+    let total = grid.len();
+    let mut slots: Vec<Option<(String, usize)>> = vec![None; total];
+    let key = |axis: &[f64], v: f64| axis.iter().position(|&x| (x - v).abs() <= 1e-9 * x.abs());
+    for (shard_no, path) in shards.iter().enumerate() {
+        let origin = path.display().to_string();
+        for rec in read_csv(path)? {
+            let found = (
+                key(&grid.tau1, rec.tau1),
+                key(&grid.tau2, rec.tau2),
+                key(&grid.wc, rec.wc),
+                key(&grid.pm, rec.pm),
+            );
+            let (Some(i1), Some(i2), Some(iw), Some(ip)) = found else {
+                return Err(EstimationError::BadCsv {
+                    path: origin,
+                    reason: format!(
+                        "design point (tau1={}, tau2={}, wc={}, pm={}) is not in the grid \
+                         (pass the sweep's --tau1/--tau2/--wc/--pm to merge)",
+                        rec.tau1, rec.tau2, rec.wc, rec.pm
+                    ),
+                });
+            };
+            let index = ((i1 * grid.tau2.len() + i2) * grid.wc.len() + iw) * grid.pm.len() + ip;
+            if let Some((_, other)) = &slots[index] {
+                return Err(EstimationError::BadCsv {
+                    path: origin,
+                    reason: format!(
+                        "design point (tau1={}, tau2={}, wc={}, pm={}) also appears in {} \
+                         (overlapping shards)",
+                        rec.tau1,
+                        rec.tau2,
+                        rec.wc,
+                        rec.pm,
+                        shards[*other].display()
+                    ),
+                });
+            }
+            slots[index] = Some((rec.line, shard_no));
+        }
+    }
+    let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_none()).collect();
+    if let Some(&first) = missing.first() {
+        let (t1, t2, w, p) = grid.point(first);
+        return Err(EstimationError::BadCsv {
+            path: "merge".into(),
+            reason: format!(
+                "{} of {total} design points are missing, the first is (tau1={t1}, tau2={t2}, \
+                 wc={w}, pm={p}); is a shard absent or incomplete?",
+                missing.len()
+            ),
+        });
+    }
+    let mut out = String::with_capacity(total * 96 + 64);
+    out.push_str(CSV_HEADER);
+    out.push('\n');
+    for (line, _) in slots.into_iter().flatten() {
+        out.push_str(&line);
+        out.push('\n');
+    }
+    Ok(out)
+}
