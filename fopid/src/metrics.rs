@@ -2,38 +2,174 @@
 //!
 //! CONTRACT (owned by the tuning helper): `StepMetrics`, `step_metrics`, `LoadMetrics`,
 //! `load_metrics`, `itae`.
+//!
+//! Conventions shared by every function here:
+//! * the signal is taken as linear between samples, and every crossing time (of a band edge or a
+//!   10 %/90 % level) is interpolated linearly between the two samples that bracket it;
+//! * times must be finite and strictly increasing, values finite, and both slices of equal length
+//!   with at least two samples; anything else is [`Error::InvalidArgument`] or
+//!   [`Error::NotFinite`];
+//! * a time that never occurs within the samples (a response that has not settled, not risen or
+//!   not recovered by the last sample) is reported as `f64::INFINITY`.
 
 use serde::{Deserialize, Serialize};
 
-use crate::Result;
+use crate::error::{finite, positive};
+use crate::{Error, Result};
+
+/// Band used for the settling time, as a fraction of the step size (2 %).
+pub const SETTLING_BAND: f64 = 0.02;
+
+/// Recommended recovery band for [`load_metrics_relative`]: 2 % of the peak speed drop.
+///
+/// Why relative to the drop: the paper's drops are ~2 % of the nominal speed, so a band in % of
+/// nominal as wide as the usual settling band would report a recovery time of 0; a band relative
+/// to the drop does not depend on the load size or on the nominal speed (the loop is linear) and
+/// measures the same "98 % recovered" as the 2 % settling band does for a step.
+pub const DEFAULT_RECOVERY_BAND_OF_DROP: f64 = 0.02;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepMetrics {
-    /// (max y − r)/r · 100, 0 if never above r.
+    /// (max y − r)/r · 100, 0 if never above r (for r < 0, "above" means beyond r in its sign).
     pub overshoot_pct: f64,
-    /// Last time |y − r| > 2 % of |r| (s).
+    /// Time after `t[0]` at which |y − r| leaves the band of 2 % of |r| for the last time (s);
+    /// 0 if always inside, `INFINITY` if still outside at the last sample.
     pub settling_time: f64,
-    /// Time from 10 % to 90 % of r (s).
+    /// Time from the first crossing of 10 % of r to the first crossing of 90 % of r (s);
+    /// `INFINITY` if 90 % is never reached.
     pub rise_time: f64,
-    /// ∫ t |r − y| dt over the samples given (s²·unit).
+    /// ∫ (t − t[0]) |r − y| dt over the samples given (s²·unit), exact for piecewise-linear y.
     pub itae: f64,
 }
 
+fn check_signal(t: &[f64], y: &[f64]) -> Result<()> {
+    if t.len() != y.len() {
+        return Err(Error::InvalidArgument(format!(
+            "times and values differ in length ({} vs {})",
+            t.len(),
+            y.len()
+        )));
+    }
+    if t.len() < 2 {
+        return Err(Error::InvalidArgument(format!(
+            "at least two samples are needed, got {}",
+            t.len()
+        )));
+    }
+    for (&ti, &yi) in t.iter().zip(y) {
+        finite("time", ti)?;
+        finite("value", yi)?;
+    }
+    if let Some(w) = t.windows(2).find(|w| w[1] <= w[0]) {
+        return Err(Error::InvalidArgument(format!(
+            "times must be strictly increasing, got {} then {}",
+            w[0], w[1]
+        )));
+    }
+    Ok(())
+}
+
+/// Linear-interpolation time at which the signal g (g0 at t0, g1 at t1) reaches 0.
+fn crossing(t0: f64, t1: f64, g0: f64, g1: f64) -> f64 {
+    if g0 == g1 {
+        t0
+    } else {
+        t0 + (t1 - t0) * g0 / (g0 - g1)
+    }
+}
+
+/// First time the signal reaches `level` from below (linear interpolation), if ever.
+fn first_reach(t: &[f64], y: &[f64], level: f64) -> Option<f64> {
+    if y[0] >= level {
+        return Some(t[0]);
+    }
+    (1..t.len())
+        .find(|&i| y[i] >= level)
+        .map(|i| crossing(t[i - 1], t[i], y[i - 1] - level, y[i] - level))
+}
+
+/// Last time |e| > band, interpolated to where it enters the band for good; `t[0]` if always in.
+fn last_exit(t: &[f64], e: &[f64], band: f64) -> f64 {
+    match (0..t.len()).rev().find(|&i| e[i].abs() > band) {
+        None => t[0],
+        Some(i) if i + 1 == t.len() => f64::INFINITY,
+        Some(i) => {
+            let sign = e[i].signum();
+            crossing(t[i], t[i + 1], sign * e[i] - band, sign * e[i + 1] - band)
+        }
+    }
+}
+
+/// ∫ τ|e| dτ over one interval with e linear, τ measured from `origin` (exact: Simpson's rule is
+/// exact for the quadratic τ·e on each piece of constant sign).
+fn itae_piece(origin: f64, t0: f64, t1: f64, e0: f64, e1: f64) -> f64 {
+    let piece = |a: f64, b: f64, ea: f64, eb: f64| {
+        let (ta, tb) = (a - origin, b - origin);
+        let (tm, em) = (0.5 * (ta + tb), 0.5 * (ea + eb));
+        (b - a) / 6.0 * (ta * ea.abs() + 4.0 * tm * em.abs() + tb * eb.abs())
+    };
+    if e0 * e1 < 0.0 {
+        let tz = crossing(t0, t1, e0, e1);
+        piece(t0, tz, e0, 0.0) + piece(tz, t1, 0.0, e1)
+    } else {
+        piece(t0, t1, e0, e1)
+    }
+}
+
+fn itae_from(origin: f64, t: &[f64], e: &[f64]) -> f64 {
+    (1..t.len())
+        .map(|i| itae_piece(origin, t[i - 1], t[i], e[i - 1], e[i]))
+        .sum()
+}
+
 /// Metrics of a response `y` sampled at `t` to a step of size `reference` applied at `t[0]`.
+///
+/// `reference` must be finite and non-zero. The response is normalised by r, so the same
+/// definitions hold for negative steps.
 pub fn step_metrics(t: &[f64], y: &[f64], reference: f64) -> Result<StepMetrics> {
-    todo!("{} {} {reference}", t.len(), y.len())
+    check_signal(t, y)?;
+    finite("reference", reference)?;
+    if reference == 0.0 {
+        return Err(Error::OutOfRange {
+            name: "reference",
+            value: reference,
+            expected: "non-zero (the metrics are relative to the step size)",
+        });
+    }
+    let yn: Vec<f64> = y.iter().map(|v| v / reference).collect();
+    let en: Vec<f64> = yn.iter().map(|v| 1.0 - v).collect();
+    let peak = yn.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let overshoot_pct = ((peak - 1.0) * 100.0).max(0.0);
+    let settling_time = last_exit(t, &en, SETTLING_BAND) - t[0];
+    let rise_time = match (first_reach(t, &yn, 0.1), first_reach(t, &yn, 0.9)) {
+        (Some(a), Some(b)) => b - a,
+        _ => f64::INFINITY,
+    };
+    let e: Vec<f64> = y.iter().map(|v| reference - v).collect();
+    Ok(StepMetrics {
+        overshoot_pct,
+        settling_time,
+        rise_time,
+        itae: itae_from(t[0], t, &e),
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LoadMetrics {
     /// Largest drop below the pre-load speed, in % of that speed.
     pub speed_drop_pct: f64,
-    /// Time from the load step until the speed is back and stays within the band (s).
+    /// Time from the load step until the speed is back and stays within the band (s);
+    /// 0 if it never leaves the band, `INFINITY` if still outside at the last sample.
     pub recovery_time: f64,
 }
 
 /// Metrics of a load-disturbance response: load applied at `t_load`, `nominal` is the speed held
 /// before it, `band_pct` the recovery band in % of `nominal`.
+///
+/// Only samples with t ≥ `t_load` are used (`t_load` must lie within the samples, with at least
+/// two samples from it on). Drop = (nominal − min y)/|nominal| · 100, 0 if y never falls below
+/// nominal. Recovery: last time |y − nominal| > band_pct/100 · |nominal|, interpolated, minus
+/// `t_load`. See [`load_metrics_relative`] for the recommended band.
 pub fn load_metrics(
     t: &[f64],
     y: &[f64],
@@ -41,10 +177,67 @@ pub fn load_metrics(
     nominal: f64,
     band_pct: f64,
 ) -> Result<LoadMetrics> {
-    todo!("{} {} {t_load} {nominal} {band_pct}", t.len(), y.len())
+    check_signal(t, y)?;
+    finite("t_load", t_load)?;
+    finite("nominal", nominal)?;
+    if nominal == 0.0 {
+        return Err(Error::OutOfRange {
+            name: "nominal",
+            value: nominal,
+            expected: "non-zero (the drop is in % of the nominal speed)",
+        });
+    }
+    positive("band_pct", band_pct)?;
+    let start = t.iter().position(|&ti| ti >= t_load);
+    let start = match start {
+        Some(i) if t[0] <= t_load && i + 1 < t.len() => i,
+        _ => {
+            return Err(Error::InvalidArgument(format!(
+                "t_load = {t_load} s must lie within the samples [{}, {}] s with at least two \
+                 samples from it on",
+                t[0],
+                t[t.len() - 1]
+            )))
+        }
+    };
+    let (ts, ys) = (&t[start..], &y[start..]);
+    let lowest = ys.iter().cloned().fold(f64::INFINITY, f64::min);
+    let speed_drop_pct = ((nominal - lowest) / nominal.abs() * 100.0).max(0.0);
+    let dev: Vec<f64> = ys.iter().map(|v| v - nominal).collect();
+    let band = band_pct / 100.0 * nominal.abs();
+    let exit = last_exit(ts, &dev, band);
+    let recovery_time = if exit == ts[0] { 0.0 } else { exit - t_load };
+    Ok(LoadMetrics {
+        speed_drop_pct,
+        recovery_time,
+    })
 }
 
-/// ∫ t |e(t)| dt by the trapezoidal rule.
+/// [`load_metrics`] with the band given as a fraction of the peak drop itself (recommended:
+/// [`DEFAULT_RECOVERY_BAND_OF_DROP`]); a response that never drops has recovery time 0.
+pub fn load_metrics_relative(
+    t: &[f64],
+    y: &[f64],
+    t_load: f64,
+    nominal: f64,
+    fraction_of_drop: f64,
+) -> Result<LoadMetrics> {
+    positive("fraction_of_drop", fraction_of_drop)?;
+    // First pass with any band, only for the drop.
+    let drop = load_metrics(t, y, t_load, nominal, 1.0)?.speed_drop_pct;
+    if drop == 0.0 {
+        return Ok(LoadMetrics {
+            speed_drop_pct: 0.0,
+            recovery_time: 0.0,
+        });
+    }
+    load_metrics(t, y, t_load, nominal, drop * fraction_of_drop)
+}
+
+/// ∫ t |e(t)| dt with e linear between samples, t as given (not shifted). Exact for that
+/// interpolation: each interval is split where e changes sign, and Simpson's rule is exact for the
+/// quadratic t·|e| on each piece.
 pub fn itae(t: &[f64], e: &[f64]) -> Result<f64> {
-    todo!("{} {}", t.len(), e.len())
+    check_signal(t, e)?;
+    Ok(itae_from(0.0, t, e))
 }
