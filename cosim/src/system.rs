@@ -1,0 +1,298 @@
+//! A [`System`]: the SSD's wiring plus one instantiated [`Slave`] per component, checked
+//! against each other once, when the system is assembled.
+
+use std::path::{Path, PathBuf};
+
+use model_description::{BaseType, Causality, ScalarVariable};
+
+use crate::ssp::{ConnectorKind, ParameterValue, SystemStructure};
+use crate::{Error, Result, Slave};
+
+/// One component: its SSD name, its slave and the parameter values the SSD binds to it.
+pub struct Component {
+    pub name: String,
+    pub slave: Box<dyn Slave>,
+    pub parameters: Vec<(String, ParameterValue)>,
+}
+
+/// A resolved connection between two components' Real variables: `end = factor·start + offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    pub from_component: usize,
+    pub from_vr: u32,
+    pub to_component: usize,
+    pub to_vr: u32,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+/// A system-level input connector and the component inputs it feeds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Port {
+    pub name: String,
+    /// (component index, value reference, factor, offset)
+    pub targets: Vec<(usize, u32, f64, f64)>,
+}
+
+/// An assembled system, ready to simulate.
+pub struct System {
+    pub(crate) path: PathBuf,
+    pub(crate) structure: SystemStructure,
+    pub(crate) components: Vec<Component>,
+    pub(crate) links: Vec<Link>,
+    pub(crate) ports: Vec<Port>,
+    /// Component indices in Gauss–Seidel order (see [`System::step_order`]).
+    pub(crate) order: Vec<usize>,
+    /// Whether a simulation has run (the slaves then need a reset first).
+    pub(crate) used: bool,
+}
+
+impl std::fmt::Debug for System {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("System")
+            .field("path", &self.path)
+            .field("components", &self.component_names())
+            .field("links", &self.links)
+            .finish()
+    }
+}
+
+/// Looks up a variable of a slave by name.
+pub(crate) fn variable<'a>(
+    slave: &'a dyn Slave,
+    component: &str,
+    name: &str,
+) -> Result<&'a ScalarVariable> {
+    slave
+        .description()
+        .variable(name)
+        .ok_or_else(|| Error::variable(component, name, "no such variable in the modelDescription"))
+}
+
+impl System {
+    /// Assembles a system from its structure and one slave per SSD component (same order).
+    ///
+    /// Checks: every component has a slave of the same name; every connection joins an output
+    /// of one component to an input of another (or a system input connector to a component
+    /// input), both Real; no input is driven twice; bound parameter names exist.
+    pub fn new(path: &Path, structure: SystemStructure, slaves: Vec<Box<dyn Slave>>) -> Result<Self> {
+        if slaves.len() != structure.components.len() {
+            return Err(Error::system(
+                path,
+                format!(
+                    "{} components but {} slaves",
+                    structure.components.len(),
+                    slaves.len()
+                ),
+            ));
+        }
+        let mut components = Vec::with_capacity(slaves.len());
+        for (decl, slave) in structure.components.iter().zip(slaves) {
+            if slave.instance_name() != decl.name {
+                return Err(Error::system(
+                    path,
+                    format!(
+                        "slave '{}' given for component '{}'",
+                        slave.instance_name(),
+                        decl.name
+                    ),
+                ));
+            }
+            for (name, _) in &decl.parameters {
+                variable(slave.as_ref(), &decl.name, name).map_err(|e| {
+                    Error::system(path, format!("parameter binding: {e}"))
+                })?;
+            }
+            components.push(Component {
+                name: decl.name.clone(),
+                slave,
+                parameters: decl.parameters.clone(),
+            });
+        }
+        let index_of = |name: &str| components.iter().position(|c| c.name == name);
+        let mut links = Vec::new();
+        let mut ports: Vec<Port> = structure
+            .system_connectors
+            .iter()
+            .filter(|c| c.kind == ConnectorKind::Input)
+            .map(|c| Port {
+                name: c.name.clone(),
+                targets: Vec::new(),
+            })
+            .collect();
+        let mut driven: Vec<(usize, u32, String)> = Vec::new();
+        for connection in &structure.connections {
+            let describe = format!(
+                "connection {}.{} -> {}.{}",
+                connection.start.element.as_deref().unwrap_or(""),
+                connection.start.connector,
+                connection.end.element.as_deref().unwrap_or(""),
+                connection.end.connector
+            );
+            let bad = |m: String| Error::system(path, format!("{describe}: {m}"));
+            let Some(end_name) = connection.end.element.as_deref() else {
+                // Ends at a system output connector: nothing for the master to do.
+                continue;
+            };
+            let to = index_of(end_name).ok_or_else(|| bad(format!("no component '{end_name}'")))?;
+            let end_var = variable(components[to].slave.as_ref(), end_name, &connection.end.connector)
+                .map_err(|e| bad(e.to_string()))?;
+            if end_var.causality != Causality::Input {
+                return Err(bad(format!(
+                    "{end_name}.{} is not an input (causality {})",
+                    connection.end.connector,
+                    end_var.causality.as_str()
+                )));
+            }
+            if end_var.base_type() != BaseType::Real {
+                return Err(bad("only Real variables can be connected".to_string()));
+            }
+            let to_vr = end_var.value_reference;
+            if let Some((_, _, by)) = driven.iter().find(|(c, vr, _)| *c == to && *vr == to_vr) {
+                return Err(bad(format!("input already driven by {by}")));
+            }
+            match connection.start.element.as_deref() {
+                None => {
+                    let port = ports
+                        .iter_mut()
+                        .find(|p| p.name == connection.start.connector)
+                        .ok_or_else(|| {
+                            bad(format!(
+                                "no system input connector '{}'",
+                                connection.start.connector
+                            ))
+                        })?;
+                    port.targets
+                        .push((to, to_vr, connection.factor, connection.offset));
+                }
+                Some(start_name) => {
+                    let from = index_of(start_name)
+                        .ok_or_else(|| bad(format!("no component '{start_name}'")))?;
+                    let start_var = variable(
+                        components[from].slave.as_ref(),
+                        start_name,
+                        &connection.start.connector,
+                    )
+                    .map_err(|e| bad(e.to_string()))?;
+                    if start_var.causality != Causality::Output {
+                        return Err(bad(format!(
+                            "{start_name}.{} is not an output (causality {})",
+                            connection.start.connector,
+                            start_var.causality.as_str()
+                        )));
+                    }
+                    if start_var.base_type() != BaseType::Real {
+                        return Err(bad("only Real variables can be connected".to_string()));
+                    }
+                    links.push(Link {
+                        from_component: from,
+                        from_vr: start_var.value_reference,
+                        to_component: to,
+                        to_vr,
+                        factor: connection.factor,
+                        offset: connection.offset,
+                    });
+                    driven.push((to, to_vr, format!("{start_name}.{}", connection.start.connector)));
+                }
+            }
+        }
+        // Gauss–Seidel order: components in the order in which they first appear as the
+        // source of a component-to-component connection in the SSD's <Connections> list, then
+        // the others in <Elements> order.
+        let mut order = Vec::with_capacity(components.len());
+        for link in &links {
+            if !order.contains(&link.from_component) {
+                order.push(link.from_component);
+            }
+        }
+        for c in 0..components.len() {
+            if !order.contains(&c) {
+                order.push(c);
+            }
+        }
+        Ok(System {
+            path: path.to_path_buf(),
+            structure,
+            components,
+            links,
+            ports,
+            order,
+            used: false,
+        })
+    }
+
+    /// The file the system was read from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The parsed SSD.
+    pub fn structure(&self) -> &SystemStructure {
+        &self.structure
+    }
+
+    /// Component names in SSD order.
+    pub fn component_names(&self) -> Vec<&str> {
+        self.components.iter().map(|c| c.name.as_str()).collect()
+    }
+
+    /// The components' slaves, e.g. to read a value after a run.
+    pub fn components(&self) -> &[Component] {
+        &self.components
+    }
+
+    /// Resolved component-to-component connections.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// Component names in the Gauss–Seidel stepping order: the order in which components first
+    /// appear as the *source* (`startElement`) of a component-to-component connection in the
+    /// SSD's `<Connections>` list, followed by the remaining components in `<Elements>` order.
+    /// A system that lists the connection out of the component without direct feedthrough (the
+    /// plant) first therefore steps that component first, and the component stepped next sees
+    /// its outputs at the end of the step.
+    pub fn step_order(&self) -> Vec<&str> {
+        self.order
+            .iter()
+            .map(|&c| self.components[c].name.as_str())
+            .collect()
+    }
+
+    pub(crate) fn component_index(&self, name: &str, context: &str) -> Result<usize> {
+        self.components
+            .iter()
+            .position(|c| c.name == name)
+            .ok_or_else(|| Error::UnknownComponent {
+                component: name.to_string(),
+                context: context.to_string(),
+                known: self.component_names().join(", "),
+            })
+    }
+
+    /// Reads a Real variable `component.variable` now (e.g. after a run, in the terminated state).
+    pub fn get_real(&mut self, qualified: &str) -> Result<f64> {
+        let (component, name) = split_qualified(qualified, "variable")?;
+        let c = self.component_index(component, qualified)?;
+        let slave = self.components[c].slave.as_mut();
+        let var = variable(slave, component, name)?;
+        if var.base_type() != BaseType::Real {
+            return Err(Error::variable(component, name, "is not a Real variable"));
+        }
+        let vr = var.value_reference;
+        let mut value = [0.0];
+        slave.get_real(&[vr], &mut value)?;
+        Ok(value[0])
+    }
+}
+
+/// Splits `component.variable` at the first dot (variable names may contain dots themselves).
+pub fn split_qualified<'a>(text: &'a str, option: &str) -> Result<(&'a str, &'a str)> {
+    match text.split_once('.') {
+        Some((c, v)) if !c.is_empty() && !v.is_empty() => Ok((c, v)),
+        _ => Err(Error::option(
+            option,
+            format!("'{text}' is not of the form component.variable"),
+        )),
+    }
+}
