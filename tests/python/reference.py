@@ -217,18 +217,32 @@ def integer_pid_step_analytic(kp, ki, kd, times, plant: Plant = Plant()) -> np.n
 def load_metrics(t, y, t_load: float, nominal: float, band_pct: float):
     """Speed drop (% of ``nominal``) and recovery time (s) of a load-disturbance response.
 
-    Same definition as the core crate's ``fopid::metrics::load_metrics``:
-    * speed drop = max over t ≥ t_load of (nominal − y) / |nominal| · 100 (0 if never below);
-    * recovery time = (the last sample time t ≥ t_load at which |y − nominal| > band_pct % of
-      |nominal|) − t_load, 0 if the response never leaves the band.
+    The definition of the core crate's ``fopid::metrics::load_metrics`` (see its rustdoc), written
+    again here: only samples with t ≥ t_load count, the signal is linear between samples;
+    * drop = (nominal − min y) / |nominal| · 100, 0 if y never falls below nominal;
+    * recovery = (last time |y − nominal| > band_pct/100 · |nominal|, interpolated linearly to where
+      the signal enters the band for good) − t_load; (first sample ≥ t_load) − t_load if it never
+      leaves the band; infinity if it is still outside at the last sample.
     """
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     after = t >= t_load
-    drop = max(0.0, float(np.max(nominal - y[after])) / abs(nominal) * 100.0)
-    outside = np.abs(y[after] - nominal) > band_pct / 100.0 * abs(nominal)
-    recovery = float(t[after][outside][-1] - t_load) if np.any(outside) else 0.0
-    return drop, recovery
+    t, y = t[after], y[after]
+    if len(t) < 2 or nominal == 0.0 or not band_pct > 0.0:
+        raise ValueError("load_metrics: need ≥ 2 samples from t_load on, nominal ≠ 0, band > 0")
+    drop = max(0.0, (nominal - float(np.min(y))) / abs(nominal) * 100.0)
+    band = band_pct / 100.0 * abs(nominal)
+    e = y - nominal
+    outside = np.nonzero(np.abs(e) > band)[0]
+    if len(outside) == 0:
+        return drop, float(t[0] - t_load)
+    i = int(outside[-1])
+    if i + 1 == len(t):
+        return drop, math.inf
+    sign = math.copysign(1.0, e[i])
+    g0, g1 = sign * e[i] - band, sign * e[i + 1] - band
+    crossing = t[i] if g0 == g1 else t[i] + (t[i + 1] - t[i]) * g0 / (g0 - g1)
+    return drop, float(crossing - t_load)
 
 
 def oustaloup(alpha: float, wb: float, wh: float, order: int):

@@ -73,7 +73,11 @@ def test_load_metrics_definition_on_a_hand_made_response():
     y = np.array([100.0, 100.0, 97.0, 99.0, 99.8, 100.1])
     drop, recovery = ref.load_metrics(t, y, t_load=0.1, nominal=100.0, band_pct=0.5)
     assert drop == pytest.approx(3.0)
-    assert recovery == pytest.approx(0.2)  # last sample outside ±0.5 is t = 0.3
+    # Last sample outside ±0.5 is t = 0.3 (e = −1); linear to t = 0.4 (e = −0.2), it reaches the
+    # band edge e = −0.5 at 0.3 + 0.1 · 0.5/0.8 = 0.3625 s; minus t_load = 0.1.
+    assert recovery == pytest.approx(0.2625)
+    assert ref.load_metrics(t, y, 0.1, 100.0, 5.0) == (3.0, 0.0)  # never leaves a ±5 band
+    assert ref.load_metrics(t[:3], y[:3], 0.1, 100.0, 0.5)[1] == math.inf  # not recovered
 
 
 def test_reference_rejects_non_positive_times():
