@@ -1,10 +1,132 @@
-//! `fopid tune` (owned by the tuning helper).
+//! `fopid tune`: the simplified FOPID (Kd = 1/(a·Ki), μ = λ) from ωc, φm and a, with the
+//! margins it actually achieves.
 
+use anyhow::{bail, Context};
 use clap::Args;
+use fopid::tuning::{margins, tune_fopid, Spec};
+use fopid::{FopidParams, Plant};
+use serde_json::json;
+
+const EQ29: &str = "47979.257,127.38,9995.678";
 
 #[derive(Args)]
-pub struct TuneArgs {}
+#[command(
+    long_about = "Tune the simplified FOPID C(s) = Kp(1 + Ki/s^λ + Kd·s^λ) with Kd = 1/(a·Ki) \
+    for the plant G(s) = K/(s³ + τ1·s² + τ2·s) so that the open loop crosses 0 dB at ωc with \
+    phase margin φm and a flat phase there (paper eqs. 2–16). Prints Kp, Ki, Kd, λ, μ, a and the \
+    achieved crossover (rad/s), phase margin (degrees) and phase slope (rad per rad/s). When the \
+    equations have several roots with λ in (0, 2), the one with λ closest to 1 is chosen and the \
+    others are listed."
+)]
+pub struct TuneArgs {
+    /// Plant as K,TAU1,TAU2 (K in rpm/(A·s²), τ1 in 1/s, τ2 in 1/s²); default: the PMSM of eq. 29.
+    #[arg(long, value_name = "K,TAU1,TAU2", default_value = EQ29)]
+    plant: String,
+    /// Gain crossover frequency ωc in rad/s (> 0).
+    #[arg(long, value_name = "RAD_PER_S")]
+    wc: f64,
+    /// Phase margin φm in degrees, in (0, 180).
+    #[arg(long, value_name = "DEG")]
+    pm: f64,
+    /// Coefficient a of Kd = 1/(a·Ki) (> 0), or `auto` to estimate it (not available yet).
+    #[arg(long, value_name = "A")]
+    a: String,
+    /// Print one JSON object (keys Kp, Ki, Kd, lambda, mu, a, wc, pm, phase_slope, other_roots).
+    #[arg(long)]
+    json: bool,
+}
 
-pub fn run(_args: TuneArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`fopid tune` is not implemented yet")
+fn parse_plant(text: &str) -> anyhow::Result<Plant> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("--plant must be three comma-separated numbers K,TAU1,TAU2, got {text:?}");
+    }
+    let mut values = [0.0; 3];
+    for (value, (part, name)) in values
+        .iter_mut()
+        .zip(parts.iter().zip(["K", "TAU1", "TAU2"]))
+    {
+        *value = part
+            .parse()
+            .with_context(|| format!("--plant: {name} = {part:?} is not a number"))?;
+    }
+    let plant = Plant {
+        k: values[0],
+        tau1: values[1],
+        tau2: values[2],
+    };
+    for (name, v) in [("K", plant.k), ("TAU1", plant.tau1), ("TAU2", plant.tau2)] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("--plant: {name} = {v} must be a finite number > 0");
+        }
+    }
+    Ok(plant)
+}
+
+fn parse_a(text: &str) -> anyhow::Result<f64> {
+    if text.trim().eq_ignore_ascii_case("auto") {
+        bail!("--a auto: estimation model not available yet; give a number for a");
+    }
+    text.trim()
+        .parse()
+        .with_context(|| format!("--a must be a number > 0 or `auto`, got {text:?}"))
+}
+
+fn root_json(p: &FopidParams) -> serde_json::Value {
+    json!({ "Kp": p.kp, "Ki": p.ki, "Kd": p.kd, "lambda": p.lambda, "mu": p.mu })
+}
+
+pub fn run(args: TuneArgs) -> anyhow::Result<()> {
+    let plant = parse_plant(&args.plant)?;
+    let a = parse_a(&args.a)?;
+    let spec = Spec {
+        wc: args.wc,
+        pm_deg: args.pm,
+    };
+    let tuned = tune_fopid(&plant, spec, a)?;
+    let p = tuned.params;
+    let achieved = margins(&p, &plant).context("computing the achieved margins")?;
+    if args.json {
+        let out = json!({
+            "Kp": p.kp,
+            "Ki": p.ki,
+            "Kd": p.kd,
+            "lambda": p.lambda,
+            "mu": p.mu,
+            "a": tuned.a,
+            "wc": achieved.wc,
+            "pm": achieved.pm_deg,
+            "phase_slope": achieved.phase_slope,
+            "other_roots": tuned.other_roots.iter().map(root_json).collect::<Vec<_>>(),
+        });
+        println!("{out}");
+    } else {
+        println!(
+            "plant: G(s) = {}/(s^3 + {} s^2 + {} s)",
+            plant.k, plant.tau1, plant.tau2
+        );
+        println!(
+            "specs: wc = {} rad/s, pm = {} deg, a = {a}",
+            spec.wc, spec.pm_deg
+        );
+        println!("Kp          = {:.6}", p.kp);
+        println!("Ki          = {:.6}", p.ki);
+        println!("Kd          = {:.6}  (= 1/(a Ki))", p.kd);
+        println!("lambda      = {:.6}", p.lambda);
+        println!("mu          = {:.6}", p.mu);
+        println!("a           = {}", tuned.a);
+        println!("achieved wc = {:.6} rad/s", achieved.wc);
+        println!("achieved pm = {:.6} deg", achieved.pm_deg);
+        println!(
+            "phase slope = {:.3e} rad/(rad/s) at wc",
+            achieved.phase_slope
+        );
+        for r in &tuned.other_roots {
+            println!(
+                "other root: Kp = {:.6}, Ki = {:.6}, Kd = {:.6e}, lambda = mu = {:.6}",
+                r.kp, r.ki, r.kd, r.lambda
+            );
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,146 @@
+//! `fopid tune` end to end: the built binary, its JSON, its errors and its help.
+
+use std::process::{Command, Output};
+
+fn fopid(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .arg("tune")
+        .args(args)
+        .output()
+        .expect("run the fopid binary")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn json_reproduces_the_papers_c1() {
+    let o = fopid(&["--wc", "40", "--pm", "55", "--a", "9.968", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let obj = v.as_object().unwrap();
+    let mut keys: Vec<&str> = obj.keys().map(String::as_str).collect();
+    keys.sort_unstable();
+    assert_eq!(
+        keys,
+        [
+            "Kd",
+            "Ki",
+            "Kp",
+            "a",
+            "lambda",
+            "mu",
+            "other_roots",
+            "phase_slope",
+            "pm",
+            "wc"
+        ]
+    );
+    let get = |k: &str| obj[k].as_f64().unwrap();
+    // Paper eq. 30: Kp 8.032, Ki 13.207, λ = μ = 0.983, Kd 0.0076.
+    assert!((get("Kp") - 8.032).abs() < 2e-3 * 8.032, "Kp {}", get("Kp"));
+    assert!(
+        (get("Ki") - 13.207).abs() < 2e-3 * 13.207,
+        "Ki {}",
+        get("Ki")
+    );
+    assert!((get("lambda") - 0.983).abs() < 2e-3);
+    assert_eq!(get("mu"), get("lambda"));
+    assert!((get("Kd") * 9.968 * get("Ki") - 1.0).abs() < 1e-12);
+    assert_eq!(get("a"), 9.968);
+    assert!((get("wc") - 40.0).abs() < 1e-6);
+    assert!((get("pm") - 55.0).abs() < 1e-6);
+    assert!(get("phase_slope").abs() < 1e-6);
+    // The second root near λ ≈ 1.89 is listed.
+    let others = obj["other_roots"].as_array().unwrap();
+    assert!(others
+        .iter()
+        .any(|r| (r["lambda"].as_f64().unwrap() - 1.89).abs() < 0.01));
+}
+
+#[test]
+fn plant_option_is_used() {
+    // A plant with twice the gain needs half the Kp for the same specs (C scales as 1/K).
+    let base = fopid(&["--wc", "40", "--pm", "55", "--a", "9.968", "--json"]);
+    let double = fopid(&[
+        "--plant",
+        "95958.514,127.38,9995.678",
+        "--wc",
+        "40",
+        "--pm",
+        "55",
+        "--a",
+        "9.968",
+        "--json",
+    ]);
+    assert!(double.status.success(), "{}", stderr(&double));
+    let kp = |o: &Output| {
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["Kp"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!((kp(&base) / kp(&double) - 2.0).abs() < 1e-9);
+}
+
+#[test]
+fn text_output_names_units() {
+    let o = fopid(&["--wc", "41.5", "--pm", "55.7", "--a", "9.128"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "Kp",
+        "Ki",
+        "Kd",
+        "lambda",
+        "mu",
+        "rad/s",
+        "deg",
+        "phase slope",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+    }
+    // Paper eq. 34: Kp 8.362.
+    assert!(text.contains("Kp          = 8.36"), "{text}");
+}
+
+#[test]
+fn infeasible_and_invalid_input_fail_with_a_message() {
+    let o = fopid(&["--wc", "400", "--pm", "85", "--a", "1"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("infeasible"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("400"), "{}", stderr(&o));
+
+    let o = fopid(&["--wc", "40", "--pm", "55", "--a", "auto"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("estimation model not available yet"));
+
+    for (args, needle) in [
+        (vec!["--wc", "-1", "--pm", "55", "--a", "9"], "wc"),
+        (vec!["--wc", "40", "--pm", "190", "--a", "9"], "pm"),
+        (vec!["--wc", "40", "--pm", "55", "--a", "0"], "a = 0"),
+        (vec!["--wc", "40", "--pm", "55", "--a", "x"], "--a"),
+        (
+            vec!["--plant", "1,2", "--wc", "40", "--pm", "55", "--a", "9"],
+            "--plant",
+        ),
+        (
+            vec!["--plant", "1,-2,3", "--wc", "40", "--pm", "55", "--a", "9"],
+            "TAU1",
+        ),
+    ] {
+        let o = fopid(&args);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn help_explains_units_and_defaults() {
+    let o = fopid(&["--help"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in ["rad/s", "degrees", "47979.257", "auto", "--json"] {
+        assert!(text.contains(needle), "help lacks {needle:?}:\n{text}");
+    }
+}
