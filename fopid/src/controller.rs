@@ -171,9 +171,9 @@ impl DiscreteFopid {
             Some(OutputLimits { min, max }) => {
                 let winding_up = (u > max && candidate > self.integrator)
                     || (u < min && candidate < self.integrator);
-                if winding_up {
-                    u = law(self.integrator);
-                } else {
+                // Clamping: the output saturates, and the integrator only takes the update
+                // when that does not push further into saturation.
+                if !winding_up {
                     self.integrator = candidate;
                 }
                 u = u.clamp(min, max);

@@ -62,7 +62,12 @@ fn oustaloup_default_follows_the_exact_step_within_half_a_percent() {
             row.0,
             100.0 * dev
         );
-        assert!(dev < 0.005, "{}: deviation {:.4} % ≥ 0.5 %", row.0, 100.0 * dev);
+        assert!(
+            dev < 0.005,
+            "{}: deviation {:.4} % ≥ 0.5 %",
+            row.0,
+            100.0 * dev
+        );
     }
 }
 
@@ -70,16 +75,17 @@ fn oustaloup_default_follows_the_exact_step_within_half_a_percent() {
 fn grunwald_letnikov_default_figures() {
     // The issue asks for GL's figure to be reported; it meets the same 0.5 % bar.
     for row in PAPER {
-        let dev = max_deviation(
-            params(row),
-            Approximation::default_grunwald_letnikov(),
-            10,
-        );
+        let dev = max_deviation(params(row), Approximation::default_grunwald_letnikov(), 10);
         println!(
             "{}: GL memory 10000, max |y - y_exact| over 0-1 s = {:.3} % of the step",
             row.0,
             100.0 * dev
         );
-        assert!(dev < 0.005, "{}: deviation {:.4} % ≥ 0.5 %", row.0, 100.0 * dev);
+        assert!(
+            dev < 0.005,
+            "{}: deviation {:.4} % ≥ 0.5 %",
+            row.0,
+            100.0 * dev
+        );
     }
 }

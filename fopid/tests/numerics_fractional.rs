@@ -131,3 +131,155 @@ fn default_gl_error_is_within_documented_bounds() {
         "{from1:?}"
     );
 }
+
+/// Least-squares fit of y ≈ a sin ωt + b cos ωt + c + d t: returns a + jb... as the complex gain.
+fn fitted_gain(t: &[f64], y: &[f64], w: f64) -> Complex64 {
+    // Normal equations of a 4-parameter linear fit, solved by Gaussian elimination.
+    let basis = |t: f64| [(w * t).sin(), (w * t).cos(), 1.0, t];
+    let mut m = [[0.0f64; 5]; 4];
+    for (&ti, &yi) in t.iter().zip(y) {
+        let b = basis(ti);
+        for r in 0..4 {
+            for c in 0..4 {
+                m[r][c] += b[r] * b[c];
+            }
+            m[r][4] += b[r] * yi;
+        }
+    }
+    for col in 0..4 {
+        for row in col + 1..4 {
+            let f = m[row][col] / m[col][col];
+            for c in col..5 {
+                m[row][c] -= f * m[col][c];
+            }
+        }
+    }
+    let mut x = [0.0; 4];
+    for r in (0..4).rev() {
+        let s: f64 = (r + 1..4).map(|c| m[r][c] * x[c]).sum();
+        x[r] = (m[r][4] - s) / m[r][r];
+    }
+    // sin input → a sin + b cos = Im(H e^{jωt}) with H = a + j b.
+    Complex64::new(x[0], x[1])
+}
+
+#[test]
+fn time_domain_steady_state_matches_the_frequency_response() {
+    // Drives each operator with sin(ωt) and compares the fitted steady-state gain with
+    // freq_response: checks that `step` runs the filter that `freq_response` describes.
+    for approx in [
+        Approximation::default(),
+        Approximation::GrunwaldLetnikov { memory: 500 },
+    ] {
+        for &alpha in &[0.5, -0.3, 0.983, 1.4, -1.6] {
+            for &w in &[300.0, 2000.0] {
+                let mut op = FractionalOperator::new(alpha, TS, approx).unwrap();
+                let n = 20_000;
+                let (mut t, mut y) = (Vec::new(), Vec::new());
+                for k in 0..n {
+                    let tk = k as f64 * TS;
+                    // Smooth turn-on over 0.5 s so that integrating orders get little DC drift.
+                    let ramp = (tk / 0.5).min(1.0);
+                    let envelope = 0.5 - 0.5 * (std::f64::consts::PI * ramp).cos();
+                    let out = op.step(envelope * (w * tk).sin());
+                    if k >= n / 2 {
+                        t.push(tk);
+                        y.push(out);
+                    }
+                }
+                let fitted = fitted_gain(&t, &y, w);
+                let expected = op.freq_response(w);
+                let rel = (fitted - expected).norm() / expected.norm();
+                assert!(
+                    rel < 2e-3,
+                    "{approx:?} alpha {alpha} w {w}: fitted {fitted} vs {expected}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn integer_orders_are_exact_discrete_operators() {
+    for approx in [
+        Approximation::default(),
+        Approximation::default_grunwald_letnikov(),
+    ] {
+        // s^0 is the identity.
+        let mut id = FractionalOperator::new(0.0, TS, approx).unwrap();
+        assert_eq!(id.step(3.25), 3.25);
+        // 1/s: trapezoidal sum of a ramp x_k = k is exact: Ts (k²/2).
+        let mut int = FractionalOperator::new(-1.0, TS, approx).unwrap();
+        let mut last = 0.0;
+        for k in 0..1000 {
+            last = int.step(k as f64);
+        }
+        let exact = TS * 999.0 * 999.0 / 2.0;
+        assert!((last - exact).abs() < 1e-12 * exact, "{last} vs {exact}");
+        // s: backward difference of a ramp is its slope 1/Ts after the first sample.
+        let mut der = FractionalOperator::new(1.0, TS, approx).unwrap();
+        der.step(0.0);
+        for k in 1..10 {
+            assert!((der.step(k as f64) - 1.0 / TS).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn grunwald_letnikov_matches_the_closed_form_of_the_power_function() {
+    // D^f t = t^{1−f}/Γ(2 − f); GL at Ts = 1e-4 converges at first order in Ts. With f = 0.5,
+    // Γ(1.5) = √π/2.
+    let f = 0.5;
+    let mut op =
+        FractionalOperator::new(f, TS, Approximation::GrunwaldLetnikov { memory: 20_000 }).unwrap();
+    let mut y = 0.0;
+    let n = 10_000;
+    for k in 0..=n {
+        y = op.step(k as f64 * TS);
+    }
+    let t = n as f64 * TS;
+    let exact = t.powf(1.0 - f) / (std::f64::consts::PI.sqrt() / 2.0);
+    assert!((y - exact).abs() / exact < 1e-3, "{y} vs {exact}");
+}
+
+#[test]
+fn reset_returns_to_rest_and_clone_reproduces_bit_for_bit() {
+    for approx in [
+        Approximation::default(),
+        Approximation::GrunwaldLetnikov { memory: 37 },
+    ] {
+        let mut a = FractionalOperator::new(0.7, TS, approx).unwrap();
+        let fresh: Vec<f64> = (0..100).map(|k| a.step((k as f64 * 0.3).sin())).collect();
+        let mut b = a.clone();
+        for k in 0..100 {
+            let x = (k as f64).cos();
+            assert_eq!(a.step(x).to_bits(), b.step(x).to_bits());
+        }
+        a.reset();
+        let again: Vec<f64> = (0..100).map(|k| a.step((k as f64 * 0.3).sin())).collect();
+        assert_eq!(fresh, again);
+    }
+}
+
+#[test]
+fn bad_operator_settings_are_typed_errors() {
+    let ok = Approximation::default();
+    assert!(matches!(
+        FractionalOperator::new(f64::NAN, TS, ok),
+        Err(Error::NotFinite { .. })
+    ));
+    assert!(matches!(
+        FractionalOperator::new(2.0, TS, ok),
+        Err(Error::OutOfRange { .. })
+    ));
+    assert!(FractionalOperator::new(-2.0, TS, ok).is_err());
+    assert!(FractionalOperator::new(0.5, 0.0, ok).is_err());
+    assert!(FractionalOperator::new(0.5, f64::INFINITY, ok).is_err());
+    let band = |wb, wh, order| Approximation::Oustaloup { wb, wh, order };
+    assert!(FractionalOperator::new(0.5, TS, band(1e3, 1e-3, 5)).is_err());
+    assert!(FractionalOperator::new(0.5, TS, band(0.0, 1e3, 5)).is_err());
+    assert!(FractionalOperator::new(0.5, TS, band(1e-3, 1e3, 0)).is_err());
+    assert!(
+        FractionalOperator::new(0.5, TS, Approximation::GrunwaldLetnikov { memory: 0 }).is_err()
+    );
+}
