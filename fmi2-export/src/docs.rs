@@ -1,0 +1,55 @@
+//! `documentation/index.html`: a short page generated from the variable table and the model's
+//! own semantics text.
+
+use std::fmt::Write;
+
+use crate::variable::Start;
+use crate::xml::{escape, real_text};
+use crate::CoSimModel;
+
+/// The documentation page of model `M`.
+pub fn documentation_html<M: CoSimModel>() -> String {
+    let info = M::info();
+    let id = M::MODEL_IDENTIFIER;
+    let mut h = String::new();
+    let _ = writeln!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>{id}</title></head>\n<body>"
+    );
+    let _ = writeln!(h, "<h1>{id}</h1>\n<p>{}</p>", escape(info.description));
+    let _ = writeln!(
+        h,
+        "<p>FMI 2.0 co-simulation FMU, GUID <code>{}</code>.</p>",
+        crate::xml::guid::<M>()
+    );
+    let _ = writeln!(h, "<h2>Semantics</h2>\n{}", info.semantics_html);
+    let _ = writeln!(
+        h,
+        "<h2>Variables</h2>\n<table border=\"1\">\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>"
+    );
+    for v in M::variables() {
+        let start = match v.start {
+            Some(Start::Real(x)) => real_text(x),
+            Some(Start::Integer(x)) => x.to_string(),
+            Some(Start::Boolean(x)) => x.to_string(),
+            None => "–".into(),
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{start}</td><td>{}</td><td>{}</td></tr>",
+            escape(v.name),
+            v.value_reference,
+            v.var_type,
+            v.causality,
+            v.variability,
+            escape(v.unit.unwrap_or("–")),
+            escape(v.description)
+        );
+    }
+    let _ = writeln!(h, "</table>");
+    let _ = writeln!(
+        h,
+        "<h2>Conventions of the FMI layer</h2>\n<ul>\n<li>Calls are checked against the state machine of FMI 2.0.4 section 4.2.4; a call in the wrong state returns fmi2Error, is logged under <code>logStatusError</code> and puts the instance into the error state (leave it with fmi2Reset or fmi2SetFMUstate).</li>\n<li>Unknown value references, NULL arrays, non-finite Real values, a step size h ≤ 0 and a <code>currentCommunicationPoint</code> further than 1e-9·max(|t|, h) from the end of the previous step return fmi2Error.</li>\n<li>fmi2GetStatus, fmi2GetIntegerStatus and fmi2GetStringStatus return fmi2Discard (doStep is synchronous); fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) are answered.</li>\n<li>Directional and input/output derivatives are not provided (fmi2Error).</li>\n</ul>\n</body>\n</html>"
+    );
+    h
+}

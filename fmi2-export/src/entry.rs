@@ -1,0 +1,706 @@
+//! Generic implementations of the 34 FMI 2.0 co-simulation functions, one per C function,
+//! instantiated for a model by [`crate::export_fmi2!`].
+//!
+//! Every function catches panics (a panic becomes fmi2Error with a log line and the error
+//! state), checks the standard's state table before doing anything, checks every pointer for
+//! NULL, and logs the reason of every fmi2Error through the host's logger (format "%s").
+//! Enumeration arguments (`fmi2Type`, `fmi2StatusKind`) arrive as `c_int`, so that an
+//! out-of-range value from a C host is an error, not undefined behaviour.
+
+#![allow(clippy::missing_safety_doc)]
+
+use std::any::Any;
+use std::ffi::{c_char, c_int, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use fmi2_abi::*;
+
+use crate::fmu_state::{self, StateBox, STATE_COOKIE};
+use crate::instance::{
+    c_text, call_logger, Instance, Value, CAT_WARNING, INSTANCE_COOKIE, LOG_CATEGORIES,
+};
+use crate::state_machine::{Func, Mode};
+use crate::variable::VarType;
+use crate::{xml, CoSimModel};
+
+fn panic_message(payload: &Box<dyn Any + Send>) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// The instance behind `c`, or None for NULL or a pointer that is not a live instance.
+unsafe fn instance_ptr<M: CoSimModel>(c: fmi2Component) -> Option<*mut Instance<M>> {
+    if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Instance<M>>()) {
+        return None;
+    }
+    let ptr = c as *mut Instance<M>;
+    // The cookie is the first field of a repr(C) struct.
+    if ptr::read(ptr as *const u64) != INSTANCE_COOKIE {
+        return None;
+    }
+    Some(ptr)
+}
+
+/// Runs `body` on the instance after the state-table check; maps Err and panics to fmi2Error.
+unsafe fn run<M: CoSimModel>(
+    c: fmi2Component,
+    func: Func,
+    body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, String>,
+) -> fmi2Status {
+    let Some(ptr) = instance_ptr::<M>(c) else {
+        // No instance, hence no logger to tell: the status is all the host gets.
+        return fmi2Status::fmi2Error;
+    };
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let inst = &mut *ptr;
+        let mode = inst.core.mode;
+        if !func.allowed_in(mode) {
+            return Err(format!(
+                "{} is not allowed in state {mode:?}",
+                func.c_name()
+            ));
+        }
+        body(inst).map_err(|e| format!("{}: {e}", func.c_name()))
+    }));
+    let message = match outcome {
+        Ok(Ok(status)) => return status,
+        Ok(Err(message)) => message,
+        Err(payload) => format!(
+            "{}: internal error (caught panic): {}",
+            func.c_name(),
+            panic_message(&payload)
+        ),
+    };
+    catch_unwind(AssertUnwindSafe(|| (*ptr).fail(&message))).unwrap_or(fmi2Status::fmi2Error)
+}
+
+/// A slice from a C array, or an error naming the NULL argument.
+unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    if n == 0 {
+        Ok(&[])
+    } else if p.is_null() {
+        Err(format!("{what} is NULL but its length is {n}"))
+    } else {
+        Ok(std::slice::from_raw_parts(p, n))
+    }
+}
+
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if p.is_null() {
+        Err(format!("{what} is NULL but its length is {n}"))
+    } else {
+        Ok(std::slice::from_raw_parts_mut(p, n))
+    }
+}
+
+unsafe fn string_arg(p: *const c_char, what: &str) -> Result<String, String> {
+    if p.is_null() {
+        Err(format!("{what} is NULL"))
+    } else {
+        Ok(CStr::from_ptr(p).to_string_lossy().into_owned())
+    }
+}
+
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate<M: CoSimModel>(
+    instance_name: fmi2String,
+    fmu_type: c_int,
+    guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return ptr::null_mut();
+        }
+        let callbacks = *functions;
+        let name_text = if instance_name.is_null() {
+            None
+        } else {
+            Some(CStr::from_ptr(instance_name).to_string_lossy().into_owned())
+        };
+        let name = c_text(name_text.as_deref().unwrap_or(""));
+        let refuse = |message: String| {
+            call_logger(
+                callbacks.logger,
+                callbacks.componentEnvironment,
+                &name,
+                fmi2Status::fmi2Error,
+                LOG_CATEGORIES[0].0,
+                &format!("fmi2Instantiate: {message}"),
+            );
+            ptr::null_mut()
+        };
+        if name_text.is_none() {
+            return refuse("instanceName is NULL".into());
+        }
+        if fmu_type != fmi2Type::fmi2CoSimulation as c_int {
+            return refuse(format!(
+                "fmuType {fmu_type} is not fmi2CoSimulation ({}): {} supports co-simulation only",
+                fmi2Type::fmi2CoSimulation as c_int,
+                M::MODEL_IDENTIFIER
+            ));
+        }
+        let expected_guid = xml::guid::<M>();
+        let given_guid = match string_arg(guid, "fmuGUID") {
+            Ok(g) => g,
+            Err(e) => return refuse(e),
+        };
+        if given_guid != expected_guid {
+            return refuse(format!(
+                "fmuGUID {given_guid} does not match this binary's GUID {expected_guid} (modelDescription.xml from another build?)"
+            ));
+        }
+        let core = match Instance::<M>::fresh_core(0.0) {
+            Ok(core) => core,
+            Err(e) => return refuse(format!("start values rejected: {e}")),
+        };
+        let on = logging_on != fmi2False;
+        let instance = Box::new(Instance {
+            cookie: INSTANCE_COOKIE,
+            name,
+            logger: callbacks.logger,
+            environment: callbacks.componentEnvironment,
+            logging_on: on,
+            categories: [on; LOG_CATEGORIES.len()],
+            guid: expected_guid,
+            core,
+            preview: None,
+        });
+        instance.log_call(|| format!("fmi2Instantiate(fmuType={fmu_type}, loggingOn={logging_on})"));
+        Box::into_raw(instance) as fmi2Component
+    }))
+    .unwrap_or(ptr::null_mut())
+}
+
+pub unsafe fn free_instance<M: CoSimModel>(c: fmi2Component) {
+    let Some(ptr) = instance_ptr::<M>(c) else {
+        return;
+    };
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        let inst = &mut *ptr;
+        inst.log_call(|| "fmi2FreeInstance".into());
+        if !Func::FreeInstance.allowed_in(inst.core.mode) {
+            // Freed anyway: refusing would only leak the instance.
+            inst.log(
+                fmi2Status::fmi2Warning,
+                CAT_WARNING,
+                &format!("fmi2FreeInstance called in state {:?}", inst.core.mode),
+            );
+        }
+        // Clear the cookie so that a second free or a later call is recognised.
+        inst.cookie = 0;
+        drop(Box::from_raw(ptr));
+    }));
+}
+
+pub unsafe fn set_debug_logging<M: CoSimModel>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n_categories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    run::<M>(c, Func::SetDebugLogging, |inst| {
+        let pointers = slice(categories, n_categories, "categories")?;
+        let mut names = Vec::with_capacity(pointers.len());
+        for (i, &p) in pointers.iter().enumerate() {
+            names.push(string_arg(p, &format!("categories[{i}]"))?);
+        }
+        inst.set_debug_logging(logging_on != fmi2False, &names)?;
+        inst.log_call(|| {
+            format!("fmi2SetDebugLogging(loggingOn={logging_on}, categories={names:?})")
+        });
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn setup_experiment<M: CoSimModel>(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    run::<M>(c, Func::SetupExperiment, |inst| {
+        inst.log_call(|| {
+            format!("fmi2SetupExperiment(startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})")
+        });
+        let stop = (stop_time_defined != fmi2False).then_some(stop_time);
+        inst.setup_experiment(start_time, stop)?;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::EnterInitializationMode, |inst| {
+        inst.log_call(|| "fmi2EnterInitializationMode".into());
+        inst.enter_initialization();
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::ExitInitializationMode, |inst| {
+        inst.log_call(|| "fmi2ExitInitializationMode".into());
+        inst.exit_initialization()?;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn terminate<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::Terminate, |inst| {
+        inst.log_call(|| "fmi2Terminate".into());
+        inst.core.mode = Mode::Terminated;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::Reset, |inst| {
+        inst.log_call(|| "fmi2Reset".into());
+        inst.reset()?;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+unsafe fn get_values<M: CoSimModel, T>(
+    c: fmi2Component,
+    func: Func,
+    wanted: VarType,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    convert: impl Fn(Value) -> T,
+) -> fmi2Status {
+    run::<M>(c, func, |inst| {
+        let vrs = slice(vr, nvr, "vr")?;
+        let out = slice_mut(value, nvr, "value")?;
+        let values = inst.get(vrs, wanted)?;
+        for (slot, v) in out.iter_mut().zip(values) {
+            *slot = convert(v);
+        }
+        inst.log_call(|| format!("{}(vr={vrs:?})", func.c_name()));
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+unsafe fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
+    c: fmi2Component,
+    func: Func,
+    wanted: VarType,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    convert: impl Fn(T) -> Value,
+) -> fmi2Status {
+    run::<M>(c, func, |inst| {
+        let vrs = slice(vr, nvr, "vr")?;
+        let given = slice(value, nvr, "value")?;
+        inst.log_call(|| format!("{}(vr={vrs:?}, value={given:?})", func.c_name()));
+        let values: Vec<Value> = given.iter().map(|&v| convert(v)).collect();
+        inst.set(vrs, &values, wanted)?;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn get_real<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    get_values::<M, _>(
+        c,
+        Func::GetReal,
+        VarType::Real,
+        vr,
+        nvr,
+        value,
+        |v| match v {
+            Value::Real(x) => x,
+            _ => f64::NAN,
+        },
+    )
+}
+
+pub unsafe fn get_integer<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    get_values::<M, _>(
+        c,
+        Func::GetInteger,
+        VarType::Integer,
+        vr,
+        nvr,
+        value,
+        |v| match v {
+            Value::Integer(x) => x,
+            _ => 0,
+        },
+    )
+}
+
+pub unsafe fn get_boolean<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    get_values::<M, _>(
+        c,
+        Func::GetBoolean,
+        VarType::Boolean,
+        vr,
+        nvr,
+        value,
+        |v| match v {
+            Value::Boolean(true) => fmi2True,
+            _ => fmi2False,
+        },
+    )
+}
+
+/// There are no String variables: any value reference is unknown.
+pub unsafe fn get_string<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    run::<M>(c, Func::GetString, |_inst| {
+        let vrs = slice(vr, nvr, "vr")?;
+        slice_mut(value, nvr, "value")?;
+        match vrs.first() {
+            Some(vr) => Err(format!(
+                "unknown value reference {vr} (this model has no String variables)"
+            )),
+            None => Ok(fmi2Status::fmi2OK),
+        }
+    })
+}
+
+pub unsafe fn set_real<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    set_values::<M, _>(c, Func::SetReal, VarType::Real, vr, nvr, value, Value::Real)
+}
+
+pub unsafe fn set_integer<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    set_values::<M, _>(
+        c,
+        Func::SetInteger,
+        VarType::Integer,
+        vr,
+        nvr,
+        value,
+        Value::Integer,
+    )
+}
+
+/// Any non-zero fmi2Boolean counts as true (C convention).
+pub unsafe fn set_boolean<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    set_values::<M, _>(c, Func::SetBoolean, VarType::Boolean, vr, nvr, value, |b| {
+        Value::Boolean(b != fmi2False)
+    })
+}
+
+pub unsafe fn set_string<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    run::<M>(c, Func::SetString, |_inst| {
+        let vrs = slice(vr, nvr, "vr")?;
+        slice(value, nvr, "value")?;
+        match vrs.first() {
+            Some(vr) => Err(format!(
+                "unknown value reference {vr} (this model has no String variables)"
+            )),
+            None => Ok(fmi2Status::fmi2OK),
+        }
+    })
+}
+
+/// The state box behind an fmi2FMUstate, or an error for NULL or a foreign pointer.
+unsafe fn state_box<'a, M: CoSimModel>(state: fmi2FMUstate) -> Result<&'a mut StateBox<M>, String> {
+    if state.is_null() {
+        return Err("FMUstate is NULL".into());
+    }
+    let ptr = state as *mut StateBox<M>;
+    if !(state as usize).is_multiple_of(std::mem::align_of::<StateBox<M>>())
+        || ptr::read(ptr as *const u64) != STATE_COOKIE
+    {
+        return Err("FMUstate is not a live FMU state of this FMU".into());
+    }
+    Ok(&mut *ptr)
+}
+
+pub unsafe fn get_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    run::<M>(c, Func::GetFMUstate, |inst| {
+        inst.log_call(|| "fmi2GetFMUstate".into());
+        if state.is_null() {
+            return Err("FMUstate (the output pointer) is NULL".into());
+        }
+        if (*state).is_null() {
+            let boxed = Box::new(StateBox {
+                cookie: STATE_COOKIE,
+                core: inst.core.clone(),
+            });
+            *state = Box::into_raw(boxed) as fmi2FMUstate;
+        } else {
+            // The standard lets the host pass a previous state to be overwritten.
+            state_box::<M>(*state)?.core = inst.core.clone();
+        }
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn set_fmu_state<M: CoSimModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    run::<M>(c, Func::SetFMUstate, |inst| {
+        inst.log_call(|| "fmi2SetFMUstate".into());
+        let saved = state_box::<M>(state)?;
+        inst.core = saved.core.clone();
+        inst.preview = None;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn free_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    run::<M>(c, Func::FreeFMUstate, |inst| {
+        inst.log_call(|| "fmi2FreeFMUstate".into());
+        if state.is_null() || (*state).is_null() {
+            return Ok(fmi2Status::fmi2OK);
+        }
+        let saved = state_box::<M>(*state)?;
+        saved.cookie = 0;
+        drop(Box::from_raw(saved as *mut StateBox<M>));
+        *state = ptr::null_mut();
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    run::<M>(c, Func::SerializedFMUstateSize, |inst| {
+        if size.is_null() {
+            return Err("size is NULL".into());
+        }
+        let saved = state_box::<M>(state)?;
+        *size = fmu_state::serialize(&inst.guid, &saved.core)?.len();
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn serialize_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    serialized: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    run::<M>(c, Func::SerializeFMUstate, |inst| {
+        let saved = state_box::<M>(state)?;
+        let bytes = fmu_state::serialize(&inst.guid, &saved.core)?;
+        if size < bytes.len() {
+            return Err(format!(
+                "buffer of {size} bytes is too small: the state needs {} (see fmi2SerializedFMUstateSize)",
+                bytes.len()
+            ));
+        }
+        let out = slice_mut(serialized as *mut u8, bytes.len(), "serializedState")?;
+        out.copy_from_slice(&bytes);
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn deserialize_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    serialized: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    run::<M>(c, Func::DeSerializeFMUstate, |inst| {
+        if state.is_null() {
+            return Err("FMUstate (the output pointer) is NULL".into());
+        }
+        let bytes = slice(serialized as *const u8, size, "serializedState")?;
+        let core = fmu_state::deserialize::<M>(&inst.guid, bytes)?;
+        *state = Box::into_raw(Box::new(StateBox {
+            cookie: STATE_COOKIE,
+            core,
+        })) as fmi2FMUstate;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+pub unsafe fn get_directional_derivative<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::GetDirectionalDerivative, |_| {
+        Err("not supported (providesDirectionalDerivative=\"false\")".into())
+    })
+}
+
+pub unsafe fn set_real_input_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::SetRealInputDerivatives, |_| {
+        Err("not supported (canInterpolateInputs=\"false\")".into())
+    })
+}
+
+pub unsafe fn get_real_output_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::GetRealOutputDerivatives, |_| {
+        Err("not supported (maxOutputDerivativeOrder=\"0\")".into())
+    })
+}
+
+pub unsafe fn do_step<M: CoSimModel>(
+    c: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_prior: fmi2Boolean,
+) -> fmi2Status {
+    run::<M>(c, Func::DoStep, |inst| {
+        inst.log_call(|| {
+            format!("fmi2DoStep(currentCommunicationPoint={current_communication_point}, communicationStepSize={communication_step_size})")
+        });
+        inst.do_step(current_communication_point, communication_step_size)?;
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+/// Only valid while an asynchronous step runs; doStep is synchronous, so the state table
+/// always rejects it.
+pub unsafe fn cancel_step<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    run::<M>(c, Func::CancelStep, |_| {
+        Err("no asynchronous step is in progress".into())
+    })
+}
+
+fn status_kind(kind: c_int) -> Result<fmi2StatusKind, String> {
+    Ok(match kind {
+        0 => fmi2StatusKind::fmi2DoStepStatus,
+        1 => fmi2StatusKind::fmi2PendingStatus,
+        2 => fmi2StatusKind::fmi2LastSuccessfulTime,
+        3 => fmi2StatusKind::fmi2Terminated,
+        _ => {
+            return Err(format!(
+                "fmi2StatusKind {kind} is not defined by the standard"
+            ))
+        }
+    })
+}
+
+/// Common body of the five status getters: `answer` returns Some(value) for the kinds it
+/// provides; other kinds give fmi2Discard, as the standard asks for a status the slave cannot
+/// provide.
+unsafe fn status_query<M: CoSimModel, T>(
+    c: fmi2Component,
+    func: Func,
+    kind: c_int,
+    value: *mut T,
+    answer: impl FnOnce(&Instance<M>, fmi2StatusKind) -> Option<T>,
+) -> fmi2Status {
+    run::<M>(c, func, |inst| {
+        let kind = status_kind(kind)?;
+        if value.is_null() {
+            return Err("value is NULL".into());
+        }
+        match answer(inst, kind) {
+            Some(v) => {
+                *value = v;
+                Ok(fmi2Status::fmi2OK)
+            }
+            None => Ok(inst.discard(&format!(
+                "{}: status kind {kind:?} is not provided (doStep is synchronous: no step is ever pending)",
+                func.c_name()
+            ))),
+        }
+    })
+}
+
+pub unsafe fn get_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    status_query::<M, _>(c, Func::GetStatus, kind, value, |_, _| None)
+}
+
+pub unsafe fn get_real_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    status_query::<M, _>(c, Func::GetRealStatus, kind, value, |inst, kind| {
+        (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(inst.core.last_successful_time)
+    })
+}
+
+pub unsafe fn get_integer_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    status_query::<M, _>(c, Func::GetIntegerStatus, kind, value, |_, _| None)
+}
+
+/// fmi2Terminated: the slave never asks to end the simulation, so always fmi2False.
+pub unsafe fn get_boolean_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    status_query::<M, _>(c, Func::GetBooleanStatus, kind, value, |_, kind| {
+        (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
+    })
+}
+
+pub unsafe fn get_string_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    status_query::<M, _>(c, Func::GetStringStatus, kind, value, |_, _| None)
+}

@@ -1,0 +1,383 @@
+//! One FMU instance: the model, the layer's own state (mode, time, logging) and the semantic
+//! checks of every call, in safe Rust on slices. [`crate::entry`] turns C pointers into these.
+
+use std::ffi::{c_void, CString};
+
+use fmi2_abi::{fmi2CallbackLogger, fmi2Status};
+use serde::{Deserialize, Serialize};
+
+use crate::state_machine::Mode;
+use crate::variable::{Causality, Initial, VarType, Variability, Variable};
+use crate::CoSimModel;
+
+/// The log categories declared in every modelDescription (`<LogCategories>`).
+pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+    (
+        "logStatusError",
+        "Calls that return fmi2Error, with the reason (always logged)",
+    ),
+    (
+        "logStatusWarning",
+        "Calls that return fmi2Warning or fmi2Discard, with the reason",
+    ),
+    ("logCalls", "Every FMI function call with its arguments"),
+];
+pub(crate) const CAT_ERROR: usize = 0;
+pub(crate) const CAT_WARNING: usize = 1;
+pub(crate) const CAT_CALLS: usize = 2;
+
+/// Magic first word of a live instance, checked on every call to catch a foreign or freed
+/// pointer early (it cannot make a dangling pointer safe, only make misuse loud).
+pub(crate) const INSTANCE_COOKIE: u64 = 0x4649_4d32_494e_5354;
+
+/// Relative tolerance for `currentCommunicationPoint` against the end of the previous step:
+/// |t − t_end| ≤ 1e-9 · max(|t_end|, h).
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// What an FMU state (fmi2GetFMUstate) captures: the model and the layer's time bookkeeping.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Core<M> {
+    pub(crate) model: M,
+    pub(crate) mode: Mode,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+    pub(crate) time: f64,
+    pub(crate) last_successful_time: f64,
+}
+
+#[repr(C)]
+pub struct Instance<M: CoSimModel> {
+    pub(crate) cookie: u64,
+    pub(crate) name: CString,
+    pub(crate) logger: Option<fmi2CallbackLogger>,
+    pub(crate) environment: *mut c_void,
+    pub(crate) logging_on: bool,
+    pub(crate) categories: [bool; LOG_CATEGORIES.len()],
+    pub(crate) guid: String,
+    pub(crate) core: Core<M>,
+    /// In initialization mode: the model as it would be after exit, for fmi2Get* of calculated
+    /// values; dropped on every set.
+    pub(crate) preview: Option<M>,
+}
+
+/// Turns text into a C string, replacing interior NULs (the message must reach the host).
+pub(crate) fn c_text(text: &str) -> CString {
+    CString::new(text.replace('\0', "?")).unwrap_or_default()
+}
+
+/// Calls a host logger with format "%s" and the message as its argument.
+///
+/// # Safety
+/// `logger` must be a valid fmi2CallbackLogger (or None).
+pub(crate) unsafe fn call_logger(
+    logger: Option<fmi2CallbackLogger>,
+    environment: *mut c_void,
+    instance: &CString,
+    status: fmi2Status,
+    category: &str,
+    message: &str,
+) {
+    if let Some(logger) = logger {
+        let category = c_text(category);
+        let message = c_text(message);
+        logger(
+            environment,
+            instance.as_ptr(),
+            status,
+            category.as_ptr(),
+            c"%s".as_ptr(),
+            message.as_ptr(),
+        );
+    }
+}
+
+/// Whether `var` may be set in `mode` (footnotes of the table in FMI 2.0.4 section 4.2.4).
+pub fn settable(var: &Variable, mode: Mode) -> bool {
+    if var.variability == Variability::Constant {
+        return false;
+    }
+    let input = var.causality == Causality::Input;
+    match mode {
+        Mode::Instantiated => {
+            input
+                || matches!(
+                    var.effective_initial(),
+                    Some(Initial::Exact | Initial::Approx)
+                )
+        }
+        Mode::InitializationMode => input || var.effective_initial() == Some(Initial::Exact),
+        Mode::StepComplete => {
+            input
+                || (var.causality == Causality::Parameter
+                    && var.variability == Variability::Tunable)
+        }
+        _ => false,
+    }
+}
+
+fn type_name(t: VarType) -> &'static str {
+    match t {
+        VarType::Real => "Real",
+        VarType::Integer => "Integer",
+        VarType::Boolean => "Boolean",
+    }
+}
+
+/// A value the layer can pass to the model's typed setters.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl<M: CoSimModel> Instance<M> {
+    /// A fresh model with every start value of the table applied.
+    pub(crate) fn fresh_core(start_time: f64) -> Result<Core<M>, String> {
+        let mut model = M::new();
+        for var in M::variables() {
+            if !settable(var, Mode::Instantiated) {
+                continue;
+            }
+            let vr = var.value_reference;
+            match var.start {
+                Some(crate::Start::Real(x)) => model.set_real(vr, x)?,
+                Some(crate::Start::Integer(x)) => model.set_integer(vr, x)?,
+                Some(crate::Start::Boolean(x)) => model.set_boolean(vr, x)?,
+                None => {}
+            }
+        }
+        Ok(Core {
+            model,
+            mode: Mode::Instantiated,
+            start_time,
+            stop_time: None,
+            time: start_time,
+            last_successful_time: start_time,
+        })
+    }
+
+    pub(crate) fn log(&self, status: fmi2Status, category: usize, message: &str) {
+        let enabled = category == CAT_ERROR || (self.logging_on && self.categories[category]);
+        if enabled {
+            // SAFETY: the logger was handed in by the host at instantiation for this instance.
+            unsafe {
+                call_logger(
+                    self.logger,
+                    self.environment,
+                    &self.name,
+                    status,
+                    LOG_CATEGORIES[category].0,
+                    message,
+                )
+            }
+        }
+    }
+
+    pub(crate) fn log_call(&self, describe: impl FnOnce() -> String) {
+        if self.logging_on && self.categories[CAT_CALLS] {
+            self.log(fmi2Status::fmi2OK, CAT_CALLS, &describe());
+        }
+    }
+
+    /// Logs a discard and returns fmi2Discard (does not change the state).
+    pub(crate) fn discard(&self, message: &str) -> fmi2Status {
+        self.log(fmi2Status::fmi2Discard, CAT_WARNING, message);
+        fmi2Status::fmi2Discard
+    }
+
+    /// Logs an error, enters the error state and returns fmi2Error.
+    pub(crate) fn fail(&mut self, message: &str) -> fmi2Status {
+        self.log(fmi2Status::fmi2Error, CAT_ERROR, message);
+        self.core.mode = Mode::Error;
+        fmi2Status::fmi2Error
+    }
+
+    fn lookup(vr: u32, wanted: VarType) -> Result<&'static Variable, String> {
+        let var = M::variables()
+            .iter()
+            .find(|v| v.value_reference == vr)
+            .ok_or_else(|| format!("unknown value reference {vr}"))?;
+        if var.var_type != wanted {
+            return Err(format!(
+                "value reference {vr} is `{}`, a {} variable, not a {} one",
+                var.name,
+                type_name(var.var_type),
+                type_name(wanted)
+            ));
+        }
+        Ok(var)
+    }
+
+    /// Sets values after checking every one (so a rejected call changes nothing).
+    pub(crate) fn set(
+        &mut self,
+        vrs: &[u32],
+        values: &[Value],
+        wanted: VarType,
+    ) -> Result<(), String> {
+        let mode = self.core.mode;
+        for (&vr, value) in vrs.iter().zip(values) {
+            let var = Self::lookup(vr, wanted)?;
+            if !settable(var, mode) {
+                return Err(format!(
+                    "`{}` (value reference {vr}, causality {:?}, variability {:?}) cannot be set in state {:?}",
+                    var.name, var.causality, var.variability, mode
+                ));
+            }
+            if let Value::Real(x) = value {
+                if !x.is_finite() {
+                    return Err(format!(
+                        "value {x} for `{}` (value reference {vr}) is not a finite number",
+                        var.name
+                    ));
+                }
+            }
+        }
+        for (&vr, value) in vrs.iter().zip(values) {
+            match *value {
+                Value::Real(x) => self.core.model.set_real(vr, x)?,
+                Value::Integer(x) => self.core.model.set_integer(vr, x)?,
+                Value::Boolean(x) => self.core.model.set_boolean(vr, x)?,
+            }
+        }
+        self.preview = None;
+        Ok(())
+    }
+
+    /// The model to read values from: in initialization mode, the model as initialised from
+    /// the values set so far (computed once per batch of sets).
+    fn readable_model(&mut self) -> Result<&M, String> {
+        if self.core.mode != Mode::InitializationMode {
+            return Ok(&self.core.model);
+        }
+        if self.preview.is_none() {
+            let mut preview = self.core.model.clone();
+            preview
+                .exit_initialization(self.core.start_time)
+                .map_err(|e| format!("initial values cannot be calculated: {e}"))?;
+            self.preview = Some(preview);
+        }
+        match &self.preview {
+            Some(preview) => Ok(preview),
+            None => Err("internal error: no initialization preview".into()),
+        }
+    }
+
+    pub(crate) fn get(&mut self, vrs: &[u32], wanted: VarType) -> Result<Vec<Value>, String> {
+        for &vr in vrs {
+            Self::lookup(vr, wanted)?;
+        }
+        let model = self.readable_model()?;
+        vrs.iter()
+            .map(|&vr| {
+                Ok(match wanted {
+                    VarType::Real => Value::Real(model.get_real(vr)?),
+                    VarType::Integer => Value::Integer(model.get_integer(vr)?),
+                    VarType::Boolean => Value::Boolean(model.get_boolean(vr)?),
+                })
+            })
+            .collect()
+    }
+
+    pub(crate) fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), String> {
+        if !start_time.is_finite() {
+            return Err(format!("startTime {start_time} is not a finite number"));
+        }
+        if let Some(stop) = stop_time {
+            if !stop.is_finite() || stop < start_time {
+                return Err(format!(
+                    "stopTime {stop} must be a finite number not before startTime {start_time}"
+                ));
+            }
+        }
+        self.core.start_time = start_time;
+        self.core.stop_time = stop_time;
+        self.core.time = start_time;
+        self.core.last_successful_time = start_time;
+        Ok(())
+    }
+
+    pub(crate) fn enter_initialization(&mut self) {
+        self.core.mode = Mode::InitializationMode;
+        self.core.time = self.core.start_time;
+        self.preview = None;
+    }
+
+    pub(crate) fn exit_initialization(&mut self) -> Result<(), String> {
+        self.core.model.exit_initialization(self.core.start_time)?;
+        self.preview = None;
+        self.core.mode = Mode::StepComplete;
+        self.core.time = self.core.start_time;
+        self.core.last_successful_time = self.core.start_time;
+        Ok(())
+    }
+
+    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "communicationStepSize h = {h} must be a finite number > 0"
+            ));
+        }
+        if !t.is_finite() {
+            return Err(format!(
+                "currentCommunicationPoint {t} is not a finite number"
+            ));
+        }
+        let expected = self.core.time;
+        let tolerance = TIME_TOLERANCE * expected.abs().max(h);
+        if (t - expected).abs() > tolerance {
+            return Err(format!(
+                "currentCommunicationPoint {t} does not continue the previous step, which ended at {expected} (tolerance {tolerance:e})"
+            ));
+        }
+        if let Some(stop) = self.core.stop_time {
+            if t + h > stop + TIME_TOLERANCE * stop.abs().max(h) {
+                return Err(format!(
+                    "the step to {} goes beyond stopTime {stop} of fmi2SetupExperiment",
+                    t + h
+                ));
+            }
+        }
+        self.core.model.do_step(t, h)?;
+        self.core.time = t + h;
+        self.core.last_successful_time = self.core.time;
+        Ok(())
+    }
+
+    pub(crate) fn reset(&mut self) -> Result<(), String> {
+        self.core = Self::fresh_core(0.0)?;
+        self.preview = None;
+        Ok(())
+    }
+
+    pub(crate) fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Result<(), String> {
+        let mut indices = Vec::with_capacity(names.len());
+        for name in names {
+            let index = LOG_CATEGORIES
+                .iter()
+                .position(|(n, _)| n == name)
+                .ok_or_else(|| {
+                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    format!(
+                        "unknown log category `{name}` (known: {})",
+                        known.join(", ")
+                    )
+                })?;
+            indices.push(index);
+        }
+        if indices.is_empty() {
+            self.categories = [on; LOG_CATEGORIES.len()];
+        } else {
+            for i in indices {
+                self.categories[i] = on;
+            }
+        }
+        self.logging_on = self.categories.iter().any(|&c| c);
+        Ok(())
+    }
+}

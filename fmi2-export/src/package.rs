@@ -1,0 +1,201 @@
+//! Writing the `.fmu` archive: `modelDescription.xml`, `binaries/linux64/<id>.so` and
+//! `documentation/index.html`, taken from a built FMU library through its non-FMI symbols.
+
+use std::ffi::{c_char, CStr};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use zip::write::SimpleFileOptions;
+
+/// Why an FMU could not be packed.
+#[derive(Debug, thiserror::Error)]
+pub enum PackageError {
+    #[error("cannot load FMU library {path}: {message}")]
+    Load { path: PathBuf, message: String },
+    #[error("FMU library {path} lacks the symbol {symbol} (not built with export_fmi2!?)")]
+    MissingSymbol { path: PathBuf, symbol: &'static str },
+    #[error("archive entry name `{0}` is not allowed (absolute, `..`, backslash or empty)")]
+    BadEntryName(String),
+    #[error("model identifier `{0}` is not a valid file name")]
+    BadIdentifier(String),
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("zip error: {0}")]
+    Zip(#[from] zip::result::ZipError),
+}
+
+/// The contents of one `.fmu`.
+#[derive(Debug, Clone)]
+pub struct FmuContents {
+    pub model_identifier: String,
+    pub model_description: String,
+    pub documentation_html: String,
+    pub binary: Vec<u8>,
+}
+
+/// Rejects entry names a careless unzip would write outside its target directory.
+pub fn check_entry_name(name: &str) -> Result<(), PackageError> {
+    let bad = name.is_empty()
+        || name.starts_with('/')
+        || name.contains('\\')
+        || name.split('/').any(|part| part == ".." || part.is_empty());
+    if bad {
+        Err(PackageError::BadEntryName(name.to_string()))
+    } else {
+        Ok(())
+    }
+}
+
+fn valid_identifier(id: &str) -> bool {
+    !id.is_empty()
+        && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !id.starts_with(|c: char| c.is_ascii_digit())
+}
+
+/// Reads identifier, modelDescription and documentation from a built FMU library.
+pub fn read_library(library: &Path, binary: Vec<u8>) -> Result<FmuContents, PackageError> {
+    // SAFETY: loading runs the library's initialisers; our FMU libraries have none beyond Rust's.
+    let lib = unsafe { libloading::Library::new(library) }.map_err(|e| PackageError::Load {
+        path: library.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let text = |symbol: &'static str| -> Result<String, PackageError> {
+        // SAFETY: the symbols are `extern "C" fn() -> *const c_char` emitted by export_fmi2!,
+        // returning NUL-terminated text that lives as long as the library.
+        unsafe {
+            let f: libloading::Symbol<unsafe extern "C" fn() -> *const c_char> = lib
+                .get(symbol.as_bytes())
+                .map_err(|_| PackageError::MissingSymbol {
+                    path: library.to_path_buf(),
+                    symbol,
+                })?;
+            let p = f();
+            if p.is_null() {
+                return Err(PackageError::MissingSymbol {
+                    path: library.to_path_buf(),
+                    symbol,
+                });
+            }
+            Ok(CStr::from_ptr(p).to_string_lossy().into_owned())
+        }
+    };
+    Ok(FmuContents {
+        model_identifier: text("fopid_fmu_model_identifier")?,
+        model_description: text("fopid_fmu_model_description")?,
+        documentation_html: text("fopid_fmu_documentation")?,
+        binary,
+    })
+}
+
+/// The archive's bytes.
+pub fn fmu_bytes(contents: &FmuContents) -> Result<Vec<u8>, PackageError> {
+    if !valid_identifier(&contents.model_identifier) {
+        return Err(PackageError::BadIdentifier(
+            contents.model_identifier.clone(),
+        ));
+    }
+    let binary_name = format!("binaries/linux64/{}.so", contents.model_identifier);
+    let entries: [(&str, &[u8]); 3] = [
+        (
+            "modelDescription.xml",
+            contents.model_description.as_bytes(),
+        ),
+        (&binary_name, &contents.binary),
+        (
+            "documentation/index.html",
+            contents.documentation_html.as_bytes(),
+        ),
+    ];
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    for (name, data) in entries {
+        check_entry_name(name)?;
+        zip.start_file(name, options)?;
+        zip.write_all(data).map_err(|source| PackageError::Io {
+            path: PathBuf::from(name),
+            source,
+        })?;
+    }
+    Ok(zip.finish()?.into_inner())
+}
+
+/// Writes `<out_dir>/<modelIdentifier>.fmu` from a built library, atomically (temporary file
+/// in the same directory, then rename). Returns the path written.
+pub fn pack_library(library: &Path, out_dir: &Path) -> Result<PathBuf, PackageError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| PackageError::Io { path, source }
+    };
+    let binary = std::fs::read(library).map_err(io(library))?;
+    let contents = read_library(library, binary)?;
+    let bytes = fmu_bytes(&contents)?;
+    std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
+    let target = out_dir.join(format!("{}.fmu", contents.model_identifier));
+    let temporary = out_dir.join(format!(
+        ".{}.fmu.tmp-{}",
+        contents.model_identifier,
+        std::process::id()
+    ));
+    std::fs::write(&temporary, &bytes).map_err(io(&temporary))?;
+    std::fs::rename(&temporary, &target).map_err(io(&target))?;
+    Ok(target)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn entry_names_that_escape_are_rejected() {
+        for bad in ["/etc/passwd", "../x", "a/../b", "a\\b", "", "a//b"] {
+            assert!(check_entry_name(bad).is_err(), "{bad:?} accepted");
+        }
+        for good in ["modelDescription.xml", "binaries/linux64/X.so"] {
+            assert!(check_entry_name(good).is_ok(), "{good:?} rejected");
+        }
+    }
+
+    #[test]
+    fn archive_holds_the_three_entries_and_rejects_bad_identifiers() {
+        let contents = FmuContents {
+            model_identifier: "Toy".into(),
+            model_description: "<xml/>".into(),
+            documentation_html: "<html/>".into(),
+            binary: vec![1, 2, 3, 0, 255],
+        };
+        let bytes = fmu_bytes(&contents).unwrap();
+        let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+        let mut names: Vec<String> = (0..archive.len())
+            .map(|i| archive.by_index(i).unwrap().name().unwrap().to_string())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "binaries/linux64/Toy.so",
+                "documentation/index.html",
+                "modelDescription.xml"
+            ]
+        );
+        let mut so = Vec::new();
+        std::io::Read::read_to_end(
+            &mut archive.by_name("binaries/linux64/Toy.so").unwrap(),
+            &mut so,
+        )
+        .unwrap();
+        assert_eq!(so, [1, 2, 3, 0, 255]);
+        let bad = FmuContents {
+            model_identifier: "../evil".into(),
+            ..contents
+        };
+        assert!(matches!(
+            fmu_bytes(&bad),
+            Err(PackageError::BadIdentifier(_))
+        ));
+    }
+}

@@ -1,0 +1,250 @@
+//! The co-simulation state machine of FMI 2.0.4 section 4.2.4, as a table: for every function,
+//! the set of states in which it may be called. A call in any other state returns `fmi2Error`.
+//!
+//! `StepInProgress` and `StepCanceled` are never entered (doStep is synchronous) and `Fatal` is
+//! never entered (a caught panic puts the instance into `Error`, from which it can be reset);
+//! they are kept so that the table reads exactly like the standard's.
+
+use serde::{Deserialize, Serialize};
+
+/// The states of a co-simulation slave.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    StartAndEnd,
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepInProgress,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+impl Mode {
+    const fn bit(self) -> u16 {
+        1 << (self as u16)
+    }
+}
+
+/// The functions of the FMI 2.0 co-simulation API.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Func {
+    GetTypesPlatform,
+    GetVersion,
+    SetDebugLogging,
+    Instantiate,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+use Mode::*;
+
+const fn mask(modes: &[Mode]) -> u16 {
+    let mut m = 0;
+    let mut i = 0;
+    while i < modes.len() {
+        m |= modes[i].bit();
+        i += 1;
+    }
+    m
+}
+
+const ALL: u16 = mask(&[
+    StartAndEnd,
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepInProgress,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+    Fatal,
+]);
+const DEBUG_LOGGING: u16 = mask(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepInProgress,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+/// FreeInstance, Reset and the FMU-state functions.
+const LIFECYCLE: u16 = mask(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+const GETTERS: u16 = mask(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+/// Which variables may be set in which of these states is refined by
+/// [`crate::instance::settable`] (footnotes of the standard's table).
+const SETTERS: u16 = mask(&[Instantiated, InitializationMode, StepComplete]);
+const OUTPUT_DERIVATIVES: u16 = mask(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+const STATUS: u16 = mask(&[StepComplete, StepInProgress, StepFailed, Terminated]);
+
+/// `ALLOWED[f as usize]` is the set of states in which `f` may be called.
+const ALLOWED: [u16; 34] = [
+    ALL,                                                     // GetTypesPlatform
+    ALL,                                                     // GetVersion
+    DEBUG_LOGGING,                                           // SetDebugLogging
+    mask(&[StartAndEnd]),                                    // Instantiate
+    LIFECYCLE,                                               // FreeInstance
+    mask(&[Instantiated]),                                   // SetupExperiment
+    mask(&[Instantiated]),                                   // EnterInitializationMode
+    mask(&[InitializationMode]),                             // ExitInitializationMode
+    mask(&[StepComplete, StepFailed]),                       // Terminate
+    LIFECYCLE,                                               // Reset
+    GETTERS,                                                 // GetReal
+    GETTERS,                                                 // GetInteger
+    GETTERS,                                                 // GetBoolean
+    GETTERS,                                                 // GetString
+    SETTERS,                                                 // SetReal
+    SETTERS,                                                 // SetInteger
+    SETTERS,                                                 // SetBoolean
+    SETTERS,                                                 // SetString
+    LIFECYCLE,                                               // GetFMUstate
+    LIFECYCLE,                                               // SetFMUstate
+    LIFECYCLE,                                               // FreeFMUstate
+    LIFECYCLE,                                               // SerializedFMUstateSize
+    LIFECYCLE,                                               // SerializeFMUstate
+    LIFECYCLE,                                               // DeSerializeFMUstate
+    GETTERS,                                                 // GetDirectionalDerivative
+    mask(&[Instantiated, InitializationMode, StepComplete]), // SetRealInputDerivatives
+    OUTPUT_DERIVATIVES,                                      // GetRealOutputDerivatives
+    mask(&[StepComplete]),                                   // DoStep
+    mask(&[StepInProgress]),                                 // CancelStep
+    STATUS,                                                  // GetStatus
+    STATUS,                                                  // GetRealStatus
+    STATUS,                                                  // GetIntegerStatus
+    STATUS,                                                  // GetBooleanStatus
+    STATUS,                                                  // GetStringStatus
+];
+
+impl Func {
+    /// Whether the standard allows calling this function in `mode`.
+    pub fn allowed_in(self, mode: Mode) -> bool {
+        ALLOWED[self as usize] & mode.bit() != 0
+    }
+
+    /// The C name, e.g. `"fmi2DoStep"`.
+    pub fn c_name(self) -> &'static str {
+        NAMES[self as usize]
+    }
+}
+
+const NAMES: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_match_the_abi_list_in_order() {
+        let abi: Vec<&str> = fmi2_abi::COMMON_FUNCTIONS
+            .iter()
+            .chain(fmi2_abi::COSIMULATION_FUNCTIONS.iter())
+            .copied()
+            .collect();
+        assert_eq!(abi, NAMES.to_vec());
+    }
+
+    #[test]
+    fn spot_checks_against_the_standards_table() {
+        // Rows of FMI 2.0.4 section 4.2.4, checked cell by cell for a few functions.
+        assert!(Func::DoStep.allowed_in(StepComplete));
+        assert!(!Func::DoStep.allowed_in(InitializationMode));
+        assert!(!Func::DoStep.allowed_in(Terminated));
+        assert!(!Func::GetReal.allowed_in(Instantiated));
+        assert!(Func::GetReal.allowed_in(Error));
+        assert!(Func::SetReal.allowed_in(StepComplete));
+        assert!(!Func::SetReal.allowed_in(Terminated));
+        assert!(!Func::SetupExperiment.allowed_in(InitializationMode));
+        assert!(Func::Terminate.allowed_in(StepFailed));
+        assert!(!Func::Terminate.allowed_in(Instantiated));
+        assert!(!Func::FreeInstance.allowed_in(Fatal));
+        assert!(!Func::SetDebugLogging.allowed_in(Fatal));
+        assert!(Func::GetTypesPlatform.allowed_in(Fatal));
+        assert!(Func::CancelStep.allowed_in(StepInProgress));
+        assert!(!Func::CancelStep.allowed_in(StepComplete));
+        assert!(!Func::GetStatus.allowed_in(StepCanceled));
+        assert!(!Func::GetRealOutputDerivatives.allowed_in(InitializationMode));
+    }
+}
