@@ -192,7 +192,10 @@ struct Plan {
 fn settable(var: &ScalarVariable) -> bool {
     var.variability != Variability::Constant
         && (var.causality == Causality::Input
-            || matches!(var.effective_initial(), Some(Initial::Exact | Initial::Approx)))
+            || matches!(
+                var.effective_initial(),
+                Some(Initial::Exact | Initial::Approx)
+            ))
 }
 
 fn default_times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64)> {
@@ -209,21 +212,26 @@ fn default_times(system: &System, options: &SimulationOptions) -> Result<(f64, f
             fmu_step = Some(fmu_step.map_or(s, |v| v.min(s)));
         }
     }
-    let start = options
-        .start
-        .or(system.structure.start_time)
-        .unwrap_or(0.0);
+    let start = options.start.or(system.structure.start_time).unwrap_or(0.0);
     let stop = options
         .stop
         .or(system.structure.stop_time)
         .or(fmu_stop)
-        .ok_or_else(|| Error::option("--stop", "no stop time given and none in the system or its FMUs"))?;
+        .ok_or_else(|| {
+            Error::option(
+                "--stop",
+                "no stop time given and none in the system or its FMUs",
+            )
+        })?;
     let step = options
         .step
         .or(fmu_step)
         .ok_or_else(|| Error::option("--step", "no step size given and none in the FMUs"))?;
     if !start.is_finite() {
-        return Err(Error::option("start time", format!("{start} is not finite")));
+        return Err(Error::option(
+            "start time",
+            format!("{start} is not finite"),
+        ));
     }
     if !stop.is_finite() || stop <= start {
         return Err(Error::option(
@@ -232,7 +240,10 @@ fn default_times(system: &System, options: &SimulationOptions) -> Result<(f64, f
         ));
     }
     if !step.is_finite() || step <= 0.0 {
-        return Err(Error::option("--step", format!("step size {step} must be > 0")));
+        return Err(Error::option(
+            "--step",
+            format!("step size {step} must be > 0"),
+        ));
     }
     Ok((start, stop, step))
 }
@@ -292,7 +303,10 @@ fn apply_value(
         Error::variable(
             &component,
             var_name,
-            format!("{context}: value {value:?} does not fit a {:?} variable", var.base_type()),
+            format!(
+                "{context}: value {value:?} does not fit a {:?} variable",
+                var.base_type()
+            ),
         )
     };
     match (var.base_type(), value) {
@@ -382,7 +396,11 @@ fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
                 ));
             }
             if var.base_type() != BaseType::Real {
-                return Err(Error::variable(component, name, "--input drives Real inputs only"));
+                return Err(Error::variable(
+                    component,
+                    name,
+                    "--input drives Real inputs only",
+                ));
             }
             add(c, var.value_reference, target)?;
         }
@@ -410,7 +428,11 @@ fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
         let c = system.component_index(component, &format!("recorded variable {name}"))?;
         let var = variable(system.components[c].slave.as_ref(), component, var_name)?;
         if var.base_type() != BaseType::Real {
-            return Err(Error::variable(component, var_name, "only Real variables can be recorded"));
+            return Err(Error::variable(
+                component,
+                var_name,
+                "only Real variables can be recorded",
+            ));
         }
         let slot = wiring[c].fetch_slot(var.value_reference);
         record.push((c, slot));

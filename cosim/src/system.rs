@@ -75,7 +75,11 @@ impl System {
     /// Checks: every component has a slave of the same name; every connection joins an output
     /// of one component to an input of another (or a system input connector to a component
     /// input), both Real; no input is driven twice; bound parameter names exist.
-    pub fn new(path: &Path, structure: SystemStructure, slaves: Vec<Box<dyn Slave>>) -> Result<Self> {
+    pub fn new(
+        path: &Path,
+        structure: SystemStructure,
+        slaves: Vec<Box<dyn Slave>>,
+    ) -> Result<Self> {
         if slaves.len() != structure.components.len() {
             return Err(Error::system(
                 path,
@@ -99,9 +103,8 @@ impl System {
                 ));
             }
             for (name, _) in &decl.parameters {
-                variable(slave.as_ref(), &decl.name, name).map_err(|e| {
-                    Error::system(path, format!("parameter binding: {e}"))
-                })?;
+                variable(slave.as_ref(), &decl.name, name)
+                    .map_err(|e| Error::system(path, format!("parameter binding: {e}")))?;
             }
             components.push(Component {
                 name: decl.name.clone(),
@@ -135,8 +138,12 @@ impl System {
                 continue;
             };
             let to = index_of(end_name).ok_or_else(|| bad(format!("no component '{end_name}'")))?;
-            let end_var = variable(components[to].slave.as_ref(), end_name, &connection.end.connector)
-                .map_err(|e| bad(e.to_string()))?;
+            let end_var = variable(
+                components[to].slave.as_ref(),
+                end_name,
+                &connection.end.connector,
+            )
+            .map_err(|e| bad(e.to_string()))?;
             if end_var.causality != Causality::Input {
                 return Err(bad(format!(
                     "{end_name}.{} is not an input (causality {})",
@@ -192,7 +199,11 @@ impl System {
                         factor: connection.factor,
                         offset: connection.offset,
                     });
-                    driven.push((to, to_vr, format!("{start_name}.{}", connection.start.connector)));
+                    driven.push((
+                        to,
+                        to_vr,
+                        format!("{start_name}.{}", connection.start.connector),
+                    ));
                 }
             }
         }
