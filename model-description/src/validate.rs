@@ -1,6 +1,12 @@
-//! Static checks of the rules of the FMI 2.0 standard (placeholder: being written).
+//! Static checks of the FMI 2.0 standard's rules that the XML schema cannot express.
+//!
+//! The rules follow the FMI 2.0.x standard, sections 2.2.1 to 2.2.8, and match what FMPy's
+//! validator (`fmpy/validation.py`) checks, so that a description passing here also passes
+//! there. Every [`Problem`] carries the [`Rule`] it breaks and names the variable (or element)
+//! concerned.
 
 use crate::types::*;
+use std::collections::{HashMap, HashSet};
 
 /// Which `initial` values a causality/variability combination allows (FMI 2.0 section 2.2.7,
 /// cases A to E of the combination table).
@@ -56,7 +62,65 @@ pub fn initial_case(causality: Causality, variability: Variability) -> Option<In
 /// The rule a [`Problem`] breaks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Rule {
+    /// `fmiVersion` must be `"2.0"`.
     FmiVersion,
+    /// `guid` must not be empty.
+    Guid,
+    /// `modelName` must not be empty.
+    ModelName,
+    /// At least one of `ModelExchange` and `CoSimulation` must be present.
+    NoInterface,
+    /// `modelIdentifier` must be a valid C identifier (it prefixes the exported functions and
+    /// names the binary).
+    ModelIdentifier,
+    /// A variable name must be non-empty and, for `variableNamingConvention="flat"`, free of
+    /// carriage return, line feed and tab.
+    VariableName,
+    /// Variable names must be unique.
+    DuplicateName,
+    /// Variables of one base type that share a value reference are aliases; an alias set may
+    /// hold at most one `start` value and at most one variable the environment sets (input or
+    /// parameter).
+    DuplicateValueReference,
+    /// The causality/variability combination is one the standard forbids.
+    CausalityVariability,
+    /// The `initial` value is not allowed for the causality/variability combination.
+    Initial,
+    /// A `start` value is required (initial exact or approx, causality input).
+    StartMissing,
+    /// A `start` value is forbidden (initial calculated, causality independent).
+    StartForbidden,
+    /// Only Real variables may have `variability="continuous"`.
+    ContinuousNonReal,
+    /// The independent variable must be Real, and there may be at most one.
+    Independent,
+    /// A unit named by a variable or type is not defined in UnitDefinitions.
+    UndefinedUnit,
+    /// A displayUnit is not defined in its unit's definition.
+    UndefinedDisplayUnit,
+    /// A declaredType is not defined in TypeDefinitions.
+    UndefinedDeclaredType,
+    /// A declaredType is of another base type than the variable.
+    DeclaredTypeMismatch,
+    /// `min` must not exceed `max`.
+    MinMax,
+    /// `start` must lie within `[min, max]`.
+    StartOutOfRange,
+    /// A `derivative` attribute must point to an existing Real variable.
+    DerivativeIndex,
+    /// ModelStructure/Outputs must list exactly the outputs, in ModelVariables order.
+    Outputs,
+    /// ModelStructure/Derivatives may list only state derivatives, each once.
+    Derivatives,
+    /// ModelStructure/InitialUnknowns must list exactly the variables the standard prescribes,
+    /// in ModelVariables order.
+    InitialUnknowns,
+    /// An index in ModelStructure is outside `1..=number of variables`.
+    UnknownIndex,
+    /// A dependency names a variable that is not a known of its list.
+    Dependencies,
+    /// `dependenciesKind` needs `dependencies` and must have as many entries.
+    DependenciesKind,
 }
 
 /// One violation found by [`ModelDescription::validate`].
@@ -65,6 +129,7 @@ pub struct Problem {
     pub rule: Rule,
     /// The variable (or element) concerned.
     pub subject: String,
+    /// A readable sentence that names the subject.
     pub message: String,
 }
 
@@ -74,14 +139,747 @@ impl std::fmt::Display for Problem {
     }
 }
 
+/// Whether `name` is a valid C identifier (letters, digits, underscore; not starting with a
+/// digit).
+pub fn is_c_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    match chars.next() {
+        Some(c) if c.is_ascii_alphabetic() || c == '_' => {}
+        _ => return false,
+    }
+    chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// `a <= b`, false when either is NaN (so NaN bounds and starts are reported).
+fn not_greater<T: PartialOrd>(a: T, b: T) -> bool {
+    matches!(
+        a.partial_cmp(&b),
+        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+    )
+}
+
+/// A ModelStructure list, its unknowns, which indices are its knowns, and the knowns in words.
+type DependencyList<'a> = (&'a str, &'a [Unknown], &'a dyn Fn(u32) -> bool, &'a str);
+
+struct Checker<'m> {
+    md: &'m ModelDescription,
+    problems: Vec<Problem>,
+}
+
+impl<'m> Checker<'m> {
+    fn report(&mut self, rule: Rule, subject: &str, message: String) {
+        self.problems.push(Problem {
+            rule,
+            subject: subject.to_string(),
+            message,
+        });
+    }
+
+    fn name_at(&self, index: u32) -> String {
+        match self.md.variable_at(index) {
+            Some(v) => format!("\"{}\" (index {index})", v.name),
+            None => format!("index {index}"),
+        }
+    }
+
+    fn check_root(&mut self) {
+        let md = self.md;
+        if md.fmi_version != "2.0" {
+            self.report(
+                Rule::FmiVersion,
+                "fmiModelDescription",
+                format!(
+                    "fmiModelDescription: fmiVersion is \"{}\", expected \"2.0\"",
+                    md.fmi_version
+                ),
+            );
+        }
+        if md.guid.trim().is_empty() {
+            self.report(
+                Rule::Guid,
+                "fmiModelDescription",
+                "fmiModelDescription: the guid attribute is empty".into(),
+            );
+        }
+        if md.model_name.trim().is_empty() {
+            self.report(
+                Rule::ModelName,
+                "fmiModelDescription",
+                "fmiModelDescription: the modelName attribute is empty".into(),
+            );
+        }
+        if md.model_exchange.is_none() && md.co_simulation.is_none() {
+            self.report(
+                Rule::NoInterface,
+                "fmiModelDescription",
+                "fmiModelDescription: neither ModelExchange nor CoSimulation is present".into(),
+            );
+        }
+        let identifiers = [
+            (
+                "ModelExchange",
+                md.model_exchange.as_ref().map(|me| &me.model_identifier),
+            ),
+            (
+                "CoSimulation",
+                md.co_simulation.as_ref().map(|cs| &cs.model_identifier),
+            ),
+        ];
+        for (element, identifier) in identifiers {
+            if let Some(id) = identifier {
+                if !is_c_identifier(id) {
+                    self.report(
+                        Rule::ModelIdentifier,
+                        element,
+                        format!("{element} modelIdentifier \"{id}\" is not a valid C identifier"),
+                    );
+                }
+            }
+        }
+    }
+
+    fn check_names_and_references(&mut self) {
+        let md = self.md;
+        let mut seen = HashSet::new();
+        for v in &md.model_variables {
+            if v.name.is_empty() {
+                self.report(
+                    Rule::VariableName,
+                    "",
+                    format!(
+                        "the variable with valueReference {} has an empty name",
+                        v.value_reference
+                    ),
+                );
+            }
+            if md.variable_naming_convention == VariableNamingConvention::Flat
+                && v.name.contains(['\r', '\n', '\t'])
+            {
+                self.report(
+                    Rule::VariableName,
+                    &v.name,
+                    format!(
+                        "variable {:?} contains a carriage return, line feed or tab, not allowed in a flat name",
+                        v.name
+                    ),
+                );
+            }
+            if !seen.insert(v.name.as_str()) {
+                self.report(
+                    Rule::DuplicateName,
+                    &v.name,
+                    format!("variable name \"{}\" is not unique", v.name),
+                );
+            }
+        }
+
+        let mut alias_sets: HashMap<(BaseType, u32), Vec<&ScalarVariable>> = HashMap::new();
+        for v in &md.model_variables {
+            alias_sets
+                .entry((v.base_type(), v.value_reference))
+                .or_default()
+                .push(v);
+        }
+        let mut sets: Vec<_> = alias_sets
+            .into_iter()
+            .filter(|(_, s)| s.len() > 1)
+            .collect();
+        sets.sort_by_key(|((t, vr), _)| (*t, *vr));
+        for ((base_type, vr), set) in sets {
+            let names = set
+                .iter()
+                .map(|v| format!("\"{}\"", v.name))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let with_start = set.iter().filter(|v| v.has_start()).count();
+            let settable = set
+                .iter()
+                .filter(|v| matches!(v.causality, Causality::Input | Causality::Parameter))
+                .count();
+            if with_start > 1 || settable > 1 {
+                self.report(
+                    Rule::DuplicateValueReference,
+                    &set[1].name,
+                    format!(
+                        "{base_type} variables {names} share valueReference {vr}; as aliases at most one may have a start value and at most one may be an input or parameter"
+                    ),
+                );
+            }
+        }
+    }
+
+    fn check_variable(&mut self, v: &ScalarVariable) {
+        let md = self.md;
+        let name = v.name.as_str();
+        let case = initial_case(v.causality, v.variability);
+        match case {
+            None => self.report(
+                Rule::CausalityVariability,
+                name,
+                format!(
+                    "variable \"{name}\": causality=\"{}\" with variability=\"{}\" is not allowed",
+                    v.causality, v.variability
+                ),
+            ),
+            Some(case) => {
+                if let Some(initial) = v.initial {
+                    if !case.allowed().contains(&initial) {
+                        let allowed = case.allowed();
+                        let hint = if allowed.is_empty() {
+                            "no initial attribute is allowed".to_string()
+                        } else {
+                            format!(
+                                "allowed: {}",
+                                allowed
+                                    .iter()
+                                    .map(|i| i.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            )
+                        };
+                        self.report(
+                            Rule::Initial,
+                            name,
+                            format!(
+                                "variable \"{name}\": initial=\"{initial}\" is not allowed for causality=\"{}\", variability=\"{}\" ({hint})",
+                                v.causality, v.variability
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+
+        let initial = v.effective_initial();
+        let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
+            || v.causality == Causality::Input;
+        let forbids_start =
+            initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
+        if needs_start && !v.has_start() {
+            self.report(
+                Rule::StartMissing,
+                name,
+                format!(
+                    "variable \"{name}\" needs a start value (causality=\"{}\", initial=\"{}\")",
+                    v.causality,
+                    initial.map(|i| i.as_str()).unwrap_or("none")
+                ),
+            );
+        }
+        if forbids_start && v.has_start() {
+            let why = if v.causality == Causality::Independent {
+                "causality=\"independent\"".to_string()
+            } else {
+                "initial=\"calculated\"".to_string()
+            };
+            self.report(
+                Rule::StartForbidden,
+                name,
+                format!("variable \"{name}\" must not have a start value ({why})"),
+            );
+        }
+
+        if v.variability == Variability::Continuous && v.base_type() != BaseType::Real {
+            self.report(
+                Rule::ContinuousNonReal,
+                name,
+                format!(
+                    "variable \"{name}\" is {} and cannot have variability=\"continuous\"",
+                    v.base_type()
+                ),
+            );
+        }
+        if v.causality == Causality::Independent && v.base_type() != BaseType::Real {
+            self.report(
+                Rule::Independent,
+                name,
+                format!(
+                    "the independent variable \"{name}\" must be Real, not {}",
+                    v.base_type()
+                ),
+            );
+        }
+
+        // Declared type: must exist and have the same base type; its attributes are inherited.
+        let declared = match v.value.declared_type() {
+            Some(type_name) => match md.simple_type(type_name) {
+                None => {
+                    self.report(
+                        Rule::UndefinedDeclaredType,
+                        name,
+                        format!("variable \"{name}\": declaredType \"{type_name}\" is not defined in TypeDefinitions"),
+                    );
+                    None
+                }
+                Some(t) if t.kind.base_type() != v.base_type() => {
+                    self.report(
+                        Rule::DeclaredTypeMismatch,
+                        name,
+                        format!(
+                            "variable \"{name}\" is {} but its declaredType \"{type_name}\" is {}",
+                            v.base_type(),
+                            t.kind.base_type()
+                        ),
+                    );
+                    None
+                }
+                Some(t) => Some(&t.kind),
+            },
+            None => None,
+        };
+
+        match &v.value {
+            VariableValue::Real(r) => {
+                let inherited = match declared {
+                    Some(SimpleTypeKind::Real(t)) => Some(t),
+                    _ => None,
+                };
+                let unit = r
+                    .unit
+                    .as_deref()
+                    .or(inherited.and_then(|t| t.unit.as_deref()));
+                let display_unit = r
+                    .display_unit
+                    .as_deref()
+                    .or(inherited.and_then(|t| t.display_unit.as_deref()));
+                self.check_units(name, unit, display_unit);
+                let min = r.min.or(inherited.and_then(|t| t.min));
+                let max = r.max.or(inherited.and_then(|t| t.max));
+                self.check_range(name, min, max, r.start);
+                if let Some(state) = r.derivative {
+                    match md.variable_at(state) {
+                        None => self.report(
+                            Rule::DerivativeIndex,
+                            name,
+                            format!("variable \"{name}\": derivative=\"{state}\" is not a ModelVariables index"),
+                        ),
+                        Some(s) if s.base_type() != BaseType::Real => self.report(
+                            Rule::DerivativeIndex,
+                            name,
+                            format!(
+                                "variable \"{name}\": derivative=\"{state}\" points to \"{}\", which is not Real",
+                                s.name
+                            ),
+                        ),
+                        Some(_) => {}
+                    }
+                }
+            }
+            VariableValue::Integer(i) => {
+                let inherited = match declared {
+                    Some(SimpleTypeKind::Integer(t)) => Some(t),
+                    _ => None,
+                };
+                let min = i.min.or(inherited.and_then(|t| t.min));
+                let max = i.max.or(inherited.and_then(|t| t.max));
+                self.check_range(name, min, max, i.start);
+            }
+            VariableValue::Enumeration(e) => {
+                let items = match declared {
+                    Some(SimpleTypeKind::Enumeration(t)) => {
+                        t.items.iter().map(|i| i.value).collect()
+                    }
+                    _ => Vec::new(),
+                };
+                // Without min/max the range of an enumeration is that of its items.
+                let min = e.min.or(items.iter().copied().min());
+                let max = e.max.or(items.iter().copied().max());
+                self.check_range(name, min, max, e.start);
+            }
+            VariableValue::Boolean(_) | VariableValue::String(_) => {}
+        }
+    }
+
+    fn check_units(&mut self, name: &str, unit: Option<&str>, display_unit: Option<&str>) {
+        let Some(unit_name) = unit else {
+            if let Some(d) = display_unit {
+                self.report(
+                    Rule::UndefinedDisplayUnit,
+                    name,
+                    format!("variable \"{name}\": displayUnit \"{d}\" is given without a unit"),
+                );
+            }
+            return;
+        };
+        match self.md.unit(unit_name) {
+            None => self.report(
+                Rule::UndefinedUnit,
+                name,
+                format!(
+                    "variable \"{name}\": unit \"{unit_name}\" is not defined in UnitDefinitions"
+                ),
+            ),
+            Some(u) => {
+                if let Some(d) = display_unit {
+                    if !u.display_units.iter().any(|du| du.name == d) {
+                        self.report(
+                            Rule::UndefinedDisplayUnit,
+                            name,
+                            format!(
+                                "variable \"{name}\": displayUnit \"{d}\" is not defined for unit \"{unit_name}\""
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
+        &mut self,
+        name: &str,
+        min: Option<T>,
+        max: Option<T>,
+        start: Option<T>,
+    ) {
+        if let (Some(lo), Some(hi)) = (min, max) {
+            if !not_greater(lo, hi) {
+                self.report(
+                    Rule::MinMax,
+                    name,
+                    format!("variable \"{name}\": min={lo} is greater than max={hi}"),
+                );
+            }
+        }
+        if let Some(s) = start {
+            let below = min.is_some_and(|lo| !not_greater(lo, s));
+            let above = max.is_some_and(|hi| !not_greater(s, hi));
+            if below || above {
+                let bound = |b: Option<T>| b.map(|b| b.to_string()).unwrap_or_else(|| "-".into());
+                self.report(
+                    Rule::StartOutOfRange,
+                    name,
+                    format!(
+                        "variable \"{name}\": start={s} is outside [min, max] = [{}, {}]",
+                        bound(min),
+                        bound(max)
+                    ),
+                );
+            }
+        }
+    }
+
+    fn check_type_definitions(&mut self) {
+        for t in &self.md.type_definitions {
+            let subject = format!("SimpleType {}", t.name);
+            match &t.kind {
+                SimpleTypeKind::Real(r) => {
+                    self.check_units(&subject, r.unit.as_deref(), r.display_unit.as_deref());
+                    self.check_range(&subject, r.min, r.max, None);
+                }
+                SimpleTypeKind::Integer(i) => self.check_range(&subject, i.min, i.max, None),
+                _ => {}
+            }
+        }
+    }
+
+    fn check_indices(&mut self, list: &str, unknowns: &[Unknown]) -> bool {
+        let n = self.md.model_variables.len() as u32;
+        let mut ok = true;
+        for u in unknowns {
+            if u.index == 0 || u.index > n {
+                ok = false;
+                self.report(
+                    Rule::UnknownIndex,
+                    list,
+                    format!(
+                        "ModelStructure/{list}: index {} is outside 1..={n}",
+                        u.index
+                    ),
+                );
+            }
+            if let Some(deps) = &u.dependencies {
+                for &d in deps {
+                    if d == 0 || d > n {
+                        ok = false;
+                        self.report(
+                            Rule::UnknownIndex,
+                            list,
+                            format!(
+                                "ModelStructure/{list}: unknown {} depends on index {d}, outside 1..={n}",
+                                self.name_at(u.index)
+                            ),
+                        );
+                    }
+                }
+            }
+            match (&u.dependencies, &u.dependencies_kind) {
+                (None, Some(_)) => self.report(
+                    Rule::DependenciesKind,
+                    &self.subject_of(u.index),
+                    format!(
+                        "ModelStructure/{list}: unknown {} has dependenciesKind without dependencies",
+                        self.name_at(u.index)
+                    ),
+                ),
+                (Some(d), Some(k)) if d.len() != k.len() => self.report(
+                    Rule::DependenciesKind,
+                    &self.subject_of(u.index),
+                    format!(
+                        "ModelStructure/{list}: unknown {} has {} dependencies but {} dependenciesKind entries",
+                        self.name_at(u.index),
+                        d.len(),
+                        k.len()
+                    ),
+                ),
+                _ => {}
+            }
+        }
+        ok
+    }
+
+    fn subject_of(&self, index: u32) -> String {
+        self.md
+            .variable_at(index)
+            .map(|v| v.name.clone())
+            .unwrap_or_else(|| format!("index {index}"))
+    }
+
+    /// Compares a list with the expected indices (in ModelVariables order).
+    fn check_exact_list(
+        &mut self,
+        rule: Rule,
+        list: &str,
+        unknowns: &[Unknown],
+        expected: &[u32],
+        why: &str,
+    ) {
+        let listed: Vec<u32> = unknowns.iter().map(|u| u.index).collect();
+        let listed_set: HashSet<u32> = listed.iter().copied().collect();
+        let expected_set: HashSet<u32> = expected.iter().copied().collect();
+        for &i in expected {
+            if !listed_set.contains(&i) {
+                self.report(
+                    rule,
+                    &self.subject_of(i),
+                    format!(
+                        "variable {} {why} but is not listed in ModelStructure/{list}",
+                        self.name_at(i)
+                    ),
+                );
+            }
+        }
+        let mut seen = HashSet::new();
+        for &i in &listed {
+            if !expected_set.contains(&i) {
+                self.report(
+                    rule,
+                    &self.subject_of(i),
+                    format!("ModelStructure/{list} lists variable {}, which does not belong there (only variables that {why})", self.name_at(i)),
+                );
+            } else if !seen.insert(i) {
+                self.report(
+                    rule,
+                    &self.subject_of(i),
+                    format!(
+                        "ModelStructure/{list} lists variable {} more than once",
+                        self.name_at(i)
+                    ),
+                );
+            }
+        }
+        if listed_set == expected_set && listed.len() == expected.len() && listed != expected {
+            let first = listed
+                .iter()
+                .zip(expected)
+                .find(|(a, b)| a != b)
+                .map(|(a, _)| *a)
+                .unwrap_or(0);
+            self.report(
+                rule,
+                &self.subject_of(first),
+                format!(
+                    "ModelStructure/{list} is not in ModelVariables order: variable {} is out of place",
+                    self.name_at(first)
+                ),
+            );
+        }
+    }
+
+    fn check_model_structure(&mut self) {
+        let md = self.md;
+        let ms = &md.model_structure;
+        let in_range = self.check_indices("Outputs", &ms.outputs)
+            & self.check_indices("Derivatives", &ms.derivatives)
+            & self.check_indices("InitialUnknowns", &ms.initial_unknowns);
+        let index_of = |i: usize| i as u32 + 1;
+
+        let outputs: Vec<u32> = md
+            .model_variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .map(|(i, _)| index_of(i))
+            .collect();
+        self.check_exact_list(
+            Rule::Outputs,
+            "Outputs",
+            &ms.outputs,
+            &outputs,
+            "has causality=\"output\"",
+        );
+
+        // Derivatives: each listed variable must be a state derivative, listed once.
+        let mut states = Vec::new();
+        let mut seen = HashSet::new();
+        for u in &ms.derivatives {
+            let Some(v) = md.variable_at(u.index) else {
+                continue;
+            };
+            match &v.value {
+                VariableValue::Real(RealVariable { derivative: Some(state), .. }) => {
+                    states.push(*state);
+                }
+                _ => self.report(
+                    Rule::Derivatives,
+                    &v.name,
+                    format!(
+                        "ModelStructure/Derivatives lists variable {}, which has no derivative attribute",
+                        self.name_at(u.index)
+                    ),
+                ),
+            }
+            if !seen.insert(u.index) {
+                self.report(
+                    Rule::Derivatives,
+                    &v.name,
+                    format!(
+                        "ModelStructure/Derivatives lists variable {} more than once",
+                        self.name_at(u.index)
+                    ),
+                );
+            }
+        }
+
+        // InitialUnknowns (section 2.2.8): outputs with initial approx/calculated, calculated
+        // parameters, and the states and state derivatives with initial approx/calculated.
+        let approx_or_calculated = |v: &ScalarVariable| {
+            matches!(
+                v.effective_initial(),
+                Some(Initial::Approx | Initial::Calculated)
+            )
+        };
+        let mut expected: HashSet<u32> = HashSet::new();
+        for (i, v) in md.model_variables.iter().enumerate() {
+            if (v.causality == Causality::Output && approx_or_calculated(v))
+                || v.causality == Causality::CalculatedParameter
+            {
+                expected.insert(index_of(i));
+            }
+        }
+        for index in ms
+            .derivatives
+            .iter()
+            .map(|u| u.index)
+            .chain(states.iter().copied())
+        {
+            if md.variable_at(index).is_some_and(approx_or_calculated) {
+                expected.insert(index);
+            }
+        }
+        let mut expected: Vec<u32> = expected.into_iter().collect();
+        expected.sort_unstable();
+        self.check_exact_list(
+            Rule::InitialUnknowns,
+            "InitialUnknowns",
+            &ms.initial_unknowns,
+            &expected,
+            "is an output with initial approx/calculated, a calculatedParameter, or a state or state derivative with initial approx/calculated,",
+        );
+
+        if !in_range {
+            return;
+        }
+        // Dependencies may only name the knowns of each list.
+        let state_set: HashSet<u32> = states.iter().copied().collect();
+        let known_at_runtime = |d: u32| {
+            let v = md.variable_at(d).expect("index checked");
+            matches!(v.causality, Causality::Input | Causality::Independent)
+                || state_set.contains(&d)
+        };
+        let known_at_init = |d: u32| {
+            let v = md.variable_at(d).expect("index checked");
+            matches!(v.causality, Causality::Input | Causality::Independent)
+                || v.effective_initial() == Some(Initial::Exact)
+        };
+        let lists: [DependencyList<'_>; 3] = [
+            (
+                "Outputs",
+                &ms.outputs,
+                &known_at_runtime,
+                "an input, a continuous state or the independent variable",
+            ),
+            (
+                "Derivatives",
+                &ms.derivatives,
+                &known_at_runtime,
+                "an input, a continuous state or the independent variable",
+            ),
+            (
+                "InitialUnknowns",
+                &ms.initial_unknowns,
+                &known_at_init,
+                "an input, the independent variable or a variable with initial=\"exact\"",
+            ),
+        ];
+        for (list, unknowns, is_known, knowns) in lists {
+            for u in unknowns {
+                for &d in u.dependencies.iter().flatten() {
+                    if !is_known(d) {
+                        self.report(
+                            Rule::Dependencies,
+                            &self.subject_of(u.index),
+                            format!(
+                                "ModelStructure/{list}: variable {} depends on {}, which is not {knowns}",
+                                self.name_at(u.index),
+                                self.name_at(d)
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
 impl ModelDescription {
     /// Checks the standard's static rules; all problems are reported, not just the first.
     pub fn validate(&self) -> Result<(), Vec<Problem>> {
-        let problems: Vec<Problem> = Vec::new();
-        if problems.is_empty() {
+        let mut checker = Checker {
+            md: self,
+            problems: Vec::new(),
+        };
+        checker.check_root();
+        checker.check_names_and_references();
+        for v in &self.model_variables {
+            checker.check_variable(v);
+        }
+        let independents: Vec<&str> = self
+            .model_variables
+            .iter()
+            .filter(|v| v.causality == Causality::Independent)
+            .map(|v| v.name.as_str())
+            .collect();
+        if independents.len() > 1 {
+            checker.report(
+                Rule::Independent,
+                independents[1],
+                format!(
+                    "variables {} are all independent; at most one may be",
+                    independents
+                        .iter()
+                        .map(|n| format!("\"{n}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+        }
+        checker.check_type_definitions();
+        checker.check_model_structure();
+        if checker.problems.is_empty() {
             Ok(())
         } else {
-            Err(problems)
+            Err(checker.problems)
         }
     }
 }
