@@ -11,6 +11,8 @@ pub mod plot;
 pub mod table;
 
 pub use error::{ReportError, Result};
+pub mod document;
+pub mod generate;
 pub mod loops;
 pub mod paper;
 pub mod study;

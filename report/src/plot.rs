@@ -368,13 +368,13 @@ where
         }
     }
     for a in &chart.annotations {
-        ctx.draw_series(std::iter::once(Circle::new((a.x, a.y), 4, BLACK.filled())))
-            .map_err(e)?;
-        ctx.draw_series(std::iter::once(Text::new(
-            a.text.clone(),
-            (a.x, a.y),
-            ("sans-serif", 14).into_font().color(&BLACK),
-        )))
+        // Marker at the point, text offset by a few pixels so it does not sit on the curve.
+        let text = a.text.clone();
+        ctx.draw_series(std::iter::once(
+            EmptyElement::at((a.x, a.y))
+                + Circle::new((0, 0), 4, BLACK.filled())
+                + Text::new(text, (8, 6), ("sans-serif", 14).into_font().color(&BLACK)),
+        ))
         .map_err(e)?;
     }
     if has_legend {
@@ -442,12 +442,14 @@ fn draw_region_map<DB: DrawingBackend>(
     };
     let xe = edges(&map.x);
     let ye = edges(&map.y);
-    let mut ctx = ChartBuilder::on(area)
+    // The legend goes in a strip on the right so that it never hides a cell.
+    let (chart_area, legend_area) =
+        area.split_horizontally(area.dim_in_pixel().0.saturating_sub(200));
+    let mut ctx = ChartBuilder::on(&chart_area)
         .caption(&map.title, TITLE_FONT)
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(72)
-        .right_y_label_area_size(190)
         .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
         .map_err(e)?;
     ctx.configure_mesh()
@@ -467,20 +469,19 @@ fn draw_region_map<DB: DrawingBackend>(
         }))
         .map_err(e)?;
     }
-    for (label, color) in &map.categories {
-        let color = *color;
-        ctx.draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
-            .map_err(e)?
-            .label(label.as_str())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled()));
+    for (i, (label, color)) in map.categories.iter().enumerate() {
+        let y = 60 + 26 * i as i32;
+        legend_area
+            .draw(&Rectangle::new([(8, y - 7), (24, y + 7)], color.filled()))
+            .map_err(e)?;
+        legend_area
+            .draw(&Text::new(
+                label.clone(),
+                (32, y - 7),
+                ("sans-serif", 14).into_font().color(&BLACK),
+            ))
+            .map_err(e)?;
     }
-    ctx.configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()
-        .map_err(e)?;
     Ok(())
 }
 

@@ -19,12 +19,15 @@ pub struct StudySettings {
     pub reference_rpm: f64,
     /// Time of the load step (s).
     pub load_time: f64,
-    /// Load step as the equivalent q-axis current T_L/C_m (A), eq. 25.
+    /// Load step as the equivalent q-axis current T_L/C_m (A), eq. 25. The default, 200 A, gives
+    /// speed drops of the paper's order (1–2 % of 1000 rpm); the loop is linear, so the drop
+    /// scales with it and nothing else does.
     pub load_current: f64,
     /// End of every run (s).
     pub stop_time: f64,
-    /// Recovery band after the load step, in % of the reference speed.
-    pub recovery_band_pct: f64,
+    /// Recovery band after the load step, as a fraction of the peak speed drop
+    /// (`fopid::metrics::load_metrics_relative`).
+    pub recovery_band_of_drop: f64,
     /// The exact reference is evaluated at every `exact_stride`-th controller sample.
     pub exact_stride: usize,
 }
@@ -34,9 +37,9 @@ impl Default for StudySettings {
         StudySettings {
             reference_rpm: 1000.0,
             load_time: 1.0,
-            load_current: 100.0,
+            load_current: 200.0,
             stop_time: 1.6,
-            recovery_band_pct: 0.2,
+            recovery_band_of_drop: fopid::metrics::DEFAULT_RECOVERY_BAND_OF_DROP,
             exact_stride: 10,
         }
     }
@@ -102,12 +105,12 @@ pub fn run_case(
     .map_err(core(format!("step metrics of {label}")))?;
     let load = match scenario.load_step {
         Some((t_load, _)) => Some(
-            fopid::metrics::load_metrics(
+            fopid::metrics::load_metrics_relative(
                 &compared.trace.t,
                 &compared.trace.y,
                 t_load,
                 scenario.reference,
-                settings.recovery_band_pct,
+                settings.recovery_band_of_drop,
             )
             .map_err(core(format!("load metrics of {label}")))?,
         ),
@@ -364,13 +367,13 @@ pub fn feasibility(
                 Family::SimplifiedFopid => fopid::tuning::tune_fopid(plant, spec, a_of(wc, pm)),
             };
             let cell = match tuned {
-                Ok(t) => {
-                    if estimation::response::closed_loop_unstable_poles(&t.params, plant) == 0 {
-                        Feasibility::FeasibleStable
-                    } else {
-                        Feasibility::FeasibleUnstable
+                Ok(t) => match fopid::reference::unstable_pole_count(&t.params, plant) {
+                    Ok(0) => Feasibility::FeasibleStable,
+                    Ok(_) => Feasibility::FeasibleUnstable,
+                    Err(e) => {
+                        return Err(core(format!("stability at ωc = {wc}, φm = {pm}°"))(e))
                     }
-                }
+                },
                 Err(fopid::Error::Infeasible(_)) => Feasibility::Infeasible,
                 Err(e) => {
                     return Err(core(format!(
