@@ -24,6 +24,7 @@ pub mod fmu_state;
 pub mod instance;
 pub mod package;
 pub mod state_machine;
+pub mod test_host;
 pub mod units;
 pub mod variable;
 pub mod xml;

@@ -1,0 +1,551 @@
+//! The export layer exercised through the C functions that `export_fmi2!` emits for a toy
+//! model (an integrator y' = gain·x), as a C host would call them: state machine, argument
+//! checks with their log messages, FMU states, and the generated modelDescription checked by
+//! the independent reader and validator of the `model-description` crate.
+
+use std::ffi::CString;
+use std::ptr;
+use std::sync::LazyLock;
+
+use fmi2_abi::{fmi2Component, fmi2FMUstate, fmi2Status, fmi2Type};
+use fmi2_export::test_host::LogRecorder;
+use fmi2_export::{CoSimModel, DefaultExperiment, ModelInfo, Variability, Variable};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Serialize, Deserialize)]
+struct Toy {
+    x: f64,
+    y: f64,
+    gain: f64,
+    y0: f64,
+    n: i32,
+    flag: bool,
+}
+
+static TABLE: LazyLock<Vec<Variable>> = LazyLock::new(|| {
+    vec![
+        Variable::real_input(0, "x", Some("A"), 1.0).describe("integrand"),
+        Variable::real_output(1, "y", None, Variability::Continuous)
+            .depends_on(&[])
+            .initially_depends_on(&["y0"]),
+        Variable::real_parameter(2, "gain", None, 2.0),
+        Variable::real_parameter(3, "y0", None, 0.0),
+        Variable::integer_parameter(4, "n", 3).range(1.0, 5.0),
+        Variable::boolean_parameter(5, "flag", false),
+        Variable::real_calculated_parameter(6, "gain_twice", None).initially_depends_on(&["gain"]),
+    ]
+});
+
+impl CoSimModel for Toy {
+    const MODEL_IDENTIFIER: &'static str = "Toy";
+    fn info() -> ModelInfo {
+        ModelInfo {
+            description: "toy integrator <&> \"quoted\"",
+            semantics_html: "<p>y' = gain x</p>",
+            default_experiment: DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 1.0,
+                step_size: 1e-4,
+            },
+        }
+    }
+    fn variables() -> &'static [Variable] {
+        &TABLE
+    }
+    fn new() -> Self {
+        Toy {
+            x: f64::MAX,
+            y: 0.0,
+            gain: f64::MAX,
+            y0: f64::MAX,
+            n: -1,
+            flag: true,
+        }
+    }
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        match vr {
+            0 => self.x = value,
+            2 => self.gain = value,
+            3 => self.y0 = value,
+            _ => return Err(format!("vr {vr}")),
+        }
+        Ok(())
+    }
+    fn get_real(&self, vr: u32) -> Result<f64, String> {
+        Ok(match vr {
+            0 => self.x,
+            1 => self.y,
+            2 => self.gain,
+            3 => self.y0,
+            6 => 2.0 * self.gain,
+            _ => return Err(format!("vr {vr}")),
+        })
+    }
+    fn set_integer(&mut self, _vr: u32, value: i32) -> Result<(), String> {
+        self.n = value;
+        Ok(())
+    }
+    fn get_integer(&self, _vr: u32) -> Result<i32, String> {
+        Ok(self.n)
+    }
+    fn set_boolean(&mut self, _vr: u32, value: bool) -> Result<(), String> {
+        self.flag = value;
+        Ok(())
+    }
+    fn get_boolean(&self, _vr: u32) -> Result<bool, String> {
+        Ok(self.flag)
+    }
+    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+        if self.gain > 100.0 {
+            return Err(format!("gain = {} must be at most 100", self.gain));
+        }
+        self.y = self.y0;
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+        if self.x == 1234.0 {
+            panic!("the toy model panics on purpose");
+        }
+        self.y += self.gain * self.x * h;
+        Ok(())
+    }
+}
+
+fmi2_export::export_fmi2!(Toy);
+
+use fmi2_abi::fmi2Status::*;
+
+struct Host {
+    c: fmi2Component,
+    log: Box<LogRecorder>,
+}
+
+impl Host {
+    fn new(logging_on: bool) -> Host {
+        let log = LogRecorder::new();
+        let c = instantiate_with(&log, "toy", &fmi2_export::xml::guid::<Toy>(), 1, logging_on);
+        assert!(!c.is_null(), "instantiate failed: {:?}", log.take());
+        Host { c, log }
+    }
+    fn initialized() -> Host {
+        let h = Host::new(true);
+        assert_eq!(fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(h.c), fmi2OK);
+        h.log.take();
+        h
+    }
+    fn set(&self, vr: u32, v: f64) -> fmi2Status {
+        fmi2SetReal(self.c, &vr, 1, &v)
+    }
+    fn get(&self, vr: u32) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(fmi2GetReal(self.c, &vr, 1, &mut v), fmi2OK);
+        v
+    }
+    /// Asserts fmi2Error and a logged error message containing `needle`.
+    fn expect_error(&self, status: fmi2Status, needle: &str) {
+        assert_eq!(status, fmi2Error);
+        let message = self.log.last_error().expect("an error message was logged");
+        assert!(
+            message.contains(needle),
+            "message {message:?} does not mention {needle:?}"
+        );
+    }
+}
+
+impl Drop for Host {
+    fn drop(&mut self) {
+        fmi2FreeInstance(self.c);
+    }
+}
+
+fn instantiate_with(
+    log: &LogRecorder,
+    name: &str,
+    guid: &str,
+    fmu_type: i32,
+    logging_on: bool,
+) -> fmi2Component {
+    let name = CString::new(name).unwrap();
+    let guid = CString::new(guid).unwrap();
+    let callbacks = log.callbacks();
+    fmi2Instantiate(
+        name.as_ptr(),
+        fmu_type,
+        guid.as_ptr(),
+        ptr::null(),
+        &callbacks,
+        0,
+        logging_on as i32,
+    )
+}
+
+#[test]
+fn generated_model_description_passes_the_independent_validator() {
+    let xml = fmi2_export::xml::model_description::<Toy>();
+    let md = model_description::ModelDescription::from_xml(&xml).expect("well-formed");
+    assert_eq!(md.validate(), Ok(()), "{xml}");
+    assert_eq!(md.guid, fmi2_export::xml::guid::<Toy>());
+    assert_eq!(md.model_name, "Toy");
+    assert_eq!(
+        md.description.as_deref(),
+        Some("toy integrator <&> \"quoted\"")
+    );
+    let names: Vec<&str> = md.model_variables.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(names, ["x", "y", "gain", "y0", "n", "flag", "gain_twice"]);
+    // y (index 2) has no direct feedthrough; initial unknowns are y and gain_twice.
+    let outputs = &md.model_structure.outputs;
+    assert_eq!(outputs.len(), 1);
+    assert_eq!(outputs[0].index, 2);
+    assert_eq!(outputs[0].dependencies.as_deref(), Some(&[][..]));
+    let initial: Vec<u32> = md
+        .model_structure
+        .initial_unknowns
+        .iter()
+        .map(|u| u.index)
+        .collect();
+    assert_eq!(initial, [2, 7]);
+    assert_eq!(
+        md.model_structure.initial_unknowns[0]
+            .dependencies
+            .as_deref(),
+        Some(&[4][..])
+    );
+    let guid = fmi2_export::xml::guid::<Toy>();
+    assert_eq!(guid.len(), 38);
+    assert!(guid.starts_with('{') && guid.ends_with('}') && guid.matches('-').count() == 4);
+}
+
+#[test]
+fn instantiate_refuses_bad_arguments_with_a_log_message() {
+    let log = LogRecorder::new();
+    let guid = fmi2_export::xml::guid::<Toy>();
+    let c = instantiate_with(
+        &log,
+        "toy",
+        "{00000000-0000-0000-0000-000000000000}",
+        1,
+        false,
+    );
+    assert!(c.is_null());
+    assert!(log
+        .last_error()
+        .unwrap()
+        .contains("does not match this binary's GUID"));
+    let c = instantiate_with(
+        &log,
+        "toy",
+        &guid,
+        fmi2Type::fmi2ModelExchange as i32,
+        false,
+    );
+    assert!(c.is_null());
+    assert!(log.last_error().unwrap().contains("co-simulation only"));
+    let c = instantiate_with(&log, "toy", &guid, 77, false);
+    assert!(c.is_null());
+    assert!(log.last_error().unwrap().contains("fmuType 77"));
+    let callbacks = log.callbacks();
+    let g = CString::new(guid.clone()).unwrap();
+    let c = fmi2Instantiate(ptr::null(), 1, g.as_ptr(), ptr::null(), &callbacks, 0, 0);
+    assert!(c.is_null());
+    assert!(log.last_error().unwrap().contains("instanceName is NULL"));
+    let n = CString::new("toy").unwrap();
+    let c = fmi2Instantiate(n.as_ptr(), 1, ptr::null(), ptr::null(), &callbacks, 0, 0);
+    assert!(c.is_null());
+    assert!(log.last_error().unwrap().contains("fmuGUID is NULL"));
+    let c = fmi2Instantiate(n.as_ptr(), 1, g.as_ptr(), ptr::null(), ptr::null(), 0, 0);
+    assert!(c.is_null(), "NULL callbacks");
+    // A NULL logger is tolerated: messages are dropped.
+    let mut quiet = callbacks;
+    quiet.logger = None;
+    let c = fmi2Instantiate(n.as_ptr(), 1, g.as_ptr(), ptr::null(), &quiet, 0, 1);
+    assert!(!c.is_null());
+    assert_eq!(fmi2DoStep(c, 0.0, 1.0, 0), fmi2Error);
+    fmi2FreeInstance(c);
+}
+
+#[test]
+fn calls_out_of_order_are_errors_and_enter_the_error_state() {
+    let h = Host::new(false);
+    h.expect_error(
+        fmi2DoStep(h.c, 0.0, 0.1, 0),
+        "fmi2DoStep is not allowed in state Instantiated",
+    );
+    // Now in the error state: only getters, reset, free and FMU-state functions work.
+    h.expect_error(
+        fmi2EnterInitializationMode(h.c),
+        "not allowed in state Error",
+    );
+    assert_eq!(fmi2Reset(h.c), fmi2OK);
+    let mut v = 0.0;
+    h.expect_error(
+        fmi2GetReal(h.c, &0, 1, &mut v),
+        "fmi2GetReal is not allowed in state Instantiated",
+    );
+    assert_eq!(fmi2Reset(h.c), fmi2OK);
+    h.expect_error(
+        fmi2ExitInitializationMode(h.c),
+        "not allowed in state Instantiated",
+    );
+    assert_eq!(fmi2Reset(h.c), fmi2OK);
+    h.expect_error(fmi2Terminate(h.c), "fmi2Terminate is not allowed");
+    assert_eq!(fmi2Reset(h.c), fmi2OK);
+    h.expect_error(fmi2CancelStep(h.c), "fmi2CancelStep is not allowed");
+    let h = Host::initialized();
+    h.expect_error(
+        fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0),
+        "not allowed in state StepComplete",
+    );
+    let h = Host::initialized();
+    assert_eq!(fmi2Terminate(h.c), fmi2OK);
+    h.expect_error(
+        fmi2DoStep(h.c, 0.0, 0.1, 0),
+        "not allowed in state Terminated",
+    );
+    // NULL component: an error status, nothing to log to.
+    assert_eq!(fmi2DoStep(ptr::null_mut(), 0.0, 0.1, 0), fmi2Error);
+    assert_eq!(fmi2Reset(ptr::null_mut()), fmi2Error);
+    fmi2FreeInstance(ptr::null_mut());
+}
+
+#[test]
+fn variable_access_is_checked_per_value_reference_type_and_state() {
+    let h = Host::new(false);
+    h.expect_error(h.set(99, 1.0), "unknown value reference 99");
+    fmi2Reset(h.c);
+    h.expect_error(h.set(1, 1.0), "`y` (value reference 1");
+    fmi2Reset(h.c);
+    h.expect_error(
+        h.set(0, f64::NAN),
+        "value NaN for `x` (value reference 0) is not a finite number",
+    );
+    fmi2Reset(h.c);
+    h.expect_error(h.set(2, f64::INFINITY), "`gain`");
+    fmi2Reset(h.c);
+    h.expect_error(
+        fmi2SetInteger(h.c, &0, 1, &3),
+        "`x`, a Real variable, not a Integer one",
+    );
+    fmi2Reset(h.c);
+    h.expect_error(
+        fmi2SetReal(h.c, ptr::null(), 1, &1.0),
+        "vr is NULL but its length is 1",
+    );
+    fmi2Reset(h.c);
+    h.expect_error(fmi2SetReal(h.c, &0, 1, ptr::null()), "value is NULL");
+    fmi2Reset(h.c);
+    // A rejected batch changes nothing, even its valid entries.
+    let vrs = [2u32, 99];
+    let vals = [5.0, 1.0];
+    h.expect_error(
+        fmi2SetReal(h.c, vrs.as_ptr(), 2, vals.as_ptr()),
+        "unknown value reference 99",
+    );
+    fmi2Reset(h.c);
+    assert_eq!(
+        fmi2SetReal(h.c, ptr::null(), 0, ptr::null()),
+        fmi2OK,
+        "empty call"
+    );
+    assert_eq!(h.set(2, 3.0), fmi2OK);
+    assert_eq!(fmi2SetInteger(h.c, &4, 1, &2), fmi2OK);
+    assert_eq!(fmi2SetBoolean(h.c, &5, 1, &1), fmi2OK);
+    assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
+    // Calculated values in initialization mode reflect what was set.
+    assert_eq!(h.get(6), 6.0);
+    assert_eq!(fmi2ExitInitializationMode(h.c), fmi2OK);
+    let (mut n, mut flag) = (0, 0);
+    assert_eq!(fmi2GetInteger(h.c, &4, 1, &mut n), fmi2OK);
+    assert_eq!(fmi2GetBoolean(h.c, &5, 1, &mut flag), fmi2OK);
+    assert_eq!((n, flag), (2, 1));
+    // Inputs may be set in step mode, fixed parameters not.
+    assert_eq!(h.set(0, 0.5), fmi2OK);
+    h.expect_error(h.set(2, 1.0), "`gain` (value reference 2, causality Parameter, variability Fixed) cannot be set in state StepComplete");
+    let mut s: *const std::ffi::c_char = ptr::null();
+    let h = Host::initialized();
+    h.expect_error(
+        fmi2GetString(h.c, &0, 1, &mut s),
+        "unknown value reference 0",
+    );
+}
+
+#[test]
+fn do_step_checks_step_size_and_communication_point() {
+    let h = Host::initialized();
+    for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        h.expect_error(fmi2DoStep(h.c, 0.0, bad, 0), "communicationStepSize");
+        fmi2Reset(h.c);
+        fmi2EnterInitializationMode(h.c);
+        fmi2ExitInitializationMode(h.c);
+    }
+    assert_eq!(fmi2DoStep(h.c, 0.0, 0.25, 0), fmi2OK);
+    h.expect_error(
+        fmi2DoStep(h.c, 0.5, 0.25, 0),
+        "currentCommunicationPoint 0.5 does not continue the previous step, which ended at 0.25",
+    );
+    let h = Host::initialized();
+    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    // Rounding-level mismatches are accepted (0.1 + 0.2 != 0.3 in binary).
+    assert_eq!(fmi2DoStep(h.c, 0.1 + 1e-17, 0.2, 0), fmi2OK);
+    assert_eq!(fmi2DoStep(h.c, 0.3, 0.2, 0), fmi2OK);
+    // y' = gain·x = 2 over 0.5 s.
+    assert!((h.get(1) - 1.0).abs() < 1e-15);
+    let mut t = 0.0;
+    assert_eq!(fmi2GetRealStatus(h.c, 2, &mut t), fmi2OK);
+    assert!((t - 0.5).abs() < 1e-15);
+    let mut terminated = 7;
+    assert_eq!(fmi2GetBooleanStatus(h.c, 3, &mut terminated), fmi2OK);
+    assert_eq!(terminated, 0);
+    let mut status = fmi2OK;
+    assert_eq!(fmi2GetStatus(h.c, 0, &mut status), fmi2Discard);
+    let mut i = 0;
+    assert_eq!(fmi2GetIntegerStatus(h.c, 0, &mut i), fmi2Discard);
+    h.expect_error(fmi2GetRealStatus(h.c, 9, &mut t), "fmi2StatusKind 9");
+    // Stop time from fmi2SetupExperiment is enforced.
+    let h = Host::new(false);
+    assert_eq!(fmi2SetupExperiment(h.c, 0, 0.0, 1.0, 1, 1.5), fmi2OK);
+    fmi2EnterInitializationMode(h.c);
+    fmi2ExitInitializationMode(h.c);
+    assert_eq!(fmi2DoStep(h.c, 1.0, 0.5, 0), fmi2OK);
+    h.expect_error(fmi2DoStep(h.c, 1.5, 0.5, 0), "beyond stopTime 1.5");
+}
+
+#[test]
+fn model_errors_and_panics_become_logged_errors() {
+    let h = Host::new(false);
+    assert_eq!(h.set(2, 500.0), fmi2OK);
+    fmi2EnterInitializationMode(h.c);
+    h.expect_error(
+        fmi2ExitInitializationMode(h.c),
+        "gain = 500 must be at most 100",
+    );
+    let h = Host::initialized();
+    assert_eq!(h.set(0, 1234.0), fmi2OK);
+    h.expect_error(
+        fmi2DoStep(h.c, 0.0, 0.1, 0),
+        "caught panic): the toy model panics on purpose",
+    );
+    // The instance survives: reset and run again.
+    assert_eq!(fmi2Reset(h.c), fmi2OK);
+    assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
+    assert_eq!(fmi2ExitInitializationMode(h.c), fmi2OK);
+    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    assert_eq!(h.get(0), 1.0, "reset restored the start value of x");
+}
+
+#[test]
+fn unsupported_capabilities_and_logging_categories() {
+    let h = Host::initialized();
+    let mut out = 0.0;
+    h.expect_error(
+        fmi2GetDirectionalDerivative(h.c, &1, 1, &0, 1, &1.0, &mut out),
+        "providesDirectionalDerivative",
+    );
+    let h = Host::initialized();
+    h.expect_error(
+        fmi2SetRealInputDerivatives(h.c, &0, 1, &1, &1.0),
+        "canInterpolateInputs",
+    );
+    let h = Host::initialized();
+    h.expect_error(
+        fmi2GetRealOutputDerivatives(h.c, &1, 1, &1, &mut out),
+        "maxOutputDerivativeOrder",
+    );
+    let h = Host::initialized();
+    let bogus = CString::new("logEverything").unwrap();
+    let cats = [bogus.as_ptr()];
+    h.expect_error(
+        fmi2SetDebugLogging(h.c, 1, 1, cats.as_ptr()),
+        "unknown log category `logEverything`",
+    );
+    // logCalls on: every call is logged; off: nothing but errors.
+    let h = Host::initialized();
+    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    let records = h.log.take();
+    assert!(records.iter().any(|r| r.category == "logCalls"
+        && r.message.starts_with("fmi2DoStep(")
+        && r.instance == "toy"));
+    let calls = CString::new("logCalls").unwrap();
+    let cats = [calls.as_ptr()];
+    assert_eq!(fmi2SetDebugLogging(h.c, 0, 1, cats.as_ptr()), fmi2OK);
+    assert_eq!(fmi2DoStep(h.c, 0.1, 0.1, 0), fmi2OK);
+    assert!(h.log.take().is_empty());
+    let h = Host::new(false);
+    assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
+    assert!(h.log.take().is_empty(), "loggingOn=false logs no calls");
+}
+
+#[test]
+fn fmu_state_restores_bit_for_bit_and_serialization_rejects_garbage() {
+    let h = Host::initialized();
+    assert_eq!(h.set(0, 0.3), fmi2OK);
+    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(fmi2GetFMUstate(h.c, &mut state), fmi2OK);
+    let run = |t0: f64| -> Vec<u64> {
+        let mut out = Vec::new();
+        for k in 0..5 {
+            let x = 0.1 * k as f64 + 0.7;
+            assert_eq!(h.set(0, x), fmi2OK);
+            assert_eq!(fmi2DoStep(h.c, t0 + 0.1 * k as f64, 0.1, 0), fmi2OK);
+            out.push(h.get(1).to_bits());
+        }
+        out
+    };
+    let first = run(0.1);
+    assert_eq!(fmi2SetFMUstate(h.c, state), fmi2OK);
+    let second = run(0.1);
+    assert_eq!(first, second);
+    // Serialize, deserialize, restore: same again.
+    let mut size = 0usize;
+    assert_eq!(fmi2SerializedFMUstateSize(h.c, state, &mut size), fmi2OK);
+    let mut bytes = vec![0 as std::ffi::c_char; size];
+    h.expect_error(
+        fmi2SerializeFMUstate(h.c, state, bytes.as_mut_ptr(), size - 1),
+        "too small",
+    );
+    assert_eq!(
+        fmi2SerializeFMUstate(h.c, state, bytes.as_mut_ptr(), size),
+        fmi2OK
+    );
+    let mut restored: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(
+        fmi2DeSerializeFMUstate(h.c, bytes.as_ptr(), size, &mut restored),
+        fmi2OK
+    );
+    assert_eq!(fmi2SetFMUstate(h.c, restored), fmi2OK);
+    assert_eq!(run(0.1), first);
+    // Garbage: flipped byte, truncation, random bytes, trailing bytes.
+    let mut garbage: Vec<Vec<std::ffi::c_char>> = Vec::new();
+    let mut flipped = bytes.clone();
+    flipped[size / 2] ^= 0x10;
+    garbage.push(flipped);
+    garbage.push(bytes[..size - 3].to_vec());
+    garbage.push(
+        (0..size)
+            .map(|i| (i * 7919 % 251) as std::ffi::c_char)
+            .collect(),
+    );
+    let mut longer = bytes.clone();
+    longer.push(0);
+    garbage.push(longer);
+    garbage.push(Vec::new());
+    for g in &garbage {
+        let mut out: fmi2FMUstate = ptr::null_mut();
+        let status = fmi2DeSerializeFMUstate(h.c, g.as_ptr(), g.len(), &mut out);
+        h.expect_error(status, "serialized");
+        assert!(out.is_null());
+        assert_eq!(
+            fmi2SetFMUstate(h.c, state),
+            fmi2OK,
+            "recovery from the error state"
+        );
+    }
+    // A NULL state is an error; freeing NULL is fine.
+    h.expect_error(fmi2SetFMUstate(h.c, ptr::null_mut()), "FMUstate is NULL");
+    assert_eq!(fmi2FreeFMUstate(h.c, &mut state), fmi2OK);
+    assert!(state.is_null());
+    assert_eq!(fmi2FreeFMUstate(h.c, &mut restored), fmi2OK);
+    assert_eq!(fmi2FreeFMUstate(h.c, &mut state), fmi2OK);
+}
