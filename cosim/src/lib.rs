@@ -1,6 +1,7 @@
 //! cosim (being written).
 mod archive;
 pub mod error;
+pub mod fmu;
 pub mod log;
 pub mod master;
 pub mod output;

@@ -5,8 +5,10 @@ use std::path::{Path, PathBuf};
 
 use model_description::{BaseType, Causality, ScalarVariable};
 
-use crate::ssp::{ConnectorKind, ParameterValue, SystemStructure};
-use crate::{Error, Result, Slave};
+use crate::archive::extract_safely;
+use crate::fmu::FmuSlave;
+use crate::ssp::{parse_ssd, ConnectorKind, ParameterValue, SystemStructure};
+use crate::{Error, LogLevel, Result, Slave};
 
 /// One component: its SSD name, its slave and the parameter values the SSD binds to it.
 pub struct Component {
@@ -45,6 +47,8 @@ pub struct System {
     pub(crate) order: Vec<usize>,
     /// Whether a simulation has run (the slaves then need a reset first).
     pub(crate) used: bool,
+    /// The extracted `.ssp` archive, if the system came from one (deleted on drop).
+    pub(crate) _archive: Option<tempfile::TempDir>,
 }
 
 impl std::fmt::Debug for System {
@@ -229,7 +233,53 @@ impl System {
             ports,
             order,
             used: false,
+            _archive: None,
         })
+    }
+
+    /// Reads a `.ssd` file or `.ssp` archive and loads every component's FMU, with the FMUs'
+    /// log messages shown from [`LogLevel::Warning`] up.
+    pub fn load(path: &Path) -> Result<Self> {
+        Self::load_with_log(path, LogLevel::default())
+    }
+
+    /// [`System::load`] with a chosen log level for the FMUs' messages.
+    pub fn load_with_log(path: &Path, level: LogLevel) -> Result<Self> {
+        let is_archive = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ssp"));
+        let (text, base_dir, archive) = if is_archive {
+            if !path.is_file() {
+                return Err(Error::system(path, "no such SSP archive"));
+            }
+            let folder = tempfile::Builder::new()
+                .prefix("cosim-ssp-")
+                .tempdir()
+                .map_err(|e| Error::io(path, e))?;
+            extract_safely(path, folder.path()).map_err(|e| Error::system(path, e.to_string()))?;
+            let ssd = folder.path().join("SystemStructure.ssd");
+            let text = std::fs::read_to_string(&ssd)
+                .map_err(|_| Error::system(path, "the archive has no SystemStructure.ssd"))?;
+            let base = folder.path().to_path_buf();
+            (text, base, Some(folder))
+        } else {
+            let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+            let base = path
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from("."));
+            (text, base, None)
+        };
+        let structure = parse_ssd(&text, path, &base_dir)?;
+        let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(structure.components.len());
+        for decl in &structure.components {
+            let source = decl.source.strip_prefix("file://").unwrap_or(&decl.source);
+            let fmu = base_dir.join(source);
+            slaves.push(Box::new(FmuSlave::load(&fmu, &decl.name, level)?));
+        }
+        let mut system = System::new(path, structure, slaves)?;
+        system._archive = archive;
+        Ok(system)
     }
 
     /// The file the system was read from.
