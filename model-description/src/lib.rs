@@ -23,6 +23,22 @@
 //! Reading does not validate: a master can load a slightly non-conforming file and decide
 //! itself whether to call [`ModelDescription::validate`].
 //!
+//! Conventions worth knowing:
+//! * attributes with a standard default (`causality` local, `variability` continuous, the
+//!   capability flags false) are plain fields holding the default, and the writer always
+//!   writes them; attributes whose absence means something are `Option`s. `initial` is an
+//!   `Option`; [`ScalarVariable::effective_initial`] applies the table's default.
+//! * ModelStructure indices and `derivative` are 1-based ModelVariables indices
+//!   ([`ModelDescription::variable_at`], [`ModelDescription::index_of`]).
+//! * `Unknown::dependencies == Some(vec![])` writes `dependencies=""` (depends on nothing);
+//!   `None` omits the attribute (may depend on every known).
+//! * Value references shared by variables of one base type are treated as aliases, as the
+//!   standard allows; [`Rule::DuplicateValueReference`] fires when such a set holds more than one
+//!   start value or more than one input/parameter.
+//! * InitialUnknowns must also hold the states and state derivatives (from `Derivatives`) with
+//!   initial approx/calculated whenever a `Derivatives` list is present, whatever the
+//!   interface, because FMPy checks it that way.
+//!
 //! ```
 //! use model_description::*;
 //!
