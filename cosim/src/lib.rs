@@ -11,7 +11,9 @@ pub mod ssp;
 pub mod system;
 pub use error::{Error, Result};
 pub use log::LogLevel;
-pub use master::{simulate, simulate_with, Algorithm, RowSink, SimResult, SimulationOptions};
+pub use master::{
+    simulate, simulate_with, Algorithm, NoSink, RowSink, SimResult, SimulationOptions,
+};
 pub use signal::Signal;
 pub use slave::Slave;
 pub use system::System;
