@@ -46,7 +46,13 @@ pub struct Study {
     /// FOPI, integer PID, simplified FOPID (Figs. 10–12).
     pub feasibility: Vec<FeasibilityMap>,
     pub a_description: String,
+    /// (a, feasible and stable, feasible unstable, no root) of the simplified FOPID for fixed
+    /// values of a: the evidence of how Fig. 12 depends on a.
+    pub fopid_coverage: Vec<(f64, usize, usize, usize)>,
 }
+
+/// The fixed values of a tried for the coverage table.
+pub const COVERAGE_A: [f64; 7] = [1.0, 3.0, 5.0, 7.0, 9.968, 15.0, 30.0];
 
 impl Study {
     /// Largest minus smallest overshoot (percentage points) over the gain cases.
@@ -117,7 +123,24 @@ pub fn run_study(
         feasibility(&fplant, Family::IntegerPid, &wcs, &pms, &fixed)?,
         feasibility(&fplant, Family::SimplifiedFopid, &wcs, &pms, a.a_of)?,
     ];
+    let mut fopid_coverage = Vec::new();
+    for a in COVERAGE_A {
+        let m = crate::study::feasibility(
+            &fplant,
+            Family::SimplifiedFopid,
+            &wcs,
+            &pms,
+            &move |_, _| a,
+        )?;
+        fopid_coverage.push((
+            a,
+            m.count(Feasibility::FeasibleStable),
+            m.count(Feasibility::FeasibleUnstable),
+            m.count(Feasibility::Infeasible),
+        ));
+    }
     Ok(Study {
+        fopid_coverage,
         settings,
         source: runner.describe(),
         source_short: source_short.to_string(),
@@ -424,6 +447,19 @@ pub fn write_report(
             map.count(Feasibility::FeasibleStable).to_string(),
             map.count(Feasibility::FeasibleUnstable).to_string(),
             map.count(Feasibility::Infeasible).to_string(),
+        ]);
+    }
+    doc.table(t);
+    let mut t = Table::new(
+        "Simplified FOPID coverage of the rectangle for fixed a",
+        &["a", "feasible and stable", "feasible, unstable", "no root"],
+    );
+    for (a, st, un, no) in &study.fopid_coverage {
+        t.push_row([
+            format!("{a}"),
+            st.to_string(),
+            un.to_string(),
+            no.to_string(),
         ]);
     }
     doc.table(t);

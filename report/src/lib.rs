@@ -11,6 +11,7 @@ pub mod plot;
 pub mod table;
 
 pub use error::{ReportError, Result};
+pub mod coefficient;
 pub mod document;
 pub mod generate;
 pub mod loops;

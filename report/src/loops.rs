@@ -151,3 +151,83 @@ pub fn compare_with_exact(
         max_deviation,
     })
 }
+
+/// The Rust co-simulation master (`cosim`) stepping the two FMUs of an SSP system
+/// (`systems/pmsm_speed_loop.ssd`: `controller` = FopidController.fmu, `plant` = PmsmPlant.fmu)
+/// with fixed-step Gauss–Seidel, plant first. The controller gains and the plant parameters are
+/// set per run; the reference is a constant from t = 0 and the load a step of `load_torque`
+/// with the plant's torque constant set to 1 N·m/A, so the torque equals the equivalent current.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CosimLoop {
+    pub system: std::path::PathBuf,
+    /// Communication step (s) = controller sample period.
+    pub step: f64,
+}
+
+impl CosimLoop {
+    pub fn new(system: impl Into<std::path::PathBuf>) -> Self {
+        CosimLoop {
+            system: system.into(),
+            step: REPORT_TS,
+        }
+    }
+}
+
+/// The recorded speed of the co-simulated loop.
+pub const COSIM_SPEED: &str = "plant.speed";
+
+impl LoopRunner for CosimLoop {
+    fn describe(&self) -> String {
+        format!(
+            "Rust co-simulation master (cosim, Gauss–Seidel, plant first) stepping FopidController.fmu and PmsmPlant.fmu of {} at h = {} s",
+            self.system.display(),
+            self.step
+        )
+    }
+
+    fn run(&self, params: &FopidParams, plant: &Plant, scenario: &Scenario) -> Result<Trace> {
+        let cosim_err =
+            |e: cosim::Error| ReportError::Cosim(format!("{}: {e}", self.system.display()));
+        let mut system = cosim::System::load(&self.system).map_err(cosim_err)?;
+        // `{:?}` prints the shortest text that parses back to the same f64.
+        let set = |name: &str, v: f64| (name.to_string(), format!("{v:?}"));
+        let sets = vec![
+            set("controller.Kp", params.kp),
+            set("controller.Ki", params.ki),
+            set("controller.Kd", params.kd),
+            set("controller.lambda", params.lambda),
+            set("controller.mu", params.mu),
+            set("plant.K", plant.k),
+            set("plant.tau1", plant.tau1),
+            set("plant.tau2", plant.tau2),
+            set("plant.torque_constant", 1.0),
+        ];
+        let base = std::path::Path::new(".");
+        let reference = cosim::Signal::parse(&format!("const:{:?}", scenario.reference), base)
+            .map_err(cosim_err)?;
+        let load = match scenario.load_step {
+            Some((t, current)) => format!("step:{t:?}:0:{current:?}"),
+            None => "const:0".to_string(),
+        };
+        let load = cosim::Signal::parse(&load, base).map_err(cosim_err)?;
+        let options = cosim::SimulationOptions {
+            start: Some(0.0),
+            stop: Some(scenario.stop_time),
+            step: Some(self.step),
+            algorithm: cosim::Algorithm::GaussSeidel,
+            sets,
+            inputs: vec![
+                ("reference".into(), reference),
+                ("load_torque".into(), load),
+            ],
+            record: Some(vec![COSIM_SPEED.to_string()]),
+            log_level: None,
+        };
+        let result = cosim::simulate(&mut system, &options).map_err(cosim_err)?;
+        let y = result
+            .column(COSIM_SPEED)
+            .ok_or_else(|| ReportError::Cosim(format!("{COSIM_SPEED} was not recorded")))?
+            .to_vec();
+        Ok(Trace { t: result.times, y })
+    }
+}

@@ -1,12 +1,24 @@
 //! `fopid report`: regenerates the paper's simulation study (figures, tables, paper values side
-//! by side) as `DIR/index.md` and `DIR/index.html`.
+//! by side) as `DIR/index.md` and `DIR/index.html`, with every time response co-simulated by the
+//! Rust master over the packed FMUs.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use clap::Args;
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use report::coefficient::ASource;
 use report::generate::{run_study, write_report, ACoefficient};
-use report::loops::InProcessLoop;
+use report::loops::{CosimLoop, InProcessLoop, LoopRunner};
 use report::study::StudySettings;
+
+/// Which loop produces the report's time responses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LoopKind {
+    /// The Rust co-simulation master stepping the two FMUs (packed first if missing).
+    Master,
+    /// The in-process sampled-data loop (no FMUs; for quick looks).
+    InProcess,
+}
 
 #[derive(Args)]
 pub struct ReportArgs {
@@ -17,24 +29,82 @@ pub struct ReportArgs {
     /// sub-grid sweep is run.
     #[arg(long)]
     pub sweep: Option<PathBuf>,
+    /// Loop for the time responses.
+    #[arg(long = "loop", value_enum, default_value = "master")]
+    pub loop_kind: LoopKind,
+    /// The SSP system co-simulated by the master.
+    #[arg(long, default_value = "systems/pmsm_speed_loop.ssd")]
+    pub system: PathBuf,
+}
+
+/// The FMUs the SSP system refers to.
+pub const FMUS: [&str; 2] = ["target/fmu/FopidController.fmu", "target/fmu/PmsmPlant.fmu"];
+
+/// Packs the FMUs by running this binary's own `pack` subcommand (unless `only_if_missing` and
+/// both exist).
+pub fn ensure_fmus(only_if_missing: bool) -> anyhow::Result<()> {
+    if only_if_missing && FMUS.iter().all(|p| Path::new(p).is_file()) {
+        return Ok(());
+    }
+    let exe = std::env::current_exe().context("cannot locate the fopid binary to run `fopid pack`")?;
+    eprintln!("packing the FMUs: {} pack", exe.display());
+    let status = std::process::Command::new(&exe)
+        .arg("pack")
+        .status()
+        .with_context(|| format!("cannot run {} pack", exe.display()))?;
+    if !status.success() {
+        anyhow::bail!("`fopid pack` failed ({status}); the FMUs {} are needed", FMUS.join(", "));
+    }
+    for p in FMUS {
+        if !Path::new(p).is_file() {
+            anyhow::bail!("`fopid pack` succeeded but {p} does not exist");
+        }
+    }
+    Ok(())
 }
 
 pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
-    let runner = InProcessLoop::default();
-    let a_fixed = |_: f64, _: f64| 9.968;
-    let a = ACoefficient {
-        description: "fixed a = 9.968 (C1's value)".into(),
-        a_of: &a_fixed,
+    let runner: Box<dyn LoopRunner> = match args.loop_kind {
+        LoopKind::Master => {
+            ensure_fmus(true)?;
+            if !args.system.is_file() {
+                anyhow::bail!(
+                    "system {} not found (run from the repository root or give --system)",
+                    args.system.display()
+                );
+            }
+            Box::new(CosimLoop::new(&args.system))
+        }
+        LoopKind::InProcess => Box::new(InProcessLoop::default()),
     };
-    let study = run_study(&runner, "in-process loop", StudySettings::default(), &a)?;
+    let short = match args.loop_kind {
+        LoopKind::Master => "FMU co-sim",
+        LoopKind::InProcess => "in-process loop",
+    };
+    let source = ASource::shipped();
+    let plant = report::paper::feasibility_plant();
+    let a_of = |wc: f64, _pm: f64| source.a(plant.tau1, plant.tau2, wc).0;
+    let description = match &source {
+        ASource::Model(_) => "a from the shipped estimation model (eqs. 21–23) at each ωc".to_string(),
+        ASource::PaperFallback { reason } => {
+            eprintln!("note: {reason}; Fig. 12 uses the paper's a = 9.968");
+            format!("{reason}; fixed a = 9.968 (C1's value) at every point")
+        }
+    };
+    let a = ACoefficient {
+        description,
+        a_of: &a_of,
+    };
+    let study = run_study(runner.as_ref(), short, StudySettings::default(), &a)?;
     let written = write_report(&study, &args.out, Vec::new(), report::document::Document::default())?;
     let _ = &args.sweep;
     println!(
-        "wrote {} files to {} in {:.1} s",
+        "wrote {} files to {} in {:.1} s (open {})",
         written.len(),
         args.out.display(),
-        started.elapsed().as_secs_f64()
+        started.elapsed().as_secs_f64(),
+        args.out.join("index.html").display()
     );
     Ok(())
 }
