@@ -259,21 +259,14 @@ impl FractionalOperator {
                 history,
                 head,
             } => {
+                // The buffer runs backwards in time: x_k goes one slot *before* x_{k−1}, so
+                // x_{k−j} sits at head + j (mod len) and the sum is two forward dot products.
                 let len = history.len();
+                *head = if *head == 0 { len - 1 } else { *head - 1 };
                 history[*head] = x;
-                // x_{k−j} sits at head − j (mod len): newest run 0..=head reversed, then the
-                // older run head+1..len reversed; two contiguous zips, no modulo in the loop.
-                let (newer, older) = history.split_at(*head + 1);
-                let (w_newer, w_older) = weights.split_at(newer.len());
-                let mut acc = 0.0;
-                for (w, h) in w_newer.iter().zip(newer.iter().rev()) {
-                    acc += w * h;
-                }
-                for (w, h) in w_older.iter().zip(older.iter().rev()) {
-                    acc += w * h;
-                }
-                *head = if *head + 1 == len { 0 } else { *head + 1 };
-                acc
+                let (wrapped, recent) = history.split_at(*head);
+                let (w_recent, w_wrapped) = weights.split_at(recent.len());
+                dot(w_recent, recent) + dot(w_wrapped, wrapped)
             }
         };
         for stage in self.integer.iter_mut() {
@@ -355,6 +348,27 @@ impl FractionalOperator {
         }
         h
     }
+}
+
+/// Σ a_j b_j with four independent accumulators, so the loop pipelines (and vectorises)
+/// instead of waiting on one serial sum; the order is fixed, so results are reproducible.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for lane in 0..4 {
+            acc[lane] += x[lane] * y[lane];
+        }
+    }
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 fn finite_all(name: &'static str, values: &[f64]) -> Result<()> {

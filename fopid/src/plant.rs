@@ -252,6 +252,8 @@ fn norm1(x: &Mat4) -> f64 {
 }
 
 /// Solves D X = N for X (4×4) by Gaussian elimination with partial pivoting.
+// Index loops read as the textbook algorithm; iterator forms would obscure the row operations.
+#[allow(clippy::needless_range_loop)]
 fn solve4(d: &Mat4, n: &Mat4) -> Mat4 {
     let mut a = *d;
     let mut b = *n;

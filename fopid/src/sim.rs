@@ -51,7 +51,8 @@ pub fn closed_loop(
     let mut sim = PlantSim::new(plant, 0.0)?;
     let ts = controller.ts;
     let steps = (scenario.stop_time / ts).round();
-    if !(steps < MAX_SAMPLES as f64) {
+    // `steps` is finite and ≥ 0 here (stop time and Ts validated), so a plain comparison works.
+    if steps >= MAX_SAMPLES as f64 {
         return Err(Error::InvalidArgument(format!(
             "stop time {} s at Ts = {ts} s needs {steps} samples, more than {MAX_SAMPLES}",
             scenario.stop_time

@@ -132,6 +132,7 @@ fn default_gl_error_is_within_documented_bounds() {
     );
 }
 
+#[allow(clippy::needless_range_loop)] // textbook elimination on a 4×5 tableau
 /// Least-squares fit of y ≈ a sin ωt + b cos ωt + c + d t: returns a + jb... as the complex gain.
 fn fitted_gain(t: &[f64], y: &[f64], w: f64) -> Complex64 {
     // Normal equations of a 4-parameter linear fit, solved by Gaussian elimination.
