@@ -63,28 +63,12 @@ pub struct TunedFopid {
 
 /// Validates the plant fields (the struct's fields are public, so any value can arrive here).
 pub(crate) fn check_plant(plant: &Plant) -> Result<()> {
-    positive("plant K", plant.k)?;
-    positive("plant tau1", plant.tau1)?;
-    positive("plant tau2", plant.tau2)?;
-    Ok(())
+    plant.validate()
 }
 
 /// Validates controller parameters: finite, Kp > 0, Ki ≥ 0, Kd ≥ 0, λ and μ in (0, 2).
 pub(crate) fn check_params(p: &FopidParams) -> Result<()> {
-    positive("Kp", p.kp)?;
-    for (name, value) in [("Ki", p.ki), ("Kd", p.kd)] {
-        finite(name, value)?;
-        if value < 0.0 {
-            return Err(Error::OutOfRange {
-                name,
-                value,
-                expected: ">= 0",
-            });
-        }
-    }
-    in_open_range("lambda", p.lambda, 0.0, 2.0, "in (0, 2)")?;
-    in_open_range("mu", p.mu, 0.0, 2.0, "in (0, 2)")?;
-    Ok(())
+    p.validate()
 }
 
 fn check_spec(spec: &Spec) -> Result<()> {
@@ -95,30 +79,12 @@ fn check_spec(spec: &Spec) -> Result<()> {
 
 /// G(s) = K/(s³ + τ1 s² + τ2 s).
 pub(crate) fn plant_at(plant: &Plant, s: Complex64) -> Complex64 {
-    plant.k / (s * (s * s + plant.tau1 * s + plant.tau2))
-}
-
-/// Continuous phase of G(jω) (rad), from −π/2 at ω → 0 to −3π/2 at ω → ∞.
-pub(crate) fn plant_phase(plant: &Plant, w: f64) -> f64 {
-    -FRAC_PI_2 - (plant.tau1 * w).atan2(plant.tau2 - w * w)
-}
-
-/// d arg G(jω)/dω (rad per rad/s), the M of eq. 17.
-pub(crate) fn plant_phase_slope(plant: &Plant, w: f64) -> f64 {
-    let d = plant.tau2 - w * w;
-    -plant.tau1 * (plant.tau2 + w * w) / (plant.tau1 * plant.tau1 * w * w + d * d)
+    plant.eval(s)
 }
 
 /// C(s) = Kp (1 + Ki s^−λ + Kd s^μ), principal branch of s^α.
 pub(crate) fn controller_at(p: &FopidParams, s: Complex64) -> Complex64 {
-    let mut c = Complex64::new(1.0, 0.0);
-    if p.ki != 0.0 {
-        c += p.ki * s.powf(-p.lambda);
-    }
-    if p.kd != 0.0 {
-        c += p.kd * s.powf(p.mu);
-    }
-    p.kp * c
+    p.eval(s)
 }
 
 /// Wraps an angle into (−π, π].
@@ -145,11 +111,11 @@ struct Problem {
 impl Problem {
     fn new(plant: &Plant, spec: &Spec) -> Self {
         let wc = spec.wc;
-        let theta = -PI + spec.pm_deg.to_radians() - plant_phase(plant, wc);
+        let theta = -PI + spec.pm_deg.to_radians() - plant.phase(wc);
         Problem {
             wc,
             theta,
-            m: plant_phase_slope(plant, wc),
+            m: plant.phase_slope(wc),
             g_mag: plant_at(plant, Complex64::new(0.0, wc)).norm(),
         }
     }

@@ -189,3 +189,151 @@ fn pid_meets_the_equations() {
     assert_eq!((t.params.lambda, t.params.mu), (1.0, 1.0));
     check_equations(&t.params, spec.wc, spec.pm_deg);
 }
+
+#[test]
+fn invalid_input_gives_a_typed_error_naming_the_quantity() {
+    use fopid::Error;
+    let spec = Spec {
+        wc: 40.0,
+        pm_deg: 55.0,
+    };
+    let cases: Vec<(fopid::Result<fopid::tuning::TunedFopid>, &str)> = vec![
+        (
+            tune_fopid(
+                &PMSM,
+                Spec {
+                    wc: f64::NAN,
+                    ..spec
+                },
+                9.0,
+            ),
+            "wc",
+        ),
+        (tune_fopid(&PMSM, Spec { wc: 0.0, ..spec }, 9.0), "wc"),
+        (
+            tune_fopid(
+                &PMSM,
+                Spec {
+                    pm_deg: 0.0,
+                    ..spec
+                },
+                9.0,
+            ),
+            "pm",
+        ),
+        (
+            tune_fopid(
+                &PMSM,
+                Spec {
+                    pm_deg: 180.0,
+                    ..spec
+                },
+                9.0,
+            ),
+            "pm",
+        ),
+        (
+            tune_fopid(
+                &PMSM,
+                Spec {
+                    pm_deg: f64::INFINITY,
+                    ..spec
+                },
+                9.0,
+            ),
+            "pm",
+        ),
+        (tune_fopid(&PMSM, spec, 0.0), "a"),
+        (tune_fopid(&PMSM, spec, -3.0), "a"),
+        (tune_fopid(&Plant { k: 0.0, ..PMSM }, spec, 9.0), "K"),
+        (
+            tune_fopi(
+                &Plant {
+                    tau1: f64::NAN,
+                    ..PMSM
+                },
+                spec,
+            ),
+            "tau1",
+        ),
+        (tune_pid(&Plant { tau2: -1.0, ..PMSM }, spec), "tau2"),
+    ];
+    for (result, name) in cases {
+        let err = result.unwrap_err();
+        assert!(
+            matches!(err, Error::NotFinite { .. } | Error::OutOfRange { .. }),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains(name), "{err} should name {name}");
+    }
+    let c1 = FopidParams {
+        kp: 8.032,
+        ki: 13.207,
+        kd: 0.0076,
+        lambda: 0.983,
+        mu: 0.983,
+    };
+    for (bad, name) in [
+        (FopidParams { lambda: 2.0, ..c1 }, "lambda"),
+        (FopidParams { mu: 0.0, ..c1 }, "mu"),
+        (FopidParams { kp: -1.0, ..c1 }, "Kp"),
+        (FopidParams { ki: f64::NAN, ..c1 }, "Ki"),
+    ] {
+        let err = margins(&bad, &PMSM).unwrap_err();
+        assert!(err.to_string().contains(name), "{err} should name {name}");
+    }
+    // Feasible range check: a huge crossover with a large margin cannot be met.
+    let err = tune_fopid(
+        &PMSM,
+        Spec {
+            wc: 400.0,
+            pm_deg: 85.0,
+        },
+        1.0,
+    )
+    .unwrap_err();
+    assert!(matches!(err, Error::Infeasible(_)), "{err:?}");
+}
+
+#[test]
+fn margins_of_reports_the_highest_of_several_crossings() {
+    use fopid::tuning::{gain_crossovers_of, margins_of};
+    // A resonant loop: |L| is 0.6 at low frequency, peaks far above 1 near 10 rad/s, ends at 0.3.
+    let l = |s: Complex64| 0.3 + 30.0 / (s * s + 0.2 * s + 100.0);
+    let mag = |w: f64| l(Complex64::new(0.0, w)).norm() - 1.0;
+    let bisect = |mut a: f64, mut b: f64| {
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if (mag(m) > 0.0) == (mag(a) > 0.0) {
+                a = m
+            } else {
+                b = m
+            }
+        }
+        0.5 * (a + b)
+    };
+    let (w1, w2) = (bisect(1.0, 10.0), bisect(10.0, 100.0));
+    let all = gain_crossovers_of(l).unwrap();
+    assert_eq!(all.len(), 2, "{all:?}");
+    assert!((all[0].0 - w1).abs() < 1e-9 * w1 && (all[1].0 - w2).abs() < 1e-9 * w2);
+    let m = margins_of(l).unwrap();
+    assert!((m.wc - w2).abs() < 1e-9 * w2);
+    // Independent continuous phase: unwrap densely from 0 (L(0) = 0.6 > 0).
+    let n = 400_000;
+    let mut prev = l(Complex64::new(0.0, 1e-3));
+    let mut phase = prev.arg();
+    for i in 1..=n {
+        let cur = l(Complex64::new(
+            0.0,
+            1e-3 + (w2 - 1e-3) * i as f64 / n as f64,
+        ));
+        phase += (cur / prev).arg();
+        prev = cur;
+    }
+    assert!(
+        (m.pm_deg - (180.0 + phase.to_degrees())).abs() < 1e-6,
+        "{} vs {}",
+        m.pm_deg,
+        180.0 + phase.to_degrees()
+    );
+}
