@@ -89,3 +89,42 @@ fn grunwald_letnikov_default_figures() {
         );
     }
 }
+
+#[test]
+fn load_step_inside_a_sample_follows_the_exact_superposition() {
+    // Reference step at 0 plus a unit equivalent-current load at 0.30005 s (mid-sample): by
+    // linearity the exact speed is step(t) + load(t − 0.30005).
+    let t_load = 0.30005;
+    for row in [PAPER[0], PAPER[1]] {
+        let p = params(row);
+        let config = ControllerConfig {
+            params: p,
+            ts: TS,
+            approximation: Approximation::default(),
+            limits: None,
+        };
+        let scenario = Scenario {
+            reference: 1.0,
+            load_step: Some((t_load, 1.0)),
+            stop_time: 0.6,
+        };
+        let (t, y) = closed_loop(config, Plant::PMSM, scenario).unwrap();
+        let after: Vec<usize> = (0..t.len()).step_by(5).filter(|&i| t[i] > t_load).collect();
+        let times: Vec<f64> = after.iter().map(|&i| t[i]).collect();
+        let shifted: Vec<f64> = times.iter().map(|&x| x - t_load).collect();
+        let step = fopid::reference::step_response(&p, &Plant::PMSM, &times).unwrap();
+        let load = fopid::reference::load_response(&p, &Plant::PMSM, &shifted).unwrap();
+        let drop = load.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let dev = after
+            .iter()
+            .enumerate()
+            .map(|(j, &i)| (y[i] - step[j] - load[j]).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "{}: load step, max deviation {:.3} % of the peak speed drop {drop:.4}",
+            row.0,
+            100.0 * dev / drop
+        );
+        assert!(dev < 0.005 * drop + 0.005, "{}: {dev} (drop {drop})", row.0);
+    }
+}
