@@ -1,0 +1,407 @@
+//! FopidController through its exported C functions: the interface of fmu_interface.md, exact
+//! agreement with `fopid::DiscreteFopid`, design mode against `fopid::tuning`, misuse, FMU
+//! states and threads.
+
+use std::ffi::CString;
+use std::ptr;
+
+use fmi2_abi::fmi2Status::{self, *};
+use fmi2_abi::{fmi2Component, fmi2FMUstate};
+use fmi2_export::test_host::LogRecorder;
+use fmu_controller::*;
+use fopid::plant::Plant;
+use fopid::tuning::{tune_fopid, Spec};
+use fopid::{Approximation, ControllerConfig, DiscreteFopid, FopidParams, OutputLimits};
+
+struct Inst {
+    c: fmi2Component,
+    log: Box<LogRecorder>,
+}
+
+impl Inst {
+    fn new() -> Inst {
+        let log = LogRecorder::new();
+        let name = CString::new("ctl").unwrap();
+        let guid = CString::new(fmi2_export::xml::guid::<FopidController>()).unwrap();
+        let cb = log.callbacks();
+        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        Inst { c, log }
+    }
+    fn set(&self, vr: u32, v: f64) -> fmi2Status {
+        fmi2SetReal(self.c, &vr, 1, &v)
+    }
+    fn get(&self, vr: u32) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(
+            fmi2GetReal(self.c, &vr, 1, &mut v),
+            fmi2OK,
+            "{:?}",
+            self.log.take()
+        );
+        v
+    }
+    fn enter(&self) {
+        assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
+    }
+    fn init(&self) {
+        self.enter();
+        assert_eq!(
+            fmi2ExitInitializationMode(self.c),
+            fmi2OK,
+            "{:?}",
+            self.log.take()
+        );
+    }
+}
+
+impl Drop for Inst {
+    fn drop(&mut self) {
+        fmi2FreeInstance(self.c);
+    }
+}
+
+/// C1 of eq. 30 and the interface's defaults, written out independently of the FMU's table.
+fn c1_config() -> ControllerConfig {
+    ControllerConfig {
+        params: FopidParams {
+            kp: 8.032,
+            ki: 13.207,
+            kd: 0.0076,
+            lambda: 0.983,
+            mu: 0.983,
+        },
+        ts: 1e-4,
+        approximation: Approximation::default(),
+        limits: None,
+    }
+}
+
+#[test]
+fn model_description_matches_the_interface_and_validates() {
+    let xml = fmi2_export::xml::model_description::<FopidController>();
+    let md = model_description::ModelDescription::from_xml(&xml).unwrap();
+    assert_eq!(md.validate(), Ok(()));
+    assert_eq!(md.model_name, "FopidController");
+    let names: Vec<&str> = md.model_variables.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(
+        names[..24],
+        [
+            "reference",
+            "measurement",
+            "u",
+            "Kp",
+            "Ki",
+            "Kd",
+            "lambda",
+            "mu",
+            "sample_period",
+            "u_min",
+            "u_max",
+            "oustaloup_wb",
+            "oustaloup_wh",
+            "wc",
+            "pm",
+            "a",
+            "plant_K",
+            "plant_tau1",
+            "plant_tau2",
+            "active_Kp",
+            "active_Ki",
+            "active_Kd",
+            "active_lambda",
+            "active_mu"
+        ]
+    );
+    for (i, v) in md.model_variables.iter().take(24).enumerate() {
+        assert_eq!(
+            v.value_reference as usize, i,
+            "Reals start at vr 0 in order"
+        );
+    }
+    let u = md.variable("u").unwrap();
+    assert_eq!(
+        format!("{:?}/{:?}", u.causality, u.variability),
+        "Output/Discrete"
+    );
+    for (name, start) in [
+        ("Kp", 8.032),
+        ("Ki", 13.207),
+        ("Kd", 0.0076),
+        ("wc", 40.0),
+        ("pm", 55.0),
+        ("a", 9.968),
+        ("plant_K", 47979.257),
+    ] {
+        let model_description::VariableValue::Real(r) = &md.variable(name).unwrap().value else {
+            panic!()
+        };
+        assert_eq!(r.start, Some(start), "{name}");
+    }
+    for name in [
+        "approximation",
+        "oustaloup_order",
+        "gl_memory",
+        "design_mode",
+        "limit_output",
+    ] {
+        let v = md.variable(name).unwrap();
+        assert_eq!(format!("{:?}", v.causality), "Parameter", "{name}");
+    }
+    assert!(md.unit("deg").is_some() && md.unit("rad/s").is_some() && md.unit("rpm").is_some());
+    // u depends on the two inputs (indices 1 and 2).
+    let outputs = &md.model_structure.outputs;
+    assert_eq!(
+        (outputs[0].index, outputs[0].dependencies.as_deref()),
+        (3, Some(&[1, 2][..]))
+    );
+    let initial: Vec<u32> = md
+        .model_structure
+        .initial_unknowns
+        .iter()
+        .map(|u| u.index)
+        .collect();
+    assert_eq!(initial, [3, 20, 21, 22, 23, 24]);
+}
+
+#[test]
+fn constant_error_response_equals_the_core_controller_bit_for_bit() {
+    for (approximation, limits) in [
+        (Approximation::default(), None),
+        (
+            Approximation::GrunwaldLetnikov { memory: 500 },
+            Some(OutputLimits {
+                min: -40.0,
+                max: 40.0,
+            }),
+        ),
+    ] {
+        let c = Inst::new();
+        assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
+        assert_eq!(c.set(vr::MEASUREMENT, 400.0), fmi2OK);
+        if let Approximation::GrunwaldLetnikov { memory } = approximation {
+            assert_eq!(fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &2), fmi2OK);
+            assert_eq!(
+                fmi2SetInteger(c.c, &vr::GL_MEMORY, 1, &(memory as i32)),
+                fmi2OK
+            );
+        }
+        if let Some(l) = limits {
+            assert_eq!(fmi2SetBoolean(c.c, &vr::LIMIT_OUTPUT, 1, &1), fmi2OK);
+            assert_eq!(c.set(vr::U_MIN, l.min), fmi2OK);
+            assert_eq!(c.set(vr::U_MAX, l.max), fmi2OK);
+        }
+        c.init();
+        let mut core = DiscreteFopid::new(ControllerConfig {
+            approximation,
+            limits,
+            ..c1_config()
+        })
+        .unwrap();
+        assert_eq!(
+            c.get(vr::U).to_bits(),
+            core.step(600.0).to_bits(),
+            "first sample at t0"
+        );
+        let mut t = 0.0;
+        for k in 0..300 {
+            // Mix one-sample and five-sample communication steps.
+            let n = if k % 3 == 0 { 5 } else { 1 };
+            let h = n as f64 * 1e-4;
+            assert_eq!(fmi2DoStep(c.c, t, h, 1), fmi2OK, "{:?}", c.log.take());
+            t += h;
+            let mut expected = 0.0;
+            for _ in 0..n {
+                expected = core.step(600.0);
+            }
+            assert_eq!(c.get(vr::U).to_bits(), expected.to_bits(), "step {k}");
+        }
+        for (vr, x) in [
+            (vr::ACTIVE_KP, 8.032),
+            (vr::ACTIVE_KI, 13.207),
+            (vr::ACTIVE_KD, 0.0076),
+            (vr::ACTIVE_LAMBDA, 0.983),
+        ] {
+            assert_eq!(c.get(vr), x);
+        }
+    }
+}
+
+#[test]
+fn design_mode_uses_the_papers_tuning() {
+    let c = Inst::new();
+    assert_eq!(fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1), fmi2OK);
+    c.enter();
+    // Calculated parameters are available in initialization mode already.
+    let in_init = c.get(vr::ACTIVE_KP);
+    assert_eq!(
+        fmi2ExitInitializationMode(c.c),
+        fmi2OK,
+        "{:?}",
+        c.log.take()
+    );
+    let tuned = tune_fopid(
+        &Plant::PMSM,
+        Spec {
+            wc: 40.0,
+            pm_deg: 55.0,
+        },
+        9.968,
+    )
+    .unwrap()
+    .params;
+    let active = [
+        vr::ACTIVE_KP,
+        vr::ACTIVE_KI,
+        vr::ACTIVE_KD,
+        vr::ACTIVE_LAMBDA,
+        vr::ACTIVE_MU,
+    ]
+    .map(|v| c.get(v));
+    assert_eq!(
+        active,
+        [tuned.kp, tuned.ki, tuned.kd, tuned.lambda, tuned.mu]
+    );
+    assert_eq!(in_init, tuned.kp);
+    println!("design mode gains {active:?}; paper C1: 8.032 13.207 0.0076 0.983 0.983");
+    // The paper prints C1 to 3-4 significant digits.
+    assert!((active[0] - 8.032).abs() < 5e-3 && (active[1] - 13.207).abs() < 5e-2);
+    assert!((active[3] - 0.983).abs() < 5e-3 && (active[2] - 0.0076).abs() < 1e-4);
+    // A specification the tuning rejects: fmi2Error carrying the core's own message.
+    let core_error = tune_fopid(
+        &Plant::PMSM,
+        Spec {
+            wc: 40.0,
+            pm_deg: 55.0,
+        },
+        -1.0,
+    )
+    .unwrap_err();
+    let c = Inst::new();
+    assert_eq!(fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1), fmi2OK);
+    assert_eq!(c.set(vr::A, -1.0), fmi2OK);
+    c.enter();
+    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    let message = c.log.last_error().unwrap();
+    assert!(message.contains(&core_error.to_string()), "{message}");
+    println!("infeasible design: {message}");
+}
+
+#[test]
+fn step_sizes_that_are_not_multiples_of_ts_and_bad_parameters_are_rejected() {
+    let c = Inst::new();
+    c.init();
+    assert_eq!(fmi2DoStep(c.c, 0.0, 1.5e-4, 1), fmi2Error);
+    assert!(c
+        .log
+        .last_error()
+        .unwrap()
+        .contains("not a positive multiple of sample_period"));
+    let c = Inst::new();
+    c.init();
+    assert_eq!(fmi2DoStep(c.c, 0.0, 0.4e-4, 1), fmi2Error);
+    // A multiple within 1e-9 relative is accepted (0.3/1e-4 is not exactly 3000 in binary).
+    let c = Inst::new();
+    c.init();
+    assert_eq!(fmi2DoStep(c.c, 0.0, 0.3, 1), fmi2OK);
+    let c = Inst::new();
+    assert_eq!(fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &3), fmi2OK);
+    c.enter();
+    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    assert!(c.log.last_error().unwrap().contains("approximation = 3"));
+    let c = Inst::new();
+    assert_eq!(c.set(vr::KP, -1.0), fmi2OK);
+    c.enter();
+    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    assert!(c.log.last_error().unwrap().contains("manual gains"));
+    let c = Inst::new();
+    assert_eq!(c.set(vr::SAMPLE_PERIOD, 0.0), fmi2OK);
+    c.enter();
+    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    assert!(c.log.last_error().is_some());
+    let c = Inst::new();
+    c.init();
+    assert_eq!(c.set(vr::KP, 2.0), fmi2Error);
+    assert!(c.log.last_error().unwrap().contains("`Kp`"));
+    let c = Inst::new();
+    c.init();
+    assert_eq!(c.set(vr::MEASUREMENT, f64::NAN), fmi2Error);
+    assert!(c.log.last_error().unwrap().contains("`measurement`"));
+}
+
+fn run_segment(c: &Inst, t0: f64) -> Vec<u64> {
+    (0..50)
+        .map(|k| {
+            assert_eq!(c.set(vr::MEASUREMENT, 10.0 * k as f64), fmi2OK);
+            assert_eq!(fmi2DoStep(c.c, t0 + k as f64 * 1e-4, 1e-4, 0), fmi2OK);
+            c.get(vr::U).to_bits()
+        })
+        .collect()
+}
+
+#[test]
+fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
+    let c = Inst::new();
+    assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
+    c.init();
+    let _ = run_segment(&c, 0.0);
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(fmi2GetFMUstate(c.c, &mut state), fmi2OK);
+    let first = run_segment(&c, 50e-4);
+    assert_eq!(fmi2SetFMUstate(c.c, state), fmi2OK);
+    assert_eq!(run_segment(&c, 50e-4), first);
+    let mut size = 0;
+    assert_eq!(fmi2SerializedFMUstateSize(c.c, state, &mut size), fmi2OK);
+    let mut bytes = vec![0; size];
+    assert_eq!(
+        fmi2SerializeFMUstate(c.c, state, bytes.as_mut_ptr(), size),
+        fmi2OK
+    );
+    let d = Inst::new();
+    let mut restored: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(
+        fmi2DeSerializeFMUstate(d.c, bytes.as_ptr(), size, &mut restored),
+        fmi2OK
+    );
+    assert_eq!(fmi2SetFMUstate(d.c, restored), fmi2OK);
+    assert_eq!(run_segment(&d, 50e-4), first);
+    bytes[size - 1] ^= 1;
+    let mut bad: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(
+        fmi2DeSerializeFMUstate(d.c, bytes.as_ptr(), size, &mut bad),
+        fmi2Error
+    );
+    assert!(d.log.last_error().unwrap().contains("checksum"));
+    fmi2FreeFMUstate(c.c, &mut state);
+    fmi2FreeFMUstate(d.c, &mut restored);
+}
+
+fn trajectory(reference: f64) -> Vec<u64> {
+    let c = Inst::new();
+    assert_eq!(c.set(vr::REFERENCE, reference), fmi2OK);
+    c.init();
+    (0..2000)
+        .map(|k| {
+            assert_eq!(
+                c.set(vr::MEASUREMENT, (k as f64 * 0.01).sin() * reference),
+                fmi2OK
+            );
+            assert_eq!(fmi2DoStep(c.c, k as f64 * 1e-4, 1e-4, 1), fmi2OK);
+            c.get(vr::U).to_bits()
+        })
+        .collect()
+}
+
+#[test]
+fn instances_on_several_threads_give_the_single_threaded_results() {
+    let refs = [100.0, 500.0, 1000.0, 1500.0];
+    let expected: Vec<Vec<u64>> = refs.iter().map(|&r| trajectory(r)).collect();
+    let handles: Vec<_> = refs
+        .iter()
+        .map(|&r| std::thread::spawn(move || trajectory(r)))
+        .collect();
+    for (h, e) in handles.into_iter().zip(&expected) {
+        assert_eq!(&h.join().unwrap(), e);
+    }
+}

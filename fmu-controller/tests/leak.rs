@@ -1,0 +1,74 @@
+//! 1,000 instantiate/initialize/step/free cycles leave no memory behind, measured with a
+//! counting global allocator in this test binary (which calls the rlib's exported functions
+//! in-process). The binary holds this one test so that no other thread allocates meanwhile.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::CString;
+use std::ptr;
+use std::sync::atomic::{AtomicIsize, Ordering};
+
+use fmi2_abi::fmi2FMUstate;
+use fmi2_abi::fmi2Status::fmi2OK;
+use fmi2_export::test_host::LogRecorder;
+use fmu_controller::*;
+
+struct Counting;
+
+static LIVE_BYTES: AtomicIsize = AtomicIsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        LIVE_BYTES.fetch_add(layout.size() as isize, Ordering::SeqCst);
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
+        LIVE_BYTES.fetch_sub(layout.size() as isize, Ordering::SeqCst);
+        System.dealloc(p, layout)
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn cycle(log: &LogRecorder, name: &CString, guid: &CString) {
+    let cb = log.callbacks();
+    let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 1);
+    assert!(!c.is_null());
+    let reference = 1000.0;
+    assert_eq!(fmi2SetReal(c, &vr::REFERENCE, 1, &reference), fmi2OK);
+    assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+    assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+    assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+    for n in 0..5 {
+        assert_eq!(fmi2DoStep(c, n as f64 * 1e-4, 1e-4, 1), fmi2OK);
+    }
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(fmi2GetFMUstate(c, &mut state), fmi2OK);
+    let mut size = 0;
+    assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), fmi2OK);
+    assert_eq!(fmi2FreeFMUstate(c, &mut state), fmi2OK);
+    // An error path too (its message is logged and then dropped).
+    assert_ne!(fmi2DoStep(c, 0.0, -1.0, 1), fmi2OK);
+    fmi2FreeInstance(c);
+    log.take();
+}
+
+#[test]
+fn a_thousand_cycles_leak_nothing() {
+    let log = LogRecorder::new();
+    let name = CString::new("ctl").unwrap();
+    let guid = CString::new(fmi2_export::xml::guid::<FopidController>()).unwrap();
+    // Warm-up: lazily built immutable tables are allocated once and kept.
+    cycle(&log, &name, &guid);
+    let before = LIVE_BYTES.load(Ordering::SeqCst);
+    for _ in 0..1000 {
+        cycle(&log, &name, &guid);
+    }
+    let after = LIVE_BYTES.load(Ordering::SeqCst);
+    assert_eq!(
+        after - before,
+        0,
+        "{} bytes still live after 1000 cycles",
+        after - before
+    );
+}
