@@ -14,8 +14,11 @@
 //!   gets its own period (T = largest time of the group) and one table of 2·M+1 = 81 samples of
 //!   Y(s), so 1000 time points cost a few hundred evaluations of Y. The discretisation error is set
 //!   to ~1e-12 (γ = 12·ln 10/(2T)), and round-off is amplified by at most e^{γT} ≈ 1e6, i.e. the
-//!   result carries ~1e-10 absolute error on a unit step. Measured against the fixed Talbot method
-//!   with 48 nodes the two agree to ~1e-6 on the paper's C1 and C3 (see `tests/reference_*.rs`).
+//!   result carries ~1e-10 absolute error on a unit step. Measured (`tests/reference_inverse.rs`,
+//!   0–1 s, 1 ms grid): 40 vs 80 terms differ by 5e-10 on C1 and C3; against the fixed Talbot
+//!   method with 48 nodes the difference is 1.8e-8 on C1 and 4.4e-6 on C3 (Talbot's own error);
+//!   closed forms (first order, lightly damped second order, 1/(s(√s+1))) are met to < 1e-10.
+//!   1000 time points on 0–1 s take ~0.5 ms (release).
 //! * [`Method::Talbot`] is the fixed Talbot contour of Abate & Valkó (2004), r = 2M/(5t). Its
 //!   contour only reaches |Im s| < rπ, so poles with a large imaginary part relative to their
 //!   damping fall outside it at large t: ~3e-6 on C1 with 32 nodes, ~6e-4 on C3 with 32 and ~4e-6
