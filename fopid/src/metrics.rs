@@ -38,7 +38,8 @@ pub struct StepMetrics {
     /// Time from the first crossing of 10 % of r to the first crossing of 90 % of r (s);
     /// `INFINITY` if 90 % is never reached.
     pub rise_time: f64,
-    /// ∫ (t − t[0]) |r − y| dt over the samples given (s²·unit), exact for piecewise-linear y.
+    /// ∫ (t − t₀) |r − y| dt over the samples given, t₀ = `t[0]` (s²·unit); exact for
+    /// piecewise-linear y.
     pub itae: f64,
 }
 
