@@ -10,9 +10,11 @@
 //! * [`model`]: fitting eqs. 21–23 and [`EstimationModel`] (load, shipped, predict).
 
 pub mod error;
+pub mod model;
 pub mod response;
 pub mod search;
 pub mod sweep;
 pub mod tune;
 
 pub use error::{EstimationError, Result};
+pub use model::{EstimationModel, ModelWarning};

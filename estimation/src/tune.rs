@@ -163,17 +163,18 @@ fn bisect(
 }
 
 /// Tunes the simplified FOPID (Kd = 1/(a Ki), μ = λ) for crossover `wc` (rad/s), phase margin
-/// `pm_deg` (degrees) and coefficient `a`. Among several roots it takes the one with the
-/// smallest λ (for the paper's controllers that is the root near λ ≈ 1; the other one, near
-/// λ ≈ 1.9, has a huge Ki).
+/// `pm_deg` (degrees) and coefficient `a`. Among several roots it takes the one whose λ is
+/// closest to 1, the same rule as `fopid::tuning::tune_fopid` (the paper's controllers are the
+/// roots near λ ≈ 1; the others, near λ ≈ 1.9, have a huge Ki).
 pub fn tune_simplified(
     plant: &Plant,
     wc: f64,
     pm_deg: f64,
     a: f64,
 ) -> Result<FopidParams, TuneFailure> {
-    let (lambda, ki) = *all_roots(plant, wc, pm_deg, a)
-        .first()
+    let (lambda, ki) = all_roots(plant, wc, pm_deg, a)
+        .into_iter()
+        .min_by(|x, y| (x.0 - 1.0).abs().total_cmp(&(y.0 - 1.0).abs()))
         .ok_or(TuneFailure::NoRoot)?;
     Ok(params_from_root(plant, wc, a, lambda, ki))
 }

@@ -1,0 +1,225 @@
+//! The sweep (CI-sized, against the brute force), its CSV invariants, shard merging, input
+//! errors, the fast tuner against the core's and the paper's numbers, and the model fit
+//! against synthetic data with known coefficients.
+
+mod common;
+
+use estimation::model::{fit, EstimationModel};
+use estimation::search::SearchConfig;
+use estimation::sweep::{self, parse_csv, parse_list, Grid, Shard, SweepConfig};
+use estimation::tune::tune_simplified;
+use fopid::tuning::{tune_fopid, Spec};
+use fopid::Plant;
+
+fn small_config(shard: Shard, threads: usize) -> SweepConfig {
+    SweepConfig {
+        grid: Grid {
+            tau1: vec![100.0, 170.0],
+            tau2: vec![7000.0],
+            wc: vec![38.0, 64.0],
+            pm: vec![34.0, 56.0],
+        },
+        k: 47979.257,
+        search: SearchConfig::default(),
+        shard,
+        threads: Some(threads),
+        progress: false,
+    }
+}
+
+#[test]
+fn ci_sweep_agrees_with_brute_force() {
+    let out = sweep::run(&small_config(Shard::ALL, 2)).unwrap();
+    assert_eq!(out.rows.len(), 8);
+    for row in &out.rows {
+        let plant = Plant {
+            k: 47979.257,
+            tau1: row.tau1,
+            tau2: row.tau2,
+        };
+        let truth = common::brute_force_a(&plant, row.wc, row.pm, 81, 21);
+        let rel = (row.optimum.a_opt - truth).abs() / truth;
+        eprintln!(
+            "{}: brute force {truth:.4}, diff {:.3} %",
+            row.to_csv(),
+            100.0 * rel
+        );
+        assert!(rel < 0.01, "{} vs brute force {truth}", row.to_csv());
+    }
+}
+
+#[test]
+fn csv_bytes_do_not_depend_on_threads_or_shards() {
+    let one = sweep::to_csv(&sweep::run(&small_config(Shard::ALL, 1)).unwrap().rows);
+    let two = sweep::to_csv(&sweep::run(&small_config(Shard::ALL, 2)).unwrap().rows);
+    assert_eq!(one, two);
+    let dir = tempfile::tempdir().unwrap();
+    let mut paths = Vec::new();
+    for i in [3, 1, 2] {
+        let rows = sweep::run(&small_config(Shard { index: i, count: 3 }, 1))
+            .unwrap()
+            .rows;
+        let path = dir.path().join(format!("s{i}.csv"));
+        sweep::write_atomic(&path, &sweep::to_csv(&rows)).unwrap();
+        paths.push(path);
+    }
+    let refs: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
+    let merged = sweep::merge(&small_config(Shard::ALL, 1).grid, &refs).unwrap();
+    assert_eq!(merged, one);
+    // Missing and overlapping shards are refused with a message saying so.
+    let err = sweep::merge(&small_config(Shard::ALL, 1).grid, &refs[..2]).unwrap_err();
+    assert!(err.to_string().contains("missing"), "{err}");
+    let dup = [refs[0], refs[1], refs[2], refs[0]];
+    let err = sweep::merge(&small_config(Shard::ALL, 1).grid, &dup).unwrap_err();
+    assert!(err.to_string().contains("overlapping"), "{err}");
+    assert_eq!(
+        one.lines().next().unwrap(),
+        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status"
+    );
+}
+
+#[test]
+fn plant_gain_does_not_change_a() {
+    // Kp scales as 1/K, so C·G and hence the whole loop are unchanged.
+    let mut a = small_config(Shard { index: 1, count: 4 }, 1);
+    let base = sweep::run(&a).unwrap().rows;
+    a.k *= 3.7;
+    let scaled = sweep::run(&a).unwrap().rows;
+    for (x, y) in base.iter().zip(&scaled) {
+        let rel = (x.optimum.a_opt - y.optimum.a_opt).abs() / x.optimum.a_opt;
+        assert!(
+            rel < 1e-6,
+            "a changed with K: {} vs {}",
+            x.optimum.a_opt,
+            y.optimum.a_opt
+        );
+        assert!((x.optimum.params.kp / (3.7 * y.optimum.params.kp) - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn bad_inputs_give_clear_errors() {
+    assert!(parse_list("tau1", "90:180")
+        .unwrap_err()
+        .to_string()
+        .contains("start:stop:step"));
+    assert!(parse_list("wc", "1,x")
+        .unwrap_err()
+        .to_string()
+        .contains("not a finite number"));
+    assert!(parse_list("pm", "60:30:2")
+        .unwrap_err()
+        .to_string()
+        .contains("stop"));
+    assert!(parse_list("pm", "30:60:0")
+        .unwrap_err()
+        .to_string()
+        .contains("step"));
+    assert_eq!(parse_list("tau1", "90:180:10").unwrap().len(), 10);
+    assert_eq!(parse_list("wc", "51.6").unwrap(), vec![51.6]);
+    assert!(Shard::parse("0/4")
+        .unwrap_err()
+        .to_string()
+        .contains("1..=N"));
+    assert!(Shard::parse("5/4").is_err());
+    assert!(Shard::parse("2-4").is_err());
+    let mut bad = small_config(Shard::ALL, 1);
+    bad.grid.pm = vec![95.0];
+    assert!(sweep::run(&bad).unwrap_err().to_string().contains("pm"));
+    assert!(parse_csv("x.csv", "a,b\n")
+        .unwrap_err()
+        .to_string()
+        .contains("header"));
+    let short = "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n1,2,3\n";
+    assert!(parse_csv("x.csv", short)
+        .unwrap_err()
+        .to_string()
+        .contains("line 2"));
+    assert_eq!(Grid::paper().len(), 79_040);
+}
+
+#[test]
+fn fast_tuner_matches_the_paper_and_the_core() {
+    // Paper's eqs. 30 and 34 (C1, C6), printed to 3-4 digits.
+    let p = Plant::PMSM;
+    let c1 = tune_simplified(&p, 40.0, 55.0, 9.968).unwrap();
+    assert!((c1.kp - 8.032).abs() < 5e-3 && (c1.ki - 13.207).abs() < 1e-2);
+    assert!((c1.lambda - 0.983).abs() < 5e-4 && (c1.kd - 0.0076).abs() < 5e-5);
+    let c6 = tune_simplified(&p, 41.5, 55.7, 9.128).unwrap();
+    assert!((c6.kp - 8.362).abs() < 5e-3 && (c6.ki - 13.628).abs() < 1e-2);
+    assert!((c6.lambda - 0.986).abs() < 5e-4 && (c6.kd - 0.008).abs() < 5e-4);
+    // Same root as the core's independent solver over a spread of grid points and a values.
+    for (tau1, tau2, wc, pm) in [
+        (90.0, 6000.0, 34.0, 30.0),
+        (180.0, 11000.0, 70.0, 60.0),
+        (130.0, 8000.0, 50.0, 46.0),
+    ] {
+        let plant = Plant {
+            k: 47979.257,
+            tau1,
+            tau2,
+        };
+        for a in [0.01, 0.3, 2.0, 8.0, 40.0, 300.0] {
+            let ours = tune_simplified(&plant, wc, pm, a);
+            let core = tune_fopid(&plant, Spec { wc, pm_deg: pm }, a);
+            match (ours, core) {
+                (Ok(o), Ok(c)) => {
+                    let c = c.params;
+                    assert!((o.lambda - c.lambda).abs() < 1e-6, "λ {o:?} vs {c:?}");
+                    assert!((o.ki / c.ki - 1.0).abs() < 1e-6 && (o.kp / c.kp - 1.0).abs() < 1e-6);
+                }
+                (Err(_), Err(_)) => {}
+                (o, c) => panic!("{tau1},{tau2},{wc},{pm},a={a}: ours {o:?}, core {c:?}"),
+            }
+        }
+    }
+}
+
+#[test]
+fn fit_recovers_known_coefficients() {
+    // Synthetic sweep from a known model: the fit must give back a within 1e-6.
+    let truth = |t1: f64, t2: f64, w: f64| {
+        let x = t2 / t1;
+        let a = 40.0 * (-0.02 * x).exp() + 3.0 * (0.004 * x).exp();
+        let b = -0.05 + 2e-6 * t2 + 1e-4 * t1 - 1e-10 * t2 * t2 + 2e-9 * t2 * t1 - 3e-7 * t1 * t1;
+        a * (b * w).exp()
+    };
+    let mut text = String::from("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n");
+    for t1 in [90.0, 110.0, 130.0, 150.0, 180.0] {
+        for t2 in [6000.0, 7000.0, 8000.0, 9000.0, 11000.0] {
+            for w in [34.0, 50.0, 70.0] {
+                for pm in [30.0, 60.0] {
+                    text += &format!("{t1},{t2},{w},{pm},{},1,1,1,1,ok\n", truth(t1, t2, w));
+                }
+            }
+        }
+    }
+    text += "90,6000,34,44,nan,nan,nan,nan,nan,no_root\n";
+    let model = fit(&parse_csv("synthetic", &text).unwrap()).unwrap();
+    assert_eq!(model.stats.points_skipped, 1);
+    assert!(
+        model.stats.worst_rel_error_points < 1e-6,
+        "{:?}",
+        model.stats
+    );
+    let (a, warnings) = model.predict(120.0, 9500.0, 44.0).unwrap();
+    assert!((a / truth(120.0, 9500.0, 44.0) - 1.0).abs() < 1e-6);
+    assert!(warnings.is_empty());
+    let (_, warnings) = model.predict(200.0, 9500.0, 80.0).unwrap();
+    assert_eq!(warnings.len(), 2);
+    assert!(model.predict(f64::NAN, 9500.0, 44.0).is_err());
+    // Round trip through JSON.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.json");
+    model.save(&path).unwrap();
+    assert_eq!(EstimationModel::load(&path).unwrap(), model);
+    assert!(EstimationModel::load(dir.path().join("none.json")).is_err());
+}
+
+#[test]
+fn shipped_model_is_valid_and_fitted_on_the_paper_grid() {
+    let m = EstimationModel::shipped();
+    assert_eq!(m.ranges.tau1, [90.0, 180.0]);
+    assert_eq!(m.ranges.wc, [34.0, 70.0]);
+    assert!(m.stats.points_used > 70_000, "{:?}", m.stats);
+}
