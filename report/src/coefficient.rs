@@ -10,7 +10,7 @@ pub const PAPER_A_C1: f64 = 9.968;
 /// The source of a.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ASource {
-    Model(EstimationModel),
+    Model(Box<EstimationModel>),
     /// No usable model: a = [`PAPER_A_C1`]; `reason` says why.
     PaperFallback {
         reason: String,
@@ -28,7 +28,7 @@ impl ASource {
             };
         }
         match model.predict(127.38, 9995.678, 40.0) {
-            Ok((a, _)) if a.is_finite() && a > 0.0 => ASource::Model(model),
+            Ok((a, _)) if a.is_finite() && a > 0.0 => ASource::Model(Box::new(model)),
             Ok((a, _)) => ASource::PaperFallback {
                 reason: format!(
                     "the shipped estimation model predicts a = {a} for the PMSM plant at 40 rad/s"

@@ -201,7 +201,18 @@ impl LoopRunner for CosimLoop {
             set("plant.tau1", plant.tau1),
             set("plant.tau2", plant.tau2),
             set("plant.torque_constant", 1.0),
+            set("controller.sample_period", self.step),
         ];
+        let mut sets = sets;
+        // The report's fractional-operator setting, stated in the report, not the FMU default.
+        if let Approximation::Oustaloup { wb, wh, order } = REPORT_APPROXIMATION {
+            sets.push(set("controller.oustaloup_wb", wb));
+            sets.push(set("controller.oustaloup_wh", wh));
+            sets.push(("controller.approximation".into(), "1".into()));
+            sets.push(("controller.oustaloup_order".into(), order.to_string()));
+        }
+        sets.push(("controller.design_mode".into(), "false".into()));
+        sets.push(("controller.limit_output".into(), "false".into()));
         let base = std::path::Path::new(".");
         let reference = cosim::Signal::parse(&format!("const:{:?}", scenario.reference), base)
             .map_err(cosim_err)?;

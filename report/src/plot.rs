@@ -356,15 +356,25 @@ where
         };
         if !s.label.is_empty() {
             has_legend = true;
-            let stroke = s.stroke;
-            anno.label(s.label.as_str()).legend(move |(x, y)| {
-                let path: Vec<(i32, i32)> = match stroke {
-                    // A broken line reads as dashed in the legend.
-                    Stroke::Dashed => vec![(x, y), (x + 8, y)],
-                    _ => vec![(x, y), (x + 20, y)],
-                };
-                PathElement::new(path, legend_style)
-            });
+            let label = anno.label(s.label.as_str());
+            match s.stroke {
+                Stroke::Markers => {
+                    label.legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+                }
+                // A short broken stroke reads as dashed in the legend.
+                Stroke::Dashed => {
+                    label.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (7, 0)], legend_style)
+                            + PathElement::new(vec![(12, 0), (20, 0)], legend_style)
+                    });
+                }
+                Stroke::Solid => {
+                    label.legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], legend_style)
+                    });
+                }
+            }
         }
     }
     for a in &chart.annotations {

@@ -97,8 +97,12 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         a_of: &a_of,
     };
     let study = run_study(runner.as_ref(), short, StudySettings::default(), &a)?;
-    let written = write_report(&study, &args.out, Vec::new(), report::document::Document::default())?;
-    let _ = &args.sweep;
+    if args.sweep.is_none() {
+        eprintln!("no --sweep CSV given: running a small sub-grid sweep for Figs. 4–9");
+    }
+    let sweep = report::estimation_figs::load_or_sweep(args.sweep.as_deref())?;
+    let (figures, section) = report::estimation_figs::estimation_section(&sweep)?;
+    let written = write_report(&study, &args.out, figures, section)?;
     println!(
         "wrote {} files to {} in {:.1} s (open {})",
         written.len(),
