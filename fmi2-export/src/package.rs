@@ -146,6 +146,59 @@ pub fn pack_library(library: &Path, out_dir: &Path) -> Result<PathBuf, PackageEr
     Ok(target)
 }
 
+/// A `.fmu` read back: every entry name in archive order, and the three known entries.
+#[derive(Debug, Clone)]
+pub struct ReadFmu {
+    pub entry_names: Vec<String>,
+    pub contents: FmuContents,
+}
+
+/// Reads an `.fmu` written by [`pack_library`] (or any FMU with the same three entries),
+/// rejecting unsafe entry names.
+pub fn read_fmu(path: &Path) -> Result<ReadFmu, PackageError> {
+    use std::io::Read;
+    let io = |source| PackageError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut archive = zip::ZipArchive::new(file)?;
+    let mut entry_names = Vec::new();
+    let mut model_description = None;
+    let mut documentation_html = None;
+    let mut binary = None;
+    for i in 0..archive.len() {
+        let mut entry = archive.by_index(i)?;
+        let name = entry.name()?.to_string();
+        check_entry_name(&name)?;
+        let mut data = Vec::new();
+        entry.read_to_end(&mut data).map_err(io)?;
+        if name == "modelDescription.xml" {
+            model_description = Some(String::from_utf8_lossy(&data).into_owned());
+        } else if name == "documentation/index.html" {
+            documentation_html = Some(String::from_utf8_lossy(&data).into_owned());
+        } else if let Some(id) = name
+            .strip_prefix("binaries/linux64/")
+            .and_then(|n| n.strip_suffix(".so"))
+        {
+            binary = Some((id.to_string(), data));
+        }
+        entry_names.push(name);
+    }
+    let missing = |what: &str| PackageError::BadEntryName(format!("(missing {what})"));
+    let (model_identifier, binary) = binary.ok_or_else(|| missing("binaries/linux64/*.so"))?;
+    Ok(ReadFmu {
+        entry_names,
+        contents: FmuContents {
+            model_identifier,
+            model_description: model_description.ok_or_else(|| missing("modelDescription.xml"))?,
+            documentation_html: documentation_html
+                .ok_or_else(|| missing("documentation/index.html"))?,
+            binary,
+        },
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
