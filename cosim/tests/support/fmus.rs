@@ -1,0 +1,131 @@
+//! Shared by the end-to-end tests of `cosim` and `tools`: makes sure `target/fmu/*.fmu` exist
+//! and are newer than their sources, running `fopid pack` (through cargo) at most once per test
+//! process and under a file lock across processes.
+//!
+//! While the FMUs cannot be built (their crates still being written), the callers skip with a
+//! message; with `FOPID_REQUIRE_ALL=1` they fail instead.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+use std::time::SystemTime;
+
+/// The workspace root (both `cosim` and `tools` sit one level below it).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("crate inside the workspace")
+        .to_path_buf()
+}
+
+/// The shipped system structure.
+pub fn pmsm_ssd() -> PathBuf {
+    workspace_root().join("systems/pmsm_speed_loop.ssd")
+}
+
+pub const FMUS: [&str; 2] = ["FopidController.fmu", "PmsmPlant.fmu"];
+
+/// Sources the FMUs are built from: a change in any of them triggers a re-pack.
+const SOURCE_DIRS: [&str; 5] = [
+    "fmu-controller",
+    "fmu-plant",
+    "fmi2-export",
+    "fmi2-abi",
+    "fopid/src",
+];
+
+fn newest_mtime(dir: &Path, newest: &mut SystemTime) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            newest_mtime(&path, newest);
+        } else if let Ok(modified) = entry.metadata().and_then(|m| m.modified()) {
+            if modified > *newest {
+                *newest = modified;
+            }
+        }
+    }
+}
+
+fn up_to_date(root: &Path) -> bool {
+    let mut newest_source = SystemTime::UNIX_EPOCH;
+    for dir in SOURCE_DIRS {
+        newest_mtime(&root.join(dir), &mut newest_source);
+    }
+    newest_mtime(&root.join("tools/src/cmd/pack.rs"), &mut newest_source);
+    FMUS.iter().all(|name| {
+        std::fs::metadata(root.join("target/fmu").join(name))
+            .and_then(|m| m.modified())
+            .is_ok_and(|built| built >= newest_source)
+    })
+}
+
+fn pack() -> Result<(), String> {
+    let root = workspace_root();
+    let fmu_dir = root.join("target/fmu");
+    std::fs::create_dir_all(&fmu_dir).map_err(|e| e.to_string())?;
+    let lock = std::fs::File::create(fmu_dir.join(".pack.lock")).map_err(|e| e.to_string())?;
+    lock.lock().map_err(|e| e.to_string())?;
+    if up_to_date(&root) {
+        return Ok(());
+    }
+    let mut cmd = Command::new(env!("CARGO"));
+    cmd.current_dir(&root)
+        .args(["run", "--quiet", "-p", "tools"]);
+    if !cfg!(debug_assertions) {
+        cmd.arg("--release");
+    }
+    let output = cmd
+        .args(["--", "pack"])
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !output.status.success() {
+        return Err(format!(
+            "`fopid pack` failed: {}",
+            String::from_utf8_lossy(&output.stderr).trim()
+        ));
+    }
+    if !up_to_date(&root) {
+        return Err("`fopid pack` ran but target/fmu/*.fmu are still missing or stale".into());
+    }
+    Ok(())
+}
+
+/// `true` when the FMUs are ready; `false` (after printing why) when the test should skip.
+/// Panics instead of skipping when `FOPID_REQUIRE_ALL=1`.
+pub fn fmus_ready() -> bool {
+    static PACKED: OnceLock<Result<(), String>> = OnceLock::new();
+    match PACKED.get_or_init(pack) {
+        Ok(()) => true,
+        Err(why) => {
+            if std::env::var("FOPID_REQUIRE_ALL").as_deref() == Ok("1") {
+                panic!("FMUs unavailable: {why}");
+            }
+            eprintln!("skipping: FMUs unavailable ({why})");
+            false
+        }
+    }
+}
+
+/// The paper's controllers (GUIDE.md, eqs. 30–34): name, Kp, Ki, Kd, λ, μ.
+pub const CONTROLLERS: [(&str, [f64; 5]); 5] = [
+    ("C1", [8.032, 13.207, 0.0076, 0.983, 0.983]),
+    ("C3", [8.896, 29.815, 0.0685, 1.299, 0.403]),
+    ("C4", [10.451, 21.017, 0.0094, 0.991, 0.991]),
+    ("C5", [7.532, 49.843, 0.0604, 1.27, 0.556]),
+    ("C6", [8.362, 13.628, 0.008, 0.986, 0.986]),
+];
+
+/// `--set` assignments for a controller's gains.
+pub fn gain_sets(gains: [f64; 5]) -> Vec<(String, String)> {
+    ["Kp", "Ki", "Kd", "lambda", "mu"]
+        .iter()
+        .zip(gains)
+        .map(|(name, v)| (format!("controller.{name}"), format!("{v:?}")))
+        .collect()
+}
