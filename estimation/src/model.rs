@@ -260,25 +260,35 @@ pub fn fit_exponential(x: &[f64], y: &[f64]) -> Result<(f64, f64)> {
     Ok((ln_a.exp(), b))
 }
 
-/// Fits y = M e^{P x} + N e^{Q x} (P < Q): (M, N) by linear least squares for given (P, Q),
-/// (P, Q) by a grid search then Nelder–Mead. Returns (M, P, N, Q).
+/// Fits y = M e^{P x} + N e^{Q x} (P < Q), y > 0, by relative least squares: (M, N) linear for
+/// given (P, Q),
+/// (P, Q) by a grid search then Nelder–Mead, with Q − P ≥ 0.8/max|x| so that the two terms stay
+/// distinct. Returns (M, P, N, Q).
 pub fn fit_two_exponentials(x: &[f64], y: &[f64]) -> Result<(f64, f64, f64, f64)> {
     if x.len() < 4 {
         return Err(EstimationError::Fit(
             "eq. 22 needs at least 4 plants".into(),
         ));
     }
+    if y.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(EstimationError::Fit(
+            "eq. 22 needs A > 0 for every plant".into(),
+        ));
+    }
     let x_max = x.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
     // Linear part: returns (sse, M, N) for exponents (P, Q).
+    // Relative least squares, Σ((y − f)/y)²: A spans orders of magnitude across the plants
+    // (a ≈ 370 at τ1 = 90, τ2 = 11000, ωc = 34), and plain least squares would fit only the
+    // largest values.
     let solve = |p: f64, q: f64| -> (f64, f64, f64) {
         let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for (xi, yi) in x.iter().zip(y) {
-            let (u, v) = ((p * xi).exp(), (q * xi).exp());
+            let (u, v) = ((p * xi).exp() / yi, (q * xi).exp() / yi);
             s11 += u * u;
             s12 += u * v;
             s22 += v * v;
-            r1 += u * yi;
-            r2 += v * yi;
+            r1 += u;
+            r2 += v;
         }
         let det = s11 * s22 - s12 * s12;
         if det.abs() <= 1e-12 * (s11 * s22).abs() || !det.is_finite() {
@@ -289,7 +299,7 @@ pub fn fit_two_exponentials(x: &[f64], y: &[f64]) -> Result<(f64, f64, f64, f64)
         let sse = x
             .iter()
             .zip(y)
-            .map(|(xi, yi)| (yi - m * (p * xi).exp() - n * (q * xi).exp()).powi(2))
+            .map(|(xi, yi)| ((yi - m * (p * xi).exp() - n * (q * xi).exp()) / yi).powi(2))
             .sum::<f64>();
         (if sse.is_finite() { sse } else { f64::INFINITY }, m, n)
     };
@@ -301,6 +311,9 @@ pub fn fit_two_exponentials(x: &[f64], y: &[f64]) -> Result<(f64, f64, f64, f64)
         for j in (i + 1)..=steps {
             let p = -limit + 2.0 * limit * i as f64 / steps as f64;
             let q = -limit + 2.0 * limit * j as f64 / steps as f64;
+            if q - p < limit / 10.0 {
+                continue;
+            }
             let (sse, _, _) = solve(p, q);
             if sse < best.0 {
                 best = (sse, p, q);
@@ -310,7 +323,16 @@ pub fn fit_two_exponentials(x: &[f64], y: &[f64]) -> Result<(f64, f64, f64, f64)
     if !best.0.is_finite() {
         return Err(EstimationError::Fit("eq. 22: no finite fit found".into()));
     }
-    let objective = |v: [f64; 2]| solve(v[0], v[1]).0;
+    // Nearly equal exponents make M and N huge and of opposite sign (the fit then degenerates
+    // into x·e^{Px} with catastrophic cancellation), so the exponents are kept apart.
+    let min_gap = limit / 10.0;
+    let objective = |v: [f64; 2]| {
+        if v[1] - v[0] < min_gap {
+            f64::INFINITY
+        } else {
+            solve(v[0], v[1]).0
+        }
+    };
     let [p, q] = nelder_mead(
         objective,
         [best.1, best.2],

@@ -1,0 +1,140 @@
+//! `fopid sweep`, `fopid sweep merge` and `fopid fit` end to end: byte-identical output for any
+//! thread count or sharding, clear errors on bad input, and a fit report.
+
+use std::path::Path;
+use std::process::Command;
+
+fn fopid() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_fopid"))
+}
+
+const GRID: [&str; 8] = [
+    "--tau1", "100,160", "--tau2", "8000", "--wc", "40:60:20", "--pm", "36,54",
+];
+
+fn sweep(out: &Path, extra: &[&str]) -> std::process::Output {
+    let o = fopid()
+        .arg("sweep")
+        .args(GRID)
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+#[test]
+fn sweep_is_identical_across_threads_and_shards() {
+    let dir = tempfile_dir();
+    let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
+    sweep(&a, &["--threads", "1"]);
+    sweep(&b, &["--threads", "2"]);
+    let full = std::fs::read(&a).unwrap();
+    assert_eq!(full, std::fs::read(&b).unwrap());
+    let text = String::from_utf8(full.clone()).unwrap();
+    assert!(text.starts_with("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n"));
+    assert_eq!(text.lines().count(), 9);
+    let shards: Vec<_> = (1..=3).map(|i| dir.join(format!("s{i}.csv"))).collect();
+    for (i, s) in shards.iter().enumerate() {
+        sweep(s, &["--shard", &format!("{}/3", i + 1)]);
+    }
+    let merged = dir.join("m.csv");
+    let o = fopid()
+        .args(["sweep", "merge"])
+        .args(&shards)
+        .args(GRID)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&merged).unwrap(), full);
+    // An absent shard is refused and leaves no output behind.
+    let partial = dir.join("p.csv");
+    let o = fopid()
+        .args(["sweep", "merge"])
+        .args(&shards[..2])
+        .args(GRID)
+        .arg("--out")
+        .arg(&partial)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
+    assert!(!partial.exists());
+}
+
+#[test]
+fn bad_arguments_are_reported() {
+    let dir = tempfile_dir();
+    for (args, needle) in [
+        (vec!["--tau1", "90:180"], "start:stop:step"),
+        (vec!["--shard", "0/4"], "1..=N"),
+        (vec!["--pm", "120"], "pm"),
+        (vec!["--threads", "0"], "threads"),
+    ] {
+        let o = fopid()
+            .arg("sweep")
+            .args(&args)
+            .arg("--out")
+            .arg(dir.join("x.csv"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{args:?} should fail");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    let o = fopid()
+        .args(["fit", "/nonexistent/sweep.csv"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/sweep.csv"));
+}
+
+#[test]
+fn fit_reports_each_stage() {
+    let dir = tempfile_dir();
+    // Synthetic sweep from a known model (a = A e^{B ωc}, A and B of the eqs. 22–23 forms).
+    let mut text = String::from("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n");
+    for t1 in [90.0, 120.0, 150.0, 180.0] {
+        for t2 in [6000.0, 7500.0, 9000.0, 11000.0] {
+            for w in [34.0, 52.0, 70.0] {
+                let x: f64 = t2 / t1;
+                let a = 30.0 * (-0.03 * x).exp() + 4.0 * (0.002 * x).exp();
+                let b = -0.04 + 1e-6 * t2 - 2e-5 * t1;
+                text += &format!("{t1},{t2},{w},40,{},1,1,1,1,ok\n", a * (b * w).exp());
+            }
+        }
+    }
+    let csv = dir.join("s.csv");
+    std::fs::write(&csv, text).unwrap();
+    let model = dir.join("m.json");
+    let o = fopid()
+        .arg("fit")
+        .arg(&csv)
+        .arg("--out")
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for needle in ["eq. 21", "eq. 22", "eq. 23", "worst relative error"] {
+        assert!(out.contains(needle), "{out}");
+    }
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
+    assert_eq!(json["b_coefficients"].as_array().unwrap().len(), 9);
+    assert!(json["stats"]["worst_rel_error_points"].as_f64().unwrap() < 1e-6);
+}
+
+fn tempfile_dir() -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "fopid-cli-sweep-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
