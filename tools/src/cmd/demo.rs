@@ -78,7 +78,14 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         exact_stride: 1,
         ..StudySettings::default()
     };
-    let case = run_case(&runner, "tuned a-FOPID", &params, &plant, &scenario, &settings)?;
+    let case = run_case(
+        &runner,
+        "tuned a-FOPID",
+        &params,
+        &plant,
+        &scenario,
+        &settings,
+    )?;
     let load = case.load.expect("the demo scenario has a load step");
 
     let rows = [
@@ -87,11 +94,23 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         ("Kd", format!("{:.6}", params.kd)),
         ("λ = μ", format!("{:.4}", params.lambda)),
         ("a", format!("{a:.4}")),
-        ("achieved ωc (rad/s)", format!("{:.3} (spec {})", achieved.wc, spec.wc)),
-        ("achieved φm (deg)", format!("{:.3} (spec {})", achieved.pm_deg, spec.pm_deg)),
+        (
+            "achieved ωc (rad/s)",
+            format!("{:.3} (spec {})", achieved.wc, spec.wc),
+        ),
+        (
+            "achieved φm (deg)",
+            format!("{:.3} (spec {})", achieved.pm_deg, spec.pm_deg),
+        ),
         ("overshoot (%)", format!("{:.2}", case.step.overshoot_pct)),
-        ("settling time, 2 % band (s)", format!("{:.4}", case.step.settling_time)),
-        ("speed drop (% of reference)", format!("{:.3}", load.speed_drop_pct)),
+        (
+            "settling time, 2 % band (s)",
+            format!("{:.4}", case.step.settling_time),
+        ),
+        (
+            "speed drop (% of reference)",
+            format!("{:.3}", load.speed_drop_pct),
+        ),
         (
             "recovery time, 2 % of drop (s)",
             format!("{:.4}", load.recovery_time),
@@ -110,22 +129,31 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     }
 
     // out/: the FMUs, the CSV and the plots.
-    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
     for fmu in super::report::FMUS {
-        let name = Path::new(fmu).file_name().expect("FMU paths have a file name");
+        let name = Path::new(fmu)
+            .file_name()
+            .expect("FMU paths have a file name");
         std::fs::copy(fmu, args.out.join(name))
             .with_context(|| format!("cannot copy {fmu} to {}", args.out.display()))?;
     }
     let csv_path = args.out.join("demo.csv");
     write_csv(&csv_path, &case)?;
     let full = response_chart(
-        &format!("Speed step {} rpm and load step at {} s (FMU co-simulation)", args.reference, args.load_time),
+        &format!(
+            "Speed step {} rpm and load step at {} s (FMU co-simulation)",
+            args.reference, args.load_time
+        ),
         std::slice::from_ref(&case),
         (0.0, args.stop),
         "FMU co-sim",
     );
     let zoom = response_chart(
-        &format!("Load disturbance of {} A at t = {} s", args.load, args.load_time),
+        &format!(
+            "Load disturbance of {} A at t = {} s",
+            args.load, args.load_time
+        ),
         std::slice::from_ref(&case),
         (args.load_time - 0.02, args.stop),
         "FMU co-sim",
@@ -159,7 +187,8 @@ fn write_csv(path: &Path, case: &report::study::LoopCase) -> anyhow::Result<()> 
         text.push_str(&format!("{t},{y},{e}\n"));
     }
     let tmp = path.with_extension("csv.tmp");
-    let mut file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let mut file =
+        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     file.write_all(text.as_bytes())
         .with_context(|| format!("cannot write {}", tmp.display()))?;
     drop(file);

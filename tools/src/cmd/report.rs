@@ -46,14 +46,18 @@ pub fn ensure_fmus(only_if_missing: bool) -> anyhow::Result<()> {
     if only_if_missing && FMUS.iter().all(|p| Path::new(p).is_file()) {
         return Ok(());
     }
-    let exe = std::env::current_exe().context("cannot locate the fopid binary to run `fopid pack`")?;
+    let exe =
+        std::env::current_exe().context("cannot locate the fopid binary to run `fopid pack`")?;
     eprintln!("packing the FMUs: {} pack", exe.display());
     let status = std::process::Command::new(&exe)
         .arg("pack")
         .status()
         .with_context(|| format!("cannot run {} pack", exe.display()))?;
     if !status.success() {
-        anyhow::bail!("`fopid pack` failed ({status}); the FMUs {} are needed", FMUS.join(", "));
+        anyhow::bail!(
+            "`fopid pack` failed ({status}); the FMUs {} are needed",
+            FMUS.join(", ")
+        );
     }
     for p in FMUS {
         if !Path::new(p).is_file() {
@@ -65,6 +69,11 @@ pub fn ensure_fmus(only_if_missing: bool) -> anyhow::Result<()> {
 
 pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
+    // The sweep first: a bad --sweep file fails before any simulation.
+    if args.sweep.is_none() {
+        eprintln!("no --sweep CSV given: running a small sub-grid sweep for Figs. 4–9");
+    }
+    let sweep = report::estimation_figs::load_or_sweep(args.sweep.as_deref())?;
     let runner: Box<dyn LoopRunner> = match args.loop_kind {
         LoopKind::Master => {
             ensure_fmus(true)?;
@@ -86,7 +95,9 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     let plant = report::paper::feasibility_plant();
     let a_of = |wc: f64, _pm: f64| source.a(plant.tau1, plant.tau2, wc).0;
     let description = match &source {
-        ASource::Model(_) => "a from the shipped estimation model (eqs. 21–23) at each ωc".to_string(),
+        ASource::Model(_) => {
+            "a from the shipped estimation model (eqs. 21–23) at each ωc".to_string()
+        }
         ASource::PaperFallback { reason } => {
             eprintln!("note: {reason}; Fig. 12 uses the paper's a = 9.968");
             format!("{reason}; fixed a = 9.968 (C1's value) at every point")
@@ -97,10 +108,6 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         a_of: &a_of,
     };
     let study = run_study(runner.as_ref(), short, StudySettings::default(), &a)?;
-    if args.sweep.is_none() {
-        eprintln!("no --sweep CSV given: running a small sub-grid sweep for Figs. 4–9");
-    }
-    let sweep = report::estimation_figs::load_or_sweep(args.sweep.as_deref())?;
     let (figures, section) = report::estimation_figs::estimation_section(&sweep)?;
     let written = write_report(&study, &args.out, figures, section)?;
     println!(
