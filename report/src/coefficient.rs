@@ -49,6 +49,13 @@ impl ASource {
                     for w in warnings {
                         note.push_str(&format!("; warning: {w}"));
                     }
+                    let worst = model.stats.worst_rel_error_points;
+                    if worst > 0.5 {
+                        note.push_str(&format!(
+                            "; warning: the fitted model's worst relative error against the sweep's optima is {:.0} % (see estimation/README.md); the paper's a for C1 is {PAPER_A_C1}",
+                            worst * 100.0
+                        ));
+                    }
                     (a, note)
                 }
                 Ok((a, _)) => (

@@ -49,17 +49,9 @@ fn demo_tunes_packs_cosimulates_and_writes_out() {
         "stdout:\n{stdout}\nstderr:\n{stderr}"
     );
 
-    // The tuning for 40 rad/s, 55° with a = 9.968 is the paper's C1 (eq. 30: Kp 8.032,
-    // Ki 13.207, Kd 0.0076, λ 0.983) up to the paper's rounding; with a fitted estimation model
-    // a differs and so may the gains, so compare only when the fallback was used.
-    let a = table_value(&stdout, "a ");
-    if (a - 9.968).abs() < 1e-9 {
-        assert!(stdout.contains("using the paper's a = 9.968"), "{stdout}");
-        assert!((table_value(&stdout, "Kp") / 8.032 - 1.0).abs() < 2e-3);
-        assert!((table_value(&stdout, "Ki") / 13.207 - 1.0).abs() < 2e-3);
-        assert!((table_value(&stdout, "Kd") / 0.0076 - 1.0).abs() < 1e-2);
-        assert!((table_value(&stdout, "λ = μ") - 0.983).abs() < 1e-3);
-    }
+    // The default takes a from the estimation model (or the paper's value) and says which.
+    assert!(stdout.starts_with("a: "), "{stdout}");
+    assert!(stdout.contains("estimation model") || stdout.contains("using the paper's a = 9.968"));
     assert!((table_value(&stdout, "achieved ωc (rad/s)") - 40.0).abs() < 1e-2);
     assert!((table_value(&stdout, "achieved φm (deg)") - 55.0).abs() < 1e-2);
 
@@ -110,6 +102,60 @@ fn demo_tunes_packs_cosimulates_and_writes_out() {
                 && text.contains("speed n (rpm)")
         );
     }
+}
+
+#[test]
+fn demo_with_the_papers_a_reproduces_c1() {
+    let out = scratch("c1");
+    let output = Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .current_dir(workspace_root())
+        .args(["demo", "--a", "9.968", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // Paper eq. 30: Kp 8.032, Ki 13.207, Kd 0.0076, λ 0.983 (printed to 3–4 digits).
+    assert!(
+        (table_value(&stdout, "Kp") / 8.032 - 1.0).abs() < 2e-3,
+        "{stdout}"
+    );
+    assert!(
+        (table_value(&stdout, "Ki") / 13.207 - 1.0).abs() < 2e-3,
+        "{stdout}"
+    );
+    assert!(
+        (table_value(&stdout, "Kd") / 0.0076 - 1.0).abs() < 1e-2,
+        "{stdout}"
+    );
+    assert!(
+        (table_value(&stdout, "λ = μ") - 0.983).abs() < 1e-3,
+        "{stdout}"
+    );
+    // C1 settles and recovers within the run.
+    assert!(table_value(&stdout, "settling time, 2 % band (s)") < 0.5);
+    assert!(table_value(&stdout, "recovery time, 2 % of drop (s)") < 0.5);
+}
+
+#[test]
+fn demo_rejects_a_negative_a_with_a_typed_message() {
+    let out = scratch("neg");
+    let output = Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .current_dir(workspace_root())
+        .args(["demo", "--a", "-3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("a = -3") || stderr.contains("a must"),
+        "{stderr}"
+    );
 }
 
 #[test]

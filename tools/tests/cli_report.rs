@@ -44,9 +44,9 @@ fn exact_settling(params: &fopid::FopidParams) -> f64 {
 /// A tiny sweep CSV for one plant (τ1 = 100, τ2 = 6800): a = 12 e^{−0.03 ωc}, two φm.
 fn tiny_sweep(dir: &Path) -> PathBuf {
     let mut text = String::from("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n");
-    for wc in [34.0, 40.0, 46.0, 52.0] {
+    for wc in [34.0f64, 40.0, 46.0, 52.0] {
         for pm in [40.0, 50.0] {
-            let a = 12.0 * (-0.03 * wc as f64).exp();
+            let a = 12.0 * (-0.03 * wc).exp();
             text.push_str(&format!("100,6800,{wc},{pm},{a},0.01,8,13,0.98,ok\n"));
         }
     }

@@ -39,6 +39,10 @@ pub struct DemoArgs {
     /// End of the run (s).
     #[arg(long, default_value_t = 1.0)]
     pub stop: f64,
+    /// Coefficient a of Kd = 1/(a·Ki): `auto` (the estimation model, else the paper's 9.968) or
+    /// a number, e.g. 9.968 for the paper's C1.
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
+    pub a: String,
     /// The SSP system to co-simulate.
     #[arg(long, default_value = "systems/pmsm_speed_loop.ssd")]
     pub system: PathBuf,
@@ -51,7 +55,15 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         wc: args.wc,
         pm_deg: args.pm,
     };
-    let (a, a_note) = ASource::shipped().a(plant.tau1, plant.tau2, spec.wc);
+    let (a, a_note) = match args.a.as_str() {
+        "auto" => ASource::shipped().a(plant.tau1, plant.tau2, spec.wc),
+        text => {
+            let a: f64 = text
+                .parse()
+                .with_context(|| format!("--a {text}: expected `auto` or a positive number"))?;
+            (a, format!("a = {a} (given with --a)"))
+        }
+    };
     println!("a: {a_note}");
     let tuned = tune_fopid(&plant, spec, a).context("tuning the simplified FOPID")?;
     let params = tuned.params;
@@ -113,7 +125,11 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         ),
         (
             "recovery time, 2 % of drop (s)",
-            format!("{:.4}", load.recovery_time),
+            if load.recovery_time.is_finite() {
+                format!("{:.4}", load.recovery_time)
+            } else {
+                format!("inf (not recovered by t = {} s)", args.stop)
+            },
         ),
         (
             "max |FMU co-sim − exact| (rpm)",
