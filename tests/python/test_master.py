@@ -92,11 +92,12 @@ def test_shipped_ssd_runs_in_fmpy_simulate_ssp(system_ssd, loops, tmp_path):
 
     ssp = _ssp_from_shipped_ssd(system_ssd, tmp_path)
     stop, step = 0.3, 1e-4
-    # FMPy applies a parameter set by "component.variable" names before initialization.
-    parameters = types.SimpleNamespace(
-        parameters=[types.SimpleNamespace(name="controller.reference", value=1.0)]
+    # The shipped system exposes `reference` as a system input connector wired to
+    # controller.reference; FMPy copies system inputs to the connected component inputs before
+    # every step, so the reference is driven through simulate_ssp's `input` (a function of time).
+    result = simulate_ssp(
+        str(ssp), stop_time=stop, step_size=step, input={"reference": lambda _time: 1.0}
     )
-    result = simulate_ssp(str(ssp), stop_time=stop, step_size=step, parameter_set=parameters)
     speed_column = next(n for n in result.dtype.names if n.endswith("plant.speed"))
     ssp_speed = result[speed_column]
 
