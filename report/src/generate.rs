@@ -320,7 +320,7 @@ pub fn write_report(
         let step_chart = response_chart(
             &format!("Fig. {fs}: step responses, {names}"),
             cases,
-            (0.0, s.load_time),
+            (0.0, s.load_time.min(1.0)),
             src,
         );
         let load_chart = response_chart(
@@ -465,7 +465,7 @@ pub fn write_report(
     doc.table(t);
     let full = |m: &FeasibilityMap| m.count(Feasibility::FeasibleStable) == m.total();
     doc.para(format!(
-        "The paper's claim (the simplified FOPID covers the whole rectangle, FOPI and integer PID each miss a part): simplified FOPID {}; FOPI {}; integer PID {}.",
+        "The paper's claim (the simplified FOPID covers the whole rectangle, FOPI and integer PID each miss a part): simplified FOPID, with the a stated above, {}; FOPI {}; integer PID {}.",
         if full(&study.feasibility[2]) { "covers it" } else { "does NOT cover it" },
         if full(&study.feasibility[0]) { "covers it (claim not reproduced)" } else { "misses a part" },
         if full(&study.feasibility[1]) { "covers it (claim not reproduced)" } else { "misses a part" },

@@ -17,7 +17,9 @@ use crate::plot::{
 pub struct StudySettings {
     /// Speed reference step at t = 0 (rpm).
     pub reference_rpm: f64,
-    /// Time of the load step (s).
+    /// Time of the load step (s). 2 s by default: C3's and C5's fractional integrators
+    /// (λ ≈ 1.3) leave a slow tail that is still ~0.1 % off at 1 s, and the load must act on a
+    /// settled loop.
     pub load_time: f64,
     /// Load step as the equivalent q-axis current T_L/C_m (A), eq. 25. The default, 200 A, gives
     /// speed drops of the paper's order (1–2 % of 1000 rpm); the loop is linear, so the drop
@@ -36,9 +38,9 @@ impl Default for StudySettings {
     fn default() -> Self {
         StudySettings {
             reference_rpm: 1000.0,
-            load_time: 1.0,
+            load_time: 2.0,
             load_current: 200.0,
-            stop_time: 1.6,
+            stop_time: 3.0,
             recovery_band_of_drop: fopid::metrics::DEFAULT_RECOVERY_BAND_OF_DROP,
             exact_stride: 10,
         }

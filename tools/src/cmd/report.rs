@@ -95,9 +95,12 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     let plant = report::paper::feasibility_plant();
     let a_of = |wc: f64, _pm: f64| source.a(plant.tau1, plant.tau2, wc).0;
     let description = match &source {
-        ASource::Model(_) => {
-            "a from the shipped estimation model (eqs. 21–23) at each ωc".to_string()
-        }
+        ASource::Model(model) => format!(
+            "a from the shipped estimation model (eqs. 21–23) at each ωc, from a = {:.3e} at 34 rad/s to a = {:.3e} at 70 rad/s; note that this model's worst relative error against the sweep's optima is {:.0} % (estimation/README.md), so the table of fixed a below is the more telling evidence",
+            a_of(34.0, 0.0),
+            a_of(70.0, 0.0),
+            model.stats.worst_rel_error_points * 100.0
+        ),
         ASource::PaperFallback { reason } => {
             eprintln!("note: {reason}; Fig. 12 uses the paper's a = 9.968");
             format!("{reason}; fixed a = 9.968 (C1's value) at every point")
