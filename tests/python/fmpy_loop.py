@@ -7,10 +7,12 @@ step either
 * Gauss–Seidel, plant first (default): plant.doStep, read speed, set controller.measurement,
   controller.doStep, read u, set plant.iq_ref. The controller samples y(t+h), which is textbook
   sampled-data control with no extra delay; or
-* Jacobi: both FMUs step with the values exchanged at the end of the previous step (what
-  `fmpy.ssp.simulation.simulate_ssp` does), which adds one sample of delay. "jacobi" exchanges
-  the values from initialization first; "jacobi-zero" starts every exchanged value at 0, as
-  `simulate_ssp` does.
+* Jacobi: both FMUs step with the values exchanged at the end of the previous step, which adds
+  one sample of delay; the first step uses the values from initialization.
+
+`LoopDriver.run_like_simulate_ssp` is a separate, line-by-line mirror of FMPy's own SSP master
+(`fmpy.ssp.simulation.simulate_ssp`, FMPy 0.3.32), which differs from both schemes above in ways
+that matter for a controller with memory; its docstring lists them.
 """
 
 from __future__ import annotations
@@ -133,7 +135,7 @@ class LoopDriver:
             outputs = np.empty(steps + 1)
             speeds[0], outputs[0] = speed, u
             # Jacobi: the values exchanged at the end of the previous step.
-            plant_in, controller_in = (0.0, 0.0) if scheme == "jacobi-zero" else (u, speed)
+            plant_in, controller_in = u, speed
             for k in range(steps):
                 t = k * step
                 if load_time is not None and t >= load_time - 1e-12:
@@ -145,7 +147,7 @@ class LoopDriver:
                     controller.set("measurement", speed)
                     controller.slave.doStep(t, step)
                     u = controller.get("u")
-                elif scheme in ("jacobi", "jacobi-zero"):
+                elif scheme == "jacobi":
                     plant.set("iq_ref", plant_in)
                     controller.set("measurement", controller_in)
                     plant.slave.doStep(t, step)
@@ -153,9 +155,74 @@ class LoopDriver:
                     speed, u = plant.get("speed"), controller.get("u")
                     plant_in, controller_in = u, speed
                 else:
-                    raise ValueError(f"unknown scheme {scheme!r}: gauss-seidel, jacobi or jacobi-zero")
+                    raise ValueError(f"unknown scheme {scheme!r}: gauss-seidel or jacobi")
                 speeds[k + 1], outputs[k + 1] = speed, u
         finally:
             plant.close()
             controller.close()
         return LoopResult(time, speeds, outputs)
+
+    def run_like_simulate_ssp(
+        self, stop: float, step: float, reference: float = 1.0, controller_parameters=None
+    ) -> LoopResult:
+        """The shipped speed loop stepped exactly as `fmpy.ssp.simulation.simulate_ssp` steps it
+        (FMPy 0.3.32, `simulate_ssp(ssp, stop_time=stop, step_size=step,
+        input={"reference": lambda t: reference})`):
+
+        * ParameterBindings are ignored (`parameter_set=None`): the FMUs run on their start
+          values unless `controller_parameters` is given (for experiments only).
+        * Every connector's value starts at 0.0, and no input is set before or during
+          initialization: both FMUs initialize on their start values, so the controller's first
+          sample (at t0) sees reference = measurement = 0 and u(t0) = 0.
+        * Per step, in `<Elements>` order (controller, then plant): set the component's inputs
+          from its connectors, doStep(time, step), read its outputs into its connectors. Only
+          then are the connections applied (start value → end connector): a Jacobi scheme.
+        * The system input `reference` is set from `input` at the start of each step, but it
+          reaches controller.reference only through a connection, i.e. one step later: the
+          controller's samples at t0 and t1 see reference 0, the first one seeing the step is t2.
+        * `time` advances by repeated addition (`time += step_size`) while `time < stop_time`,
+          so there may be one row more than stop/step (3001 for 0.3 s at 1e-4) and the
+          communication points carry the addition's rounding; mirrored here.
+        * Row k holds time t_k and the connector values after the step that starts at t_k (and
+          after the connections), so row k's plant.speed is y(t_{k+1}).
+
+        The result's `time` is the rows' times and `speed`/`u` the rows' plant.speed/controller.u.
+        """
+        controller = self.instance("controller")
+        plant = self.instance("plant")
+        try:
+            for fmu in (controller, plant):
+                fmu.slave.instantiate()
+                fmu.slave.setupExperiment(startTime=0.0)
+                if fmu is controller and controller_parameters:
+                    for name, value in controller_parameters.items():
+                        fmu.set(name, value)
+                fmu.slave.enterInitializationMode()
+                fmu.slave.exitInitializationMode()
+            system_reference = 0.0
+            controller_reference = controller_measurement = controller_u = 0.0
+            plant_iq_ref = plant_load_torque = plant_speed = 0.0
+            times, speeds, outputs = [], [], []
+            time = 0.0
+            while time < stop:
+                system_reference = reference
+                controller.set("reference", controller_reference)
+                controller.set("measurement", controller_measurement)
+                controller.slave.doStep(time, step)
+                controller_u = controller.get("u")
+                plant.set("iq_ref", plant_iq_ref)
+                plant.set("load_torque", plant_load_torque)
+                plant.slave.doStep(time, step)
+                plant_speed = plant.get("speed")
+                # The connections, after all components stepped.
+                controller_measurement = plant_speed
+                plant_iq_ref = controller_u
+                controller_reference = system_reference
+                times.append(time)
+                speeds.append(plant_speed)
+                outputs.append(controller_u)
+                time += step
+        finally:
+            plant.close()
+            controller.close()
+        return LoopResult(np.array(times), np.array(speeds), np.array(outputs))

@@ -123,6 +123,45 @@ def step_transform(controller: Fopid, plant: Plant = Plant(), size: float = 1.0)
     return transform
 
 
+def delayed_step_transform(
+    controller: Fopid, feedback_delay: float, plant: Plant = Plant(), size: float = 1.0
+):
+    """Y(s) of the speed for a reference step of ``size`` rpm when the measurement reaches the
+    controller ``feedback_delay`` seconds late: Y = C G / (1 + C G e^{−sT}) · r / s.
+
+    Written as C G e^{sT} / (e^{sT} + C G) so that the far left of Talbot's contour (Re s → −∞,
+    where e^{−sT} overflows) gives e^{sT} → 0 instead of inf/inf."""
+    if not feedback_delay >= 0.0:
+        raise ValueError(f"feedback_delay must be >= 0 s, got {feedback_delay}")
+
+    def transform(s):
+        loop = controller(s) * plant(s)
+        advance = np.exp(s * feedback_delay)
+        return loop * advance / (advance + loop) * size / s
+
+    return transform
+
+
+def delayed_step_response(
+    controller: Fopid,
+    times,
+    feedback_delay: float,
+    reference_delay: float,
+    size: float = 1.0,
+    plant: Plant = Plant(),
+    method: str = "talbot",
+):
+    """Speed at ``times`` for a reference step of ``size`` rpm that reaches the controller at
+    t = ``reference_delay`` in a loop whose measurement is ``feedback_delay`` late (exact
+    continuous loop with pure delays; y = 0 before the step arrives)."""
+    if not reference_delay >= 0.0:
+        raise ValueError(f"reference_delay must be >= 0 s, got {reference_delay}")
+    inverse, nodes = {"talbot": (talbot, 48), "euler": (euler, 16)}[method]
+    shifted = np.atleast_1d(np.asarray(times, dtype=float)) - reference_delay
+    transform = delayed_step_transform(controller, feedback_delay, plant, size)
+    return _with_origin(inverse, transform, shifted, nodes)
+
+
 def load_transform(
     controller: Fopid, plant: Plant = Plant(), torque: float = 1.0, torque_constant: float = 1.0
 ):

@@ -2,8 +2,9 @@
 
 Both masters step the same FMUs with the same fixed-step Gauss–Seidel (plant first) scheme, so
 they must agree to rounding: 1e-9 relative to the step (issue 4). FMPy's own SSP simulator
-(`fmpy.ssp.simulation.simulate_ssp`) is a Jacobi master that starts every connector at 0; it is
-compared with the FMPy driver run the same way.
+(`fmpy.ssp.simulation.simulate_ssp`) is a Jacobi master with its own start-up rules; it is
+compared with a line-by-line mirror of it built on the FMPy driver, and with the exact loop
+delayed as its Jacobi scheme delays it.
 """
 
 from __future__ import annotations
@@ -88,27 +89,56 @@ def _ssp_from_shipped_ssd(ssd: Path, destination: Path) -> Path:
 
 
 def test_shipped_ssd_runs_in_fmpy_simulate_ssp(system_ssd, loops, tmp_path):
+    """FMPy's SSP master runs the shipped system, step for step as our mirror of it predicts.
+
+    What `fmpy.ssp.simulation.simulate_ssp` (FMPy 0.3.32) does, read from its source (the
+    mirror, `LoopDriver.run_like_simulate_ssp`, documents each point): it opens only `.ssp`
+    zips; it ignores ParameterBindings (the FMUs' start values are the same C1 / eq. 29); every
+    connector starts at 0.0 and no input is set before or during initialization, so the
+    controller's initial sample sees a zero error; it steps the components in `<Elements>` order,
+    each with its inputs taken from its connectors, and applies the connections only after all
+    have stepped (Jacobi); the system input `reference` is driven through `input` but reaches
+    controller.reference only through a connection, one step late; time advances by repeated
+    addition while time < stop; row k holds the values after the step that starts at t_k.
+
+    (An earlier emulation set reference = 1 during initialization and zeroed only the exchanged
+    values: its controller fired its derivative kick one sample early, and the Tustin-discretised
+    Oustaloup filter's alternating-sign tail then gave a negative speed at t_2. Mock FMUs without
+    memory could not show that.)
+    """
     from fmpy.ssp.simulation import simulate_ssp
 
     ssp = _ssp_from_shipped_ssd(system_ssd, tmp_path)
     stop, step = 0.3, 1e-4
-    # The shipped system exposes `reference` as a system input connector wired to
-    # controller.reference; FMPy copies system inputs to the connected component inputs before
-    # every step, so the reference is driven through simulate_ssp's `input` (a function of time).
     result = simulate_ssp(
         str(ssp), stop_time=stop, step_size=step, input={"reference": lambda _time: 1.0}
     )
-    speed_column = next(n for n in result.dtype.names if n.endswith("plant.speed"))
-    ssp_speed = result[speed_column]
+    mirror = loops.run_like_simulate_ssp(stop=stop, step=step, reference=1.0)
+    assert len(result) == len(mirror.time) >= int(round(stop / step))
+    assert np.max(np.abs(result["time"] - mirror.time)) == 0.0
+    for column, ours in (("plant.speed", mirror.speed), ("controller.u", mirror.u)):
+        difference = np.max(np.abs(result[column] - ours))
+        print(f"simulate_ssp vs mirror, {column}: {difference:.3e}")
+        assert difference <= AGREEMENT, f"simulate_ssp vs mirror, {column}: {difference:.3e}"
+    # The reference really went in through the system connector, one step late.
+    assert np.all(result["reference"] == 1.0)
+    assert result["controller.reference"][0] == 1.0  # after the connections of step 0
+    assert result["controller.u"][0] == 0.0  # step 0 still saw reference 0
 
-    # FMPy's SSP master is Jacobi with every connector starting at 0, and row k holds the values
-    # after the step that starts at t_k: emulate exactly that with the FMPy driver.
-    jacobi = loops.run(_parameters("C1"), stop=stop, step=step, reference=1.0, scheme="jacobi-zero")
-    count = min(len(ssp_speed), len(jacobi.speed) - 1)
-    assert count >= int(round(stop / step)) - 1
-    difference = np.max(np.abs(ssp_speed[:count] - jacobi.speed[1 : count + 1]))
-    assert difference <= AGREEMENT, f"simulate_ssp vs Jacobi FMPy loop: {difference:.3e}"
-    # And the system really is the speed loop: it tracks the exact reference up to the one
-    # sample of delay Jacobi adds (within 1 % of the step over 0.3 s for C1).
-    exact = ref.step_response(ref.CONTROLLERS["C1"], jacobi.time)
-    assert np.max(np.abs(jacobi.speed - exact)) < 0.01
+    # Against the exact loop: relative to textbook sampled-data control (Gauss–Seidel, reference
+    # in place at t0), this Jacobi loop samples the measurement one step late (the controller's
+    # sample at t_{k+1} sees y(t_k)) and first sees the reference at t_2. So its truth is the exact
+    # continuous loop with a pure delay Ts on the measurement and 2·Ts on the reference; what is
+    # left is the same sampling + Oustaloup error that Gauss–Seidel must keep within 0.5 % of the
+    # step against the undelayed exact loop (test_closed_loop.STEP_TOLERANCE).
+    c1 = ref.CONTROLLERS["C1"]
+    speed_times = mirror.time + step  # row k's speed is y(t_{k+1})
+    truth = ref.delayed_step_response(c1, speed_times, feedback_delay=step, reference_delay=2 * step)
+    check = ref.delayed_step_response(
+        c1, speed_times, feedback_delay=step, reference_delay=2 * step, method="euler"
+    )
+    assert np.max(np.abs(truth - check)) < 1e-6, "Talbot and Euler disagree on the delayed loop"
+    error = np.max(np.abs(result["plant.speed"] - truth))
+    undelayed = np.max(np.abs(result["plant.speed"] - ref.step_response(c1, speed_times)))
+    print(f"simulate_ssp vs exact delayed loop: {error:.3e}; vs undelayed exact: {undelayed:.3e}")
+    assert error <= 0.005
