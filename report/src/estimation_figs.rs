@@ -268,8 +268,10 @@ pub fn estimation_section(data: &SweepData) -> Result<(Vec<(String, Figure)>, Do
     }
     // Fig. 7: A against τ2/τ1.
     if fits.len() >= 2 {
-        let mut chart = LineChart::new("Eq. 22: A against τ2/τ1", "τ2/τ1 (1/s)", "A (1)");
-        chart.legend = LegendPosition::UpperRight;
+        let mut chart =
+            LineChart::new("Eq. 22: A against τ2/τ1", "τ2/τ1 (1/s)", "A (1, log scale)");
+        chart.legend = LegendPosition::UpperLeft;
+        chart.log_y = true;
         let mut xy: Vec<(f64, f64)> = fits.iter().map(|f| (f.tau2 / f.tau1, f.a_coef)).collect();
         xy.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
         let (x, y): (Vec<f64>, Vec<f64>) = xy.into_iter().unzip();

@@ -86,6 +86,8 @@ pub struct LineChart {
     pub x_label: String,
     pub y_label: String,
     pub log_x: bool,
+    /// Logarithmic y axis (for quantities spanning decades); non-positive values are skipped.
+    pub log_y: bool,
     pub series: Vec<Series>,
     pub annotations: Vec<Annotation>,
     /// Vertical guide lines at these x values (dotted grey).
@@ -108,6 +110,7 @@ impl LineChart {
             x_label: x_label.into(),
             y_label: y_label.into(),
             log_x: false,
+            log_y: false,
             series: Vec::new(),
             annotations: Vec::new(),
             vlines: Vec::new(),
@@ -132,7 +135,11 @@ impl LineChart {
                 )));
             }
             for (&x, &y) in s.x.iter().zip(&s.y) {
-                if !x.is_finite() || !y.is_finite() || (self.log_x && x <= 0.0) {
+                if !x.is_finite()
+                    || !y.is_finite()
+                    || (self.log_x && x <= 0.0)
+                    || (self.log_y && y <= 0.0)
+                {
                     continue;
                 }
                 if let Some((x0, x1)) = self.x_range {
@@ -150,13 +157,19 @@ impl LineChart {
         };
         let y_range = match self.y_range {
             Some(r) => r,
+            // A factor of padding on a log axis.
+            None if self.log_y => (ys.0 / 1.5, ys.1 * 1.5),
             None => {
                 let pad = ((ys.1 - ys.0) * 0.05).max(1e-9 * ys.1.abs().max(1.0));
                 (ys.0 - pad, ys.1 + pad)
             }
         };
         let ok = |r: (f64, f64)| r.0.is_finite() && r.1.is_finite() && r.1 > r.0;
-        if !ok(x_range) || !ok(y_range) || (self.log_x && x_range.0 <= 0.0) {
+        if !ok(x_range)
+            || !ok(y_range)
+            || (self.log_x && x_range.0 <= 0.0)
+            || (self.log_y && y_range.0 <= 0.0)
+        {
             return Err(self.err(format!(
                 "no drawable data: x range {x_range:?}, y range {y_range:?}"
             )));
@@ -277,30 +290,51 @@ fn draw_line_chart<DB: DrawingBackend>(
         .x_label_area_size(48)
         .y_label_area_size(72);
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| plot_err(&chart.title, e);
-    if chart.log_x {
-        let mut ctx = builder
-            .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-            .map_err(e)?;
-        fill_line_chart(&mut ctx, chart, (y0, y1))
-    } else {
-        let mut ctx = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?;
-        fill_line_chart(&mut ctx, chart, (y0, y1))
+    match (chart.log_x, chart.log_y) {
+        (false, false) => {
+            let mut ctx = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?;
+            fill_line_chart(&mut ctx, chart, (y0, y1))
+        }
+        (true, false) => {
+            let mut ctx = builder
+                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                .map_err(e)?;
+            fill_line_chart(&mut ctx, chart, (y0, y1))
+        }
+        (false, true) => {
+            let mut ctx = builder
+                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                .map_err(e)?;
+            fill_line_chart(&mut ctx, chart, (y0, y1))
+        }
+        (true, true) => {
+            let mut ctx = builder
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(e)?;
+            fill_line_chart(&mut ctx, chart, (y0, y1))
+        }
     }
 }
 
-fn fill_line_chart<'a, DB, X>(
-    ctx: &mut ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+fn fill_line_chart<'a, DB, X, Y>(
+    ctx: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     chart: &LineChart,
     (y0, y1): (f64, f64),
 ) -> Result<()>
 where
     DB: DrawingBackend + 'a,
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| plot_err(&chart.title, e);
     let x_range = ctx.x_range();
-    ctx.configure_mesh()
-        .x_desc(chart.x_label.as_str())
+    // Compact labels on a log axis (values spanning decades would not fit).
+    let log_label = |v: &f64| format!("{v:.0e}");
+    let mut mesh = ctx.configure_mesh();
+    if chart.log_y {
+        mesh.y_label_formatter(&log_label);
+    }
+    mesh.x_desc(chart.x_label.as_str())
         .y_desc(chart.y_label.as_str())
         .label_style(LABEL_FONT)
         .axis_desc_style(("sans-serif", 16))
@@ -328,7 +362,12 @@ where
             s.x.iter()
                 .zip(&s.y)
                 .map(|(&x, &y)| (x, y))
-                .filter(|(x, y)| x.is_finite() && y.is_finite() && (!chart.log_x || *x > 0.0))
+                .filter(|(x, y)| {
+                    x.is_finite()
+                        && y.is_finite()
+                        && (!chart.log_x || *x > 0.0)
+                        && (!chart.log_y || *y > 0.0)
+                })
                 .collect();
         let legend_style = ShapeStyle::from(color).stroke_width(2);
         let anno = match s.stroke {
