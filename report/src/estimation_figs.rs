@@ -287,7 +287,7 @@ pub fn estimation_section(data: &SweepData) -> Result<(Vec<(String, Figure)>, Do
                 .collect();
             chart.series.push(Series::new(
                 format!(
-                    "fit M e^(P x) + N e^(Q x): M = {m:.3}, P = {p:.4}, N = {n:.3}, Q = {q:.4}"
+                    "fit M e^(P x) + N e^(Q x): M = {m:.3e}, P = {p:.4}, N = {n:.3e}, Q = {q:.4}"
                 ),
                 xs,
                 ys,
