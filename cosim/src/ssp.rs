@@ -86,6 +86,50 @@ pub struct SystemStructure {
     pub base_dir: PathBuf,
 }
 
+impl SystemStructure {
+    /// The system's output connectors in declaration order, each with the component variable
+    /// (`component.variable`) that drives it. An output driven by nothing, or straight from a
+    /// system input, has no component source and is left out.
+    pub fn output_sources(&self) -> Vec<(&str, String)> {
+        self.system_connectors
+            .iter()
+            .filter(|c| c.kind == ConnectorKind::Output)
+            .filter_map(|output| {
+                self.connections.iter().find_map(|connection| {
+                    let ends_here =
+                        connection.end.element.is_none() && connection.end.connector == output.name;
+                    let from = connection.start.element.as_ref()?;
+                    ends_here.then(|| {
+                        (
+                            output.name.as_str(),
+                            format!("{from}.{}", connection.start.connector),
+                        )
+                    })
+                })
+            })
+            .collect()
+    }
+
+    /// The component inputs (`component.variable`) that the system input connector `name`
+    /// feeds, in connection order; empty if there is no such connector or it feeds nothing.
+    pub fn input_targets(&self, name: &str) -> Vec<String> {
+        let is_input = self.system_connectors.iter().any(|c| {
+            c.name == name && matches!(c.kind, ConnectorKind::Input | ConnectorKind::Inout)
+        });
+        if !is_input {
+            return Vec::new();
+        }
+        self.connections
+            .iter()
+            .filter(|c| c.start.element.is_none() && c.start.connector == name)
+            .filter_map(|c| {
+                let to = c.end.element.as_ref()?;
+                Some(format!("{to}.{}", c.end.connector))
+            })
+            .collect()
+    }
+}
+
 /// A minimal element tree: enough for the SSD's attribute-only content.
 #[derive(Debug)]
 struct Node {
@@ -504,6 +548,45 @@ mod tests {
         assert_eq!(s.connections[1].start.element, None);
         assert_eq!(s.start_time, Some(0.5));
         assert_eq!(s.stop_time, Some(2.0));
+    }
+
+    #[test]
+    fn output_sources_and_input_targets_follow_the_connections() {
+        // Outputs: `unwired` (no connection), `echo` (straight from the system input, no
+        // component source), `y2` and `y1` declared in that order but connected in the other.
+        let text = r#"<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="n">
+  <ssd:System name="root">
+    <ssd:Connectors>
+      <ssd:Connector name="unwired" kind="output"/>
+      <ssd:Connector name="echo" kind="output"/>
+      <ssd:Connector name="r" kind="input"/>
+      <ssd:Connector name="y2" kind="output"/>
+      <ssd:Connector name="y1" kind="output"/>
+    </ssd:Connectors>
+    <ssd:Elements>
+      <ssd:Component name="a" source="A.fmu"/>
+      <ssd:Component name="b" source="B.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="out" endConnector="y1"/>
+      <ssd:Connection startConnector="r" endConnector="echo"/>
+      <ssd:Connection startConnector="r" endElement="b" endConnector="in2"/>
+      <ssd:Connection startElement="b" startConnector="z" endConnector="y2"/>
+      <ssd:Connection startConnector="r" endElement="a" endConnector="in1"/>
+    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>"#;
+        let s = parse_ssd(text, Path::new("n.ssd"), Path::new(".")).unwrap();
+        assert_eq!(
+            s.output_sources(),
+            vec![("y2", "b.z".to_string()), ("y1", "a.out".to_string())]
+        );
+        assert_eq!(s.input_targets("r"), vec!["b.in2", "a.in1"]);
+        assert!(
+            s.input_targets("y1").is_empty(),
+            "an output is not an input"
+        );
+        assert!(s.input_targets("missing").is_empty());
     }
 
     #[test]
