@@ -99,7 +99,7 @@ fn check_controllers(algorithm: &str, tolerance: f64) {
         );
         let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
         assert_eq!(json["steps"], 10_000);
-        assert_eq!(json["metrics"]["variable"], "controller.u");
+        assert_eq!(json["metrics"]["variable"], "plant.speed");
         let (header, rows) = read_csv(&csv);
         let speed = header.iter().position(|h| h == "plant.speed").unwrap();
         let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
@@ -247,5 +247,150 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
     assert_one_line_error(
         &fopid(&["sim", ssd, "--input", "controller.measurement=const:1"]),
         "already driven",
+    );
+}
+
+/// Runs `fopid sim ... --json --out CSV` and returns the JSON and the CSV.
+fn sim_json(args: &[&str], csv: &Path) -> (serde_json::Value, Vec<String>, Vec<Vec<f64>>) {
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--json", "--out", csv.to_str().unwrap()]);
+    let output = fopid(&all);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let (header, rows) = read_csv(csv);
+    (json, header, rows)
+}
+
+#[test]
+fn metrics_default_to_the_system_output_against_the_reference_signal() {
+    if !fmus::fmus_ready() {
+        return;
+    }
+    let dir = scratch_dir(&line!().to_string());
+    let ssd = "systems/pmsm_speed_loop.ssd";
+    // A 100 rpm step through the system input `reference`: the metrics must be those of the
+    // speed (the source of the system output `speed`), relative to 100 rpm.
+    let (json, header, rows) = sim_json(
+        &[
+            "sim",
+            ssd,
+            "--stop",
+            "1",
+            "--input",
+            "reference=step:0:0:100",
+        ],
+        &dir.join("default.csv"),
+    );
+    let metrics = &json["metrics"];
+    assert_eq!(metrics["variable"], "plant.speed");
+    assert_eq!(
+        metrics["variable_chosen_as"],
+        "drives system output 'speed'"
+    );
+    assert_eq!(metrics["reference_variable"], "controller.reference");
+    assert_eq!(metrics["reference"], 100.0);
+    // Truth: the exact continuous C1 loop (the shipped system's bound gains). Gauss–Seidel stays
+    // within 0.5 % of the step of it (the test above), so the overshoots, both in % of the step,
+    // differ by at most 0.5 percentage points.
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let c1 = fmus::CONTROLLERS[0].1;
+    let params = FopidParams {
+        kp: c1[0],
+        ki: c1[1],
+        kd: c1[2],
+        lambda: c1[3],
+        mu: c1[4],
+    };
+    let exact: Vec<f64> = fopid::reference::step_response(&params, &Plant::PMSM, &times)
+        .unwrap()
+        .iter()
+        .map(|y| 100.0 * y)
+        .collect();
+    let exact_overshoot = fopid::metrics::step_metrics(&times, &exact, 100.0)
+        .unwrap()
+        .overshoot_pct;
+    let overshoot = metrics["overshoot_pct"].as_f64().unwrap();
+    eprintln!("overshoot {overshoot:.3} % vs exact loop {exact_overshoot:.3} %");
+    assert!(
+        (overshoot - exact_overshoot).abs() <= 0.5,
+        "{overshoot} vs {exact_overshoot}"
+    );
+    assert!(header.contains(&"controller.u".to_string()));
+
+    // Explicit choices win: the controller output, and the load input as the step size.
+    let (json, _, _) = sim_json(
+        &[
+            "sim",
+            ssd,
+            "--stop",
+            "0.1",
+            "--set",
+            "controller.reference=1",
+            "--input",
+            "load_torque=const:2",
+            "--metrics",
+            "controller.u",
+            "--reference",
+            "load_torque",
+        ],
+        &dir.join("explicit.csv"),
+    );
+    assert_eq!(json["metrics"]["variable"], "controller.u");
+    assert_eq!(json["metrics"]["variable_chosen_as"], "--metrics");
+    assert_eq!(json["metrics"]["reference_variable"], "plant.load_torque");
+    assert_eq!(json["metrics"]["reference"], 2.0);
+
+    // Without system output connectors the first recorded variable is used.
+    let text = std::fs::read_to_string(fmus::pmsm_ssd()).unwrap();
+    let no_outputs = text
+        .replace(
+            r#"<ssd:Connector name="speed" kind="output"><ssc:Real/></ssd:Connector>"#,
+            "",
+        )
+        .replace(
+            r#"<ssd:Connection startElement="plant" startConnector="speed" endConnector="speed"/>"#,
+            "",
+        );
+    assert_ne!(
+        no_outputs, text,
+        "the shipped system changed: update this test"
+    );
+    // Written to the scratch folder, with the FMU sources made absolute.
+    let fmu_dir = format!("{}/", fmus::workspace_root().join("target/fmu").display());
+    let no_outputs_ssd = dir.join("no_outputs.ssd");
+    std::fs::write(
+        &no_outputs_ssd,
+        no_outputs.replace("../target/fmu/", &fmu_dir),
+    )
+    .unwrap();
+    let (json, _, _) = sim_json(
+        &[
+            "sim",
+            no_outputs_ssd.to_str().unwrap(),
+            "--stop",
+            "0.1",
+            "--set",
+            "controller.reference=1",
+            "--record",
+            "plant.speed",
+            "--record",
+            "controller.u",
+        ],
+        &dir.join("no_outputs.csv"),
+    );
+    assert_eq!(json["metrics"]["variable"], "plant.speed");
+    assert_eq!(
+        json["metrics"]["variable_chosen_as"],
+        "first recorded variable"
+    );
+
+    // A --reference that names nothing fails before the run, in one line.
+    assert_one_line_error(
+        &fopid(&["sim", ssd, "--reference", "nope"]),
+        "invalid --reference: 'nope' is neither component.variable nor a system input connector",
     );
 }

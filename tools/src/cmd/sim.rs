@@ -1,7 +1,9 @@
 //! `fopid sim`: co-simulate an SSP system (.ssd or .ssp) of FMUs with the `cosim` master.
 //!
 //! Prints a summary (or, with `--json`, one JSON object) with the final values and the core
-//! crate's step metrics of one recorded variable; writes the trajectories as CSV with `--out`.
+//! crate's step metrics of one recorded variable (by default the one behind the system's first
+//! output connector, so that the metrics describe the system's response rather than an internal
+//! signal such as the controller output); writes the trajectories as CSV with `--out`.
 //! A failing run still leaves every row written so far in the CSV, whole.
 
 use std::path::PathBuf;
@@ -48,13 +50,70 @@ pub struct SimArgs {
     /// Which FMU log messages to show on stderr: error, warning, info or debug.
     #[arg(long, default_value = "warning")]
     pub log: String,
-    /// Variable for the step metrics; default the first recorded variable.
+    /// Recorded variable for the step metrics (overshoot, settling, rise time, ITAE). Default:
+    /// the component variable that drives the system's first output connector (plant.speed
+    /// for the shipped speed loop, via its `speed` output); if the system has no output
+    /// connector, the first recorded variable.
     #[arg(long, value_name = "COMP.VAR")]
     pub metrics: Option<String>,
-    /// Variable whose final value is the step size for the metrics; default the first
-    /// component input named `reference`.
-    #[arg(long, value_name = "COMP.VAR")]
+    /// What sets the step size for the metrics: a component variable `COMP.VAR` or a system
+    /// input connector `NAME`, whose value in the last step (the final value of the signal or
+    /// start value driving it) is the step. Default: the system input connector `reference`
+    /// (i.e. the component input it feeds, controller.reference for the shipped system); if
+    /// there is none, the first component input named `reference`.
+    #[arg(long, value_name = "COMP.VAR|NAME")]
     pub reference: Option<String>,
+}
+
+/// The variable the step metrics are computed on: `--metrics`, else the source of the system's
+/// first output connector, else the first recorded variable. The second value says why.
+pub fn metrics_variable(
+    explicit: Option<&str>,
+    system: &System,
+    recorded: &[String],
+) -> Option<(String, String)> {
+    if let Some(var) = explicit {
+        return Some((var.to_string(), "--metrics".to_string()));
+    }
+    if let Some((output, source)) = system.structure().output_sources().into_iter().next() {
+        return Some((source, format!("drives system output '{output}'")));
+    }
+    recorded
+        .first()
+        .map(|var| (var.clone(), "first recorded variable".to_string()))
+}
+
+/// The component variable whose final value is the step size: `--reference` (a component
+/// variable, or a system input connector resolved to the first component input it feeds),
+/// else the system input connector `reference`, else the first component input named
+/// `reference`. `Ok(None)` if there is no such variable (metrics are then not computed).
+pub fn reference_variable(
+    explicit: Option<&str>,
+    system: &System,
+) -> anyhow::Result<Option<String>> {
+    let structure = system.structure();
+    match explicit {
+        Some(text) if text.contains('.') => return Ok(Some(text.to_string())),
+        Some(name) => {
+            return match structure.input_targets(name).into_iter().next() {
+                Some(target) => Ok(Some(target)),
+                None => anyhow::bail!(
+                    "invalid --reference: '{name}' is neither component.variable nor a system input connector that feeds a component input"
+                ),
+            }
+        }
+        None => {}
+    }
+    if let Some(target) = structure.input_targets("reference").into_iter().next() {
+        return Ok(Some(target));
+    }
+    Ok(system.components().iter().find_map(|c| {
+        c.slave
+            .description()
+            .variable("reference")
+            .filter(|v| v.causality == model_description::Causality::Input)
+            .map(|_| format!("{}.reference", c.name))
+    }))
 }
 
 pub fn run(args: SimArgs) -> anyhow::Result<()> {
@@ -98,6 +157,8 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         log_level: None,
     };
     let mut system = System::load_with_log(&args.system, level)?;
+    // Resolved before the run so that a bad --reference fails fast.
+    let reference_var = reference_variable(args.reference.as_deref(), &system)?;
     let result = match &args.out {
         Some(path) => {
             let mut csv = CsvWriter::create(path)?;
@@ -111,45 +172,40 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         None => cosim::simulate_with(&mut system, &options, &mut NoSink as &mut dyn RowSink)?,
     };
 
-    // Metrics: of the chosen (or first recorded) variable against the reference's final value.
-    let metrics_var = args
-        .metrics
-        .clone()
-        .or_else(|| result.names.first().cloned());
-    let reference_var = args.reference.clone().or_else(|| {
-        system.components().iter().find_map(|c| {
-            c.slave
-                .description()
-                .variable("reference")
-                .filter(|v| v.causality == model_description::Causality::Input)
-                .map(|_| format!("{}.reference", c.name))
-        })
-    });
+    // Metrics: of the system's output (or the chosen variable) against the reference's final value.
+    let metrics_var = metrics_variable(args.metrics.as_deref(), &system, &result.names);
     let mut metrics_json = serde_json::Value::Null;
     let mut metrics_text = String::from("step metrics: not computed (no recorded variable)");
-    if let Some(var) = &metrics_var {
-        let column = result.column(var).ok_or_else(|| {
-            anyhow::anyhow!(
+    if let Some((var, why)) = &metrics_var {
+        let column = result.column(var);
+        if column.is_none() && args.metrics.is_some() {
+            anyhow::bail!(
                 "--metrics {var}: not a recorded variable (recorded: {})",
                 result.names.join(", ")
-            )
-        })?;
-        match &reference_var {
-            None => {
+            );
+        }
+        match (column, &reference_var) {
+            (None, _) => {
+                metrics_text = format!(
+                    "step metrics of {var} ({why}): not computed ({var} is not recorded; add --record {var} or choose --metrics)"
+                )
+            }
+            (Some(_), None) => {
                 metrics_text = format!(
                     "step metrics of {var}: not computed (no reference input; give --reference)"
                 )
             }
-            Some(reference_name) => {
+            (Some(column), Some(reference_name)) => {
                 let reference = system.get_real(reference_name)?;
                 match fopid::metrics::step_metrics(&result.times, column, reference) {
                     Ok(m) => {
                         metrics_text = format!(
-                            "step metrics of {var} (step {reference} from {reference_name}): overshoot {:.3} %, settling time {:.4} s, rise time {:.4} s, ITAE {:.6}",
+                            "step metrics of {var} ({why}; step {reference} from {reference_name}): overshoot {:.3} %, settling time {:.4} s, rise time {:.4} s, ITAE {:.6}",
                             m.overshoot_pct, m.settling_time, m.rise_time, m.itae
                         );
                         metrics_json = serde_json::json!({
                             "variable": var,
+                            "variable_chosen_as": why,
                             "reference_variable": reference_name,
                             "reference": reference,
                             "overshoot_pct": m.overshoot_pct,
