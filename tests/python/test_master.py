@@ -142,3 +142,25 @@ def test_shipped_ssd_runs_in_fmpy_simulate_ssp(system_ssd, loops, tmp_path):
     undelayed = np.max(np.abs(result["plant.speed"] - ref.step_response(c1, speed_times)))
     print(f"simulate_ssp vs exact delayed loop: {error:.3e}; vs undelayed exact: {undelayed:.3e}")
     assert error <= 0.005
+
+
+def test_fopid_sim_runs_the_ssp_archive_like_the_ssd(fopid_sim, system_ssd, tmp_path):
+    """Users feed `.ssp` archives: the archive FMPy runs above gives `fopid sim` exactly the
+    run of the `.ssd` it was zipped from (same FMUs, same bindings, same master)."""
+    ssp = _ssp_from_shipped_ssd(system_ssd, tmp_path)
+    runs = {}
+    for system in (system_ssd, ssp):
+        out = tmp_path / f"{system.suffix[1:]}.csv"
+        command = [str(fopid_sim), "sim", str(system), "--stop", "0.3", "--step", "1e-4"]
+        command += ["--input", "reference=step:0:0:1", "--out", str(out)]
+        run = subprocess.run(command, capture_output=True, text=True, timeout=120)
+        assert run.returncode == 0, run.stderr
+        assert "step metrics of plant.speed" in run.stdout, run.stdout
+        runs[system.suffix] = _read_csv(out)
+    ssd_run, ssp_run = runs[".ssd"], runs[".ssp"]
+    assert list(ssd_run) == list(ssp_run)
+    assert len(ssp_run["time"]) == 3001
+    for name in ssd_run:
+        assert np.max(np.abs(ssd_run[name] - ssp_run[name])) <= AGREEMENT, name
+    # And it is the speed loop, not a stalled system: the speed reached the step.
+    assert abs(ssp_run["plant.speed"][-1] - 1.0) < 0.01
