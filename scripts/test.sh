@@ -6,11 +6,19 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
+start=$SECONDS
+section_start=$SECONDS
+section_name=""
+
+# Prints the previous section's wall time, then the new section's banner.
 section() {
+    if [[ -n "$section_name" ]]; then
+        printf '==== (%s: %d s) ====\n' "$section_name" "$((SECONDS - section_start))"
+    fi
+    section_name="$1"
+    section_start=$SECONDS
     printf '\n==== %s ====\n' "$1"
 }
-
-start=$SECONDS
 
 section "cargo build --release --workspace"
 cargo build --release --workspace

@@ -7,7 +7,8 @@
 #
 # Convention with the criterion bench: each benchmark declares Throughput::Elements(steps), one
 # element = one closed-loop communication step; the bench whose id contains "fmu" or "master" is
-# (a), the one containing "in_process" is (c).
+# (a), the one containing "in_process" is (c) (today closed_loop_1s_at_1e-4/a_rust_master_on_fmus
+# and closed_loop_1s_at_1e-4/c_in_process_no_fmi). Only results written by this run are read.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -19,6 +20,10 @@ cargo run --release -p tools -- pack
 bash scripts/venv.sh
 
 echo "==== (a), (c): cargo bench -p cosim --bench closed_loop ===="
+# Only results written by this run count: target/criterion also keeps other benches' and
+# earlier runs' results (possibly under ids that no longer exist).
+marker="$(mktemp)"
+trap 'rm -f "$marker"' EXIT
 cargo bench -p cosim --bench closed_loop
 
 echo "==== (b): FMPy loop ===="
@@ -26,13 +31,17 @@ fmpy_line="$(target/venv/bin/python bench/closed_loop/bench_fmpy.py)"
 echo "$fmpy_line"
 
 echo "==== comparison ===="
-FMPY_LINE="$fmpy_line" target/venv/bin/python - <<'PY'
+FMPY_LINE="$fmpy_line" MARKER="$marker" target/venv/bin/python - <<'PY'
 import json, os, re, sys
 from pathlib import Path
+
+since = os.stat(os.environ["MARKER"]).st_mtime
 
 fmpy = float(re.search(r"steps_per_second=([0-9.eE+-]+)", os.environ["FMPY_LINE"]).group(1))
 rates = {}
 for bench in Path("target/criterion").rglob("new/benchmark.json"):
+    if bench.stat().st_mtime < since:
+        continue  # not from this run
     info = json.loads(bench.read_text())
     estimates = json.loads((bench.parent / "estimates.json").read_text())
     elements = (info.get("throughput") or {}).get("Elements")
