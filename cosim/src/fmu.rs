@@ -380,22 +380,28 @@ impl FmuSlave {
     }
 
     /// Maps a status to `Ok` (OK, Warning) or an error carrying the FMU's last log lines.
+    #[inline(always)]
     fn check(&mut self, function: &'static str, raw: fmi2Status) -> Result<()> {
         match raw {
             fmi2Status::fmi2OK | fmi2Status::fmi2Warning => Ok(()),
-            status => {
-                if matches!(status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal) {
-                    self.phase = Phase::Failed;
-                }
-                Err(Error::Status {
-                    component: self.name.clone(),
-                    function,
-                    status: status.name(),
-                    time: self.time,
-                    last_log: take_log(&self.environment),
-                })
-            }
+            status => self.failed(function, status),
         }
+    }
+
+    /// The error of a call that did not return OK or Warning (kept out of the stepping path).
+    #[cold]
+    #[inline(never)]
+    fn failed(&mut self, function: &'static str, status: fmi2Status) -> Result<()> {
+        if matches!(status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal) {
+            self.phase = Phase::Failed;
+        }
+        Err(Error::Status {
+            component: self.name.clone(),
+            function,
+            status: status.name(),
+            time: self.time,
+            last_log: take_log(&self.environment),
+        })
     }
 }
 
@@ -415,14 +421,20 @@ fn take_log(environment: &LogEnvironment) -> Vec<String> {
         .unwrap_or_default()
 }
 
+#[inline]
 fn check_lengths(vrs: usize, values: usize) -> Result<()> {
     if vrs != values {
-        return Err(Error::option(
-            "value buffer",
-            format!("{vrs} value references but {values} values"),
-        ));
+        return Err(length_mismatch(vrs, values));
     }
     Ok(())
+}
+
+#[cold]
+fn length_mismatch(vrs: usize, values: usize) -> Error {
+    Error::option(
+        "value buffer",
+        format!("{vrs} value references but {values} values"),
+    )
 }
 
 impl Slave for FmuSlave {
@@ -464,6 +476,7 @@ impl Slave for FmuSlave {
         Ok(())
     }
 
+    #[inline]
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
         let status =
@@ -471,6 +484,7 @@ impl Slave for FmuSlave {
         self.check("fmi2SetReal", status)
     }
 
+    #[inline]
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
         let status = unsafe {
@@ -530,6 +544,7 @@ impl Slave for FmuSlave {
         Ok(())
     }
 
+    #[inline]
     fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         self.time = t;
         let status = unsafe { (self.api.do_step)(self.instance, t, h, fmi2True) };

@@ -35,6 +35,7 @@ fn panic_message(payload: &Box<dyn Any + Send>) -> String {
 }
 
 /// The instance behind `c`, or None for NULL or a pointer that is not a live instance.
+#[inline(always)]
 unsafe fn instance_ptr<M: CoSimModel>(c: fmi2Component) -> Option<*mut Instance<M>> {
     if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Instance<M>>()) {
         return None;
@@ -48,6 +49,9 @@ unsafe fn instance_ptr<M: CoSimModel>(c: fmi2Component) -> Option<*mut Instance<
 }
 
 /// Runs `body` on the instance after the state-table check; maps Err and panics to fmi2Error.
+/// Inlined into every C function so that the successful path is a straight line; all
+/// message building lives in the cold [`failed`].
+#[inline(always)]
 unsafe fn run<M: CoSimModel>(
     c: fmi2Component,
     func: Func,
@@ -59,28 +63,51 @@ unsafe fn run<M: CoSimModel>(
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let inst = &mut *ptr;
-        let mode = inst.core.mode;
-        if !func.allowed_in(mode) {
-            return Err(format!(
-                "{} is not allowed in state {mode:?}",
-                func.c_name()
-            ));
+        if !func.allowed_in(inst.core.mode) {
+            return Err(Failure::State);
         }
-        body(inst).map_err(|e| format!("{}: {e}", func.c_name()))
+        body(inst).map_err(Failure::Message)
     }));
-    let message = match outcome {
-        Ok(Ok(status)) => return status,
-        Ok(Err(message)) => message,
-        Err(payload) => format!(
-            "{}: internal error (caught panic): {}",
-            func.c_name(),
-            panic_message(&payload)
-        ),
-    };
-    catch_unwind(AssertUnwindSafe(|| (*ptr).fail(&message))).unwrap_or(fmi2Status::fmi2Error)
+    match outcome {
+        Ok(Ok(status)) => status,
+        Ok(Err(failure)) => failed(ptr, func, failure),
+        Err(payload) => failed(ptr, func, Failure::Panic(payload)),
+    }
+}
+
+/// Why a call failed, turned into its log message only on the error path.
+enum Failure {
+    State,
+    Message(String),
+    Panic(Box<dyn Any + Send>),
+}
+
+/// Logs the failure, enters the error state and returns fmi2Error.
+#[cold]
+#[inline(never)]
+unsafe fn failed<M: CoSimModel>(ptr: *mut Instance<M>, func: Func, failure: Failure) -> fmi2Status {
+    catch_unwind(AssertUnwindSafe(|| {
+        let inst = &mut *ptr;
+        let message = match failure {
+            Failure::State => format!(
+                "{} is not allowed in state {:?}",
+                func.c_name(),
+                inst.core.mode
+            ),
+            Failure::Message(e) => format!("{}: {e}", func.c_name()),
+            Failure::Panic(payload) => format!(
+                "{}: internal error (caught panic): {}",
+                func.c_name(),
+                panic_message(&payload)
+            ),
+        };
+        inst.fail(&message)
+    }))
+    .unwrap_or(fmi2Status::fmi2Error)
 }
 
 /// A slice from a C array, or an error naming the NULL argument.
+#[inline]
 unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
     if n == 0 {
         Ok(&[])
@@ -91,6 +118,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Str
     }
 }
 
+#[inline]
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
     if n == 0 {
         Ok(&mut [])
@@ -282,7 +310,7 @@ pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     })
 }
 
-unsafe fn get_values<M: CoSimModel, T>(
+unsafe fn get_values<M: CoSimModel, T: Copy + Default>(
     c: fmi2Component,
     func: Func,
     wanted: VarType,
@@ -294,10 +322,7 @@ unsafe fn get_values<M: CoSimModel, T>(
     run::<M>(c, func, |inst| {
         let vrs = slice(vr, nvr, "vr")?;
         let out = slice_mut(value, nvr, "value")?;
-        let values = inst.get(vrs, wanted)?;
-        for (slot, v) in out.iter_mut().zip(values) {
-            *slot = convert(v);
-        }
+        inst.get(vrs, out, wanted, &convert)?;
         inst.log_call(|| format!("{}(vr={vrs:?})", func.c_name()));
         Ok(fmi2Status::fmi2OK)
     })
@@ -316,8 +341,7 @@ unsafe fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
         let vrs = slice(vr, nvr, "vr")?;
         let given = slice(value, nvr, "value")?;
         inst.log_call(|| format!("{}(vr={vrs:?}, value={given:?})", func.c_name()));
-        let values: Vec<Value> = given.iter().map(|&v| convert(v)).collect();
-        inst.set(vrs, &values, wanted)?;
+        inst.set(vrs, given, wanted, &convert)?;
         Ok(fmi2Status::fmi2OK)
     })
 }

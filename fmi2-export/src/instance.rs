@@ -34,6 +34,9 @@ pub(crate) const INSTANCE_COOKIE: u64 = 0x4649_4d32_494e_5354;
 /// |t − t_end| ≤ 1e-9 · max(|t_end|, h).
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
+/// fmi2Get* calls with at most this many value references stage their values on the stack.
+pub(crate) const GET_BATCH: usize = 8;
+
 /// What an FMU state (fmi2GetFMUstate) captures: the model and the layer's time bookkeeping.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Core<M> {
@@ -92,6 +95,7 @@ pub(crate) unsafe fn call_logger(
 }
 
 /// Whether `var` may be set in `mode` (footnotes of the table in FMI 2.0.4 section 4.2.4).
+#[inline]
 pub fn settable(var: &Variable, mode: Mode) -> bool {
     if var.variability == Variability::Constant {
         return false;
@@ -174,10 +178,18 @@ impl<M: CoSimModel> Instance<M> {
         }
     }
 
+    /// Logs a call if `logCalls` is on; `describe` runs only then.
+    #[inline(always)]
     pub(crate) fn log_call(&self, describe: impl FnOnce() -> String) {
         if self.logging_on && self.categories[CAT_CALLS] {
-            self.log(fmi2Status::fmi2OK, CAT_CALLS, &describe());
+            self.log_call_now(describe);
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn log_call_now(&self, describe: impl FnOnce() -> String) {
+        self.log(fmi2Status::fmi2OK, CAT_CALLS, &describe());
     }
 
     /// Logs a discard and returns fmi2Discard (does not change the state).
@@ -193,31 +205,47 @@ impl<M: CoSimModel> Instance<M> {
         fmi2Status::fmi2Error
     }
 
+    /// The variable with value reference `vr`, checked to be of type `wanted`.
+    #[inline]
     fn lookup(vr: u32, wanted: VarType) -> Result<&'static Variable, String> {
-        let var = M::variables()
-            .iter()
-            .find(|v| v.value_reference == vr)
-            .ok_or_else(|| format!("unknown value reference {vr}"))?;
+        let variables = M::variables();
+        // Fast path: tables listed in value-reference order (both of ours) are indexed
+        // directly; value references are unique (`validate_table`), so this finds the same
+        // variable as the search.
+        let var = match variables.get(vr as usize) {
+            Some(var) if var.value_reference == vr => var,
+            _ => variables
+                .iter()
+                .find(|v| v.value_reference == vr)
+                .ok_or_else(|| format!("unknown value reference {vr}"))?,
+        };
         if var.var_type != wanted {
-            return Err(format!(
-                "value reference {vr} is `{}`, a {} variable, not a {} one",
-                var.name,
-                type_name(var.var_type),
-                type_name(wanted)
-            ));
+            return Err(Self::type_mismatch(vr, var, wanted));
         }
         Ok(var)
     }
 
-    /// Sets values after checking every one (so a rejected call changes nothing).
-    pub(crate) fn set(
+    #[cold]
+    fn type_mismatch(vr: u32, var: &Variable, wanted: VarType) -> String {
+        format!(
+            "value reference {vr} is `{}`, a {} variable, not a {} one",
+            var.name,
+            type_name(var.var_type),
+            type_name(wanted)
+        )
+    }
+
+    /// Sets values after checking every one (so a rejected call changes nothing). `convert`
+    /// turns the C values into [`Value`]s; nothing is allocated.
+    pub(crate) fn set<T: Copy>(
         &mut self,
         vrs: &[u32],
-        values: &[Value],
+        given: &[T],
         wanted: VarType,
+        convert: impl Fn(T) -> Value,
     ) -> Result<(), String> {
         let mode = self.core.mode;
-        for (&vr, value) in vrs.iter().zip(values) {
+        for (&vr, &raw) in vrs.iter().zip(given) {
             let var = Self::lookup(vr, wanted)?;
             if !settable(var, mode) {
                 return Err(format!(
@@ -225,7 +253,7 @@ impl<M: CoSimModel> Instance<M> {
                     var.name, var.causality, var.variability, mode
                 ));
             }
-            if let Value::Real(x) = value {
+            if let Value::Real(x) = convert(raw) {
                 if !x.is_finite() {
                     return Err(format!(
                         "value {x} for `{}` (value reference {vr}) is not a finite number",
@@ -234,8 +262,8 @@ impl<M: CoSimModel> Instance<M> {
                 }
             }
         }
-        for (&vr, value) in vrs.iter().zip(values) {
-            match *value {
+        for (&vr, &raw) in vrs.iter().zip(given) {
+            match convert(raw) {
                 Value::Real(x) => self.core.model.set_real(vr, x)?,
                 Value::Integer(x) => self.core.model.set_integer(vr, x)?,
                 Value::Boolean(x) => self.core.model.set_boolean(vr, x)?,
@@ -247,10 +275,16 @@ impl<M: CoSimModel> Instance<M> {
 
     /// The model to read values from: in initialization mode, the model as initialised from
     /// the values set so far (computed once per batch of sets).
+    #[inline]
     fn readable_model(&mut self) -> Result<&M, String> {
         if self.core.mode != Mode::InitializationMode {
             return Ok(&self.core.model);
         }
+        self.preview_model()
+    }
+
+    #[cold]
+    fn preview_model(&mut self) -> Result<&M, String> {
         if self.preview.is_none() {
             let mut preview = self.core.model.clone();
             preview
@@ -264,20 +298,45 @@ impl<M: CoSimModel> Instance<M> {
         }
     }
 
-    pub(crate) fn get(&mut self, vrs: &[u32], wanted: VarType) -> Result<Vec<Value>, String> {
+    /// Reads values into `out` (as long as `vrs`); on an error `out` is left untouched.
+    /// Nothing is allocated for up to [`GET_BATCH`] values.
+    pub(crate) fn get<T: Copy + Default>(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [T],
+        wanted: VarType,
+        convert: impl Fn(Value) -> T,
+    ) -> Result<(), String> {
         for &vr in vrs {
             Self::lookup(vr, wanted)?;
         }
         let model = self.readable_model()?;
-        vrs.iter()
-            .map(|&vr| {
-                Ok(match wanted {
-                    VarType::Real => Value::Real(model.get_real(vr)?),
-                    VarType::Integer => Value::Integer(model.get_integer(vr)?),
-                    VarType::Boolean => Value::Boolean(model.get_boolean(vr)?),
-                })
-            })
-            .collect()
+        let read = |vr: u32| -> Result<T, String> {
+            Ok(convert(match wanted {
+                VarType::Real => Value::Real(model.get_real(vr)?),
+                VarType::Integer => Value::Integer(model.get_integer(vr)?),
+                VarType::Boolean => Value::Boolean(model.get_boolean(vr)?),
+            }))
+        };
+        // Staged so that a failing getter leaves the host's buffer as it was.
+        if vrs.len() <= GET_BATCH {
+            let mut staged = [T::default(); GET_BATCH];
+            for (slot, &vr) in staged.iter_mut().zip(vrs) {
+                *slot = read(vr)?;
+            }
+            for (slot, value) in out.iter_mut().zip(staged) {
+                *slot = value;
+            }
+        } else {
+            let staged = vrs
+                .iter()
+                .map(|&vr| read(vr))
+                .collect::<Result<Vec<T>, _>>()?;
+            for (slot, value) in out.iter_mut().zip(staged) {
+                *slot = value;
+            }
+        }
+        Ok(())
     }
 
     pub(crate) fn setup_experiment(
@@ -317,6 +376,7 @@ impl<M: CoSimModel> Instance<M> {
         Ok(())
     }
 
+    #[inline]
     pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!(

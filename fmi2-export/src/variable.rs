@@ -222,6 +222,7 @@ impl Variable {
 
     /// `initial` as the standard defines it when the attribute is absent (table of 2.2.7):
     /// inputs have no `initial`, parameters default to exact, outputs to calculated.
+    #[inline]
     pub fn effective_initial(&self) -> Option<Initial> {
         if self.initial.is_some() {
             return self.initial;

@@ -160,6 +160,10 @@ pub struct FopidController {
     active: Option<FopidParams>,
     controller: Option<DiscreteFopid>,
     u: f64,
+    /// (h, Ts, samples per step) of the last accepted step: a fixed-step run checks h once.
+    /// Not part of the FMU state (recomputed after deserialization).
+    #[serde(skip)]
+    last_step: Option<(f64, f64, u64)>,
 }
 
 impl FopidController {
@@ -280,6 +284,7 @@ impl CoSimModel for FopidController {
             active: None,
             controller: None,
             u: 0.0,
+            last_step: None,
         }
     }
 
@@ -369,6 +374,29 @@ impl CoSimModel for FopidController {
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
         let ts = self.real(vr::SAMPLE_PERIOD);
+        let samples = match self.last_step {
+            Some((last_h, last_ts, samples)) if last_h == h && last_ts == ts => samples,
+            _ => {
+                let samples = Self::samples_per_step(h, ts)?;
+                self.last_step = Some((h, ts, samples));
+                samples
+            }
+        };
+        let error = self.error_signal();
+        let controller = self
+            .controller
+            .as_mut()
+            .ok_or_else(|| "the controller is not initialized".to_string())?;
+        for _ in 0..samples {
+            self.u = controller.step(error);
+        }
+        Ok(())
+    }
+}
+
+impl FopidController {
+    /// How many samples a step of `h` runs: h must be a positive multiple of Ts.
+    fn samples_per_step(h: f64, ts: f64) -> Result<u64, String> {
         let ratio = h / ts;
         let samples = ratio.round();
         if samples < 1.0 || (ratio - samples).abs() > SAMPLE_TOLERANCE * samples {
@@ -376,15 +404,7 @@ impl CoSimModel for FopidController {
                 "communicationStepSize h = {h} s is not a positive multiple of sample_period Ts = {ts} s (h/Ts = {ratio})"
             ));
         }
-        let error = self.error_signal();
-        let controller = self
-            .controller
-            .as_mut()
-            .ok_or_else(|| "the controller is not initialized".to_string())?;
-        for _ in 0..samples as u64 {
-            self.u = controller.step(error);
-        }
-        Ok(())
+        Ok(samples as u64)
     }
 }
 
