@@ -33,7 +33,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use num_complex::Complex64;
 
-use crate::error::finite;
+use crate::error::{finite, positive};
 use crate::tuning::{check_params, check_plant, controller_at, plant_at, PhaseTracker};
 use crate::{Error, FopidParams, Plant, Result};
 
@@ -213,15 +213,17 @@ pub fn inverse_laplace(
     let mut out = vec![0.0; times.len()];
     match method {
         Method::Talbot { nodes } => {
-            if !(2..=200).contains(&nodes) {
-                return Err(Error::InvalidArgument(format!(
-                    "Talbot nodes must be in 2..=200, got {nodes}"
-                )));
-            }
-            for (o, &t) in out.iter_mut().zip(times) {
-                if t > 0.0 {
-                    *o = talbot(&transform, t, nodes);
-                }
+            let (index, positive_times): (Vec<usize>, Vec<f64>) = times
+                .iter()
+                .enumerate()
+                .filter(|(_, &t)| t > 0.0)
+                .map(|(i, &t)| (i, t))
+                .unzip();
+            let contour = FixedTalbot::new(nodes, &positive_times)?;
+            let mut values = vec![0.0; positive_times.len()];
+            contour.invert(&transform, &mut values);
+            for (i, v) in index.into_iter().zip(values) {
+                out[i] = v;
             }
         }
         Method::DeHoog { terms } => {
@@ -260,19 +262,142 @@ pub fn inverse_laplace(
     Ok(out)
 }
 
-/// Fixed Talbot: f(t) ≈ (r/M)[½F(r)e^{rt} + Σ_{k=1}^{M−1} Re(e^{t s_k} F(s_k)(1 + jσ_k))],
-/// s_k = rθ_k(cot θ_k + j), σ_k = θ_k + (θ_k cot θ_k − 1) cot θ_k, θ_k = kπ/M, r = 2M/(5t).
-fn talbot(f: &impl Fn(Complex64) -> Complex64, t: f64, m: usize) -> f64 {
-    let r = 2.0 * m as f64 / (5.0 * t);
-    let mut sum = 0.5 * f(Complex64::new(r, 0.0)).re * (r * t).exp();
-    for k in 1..m {
-        let theta = k as f64 * PI / m as f64;
-        let cot = theta.cos() / theta.sin();
-        let s = Complex64::new(r * theta * cot, r * theta);
-        let sigma = theta + (theta * cot - 1.0) * cot;
-        sum += ((s * t).exp() * f(s) * Complex64::new(1.0, sigma)).re;
+/// Largest number of nodes of a [`FixedTalbot`] (beyond ~60, f64 round-off dominates anyway).
+pub const MAX_TALBOT_NODES: usize = 200;
+
+/// The fixed Talbot contour of Abate & Valkó (2004) precomputed for a set of times, so that one
+/// inversion costs only evaluations of the transform:
+/// f(t) ≈ (r/M)[½F(r)e^{rt} + Σ_{k=1}^{M−1} Re(e^{t s_k} F(s_k)(1 + jσ_k))], s_k = r z_k,
+/// z_k = θ_k(cot θ_k + j), σ_k = θ_k + (θ_k cot θ_k − 1) cot θ_k, θ_k = kπ/M, r = 2M/(5t).
+///
+/// Because r·t = 2M/5 for every t, e^{t s_k} = e^{2M z_k/5} does not depend on t and is folded
+/// into the weights. [`FixedTalbot::step_error`] goes further for the FOPID loop: s^α = r^α z^α,
+/// so a whole response costs one complex power per node and one real power per time (this is
+/// what makes the estimation sweep's ~5·10⁶ ITAE evaluations affordable).
+#[derive(Debug, Clone)]
+pub struct FixedTalbot {
+    times: Vec<f64>,
+    /// r(t) = 2M/(5t) and ln r(t) per time.
+    scale: Vec<f64>,
+    ln_scale: Vec<f64>,
+    /// z_k, ln z_k and the weights (with e^{2M z_k/5} and the half weight of k = 0 folded in).
+    z: Vec<Complex64>,
+    ln_z: Vec<Complex64>,
+    weight: Vec<Complex64>,
+}
+
+impl FixedTalbot {
+    /// The contour with `nodes` = M nodes (2..=[`MAX_TALBOT_NODES`]) for `times` (each > 0).
+    pub fn new(nodes: usize, times: &[f64]) -> Result<Self> {
+        if !(2..=MAX_TALBOT_NODES).contains(&nodes) {
+            return Err(Error::InvalidArgument(format!(
+                "Talbot nodes must be in 2..={MAX_TALBOT_NODES}, got {nodes}"
+            )));
+        }
+        for &t in times {
+            positive("time (Talbot needs t > 0)", t)?;
+        }
+        let m = nodes as f64;
+        let mut z = Vec::with_capacity(nodes);
+        let mut weight = Vec::with_capacity(nodes);
+        z.push(Complex64::new(1.0, 0.0));
+        weight.push(Complex64::new(0.5 * (0.4 * m).exp(), 0.0));
+        for k in 1..nodes {
+            let theta = k as f64 * PI / m;
+            let cot = theta.cos() / theta.sin();
+            let zk = Complex64::new(theta * cot, theta);
+            let sigma = theta + (theta * cot - 1.0) * cot;
+            weight.push((zk * (0.4 * m)).exp() * Complex64::new(1.0, sigma));
+            z.push(zk);
+        }
+        let scale: Vec<f64> = times.iter().map(|t| 0.4 * m / t).collect();
+        Ok(Self {
+            times: times.to_vec(),
+            ln_scale: scale.iter().map(|r| r.ln()).collect(),
+            scale,
+            ln_z: z.iter().map(|v| v.ln()).collect(),
+            z,
+            weight,
+        })
     }
-    r / m as f64 * sum
+
+    /// The times (s) the contour was built for.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Number of nodes M.
+    pub fn nodes(&self) -> usize {
+        self.z.len()
+    }
+
+    /// f(t) at every time for an arbitrary transform F.
+    pub fn invert(&self, transform: impl Fn(Complex64) -> Complex64, out: &mut [f64]) {
+        let m = self.z.len() as f64;
+        for (o, &r) in out.iter_mut().zip(&self.scale) {
+            let sum: f64 = self
+                .z
+                .iter()
+                .zip(&self.weight)
+                .map(|(z, w)| (w * transform(z * r)).re)
+                .sum();
+            *o = r / m * sum;
+        }
+    }
+
+    /// The error e(t) = 1 − y(t) of the unit-step response of the FOPID loop at every time, from
+    /// E(s) = q(s)/(s q(s) + K C(s)), q = s² + τ1 s + τ2 (exact: no approximation of s^α).
+    /// The loop must be stable (Talbot's contour must enclose the closed-loop poles); check it
+    /// with [`unstable_pole_count`]. Inputs are not validated here (hot loop).
+    pub fn step_error(&self, params: &FopidParams, plant: &Plant, out: &mut [f64]) {
+        let nodes = self.z.len();
+        let m = nodes as f64;
+        let (gk, t1, t2) = (plant.k, plant.tau1, plant.tau2);
+        // Per node: K·Kp·Ki z^−λ and K·Kp·Kd z^μ (the only complex powers), as separate real
+        // arrays so that the (t, node) loop below vectorises.
+        let mut zr = [0.0; MAX_TALBOT_NODES];
+        let mut zi = [0.0; MAX_TALBOT_NODES];
+        let mut wr = [0.0; MAX_TALBOT_NODES];
+        let mut wi = [0.0; MAX_TALBOT_NODES];
+        let mut ir = [0.0; MAX_TALBOT_NODES];
+        let mut ii = [0.0; MAX_TALBOT_NODES];
+        let mut dr = [0.0; MAX_TALBOT_NODES];
+        let mut di = [0.0; MAX_TALBOT_NODES];
+        let ki_gain = gk * params.kp * params.ki;
+        let kd_gain = gk * params.kp * params.kd;
+        for k in 0..nodes {
+            let integral = (self.ln_z[k] * -params.lambda).exp() * ki_gain;
+            let derivative = (self.ln_z[k] * params.mu).exp() * kd_gain;
+            (zr[k], zi[k]) = (self.z[k].re, self.z[k].im);
+            (wr[k], wi[k]) = (self.weight[k].re, self.weight[k].im);
+            (ir[k], ii[k]) = (integral.re, integral.im);
+            (dr[k], di[k]) = (derivative.re, derivative.im);
+        }
+        let kp_gain = gk * params.kp;
+        for (j, e) in out.iter_mut().enumerate().take(self.times.len()) {
+            let r = self.scale[j];
+            let r_int = (-params.lambda * self.ln_scale[j]).exp();
+            let r_der = (params.mu * self.ln_scale[j]).exp();
+            let mut acc = 0.0;
+            for k in 0..nodes {
+                let (sr, si) = (zr[k] * r, zi[k] * r);
+                // K·C(s) = K Kp + K Kp Ki s^−λ + K Kp Kd s^μ.
+                let cr = kp_gain + ir[k] * r_int + dr[k] * r_der;
+                let ci = ii[k] * r_int + di[k] * r_der;
+                // q = s (s + τ1) + τ2, den = s q + K C, E = q/den.
+                let (ar, ai) = (sr + t1, si);
+                let qr = sr * ar - si * ai + t2;
+                let qi = sr * ai + si * ar;
+                let der = sr * qr - si * qi + cr;
+                let dei = sr * qi + si * qr + ci;
+                // Re(w q / den) without a complex division.
+                let nr = wr[k] * qr - wi[k] * qi;
+                let ni = wr[k] * qi + wi[k] * qr;
+                acc += (nr * der + ni * dei) / (der * der + dei * dei);
+            }
+            *e = acc * r / m;
+        }
+    }
 }
 
 /// The continued-fraction coefficients of de Hoog's method for one period T.
@@ -335,5 +460,53 @@ impl DeHoogTable {
         let a_n = a_cur + rem * a_prev;
         let b_n = b_cur + rem * b_prev;
         (self.gamma * t).exp() / self.period * (a_n / b_n).re
+    }
+}
+
+#[cfg(test)]
+mod fixed_talbot_tests {
+    use super::*;
+
+    #[test]
+    fn invert_matches_a_closed_form() {
+        // F(s) = 1/(s (s + 1)) ↔ f(t) = 1 − e^{−t}.
+        let times: Vec<f64> = (1..=50).map(|i| i as f64 * 0.1).collect();
+        let contour = FixedTalbot::new(32, &times).unwrap();
+        let mut out = vec![0.0; times.len()];
+        contour.invert(|s| 1.0 / (s * (s + 1.0)), &mut out);
+        for (t, f) in times.iter().zip(&out) {
+            assert!((f - (1.0 - (-t).exp())).abs() < 1e-9, "t = {t}: {f}");
+        }
+    }
+
+    #[test]
+    fn step_error_matches_de_hoog_on_the_papers_c1() {
+        let c1 = FopidParams {
+            kp: 8.032,
+            ki: 13.207,
+            kd: 0.0076,
+            lambda: 0.983,
+            mu: 0.983,
+        };
+        let times: Vec<f64> = (1..=200).map(|i| i as f64 * 0.005).collect();
+        let y = step_response(&c1, &Plant::PMSM, &times).unwrap();
+        let contour = FixedTalbot::new(48, &times).unwrap();
+        let mut e = vec![0.0; times.len()];
+        contour.step_error(&c1, &Plant::PMSM, &mut e);
+        let worst = y
+            .iter()
+            .zip(&e)
+            .map(|(y, e)| (1.0 - y - e).abs())
+            .fold(0.0, f64::max);
+        // Documented accuracy of 48 nodes on C1: ~1e-8.
+        assert!(worst < 1e-6, "max |e − (1 − y)| = {worst:e}");
+    }
+
+    #[test]
+    fn bad_contours_are_refused() {
+        assert!(FixedTalbot::new(1, &[1.0]).is_err());
+        assert!(FixedTalbot::new(201, &[1.0]).is_err());
+        assert!(FixedTalbot::new(32, &[0.0]).is_err());
+        assert!(FixedTalbot::new(32, &[f64::NAN]).is_err());
     }
 }
