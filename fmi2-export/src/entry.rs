@@ -107,26 +107,32 @@ unsafe fn failed<M: CoSimModel>(ptr: *mut Instance<M>, func: Func, failure: Fail
 }
 
 /// A slice from a C array, or an error naming the NULL argument.
-#[inline]
+#[inline(always)]
 unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
-        Err(format!("{what} is NULL but its length is {n}"))
+        Err(null_array(what, n))
     } else {
         Ok(std::slice::from_raw_parts(p, n))
     }
 }
 
-#[inline]
+#[inline(always)]
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
-        Err(format!("{what} is NULL but its length is {n}"))
+        Err(null_array(what, n))
     } else {
         Ok(std::slice::from_raw_parts_mut(p, n))
     }
+}
+
+#[cold]
+#[inline(never)]
+fn null_array(what: &str, n: usize) -> String {
+    format!("{what} is NULL but its length is {n}")
 }
 
 unsafe fn string_arg(p: *const c_char, what: &str) -> Result<String, String> {
@@ -310,6 +316,7 @@ pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     })
 }
 
+#[inline(always)]
 unsafe fn get_values<M: CoSimModel, T: Copy + Default>(
     c: fmi2Component,
     func: Func,
@@ -328,6 +335,7 @@ unsafe fn get_values<M: CoSimModel, T: Copy + Default>(
     })
 }
 
+#[inline(always)]
 unsafe fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     c: fmi2Component,
     func: Func,

@@ -135,6 +135,17 @@ pub(crate) enum Value {
     Boolean(bool),
 }
 
+impl Value {
+    /// False only for a non-finite Real (which no setter accepts).
+    #[inline]
+    fn is_finite(self) -> bool {
+        match self {
+            Value::Real(x) => x.is_finite(),
+            _ => true,
+        }
+    }
+}
+
 impl<M: CoSimModel> Instance<M> {
     /// A fresh model with every start value of the table applied.
     pub(crate) fn fresh_core(start_time: f64) -> Result<Core<M>, String> {
@@ -237,7 +248,39 @@ impl<M: CoSimModel> Instance<M> {
 
     /// Sets values after checking every one (so a rejected call changes nothing). `convert`
     /// turns the C values into [`Value`]s; nothing is allocated.
+    #[inline(always)]
     pub(crate) fn set<T: Copy>(
+        &mut self,
+        vrs: &[u32],
+        given: &[T],
+        wanted: VarType,
+        convert: impl Fn(T) -> Value,
+    ) -> Result<(), String> {
+        // One value (the master's usual call): check and apply in one pass, inline.
+        if let ([vr], [raw]) = (vrs, given) {
+            let var = Self::lookup(*vr, wanted)?;
+            let value = convert(*raw);
+            if !settable(var, self.core.mode) || !value.is_finite() {
+                return self.set_many(vrs, given, wanted, convert);
+            }
+            self.apply(*vr, value)?;
+            self.preview = None;
+            return Ok(());
+        }
+        self.set_many(vrs, given, wanted, convert)
+    }
+
+    #[inline]
+    fn apply(&mut self, vr: u32, value: Value) -> Result<(), String> {
+        match value {
+            Value::Real(x) => self.core.model.set_real(vr, x),
+            Value::Integer(x) => self.core.model.set_integer(vr, x),
+            Value::Boolean(x) => self.core.model.set_boolean(vr, x),
+        }
+    }
+
+    #[inline(never)]
+    fn set_many<T: Copy>(
         &mut self,
         vrs: &[u32],
         given: &[T],
@@ -263,11 +306,7 @@ impl<M: CoSimModel> Instance<M> {
             }
         }
         for (&vr, &raw) in vrs.iter().zip(given) {
-            match convert(raw) {
-                Value::Real(x) => self.core.model.set_real(vr, x)?,
-                Value::Integer(x) => self.core.model.set_integer(vr, x)?,
-                Value::Boolean(x) => self.core.model.set_boolean(vr, x)?,
-            }
+            self.apply(vr, convert(raw))?;
         }
         self.preview = None;
         Ok(())
@@ -300,7 +339,36 @@ impl<M: CoSimModel> Instance<M> {
 
     /// Reads values into `out` (as long as `vrs`); on an error `out` is left untouched.
     /// Nothing is allocated for up to [`GET_BATCH`] values.
+    #[inline(always)]
     pub(crate) fn get<T: Copy + Default>(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [T],
+        wanted: VarType,
+        convert: impl Fn(Value) -> T,
+    ) -> Result<(), String> {
+        // One value outside initialization mode (the master's usual call): inline.
+        if let ([vr], [slot]) = (vrs, &mut *out) {
+            if self.core.mode != Mode::InitializationMode {
+                Self::lookup(*vr, wanted)?;
+                *slot = convert(Self::read(&self.core.model, *vr, wanted)?);
+                return Ok(());
+            }
+        }
+        self.get_many(vrs, out, wanted, convert)
+    }
+
+    #[inline(always)]
+    fn read(model: &M, vr: u32, wanted: VarType) -> Result<Value, String> {
+        Ok(match wanted {
+            VarType::Real => Value::Real(model.get_real(vr)?),
+            VarType::Integer => Value::Integer(model.get_integer(vr)?),
+            VarType::Boolean => Value::Boolean(model.get_boolean(vr)?),
+        })
+    }
+
+    #[inline(never)]
+    fn get_many<T: Copy + Default>(
         &mut self,
         vrs: &[u32],
         out: &mut [T],
@@ -311,13 +379,7 @@ impl<M: CoSimModel> Instance<M> {
             Self::lookup(vr, wanted)?;
         }
         let model = self.readable_model()?;
-        let read = |vr: u32| -> Result<T, String> {
-            Ok(convert(match wanted {
-                VarType::Real => Value::Real(model.get_real(vr)?),
-                VarType::Integer => Value::Integer(model.get_integer(vr)?),
-                VarType::Boolean => Value::Boolean(model.get_boolean(vr)?),
-            }))
-        };
+        let read = |vr: u32| -> Result<T, String> { Ok(convert(Self::read(model, vr, wanted)?)) };
         // Staged so that a failing getter leaves the host's buffer as it was.
         if vrs.len() <= GET_BATCH {
             let mut staged = [T::default(); GET_BATCH];
@@ -378,35 +440,47 @@ impl<M: CoSimModel> Instance<M> {
 
     #[inline]
     pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(format!(
-                "communicationStepSize h = {h} must be a finite number > 0"
-            ));
-        }
-        if !t.is_finite() {
-            return Err(format!(
-                "currentCommunicationPoint {t} is not a finite number"
-            ));
-        }
         let expected = self.core.time;
         let tolerance = TIME_TOLERANCE * expected.abs().max(h);
-        if (t - expected).abs() > tolerance {
-            return Err(format!(
-                "currentCommunicationPoint {t} does not continue the previous step, which ended at {expected} (tolerance {tolerance:e})"
-            ));
-        }
-        if let Some(stop) = self.core.stop_time {
-            if t + h > stop + TIME_TOLERANCE * stop.abs().max(h) {
-                return Err(format!(
-                    "the step to {} goes beyond stopTime {stop} of fmi2SetupExperiment",
-                    t + h
-                ));
-            }
+        // One branch on the usual path; the cold function says which check failed. Comparisons
+        // are false for NaN, and with h finite the tolerance is finite, so the last test also
+        // rejects a non-finite t.
+        let step_ok = h > 0.0 && h < f64::INFINITY && (t - expected).abs() <= tolerance;
+        let within_stop = match self.core.stop_time {
+            Some(stop) => t + h <= stop + TIME_TOLERANCE * stop.abs().max(h),
+            None => true,
+        };
+        if !(step_ok && within_stop) {
+            return Err(self.step_rejected(t, h));
         }
         self.core.model.do_step(t, h)?;
         self.core.time = t + h;
         self.core.last_successful_time = self.core.time;
         Ok(())
+    }
+
+    /// The message for a rejected doStep, in the order the checks are documented.
+    #[cold]
+    #[inline(never)]
+    fn step_rejected(&self, t: f64, h: f64) -> String {
+        if !(h.is_finite() && h > 0.0) {
+            return format!("communicationStepSize h = {h} must be a finite number > 0");
+        }
+        if !t.is_finite() {
+            return format!("currentCommunicationPoint {t} is not a finite number");
+        }
+        let expected = self.core.time;
+        let tolerance = TIME_TOLERANCE * expected.abs().max(h);
+        if (t - expected).abs() > tolerance {
+            return format!(
+                "currentCommunicationPoint {t} does not continue the previous step, which ended at {expected} (tolerance {tolerance:e})"
+            );
+        }
+        let stop = self.core.stop_time.unwrap_or(f64::NAN);
+        format!(
+            "the step to {} goes beyond stopTime {stop} of fmi2SetupExperiment",
+            t + h
+        )
     }
 
     pub(crate) fn reset(&mut self) -> Result<(), String> {

@@ -25,6 +25,8 @@ pub enum PackageError {
     },
     #[error("zip error: {0}")]
     Zip(#[from] zip::result::ZipError),
+    #[error("cannot strip debug information from {path}: {message}")]
+    Strip { path: PathBuf, message: String },
 }
 
 /// The contents of one `.fmu`.
@@ -90,6 +92,22 @@ pub fn read_library(library: &Path, binary: Vec<u8>) -> Result<FmuContents, Pack
     })
 }
 
+/// The ELF shared object `binary` without its DWARF sections (`.debug_*`), for the archive:
+/// they are only for debuggers and make up most of the file with the workspace's `debug = 1`
+/// release profile. Code, the dynamic symbols (the FMI functions) and the symbol table stay.
+pub fn strip_debug_info(binary: &[u8]) -> Result<Vec<u8>, String> {
+    let mut builder = object::build::elf::Builder::read(binary).map_err(|e| e.to_string())?;
+    for section in builder.sections.iter_mut() {
+        if section.name.starts_with(b".debug") {
+            section.delete = true;
+        }
+    }
+    builder.delete_orphans();
+    let mut stripped = Vec::with_capacity(binary.len() / 4);
+    builder.write(&mut stripped).map_err(|e| e.to_string())?;
+    Ok(stripped)
+}
+
 /// The archive's bytes.
 pub fn fmu_bytes(contents: &FmuContents) -> Result<Vec<u8>, PackageError> {
     if !valid_identifier(&contents.model_identifier) {
@@ -124,7 +142,8 @@ pub fn fmu_bytes(contents: &FmuContents) -> Result<Vec<u8>, PackageError> {
     Ok(zip.finish()?.into_inner())
 }
 
-/// Writes `<out_dir>/<modelIdentifier>.fmu` from a built library, atomically (temporary file
+/// Writes `<out_dir>/<modelIdentifier>.fmu` from a built library (its binary stripped of debug
+/// information, see [`strip_debug_info`]), atomically (temporary file
 /// in the same directory, then rename). Returns the path written.
 pub fn pack_library(library: &Path, out_dir: &Path) -> Result<PathBuf, PackageError> {
     let io = |path: &Path| {
@@ -132,6 +151,10 @@ pub fn pack_library(library: &Path, out_dir: &Path) -> Result<PathBuf, PackageEr
         move |source| PackageError::Io { path, source }
     };
     let binary = std::fs::read(library).map_err(io(library))?;
+    let binary = strip_debug_info(&binary).map_err(|message| PackageError::Strip {
+        path: library.to_path_buf(),
+        message,
+    })?;
     let contents = read_library(library, binary)?;
     let bytes = fmu_bytes(&contents)?;
     std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;

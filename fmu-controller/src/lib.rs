@@ -288,6 +288,7 @@ impl CoSimModel for FopidController {
         }
     }
 
+    #[inline]
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
         match vr {
             vr::U | vr::ACTIVE_KP..=vr::ACTIVE_MU => {
@@ -303,6 +304,7 @@ impl CoSimModel for FopidController {
         }
     }
 
+    #[inline]
     fn get_real(&self, vr: u32) -> Result<f64, String> {
         let active = |f: fn(&FopidParams) -> f64| {
             self.active
@@ -372,6 +374,7 @@ impl CoSimModel for FopidController {
         Ok(())
     }
 
+    #[inline]
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
         let ts = self.real(vr::SAMPLE_PERIOD);
         let samples = match self.last_step {

@@ -1,8 +1,10 @@
 //! 1,000 instantiate/initialize/step/free cycles leave no memory behind, measured with a
 //! counting global allocator in this test binary (which calls the rlib's exported functions
-//! in-process). The binary holds this one test so that no other thread allocates meanwhile.
+//! in-process). Only the test's own thread is counted: the test harness's main thread may
+//! still be allocating (its output) when the test starts, which made the count flaky.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::ffi::CString;
 use std::ptr;
 use std::sync::atomic::{AtomicIsize, Ordering};
@@ -16,13 +18,26 @@ struct Counting;
 
 static LIVE_BYTES: AtomicIsize = AtomicIsize::new(0);
 
+thread_local! {
+    /// Set on the measuring thread only (const-initialised: no allocation inside the allocator).
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn counted() -> bool {
+    COUNTED.try_with(Cell::get).unwrap_or(false)
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LIVE_BYTES.fetch_add(layout.size() as isize, Ordering::SeqCst);
+        if counted() {
+            LIVE_BYTES.fetch_add(layout.size() as isize, Ordering::SeqCst);
+        }
         System.alloc(layout)
     }
     unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
-        LIVE_BYTES.fetch_sub(layout.size() as isize, Ordering::SeqCst);
+        if counted() {
+            LIVE_BYTES.fetch_sub(layout.size() as isize, Ordering::SeqCst);
+        }
         System.dealloc(p, layout)
     }
 }
@@ -60,6 +75,7 @@ fn a_thousand_cycles_leak_nothing() {
     let guid = CString::new(fmi2_export::xml::guid::<FopidController>()).unwrap();
     // Warm-up: lazily built immutable tables are allocated once and kept.
     cycle(&log, &name, &guid);
+    COUNTED.with(|c| c.set(true));
     let before = LIVE_BYTES.load(Ordering::SeqCst);
     for _ in 0..1000 {
         cycle(&log, &name, &guid);

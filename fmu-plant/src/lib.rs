@@ -102,6 +102,7 @@ impl CoSimModel for PmsmPlant {
         }
     }
 
+    #[inline]
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
         let slot = match vr {
             vr::IQ_REF => &mut self.iq_ref,
@@ -117,6 +118,7 @@ impl CoSimModel for PmsmPlant {
         Ok(())
     }
 
+    #[inline]
     fn get_real(&self, vr: u32) -> Result<f64, String> {
         Ok(match vr {
             vr::IQ_REF => self.iq_ref,
@@ -146,6 +148,7 @@ impl CoSimModel for PmsmPlant {
         Ok(())
     }
 
+    #[inline]
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
         let load_current = self.load_torque / self.torque_constant;
         match &mut self.sim {
