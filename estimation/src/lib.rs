@@ -2,19 +2,20 @@
 //! simplified FOPID (Kd = 1/(a Ki), μ = λ) over a grid of plants (τ1, τ2) and specifications
 //! (ωc, φm), and the estimation model a = A(τ1, τ2) e^{B(τ1, τ2) ωc} fitted to it (eqs. 21–23).
 //!
-//! * [`response`]: the fast ITAE engine (fixed-Talbot inverse Laplace of the exact loop, all
-//!   time points at once) and a Nyquist stability count.
-//! * [`tune`]: a microsecond solver of the tuning equations (2)–(4).
-//! * [`search`]: the optimal a of one design point by the paper's grid refinement.
+//! * [`response`]: the ITAE of the exact loop over the core's batched fixed-Talbot evaluator.
+//! * [`search`]: the optimal a of one design point by the paper's grid refinement (global and
+//!   on the λ ≤ 1 branch).
 //! * [`sweep`]: the design grid, sharding, the parallel sweep and its CSV (write and merge).
 //! * [`model`]: fitting eqs. 21–23 and [`EstimationModel`] (load, shipped, predict).
+//!
+//! Tuning (eqs. 2–4), the inverse Laplace contour and the stability count are the core's
+//! (`fopid::tuning::tune_fopid`, `fopid::reference`); this crate adds only the search and the fit.
 
 pub mod error;
 pub mod model;
 pub mod response;
 pub mod search;
 pub mod sweep;
-pub mod tune;
 
 pub use error::{EstimationError, Result};
 pub use model::{EstimationModel, ModelWarning};

@@ -1,14 +1,25 @@
 //! The estimation model of the optimal a (paper section 3.2) and its fit to a sweep:
 //!
-//! * eq. 21, per plant: a = A e^{B ωc}, fitted to the mean optimal a over φm at each ωc;
+//! * eq. 21, per plant: a = A e^{B ωc};
 //! * eq. 22: A(τ1, τ2) = M e^{P τ2/τ1} + N e^{Q τ2/τ1};
 //! * eq. 23: B(τ1, τ2) = p00 + p10 τ2 + p01 τ1 + p20 τ2² + p11 τ2 τ1 + p02 τ1² + p30 τ2³
 //!   + p21 τ2² τ1 + p12 τ2 τ1² (p10 multiplies τ2 and p01 τ1, as in the paper).
 //!
-//! Stage 1 is a nonlinear least-squares fit in a (log-linear start, then Gauss–Newton), stage 2
-//! a variable-projection fit (M, N linear for given P, Q; P, Q by a grid then Nelder–Mead),
-//! stage 3 linear least squares by SVD with column scaling (the raw monomials up to τ2³ ≈ 1e12
-//! are badly scaled).
+//! What is fitted: the **branch optimum** a (best a with λ ≤ 1, see [`crate::search`]), not the
+//! global one, whose jump to a second basin at high ωc no exponential in ωc can follow; per plant
+//! and ωc its **median over φm** (the paper uses the mean; the median ignores the few design
+//! points whose optimum lies at the search bound a = 500, where the ITAE is flat in a), and
+//! every error in **log space** (a spans 0.5 … 500 over the grid, and a relative error is what
+//! matters for a tuning coefficient).
+//!
+//! Stages: (1) per plant, ln a = ln A + B ωc by linear least squares; (2) eq. 22 on the A's by
+//! relative least squares (M, N linear for given P, Q; P, Q by a grid then Nelder–Mead);
+//! (3) eq. 23 on the B's by linear least squares (SVD, scaled columns; the raw monomials up to
+//! τ2³ ≈ 1e12 are badly scaled); (4) all 13 coefficients together by Levenberg–Marquardt on
+//! ln a over every (plant, ωc) with a Huber loss ([`HUBER_DELTA`]), started from stages 1–3. Stage 4 is needed because A is not a
+//! function of τ2/τ1 alone (at ωc = 40 rad/s, τ2/τ1 ≈ 61 gives a ≈ 9.6 for τ1 = 180 but ≈ 6.6
+//! for τ1 = 110 at τ2/τ1 ≈ 65): fitted separately, eq. 22's error passes unchanged into a,
+//! while jointly B(τ1, τ2) can absorb part of it.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -45,25 +56,45 @@ pub struct FittedRanges {
     pub pm: [f64; 2],
 }
 
-/// Goodness of fit of each stage and of the final model.
+/// Goodness of fit of each stage and of the final model. R² values are of ln a (or of the
+/// stage's own quantity), relative errors are |a_model/a − 1|.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FitStats {
-    /// Eq. 21: R² pooled over all plants (mean a per ωc against A e^{B ωc}).
+    /// Eq. 21: R² of ln(median a) against ln A + B ωc, pooled over all plants.
     pub r2_stage1_pooled: f64,
-    /// Eq. 21: the worst per-plant R².
+    /// Eq. 21: the worst per-plant R² (of ln a).
     pub r2_stage1_worst_plant: f64,
     /// Eq. 22: R² of A against τ2/τ1.
     pub r2_stage2: f64,
     /// Eq. 23: R² of B against (τ1, τ2).
     pub r2_stage3: f64,
-    /// Final model against the φm-mean optimal a: R² and worst |relative error|.
-    pub r2_final_mean: f64,
-    pub worst_rel_error_mean: f64,
-    /// Final model against every individual optimal a of the sweep: worst |relative error|.
+    /// Stages 1–3 chained (before the joint refinement): R² of ln(median a).
+    pub r2_staged: f64,
+    /// Final model against ln(median a over φm) per (plant, ωc).
+    pub r2_final: f64,
+    /// Final model against the median a over φm: worst, median and 95th percentile relative
+    /// error.
+    pub worst_rel_error_median: f64,
+    pub median_rel_error_median: f64,
+    pub p95_rel_error_median: f64,
+    /// Final model against every branch-optimal a of the sweep: worst, median and 95th
+    /// percentile relative error.
     pub worst_rel_error_points: f64,
-    /// Design points used (status ok) and skipped.
+    pub median_rel_error_points: f64,
+    pub p95_rel_error_points: f64,
+    /// The floor of any model without φm (the paper's simplifying assumption): median and 95th
+    /// percentile of |median over φm / a − 1| over the same points.
+    pub median_rel_error_points_floor: f64,
+    pub p95_rel_error_points_floor: f64,
+    /// Design points used (status ok with a branch optimum) and skipped.
     pub points_used: usize,
     pub points_skipped: usize,
+    /// Design points whose branch optimum lies at the search bound a_max (the ITAE still falls
+    /// as a grows: the derivative term is not worth having, a → ∞).
+    pub points_at_bound: usize,
+    /// (plant, ωc) cells left out because at least half of their φm are at the bound (their
+    /// median is unknown, only ≥ a_max); the relative errors above exclude their points.
+    pub cells_at_bound: usize,
 }
 
 /// A reason to distrust a prediction.
@@ -200,11 +231,11 @@ fn r_squared(observed: &[f64], predicted: &[f64]) -> f64 {
     }
 }
 
-/// Fits y = A e^{B x} by least squares in y: log-linear start, then Gauss–Newton.
+/// Fits y = A e^{B x} (y > 0) by linear least squares on ln y = ln A + B x.
 pub fn fit_exponential(x: &[f64], y: &[f64]) -> Result<(f64, f64)> {
     if x.len() < 2 || y.iter().any(|&v| !(v > 0.0 && v.is_finite())) {
         return Err(EstimationError::Fit(
-            "eq. 21 needs at least 2 crossover frequencies with a positive mean a".into(),
+            "eq. 21 needs at least 2 crossover frequencies with a positive a".into(),
         ));
     }
     let n = x.len() as f64;
@@ -217,47 +248,8 @@ pub fn fit_exponential(x: &[f64], y: &[f64]) -> Result<(f64, f64)> {
         ));
     }
     let sxy: f64 = x.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let mut b = sxy / sxx;
-    let mut ln_a = my - b * mx;
-    let sse = |ln_a: f64, b: f64| -> f64 {
-        x.iter()
-            .zip(y)
-            .map(|(xi, yi)| (yi - (ln_a + b * xi).exp()).powi(2))
-            .sum()
-    };
-    // Gauss–Newton in (ln A, B) with step halving.
-    for _ in 0..50 {
-        let (mut j11, mut j12, mut j22, mut g1, mut g2) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for (xi, yi) in x.iter().zip(y) {
-            let f = (ln_a + b * xi).exp();
-            let r = yi - f;
-            let (d1, d2) = (f, f * xi);
-            j11 += d1 * d1;
-            j12 += d1 * d2;
-            j22 += d2 * d2;
-            g1 += d1 * r;
-            g2 += d2 * r;
-        }
-        let det = j11 * j22 - j12 * j12;
-        if det.abs() < 1e-300 {
-            break;
-        }
-        let (s1, s2) = ((j22 * g1 - j12 * g2) / det, (j11 * g2 - j12 * g1) / det);
-        let base = sse(ln_a, b);
-        let mut t = 1.0;
-        while t > 1e-6 && sse(ln_a + t * s1, b + t * s2) > base {
-            t *= 0.5;
-        }
-        if t <= 1e-6 {
-            break;
-        }
-        ln_a += t * s1;
-        b += t * s2;
-        if (t * s1).abs() < 1e-14 && (t * s2).abs() < 1e-14 {
-            break;
-        }
-    }
-    Ok((ln_a.exp(), b))
+    let b = sxy / sxx;
+    Ok(((my - b * mx).exp(), b))
 }
 
 /// Fits y = M e^{P x} + N e^{Q x} (P < Q), y > 0, by relative least squares: (M, N) linear for
@@ -416,43 +408,213 @@ pub fn fit_cubic_b(tau1: &[f64], tau2: &[f64], b: &[f64]) -> Result<[f64; 9]> {
     Ok(out)
 }
 
-/// (ωc, sum of optimal a over φm, count) for one plant and crossover.
-type WcSum = (f64, f64, usize);
+/// One observation of the fit: a plant, a crossover and the median branch-optimal a over φm.
+#[derive(Debug, Clone, Copy)]
+struct Observation {
+    tau1: f64,
+    tau2: f64,
+    wc: f64,
+    a: f64,
+}
 
-/// Fits eqs. 21–23 to sweep records (only `ok` rows are used).
+/// ln of the model's a for coefficients θ = [M, P, N, Q, p00 … p12] (NaN when A ≤ 0).
+fn ln_model(theta: &[f64; 13], o: &Observation) -> f64 {
+    let x = o.tau2 / o.tau1;
+    let a = theta[0] * (theta[1] * x).exp() + theta[2] * (theta[3] * x).exp();
+    let b: f64 = monomials(o.tau1, o.tau2)
+        .iter()
+        .zip(&theta[4..])
+        .map(|(m, c)| m * c)
+        .sum();
+    if a > 0.0 {
+        a.ln() + b * o.wc
+    } else {
+        f64::NAN
+    }
+}
+
+/// Stage 4: Levenberg–Marquardt on Σ (ln a_model − ln a)² over all 13 coefficients, with the
+/// Jacobian's columns scaled to unit norm (Marquardt's scaling; the monomials span 12 decades).
+fn refine_jointly(start: [f64; 13], data: &[Observation], weights: &[f64]) -> [f64; 13] {
+    let cost = |t: &[f64; 13]| -> f64 {
+        let c: f64 = data
+            .iter()
+            .zip(weights)
+            .map(|(o, w)| w * (ln_model(t, o) - o.a.ln()).powi(2))
+            .sum();
+        if c.is_finite() {
+            c
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut theta = start;
+    let mut current = cost(&theta);
+    let mut damping: f64 = 1e-3;
+    for _ in 0..200 {
+        let rows = data.len();
+        let mut jac = nalgebra::DMatrix::<f64>::zeros(rows + 13, 13);
+        let mut rhs = nalgebra::DVector::<f64>::zeros(rows + 13);
+        for (r, (o, w)) in data.iter().zip(weights).enumerate() {
+            let x = o.tau2 / o.tau1;
+            let (ep, eq) = ((theta[1] * x).exp(), (theta[3] * x).exp());
+            let a = theta[0] * ep + theta[2] * eq;
+            let sw = w.sqrt();
+            jac[(r, 0)] = sw * ep / a;
+            jac[(r, 1)] = sw * theta[0] * x * ep / a;
+            jac[(r, 2)] = sw * eq / a;
+            jac[(r, 3)] = sw * theta[2] * x * eq / a;
+            for (c, m) in monomials(o.tau1, o.tau2).iter().enumerate() {
+                jac[(r, 4 + c)] = sw * m * o.wc;
+            }
+            rhs[r] = sw * (o.a.ln() - ln_model(&theta, o));
+        }
+        let norms: Vec<f64> = (0..13)
+            .map(|c| jac.rows(0, rows).column(c).norm().max(1e-300))
+            .collect();
+        let mut improved = false;
+        for _ in 0..30 {
+            let mut scaled = jac.clone();
+            for (c, norm) in norms.iter().enumerate() {
+                scaled.column_mut(c).scale_mut(1.0 / norm);
+                for k in 0..13 {
+                    scaled[(rows + k, c)] = if k == c { damping.sqrt() } else { 0.0 };
+                }
+            }
+            let Ok(step) = scaled.svd(true, true).solve(&rhs, 1e-15) else {
+                break;
+            };
+            let mut trial = theta;
+            for c in 0..13 {
+                trial[c] += step[c] / norms[c];
+            }
+            let value = cost(&trial);
+            if value < current {
+                let gain = (current - value) / current.max(1e-300);
+                theta = trial;
+                current = value;
+                damping = (damping / 3.0).max(1e-12);
+                improved = gain > 1e-13;
+                break;
+            }
+            damping *= 4.0;
+            if damping > 1e12 {
+                break;
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    theta
+}
+
+/// Residual (in ln a) beyond which the joint fit's Huber loss turns linear: 0.1, i.e. ~10 %.
+pub const HUBER_DELTA: f64 = 0.1;
+
+/// Stage 4 with a Huber loss on the ln a residuals, by iteratively reweighted least squares:
+/// the few cells near the FOPI limit (τ1 = 90, large τ2, ωc = 34, where a rises towards the
+/// search bound much faster than any exponential in ωc) would otherwise dictate the fit.
+fn refine_robustly(start: [f64; 13], data: &[Observation]) -> [f64; 13] {
+    let mut weights = vec![1.0; data.len()];
+    let mut theta = refine_jointly(start, data, &weights);
+    for _ in 0..10 {
+        for (w, o) in weights.iter_mut().zip(data) {
+            let r = (ln_model(&theta, o) - o.a.ln()).abs();
+            *w = if r <= HUBER_DELTA {
+                1.0
+            } else {
+                HUBER_DELTA / r
+            };
+        }
+        theta = refine_jointly(theta, data, &weights);
+    }
+    theta
+}
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
+}
+
+/// [`fit_with_bound`] for sweeps searched over the paper's range (a_max = 500).
 pub fn fit(records: &[CsvRecord]) -> Result<EstimationModel> {
+    fit_with_bound(records, crate::search::SearchConfig::default().a_max)
+}
+
+/// Fits eqs. 21–23 to the branch optima of sweep records (rows with status ok and a finite
+/// branch a; see the module docs for the method). `a_max` is the upper end of the sweep's
+/// search: an optimum within 0.1 % of it is censored (the true optimum is ≥ a_max), which the
+/// median over φm tolerates as long as fewer than half of a cell's points are censored; cells
+/// with more are left out and counted in [`FitStats::cells_at_bound`].
+pub fn fit_with_bound(records: &[CsvRecord], a_max: f64) -> Result<EstimationModel> {
+    if records.iter().any(|r| !r.has_branch) {
+        return Err(EstimationError::Fit(
+            "the sweep CSV has no a_branch column (written before the branch optimum existed); \
+             re-run `fopid sweep`"
+                .into(),
+        ));
+    }
     let used: Vec<&CsvRecord> = records
         .iter()
-        .filter(|r| r.status == Status::Ok && r.a_opt.is_finite() && r.a_opt > 0.0)
+        .filter(|r| r.status == Status::Ok && r.a_branch.is_finite() && r.a_branch > 0.0)
         .collect();
     let skipped = records.len() - used.len();
     if used.is_empty() {
-        return Err(EstimationError::Fit("the sweep has no ok rows".into()));
+        return Err(EstimationError::Fit(
+            "the sweep has no ok rows with a branch optimum".into(),
+        ));
     }
     let key = |v: f64| (v * 1e6).round() as i64;
-    // plant → ωc → (sum of a, count)
-    let mut per_plant: BTreeMap<(i64, i64), BTreeMap<i64, WcSum>> = BTreeMap::new();
+    // plant → ωc → branch optima over φm
+    let mut per_plant: BTreeMap<(i64, i64), BTreeMap<i64, Vec<f64>>> = BTreeMap::new();
     for r in &used {
-        let e = per_plant
+        per_plant
             .entry((key(r.tau1), key(r.tau2)))
             .or_default()
             .entry(key(r.wc))
-            .or_insert((r.wc, 0.0, 0));
-        e.1 += r.a_opt;
-        e.2 += 1;
+            .or_default()
+            .push(r.a_branch);
     }
     let (mut t1s, mut t2s, mut a_coef, mut b_coef) = (vec![], vec![], vec![], vec![]);
     let (mut all_obs, mut all_pred, mut worst_plant_r2) = (vec![], vec![], f64::INFINITY);
-    for (&(k1, k2), by_wc) in &per_plant {
+    let mut data = Vec::new();
+    let at_bound = |a: f64| a >= 0.999 * a_max;
+    let points_at_bound = used.iter().filter(|r| at_bound(r.a_branch)).count();
+    let mut cells_at_bound = 0;
+    for (&(k1, k2), by_wc) in &mut per_plant {
         let (tau1, tau2) = (k1 as f64 / 1e6, k2 as f64 / 1e6);
-        let wcs: Vec<f64> = by_wc.values().map(|v| v.0).collect();
-        let means: Vec<f64> = by_wc.values().map(|v| v.1 / v.2 as f64).collect();
-        let (a, b) = fit_exponential(&wcs, &means)
+        let (mut wcs, mut medians) = (vec![], vec![]);
+        for (&kw, values) in by_wc.iter_mut() {
+            if 2 * values.iter().filter(|&&a| at_bound(a)).count() >= values.len() {
+                cells_at_bound += 1;
+                continue;
+            }
+            wcs.push(kw as f64 / 1e6);
+            medians.push(median(values));
+        }
+        let (a, b) = fit_exponential(&wcs, &medians)
             .map_err(|e| EstimationError::Fit(format!("plant tau1={tau1}, tau2={tau2}: {e}")))?;
-        let pred: Vec<f64> = wcs.iter().map(|w| a * (b * w).exp()).collect();
-        worst_plant_r2 = worst_plant_r2.min(r_squared(&means, &pred));
-        all_obs.extend(&means);
-        all_pred.extend(pred);
+        let ln_obs: Vec<f64> = medians.iter().map(|v| v.ln()).collect();
+        let ln_pred: Vec<f64> = wcs.iter().map(|w| a.ln() + b * w).collect();
+        worst_plant_r2 = worst_plant_r2.min(r_squared(&ln_obs, &ln_pred));
+        all_obs.extend(&ln_obs);
+        all_pred.extend(ln_pred);
+        for (&wc, &a) in wcs.iter().zip(&medians) {
+            data.push(Observation { tau1, tau2, wc, a });
+        }
         t1s.push(tau1);
         t2s.push(tau2);
         a_coef.push(a);
@@ -476,18 +638,30 @@ pub fn fit(records: &[CsvRecord]) -> Result<EstimationModel> {
                 .sum()
         })
         .collect();
+    let mut staged = [0.0; 13];
+    staged[..4].copy_from_slice(&[m, p, n, q]);
+    staged[4..].copy_from_slice(&b_coefficients);
+    let ln_data: Vec<f64> = data.iter().map(|o| o.a.ln()).collect();
+    let r2_of = |theta: &[f64; 13]| {
+        let pred: Vec<f64> = data.iter().map(|o| ln_model(theta, o)).collect();
+        r_squared(&ln_data, &pred)
+    };
+    let r2_staged = r2_of(&staged);
+    let joint = refine_robustly(staged, &data);
     let span = |f: &dyn Fn(&CsvRecord) -> f64| {
         used.iter()
             .fold([f64::INFINITY, f64::NEG_INFINITY], |r, x| {
                 [r[0].min(f(x)), r[1].max(f(x))]
             })
     };
+    let mut b_final = [0.0; 9];
+    b_final.copy_from_slice(&joint[4..]);
     let mut model = EstimationModel {
-        m,
-        p,
-        n,
-        q,
-        b_coefficients,
+        m: joint[0],
+        p: joint[1],
+        n: joint[2],
+        q: joint[3],
+        b_coefficients: b_final,
         ranges: FittedRanges {
             tau1: span(&|r| r.tau1),
             tau2: span(&|r| r.tau2),
@@ -499,32 +673,54 @@ pub fn fit(records: &[CsvRecord]) -> Result<EstimationModel> {
             r2_stage1_worst_plant: worst_plant_r2,
             r2_stage2: r_squared(&a_coef, &a_pred),
             r2_stage3: r_squared(&b_coef, &b_pred),
-            r2_final_mean: f64::NAN,
-            worst_rel_error_mean: f64::NAN,
+            r2_staged,
+            r2_final: r2_of(&joint),
+            worst_rel_error_median: f64::NAN,
+            median_rel_error_median: f64::NAN,
+            p95_rel_error_median: f64::NAN,
             worst_rel_error_points: f64::NAN,
+            median_rel_error_points_floor: f64::NAN,
+            p95_rel_error_points_floor: f64::NAN,
+            median_rel_error_points: f64::NAN,
+            p95_rel_error_points: f64::NAN,
             points_used: used.len(),
             points_skipped: skipped,
+            points_at_bound,
+            cells_at_bound,
         },
     };
     let predict = |t1: f64, t2: f64, w: f64| {
         model.coefficient_a(t1, t2) * (model.coefficient_b(t1, t2) * w).exp()
     };
-    let (mut obs, mut pred, mut worst_mean) = (vec![], vec![], 0.0_f64);
-    for (&(k1, k2), by_wc) in &per_plant {
-        for v in by_wc.values() {
-            let mean = v.1 / v.2 as f64;
-            let est = predict(k1 as f64 / 1e6, k2 as f64 / 1e6, v.0);
-            worst_mean = worst_mean.max(((est - mean) / mean).abs());
-            obs.push(mean);
-            pred.push(est);
+    let mut median_errors: Vec<f64> = data
+        .iter()
+        .map(|o| (predict(o.tau1, o.tau2, o.wc) / o.a - 1.0).abs())
+        .collect();
+    median_errors.sort_by(f64::total_cmp);
+    // Cells left out (at the bound) are absent here, so their points are not counted.
+    let cells: std::collections::HashMap<(i64, i64, i64), f64> = data
+        .iter()
+        .map(|o| ((key(o.tau1), key(o.tau2), key(o.wc)), o.a))
+        .collect();
+    let cell_median = |r: &CsvRecord| cells.get(&(key(r.tau1), key(r.tau2), key(r.wc))).copied();
+    let mut point_errors = Vec::new();
+    let mut floor_errors = Vec::new();
+    for r in &used {
+        if let Some(median) = cell_median(r) {
+            point_errors.push((predict(r.tau1, r.tau2, r.wc) / r.a_branch - 1.0).abs());
+            floor_errors.push((median / r.a_branch - 1.0).abs());
         }
     }
-    let worst_points = used
-        .iter()
-        .map(|r| ((predict(r.tau1, r.tau2, r.wc) - r.a_opt) / r.a_opt).abs())
-        .fold(0.0, f64::max);
-    model.stats.r2_final_mean = r_squared(&obs, &pred);
-    model.stats.worst_rel_error_mean = worst_mean;
-    model.stats.worst_rel_error_points = worst_points;
+    point_errors.sort_by(f64::total_cmp);
+    floor_errors.sort_by(f64::total_cmp);
+    let st = &mut model.stats;
+    st.worst_rel_error_median = *median_errors.last().expect("non-empty");
+    st.median_rel_error_median = percentile(&median_errors, 0.5);
+    st.p95_rel_error_median = percentile(&median_errors, 0.95);
+    st.worst_rel_error_points = *point_errors.last().expect("non-empty");
+    st.median_rel_error_points = percentile(&point_errors, 0.5);
+    st.p95_rel_error_points = percentile(&point_errors, 0.95);
+    st.median_rel_error_points_floor = percentile(&floor_errors, 0.5);
+    st.p95_rel_error_points_floor = percentile(&floor_errors, 0.95);
     Ok(model)
 }

@@ -4,12 +4,31 @@
 //! after the first refinement, so each level costs 2 evaluations and halves the bracket), until
 //! the spacing is ≤ the resolution. No smoothness or unimodality is assumed beyond what the
 //! paper's own procedure assumes: only comparisons of ITAE values are used.
+//!
+//! Two optima are reported per design point:
+//!
+//! * the **global** optimum over [a_min, a_max] (the paper's definition, `a_opt`);
+//! * the **branch** optimum: the best a among the tunings with λ ≤ [`BRANCH_MAX_LAMBDA`] = 1.
+//!   Why: the ITAE of the exact loop has a kink at λ = 1 (near s = 0, E(s) ≈ τ2 s^λ/(K Kp Ki),
+//!   whose inverse has a slow tail ∝ t^{−λ−1}/Γ(−λ) that vanishes, and changes sign, exactly at
+//!   λ = 1), so over most of the grid the optimum sits at λ ≈ 1 and a falls smoothly with ωc.
+//!   For light damping and high ωc a second basin with λ ≈ 1.1–1.4 and a larger a becomes
+//!   global, and a_opt jumps. The branch optimum follows the low-ωc basin through that jump (when
+//!   that basin flattens into a shoulder it stays at the last a with λ ≤ 1), which is the smooth,
+//!   decreasing a(ωc) of the paper's Figs. 4–6 that eqs. 21–23 can describe.
+//!
+//! Both share the coarse grid; the branch refinement costs extra evaluations only where the
+//! global optimum has λ > 1.
 
 use fopid::{FopidParams, Plant};
 use serde::{Deserialize, Serialize};
 
-use crate::response::{closed_loop_unstable_poles, ItaeEngine};
-use crate::tune::{tune_simplified, TuneFailure};
+use fopid::tuning::{tune_fopid, Spec};
+
+use crate::response::{closed_loop_unstable, ItaeEngine};
+
+/// Largest λ of the branch optimum (see the module docs).
+pub const BRANCH_MAX_LAMBDA: f64 = 1.0;
 
 /// Settings of the search for the optimal a.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -102,8 +121,27 @@ pub struct Optimum {
     pub itae: f64,
     /// Controller at a_opt (NaN fields unless Ok).
     pub params: FopidParams,
-    /// Number of ITAE evaluations spent.
+    /// Number of ITAE evaluations spent (both searches).
     pub evaluations: usize,
+    /// The best a among tunings with λ ≤ [`BRANCH_MAX_LAMBDA`] (NaN fields when there is none).
+    pub branch: BranchOptimum,
+}
+
+/// The branch optimum of a design point (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BranchOptimum {
+    pub a: f64,
+    pub itae: f64,
+    pub lambda: f64,
+}
+
+impl BranchOptimum {
+    /// No tuning with λ ≤ 1 gave a stable loop.
+    pub const NONE: Self = Self {
+        a: f64::NAN,
+        itae: f64::NAN,
+        lambda: f64::NAN,
+    };
 }
 
 /// What one evaluation of the loss at a given a returned.
@@ -115,7 +153,8 @@ pub enum Loss {
 }
 
 impl Loss {
-    fn value(&self) -> f64 {
+    /// The ITAE, or ∞ for a failed tuning or an unstable loop.
+    pub fn value(&self) -> f64 {
         match self {
             Loss::Value(v, _) => *v,
             _ => f64::INFINITY,
@@ -125,10 +164,11 @@ impl Loss {
 
 /// The loss of a design point: tune with a, reject unstable loops, ITAE of the rest.
 pub fn loss(engine: &ItaeEngine, plant: &Plant, wc: f64, pm_deg: f64, a: f64) -> Loss {
-    match tune_simplified(plant, wc, pm_deg, a) {
-        Err(TuneFailure::NoRoot) => Loss::NoRoot,
-        Ok(params) => {
-            if closed_loop_unstable_poles(&params, plant) != 0 {
+    match tune_fopid(plant, Spec { wc, pm_deg }, a) {
+        Err(_) => Loss::NoRoot,
+        Ok(tuned) => {
+            let params = tuned.params;
+            if closed_loop_unstable(&params, plant) {
                 return Loss::Unstable;
             }
             let j = engine.itae(&params, plant);
@@ -141,6 +181,20 @@ pub fn loss(engine: &ItaeEngine, plant: &Plant, wc: f64, pm_deg: f64, a: f64) ->
     }
 }
 
+/// The coarse, log-spaced grid of a over [a_min, a_max] (endpoints exact).
+fn coarse_grid(config: &SearchConfig) -> Vec<f64> {
+    let n = config.coarse_points;
+    let ln_lo = config.a_min.ln();
+    let ln_step = (config.a_max.ln() - ln_lo) / (n - 1) as f64;
+    (0..n)
+        .map(|i| match i {
+            0 => config.a_min,
+            _ if i == n - 1 => config.a_max,
+            _ => (ln_lo + ln_step * i as f64).exp(),
+        })
+        .collect()
+}
+
 /// Minimises `objective` over a in [a_min, a_max] by the paper's refinement. Generic so that a
 /// brute-force check can reuse it with another loss. Returns (a, loss at a, evaluations), or
 /// the losses of the coarse grid when none was finite.
@@ -148,23 +202,28 @@ pub fn refine_minimum(
     config: &SearchConfig,
     mut objective: impl FnMut(f64) -> Loss,
 ) -> (Option<(f64, Loss)>, Vec<Loss>, usize) {
-    let n = config.coarse_points;
-    let ln_lo = config.a_min.ln();
-    let ln_step = (config.a_max.ln() - ln_lo) / (n - 1) as f64;
-    let coarse_a: Vec<f64> = (0..n)
-        .map(|i| match i {
-            0 => config.a_min,
-            _ if i == n - 1 => config.a_max,
-            _ => (ln_lo + ln_step * i as f64).exp(),
-        })
-        .collect();
+    let coarse_a = coarse_grid(config);
     let coarse: Vec<Loss> = coarse_a.iter().map(|&a| objective(a)).collect();
-    let mut evaluations = n;
+    let (best, extra) = refine_from(config, &coarse_a, &coarse, Loss::value, objective);
+    (best, coarse, coarse_a.len() + extra)
+}
+
+/// The refinement from an evaluated coarse grid, minimising `value(loss)` (∞ excludes a point).
+/// Returns the best (a, loss) and the number of new evaluations.
+fn refine_from(
+    config: &SearchConfig,
+    coarse_a: &[f64],
+    coarse: &[Loss],
+    value: impl Fn(&Loss) -> f64,
+    mut objective: impl FnMut(f64) -> Loss,
+) -> (Option<(f64, Loss)>, usize) {
+    let n = coarse_a.len();
+    let mut evaluations = 0;
     let best = (0..n)
-        .filter(|&i| coarse[i].value().is_finite())
-        .min_by(|&i, &j| coarse[i].value().total_cmp(&coarse[j].value()));
+        .filter(|&i| value(&coarse[i]).is_finite())
+        .min_by(|&i, &j| value(&coarse[i]).total_cmp(&value(&coarse[j])));
     let Some(k) = best else {
-        return (None, coarse, evaluations);
+        return (None, evaluations);
     };
     // Bracket around the best point: (a_{k−1}, a_{k+1}), clipped at the range ends.
     let mut left = (coarse_a[k.saturating_sub(1)], coarse[k.saturating_sub(1)]);
@@ -188,7 +247,7 @@ pub fn refine_minimum(
         }
         let mut kb = 0;
         for i in 1..5 {
-            if pts[i].1.value() < pts[kb].1.value() {
+            if value(&pts[i].1) < value(&pts[kb].1) {
                 kb = i;
             }
         }
@@ -196,7 +255,15 @@ pub fn refine_minimum(
         left = pts[kb.saturating_sub(1)];
         right = pts[(kb + 1).min(4)];
     }
-    (Some(best), coarse, evaluations)
+    (Some(best), evaluations)
+}
+
+/// The loss restricted to the branch λ ≤ [`BRANCH_MAX_LAMBDA`] (∞ elsewhere).
+fn branch_value(loss: &Loss) -> f64 {
+    match loss {
+        Loss::Value(v, p) if p.lambda <= BRANCH_MAX_LAMBDA => *v,
+        _ => f64::INFINITY,
+    }
 }
 
 /// The optimal a of one design point with the fast engine.
@@ -207,8 +274,19 @@ pub fn optimal_a(
     wc: f64,
     pm_deg: f64,
 ) -> Optimum {
-    let (best, coarse, evaluations) =
-        refine_minimum(config, |a| loss(engine, plant, wc, pm_deg, a));
+    let objective = |a: f64| loss(engine, plant, wc, pm_deg, a);
+    let coarse_a = coarse_grid(config);
+    let coarse: Vec<Loss> = coarse_a.iter().map(|&a| objective(a)).collect();
+    let (best, extra) = refine_from(config, &coarse_a, &coarse, Loss::value, objective);
+    let mut evaluations = coarse_a.len() + extra;
+    let branch_of = |a: f64, loss: &Loss| match loss {
+        Loss::Value(j, p) if p.lambda <= BRANCH_MAX_LAMBDA => BranchOptimum {
+            a,
+            itae: *j,
+            lambda: p.lambda,
+        },
+        _ => BranchOptimum::NONE,
+    };
     let nan_params = FopidParams {
         kp: f64::NAN,
         ki: f64::NAN,
@@ -217,13 +295,24 @@ pub fn optimal_a(
         mu: f64::NAN,
     };
     match best {
-        Some((a, Loss::Value(j, params))) => Optimum {
-            status: Status::Ok,
-            a_opt: a,
-            itae: j,
-            params,
-            evaluations,
-        },
+        Some((a, Loss::Value(j, params))) => {
+            let branch = if params.lambda <= BRANCH_MAX_LAMBDA {
+                branch_of(a, &Loss::Value(j, params))
+            } else {
+                let (found, extra) =
+                    refine_from(config, &coarse_a, &coarse, branch_value, objective);
+                evaluations += extra;
+                found.map_or(BranchOptimum::NONE, |(a, l)| branch_of(a, &l))
+            };
+            Optimum {
+                status: Status::Ok,
+                a_opt: a,
+                itae: j,
+                params,
+                evaluations,
+                branch,
+            }
+        }
         _ => {
             let status = if coarse.iter().all(|l| matches!(l, Loss::NoRoot)) {
                 Status::NoRoot
@@ -236,6 +325,7 @@ pub fn optimal_a(
                 itae: f64::NAN,
                 params: nan_params,
                 evaluations,
+                branch: BranchOptimum::NONE,
             }
         }
     }

@@ -19,8 +19,13 @@ use crate::response::ItaeEngine;
 use crate::search::{optimal_a, Optimum, SearchConfig, Status};
 use crate::{EstimationError, Result};
 
-/// The CSV header, exactly.
+/// The ten columns of the paper's sweep, exactly (the global optimum per design point).
 pub const CSV_HEADER: &str = "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status";
+
+/// The header written by [`to_csv`]: [`CSV_HEADER`] followed by the branch optimum (best a with
+/// λ ≤ 1, see [`crate::search`]), which is what the model is fitted on. Readers accept both.
+pub const CSV_HEADER_WITH_BRANCH: &str =
+    "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch";
 
 /// The four axes of the design grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -219,7 +224,7 @@ impl SweepRow {
         let mut s = String::new();
         let _ = write!(
             s,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.tau1,
             self.tau2,
             self.wc,
@@ -229,7 +234,10 @@ impl SweepRow {
             num(o.params.kp),
             num(o.params.ki),
             num(o.params.lambda),
-            o.status.as_str()
+            o.status.as_str(),
+            num(o.branch.a),
+            num(o.branch.itae),
+            num(o.branch.lambda)
         );
         s
     }
@@ -317,8 +325,8 @@ pub fn run_with_engine(config: &SweepConfig, engine: &ItaeEngine) -> Result<Swee
 
 /// The CSV text of rows (header + one line per row).
 pub fn to_csv(rows: &[SweepRow]) -> String {
-    let mut out = String::with_capacity(rows.len() * 96 + 64);
-    out.push_str(CSV_HEADER);
+    let mut out = String::with_capacity(rows.len() * 150 + 96);
+    out.push_str(CSV_HEADER_WITH_BRANCH);
     out.push('\n');
     for row in rows {
         out.push_str(&row.to_csv());
@@ -367,6 +375,13 @@ pub struct CsvRecord {
     pub ki: f64,
     pub lambda: f64,
     pub status: Status,
+    /// Branch optimum (λ ≤ 1): a, ITAE, λ; NaN when absent (no such tuning, or a CSV written
+    /// before the branch columns existed, see [`CsvRecord::has_branch`]).
+    pub a_branch: f64,
+    pub itae_branch: f64,
+    pub lambda_branch: f64,
+    /// Whether the file had the branch columns.
+    pub has_branch: bool,
     /// The line as read.
     pub line: String,
 }
@@ -384,11 +399,16 @@ pub fn parse_csv(origin: &str, text: &str) -> Result<Vec<CsvRecord>> {
         reason,
     };
     let mut lines = text.lines();
-    match lines.next() {
-        Some(h) if h.trim_end() == CSV_HEADER => {}
-        Some(h) => return Err(bad(format!("header is {h:?}, expected {CSV_HEADER:?}"))),
+    let columns = match lines.next() {
+        Some(h) if h.trim_end() == CSV_HEADER => 10,
+        Some(h) if h.trim_end() == CSV_HEADER_WITH_BRANCH => 13,
+        Some(h) => {
+            return Err(bad(format!(
+                "header is {h:?}, expected {CSV_HEADER_WITH_BRANCH:?} (or its first 10 columns)"
+            )))
+        }
         None => return Err(bad("empty file (no header)".into())),
-    }
+    };
     let mut out = Vec::new();
     for (n, line) in lines.enumerate() {
         let line_no = n + 2;
@@ -396,9 +416,9 @@ pub fn parse_csv(origin: &str, text: &str) -> Result<Vec<CsvRecord>> {
             continue;
         }
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 10 {
+        if f.len() != columns {
             return Err(bad(format!(
-                "line {line_no}: {} fields, expected 10",
+                "line {line_no}: {} fields, expected {columns}",
                 f.len()
             )));
         }
@@ -406,10 +426,17 @@ pub fn parse_csv(origin: &str, text: &str) -> Result<Vec<CsvRecord>> {
             f[i].trim().parse::<f64>().map_err(|_| {
                 bad(format!(
                     "line {line_no}: column {} is {:?}, not a number",
-                    CSV_HEADER.split(',').nth(i).unwrap_or("?"),
+                    CSV_HEADER_WITH_BRANCH.split(',').nth(i).unwrap_or("?"),
                     f[i]
                 ))
             })
+        };
+        let optional = |i: usize| -> Result<f64> {
+            if columns > i {
+                parse(i)
+            } else {
+                Ok(f64::NAN)
+            }
         };
         let status = Status::parse(f[9].trim()).ok_or_else(|| {
             bad(format!(
@@ -428,6 +455,10 @@ pub fn parse_csv(origin: &str, text: &str) -> Result<Vec<CsvRecord>> {
             ki: parse(7)?,
             lambda: parse(8)?,
             status,
+            a_branch: optional(10)?,
+            itae_branch: optional(11)?,
+            lambda_branch: optional(12)?,
+            has_branch: columns == 13,
             line: line.trim_end().to_string(),
         });
     }
@@ -445,10 +476,19 @@ pub fn merge(grid: &Grid, shards: &[&Path]) -> Result<String> {
     }
     let total = grid.len();
     let mut slots: Vec<Option<(String, usize)>> = vec![None; total];
+    let mut branch_columns: Option<bool> = None;
     let key = |axis: &[f64], v: f64| axis.iter().position(|&x| (x - v).abs() <= 1e-9 * x.abs());
     for (shard_no, path) in shards.iter().enumerate() {
         let origin = path.display().to_string();
         for rec in read_csv(path)? {
+            if *branch_columns.get_or_insert(rec.has_branch) != rec.has_branch {
+                return Err(EstimationError::BadCsv {
+                    path: origin,
+                    reason: "some shards have the branch columns and some do not (written by \
+                             different versions); re-run the old shards"
+                        .into(),
+                });
+            }
             let found = (
                 key(&grid.tau1, rec.tau1),
                 key(&grid.tau2, rec.tau2),
@@ -495,8 +535,12 @@ pub fn merge(grid: &Grid, shards: &[&Path]) -> Result<String> {
             ),
         });
     }
-    let mut out = String::with_capacity(total * 96 + 64);
-    out.push_str(CSV_HEADER);
+    let mut out = String::with_capacity(total * 150 + 96);
+    out.push_str(if branch_columns == Some(false) {
+        CSV_HEADER
+    } else {
+        CSV_HEADER_WITH_BRANCH
+    });
     out.push('\n');
     for (line, _) in slots.into_iter().flatten() {
         out.push_str(&line);

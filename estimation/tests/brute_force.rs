@@ -8,7 +8,7 @@
 mod common;
 
 use estimation::response::ItaeEngine;
-use estimation::search::{optimal_a, SearchConfig, Status};
+use estimation::search::{optimal_a, SearchConfig, Status, BRANCH_MAX_LAMBDA};
 use fopid::Plant;
 
 fn compare(points: &[(f64, f64, f64, f64)], coarse: usize, fine: usize) -> f64 {
@@ -44,6 +44,37 @@ fn ci_sized_points_agree() {
         (140.0, 8400.0, 52.0, 44.0),
     ];
     let worst = compare(&points, 81, 21);
+    assert!(worst < 0.01, "worst relative difference {worst}");
+}
+
+#[test]
+fn branch_optima_agree_where_the_global_optimum_jumps() {
+    // τ1 = 100, τ2 = 6800 (the paper's G_{2,5}) at high ωc: the global optimum has moved to the
+    // second basin (λ ≈ 1.2), the branch optimum must be the brute-force optimum over λ ≤ 1.
+    let engine = ItaeEngine::paper_default();
+    let config = SearchConfig::default();
+    let plant = Plant {
+        k: 47979.257,
+        tau1: 100.0,
+        tau2: 6800.0,
+    };
+    let mut worst = 0.0_f64;
+    for (wc, pm) in [(62.0, 50.0), (70.0, 30.0), (66.0, 60.0)] {
+        let fast = optimal_a(&engine, &config, &plant, wc, pm);
+        assert_eq!(fast.status, Status::Ok);
+        assert!(
+            fast.params.lambda > 1.1,
+            "global optimum in the second basin"
+        );
+        assert!(fast.branch.lambda <= BRANCH_MAX_LAMBDA);
+        let truth = common::brute_force_a_below(&plant, wc, pm, 81, 21, BRANCH_MAX_LAMBDA);
+        let rel = (fast.branch.a - truth).abs() / truth;
+        eprintln!(
+            "wc={wc} pm={pm}: global a={:.4} (λ {:.3}), branch a={:.4} (λ {:.4}), brute force {truth:.4}, diff {:.3} %",
+            fast.a_opt, fast.params.lambda, fast.branch.a, fast.branch.lambda, 100.0 * rel
+        );
+        worst = worst.max(rel);
+    }
     assert!(worst < 0.01, "worst relative difference {worst}");
 }
 

@@ -4,8 +4,8 @@
 
 mod common;
 
-use estimation::response::{closed_loop_unstable_poles, ItaeEngine};
-use estimation::tune::tune_simplified;
+use estimation::response::{closed_loop_unstable, ItaeEngine};
+use fopid::tuning::{tune_fopid, Spec};
 use fopid::{FopidParams, Plant};
 
 fn check(params: &FopidParams, plant: &Plant, label: &str) -> (f64, f64) {
@@ -42,11 +42,7 @@ fn paper_controllers_match_the_exact_reference() {
         ("C3", c(8.896, 29.815, 1.299, 0.0685, 0.403)),
         ("C5", c(7.532, 49.843, 1.27, 0.0604, 0.556)),
     ] {
-        assert_eq!(
-            closed_loop_unstable_poles(&p, &plant),
-            0,
-            "{label} is stable"
-        );
+        assert!(!closed_loop_unstable(&p, &plant), "{label} is stable");
         let (max_err, rel) = check(&p, &plant, label);
         assert!(max_err < 2e-5, "{label}: e(t) off by {max_err:e}");
         assert!(rel < 1e-3, "{label}: ITAE off by {rel:e}");
@@ -68,15 +64,11 @@ fn grid_corner_loops_match_the_exact_reference() {
             tau1,
             tau2,
         };
-        let p = tune_simplified(&plant, wc, pm, a).expect("tunable");
-        let unstable = closed_loop_unstable_poles(&p, &plant) != 0;
-        let core_unstable = fopid::reference::step_response(&p, &plant, &[0.1]).is_err();
-        assert_eq!(
-            unstable, core_unstable,
-            "stability verdicts differ at {tau1},{tau2},{wc},{pm},a={a}"
-        );
-        if unstable {
-            eprintln!("{tau1},{tau2},{wc},{pm},a={a}: unstable (both agree)");
+        let p = tune_fopid(&plant, Spec { wc, pm_deg: pm }, a)
+            .expect("tunable")
+            .params;
+        if closed_loop_unstable(&p, &plant) {
+            eprintln!("{tau1},{tau2},{wc},{pm},a={a}: unstable");
             continue;
         }
         compared += 1;
@@ -87,27 +79,4 @@ fn grid_corner_loops_match_the_exact_reference() {
         assert!(rel < 2e-3, "ITAE off by {rel:e}");
     }
     assert!(compared >= 4, "only {compared} stable loops compared");
-}
-
-#[test]
-fn unstable_loops_are_detected() {
-    // Kp far above the tuned value makes the C1 loop unstable; the core's independent Nyquist
-    // count must agree with ours.
-    let plant = Plant::PMSM;
-    for kp in [8.032, 40.0, 120.0, 400.0] {
-        let p = FopidParams {
-            kp,
-            ki: 13.207,
-            kd: 0.0076,
-            lambda: 0.983,
-            mu: 0.983,
-        };
-        let ours = closed_loop_unstable_poles(&p, &plant);
-        let theirs = fopid::reference::step_response(&p, &plant, &[0.1]).is_err();
-        assert_eq!(
-            ours != 0,
-            theirs,
-            "Kp = {kp}: ours {ours}, core unstable = {theirs}"
-        );
-    }
 }

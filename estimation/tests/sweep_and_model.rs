@@ -1,5 +1,5 @@
 //! The sweep (CI-sized, against the brute force), its CSV invariants, shard merging, input
-//! errors, the fast tuner against the core's and the paper's numbers, and the model fit
+//! errors, and the model fit
 //! against synthetic data with known coefficients.
 
 mod common;
@@ -7,8 +7,6 @@ mod common;
 use estimation::model::{fit, EstimationModel};
 use estimation::search::SearchConfig;
 use estimation::sweep::{self, parse_csv, parse_list, Grid, Shard, SweepConfig};
-use estimation::tune::tune_simplified;
-use fopid::tuning::{tune_fopid, Spec};
 use fopid::Plant;
 
 fn small_config(shard: Shard, threads: usize) -> SweepConfig {
@@ -74,8 +72,17 @@ fn csv_bytes_do_not_depend_on_threads_or_shards() {
     assert!(err.to_string().contains("overlapping"), "{err}");
     assert_eq!(
         one.lines().next().unwrap(),
-        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status"
+        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch"
     );
+    // Every branch optimum has λ ≤ 1 and an ITAE no better than the global one.
+    for line in one.lines().skip(1) {
+        let f: Vec<f64> = line
+            .split(',')
+            .map(|v| v.parse().unwrap_or(f64::NAN))
+            .collect();
+        assert!(f[12] <= 1.0, "{line}");
+        assert!(f[11] >= f[5] * (1.0 - 1e-12), "{line}");
+    }
 }
 
 #[test]
@@ -130,49 +137,18 @@ fn bad_inputs_give_clear_errors() {
         .unwrap_err()
         .to_string()
         .contains("header"));
+    // A CSV with only the paper's ten columns (older sweeps) is read, but cannot be fitted.
+    let legacy =
+        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n90,6000,34,30,8.9,0.006,3.6,23.4,1,ok\n";
+    let records = parse_csv("old.csv", legacy).unwrap();
+    assert!(!records[0].has_branch && records[0].a_branch.is_nan());
+    assert!(fit(&records).unwrap_err().to_string().contains("a_branch"));
     let short = "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n1,2,3\n";
     assert!(parse_csv("x.csv", short)
         .unwrap_err()
         .to_string()
         .contains("line 2"));
     assert_eq!(Grid::paper().len(), 79_040);
-}
-
-#[test]
-fn fast_tuner_matches_the_paper_and_the_core() {
-    // Paper's eqs. 30 and 34 (C1, C6), printed to 3-4 digits.
-    let p = Plant::PMSM;
-    let c1 = tune_simplified(&p, 40.0, 55.0, 9.968).unwrap();
-    assert!((c1.kp - 8.032).abs() < 5e-3 && (c1.ki - 13.207).abs() < 1e-2);
-    assert!((c1.lambda - 0.983).abs() < 5e-4 && (c1.kd - 0.0076).abs() < 5e-5);
-    let c6 = tune_simplified(&p, 41.5, 55.7, 9.128).unwrap();
-    assert!((c6.kp - 8.362).abs() < 5e-3 && (c6.ki - 13.628).abs() < 1e-2);
-    assert!((c6.lambda - 0.986).abs() < 5e-4 && (c6.kd - 0.008).abs() < 5e-4);
-    // Same root as the core's independent solver over a spread of grid points and a values.
-    for (tau1, tau2, wc, pm) in [
-        (90.0, 6000.0, 34.0, 30.0),
-        (180.0, 11000.0, 70.0, 60.0),
-        (130.0, 8000.0, 50.0, 46.0),
-    ] {
-        let plant = Plant {
-            k: 47979.257,
-            tau1,
-            tau2,
-        };
-        for a in [0.01, 0.3, 2.0, 8.0, 40.0, 300.0] {
-            let ours = tune_simplified(&plant, wc, pm, a);
-            let core = tune_fopid(&plant, Spec { wc, pm_deg: pm }, a);
-            match (ours, core) {
-                (Ok(o), Ok(c)) => {
-                    let c = c.params;
-                    assert!((o.lambda - c.lambda).abs() < 1e-6, "λ {o:?} vs {c:?}");
-                    assert!((o.ki / c.ki - 1.0).abs() < 1e-6 && (o.kp / c.kp - 1.0).abs() < 1e-6);
-                }
-                (Err(_), Err(_)) => {}
-                (o, c) => panic!("{tau1},{tau2},{wc},{pm},a={a}: ours {o:?}, core {c:?}"),
-            }
-        }
-    }
 }
 
 #[test]
@@ -184,17 +160,21 @@ fn fit_recovers_known_coefficients() {
         let b = -0.05 + 2e-6 * t2 + 1e-4 * t1 - 1e-10 * t2 * t2 + 2e-9 * t2 * t1 - 3e-7 * t1 * t1;
         a * (b * w).exp()
     };
-    let mut text = String::from("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n");
+    let mut text = String::from(
+        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch\n",
+    );
     for t1 in [90.0, 110.0, 130.0, 150.0, 180.0] {
         for t2 in [6000.0, 7000.0, 8000.0, 9000.0, 11000.0] {
             for w in [34.0, 50.0, 70.0] {
                 for pm in [30.0, 60.0] {
-                    text += &format!("{t1},{t2},{w},{pm},{},1,1,1,1,ok\n", truth(t1, t2, w));
+                    // a_opt is off the model (a second basin): the fit must use a_branch.
+                    let a = truth(t1, t2, w);
+                    text += &format!("{t1},{t2},{w},{pm},{},1,1,1,1.3,ok,{a},1,1\n", 2.0 * a);
                 }
             }
         }
     }
-    text += "90,6000,34,44,nan,nan,nan,nan,nan,no_root\n";
+    text += "90,6000,34,44,nan,nan,nan,nan,nan,no_root,nan,nan,nan\n";
     let model = fit(&parse_csv("synthetic", &text).unwrap()).unwrap();
     assert_eq!(model.stats.points_skipped, 1);
     assert!(
@@ -214,6 +194,31 @@ fn fit_recovers_known_coefficients() {
     model.save(&path).unwrap();
     assert_eq!(EstimationModel::load(&path).unwrap(), model);
     assert!(EstimationModel::load(dir.path().join("none.json")).is_err());
+}
+
+/// Largest relative error of the shipped model against the brute-force branch optimum at the
+/// paper's three PMSM specifications (README, "PMSM plant"; measured +1.9 %, +4.0 %, +2.9 %).
+const PMSM_MODEL_TOLERANCE: f64 = 0.05;
+
+#[test]
+fn shipped_model_reproduces_the_optima_at_the_pmsm_points() {
+    // Truth: the brute force over λ ≤ 1 with the core's tuning and exact de Hoog reference.
+    let model = EstimationModel::shipped();
+    let plant = Plant::PMSM;
+    for (wc, pm) in [(40.0, 55.0), (51.6, 50.0), (41.5, 55.7)] {
+        let truth = common::brute_force_a_below(&plant, wc, pm, 81, 21, 1.0);
+        let (a, warnings) = model.predict(plant.tau1, plant.tau2, wc).unwrap();
+        assert!(warnings.is_empty(), "{warnings:?}");
+        let rel = a / truth - 1.0;
+        eprintln!(
+            "wc {wc}, pm {pm}: model a = {a:.4}, brute force {truth:.4}, {:+.2} %",
+            100.0 * rel
+        );
+        assert!(
+            rel.abs() < PMSM_MODEL_TOLERANCE,
+            "wc {wc}: model {a}, optimum {truth}"
+        );
+    }
 }
 
 #[test]

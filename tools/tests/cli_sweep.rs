@@ -34,7 +34,10 @@ fn sweep_is_identical_across_threads_and_shards() {
     let full = std::fs::read(&a).unwrap();
     assert_eq!(full, std::fs::read(&b).unwrap());
     let text = String::from_utf8(full.clone()).unwrap();
-    assert!(text.starts_with("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n"));
+    // The paper's ten columns first, then the branch optimum (λ ≤ 1).
+    assert!(text.starts_with(
+        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch\n"
+    ));
     assert_eq!(text.lines().count(), 9);
     let shards: Vec<_> = (1..=3).map(|i| dir.join(format!("s{i}.csv"))).collect();
     for (i, s) in shards.iter().enumerate() {
@@ -98,14 +101,18 @@ fn bad_arguments_are_reported() {
 fn fit_reports_each_stage() {
     let dir = tempfile_dir();
     // Synthetic sweep from a known model (a = A e^{B ωc}, A and B of the eqs. 22–23 forms).
-    let mut text = String::from("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n");
+    let mut text = String::from(
+        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch\n",
+    );
     for t1 in [90.0, 120.0, 150.0, 180.0] {
         for t2 in [6000.0, 7500.0, 9000.0, 11000.0] {
             for w in [34.0, 52.0, 70.0] {
                 let x: f64 = t2 / t1;
                 let a = 30.0 * (-0.03 * x).exp() + 4.0 * (0.002 * x).exp();
                 let b = -0.04 + 1e-6 * t2 - 2e-5 * t1;
-                text += &format!("{t1},{t2},{w},40,{},1,1,1,1,ok\n", a * (b * w).exp());
+                let a = a * (b * w).exp();
+                // The fit uses the branch columns; a_opt differs to prove it.
+                text += &format!("{t1},{t2},{w},40,{},1,1,1,1.2,ok,{a},1,1\n", 3.0 * a);
             }
         }
     }

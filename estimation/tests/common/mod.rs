@@ -11,9 +11,17 @@ use fopid::Plant;
 
 /// ITAE over [0, 2] s of the exact unit-step response, 4001 time points.
 pub fn reference_itae(plant: &Plant, wc: f64, pm: f64, a: f64) -> f64 {
+    reference_itae_below(plant, wc, pm, a, f64::INFINITY)
+}
+
+/// [`reference_itae`], but ∞ when the tuned λ exceeds `max_lambda` (the branch restriction).
+pub fn reference_itae_below(plant: &Plant, wc: f64, pm: f64, a: f64, max_lambda: f64) -> f64 {
     let Ok(tuned) = tune_fopid(plant, Spec { wc, pm_deg: pm }, a) else {
         return f64::INFINITY;
     };
+    if tuned.params.lambda > max_lambda {
+        return f64::INFINITY;
+    }
     let times: Vec<f64> = (0..=4000).map(|i| i as f64 * 0.0005).collect();
     let Ok(y) = fopid::reference::step_response(&tuned.params, plant, &times) else {
         return f64::INFINITY;
@@ -25,7 +33,19 @@ pub fn reference_itae(plant: &Plant, wc: f64, pm: f64, a: f64) -> f64 {
 /// Brute force: `coarse` log-spaced a over [0.001, 500], then two dense linear grids of `fine`
 /// points over the two neighbouring cells of the best (resolution ≈ 4e-4·a for 161/41).
 pub fn brute_force_a(plant: &Plant, wc: f64, pm: f64, coarse: usize, fine: usize) -> f64 {
-    let f = |a: f64| reference_itae(plant, wc, pm, a);
+    brute_force_a_below(plant, wc, pm, coarse, fine, f64::INFINITY)
+}
+
+/// [`brute_force_a`] over the a whose tuned λ ≤ `max_lambda`.
+pub fn brute_force_a_below(
+    plant: &Plant,
+    wc: f64,
+    pm: f64,
+    coarse: usize,
+    fine: usize,
+    max_lambda: f64,
+) -> f64 {
+    let f = |a: f64| reference_itae_below(plant, wc, pm, a, max_lambda);
     let grid: Vec<f64> = (0..coarse)
         .map(|i| 0.001 * (500.0f64 / 0.001).powf(i as f64 / (coarse - 1) as f64))
         .collect();

@@ -6,11 +6,12 @@ use clap::Args;
 use estimation::model;
 use estimation::sweep;
 
-/// Fit a = A(τ1,τ2)·e^{B(τ1,τ2)·ωc} (eq. 21, on the mean optimal a over φm per ωc),
-/// A = M e^{P τ2/τ1} + N e^{Q τ2/τ1} (eq. 22) and B = cubic polynomial in (τ2, τ1) with terms
-/// p00 p10 p01 p20 p11 p02 p30 p21 p12 (eq. 23; p10 multiplies τ2). Prints R² of each stage and
-/// the worst relative error of the final model against the sweep; writes the coefficients and
-/// the fitted ranges as JSON.
+/// Fit a = A(τ1,τ2)·e^{B(τ1,τ2)·ωc} (eq. 21), A = M e^{P τ2/τ1} + N e^{Q τ2/τ1} (eq. 22) and
+/// B = cubic polynomial in (τ2, τ1) with terms p00 p10 p01 p20 p11 p02 p30 p21 p12 (eq. 23;
+/// p10 multiplies τ2) to the sweep's branch optima (best a with λ ≤ 1; median over φm per
+/// plant and ωc; errors in ln a), stages 1–3 as in the paper, then all 13 coefficients jointly.
+/// Prints R² of each stage and the relative errors of the final model against the sweep;
+/// writes the coefficients, ranges and statistics as JSON.
 #[derive(Args)]
 pub struct FitArgs {
     /// Sweep CSV written by `fopid sweep`
@@ -26,26 +27,37 @@ pub fn run(args: FitArgs) -> anyhow::Result<()> {
     fitted.save(&args.out)?;
     let s = &fitted.stats;
     println!(
-        "fitted on {} design points ({} skipped: no optimum)",
-        s.points_used, s.points_skipped
+        "fitted on {} design points ({} skipped: no optimum; {} with a at the search bound, \
+         {} (plant, wc) cells left out because at least half of their pm are at the bound)",
+        s.points_used, s.points_skipped, s.points_at_bound, s.cells_at_bound
     );
     println!(
-        "eq. 21  a = A e^(B wc):          R² pooled {:.5}, worst plant {:.5}",
+        "eq. 21  ln a = ln A + B wc:      R² pooled {:.5}, worst plant {:.5}",
         s.r2_stage1_pooled, s.r2_stage1_worst_plant
     );
-    println!(
-        "eq. 22  A = M e^(P x) + N e^(Q x): R² {:.5}  (M={:.6e}, P={:.6e}, N={:.6e}, Q={:.6e})",
-        s.r2_stage2, fitted.m, fitted.p, fitted.n, fitted.q
-    );
+    println!("eq. 22  A = M e^(P x) + N e^(Q x): R² {:.5}", s.r2_stage2);
     println!("eq. 23  B cubic in (tau2, tau1):  R² {:.5}", s.r2_stage3);
+    println!("stages 1-3 chained, ln a:         R² {:.5}", s.r2_staged);
     println!(
-        "final model vs mean a over pm: R² {:.5}, worst relative error {:.2} %",
-        s.r2_final_mean,
-        100.0 * s.worst_rel_error_mean
+        "joint refinement, ln a:           R² {:.5}  (M={:.6e}, P={:.6e}, N={:.6e}, Q={:.6e})",
+        s.r2_final, fitted.m, fitted.p, fitted.n, fitted.q
     );
     println!(
-        "final model vs every a_opt:    worst relative error {:.2} %",
-        100.0 * s.worst_rel_error_points
+        "final model vs median a over pm:  worst relative error {:.2} %, median {:.2} %, 95th percentile {:.2} %",
+        100.0 * s.worst_rel_error_median,
+        100.0 * s.median_rel_error_median,
+        100.0 * s.p95_rel_error_median
+    );
+    println!(
+        "final model vs every branch a:    worst relative error {:.2} %, median {:.2} %, 95th percentile {:.2} %",
+        100.0 * s.worst_rel_error_points,
+        100.0 * s.median_rel_error_points,
+        100.0 * s.p95_rel_error_points
+    );
+    println!(
+        "floor of any model without pm:    median {:.2} %, 95th percentile {:.2} % (median over pm vs each a)",
+        100.0 * s.median_rel_error_points_floor,
+        100.0 * s.p95_rel_error_points_floor
     );
     println!("model -> {}", args.out.display());
     Ok(())

@@ -47,17 +47,19 @@ impl GridArgs {
 /// For each design point (τ1, τ2, ωc, φm) the a in [0.001, 500] minimising the ITAE of the
 /// unit-step response of the tuned loop, to a resolution of 0.001.
 ///
-/// Method: the simplified FOPID is tuned from (ωc, φm, a) by eqs. 2-4 (root with the smallest λ);
-/// loops with right-half-plane closed-loop poles (Nyquist count) are rejected. ITAE = ∫₀² t|e(t)|dt
+/// Method: the simplified FOPID is tuned from (ωc, φm, a) by eqs. 2-4 (the core's tuning, root
+/// with λ closest to 1); loops with right-half-plane closed-loop poles (the core's
+/// argument-principle count) are rejected. ITAE = ∫₀² t|e(t)|dt
 /// (horizon 2 s) where e(t) is computed from the exact transfer function (no approximation of
 /// s^λ) by a fixed-Talbot inverse Laplace transform with 48 nodes at 400 uniform times,
 /// integrated by the trapezoidal rule split at zero crossings with an end correction. The
 /// optimum is found by the paper's refinement: 41 log-spaced a over [0.001, 500], then
 /// repeated 5-point grids over the bracket around the best until the spacing is ≤ 0.001.
 ///
-/// Output: CSV with columns tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status (status ok,
-/// no_root or unstable), rows in τ1, τ2, ωc, φm nested order, identical bytes for any thread
-/// count or sharding; written atomically.
+/// Output: CSV with columns tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status (the global
+/// optimum; status ok, no_root or unstable) followed by a_branch,itae_branch,lambda_branch
+/// (the best a among tunings with λ ≤ 1, which `fopid fit` uses), rows in τ1, τ2, ωc, φm
+/// nested order, identical bytes for any thread count or sharding; written atomically.
 #[derive(Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct SweepArgs {
