@@ -111,9 +111,12 @@ fn infeasible_and_invalid_input_fail_with_a_message() {
     assert!(stderr(&o).contains("infeasible"), "{}", stderr(&o));
     assert!(stderr(&o).contains("400"), "{}", stderr(&o));
 
-    let o = fopid(&["--wc", "40", "--pm", "55", "--a", "auto"]);
+    // `--a auto` with an invalid plant still fails on the plant, not inside the model.
+    let o = fopid(&[
+        "--plant", "1,0,3", "--wc", "40", "--pm", "55", "--a", "auto",
+    ]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("estimation model not available yet"));
+    assert!(stderr(&o).contains("TAU1"), "{}", stderr(&o));
 
     for (args, needle) in [
         (vec!["--wc", "-1", "--pm", "55", "--a", "9"], "wc"),
@@ -143,4 +146,67 @@ fn help_explains_units_and_defaults() {
     for needle in ["rad/s", "degrees", "47979.257", "auto", "--json"] {
         assert!(text.contains(needle), "help lacks {needle:?}:\n{text}");
     }
+}
+
+fn json_a(o: &Output) -> f64 {
+    serde_json::from_slice::<serde_json::Value>(&o.stdout).expect("one JSON object")["a"]
+        .as_f64()
+        .expect("a is a number")
+}
+
+#[test]
+fn auto_a_comes_from_the_model_and_is_close_to_the_papers() {
+    // The paper's a-FOPIDs (eqs. 30, 32, 34): a = 9.968, 5.047, 9.128 from its own model. Our
+    // optima (exact ITAE, branch λ ≤ 1) are 5.7 %, 7.1 % and 5.2 % above them (README), and our
+    // model reproduces our optima to < 5 % there (estimation's test against the brute force),
+    // so 12.5 % bounds the expected difference.
+    for (wc, pm, paper_a) in [
+        ("40", "55", 9.968),
+        ("51.6", "50", 5.047),
+        ("41.5", "55.7", 9.128),
+    ] {
+        let o = fopid(&["--wc", wc, "--pm", pm, "--a", "auto", "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let a = json_a(&o);
+        assert!(
+            (a / paper_a - 1.0).abs() < 0.125,
+            "wc {wc}, pm {pm}: a = {a}, paper {paper_a}"
+        );
+        // The a used is reported, and the PMSM lies inside the fitted ranges: no warning.
+        let err = stderr(&o);
+        assert!(err.contains("estimated by the shipped model"), "{err}");
+        assert!(err.contains(&format!("a = {a}")), "{err}");
+        assert!(!err.contains("warning"), "{err}");
+    }
+    // Text output says that a was estimated.
+    let o = fopid(&["--wc", "40", "--pm", "55", "--a", "auto"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(estimated by the model)"));
+}
+
+#[test]
+fn auto_a_warns_outside_the_fitted_ranges() {
+    // τ1 = 60 (< 90) and ωc = 80 (> 70) are extrapolations; φm = 75 is outside the φm range.
+    let o = fopid(&[
+        "--plant",
+        "47979.257,60,9995.678",
+        "--wc",
+        "80",
+        "--pm",
+        "75",
+        "--a",
+        "auto",
+        "--json",
+    ]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    for needle in [
+        "tau1 = 60 is outside",
+        "wc = 80 is outside",
+        "pm = 75 is outside",
+    ] {
+        assert!(err.contains(needle), "missing {needle:?} in {err}");
+    }
+    assert!(!err.contains("tau2 ="), "{err}");
+    assert!(json_a(&o) > 0.0);
 }

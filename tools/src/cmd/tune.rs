@@ -28,7 +28,8 @@ pub struct TuneArgs {
     /// Phase margin φm in degrees, in (0, 180).
     #[arg(long, value_name = "DEG")]
     pm: f64,
-    /// Coefficient a of Kd = 1/(a·Ki) (> 0), or `auto` to estimate it (not available yet).
+    /// Coefficient a of Kd = 1/(a·Ki) (> 0), or `auto` to estimate it from the plant's τ1, τ2
+    /// and ωc with the shipped estimation model (eqs. 21–23; warns when outside its ranges).
     #[arg(long, value_name = "A")]
     a: String,
     /// Print one JSON object (keys Kp, Ki, Kd, lambda, mu, a, wc, pm, phase_slope, other_roots).
@@ -63,13 +64,42 @@ fn parse_plant(text: &str) -> anyhow::Result<Plant> {
     Ok(plant)
 }
 
-fn parse_a(text: &str) -> anyhow::Result<f64> {
+/// What `--a` asked for.
+enum Coefficient {
+    Given(f64),
+    Auto,
+}
+
+fn parse_a(text: &str) -> anyhow::Result<Coefficient> {
     if text.trim().eq_ignore_ascii_case("auto") {
-        bail!("--a auto: estimation model not available yet; give a number for a");
+        return Ok(Coefficient::Auto);
     }
     text.trim()
         .parse()
+        .map(Coefficient::Given)
         .with_context(|| format!("--a must be a number > 0 or `auto`, got {text:?}"))
+}
+
+/// a from the shipped estimation model, with a warning on stderr for every input outside the
+/// ranges it was fitted on (τ1, τ2, ωc; and φm, which the model does not use but was fitted over).
+fn estimated_a(plant: &Plant, spec: &Spec) -> anyhow::Result<f64> {
+    let model = estimation::EstimationModel::shipped();
+    let (a, warnings) = model
+        .predict(plant.tau1, plant.tau2, spec.wc)
+        .context("--a auto: estimating a")?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    let pm = model.ranges.pm;
+    if spec.pm_deg < pm[0] || spec.pm_deg > pm[1] {
+        eprintln!(
+            "warning: pm = {} is outside the fitted range [{}, {}]: the estimate of a was not \
+             validated there",
+            spec.pm_deg, pm[0], pm[1]
+        );
+    }
+    eprintln!("a = {a} (estimated by the shipped model, eqs. 21-23)");
+    Ok(a)
 }
 
 fn root_json(p: &FopidParams) -> serde_json::Value {
@@ -78,10 +108,13 @@ fn root_json(p: &FopidParams) -> serde_json::Value {
 
 pub fn run(args: TuneArgs) -> anyhow::Result<()> {
     let plant = parse_plant(&args.plant)?;
-    let a = parse_a(&args.a)?;
     let spec = Spec {
         wc: args.wc,
         pm_deg: args.pm,
+    };
+    let (a, estimated) = match parse_a(&args.a)? {
+        Coefficient::Given(a) => (a, false),
+        Coefficient::Auto => (estimated_a(&plant, &spec)?, true),
     };
     let tuned = tune_fopid(&plant, spec, a)?;
     let p = tuned.params;
@@ -106,8 +139,14 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
             plant.k, plant.tau1, plant.tau2
         );
         println!(
-            "specs: wc = {} rad/s, pm = {} deg, a = {a}",
-            spec.wc, spec.pm_deg
+            "specs: wc = {} rad/s, pm = {} deg, a = {a}{}",
+            spec.wc,
+            spec.pm_deg,
+            if estimated {
+                " (estimated by the model)"
+            } else {
+                ""
+            }
         );
         println!("Kp          = {:.6}", p.kp);
         println!("Ki          = {:.6}", p.ki);
