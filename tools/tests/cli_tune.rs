@@ -186,14 +186,16 @@ fn auto_a_comes_from_the_model_and_is_close_to_the_papers() {
 
 #[test]
 fn auto_a_warns_outside_the_fitted_ranges() {
-    // τ1 = 60 (< 90) and ωc = 80 (> 70) are extrapolations; φm = 75 is outside the φm range.
+    // τ1 = 80 (< 90) and ωc = 72 (> 70) are extrapolations; φm = 62 is outside the φm range.
+    // (Further out, e.g. τ1 = 60, ωc = 80, φm = 75, the extrapolated a gives a loop with three
+    // gain crossovers, which `tune` rightly rejects as not meeting the specification.)
     let o = fopid(&[
         "--plant",
-        "47979.257,60,9995.678",
+        "47979.257,80,9995.678",
         "--wc",
-        "80",
+        "72",
         "--pm",
-        "75",
+        "62",
         "--a",
         "auto",
         "--json",
@@ -201,12 +203,28 @@ fn auto_a_warns_outside_the_fitted_ranges() {
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     for needle in [
-        "tau1 = 60 is outside",
-        "wc = 80 is outside",
-        "pm = 75 is outside",
+        "tau1 = 80 is outside",
+        "wc = 72 is outside",
+        "pm = 62 is outside",
     ] {
         assert!(err.contains(needle), "missing {needle:?} in {err}");
     }
     assert!(!err.contains("tau2 ="), "{err}");
     assert!(json_a(&o) > 0.0);
+}
+
+#[test]
+fn a_root_with_a_second_gain_crossover_is_reported_as_not_meeting_the_spec() {
+    // For φm = 170° the chosen root solves eqs. 2–4 at 40 rad/s, yet its open loop crosses 0 dB
+    // again near 145 rad/s (|C G| of Kp 3.977, Ki 8.447, λ 1.4607, a 9.968 at 145.4 rad/s is 1).
+    let o = fopid(&["--wc", "40", "--pm", "170", "--a", "9.968"]);
+    assert!(!o.status.success(), "a second crossover must fail the spec");
+    let err = stderr(&o);
+    assert!(
+        err.contains("infeasible") && err.contains("also crosses 0 dB"),
+        "{err}"
+    );
+    // The paper's C1 specification has exactly one crossover and passes.
+    let o = fopid(&["--wc", "40", "--pm", "55", "--a", "9.968"]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }
