@@ -30,7 +30,7 @@ use model_description::{BaseType, Causality, Initial, ScalarVariable, Variabilit
 
 use crate::ssp::ParameterValue;
 use crate::system::{split_qualified, variable};
-use crate::{Error, LogLevel, Result, Signal, System};
+use crate::{Error, LogLevel, Result, Signal, Slave, System};
 
 /// The coupling algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -131,6 +131,11 @@ impl SimResult {
 pub trait RowSink {
     fn header(&mut self, names: &[String]) -> Result<()>;
     fn row(&mut self, time: f64, values: &[f64]) -> Result<()>;
+    /// Whether [`RowSink::row`] should be called at all; a sink that drops rows says `false`
+    /// so that the master does not assemble them.
+    fn wants_rows(&self) -> bool {
+        true
+    }
 }
 
 /// A sink that drops everything.
@@ -142,6 +147,9 @@ impl RowSink for NoSink {
     }
     fn row(&mut self, _time: f64, _values: &[f64]) -> Result<()> {
         Ok(())
+    }
+    fn wants_rows(&self) -> bool {
+        false
     }
 }
 
@@ -448,64 +456,198 @@ fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
     })
 }
 
-/// Evaluates component `c`'s external signals at `t` and writes them.
-fn set_external(system: &mut System, plan: &mut Plan, c: usize, t: f64) -> Result<()> {
-    let w = &mut plan.wiring[c];
-    if w.external_vrs.is_empty() {
-        return Ok(());
+/// A connected input's source: `factor · outputs[slot] + offset`.
+#[derive(Clone, Copy)]
+struct Source {
+    /// Index into [`Schedule::outputs`].
+    slot: usize,
+    factor: f64,
+    offset: f64,
+}
+
+/// One component's share of a communication step, resolved to flat indices once so that the
+/// step loop does no lookups and no nested indexing.
+struct Stage {
+    /// Index of the component in `System::components`.
+    component: usize,
+    /// Connected inputs: written with one `fmi2SetReal` per step.
+    input_vrs: Vec<u32>,
+    input_vals: Vec<f64>,
+    input_sources: Vec<Source>,
+    /// Inputs fed by external signals: written with one `fmi2SetReal` per step.
+    external_vrs: Vec<u32>,
+    external_vals: Vec<f64>,
+    external_signals: Vec<usize>,
+    /// Every external signal of this stage is a constant: its values are evaluated (and
+    /// checked) once, at the start time, and only written afterwards.
+    externals_constant: bool,
+    /// Value references read with one `fmi2GetReal` after each step, into
+    /// `outputs[output_start..output_start + output_vrs.len()]`.
+    output_vrs: Vec<u32>,
+    output_start: usize,
+}
+
+impl Stage {
+    /// Computes the connected inputs from the latest outputs and writes them.
+    #[inline(always)]
+    fn set_connected(&mut self, slave: &mut dyn Slave, outputs: &[f64]) -> Result<()> {
+        if self.input_vrs.is_empty() {
+            return Ok(());
+        }
+        for (value, source) in self.input_vals.iter_mut().zip(&self.input_sources) {
+            *value = source.factor * outputs[source.slot] + source.offset;
+        }
+        slave.set_real(&self.input_vrs, &self.input_vals)
     }
-    for (value, &s) in w.external_vals.iter_mut().zip(&w.external_signals) {
-        let (target, signal) = &plan.signals[s];
-        *value = signal.value_at(t);
-        if !value.is_finite() {
-            return Err(Error::Signal {
-                spec: target.clone(),
-                message: format!("value {value} at t = {t} is not finite"),
-            });
+
+    /// Evaluates the external signals at `t` (unless constant) and writes them.
+    #[inline(always)]
+    fn set_external(
+        &mut self,
+        slave: &mut dyn Slave,
+        signals: &[(String, Signal)],
+        t: f64,
+    ) -> Result<()> {
+        if self.external_vrs.is_empty() {
+            return Ok(());
+        }
+        if !self.externals_constant {
+            self.evaluate_external(signals, t)?;
+        }
+        slave.set_real(&self.external_vrs, &self.external_vals)
+    }
+
+    /// Evaluates every external signal at `t`, constant or not, and writes them.
+    fn set_external_all(
+        &mut self,
+        slave: &mut dyn Slave,
+        signals: &[(String, Signal)],
+        t: f64,
+    ) -> Result<()> {
+        if self.external_vrs.is_empty() {
+            return Ok(());
+        }
+        self.evaluate_external(signals, t)?;
+        slave.set_real(&self.external_vrs, &self.external_vals)
+    }
+
+    #[inline(never)]
+    fn evaluate_external(&mut self, signals: &[(String, Signal)], t: f64) -> Result<()> {
+        for (value, &s) in self.external_vals.iter_mut().zip(&self.external_signals) {
+            let (target, signal) = &signals[s];
+            *value = signal.value_at(t);
+            if !value.is_finite() {
+                return Err(Error::Signal {
+                    spec: target.clone(),
+                    message: format!("value {value} at t = {t} is not finite"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads this component's outputs into its range of `outputs`.
+    #[inline(always)]
+    fn fetch(&self, slave: &mut dyn Slave, outputs: &mut [f64]) -> Result<()> {
+        if self.output_vrs.is_empty() {
+            return Ok(());
+        }
+        let end = self.output_start + self.output_vrs.len();
+        slave.get_real(&self.output_vrs, &mut outputs[self.output_start..end])
+    }
+}
+
+/// The plan flattened for stepping: stages in stepping order, every fetched value in one array.
+struct Schedule {
+    stages: Vec<Stage>,
+    /// The latest value of every fetched variable (all components, each in its own range).
+    outputs: Vec<f64>,
+    signals: Vec<(String, Signal)>,
+    /// Index into `outputs` of each recorded column.
+    record: Vec<usize>,
+}
+
+impl Schedule {
+    fn new(plan: Plan, order: &[usize]) -> Schedule {
+        // Each component's fetched values go to one contiguous range, in component order.
+        let mut output_start = Vec::with_capacity(plan.wiring.len());
+        let mut total = 0;
+        for w in &plan.wiring {
+            output_start.push(total);
+            total += w.fetch_vrs.len();
+        }
+        let mut wiring: Vec<Option<Wiring>> = plan.wiring.into_iter().map(Some).collect();
+        let stages = order
+            .iter()
+            .filter_map(|&c| {
+                let w = wiring[c].take()?;
+                let externals_constant = w
+                    .external_signals
+                    .iter()
+                    .all(|&s| matches!(plan.signals[s].1, Signal::Constant(_)));
+                Some(Stage {
+                    component: c,
+                    input_sources: w
+                        .input_sources
+                        .iter()
+                        .map(|&(from, slot, factor, offset)| Source {
+                            slot: output_start[from] + slot,
+                            factor,
+                            offset,
+                        })
+                        .collect(),
+                    input_vrs: w.input_vrs,
+                    input_vals: w.input_vals,
+                    external_vrs: w.external_vrs,
+                    external_vals: w.external_vals,
+                    external_signals: w.external_signals,
+                    externals_constant,
+                    output_vrs: w.fetch_vrs,
+                    output_start: output_start[c],
+                })
+            })
+            .collect();
+        Schedule {
+            stages,
+            outputs: vec![0.0; total],
+            signals: plan.signals,
+            record: plan
+                .record
+                .iter()
+                .map(|&(c, slot)| output_start[c] + slot)
+                .collect(),
         }
     }
-    system.components[c]
-        .slave
-        .set_real(&w.external_vrs, &w.external_vals)
+
+    /// The stage indices in component (SSD) order, for the calls made per component in that
+    /// order during initialization.
+    fn component_order(&self) -> Vec<usize> {
+        let mut indices: Vec<usize> = (0..self.stages.len()).collect();
+        indices.sort_by_key(|&s| self.stages[s].component);
+        indices
+    }
 }
 
-/// Copies the latest fetched outputs into component `c`'s connected inputs and writes them.
-fn set_connected(system: &mut System, plan: &mut Plan, c: usize) -> Result<()> {
-    if plan.wiring[c].input_vrs.is_empty() {
-        return Ok(());
-    }
-    for i in 0..plan.wiring[c].input_sources.len() {
-        let (from, slot, factor, offset) = plan.wiring[c].input_sources[i];
-        plan.wiring[c].input_vals[i] = factor * plan.wiring[from].fetch_vals[slot] + offset;
-    }
-    let w = &plan.wiring[c];
-    system.components[c]
-        .slave
-        .set_real(&w.input_vrs, &w.input_vals)
-}
-
-fn fetch(system: &mut System, plan: &mut Plan, c: usize) -> Result<()> {
-    let w = &mut plan.wiring[c];
-    if w.fetch_vrs.is_empty() {
-        return Ok(());
-    }
-    system.components[c]
-        .slave
-        .get_real(&w.fetch_vrs, &mut w.fetch_vals)
-}
+/// The slaves in stepping order (`slaves[i]` steps with `stages[i]`).
+type Slaves<'a> = Vec<&'a mut (dyn Slave + 'static)>;
 
 /// Propagates outputs to inputs in stepping order until nothing changes (bounded passes).
-fn propagate(system: &mut System, plan: &mut Plan) -> Result<()> {
-    let order = system.order.clone();
-    for _ in 0..=order.len() {
+fn propagate(slaves: &mut Slaves, schedule: &mut Schedule) -> Result<()> {
+    let Schedule {
+        stages, outputs, ..
+    } = schedule;
+    let mut before = Vec::new();
+    for _ in 0..=stages.len() {
         let mut changed = false;
-        for &c in &order {
-            set_connected(system, plan, c)?;
-            let before = plan.wiring[c].fetch_vals.clone();
-            fetch(system, plan, c)?;
+        for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
+            stage.set_connected(*slave, outputs)?;
+            let range = stage.output_start..stage.output_start + stage.output_vrs.len();
+            before.clear();
+            before.extend_from_slice(&outputs[range.clone()]);
+            stage.fetch(*slave, outputs)?;
             changed |= before
                 .iter()
-                .zip(&plan.wiring[c].fetch_vals)
+                .zip(&outputs[range])
                 .any(|(a, b)| a.to_bits() != b.to_bits());
         }
         if !changed {
@@ -515,6 +657,61 @@ fn propagate(system: &mut System, plan: &mut Plan) -> Result<()> {
     Ok(())
 }
 
+/// The recorded trajectories, row-major in one buffer sized for the whole run (one row per
+/// communication point), split into columns at the end.
+struct Recorder {
+    times: Vec<f64>,
+    width: usize,
+    rows: Vec<f64>,
+    wants_rows: bool,
+}
+
+impl Recorder {
+    fn new(points: usize, width: usize, sink: &dyn RowSink) -> Recorder {
+        Recorder {
+            times: vec![0.0; points],
+            width,
+            rows: vec![0.0; points * width],
+            wants_rows: sink.wants_rows(),
+        }
+    }
+
+    /// Records communication point number `point`, at time `t`.
+    #[inline(always)]
+    fn emit(
+        &mut self,
+        schedule: &Schedule,
+        point: usize,
+        t: f64,
+        sink: &mut dyn RowSink,
+    ) -> Result<()> {
+        self.times[point] = t;
+        let row = &mut self.rows[point * self.width..(point + 1) * self.width];
+        for (value, &slot) in row.iter_mut().zip(&schedule.record) {
+            *value = schedule.outputs[slot];
+        }
+        if !self.wants_rows {
+            return Ok(());
+        }
+        sink.row(t, row)
+    }
+
+    /// The times and one column per recorded variable.
+    fn finish(self) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let columns = (0..self.width)
+            .map(|j| {
+                self.rows
+                    .iter()
+                    .skip(j)
+                    .step_by(self.width)
+                    .copied()
+                    .collect()
+            })
+            .collect();
+        (self.times, columns)
+    }
+}
+
 /// Simulates the system, handing every recorded row to `sink` as soon as it exists.
 pub fn simulate_with(
     system: &mut System,
@@ -522,7 +719,7 @@ pub fn simulate_with(
     sink: &mut dyn RowSink,
 ) -> Result<SimResult> {
     let started = Instant::now();
-    let mut plan = build_plan(system, options)?;
+    let plan = build_plan(system, options)?;
     // Parse --set values against the variables' types before touching any slave.
     let mut sets = Vec::with_capacity(options.sets.len());
     for (target, text) in &options.sets {
@@ -554,75 +751,86 @@ pub fn simulate_with(
     for (c, name, value) in &sets {
         apply_value(system, *c, name, value, "--set")?;
     }
-    for c in 0..system.components.len() {
-        set_external(system, &mut plan, c, start)?;
+    let names = plan.names.clone();
+    let mut schedule = Schedule::new(plan, &system.order);
+    let component_order = schedule.component_order();
+    let mut by_component: Vec<Option<&mut (dyn Slave + 'static)>> = system
+        .components
+        .iter_mut()
+        .map(|c| Some(c.slave.as_mut()))
+        .collect();
+    let mut slaves: Slaves = schedule
+        .stages
+        .iter()
+        .filter_map(|stage| by_component[stage.component].take())
+        .collect();
+    // The stepping order is a permutation of the components (System::new builds it so).
+    debug_assert_eq!(slaves.len(), by_component.len());
+    for &s in &component_order {
+        // Constant signals are evaluated here once; the others again at every step.
+        schedule.stages[s].set_external_all(&mut *slaves[s], &schedule.signals, start)?;
     }
-    for component in &mut system.components {
-        component.slave.enter_initialization_mode()?;
+    for &s in &component_order {
+        slaves[s].enter_initialization_mode()?;
     }
-    propagate(system, &mut plan)?;
-    for component in &mut system.components {
-        component.slave.exit_initialization_mode()?;
+    propagate(&mut slaves, &mut schedule)?;
+    for &s in &component_order {
+        slaves[s].exit_initialization_mode()?;
     }
-    propagate(system, &mut plan)?;
+    propagate(&mut slaves, &mut schedule)?;
 
-    sink.header(&plan.names)?;
+    sink.header(&names)?;
     let span = stop - start;
     let n_steps = ((span / h) - 1e-9).ceil().max(1.0) as usize;
-    let mut times = Vec::with_capacity(n_steps + 1);
-    let mut columns: Vec<Vec<f64>> = plan
-        .names
-        .iter()
-        .map(|_| Vec::with_capacity(n_steps + 1))
-        .collect();
-    let mut row = vec![0.0; plan.record.len()];
-    let mut emit = |plan: &Plan, t: f64, row: &mut [f64], sink: &mut dyn RowSink| -> Result<()> {
-        for (value, &(c, slot)) in row.iter_mut().zip(&plan.record) {
-            *value = plan.wiring[c].fetch_vals[slot];
-        }
-        times.push(t);
-        for (column, value) in columns.iter_mut().zip(row.iter()) {
-            column.push(*value);
-        }
-        sink.row(t, row)
-    };
-    emit(&plan, start, &mut row, sink)?;
-    let order = system.order.clone();
+    let mut recorder = Recorder::new(n_steps + 1, names.len(), sink);
+    recorder.emit(&schedule, 0, start, sink)?;
+    // k as f64, kept as a float counter (exact below 2^53) to skip an integer conversion.
+    let mut k_float = 0.0_f64;
     for k in 0..n_steps {
-        let t = start + k as f64 * h;
+        let t = start + k_float * h;
+        k_float += 1.0;
         let remaining = stop - t;
         let (step, t_next) = if k + 1 < n_steps || (remaining - h).abs() <= 1e-9 * h {
-            (h, start + (k + 1) as f64 * h)
+            (h, start + k_float * h)
         } else {
             (remaining, stop)
         };
+        let Schedule {
+            stages,
+            outputs,
+            signals,
+            ..
+        } = &mut schedule;
         match options.algorithm {
             Algorithm::GaussSeidel => {
-                for &c in &order {
-                    set_connected(system, &mut plan, c)?;
-                    set_external(system, &mut plan, c, t)?;
-                    system.components[c].slave.do_step(t, step)?;
-                    fetch(system, &mut plan, c)?;
+                for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
+                    stage.set_connected(*slave, outputs)?;
+                    stage.set_external(*slave, signals, t)?;
+                    slave.do_step(t, step)?;
+                    stage.fetch(*slave, outputs)?;
                 }
             }
             Algorithm::Jacobi => {
-                for &c in &order {
-                    set_connected(system, &mut plan, c)?;
-                    set_external(system, &mut plan, c, t)?;
-                    system.components[c].slave.do_step(t, step)?;
+                for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
+                    stage.set_connected(*slave, outputs)?;
+                    stage.set_external(*slave, signals, t)?;
+                    slave.do_step(t, step)?;
                 }
-                for &c in &order {
-                    fetch(system, &mut plan, c)?;
+                for (stage, slave) in stages.iter().zip(slaves.iter_mut()) {
+                    stage.fetch(*slave, outputs)?;
                 }
             }
         }
-        emit(&plan, t_next, &mut row, sink)?;
+        recorder.emit(&schedule, k + 1, t_next, sink)?;
     }
+    drop(slaves);
+    drop(by_component);
     for component in &mut system.components {
         component.slave.terminate()?;
     }
+    let (times, columns) = recorder.finish();
     Ok(SimResult {
-        names: plan.names,
+        names,
         times,
         columns,
         steps: n_steps,
