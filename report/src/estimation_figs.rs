@@ -1,26 +1,41 @@
 //! Figs. 4–9 of the paper: the optimal a against ωc for one plant (τ1 = 100, τ2 = 6800), its
 //! per-plant fit a = A e^{B ωc} (eq. 21), A against τ2/τ1 (eq. 22) and B over (τ1, τ2) (eq. 23),
-//! from a sweep CSV or from a small sub-grid sweep run here with the `estimation` crate.
+//! plus the PMSM points (paper's a, the sweep's optimum at the plant, the shipped model).
+//!
+//! Data: the committed full-grid sweep `data/sweep_paper.csv` by default (79,040 points, global
+//! and λ ≤ 1 branch optima), any sweep CSV given instead, or a small sub-grid sweep run here
+//! when neither exists. The per-plant fits follow the estimation crate's rules (median over φm
+//! of the branch optimum, cells mostly at the search bound left out) but are computed here
+//! independently, so their R² can be checked against the shipped model's `stats`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use estimation::search::{SearchConfig, Status};
 use estimation::sweep::{Grid, Shard, SweepConfig};
+use estimation::EstimationModel;
 
 use crate::document::Document;
 use crate::error::{ReportError, Result};
-use crate::plot::{Figure, LegendPosition, LineChart, Series, Stroke};
+use crate::plot::{Figure, LegendPosition, LineChart, Panel, Series, Stroke};
 use crate::table::Table;
 
-/// One design point with an optimal a.
+/// The committed full-grid sweep, relative to the repository root.
+pub const DEFAULT_SWEEP: &str = "data/sweep_paper.csv";
+
+/// One design point with its optima.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OptimalA {
     pub tau1: f64,
     pub tau2: f64,
     pub wc: f64,
     pub pm: f64,
+    /// Global optimum (the paper's definition).
     pub a_opt: f64,
+    /// λ of the tuning at `a_opt`.
+    pub lambda: f64,
+    /// Best a with λ ≤ 1 (NaN when the data have no branch column or there is none).
+    pub a_branch: f64,
 }
 
 /// The sweep the figures are drawn from.
@@ -30,11 +45,15 @@ pub struct SweepData {
     pub points: Vec<OptimalA>,
     /// Rows without an optimum (no root or unstable).
     pub skipped: usize,
+    /// Whether the data carry the λ ≤ 1 branch optimum (CSVs older than it do not).
+    pub has_branch: bool,
+    /// Upper end of the search of a (optima within 0.1 % of it are censored).
+    pub a_max: f64,
     /// Where the data came from (one sentence for the report).
     pub description: String,
 }
 
-/// The sub-grid swept when no CSV is given: 4 × 4 plants including (100, 6800), ωc every
+/// The sub-grid swept when no CSV exists: 4 × 4 plants including (100, 6800), ωc every
 /// 4 rad/s, φm every 10°: 640 of the paper's 79,040 points.
 pub fn sub_grid() -> Grid {
     Grid {
@@ -49,29 +68,39 @@ fn est(e: estimation::EstimationError) -> ReportError {
     ReportError::Estimation(e.to_string())
 }
 
-/// Reads `csv` if given, else sweeps [`sub_grid`] (paper's search of a: [0.001, 500], σ = 0.001).
-pub fn load_or_sweep(csv: Option<&Path>) -> Result<SweepData> {
-    let (rows, description): (Vec<(OptimalA, bool)>, String) = match csv {
+/// Reads `csv` if given (an error names it), else `default` if that file exists, else sweeps
+/// [`sub_grid`] (paper's search of a: [0.001, 500], σ = 0.001).
+pub fn load_sweep(csv: Option<&Path>, default: &Path) -> Result<SweepData> {
+    let a_max = SearchConfig::default().a_max;
+    let path = csv.or_else(|| default.is_file().then_some(default));
+    let (rows, has_branch, description): (Vec<(OptimalA, bool)>, bool, String) = match path {
         Some(path) => {
             let records = estimation::sweep::read_csv(path).map_err(est)?;
+            let has_branch = !records.is_empty() && records.iter().all(|r| r.has_branch);
             let rows = records
                 .iter()
                 .map(|r| {
-                    (
-                        OptimalA {
-                            tau1: r.tau1,
-                            tau2: r.tau2,
-                            wc: r.wc,
-                            pm: r.pm,
-                            a_opt: r.a_opt,
-                        },
-                        r.status == Status::Ok && r.a_opt.is_finite() && r.a_opt > 0.0,
-                    )
+                    let p = OptimalA {
+                        tau1: r.tau1,
+                        tau2: r.tau2,
+                        wc: r.wc,
+                        pm: r.pm,
+                        a_opt: r.a_opt,
+                        lambda: r.lambda,
+                        a_branch: if r.has_branch { r.a_branch } else { f64::NAN },
+                    };
+                    (p, r.status == Status::Ok && r.a_opt > 0.0)
                 })
                 .collect();
+            let which = if csv.is_some() {
+                "the sweep CSV given with --sweep"
+            } else {
+                "the committed full-grid sweep"
+            };
             (
                 rows,
-                format!("the sweep CSV {} ({} rows)", path.display(), records.len()),
+                has_branch,
+                format!("{which} {} ({} rows)", path.display(), records.len()),
             )
         }
         None => {
@@ -89,23 +118,25 @@ pub fn load_or_sweep(csv: Option<&Path>) -> Result<SweepData> {
                 .rows
                 .iter()
                 .map(|r| {
-                    (
-                        OptimalA {
-                            tau1: r.tau1,
-                            tau2: r.tau2,
-                            wc: r.wc,
-                            pm: r.pm,
-                            a_opt: r.optimum.a_opt,
-                        },
-                        r.optimum.status == Status::Ok && r.optimum.a_opt > 0.0,
-                    )
+                    let o = &r.optimum;
+                    let p = OptimalA {
+                        tau1: r.tau1,
+                        tau2: r.tau2,
+                        wc: r.wc,
+                        pm: r.pm,
+                        a_opt: o.a_opt,
+                        lambda: o.params.lambda,
+                        a_branch: o.branch.a,
+                    };
+                    (p, o.status == Status::Ok && o.a_opt > 0.0)
                 })
                 .collect();
             (
                 rows,
+                true,
                 format!(
-                    "a sub-grid sweep run by the report (no --sweep CSV given): τ1 ∈ {:?}, τ2 ∈ {:?}, ωc = 34…70 step 4 rad/s, φm ∈ {:?}° ({} points of the paper's 79,040), a searched in [0.001, 500] to 0.001 on the ITAE of the exact unit-step response",
-                    grid.tau1, grid.tau2, grid.pm, grid.len()
+                    "a sub-grid sweep run by the report ({} not found, no --sweep CSV given): τ1 ∈ {:?}, τ2 ∈ {:?}, ωc = 34…70 step 4 rad/s, φm ∈ {:?}° ({} points of the paper's 79,040), a searched in [0.001, 500] to 0.001 on the ITAE of the exact unit-step response",
+                    default.display(), grid.tau1, grid.tau2, grid.pm, grid.len()
                 ),
             )
         }
@@ -118,11 +149,63 @@ pub fn load_or_sweep(csv: Option<&Path>) -> Result<SweepData> {
             .map(|(p, _)| p)
             .collect(),
         skipped,
+        has_branch,
+        a_max,
         description,
     })
 }
 
-/// Per-plant fit of eq. 21 to the φm-mean optimal a at each ωc.
+/// Per plant (τ1, τ2 keys), the (ωc, median a) of its cells.
+type PlantCurves = BTreeMap<(i64, i64), Vec<(f64, f64)>>;
+
+impl SweepData {
+    /// The a the fits use: the branch optimum when the data have it (as the shipped model),
+    /// else the global one.
+    fn fitted_a(&self, p: &OptimalA) -> f64 {
+        if self.has_branch {
+            p.a_branch
+        } else {
+            p.a_opt
+        }
+    }
+
+    /// Per plant, (ωc, median over φm of the fitted a) for every cell that is not mostly at
+    /// the search bound; and the number of cells left out.
+    fn cell_medians(&self) -> (PlantCurves, usize) {
+        let mut cells: BTreeMap<(i64, i64), BTreeMap<i64, Vec<f64>>> = BTreeMap::new();
+        for p in &self.points {
+            let a = self.fitted_a(p);
+            if a.is_finite() && a > 0.0 {
+                cells
+                    .entry((key(p.tau1), key(p.tau2)))
+                    .or_default()
+                    .entry(key(p.wc))
+                    .or_default()
+                    .push(a);
+            }
+        }
+        let at_bound = |a: f64| a >= 0.999 * self.a_max;
+        let mut left_out = 0;
+        let medians = cells
+            .into_iter()
+            .map(|(plant, by_wc)| {
+                let mut curve = Vec::new();
+                for (kw, mut values) in by_wc {
+                    // A median of values mostly at the bound is only known to be ≥ a_max.
+                    if 2 * values.iter().filter(|&&a| at_bound(a)).count() >= values.len() {
+                        left_out += 1;
+                        continue;
+                    }
+                    curve.push((unkey(kw), median(&mut values)));
+                }
+                (plant, curve)
+            })
+            .collect();
+        (medians, left_out)
+    }
+}
+
+/// Per-plant fit of eq. 21 to the φm-median a at each ωc.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantFit {
     pub tau1: f64,
@@ -131,61 +214,390 @@ pub struct PlantFit {
     pub b_coef: f64,
 }
 
+/// Eqs. 21–23 fitted in stages to a sweep (stages 1–3 of the estimation crate, without its
+/// joint refinement).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StagedFit {
+    pub plants: Vec<PlantFit>,
+    /// (plant, ωc) cells left out because at least half of their φm are at the search bound.
+    pub cells_left_out: usize,
+    /// R² of ln(median a) against ln A + B ωc, pooled over all plants.
+    pub r2_stage1_pooled: f64,
+    /// Eq. 22 fitted to the plants' A: (M, P, N, Q) and the R² of A (needs ≥ 4 plants).
+    pub eq22: Option<([f64; 4], f64)>,
+    /// Eq. 23 fitted to the plants' B: its 9 coefficients and the R² of B (needs ≥ 9 plants).
+    pub eq23: Option<([f64; 9], f64)>,
+}
+
 fn key(v: f64) -> i64 {
     (v * 1000.0).round() as i64
 }
 
-/// (ωc, mean a over φm) of one plant.
-fn mean_curve(points: &[OptimalA], tau1: f64, tau2: f64) -> Vec<(f64, f64)> {
-    let mut by_wc: BTreeMap<i64, (f64, f64, usize)> = BTreeMap::new();
-    for p in points
-        .iter()
-        .filter(|p| key(p.tau1) == key(tau1) && key(p.tau2) == key(tau2))
-    {
-        let e = by_wc.entry(key(p.wc)).or_insert((p.wc, 0.0, 0));
-        e.1 += p.a_opt;
-        e.2 += 1;
-    }
-    by_wc
-        .values()
-        .map(|(wc, s, n)| (*wc, s / *n as f64))
-        .collect()
+fn unkey(k: i64) -> f64 {
+    k as f64 / 1000.0
 }
 
-/// Fits eq. 21 for every plant of the data that has at least 3 ωc values.
-pub fn plant_fits(points: &[OptimalA]) -> Vec<PlantFit> {
-    let mut plants: Vec<(f64, f64)> = Vec::new();
-    for p in points {
-        if !plants
-            .iter()
-            .any(|&(a, b)| key(a) == key(p.tau1) && key(b) == key(p.tau2))
-        {
-            plants.push((p.tau1, p.tau2));
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
+}
+
+fn r_squared(observed: &[f64], predicted: &[f64]) -> f64 {
+    let mean = observed.iter().sum::<f64>() / observed.len() as f64;
+    let total: f64 = observed.iter().map(|o| (o - mean).powi(2)).sum();
+    let residual: f64 = observed
+        .iter()
+        .zip(predicted)
+        .map(|(o, p)| (o - p).powi(2))
+        .sum();
+    1.0 - residual / total
+}
+
+/// Eq. 23's monomials in the estimation crate's order p00, p10, p01, p20, p11, p02, p30, p21,
+/// p12 (x = τ2, y = τ1).
+fn eq23_monomials(tau1: f64, tau2: f64) -> [f64; 9] {
+    let (x, y) = (tau2, tau1);
+    [
+        1.0,
+        x,
+        y,
+        x * x,
+        x * y,
+        y * y,
+        x * x * x,
+        x * x * y,
+        x * y * y,
+    ]
+}
+
+fn eq22(c: &[f64; 4], ratio: f64) -> f64 {
+    c[0] * (c[1] * ratio).exp() + c[2] * (c[3] * ratio).exp()
+}
+
+fn eq23(c: &[f64; 9], tau1: f64, tau2: f64) -> f64 {
+    eq23_monomials(tau1, tau2)
+        .iter()
+        .zip(c)
+        .map(|(m, c)| m * c)
+        .sum()
+}
+
+/// Fits eq. 21 for every plant with at least 3 usable ωc, then eqs. 22 and 23 to the A's and
+/// B's when there are enough plants.
+pub fn staged_fit(data: &SweepData) -> StagedFit {
+    let (medians, cells_left_out) = data.cell_medians();
+    let (mut ln_obs, mut ln_fit) = (Vec::new(), Vec::new());
+    let mut plants = Vec::new();
+    for ((k1, k2), curve) in medians {
+        if curve.len() < 3 {
+            continue;
+        }
+        let (x, y): (Vec<f64>, Vec<f64>) = curve.iter().copied().unzip();
+        if let Ok((a_coef, b_coef)) = estimation::model::fit_exponential(&x, &y) {
+            for (w, a) in &curve {
+                ln_obs.push(a.ln());
+                ln_fit.push(a_coef.ln() + b_coef * w);
+            }
+            plants.push(PlantFit {
+                tau1: unkey(k1),
+                tau2: unkey(k2),
+                a_coef,
+                b_coef,
+            });
         }
     }
-    plants.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
-    plants
-        .into_iter()
-        .filter_map(|(tau1, tau2)| {
-            let curve = mean_curve(points, tau1, tau2);
-            if curve.len() < 3 {
-                return None;
+    let ratio: Vec<f64> = plants.iter().map(|f| f.tau2 / f.tau1).collect();
+    let a_of: Vec<f64> = plants.iter().map(|f| f.a_coef).collect();
+    let eq22_fit = estimation::model::fit_two_exponentials(&ratio, &a_of)
+        .ok()
+        .map(|(m, p, n, q)| {
+            let c = [m, p, n, q];
+            let pred: Vec<f64> = ratio.iter().map(|&x| eq22(&c, x)).collect();
+            (c, r_squared(&a_of, &pred))
+        });
+    let t1: Vec<f64> = plants.iter().map(|f| f.tau1).collect();
+    let t2: Vec<f64> = plants.iter().map(|f| f.tau2).collect();
+    let b_of: Vec<f64> = plants.iter().map(|f| f.b_coef).collect();
+    let eq23_fit = estimation::model::fit_cubic_b(&t1, &t2, &b_of)
+        .ok()
+        .map(|c| {
+            let pred: Vec<f64> = plants.iter().map(|f| eq23(&c, f.tau1, f.tau2)).collect();
+            (c, r_squared(&b_of, &pred))
+        });
+    StagedFit {
+        r2_stage1_pooled: if ln_obs.len() >= 2 {
+            r_squared(&ln_obs, &ln_fit)
+        } else {
+            f64::NAN
+        },
+        plants,
+        cells_left_out,
+        eq22: eq22_fit,
+        eq23: eq23_fit,
+    }
+}
+
+/// One PMSM design point of the paper (eqs. 30, 32, 34) with the optima found at the plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PmsmPoint {
+    pub id: &'static str,
+    pub wc: f64,
+    pub pm: f64,
+    pub paper_a: f64,
+    /// Global optimum at the plant itself and its λ.
+    pub global_a: f64,
+    pub global_lambda: f64,
+    /// Best a with λ ≤ 1 at the plant itself.
+    pub branch_a: f64,
+    /// The shipped model's a (NaN without a model).
+    pub model_a: f64,
+    /// ITAE at the paper's a relative to the ITAE at the global optimum, minus 1.
+    pub paper_itae_excess: f64,
+}
+
+/// The paper's three a-FOPID design points searched at the PMSM plant itself (not on the
+/// grid) with the estimation crate's search, beside the paper's a and the model's.
+pub fn pmsm_points(model: Option<&EstimationModel>) -> Result<Vec<PmsmPoint>> {
+    let plant = fopid::Plant::PMSM;
+    let engine = estimation::response::ItaeEngine::paper_default();
+    let search = SearchConfig::default();
+    [crate::paper::C1, crate::paper::C4, crate::paper::C6]
+        .iter()
+        .map(|c| {
+            let (wc, pm) = (c.spec.wc, c.spec.pm_deg);
+            let paper_a = c.a.expect("C1, C4 and C6 are simplified FOPIDs");
+            let optimum = estimation::search::optimal_a(&engine, &search, &plant, wc, pm);
+            if optimum.status != Status::Ok {
+                return Err(ReportError::Estimation(format!(
+                    "no optimal a for the PMSM at ωc = {wc} rad/s, φm = {pm}° ({})",
+                    optimum.status.as_str()
+                )));
             }
-            let (x, y): (Vec<f64>, Vec<f64>) = curve.into_iter().unzip();
-            estimation::model::fit_exponential(&x, &y)
-                .ok()
-                .map(|(a_coef, b_coef)| PlantFit {
-                    tau1,
-                    tau2,
-                    a_coef,
-                    b_coef,
-                })
+            let paper_itae = estimation::search::loss(&engine, &plant, wc, pm, paper_a).value();
+            let model_a = match model.map(|m| m.predict(plant.tau1, plant.tau2, wc)) {
+                Some(Ok((a, _))) => a,
+                Some(Err(e)) => return Err(est(e)),
+                None => f64::NAN,
+            };
+            Ok(PmsmPoint {
+                id: c.id,
+                wc,
+                pm,
+                paper_a,
+                global_a: optimum.a_opt,
+                global_lambda: optimum.params.lambda,
+                branch_a: optimum.branch.a,
+                model_a,
+                paper_itae_excess: paper_itae / optimum.itae - 1.0,
+            })
         })
         .collect()
 }
 
-/// The figures and the report section of Figs. 4–9.
-pub fn estimation_section(data: &SweepData) -> Result<(Vec<(String, Figure)>, Document)> {
+fn sorted_unique(values: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = values.collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup_by(|a, b| key(*a) == key(*b));
+    v
+}
+
+/// At most `n` values spread evenly over `values` (first and last included).
+fn spread(values: &[f64], n: usize) -> Vec<f64> {
+    if values.len() <= n {
+        return values.to_vec();
+    }
+    (0..n)
+        .map(|i| values[(i * (values.len() - 1) + (n - 1) / 2) / (n - 1)])
+        .collect()
+}
+
+fn pct(v: f64) -> String {
+    format!("{:+.1} %", v * 100.0)
+}
+
+/// Figs. 4–6: a against ωc for one plant, global optimum (top) and λ ≤ 1 branch with the
+/// eq. 21 fit and the shipped model (bottom).
+fn fig_a_vs_wc(
+    data: &SweepData,
+    (t1, t2): (f64, f64),
+    fit: Option<&PlantFit>,
+    model: Option<&EstimationModel>,
+) -> Figure {
+    let plant_points: Vec<&OptimalA> = data
+        .points
+        .iter()
+        .filter(|p| key(p.tau1) == key(t1) && key(p.tau2) == key(t2))
+        .collect();
+    let pms = spread(&sorted_unique(plant_points.iter().map(|p| p.pm)), 6);
+    let curve = |pm: f64, value: &dyn Fn(&OptimalA) -> f64| -> (Vec<f64>, Vec<f64>) {
+        let mut pts: Vec<(f64, f64)> = plant_points
+            .iter()
+            .filter(|p| key(p.pm) == key(pm))
+            .map(|p| (p.wc, value(p)))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pts.into_iter().unzip()
+    };
+    let top_max = plant_points.iter().map(|p| p.a_opt).fold(0.0, f64::max);
+    let mut top = LineChart::new(
+        format!("Global optimum a (paper's definition), τ1 = {t1}, τ2 = {t2}"),
+        "crossover ωc (rad/s)",
+        "optimal a (1)",
+    );
+    // Lower left is empty: a falls with ωc and jumps up only at high ωc.
+    top.legend = LegendPosition::LowerLeft;
+    for (i, &pm) in pms.iter().enumerate() {
+        let (x, y) = curve(pm, &|p| p.a_opt);
+        top.series
+            .push(Series::new(format!("φm = {pm}°"), x, y, Stroke::Solid, i));
+    }
+    for (i, &pm) in pms.iter().enumerate() {
+        let (x, y) = curve(pm, &|p| p.a_opt);
+        top.series.push(Series::new("", x, y, Stroke::Markers, i));
+    }
+    let mut panels = vec![top];
+    if data.has_branch {
+        let mut bottom = LineChart::new(
+            format!("Branch optimum a (best with λ ≤ 1), τ1 = {t1}, τ2 = {t2}"),
+            "crossover ωc (rad/s)",
+            "optimal a with λ ≤ 1 (1)",
+        );
+        bottom.legend = LegendPosition::UpperRight;
+        for (i, &pm) in pms.iter().enumerate() {
+            let (x, y) = curve(pm, &|p| p.a_branch);
+            bottom
+                .series
+                .push(Series::new(format!("φm = {pm}°"), x, y, Stroke::Markers, i));
+        }
+        let (w0, w1) = plant_points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |r, p| {
+                (r.0.min(p.wc), r.1.max(p.wc))
+            });
+        let ws: Vec<f64> = (0..=100)
+            .map(|i| w0 + (w1 - w0) * i as f64 / 100.0)
+            .collect();
+        if let Some(f) = fit {
+            let y = ws.iter().map(|w| f.a_coef * (f.b_coef * w).exp()).collect();
+            bottom.series.push(Series::new(
+                format!(
+                    "eq. 21 fit of the φm-median: A = {:.3}, B = {:.4}",
+                    f.a_coef, f.b_coef
+                ),
+                ws.clone(),
+                y,
+                Stroke::Solid,
+                5,
+            ));
+        }
+        if let Some(m) = model {
+            let y = ws
+                .iter()
+                .map(|&w| m.predict(t1, t2, w).map_or(f64::NAN, |(a, _)| a))
+                .collect();
+            bottom.series.push(Series::new(
+                "shipped model (eqs. 21–23, joint fit)",
+                ws,
+                y,
+                Stroke::Dashed,
+                6,
+            ));
+        }
+        panels.push(bottom);
+    }
+    // One y range for both panels, so the jump of the global optimum reads against the branch.
+    let y_max = panels
+        .iter()
+        .flat_map(|c| c.series.iter().flat_map(|s| s.y.iter()))
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(top_max, f64::max);
+    Figure::stacked(
+        panels
+            .into_iter()
+            .map(|mut c| {
+                c.y_range = Some((0.0, y_max * 1.05));
+                Panel::Lines(c)
+            })
+            .collect(),
+    )
+}
+
+/// Groups of τ1 for colouring (at most 5, two neighbouring τ1 per group on the paper grid).
+fn tau1_groups(fits: &[PlantFit]) -> Vec<Vec<f64>> {
+    let tau1s = sorted_unique(fits.iter().map(|f| f.tau1));
+    let per = tau1s.len().div_ceil(5).max(1);
+    tau1s.chunks(per).map(|c| c.to_vec()).collect()
+}
+
+fn group_label(group: &[f64]) -> String {
+    match group {
+        [one] => format!("τ1 = {one}"),
+        _ => format!("τ1 = {}–{}", group[0], group[group.len() - 1]),
+    }
+}
+
+/// Fig. 9: B over (τ1, τ2), one colour per τ1 group: markers per plant, eq. 23 lines.
+fn fig_b_surface(
+    fit: &StagedFit,
+    groups: &[Vec<f64>],
+    tau2s: &[f64],
+    figs: &mut Vec<(String, Figure)>,
+    doc: &mut Document,
+) {
+    let mut chart = LineChart::new("Eq. 23: B over (τ1, τ2)", "τ2 (1/s²)", "B (s/rad)");
+    chart.legend = LegendPosition::LowerLeft;
+    let shown: Vec<f64> = groups.iter().map(|g| g[0]).collect();
+    for (i, tau1) in shown.iter().enumerate() {
+        let (x, y): (Vec<f64>, Vec<f64>) = fit
+            .plants
+            .iter()
+            .filter(|f| key(f.tau1) == key(*tau1))
+            .map(|f| (f.tau2, f.b_coef))
+            .unzip();
+        chart.series.push(Series::new(
+            format!("τ1 = {tau1}"),
+            x,
+            y,
+            Stroke::Markers,
+            i,
+        ));
+        if let Some((c, _)) = &fit.eq23 {
+            let (lo, hi) = (tau2s[0], tau2s[tau2s.len() - 1]);
+            let xs: Vec<f64> = (0..=100)
+                .map(|k| lo + (hi - lo) * k as f64 / 100.0)
+                .collect();
+            let ys = xs.iter().map(|&x| eq23(c, *tau1, x)).collect();
+            chart.series.push(Series::new("", xs, ys, Stroke::Solid, i));
+        }
+    }
+    figs.push(("fig09_B_surface.svg".to_string(), Figure::single(chart)));
+    doc.figure(
+        "fig09_B_surface.svg",
+        match &fit.eq23 {
+            Some((_, r2)) => format!(
+                "Fig. 9: the coefficient B of each plant's eq. 21 fit (markers) over (τ1, τ2), with the eq. 23 cubic fitted to all {} plants (lines, R² {r2:.3}); {} of the τ1 values are drawn.",
+                fit.plants.len(),
+                shown.len()
+            ),
+            None => format!(
+                "Fig. 9: the coefficient B of each plant's eq. 21 fit over (τ1, τ2); {} plants are too few for the 9-term cubic of eq. 23, so it is not fitted.",
+                fit.plants.len()
+            ),
+        },
+    );
+}
+
+/// The figures and the report section of Figs. 4–9 and the PMSM table.
+pub fn estimation_section(
+    data: &SweepData,
+    model: Option<&EstimationModel>,
+) -> Result<(Vec<(String, Figure)>, Document)> {
     let mut figs = Vec::new();
     let mut doc = Document::default();
     doc.heading(1, "Figs. 4–9: the estimation model of a");
@@ -199,7 +611,19 @@ pub fn estimation_section(data: &SweepData) -> Result<(Vec<(String, Figure)>, Do
         doc.para("No optimal a in the data: nothing to plot.");
         return Ok((figs, doc));
     }
-    // Fig. 4–6: one plant, a against ωc for each φm.
+    doc.para(if data.has_branch {
+        "Two optima per design point: the global one (the paper's definition) and the branch one, the best a among tunings with λ ≤ 1. The ITAE has a kink at λ = 1, and for light damping and high ωc a second basin with λ ≈ 1.2–1.4 and larger a wins, so the global optimum jumps; no exponential in ωc follows that jump, so the fits below (like the shipped model) use the branch optimum, the basin continuous with the low-ωc optima (estimation/README.md)."
+    } else {
+        "These data have no λ ≤ 1 branch column (a sweep CSV written before it existed): the fits below use the global optimum."
+    });
+    let fit = staged_fit(data);
+    let median_of = if data.has_branch {
+        "median over φm of the branch optimum"
+    } else {
+        "median over φm of the global optimum"
+    };
+
+    // Figs. 4–6: one plant.
     let (t1, t2) = if data
         .points
         .iter()
@@ -209,55 +633,163 @@ pub fn estimation_section(data: &SweepData) -> Result<(Vec<(String, Figure)>, Do
     } else {
         (data.points[0].tau1, data.points[0].tau2)
     };
-    let fits = plant_fits(&data.points);
-    let mut chart = LineChart::new(
-        format!("Optimal a against ωc, τ1 = {t1}, τ2 = {t2}"),
-        "crossover ωc (rad/s)",
-        "optimal a (1)",
-    );
-    chart.legend = LegendPosition::UpperRight;
-    let mut pms: Vec<f64> = data.points.iter().map(|p| p.pm).collect();
-    pms.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-    pms.dedup_by(|a, b| key(*a) == key(*b));
-    let mut pm_sel: Vec<f64> = pms.clone();
-    if pm_sel.len() > 6 {
-        let step = pm_sel.len().div_ceil(6);
-        pm_sel = pm_sel.into_iter().step_by(step).collect();
-    }
-    for (i, pm) in pm_sel.iter().enumerate() {
-        let mut pts: Vec<(f64, f64)> = data
-            .points
-            .iter()
-            .filter(|p| key(p.tau1) == key(t1) && key(p.tau2) == key(t2) && key(p.pm) == key(*pm))
-            .map(|p| (p.wc, p.a_opt))
-            .collect();
-        pts.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
-        let (x, y) = pts.into_iter().unzip();
-        chart
-            .series
-            .push(Series::new(format!("φm = {pm}°"), x, y, Stroke::Markers, i));
-    }
-    let mut t = Table::new(
-        "Eq. 21 per plant: a = A e^{B ωc} fitted to the φm-mean optimal a",
-        &["τ1", "τ2", "τ2/τ1", "A", "B (s/rad)"],
-    );
-    if let Some(f) = fits
+    let plant_fit = fit
+        .plants
         .iter()
-        .find(|f| key(f.tau1) == key(t1) && key(f.tau2) == key(t2))
-    {
-        let x: Vec<f64> = (0..=72).map(|i| 34.0 + 0.5 * i as f64).collect();
-        let y = x.iter().map(|w| f.a_coef * (f.b_coef * w).exp()).collect();
+        .find(|f| key(f.tau1) == key(t1) && key(f.tau2) == key(t2));
+    figs.push((
+        "fig04_a_vs_wc.svg".to_string(),
+        fig_a_vs_wc(data, (t1, t2), plant_fit, model),
+    ));
+    doc.figure(
+        "fig04_a_vs_wc.svg",
+        format!("Figs. 4–6: optimal a against ωc for τ1 = {t1}, τ2 = {t2} (6 of the φm values). Top: the global optimum, which jumps to the λ > 1 basin at high ωc (the larger φm, the earlier). Bottom: the branch optimum (λ ≤ 1) with the eq. 21 fit of its {median_of} and the shipped model."),
+    );
+
+    // Fig. 7: A against τ2/τ1.
+    let groups = tau1_groups(&fit.plants);
+    if let Some((c, r2)) = fit.eq22 {
+        let mut chart =
+            LineChart::new("Eq. 22: A against τ2/τ1", "τ2/τ1 (1/s)", "A (1, log scale)");
+        chart.legend = LegendPosition::UpperLeft;
+        chart.log_y = true;
+        for (i, g) in groups.iter().enumerate() {
+            let (x, y): (Vec<f64>, Vec<f64>) = fit
+                .plants
+                .iter()
+                .filter(|f| g.iter().any(|t| key(*t) == key(f.tau1)))
+                .map(|f| (f.tau2 / f.tau1, f.a_coef))
+                .unzip();
+            chart
+                .series
+                .push(Series::new(group_label(g), x, y, Stroke::Markers, i));
+        }
+        let (lo, hi) = fit
+            .plants
+            .iter()
+            .map(|f| f.tau2 / f.tau1)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |r, x| {
+                (r.0.min(x), r.1.max(x))
+            });
+        let xs: Vec<f64> = (0..=200)
+            .map(|i| lo + (hi - lo) * i as f64 / 200.0)
+            .collect();
         chart.series.push(Series::new(
-            format!("fit A e^(Bωc): A = {:.3}, B = {:.4}", f.a_coef, f.b_coef),
-            x,
-            y,
+            format!(
+                "eq. 22 fit: M = {:.3e}, P = {:.4}, N = {:.3e}, Q = {:.4} (R² {r2:.3})",
+                c[0], c[1], c[2], c[3]
+            ),
+            xs.clone(),
+            xs.iter().map(|&x| eq22(&c, x)).collect(),
             Stroke::Solid,
             5,
         ));
+        if let Some(m) = model {
+            chart.series.push(Series::new(
+                "shipped model's A (joint fit)",
+                xs.clone(),
+                xs.iter().map(|&x| m.coefficient_a(1.0, x)).collect(),
+                Stroke::Dashed,
+                6,
+            ));
+        }
+        figs.push(("fig07_A_vs_ratio.svg".to_string(), Figure::single(chart)));
+        doc.figure(
+            "fig07_A_vs_ratio.svg",
+            format!("Figs. 7–8: the coefficient A of each plant's eq. 21 fit against τ2/τ1, coloured by τ1, with the eq. 22 fit (R² {r2:.3}). At equal τ2/τ1 the τ1 groups lie on distinct curves: A is not a function of τ2/τ1 alone, which is why the shipped model refines all coefficients jointly (its A, dashed, trades accuracy here for B)."),
+        );
+    } else {
+        doc.para("Fewer than 4 plants with an eq. 21 fit: eq. 22 is not fitted.");
     }
-    figs.push(("fig04_a_vs_wc.svg".to_string(), Figure::single(chart)));
-    doc.figure("fig04_a_vs_wc.svg", format!("Figs. 4–6: optimal a against ωc for τ1 = {t1}, τ2 = {t2}, each φm, with the eq. 21 fit of the φm-mean."));
-    for f in &fits {
+
+    // Fig. 9: B over (τ1, τ2), one colour per τ1 group: markers per plant, eq. 23 lines.
+    let tau2s = sorted_unique(fit.plants.iter().map(|f| f.tau2));
+    if tau2s.len() < 2 {
+        doc.para("Fewer than 2 values of τ2 among the fitted plants: Fig. 9 is not drawn.");
+    } else {
+        fig_b_surface(&fit, &groups, &tau2s, &mut figs, &mut doc);
+    }
+    // Fit quality, ours (stages 1–3) beside the shipped model's.
+    let mut t = Table::new(
+        "Fit quality of eqs. 21–23 (stages fitted in turn, as in the paper)",
+        &["stage", "R², these data", "R², shipped model's fit"],
+    );
+    let stat = |f: fn(&EstimationModel) -> f64| {
+        model.map_or("no model".into(), |m| format!("{:.5}", f(m)))
+    };
+    let opt = |v: Option<f64>| v.map_or("not fitted".into(), |v| format!("{v:.5}"));
+    t.push_row([
+        "eq. 21 per plant, ln a (pooled)".to_string(),
+        format!("{:.5}", fit.r2_stage1_pooled),
+        stat(|m| m.stats.r2_stage1_pooled),
+    ]);
+    t.push_row([
+        "eq. 22, A against τ2/τ1".to_string(),
+        opt(fit.eq22.map(|e| e.1)),
+        stat(|m| m.stats.r2_stage2),
+    ]);
+    t.push_row([
+        "eq. 23, B over (τ1, τ2)".to_string(),
+        opt(fit.eq23.map(|e| e.1)),
+        stat(|m| m.stats.r2_stage3),
+    ]);
+    doc.table(t);
+    doc.para(format!(
+        "{} plants fitted; {} (plant, ωc) cells left out because at least half of their φm have the optimum at the search bound a = {} (the FOPI limit: derivative action not worth having).",
+        fit.plants.len(),
+        fit.cells_left_out,
+        data.a_max
+    ));
+
+    // The PMSM points.
+    let points = pmsm_points(model)?;
+    let mut t = Table::new(
+        "The PMSM plant (eq. 29): the paper's a, the optimum at the plant, the model",
+        &[
+            "controller",
+            "ωc (rad/s)",
+            "φm (°)",
+            "paper's a",
+            "global optimum a (λ)",
+            "branch a (λ ≤ 1)",
+            "model a",
+            "model vs branch",
+            "paper vs branch",
+            "ITAE at paper's a vs optimum",
+        ],
+    );
+    for p in &points {
+        t.push_row([
+            p.id.to_string(),
+            format!("{}", p.wc),
+            format!("{}", p.pm),
+            format!("{}", p.paper_a),
+            format!("{:.3} ({:.4})", p.global_a, p.global_lambda),
+            format!("{:.3}", p.branch_a),
+            format!("{:.3}", p.model_a),
+            pct(p.model_a / p.branch_a - 1.0),
+            pct(p.paper_a / p.branch_a - 1.0),
+            pct(p.paper_itae_excess),
+        ]);
+    }
+    doc.table(t);
+    let worst_itae = points
+        .iter()
+        .map(|p| p.paper_itae_excess)
+        .fold(0.0, f64::max);
+    doc.para(format!(
+        "The optima are searched at the plant itself (τ1 = 127.38, τ2 = 9995.678 is not on the grid) with the sweep's search; they sit at the λ = 1 kink of the ITAE, where it is so flat that the paper's a (predictions of its own model from a simulation it does not describe) costs at most {} ITAE, and the model differs from the optimum by its fit error (over the grid: median {:.1} % against the φm-median, {:.1} % against individual design points).",
+        pct(worst_itae),
+        model.map_or(f64::NAN, |m| m.stats.median_rel_error_median * 100.0),
+        model.map_or(f64::NAN, |m| m.stats.median_rel_error_points * 100.0),
+    ));
+
+    // Per-plant table last: 260 rows on the full grid.
+    let mut t = Table::new(
+        format!("Eq. 21 per plant: a = A e^{{B ωc}} fitted to the {median_of}"),
+        &["τ1", "τ2", "τ2/τ1", "A", "B (s/rad)"],
+    );
+    for f in &fit.plants {
         t.push_row([
             format!("{}", f.tau1),
             format!("{}", f.tau2),
@@ -266,73 +798,45 @@ pub fn estimation_section(data: &SweepData) -> Result<(Vec<(String, Figure)>, Do
             format!("{:.5}", f.b_coef),
         ]);
     }
-    // Fig. 7: A against τ2/τ1.
-    if fits.len() >= 2 {
-        let mut chart =
-            LineChart::new("Eq. 22: A against τ2/τ1", "τ2/τ1 (1/s)", "A (1, log scale)");
-        chart.legend = LegendPosition::UpperLeft;
-        chart.log_y = true;
-        let mut xy: Vec<(f64, f64)> = fits.iter().map(|f| (f.tau2 / f.tau1, f.a_coef)).collect();
-        xy.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
-        let (x, y): (Vec<f64>, Vec<f64>) = xy.into_iter().unzip();
-        if let Ok((m, p, n, q)) = estimation::model::fit_two_exponentials(&x, &y) {
-            let lo = x[0];
-            let hi = x[x.len() - 1];
-            let xs: Vec<f64> = (0..=100)
-                .map(|i| lo + (hi - lo) * i as f64 / 100.0)
-                .collect();
-            let ys = xs
-                .iter()
-                .map(|v| m * (p * v).exp() + n * (q * v).exp())
-                .collect();
-            chart.series.push(Series::new(
-                format!(
-                    "fit M e^(P x) + N e^(Q x): M = {m:.3e}, P = {p:.4}, N = {n:.3e}, Q = {q:.4}"
-                ),
-                xs,
-                ys,
-                Stroke::Solid,
-                5,
-            ));
-        }
-        chart.series.insert(
-            0,
-            Series::new("per-plant A (eq. 21 fits)", x, y, Stroke::Markers, 0),
-        );
-        figs.push(("fig07_A_vs_ratio.svg".to_string(), Figure::single(chart)));
-        doc.figure(
-            "fig07_A_vs_ratio.svg",
-            "Fig. 7: the coefficient A of each plant against τ2/τ1, with the eq. 22 fit.",
-        );
-        // Figs. 8–9: B over (τ1, τ2), one line per τ1.
-        let mut chart = LineChart::new("Eq. 23: B over (τ1, τ2)", "τ2 (1/s²)", "B (s/rad)");
-        chart.legend = LegendPosition::UpperRight;
-        let mut tau1s: Vec<f64> = fits.iter().map(|f| f.tau1).collect();
-        tau1s.dedup_by(|a, b| key(*a) == key(*b));
-        for (i, tau1) in tau1s.iter().enumerate() {
-            let mut xy: Vec<(f64, f64)> = fits
-                .iter()
-                .filter(|f| key(f.tau1) == key(*tau1))
-                .map(|f| (f.tau2, f.b_coef))
-                .collect();
-            xy.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
-            let (x, y): (Vec<f64>, Vec<f64>) = xy.into_iter().unzip();
-            chart.series.push(Series::new(
-                format!("τ1 = {tau1}"),
-                x.clone(),
-                y.clone(),
-                Stroke::Solid,
-                i,
-            ));
-            chart.series.push(Series::new("", x, y, Stroke::Markers, i));
-        }
-        figs.push(("fig08_B_surface.svg".to_string(), Figure::single(chart)));
-        doc.figure(
-            "fig08_B_surface.svg",
-            "Figs. 8–9: the coefficient B of each plant over (τ1, τ2), one line per τ1.",
-        );
-    }
     doc.table(t);
-    doc.para("The paper fits eqs. 22–23 to all 260 plants of its grid; a sub-grid has too few plants for the 9-term cubic of eq. 23, so B is shown per plant rather than as the fitted surface.");
     Ok((figs, doc))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repo_file(rel: &str) -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    }
+
+    /// The report's own stages 1–3 on the committed sweep agree with the estimation crate's
+    /// fit of the shipped model (a second implementation of the medians, censoring and stage 1).
+    #[test]
+    fn staged_fit_of_the_committed_sweep_matches_the_shipped_models_stats() {
+        let data = load_sweep(None, &repo_file(DEFAULT_SWEEP)).unwrap();
+        assert!(data.has_branch && data.points.len() == 79_040);
+        let fit = staged_fit(&data);
+        let stats = EstimationModel::shipped().stats;
+        assert_eq!(fit.plants.len(), 260);
+        assert_eq!(fit.cells_left_out, stats.cells_at_bound);
+        assert!((fit.r2_stage1_pooled - stats.r2_stage1_pooled).abs() < 1e-9);
+        let (_, r2_22) = fit.eq22.unwrap();
+        assert!((r2_22 - stats.r2_stage2).abs() < 1e-6, "{r2_22}");
+        let (_, r2_23) = fit.eq23.unwrap();
+        assert!((r2_23 - stats.r2_stage3).abs() < 1e-9, "{r2_23}");
+    }
+
+    #[test]
+    fn a_missing_explicit_sweep_is_an_error_naming_it() {
+        let err = load_sweep(Some(Path::new("no/such.csv")), Path::new("x")).unwrap_err();
+        assert!(err.to_string().contains("no/such.csv"), "{err}");
+    }
+
+    #[test]
+    fn spread_keeps_the_ends_and_the_count() {
+        let v: Vec<f64> = (0..16).map(|i| 30.0 + 2.0 * i as f64).collect();
+        assert_eq!(spread(&v, 6), vec![30.0, 36.0, 42.0, 48.0, 54.0, 60.0]);
+        assert_eq!(spread(&v[..3], 6), v[..3].to_vec());
+    }
 }

@@ -203,8 +203,9 @@ pub fn write_report(
         ),
         "Settling time: last exit from the ±2 % band of the reference, measured on [0, load time).".into(),
         format!(
-            "Recovery time: from the load step until the speed is back within ±{} % of the peak speed drop for good; speed drop in % of the reference speed.",
-            s.recovery_band_of_drop * 100.0
+            "Recovery time: from the load step until the speed is back within ±{} % (and, wider, ±{} %) of the peak speed drop for good, the definition of the paper's reference [23] for its dynamic indexes (a band around the base value, usually the peak drop); speed drop in % of the reference speed.",
+            s.recovery_band_of_drop * 100.0,
+            s.wide_recovery_band_of_drop * 100.0
         ),
         "No output saturation: the loop is linear, so overshoot, settling and recovery times do not depend on the reference or load size, and the drop scales with load/reference.".into(),
         format!(
@@ -375,7 +376,14 @@ pub fn write_report(
             format!("Table {tl}: load disturbance"),
             &[
                 "controller",
-                "recovery time (s), ours",
+                &format!(
+                    "recovery time (s), ±{} % of drop",
+                    s.recovery_band_of_drop * 100.0
+                ),
+                &format!(
+                    "recovery time (s), ±{} % of drop",
+                    s.wide_recovery_band_of_drop * 100.0
+                ),
                 "paper",
                 "speed drop (%), ours",
                 "paper",
@@ -383,6 +391,7 @@ pub fn write_report(
         );
         for (i, c) in cases.iter().enumerate() {
             let l = c.load.expect("pair scenarios have a load step");
+            let wide = c.load_wide.expect("pair scenarios have a load step");
             let (pr, pd) = match printed_load {
                 Some(p) => (f3(p[i].recovery_time), f2(p[i].speed_drop_pct)),
                 None => ("not printed".into(), "not printed".into()),
@@ -390,12 +399,39 @@ pub fn write_report(
             t.push_row([
                 c.label.clone(),
                 f3(l.recovery_time),
+                f3(wide.recovery_time),
                 pr,
                 f2(l.speed_drop_pct),
                 pd,
             ]);
         }
         doc.table(t);
+        let recovery_note = match printed_load {
+            Some(p) => {
+                let shortest = cases
+                    .iter()
+                    .filter_map(|c| c.load_wide.map(|l| l.recovery_time))
+                    .fold(f64::INFINITY, f64::min);
+                let printed_max = p
+                    .iter()
+                    .map(|r| r.recovery_time)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                format!(
+                    " The paper's recovery times ({}–{} s) are {} than ours even with the ±{} % band (shortest {} s): its band or base value is not stated and must be wider.",
+                    f3(p.iter().map(|r| r.recovery_time).fold(f64::INFINITY, f64::min)),
+                    f3(printed_max),
+                    if printed_max < shortest { "shorter" } else { "NOT all shorter" },
+                    s.wide_recovery_band_of_drop * 100.0,
+                    f3(shortest),
+                )
+            }
+            None => String::new(),
+        };
+        doc.para(format!(
+            "Recovery time as in the paper's reference [23]: the time from the load step until the speed stays within a band around its base value, here ±{} % and ±{} % of the peak drop.{recovery_note}",
+            s.recovery_band_of_drop * 100.0,
+            s.wide_recovery_band_of_drop * 100.0,
+        ));
         let faster = cases[1].step.settling_time < cases[0].step.settling_time;
         doc.para(format!(
             "Conclusion: the a-FOPID {} settles {} than {} ({} s against {} s). Our values differ from the paper's because the paper does not state its reference, load size, settling and recovery bands, saturation or how it discretised s^λ (its experiments use Chen's impulse-response-invariant method); our loops are linear, sampled at 10 kHz and within the printed deviation of the exact continuous response, so the differences come from those unstated conditions, not from the discretisation. The speed drop scales with our chosen load.",

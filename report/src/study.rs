@@ -12,6 +12,11 @@ use crate::plot::{
     Annotation, Figure, LegendPosition, LineChart, Panel, RegionMap, Series, Stroke,
 };
 
+/// The wide recovery band, 5 % of the peak drop: electric-drive textbooks (the paper's [23])
+/// define the recovery time as the time until the speed stays within ±5 % (or ±2 %) of a base
+/// value, usually the peak drop.
+pub const WIDE_RECOVERY_BAND_OF_DROP: f64 = 0.05;
+
 /// The simulation conditions the paper leaves out, stated once and used everywhere.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StudySettings {
@@ -30,6 +35,9 @@ pub struct StudySettings {
     /// Recovery band after the load step, as a fraction of the peak speed drop
     /// (`fopid::metrics::load_metrics_relative`).
     pub recovery_band_of_drop: f64,
+    /// The wider recovery band of the paper's reference [23] (±5 % of the drop), reported
+    /// beside the 2 % one.
+    pub wide_recovery_band_of_drop: f64,
     /// The exact reference is evaluated at every `exact_stride`-th controller sample.
     pub exact_stride: usize,
 }
@@ -42,6 +50,7 @@ impl Default for StudySettings {
             load_current: 200.0,
             stop_time: 3.0,
             recovery_band_of_drop: fopid::metrics::DEFAULT_RECOVERY_BAND_OF_DROP,
+            wide_recovery_band_of_drop: WIDE_RECOVERY_BAND_OF_DROP,
             exact_stride: 10,
         }
     }
@@ -76,8 +85,11 @@ pub struct LoopCase {
     pub compared: Compared,
     /// Step metrics over [0, load time).
     pub step: StepMetrics,
-    /// Load metrics from the load time on, if the scenario has a load step.
+    /// Load metrics from the load time on (recovery band
+    /// [`StudySettings::recovery_band_of_drop`]), if the scenario has a load step.
     pub load: Option<LoadMetrics>,
+    /// The same with the band [`StudySettings::wide_recovery_band_of_drop`].
+    pub load_wide: Option<LoadMetrics>,
 }
 
 /// Runs `params` on `plant` for `scenario` with `runner`, compares with the exact response and
@@ -105,19 +117,22 @@ pub fn run_case(
         scenario.reference,
     )
     .map_err(core(format!("step metrics of {label}")))?;
-    let load = match scenario.load_step {
-        Some((t_load, _)) => Some(
-            fopid::metrics::load_metrics_relative(
+    let load_with = |band: f64| -> Result<Option<LoadMetrics>> {
+        match scenario.load_step {
+            Some((t_load, _)) => fopid::metrics::load_metrics_relative(
                 &compared.trace.t,
                 &compared.trace.y,
                 t_load,
                 scenario.reference,
-                settings.recovery_band_of_drop,
+                band,
             )
-            .map_err(core(format!("load metrics of {label}")))?,
-        ),
-        None => None,
+            .map(Some)
+            .map_err(core(format!("load metrics of {label}"))),
+            None => Ok(None),
+        }
     };
+    let load = load_with(settings.recovery_band_of_drop)?;
+    let load_wide = load_with(settings.wide_recovery_band_of_drop)?;
     Ok(LoopCase {
         label: label.to_string(),
         params: *params,
@@ -125,6 +140,7 @@ pub fn run_case(
         compared,
         step,
         load,
+        load_wide,
     })
 }
 

@@ -23,7 +23,11 @@ fn workspace_root() -> PathBuf {
 fn table_value(stdout: &str, name: &str) -> f64 {
     let line = stdout
         .lines()
-        .find(|l| l.trim_start().starts_with(name))
+        .find(|l| {
+            l.trim_start()
+                .strip_prefix(name)
+                .is_some_and(|rest| rest.starts_with(' '))
+        })
         .unwrap_or_else(|| panic!("no line '{name}' in:\n{stdout}"));
     line.trim_start()[name.len()..]
         .split_whitespace()
@@ -51,7 +55,11 @@ fn demo_tunes_packs_cosimulates_and_writes_out() {
 
     // The default takes a from the estimation model (or the paper's value) and says which.
     assert!(stdout.starts_with("a: "), "{stdout}");
-    assert!(stdout.contains("estimation model") || stdout.contains("using the paper's a = 9.968"));
+    assert!(stdout.contains("from the estimation model"), "{stdout}");
+    // Within 5 % of the brute-force optimum at the PMSM, (40 rad/s, 55°): a = 10.547 with λ ≤ 1
+    // (estimation/README.md, tests/brute_force.rs).
+    let a = table_value(&stdout, "a");
+    assert!((a / 10.547 - 1.0).abs() < 0.05, "a = {a}");
     assert!((table_value(&stdout, "achieved ωc (rad/s)") - 40.0).abs() < 1e-2);
     assert!((table_value(&stdout, "achieved φm (deg)") - 55.0).abs() < 1e-2);
 
@@ -74,7 +82,40 @@ fn demo_tunes_packs_cosimulates_and_writes_out() {
     );
     let drop = table_value(&stdout, "speed drop (% of reference)");
     assert!(drop > 0.1 && drop < 10.0, "speed drop {drop} %");
-    assert!(table_value(&stdout, "recovery time, 2 % of drop (s)") > 0.0);
+    // Recovery within ±2 % and ±5 % of the peak drop against the exact continuous response
+    // (linear loop: 1000 rpm step response plus 200 A load response from t = 0.5 s).
+    let t: Vec<f64> = (0..=10_000).map(|i| i as f64 * 1e-4).collect();
+    let step = fopid::reference::step_response(&params, &fopid::Plant::PMSM, &t[1..]).unwrap();
+    let after: Vec<f64> = t.iter().filter(|&&v| v > 0.5).map(|v| v - 0.5).collect();
+    let load = fopid::reference::load_response(&params, &fopid::Plant::PMSM, &after).unwrap();
+    let mut y = vec![0.0];
+    y.extend(step.iter().map(|v| 1000.0 * v));
+    let first_after = t.len() - after.len();
+    for (k, v) in load.iter().enumerate() {
+        y[first_after + k] += 200.0 * v;
+    }
+    for (band, name) in [
+        (0.02, "recovery time, 2 % of drop (s)"),
+        (0.05, "recovery time, 5 % of drop (s)"),
+    ] {
+        let exact = fopid::metrics::load_metrics_relative(&t, &y, 0.5, 1000.0, band)
+            .unwrap()
+            .recovery_time;
+        let ours = table_value(&stdout, name);
+        assert!(
+            (ours - exact).abs() < 0.01,
+            "{name}: {ours} vs exact {exact}"
+        );
+    }
+    assert!(
+        table_value(&stdout, "recovery time, 5 % of drop (s)")
+            <= table_value(&stdout, "recovery time, 2 % of drop (s)")
+    );
+    // The model is used inside its fitted ranges: no warning.
+    assert!(
+        !stdout.lines().next().unwrap().contains("warning"),
+        "{stdout}"
+    );
 
     // out/: both FMUs (zip archives), the CSV and the plots.
     for fmu in ["FopidController.fmu", "PmsmPlant.fmu"] {

@@ -41,18 +41,64 @@ fn exact_settling(params: &fopid::FopidParams) -> f64 {
         .settling_time
 }
 
-/// A tiny sweep CSV for one plant (τ1 = 100, τ2 = 6800): a = 12 e^{−0.03 ωc}, two φm.
+/// A tiny sweep CSV for one plant (τ1 = 100, τ2 = 6800): branch a = 12 e^{−0.03 ωc} at two φm
+/// (the global a differs, so the fit shows it uses the branch), one cell at the search bound.
 fn tiny_sweep(dir: &Path) -> PathBuf {
-    let mut text = String::from("tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status\n");
+    let mut text = String::from(
+        "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch\n",
+    );
     for wc in [34.0f64, 40.0, 46.0, 52.0] {
         for pm in [40.0, 50.0] {
             let a = 12.0 * (-0.03 * wc).exp();
-            text.push_str(&format!("100,6800,{wc},{pm},{a},0.01,8,13,0.98,ok\n"));
+            text.push_str(&format!(
+                "100,6800,{wc},{pm},{},0.01,8,13,1.2,ok,{a},0.011,0.98\n",
+                3.0 * a
+            ));
         }
+    }
+    for pm in [40.0, 50.0] {
+        text.push_str(&format!(
+            "100,6800,58,{pm},500,0.01,8,13,0.9,ok,500,0.01,0.9\n"
+        ));
     }
     let path = dir.join("tiny_sweep.csv");
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// Recovery times (2 % and 5 % of the peak drop) of the exact continuous response to the
+/// report's load (200 A equivalent current on a settled 1000 rpm loop), 0.1 ms grid over 1 s.
+fn exact_recovery(params: &fopid::FopidParams) -> (f64, f64) {
+    let t: Vec<f64> = (0..=10_000).map(|i| i as f64 * 1e-4).collect();
+    let mut y = vec![1000.0];
+    let r = fopid::reference::load_response(params, &fopid::Plant::PMSM, &t[1..]).unwrap();
+    // load_response is the (negative) speed change for a unit load current.
+    y.extend(r.iter().map(|v| 1000.0 + 200.0 * v));
+    let at = |band| {
+        fopid::metrics::load_metrics_relative(&t, &y, 0.0, 1000.0, band)
+            .unwrap()
+            .recovery_time
+    };
+    (at(0.02), at(0.05))
+}
+
+/// ITAE of the unit-step error over 2 s from the exact response (de Hoog, not the sweep's
+/// Talbot engine), 2000 samples.
+fn itae(a: f64, spec: fopid::tuning::Spec) -> f64 {
+    let params = fopid::tuning::tune_fopid(&fopid::Plant::PMSM, spec, a)
+        .unwrap()
+        .params;
+    let t: Vec<f64> = (0..=2000).map(|i| i as f64 * 1e-3).collect();
+    let mut e = vec![1.0];
+    let y = fopid::reference::step_response(&params, &fopid::Plant::PMSM, &t[1..]).unwrap();
+    e.extend(y.iter().map(|v| 1.0 - v));
+    fopid::metrics::itae(&t, &e).unwrap()
+}
+
+/// a is a minimum of the ITAE against a 3 % change either way.
+fn itae_is_locally_minimal(a: f64, spec: fopid::tuning::Spec) -> bool {
+    let j = itae(a, spec);
+    j < itae(a * 0.97, spec) && j < itae(a * 1.03, spec)
 }
 
 #[test]
@@ -103,9 +149,12 @@ fn report_regenerates_the_study_beside_the_paper() {
     ] {
         assert!(md.contains(fig), "{fig} not in the report");
     }
-    // The sweep CSV was used, and its eq. 21 fit recovers A = 12, B = −0.03.
+    // The sweep CSV was used, and its eq. 21 fit of the branch a recovers A = 12, B = −0.03
+    // (the global a, 3× larger, and the cell at the search bound are not fitted).
     assert!(md.contains("tiny_sweep.csv"));
+    assert!(md.contains("1 (plant, ωc) cells left out"), "{md}");
     let fit = row(&md, "Eq. 21 per plant", "100");
+    assert!(md.contains("fitted to the median over φm of the branch optimum"));
     assert!(
         (fit[3].parse::<f64>().unwrap() - 12.0).abs() < 1e-3,
         "{fit:?}"
@@ -140,10 +189,69 @@ fn report_regenerates_the_study_beside_the_paper() {
         // Largest deviation from the exact response: below 0.5 % of the 1000 rpm step.
         assert!(cells[5].parse::<f64>().unwrap() < 5.0, "{cells:?}");
     }
+    // Tables 2 and 4: recovery within ±2 % and ±5 % of the peak drop, beside the paper's.
     let t2 = row(&md, "Table 2: load disturbance", "C4 a-FOPID");
-    assert_eq!((t2[2].as_str(), t2[4].as_str()), ("0.055", "1.83"));
+    assert_eq!((t2[3].as_str(), t2[5].as_str()), ("0.055", "1.83"));
     let t4 = row(&md, "Table 4: load disturbance", "C6 a-FOPID");
-    assert_eq!(t4[2], "not printed");
+    assert_eq!(t4[3], "not printed");
+    for (table, label, c) in [
+        (
+            "Table 2: load disturbance",
+            "C3 opt-FOPID",
+            report::paper::C3,
+        ),
+        ("Table 2: load disturbance", "C4 a-FOPID", report::paper::C4),
+        (
+            "Table 4: load disturbance",
+            "C5 BS-FOPID",
+            report::paper::C5,
+        ),
+        ("Table 4: load disturbance", "C6 a-FOPID", report::paper::C6),
+    ] {
+        let cells = row(&md, table, label);
+        let (ours_2, ours_5): (f64, f64) = (cells[1].parse().unwrap(), cells[2].parse().unwrap());
+        let (exact_2, exact_5) = exact_recovery(&c.params);
+        eprintln!(
+            "{label}: recovery 2 % {ours_2} (exact {exact_2}), 5 % {ours_5} (exact {exact_5})"
+        );
+        assert!(ours_5 <= ours_2, "{cells:?}");
+        // 10 kHz sampled loop against the continuous one: the last band crossing lies on a
+        // slow tail, where the small deviation moves it by a few ms.
+        assert!(
+            (ours_2 - exact_2).abs() < 0.01,
+            "{label}: {ours_2} vs exact {exact_2}"
+        );
+        assert!(
+            (ours_5 - exact_5).abs() < 0.01,
+            "{label}: {ours_5} vs exact {exact_5}"
+        );
+    }
+    assert!(md.contains("reference [23]"));
+    // The PMSM table: the paper's a beside the optimum searched at the plant and the model.
+    for (id, paper_a, spec) in [
+        ("C1", "9.968", report::paper::C1.spec),
+        ("C4", "5.047", report::paper::C4.spec),
+        ("C6", "9.128", report::paper::C6.spec),
+    ] {
+        let cells = row(&md, "The PMSM plant (eq. 29)", id);
+        assert_eq!(cells[3], paper_a, "{cells:?}");
+        let global: f64 = cells[4].split(' ').next().unwrap().parse().unwrap();
+        let model: f64 = cells[6].parse().unwrap();
+        assert!(itae_is_locally_minimal(global, spec), "{id}: a = {global}");
+        // The model within 5 % of the optimum at the plant (estimation/README.md).
+        assert!((model / global - 1.0).abs() < 0.05, "{cells:?}");
+    }
+    // Fig. 12's claim: the simplified FOPID with the model's a covers the whole rectangle,
+    // FOPI and integer PID each miss a part (paper, Figs. 10–12).
+    let counts = |label| -> Vec<usize> {
+        row(&md, "Feasible points (of 304)", label)[1..]
+            .iter()
+            .map(|c| c.parse().unwrap())
+            .collect()
+    };
+    assert_eq!(counts("simplified FOPID"), vec![304, 0, 0]);
+    assert!(counts("FOPI")[0] < 304 && counts("integer PID")[0] < 304);
+    assert!(md.contains("a from the shipped estimation model"));
     // The conditions the paper leaves out are stated.
     for stated in ["1000 rpm", "200 A", "±2 % band", "No output saturation"] {
         assert!(md.contains(stated), "'{stated}' not stated");
@@ -169,4 +277,38 @@ fn report_with_an_unreadable_sweep_fails_naming_the_file() {
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("no/such/sweep.csv"), "{stderr}");
+}
+
+#[test]
+fn report_reads_the_committed_full_sweep_by_default() {
+    let out = scratch("default");
+    let output = Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .current_dir(workspace_root())
+        .args(["report", "--loop", "in-process", "--out"])
+        .arg(out.join("r"))
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("r").join("index.md")).unwrap();
+    assert!(
+        md.contains("the committed full-grid sweep data/sweep_paper.csv (79040 rows)"),
+        "{md}"
+    );
+    // All 260 plants of the paper's grid (10 τ1 × 26 τ2), so eq. 23 is fitted.
+    assert!(md.contains("eq. 23 cubic fitted to all 260 plants"), "{md}");
+    for fig in [
+        "fig04_a_vs_wc.svg",
+        "fig07_A_vs_ratio.svg",
+        "fig09_B_surface.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join("r").join(fig)).unwrap();
+        assert!(svg.starts_with("<svg"), "{fig}");
+    }
+    // Figs. 4–6 show both optima.
+    let svg = std::fs::read_to_string(out.join("r").join("fig04_a_vs_wc.svg")).unwrap();
+    assert!(svg.contains("Global optimum a") && svg.contains("Branch optimum a"));
 }

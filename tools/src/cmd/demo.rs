@@ -56,7 +56,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         pm_deg: args.pm,
     };
     let (a, a_note) = match args.a.as_str() {
-        "auto" => ASource::shipped().a(plant.tau1, plant.tau2, spec.wc),
+        "auto" => ASource::shipped().a(plant.tau1, plant.tau2, spec.wc, spec.pm_deg),
         text => {
             let a: f64 = text
                 .parse()
@@ -99,6 +99,14 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         &settings,
     )?;
     let load = case.load.expect("the demo scenario has a load step");
+    let load_wide = case.load_wide.expect("the demo scenario has a load step");
+    let recovery = |t: f64| {
+        if t.is_finite() {
+            format!("{t:.4}")
+        } else {
+            format!("inf (not recovered by t = {} s)", args.stop)
+        }
+    };
 
     let rows = [
         ("Kp", format!("{:.4}", params.kp)),
@@ -125,11 +133,11 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         ),
         (
             "recovery time, 2 % of drop (s)",
-            if load.recovery_time.is_finite() {
-                format!("{:.4}", load.recovery_time)
-            } else {
-                format!("inf (not recovered by t = {} s)", args.stop)
-            },
+            recovery(load.recovery_time),
+        ),
+        (
+            "recovery time, 5 % of drop (s)",
+            recovery(load_wide.recovery_time),
         ),
         (
             "max |FMU co-sim − exact| (rpm)",

@@ -25,8 +25,9 @@ pub struct ReportArgs {
     /// Output directory (created if missing).
     #[arg(long, default_value = "out/report")]
     pub out: PathBuf,
-    /// A sweep CSV (from `fopid sweep`) for the estimation-model figures; without it a small
-    /// sub-grid sweep is run.
+    /// A sweep CSV (from `fopid sweep`) for the estimation-model figures (Figs. 4–9); by
+    /// default the committed full-grid sweep data/sweep_paper.csv, or, if that is absent, a
+    /// small sub-grid sweep run on the spot.
     #[arg(long)]
     pub sweep: Option<PathBuf>,
     /// Loop for the time responses.
@@ -70,10 +71,14 @@ pub fn ensure_fmus(only_if_missing: bool) -> anyhow::Result<()> {
 pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     // The sweep first: a bad --sweep file fails before any simulation.
-    if args.sweep.is_none() {
-        eprintln!("no --sweep CSV given: running a small sub-grid sweep for Figs. 4–9");
+    let default_sweep = Path::new(report::estimation_figs::DEFAULT_SWEEP);
+    if args.sweep.is_none() && !default_sweep.is_file() {
+        eprintln!(
+            "{} not found and no --sweep CSV given: running a small sub-grid sweep for Figs. 4–9",
+            default_sweep.display()
+        );
     }
-    let sweep = report::estimation_figs::load_or_sweep(args.sweep.as_deref())?;
+    let sweep = report::estimation_figs::load_sweep(args.sweep.as_deref(), default_sweep)?;
     let runner: Box<dyn LoopRunner> = match args.loop_kind {
         LoopKind::Master => {
             ensure_fmus(true)?;
@@ -93,13 +98,14 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     };
     let source = ASource::shipped();
     let plant = report::paper::feasibility_plant();
-    let a_of = |wc: f64, _pm: f64| source.a(plant.tau1, plant.tau2, wc).0;
+    let a_of = |wc: f64, pm: f64| source.a(plant.tau1, plant.tau2, wc, pm).0;
     let description = match &source {
         ASource::Model(model) => format!(
-            "a from the shipped estimation model (eqs. 21–23) at each ωc, from a = {:.3e} at 34 rad/s to a = {:.3e} at 70 rad/s; note that this model's worst relative error against the sweep's optima is {:.0} % (estimation/README.md), so the table of fixed a below is the more telling evidence",
-            a_of(34.0, 0.0),
-            a_of(70.0, 0.0),
-            model.stats.worst_rel_error_points * 100.0
+            "a from the shipped estimation model (eqs. 21–23) at each ωc, from a = {:.2} at 34 rad/s to a = {:.2} at 70 rad/s (the model's error over the grid: median {:.1} % against the φm-median optimum of a cell, {:.1} % against individual design points)",
+            a_of(34.0, 45.0),
+            a_of(70.0, 45.0),
+            model.stats.median_rel_error_median * 100.0,
+            model.stats.median_rel_error_points * 100.0,
         ),
         ASource::PaperFallback { reason } => {
             eprintln!("note: {reason}; Fig. 12 uses the paper's a = 9.968");
@@ -111,7 +117,11 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         a_of: &a_of,
     };
     let study = run_study(runner.as_ref(), short, StudySettings::default(), &a)?;
-    let (figures, section) = report::estimation_figs::estimation_section(&sweep)?;
+    let model = match &source {
+        ASource::Model(model) => Some(model.as_ref()),
+        ASource::PaperFallback { .. } => None,
+    };
+    let (figures, section) = report::estimation_figs::estimation_section(&sweep, model)?;
     let written = write_report(&study, &args.out, figures, section)?;
     println!(
         "wrote {} files to {} in {:.1} s (open {})",
