@@ -16,12 +16,26 @@
 //! # Oustaloup
 //! 2N+1 first-order sections (s + ω'_k)/(s + ω_k), k = −N…N, with
 //! ω'_k = ωb (ωh/ωb)^((k+N+(1−f)/2)/(2N+1)), ω_k = ωb (ωh/ωb)^((k+N+(1+f)/2)/(2N+1)) and gain
-//! ωh^f (`order` is N, so there are 2N+1 sections). Each section is discretised by the bilinear
-//! transform prewarped at [`PREWARP_RAD_S`] (the servo's crossover region), so the discrete
-//! response equals the continuous filter's at a slightly warped frequency (0.08 % at 1000 rad/s
-//! for Ts = 1e-4) and the phase stays flat. Poles above the Nyquist frequency map to the
-//! negative real axis inside the unit circle: stable, and their ringing decays within a few
-//! samples. The sections run as a cascade; never multiplied out.
+//! ωh^f (`order` is N, so there are 2N+1 sections), run as a cascade (never multiplied out).
+//! Each section is discretised so that its pole lies in [0, 1), never on the negative real axis:
+//!
+//! * pole ω_k < c (c = ωp / tan(ωp Ts/2) ≈ 2/Ts, ωp = [`PREWARP_RAD_S`]): the bilinear transform
+//!   prewarped at ωp, pole (c − ω_k)/(c + ω_k) in (0, 1). Its frequency warping is 0 at ωp and
+//!   at most 0.08 % below it for Ts = 1e-4; the phase stays flat.
+//! * pole ω_k ≥ c (above the Nyquist frequency, where the bilinear pole would be ≤ 0 and flip
+//!   sign every sample: z ≈ −0.67 for ωh = 1e5 at Ts = 1e-4): a *deadbeat* section
+//!   K (1 − b z⁻¹), pole at z = 0, with the DC gain ω'_k/ω_k exact and the phase exact at ωp.
+//!   With the default band that is the top section, and the one below it when f > 0.1.
+//!
+//! Why not matched pole–zero (z = e^{−ωTs}) or a hold equivalent: they also keep the poles
+//! positive, but miss the phase lead of the top sections (2.7° at 1000 rad/s for α near 1).
+//! The price of the deadbeat sections is a dip in the first one to three samples of a step
+//! response (the controller's u_1 goes negative for C1, C4, C6: u = 722.9, −167.8, 9.05, 9.21,
+//! … for C1), then the monotone course. That dip cannot be avoided at this phase accuracy: a
+//! discrete differentiator whose step response never goes negative lags by at least ωTs/2
+//! (2.86° at 1000 rad/s), and s^μ with μ ≈ 0.98 is nearly a differentiator. What is gone is the
+//! ringing: no mode alternates in sign (Tustin's did for about 30 samples,
+//! u = 870.8, −543.2, 380.1, −233.5, …).
 //!
 //! # Grünwald–Letnikov
 //! y_k = Ts^−f Σ_{j<memory} w_j x_{k−j}, w_0 = 1, w_j = w_{j−1}(1 − (f+1)/j): an FIR of
@@ -35,7 +49,7 @@
 //! | approximation | α | max magnitude error | max phase error |
 //! |---|---|---|---|
 //! | Oustaloup, [`Approximation::default`] (ωb 1e-2, ωh 1e5, N 5) | (−2, 1) | 0.03 dB | 0.58° |
-//! | Oustaloup default, over 35–70 rad/s only | (−2, 1) | 0.021 dB | 0.16° |
+//! | Oustaloup default, over 35–70 rad/s only | (−2, 1) | 0.018 dB | 0.16° |
 //! | Oustaloup default | [1, 2) (backward-difference s) | 0.025 dB | 3.45° |
 //! | GL, memory [`DEFAULT_GL_MEMORY`] = 10 000 (1 s at 1e-4) | (−2, 1) | 13.1 dB | 54° |
 //! | GL default | [1, 2) | 1.4 dB | 6.3° |
@@ -52,10 +66,12 @@ use serde::{Deserialize, Serialize};
 use crate::error::{finite, in_open_range, positive};
 use crate::{Error, Result};
 
-/// Frequency (rad/s) at which the bilinear transform of the Oustaloup sections is prewarped, i.e.
-/// exact: the middle of the servo's crossover range 35–70 rad/s. Used when ωp·Ts < 1; for coarser
-/// sampling the prewarp frequency is 1/Ts.
-pub const PREWARP_RAD_S: f64 = 50.0;
+/// Frequency ωp (rad/s) at which the Oustaloup sections are matched exactly: the bilinear
+/// transform of the low sections is prewarped there and the deadbeat sections above Nyquist
+/// match the phase there. It is the top of the servo's accuracy band [1, 1000] rad/s, where the
+/// bilinear warping would otherwise be largest (0.08 % in frequency at Ts = 1e-4). Used when
+/// ωp·Ts < 1; for coarser sampling ωp is 1/Ts.
+pub const PREWARP_RAD_S: f64 = 1000.0;
 
 /// Default memory (samples) of Grünwald–Letnikov: 1 s at Ts = 1e-4 s.
 pub const DEFAULT_GL_MEMORY: usize = 10_000;
@@ -375,7 +391,9 @@ fn finite_all(name: &'static str, values: &[f64]) -> Result<()> {
     values.iter().try_for_each(|&v| finite(name, v).map(|_| ()))
 }
 
-/// The 2N+1 bilinear-discretised Oustaloup sections for s^f, f in (−1, 1).
+/// The 2N+1 discretised Oustaloup sections for s^f, f in (−1, 1): the bilinear transform
+/// (prewarped at ωp) where it puts the pole on the positive real axis, the deadbeat
+/// phase-matched section above that (see the module docs).
 fn oustaloup(f: f64, ts: f64, wb: f64, wh: f64, order: usize) -> Result<FractionalPart> {
     let n = order as f64;
     let count = 2.0 * n + 1.0;
@@ -385,19 +403,17 @@ fn oustaloup(f: f64, ts: f64, wb: f64, wh: f64, order: usize) -> Result<Fraction
     } else {
         1.0 / ts
     };
-    // s → c (z − 1)/(z + 1), exact at ωp.
+    // s → c (z − 1)/(z + 1), exact at ωp; c ≈ 2/Ts.
     let c = wp / (0.5 * wp * ts).tan();
     let mut sections = Vec::with_capacity(2 * order + 1);
     for i in 0..(2 * order + 1) {
         let k = i as f64 - n;
         let zero = wb * ratio.powf((k + n + 0.5 * (1.0 - f)) / count);
         let pole = wb * ratio.powf((k + n + 0.5 * (1.0 + f)) / count);
-        let d = c + pole;
-        sections.push(FirstOrderSection {
-            b0: (c + zero) / d,
-            b1: (zero - c) / d,
-            a1: (pole - c) / d,
-            state: 0.0,
+        sections.push(if pole < c {
+            bilinear_section(zero, pole, c)
+        } else {
+            deadbeat_section(zero, pole, wp, ts, c)
         });
     }
     let gain = wh.powf(f);
@@ -406,4 +422,39 @@ fn oustaloup(f: f64, ts: f64, wb: f64, wh: f64, order: usize) -> Result<Fraction
         finite_all("Oustaloup section coefficient", &[s.b0, s.b1, s.a1])?;
     }
     Ok(FractionalPart::Oustaloup { gain, sections })
+}
+
+/// (s + zero)/(s + pole) with s → c (z − 1)/(z + 1). The discrete pole (c − pole)/(c + pole) is
+/// in (0, 1) because the caller only uses this for pole < c.
+fn bilinear_section(zero: f64, pole: f64, c: f64) -> FirstOrderSection {
+    let d = c + pole;
+    FirstOrderSection {
+        b0: (c + zero) / d,
+        b1: (zero - c) / d,
+        a1: (pole - c) / d,
+        state: 0.0,
+    }
+}
+
+/// (s + zero)/(s + pole) for pole ≥ c ≈ 2/Ts, where the bilinear pole would be ≤ 0 (and
+/// alternate in sign): K (1 − b z⁻¹) with its pole at z = 0, DC gain zero/pole exact and the
+/// phase exact at ωm (θ = ωm Ts): arg(1 − b e^{−jθ}) = φ gives b = sin φ / sin(θ + φ).
+/// If that b is not inside the unit circle (only possible for a section whose zero lies far
+/// below ωm), b matches the phase slope at ω → 0 instead, which always gives |b| < 1.
+fn deadbeat_section(zero: f64, pole: f64, wm: f64, ts: f64, c: f64) -> FirstOrderSection {
+    let theta = wm * ts;
+    let phi = (wm / zero).atan() - (wm / pole).atan();
+    let mut b = phi.sin() / (theta + phi).sin();
+    if b.is_nan() || b.abs() >= 1.0 {
+        // Slope match: b/(1 − b) = (c/2)(1/zero − 1/pole), with c/2 ≈ 1/Ts.
+        let beta = 0.5 * c * (1.0 / zero - 1.0 / pole);
+        b = beta / (1.0 + beta);
+    }
+    let k = zero / pole / (1.0 - b);
+    FirstOrderSection {
+        b0: k,
+        b1: -k * b,
+        a1: 0.0,
+        state: 0.0,
+    }
 }

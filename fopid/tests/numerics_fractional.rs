@@ -55,7 +55,7 @@ const OUSTALOUP_FROM_1: (f64, f64) = (0.025, 3.45);
 const GL_BELOW_1: (f64, f64) = (13.1, 54.0);
 const GL_FROM_1: (f64, f64) = (1.4, 6.3);
 // Over the servo's crossover range 35–70 rad/s (documented too).
-const OUSTALOUP_CROSSOVER: (f64, f64) = (0.021, 0.16);
+const OUSTALOUP_CROSSOVER: (f64, f64) = (0.018, 0.16);
 
 #[test]
 fn default_oustaloup_error_is_within_documented_bounds() {
@@ -283,4 +283,95 @@ fn bad_operator_settings_are_typed_errors() {
     assert!(
         FractionalOperator::new(0.5, TS, Approximation::GrunwaldLetnikov { memory: 0 }).is_err()
     );
+}
+
+/// Longest run of consecutive sign flips of the increments d_k = y_k − y_{k−1}, ignoring
+/// increments within `tol` of zero (rounding). A discrete pole on the negative real axis flips
+/// the sign every sample for as long as its mode lasts (a long run); the deadbeat sections
+/// (pole at z = 0, at most [`DEADBEAT_SECTIONS`] of them) can only make a short one.
+fn longest_flip_run(y: &[f64], tol: f64) -> usize {
+    let mut last = 0.0f64;
+    let (mut run, mut longest) = (0, 0);
+    for w in y.windows(2) {
+        let d = w[1] - w[0];
+        if d.abs() <= tol {
+            continue;
+        }
+        if last != 0.0 && d.signum() != last {
+            run += 1;
+            longest = longest.max(run);
+        } else {
+            run = 0;
+        }
+        last = d.signum();
+    }
+    longest
+}
+
+/// Sections of the default filter whose pole lies above 2/Ts, discretised deadbeat: at most
+/// two for Ts = 1e-4 (ωh = 1e5 and the section below it when f > 0.1).
+const DEADBEAT_SECTIONS: usize = 2;
+
+#[test]
+fn oustaloup_step_response_does_not_ring() {
+    // The exact step response of s^α is t^−α/Γ(1−α), monotone in t. Tustin maps the section
+    // poles above 2/Ts to z ≈ −0.67, whose mode flips the increments every sample for ~60
+    // samples. The deadbeat sections (pole at z = 0) may leave a dip in the first samples
+    // (unavoidable with the phase accuracy near α = 1, see the module docs) but cannot ring.
+    let mut worst = 0;
+    for alpha in alphas(-2.0, 2.0) {
+        let mut op = FractionalOperator::new(alpha, TS, Approximation::default()).unwrap();
+        let y: Vec<f64> = (0..2000).map(|_| op.step(1.0)).collect();
+        let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let run = longest_flip_run(&y, 1e-12 * scale);
+        worst = worst.max(run);
+        // The backward difference of α > 1 is one more finite-memory stage.
+        assert!(
+            run <= DEADBEAT_SECTIONS + usize::from(alpha > 1.0),
+            "alpha {alpha}: increments flip sign {run} times in a row, first samples {:?}",
+            &y[..8]
+        );
+    }
+    println!("Oustaloup default, unit step: longest run of increment sign flips {worst}");
+}
+
+#[test]
+fn controller_unit_error_step_has_no_sample_to_sample_sign_alternation() {
+    // u(t) = Kp (1 + Ki t^λ/Γ(1+λ) + Kd t^−μ/Γ(1−μ)) for a unit error step: the derivative term
+    // decays, the integral term grows. With Tustin's negative poles u_k − u_{k−1} flipped sign
+    // every sample for about 30 samples (u = 870.8, −543.2, 380.1, −233.5, …).
+    use fopid::{ControllerConfig, DiscreteFopid, FopidParams};
+    let paper = [
+        ("C1", 8.032, 13.207, 0.983, 0.0076, 0.983),
+        ("C3", 8.896, 29.815, 1.299, 0.0685, 0.403),
+        ("C4", 10.451, 21.017, 0.991, 0.0094, 0.991),
+        ("C5", 7.532, 49.843, 1.27, 0.0604, 0.556),
+        ("C6", 8.362, 13.628, 0.986, 0.008, 0.986),
+    ];
+    for (name, kp, ki, lambda, kd, mu) in paper {
+        let mut ctrl = DiscreteFopid::new(ControllerConfig {
+            params: FopidParams {
+                kp,
+                ki,
+                kd,
+                lambda,
+                mu,
+            },
+            ts: TS,
+            approximation: Approximation::default(),
+            limits: None,
+        })
+        .unwrap();
+        let u: Vec<f64> = (0..10_000).map(|_| ctrl.step(1.0)).collect();
+        println!("{name}: unit error step, u_0..u_5 = {:.2?}", &u[..6]);
+        let scale = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let run = longest_flip_run(&u, 1e-12 * scale);
+        println!("{name}: longest run of sign flips of u_k - u_(k-1): {run}");
+        // One flip, from the dip of the deadbeat samples, is not an alternation.
+        assert!(
+            run <= 1,
+            "{name}: u_k − u_(k−1) flips sign {run} times in a row, first samples {:?}",
+            &u[..8]
+        );
+    }
 }
