@@ -698,6 +698,10 @@ impl Recorder {
 
     /// The times and one column per recorded variable.
     fn finish(self) -> (Vec<f64>, Vec<Vec<f64>>) {
+        if self.width == 1 {
+            // One column: the rows are the column already; no second buffer to fill.
+            return (self.times, vec![self.rows]);
+        }
         let columns = (0..self.width)
             .map(|j| {
                 self.rows

@@ -3,9 +3,9 @@
 //! Lines are formatted whole into an in-memory buffer, and the buffer goes to the file only at
 //! line boundaries (every 64 KiB, at [`CsvWriter::finish`] and on drop), so the file never ends
 //! in the middle of a row, whether the run finishes, fails or is interrupted between writes.
-//! Numbers are written in Rust's shortest round-trip form.
+//! Numbers are written in their shortest round-trip form (the `zmij` formatter: `0.0`, `1.5`,
+//! `5.762580342433549e-6`, `1e+16`; `NaN`, `inf`, `-inf`), which reads back bit-exactly.
 
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -20,6 +20,7 @@ pub struct CsvWriter {
     path: PathBuf,
     file: Option<File>,
     buffer: String,
+    numbers: zmij::Buffer,
 }
 
 impl CsvWriter {
@@ -30,6 +31,7 @@ impl CsvWriter {
             path: path.to_path_buf(),
             file: Some(file),
             buffer: String::with_capacity(FLUSH_AT + 4096),
+            numbers: zmij::Buffer::new(),
         })
     }
 
@@ -80,10 +82,10 @@ impl RowSink for CsvWriter {
     }
 
     fn row(&mut self, time: f64, values: &[f64]) -> Result<()> {
-        // Writing into a String cannot fail.
-        let _ = write!(self.buffer, "{time}");
-        for v in values {
-            let _ = write!(self.buffer, ",{v}");
+        self.buffer.push_str(self.numbers.format(time));
+        for &v in values {
+            self.buffer.push(',');
+            self.buffer.push_str(self.numbers.format(v));
         }
         self.end_line()
     }
@@ -92,5 +94,63 @@ impl RowSink for CsvWriter {
 impl Drop for CsvWriter {
     fn drop(&mut self) {
         let _ = self.flush();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_number_reads_back_bit_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("rows.csv");
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            0.1 + 0.2,
+            1.0 / 3.0,
+            -722.933889927288,
+            5.762580342433549e-6,
+            1e16,
+            1e22,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        // Communication points as the master computes them: start + k·h.
+        let times: Vec<f64> = (0..2000).map(|k| 0.25 + k as f64 * 1e-4).collect();
+        let mut writer = CsvWriter::create(&path).unwrap();
+        writer
+            .header(&["a.x".to_string(), "b,\"y\"".to_string()])
+            .unwrap();
+        for (k, &t) in times.iter().enumerate() {
+            let v = values[k % values.len()];
+            writer.row(t, &[v, -v * 1.5]).unwrap();
+        }
+        writer.row(1.0, &[f64::NAN, 2.0]).unwrap();
+        writer.finish().unwrap();
+
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("time,a.x,\"b,\"\"y\"\"\""));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|f| f.parse::<f64>().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), times.len() + 1);
+        for (k, row) in rows[..times.len()].iter().enumerate() {
+            let v = values[k % values.len()];
+            assert_eq!(row[0].to_bits(), times[k].to_bits(), "time of row {k}");
+            assert_eq!(row[1].to_bits(), v.to_bits(), "row {k}");
+            assert_eq!(row[2].to_bits(), (-v * 1.5).to_bits(), "row {k}");
+        }
+        let last = &rows[times.len()];
+        assert!(last[1].is_nan());
+        assert_eq!((last[0], last[2]), (1.0, 2.0));
+        // Shortest form: no digit strings longer than 17 significant digits plus exponent.
+        assert!(text.lines().all(|l| l.split(',').all(|f| f.len() <= 24)));
     }
 }
