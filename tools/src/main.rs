@@ -8,8 +8,17 @@ use clap::{Parser, Subcommand};
 mod cmd;
 
 #[derive(Parser)]
-#[command(name = "fopid", version, about, long_about = None)]
-/// Fractional-order PID speed control for PMSMs, shipped as FMI 2.0 co-simulation FMUs.
+#[command(
+    name = "fopid",
+    version,
+    about = "Fractional-order PID speed control for PMSMs, shipped as FMI 2.0 co-simulation FMUs",
+    long_about = "Fractional-order PID speed control for PMSMs, shipped as FMI 2.0 co-simulation \
+    FMUs. Implements Zheng, Luo, Chen & Wang, Entropy 2021, 23, 130: the simplified FOPID \
+    C(s) = Kp(1 + Ki/s^λ + s^λ/(a·Ki)) tuned from a crossover ωc and a phase margin φm with a flat \
+    phase, and the estimation model of a. Units: speed in rpm, current in A, torque in N·m, \
+    frequencies in rad/s, phase margins in degrees. Start with `fopid demo`; each command's \
+    --help lists its options and defaults."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -17,19 +26,23 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Tune the simplified FOPID (Kd = 1/(a·Ki), λ = μ) from ωc, φm and a.
+    #[command(about = "Tune the simplified FOPID (Kd = 1/(a·Ki), λ = μ) from ωc, φm and a")]
     Tune(cmd::tune::TuneArgs),
-    /// Build both FMUs and write target/fmu/FopidController.fmu and target/fmu/PmsmPlant.fmu.
+    #[command(
+        about = "Build both FMUs and write target/fmu/FopidController.fmu and target/fmu/PmsmPlant.fmu"
+    )]
     Pack(cmd::pack::PackArgs),
-    /// Co-simulate an SSP system (.ssd or .ssp) of FMUs with a fixed-step master.
+    #[command(about = "Co-simulate an SSP system (.ssd or .ssp) of FMUs with a fixed-step master")]
     Sim(cmd::sim::SimArgs),
-    /// Sweep the design grid for the optimal coefficient a (paper section 3.1).
+    #[command(about = "Sweep the design grid for the optimal coefficient a (paper section 3.1)")]
     Sweep(cmd::sweep::SweepArgs),
-    /// Fit the estimation model of a (eqs. 21–23) to a sweep.
+    #[command(about = "Fit the estimation model of a (eqs. 21–23) to a sweep")]
     Fit(cmd::fit::FitArgs),
-    /// Tune, pack, co-simulate a speed step and a load step, and write out/.
+    #[command(about = "Tune, pack, co-simulate a speed step and a load step, and write out/")]
     Demo(cmd::demo::DemoArgs),
-    /// Regenerate the paper's simulation study as a report with figures and tables.
+    #[command(
+        about = "Regenerate the paper's simulation study as a report with figures and tables"
+    )]
     Report(cmd::report::ReportArgs),
 }
 

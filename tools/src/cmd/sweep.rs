@@ -67,7 +67,7 @@ pub struct SweepArgs {
     command: Option<SweepCommand>,
     #[command(flatten)]
     grid: GridArgs,
-    /// Plant gain K (does not change a: Kp scales as 1/K) [default: 47979.257, eq. 29]
+    /// Plant gain K in rpm/(A·s²); eq. 29's value by default (K does not change a: Kp scales as 1/K)
     #[arg(long, default_value_t = 47979.257)]
     k: f64,
     /// Output CSV file
