@@ -1,16 +1,11 @@
 //! `fopid demo` end to end: tune, pack, co-simulate with the Rust master, table and out/.
 //! Checked against the paper's C1 (eq. 30) and the exact continuous response.
 
+mod support;
+use support::scratch;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-/// A fresh scratch directory (tools has no tempfile dev-dependency).
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fopid-cli-demo-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

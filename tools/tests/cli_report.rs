@@ -1,15 +1,11 @@
 //! `fopid report` end to end: the study regenerated from the FMUs by the Rust master, with the
 //! paper's printed values beside ours, checked against the exact continuous responses.
 
+mod support;
+use support::scratch;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fopid-cli-report-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

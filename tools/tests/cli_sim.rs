@@ -1,6 +1,9 @@
 //! `fopid sim` end to end: the paper's controllers against the exact loop, partial CSV output on
 //! failure, and one-line errors with a non-zero exit for bad input.
 
+mod support;
+use support::scratch;
+
 #[path = "../../cosim/tests/support/fmus.rs"]
 mod fmus;
 
@@ -8,14 +11,6 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 use fopid::{FopidParams, Plant};
-
-/// A fresh scratch folder for one test (no extra dev-dependency for temp dirs).
-fn scratch_dir(tag: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("fopid-cli-sim-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn fopid(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_fopid"))
@@ -65,7 +60,7 @@ fn check_controllers(algorithm: &str, tolerance: f64) {
     if !fmus::fmus_ready() {
         return;
     }
-    let dir = scratch_dir(algorithm);
+    let dir = scratch(algorithm);
     for (name, gains) in fmus::CONTROLLERS {
         let csv = dir.join(format!("{name}.csv"));
         let mut args: Vec<String> = [
@@ -138,7 +133,7 @@ fn a_run_failing_mid_way_leaves_only_complete_rows() {
     if !fmus::fmus_ready() {
         return;
     }
-    let dir = scratch_dir(&line!().to_string());
+    let dir = scratch(&line!().to_string());
     let csv = dir.join("partial.csv");
     let output = fopid(&[
         "sim",
@@ -205,7 +200,7 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
     );
     assert_one_line_error(&fopid(&["sim", "no/such.ssd"]), "no/such.ssd");
 
-    let dir = scratch_dir(&line!().to_string());
+    let dir = scratch(&line!().to_string());
     let text = std::fs::read_to_string(fmus::pmsm_ssd()).unwrap();
     let missing = dir.join("missing.ssd");
     std::fs::write(
@@ -270,7 +265,7 @@ fn metrics_default_to_the_system_output_against_the_reference_signal() {
     if !fmus::fmus_ready() {
         return;
     }
-    let dir = scratch_dir(&line!().to_string());
+    let dir = scratch(&line!().to_string());
     let ssd = "systems/pmsm_speed_loop.ssd";
     // A 100 rpm step through the system input `reference`: the metrics must be those of the
     // speed (the source of the system output `speed`), relative to 100 rpm.

@@ -1,6 +1,9 @@
 //! `fopid sweep`, `fopid sweep merge` and `fopid fit` end to end: byte-identical output for any
 //! thread count or sharding, clear errors on bad input, and a fit report.
 
+mod support;
+use support::scratch;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -27,7 +30,7 @@ fn sweep(out: &Path, extra: &[&str]) -> std::process::Output {
 
 #[test]
 fn sweep_is_identical_across_threads_and_shards() {
-    let dir = tempfile_dir();
+    let dir = scratch("sweep1");
     let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
     sweep(&a, &["--threads", "1"]);
     sweep(&b, &["--threads", "2"]);
@@ -71,7 +74,7 @@ fn sweep_is_identical_across_threads_and_shards() {
 
 #[test]
 fn bad_arguments_are_reported() {
-    let dir = tempfile_dir();
+    let dir = scratch("sweep2");
     for (args, needle) in [
         (vec!["--tau1", "90:180"], "start:stop:step"),
         (vec!["--shard", "0/4"], "1..=N"),
@@ -99,7 +102,7 @@ fn bad_arguments_are_reported() {
 
 #[test]
 fn fit_reports_each_stage() {
-    let dir = tempfile_dir();
+    let dir = scratch("sweep3");
     // Synthetic sweep from a known model (a = A e^{B ωc}, A and B of the eqs. 22–23 forms).
     let mut text = String::from(
         "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch\n",
@@ -134,14 +137,4 @@ fn fit_reports_each_stage() {
     let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
     assert_eq!(json["b_coefficients"].as_array().unwrap().len(), 9);
     assert!(json["stats"]["worst_rel_error_points"].as_f64().unwrap() < 1e-6);
-}
-
-fn tempfile_dir() -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "fopid-cli-sweep-{}-{:?}",
-        std::process::id(),
-        std::thread::current().id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
