@@ -18,7 +18,8 @@ use fmi2_abi::*;
 
 use crate::fmu_state::{self, StateBox, STATE_COOKIE};
 use crate::instance::{
-    c_text, call_logger, Instance, Value, CAT_WARNING, INSTANCE_COOKIE, LOG_CATEGORIES,
+    access_table, c_text, call_logger, Instance, Value, CAT_WARNING, INSTANCE_COOKIE,
+    LOG_CATEGORIES,
 };
 use crate::state_machine::{Func, Mode};
 use crate::variable::VarType;
@@ -218,6 +219,7 @@ pub unsafe fn instantiate<M: CoSimModel>(
             guid: expected_guid,
             core,
             preview: None,
+            access: access_table(M::variables()),
         });
         instance.log_call(|| format!("fmi2Instantiate(fmuType={fmu_type}, loggingOn={logging_on})"));
         Box::into_raw(instance) as fmi2Component

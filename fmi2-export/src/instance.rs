@@ -61,6 +61,59 @@ pub struct Instance<M: CoSimModel> {
     /// In initialization mode: the model as it would be after exit, for fmi2Get* of calculated
     /// values; dropped on every set.
     pub(crate) preview: Option<M>,
+    /// [`Access`] of every value reference, indexed by value reference: built once at
+    /// instantiation so that a one-value get/set checks type and state with two compares
+    /// instead of walking the variable table.
+    pub(crate) access: Box<[Access]>,
+}
+
+/// What the one-value fast paths need to know about a value reference, precomputed from the
+/// variable table with the same rules ([`settable`]) the checked path applies.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Access {
+    /// None for a value reference no variable has.
+    var_type: Option<VarType>,
+    /// Bit `Mode::bit()` set when the variable may be set in that mode.
+    settable_in: u16,
+}
+
+/// Modes a variable can be settable in (every other mode rejects all sets).
+const SETTABLE_MODES: [Mode; 3] = [
+    Mode::Instantiated,
+    Mode::InitializationMode,
+    Mode::StepComplete,
+];
+
+/// Value references above this (relative to the table size) get no fast-path entry: a sparse
+/// numbering would make the index table large, and the checked path handles it anyway.
+const MAX_ACCESS_SLACK: usize = 64;
+
+/// The access table of `variables`, indexed by value reference (empty for sparse numberings).
+pub(crate) fn access_table(variables: &[Variable]) -> Box<[Access]> {
+    let Some(max_vr) = variables.iter().map(|v| v.value_reference as usize).max() else {
+        return Box::new([]);
+    };
+    if max_vr > 4 * variables.len() + MAX_ACCESS_SLACK {
+        return Box::new([]);
+    }
+    let mut table = vec![
+        Access {
+            var_type: None,
+            settable_in: 0,
+        };
+        max_vr + 1
+    ];
+    for var in variables {
+        let settable_in = SETTABLE_MODES
+            .iter()
+            .filter(|&&mode| settable(var, mode))
+            .fold(0, |bits, &mode| bits | mode.bit());
+        table[var.value_reference as usize] = Access {
+            var_type: Some(var.var_type),
+            settable_in,
+        };
+    }
+    table.into_boxed_slice()
 }
 
 /// Turns text into a C string, replacing interior NULs (the message must reach the host).
@@ -146,6 +199,17 @@ impl Value {
     }
 }
 
+/// `a.max(b)` for the step checks, without `f64::max`'s NaN handling: it differs only when `h`
+/// is NaN, and then `h > 0.0` already rejects the step.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 impl<M: CoSimModel> Instance<M> {
     /// A fresh model with every start value of the table applied.
     pub(crate) fn fresh_core(start_time: f64) -> Result<Core<M>, String> {
@@ -192,7 +256,9 @@ impl<M: CoSimModel> Instance<M> {
     /// Logs a call if `logCalls` is on; `describe` runs only then.
     #[inline(always)]
     pub(crate) fn log_call(&self, describe: impl FnOnce() -> String) {
-        if self.logging_on && self.categories[CAT_CALLS] {
+        // `logging_on` is true whenever any category is (instantiation and
+        // `set_debug_logging` keep it so), so the category alone decides: one load per call.
+        if self.categories[CAT_CALLS] {
             self.log_call_now(describe);
         }
     }
@@ -256,16 +322,20 @@ impl<M: CoSimModel> Instance<M> {
         wanted: VarType,
         convert: impl Fn(T) -> Value,
     ) -> Result<(), String> {
-        // One value (the master's usual call): check and apply in one pass, inline.
+        // One value (the master's usual call): known, of the wanted type, settable in this
+        // mode and finite means every check of `set_many` passes, so apply it directly.
         if let ([vr], [raw]) = (vrs, given) {
-            let var = Self::lookup(*vr, wanted)?;
-            let value = convert(*raw);
-            if !settable(var, self.core.mode) || !value.is_finite() {
-                return self.set_many(vrs, given, wanted, convert);
+            if let Some(access) = self.access.get(*vr as usize) {
+                let value = convert(*raw);
+                if access.var_type == Some(wanted)
+                    && access.settable_in & self.core.mode.bit() != 0
+                    && value.is_finite()
+                {
+                    self.apply(*vr, value)?;
+                    self.preview = None;
+                    return Ok(());
+                }
             }
-            self.apply(*vr, value)?;
-            self.preview = None;
-            return Ok(());
         }
         self.set_many(vrs, given, wanted, convert)
     }
@@ -350,9 +420,12 @@ impl<M: CoSimModel> Instance<M> {
         // One value outside initialization mode (the master's usual call): inline.
         if let ([vr], [slot]) = (vrs, &mut *out) {
             if self.core.mode != Mode::InitializationMode {
-                Self::lookup(*vr, wanted)?;
-                *slot = convert(Self::read(&self.core.model, *vr, wanted)?);
-                return Ok(());
+                if let Some(access) = self.access.get(*vr as usize) {
+                    if access.var_type == Some(wanted) {
+                        *slot = convert(Self::read(&self.core.model, *vr, wanted)?);
+                        return Ok(());
+                    }
+                }
             }
         }
         self.get_many(vrs, out, wanted, convert)
@@ -441,16 +514,18 @@ impl<M: CoSimModel> Instance<M> {
     #[inline]
     pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         let expected = self.core.time;
-        let tolerance = TIME_TOLERANCE * expected.abs().max(h);
+        let tolerance = TIME_TOLERANCE * larger(expected.abs(), h);
         // One branch on the usual path; the cold function says which check failed. Comparisons
         // are false for NaN, and with h finite the tolerance is finite, so the last test also
-        // rejects a non-finite t.
-        let step_ok = h > 0.0 && h < f64::INFINITY && (t - expected).abs() <= tolerance;
+        // rejects a non-finite t. Non-short-circuit `&`: a few compares are cheaper than the
+        // branches. h·0 is 0 exactly for finite h (NaN otherwise): written so because LLVM turns
+        // `h > 0.0 && h.is_finite()` into a ~16-instruction bitwise float classification.
+        let step_ok = (h > 0.0) & (h * 0.0 == 0.0) & ((t - expected).abs() <= tolerance);
         let within_stop = match self.core.stop_time {
-            Some(stop) => t + h <= stop + TIME_TOLERANCE * stop.abs().max(h),
+            Some(stop) => t + h <= stop + TIME_TOLERANCE * larger(stop.abs(), h),
             None => true,
         };
-        if !(step_ok && within_stop) {
+        if !(step_ok & within_stop) {
             return Err(self.step_rejected(t, h));
         }
         self.core.model.do_step(t, h)?;
@@ -513,5 +588,55 @@ impl<M: CoSimModel> Instance<M> {
         }
         self.logging_on = self.categories.iter().any(|&c| c);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast path's table against the cells of FMI 2.0.4 section 4.2.4 for each kind of
+    /// variable, with gaps in the numbering and out-of-order entries.
+    #[test]
+    fn access_table_matches_the_standards_settable_cells() {
+        let variables = [
+            Variable::real_input(5, "in", None, 0.0),
+            Variable::real_output(0, "out", None, Variability::Continuous),
+            Variable::real_parameter(2, "p", None, 1.0),
+            Variable::real_calculated_parameter(3, "cp", None),
+            Variable::integer_parameter(7, "n", 1),
+            Variable::boolean_parameter(9, "flag", false),
+        ];
+        let table = access_table(&variables);
+        assert_eq!(table.len(), 10);
+        let all =
+            Mode::Instantiated.bit() | Mode::InitializationMode.bit() | Mode::StepComplete.bit();
+        let before_step = Mode::Instantiated.bit() | Mode::InitializationMode.bit();
+        let expected: [(usize, Option<VarType>, u16); 10] = [
+            (0, Some(VarType::Real), 0),
+            (1, None, 0),
+            (2, Some(VarType::Real), before_step),
+            (3, Some(VarType::Real), 0),
+            (4, None, 0),
+            (5, Some(VarType::Real), all),
+            (6, None, 0),
+            (7, Some(VarType::Integer), before_step),
+            (8, None, 0),
+            (9, Some(VarType::Boolean), before_step),
+        ];
+        for (vr, var_type, settable_in) in expected {
+            assert_eq!(table[vr].var_type, var_type, "vr {vr}");
+            assert_eq!(table[vr].settable_in, settable_in, "vr {vr}");
+        }
+    }
+
+    #[test]
+    fn sparse_numbering_gets_no_fast_path_table() {
+        let variables = [
+            Variable::real_input(0, "in", None, 0.0),
+            Variable::real_input(1_000_000, "far", None, 0.0),
+        ];
+        assert!(access_table(&variables).is_empty());
+        assert!(access_table(&[]).is_empty());
     }
 }

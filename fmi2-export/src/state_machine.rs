@@ -23,7 +23,8 @@ pub enum Mode {
 }
 
 impl Mode {
-    const fn bit(self) -> u16 {
+    /// This mode's bit in the state masks.
+    pub(crate) const fn bit(self) -> u16 {
         1 << (self as u16)
     }
 }
