@@ -151,6 +151,8 @@ impl DiscreteFopid {
     ///
     /// A non-finite error is treated as 0 for the internal states (so one bad sample cannot
     /// poison the filters forever) and the previous output is held.
+    // `inline`: called once per sample from other crates (the FMU, the master's benches).
+    #[inline]
     pub fn step(&mut self, error: f64) -> f64 {
         if !error.is_finite() {
             // Keep the states consistent: feed zero, but report the held output.

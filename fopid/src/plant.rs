@@ -147,6 +147,8 @@ impl PlantSim {
     /// Advances by `h` seconds with `iq` (A) and `load_current` (A, = T_L/C_m) held constant.
     ///
     /// On error (bad argument, or a state that would overflow) the state is left unchanged.
+    // `inline`: called once per communication step from other crates (the plant FMU).
+    #[inline]
     pub fn advance(&mut self, iq: f64, load_current: f64, h: f64) -> Result<()> {
         finite("iq", iq)?;
         finite("load current", load_current)?;
