@@ -80,3 +80,48 @@ impl LogRecorder {
             .map(|r| r.message)
     }
 }
+
+/// A counting global allocator for leak tests of FMUs linked into a test binary.
+///
+/// Install it with `#[global_allocator] static A: CountingAllocator = CountingAllocator;` and
+/// measure with [`live_bytes_after`]. Only allocations made on the measuring thread count: the
+/// test harness's own threads may allocate (their output) at any time.
+pub struct CountingAllocator;
+
+static LIVE_BYTES: std::sync::atomic::AtomicIsize = std::sync::atomic::AtomicIsize::new(0);
+
+thread_local! {
+    /// Set on the measuring thread only (const-initialised: no allocation inside the allocator).
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn counted() -> bool {
+    COUNTED.try_with(std::cell::Cell::get).unwrap_or(false)
+}
+
+unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        if counted() {
+            LIVE_BYTES.fetch_add(layout.size() as isize, std::sync::atomic::Ordering::SeqCst);
+        }
+        std::alloc::System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, layout: std::alloc::Layout) {
+        if counted() {
+            LIVE_BYTES.fetch_sub(layout.size() as isize, std::sync::atomic::Ordering::SeqCst);
+        }
+        std::alloc::System.dealloc(p, layout)
+    }
+}
+
+/// Bytes allocated and not freed on this thread while `work` ran (0 for leak-free work), as
+/// counted by a [`CountingAllocator`] installed as the test binary's global allocator.
+pub fn live_bytes_after(work: impl FnOnce()) -> isize {
+    use std::sync::atomic::Ordering;
+    COUNTED.with(|c| c.set(true));
+    let before = LIVE_BYTES.load(Ordering::SeqCst);
+    work();
+    let after = LIVE_BYTES.load(Ordering::SeqCst);
+    COUNTED.with(|c| c.set(false));
+    after - before
+}

@@ -3,47 +3,16 @@
 //! in-process). Only the test's own thread is counted: the test harness's main thread may
 //! still be allocating (its output) when the test starts, which made the count flaky.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::CString;
 use std::ptr;
-use std::sync::atomic::{AtomicIsize, Ordering};
 
 use fmi2_abi::fmi2FMUstate;
 use fmi2_abi::fmi2Status::fmi2OK;
-use fmi2_export::test_host::LogRecorder;
+use fmi2_export::test_host::{live_bytes_after, CountingAllocator, LogRecorder};
 use fmu_plant::*;
 
-struct Counting;
-
-static LIVE_BYTES: AtomicIsize = AtomicIsize::new(0);
-
-thread_local! {
-    /// Set on the measuring thread only (const-initialised: no allocation inside the allocator).
-    static COUNTED: Cell<bool> = const { Cell::new(false) };
-}
-
-fn counted() -> bool {
-    COUNTED.try_with(Cell::get).unwrap_or(false)
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if counted() {
-            LIVE_BYTES.fetch_add(layout.size() as isize, Ordering::SeqCst);
-        }
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
-        if counted() {
-            LIVE_BYTES.fetch_sub(layout.size() as isize, Ordering::SeqCst);
-        }
-        System.dealloc(p, layout)
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn cycle(log: &LogRecorder, name: &CString, guid: &CString) {
     let cb = log.callbacks();
@@ -75,16 +44,10 @@ fn a_thousand_cycles_leak_nothing() {
     let guid = CString::new(fmi2_export::xml::guid::<PmsmPlant>()).unwrap();
     // Warm-up: lazily built immutable tables are allocated once and kept.
     cycle(&log, &name, &guid);
-    COUNTED.with(|c| c.set(true));
-    let before = LIVE_BYTES.load(Ordering::SeqCst);
-    for _ in 0..1000 {
-        cycle(&log, &name, &guid);
-    }
-    let after = LIVE_BYTES.load(Ordering::SeqCst);
-    assert_eq!(
-        after - before,
-        0,
-        "{} bytes still live after 1000 cycles",
-        after - before
-    );
+    let leaked = live_bytes_after(|| {
+        for _ in 0..1000 {
+            cycle(&log, &name, &guid);
+        }
+    });
+    assert_eq!(leaked, 0, "{leaked} bytes still live after 1000 cycles");
 }
