@@ -176,55 +176,71 @@ impl Func {
     }
 }
 
-const NAMES: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
+/// The C names in the enum's order: fmi2-abi's lists, common functions first.
+const NAMES: [&str; 34] = {
+    let common = fmi2_abi::COMMON_FUNCTIONS;
+    let cosim = fmi2_abi::COSIMULATION_FUNCTIONS;
+    let mut names = [""; 34];
+    let mut i = 0;
+    while i < 34 {
+        names[i] = if i < common.len() {
+            common[i]
+        } else {
+            cosim[i - common.len()]
+        };
+        i += 1;
+    }
+    names
+};
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn names_match_the_abi_list_in_order() {
-        let abi: Vec<&str> = fmi2_abi::COMMON_FUNCTIONS
-            .iter()
-            .chain(fmi2_abi::COSIMULATION_FUNCTIONS.iter())
-            .copied()
-            .collect();
-        assert_eq!(abi, NAMES.to_vec());
+    fn every_function_has_its_own_c_name() {
+        // Each variant is the C name without its `fmi2` prefix: checks that the enum's order
+        // matches the ABI's lists the names are taken from.
+        use Func::*;
+        let all = [
+            GetTypesPlatform,
+            GetVersion,
+            SetDebugLogging,
+            Instantiate,
+            FreeInstance,
+            SetupExperiment,
+            EnterInitializationMode,
+            ExitInitializationMode,
+            Terminate,
+            Reset,
+            GetReal,
+            GetInteger,
+            GetBoolean,
+            GetString,
+            SetReal,
+            SetInteger,
+            SetBoolean,
+            SetString,
+            GetFMUstate,
+            SetFMUstate,
+            FreeFMUstate,
+            SerializedFMUstateSize,
+            SerializeFMUstate,
+            DeSerializeFMUstate,
+            GetDirectionalDerivative,
+            SetRealInputDerivatives,
+            GetRealOutputDerivatives,
+            DoStep,
+            CancelStep,
+            GetStatus,
+            GetRealStatus,
+            GetIntegerStatus,
+            GetBooleanStatus,
+            GetStringStatus,
+        ];
+        for f in all {
+            assert_eq!(f.c_name(), format!("fmi2{f:?}"));
+        }
     }
 
     #[test]
