@@ -29,6 +29,11 @@ cargo run --release -p tools -- pack
 section "cargo test --workspace --release"
 cargo test --workspace --release
 
+section "benchmarks, smoke run (each criterion benchmark once, no timing)"
+# Speed is measured by `cargo bench` and bench/, never asserted; this only keeps the benches
+# building and running.
+cargo test --workspace --release --benches
+
 section "Python venv (target/venv)"
 bash scripts/venv.sh
 
