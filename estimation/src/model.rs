@@ -408,13 +408,13 @@ pub fn fit_cubic_b(tau1: &[f64], tau2: &[f64], b: &[f64]) -> Result<[f64; 9]> {
     Ok(out)
 }
 
-/// One observation of the fit: a plant, a crossover and the median branch-optimal a over φm.
-#[derive(Debug, Clone, Copy)]
-struct Observation {
-    tau1: f64,
-    tau2: f64,
-    wc: f64,
-    a: f64,
+/// One observation of the fit: a plant, a crossover and the median optimal a over φm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    pub tau1: f64,
+    pub tau2: f64,
+    pub wc: f64,
+    pub a: f64,
 }
 
 /// ln of the model's a for coefficients θ = [M, P, N, Q, p00 … p12] (NaN when A ≤ 0).
@@ -549,6 +549,140 @@ fn median(values: &mut [f64]) -> f64 {
     }
 }
 
+/// Grid values as integer keys (µ-units), so that cells group exactly.
+fn key(v: f64) -> i64 {
+    (v * 1e6).round() as i64
+}
+
+/// Eq. 21 fitted to one plant: a = A e^{B ωc} on the φm-median a of its cells.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantFit {
+    pub tau1: f64,
+    pub tau2: f64,
+    /// A of eq. 21.
+    pub a_coef: f64,
+    /// B of eq. 21 (s/rad).
+    pub b_coef: f64,
+}
+
+/// Stage 1 of the fit (eq. 21 per plant), shared by `fit` and the report's figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantFits {
+    pub plants: Vec<PlantFit>,
+    /// Every (plant, ωc) cell used, with its φm-median a.
+    pub observations: Vec<Observation>,
+    /// Cells left out because at least half of their φm sit at the search bound.
+    pub cells_left_out: usize,
+    /// Points whose a is at the search bound (within 0.1 % of `a_max`).
+    pub points_at_bound: usize,
+    /// R² of ln(median a) against ln A + B ωc, pooled over plants, and for the worst plant.
+    pub r2_pooled: f64,
+    pub r2_worst_plant: f64,
+}
+
+/// Stage 1: groups `(τ1, τ2, ωc, a)` points (a > 0 finite) into (plant, ωc) cells, takes the
+/// median a over φm of each cell, censors cells where at least half of the points are at the
+/// search bound `a_max` (their median is only known to be ≥ a_max), and fits eq. 21 to every
+/// plant with at least `min_cells` cells (plants with fewer are skipped). A plant that cannot be
+/// fitted is an error naming it.
+pub fn fit_plants(
+    points: impl IntoIterator<Item = (f64, f64, f64, f64)>,
+    a_max: f64,
+    min_cells: usize,
+) -> Result<PlantFits> {
+    let at_bound = |a: f64| a >= 0.999 * a_max;
+    // plant → ωc → optima over φm
+    let mut per_plant: BTreeMap<(i64, i64), BTreeMap<i64, Vec<f64>>> = BTreeMap::new();
+    let mut points_at_bound = 0;
+    for (tau1, tau2, wc, a) in points {
+        points_at_bound += usize::from(at_bound(a));
+        per_plant
+            .entry((key(tau1), key(tau2)))
+            .or_default()
+            .entry(key(wc))
+            .or_default()
+            .push(a);
+    }
+    let mut fits = PlantFits {
+        plants: Vec::new(),
+        observations: Vec::new(),
+        cells_left_out: 0,
+        points_at_bound,
+        r2_pooled: f64::NAN,
+        r2_worst_plant: f64::INFINITY,
+    };
+    let (mut all_obs, mut all_pred) = (vec![], vec![]);
+    for (&(k1, k2), by_wc) in &mut per_plant {
+        let (tau1, tau2) = (k1 as f64 / 1e6, k2 as f64 / 1e6);
+        let (mut wcs, mut medians) = (vec![], vec![]);
+        for (&kw, values) in by_wc.iter_mut() {
+            if 2 * values.iter().filter(|&&a| at_bound(a)).count() >= values.len() {
+                fits.cells_left_out += 1;
+                continue;
+            }
+            wcs.push(kw as f64 / 1e6);
+            medians.push(median(values));
+        }
+        if wcs.len() < min_cells {
+            continue;
+        }
+        let (a, b) = fit_exponential(&wcs, &medians)
+            .map_err(|e| EstimationError::Fit(format!("plant tau1={tau1}, tau2={tau2}: {e}")))?;
+        let ln_obs: Vec<f64> = medians.iter().map(|v| v.ln()).collect();
+        let ln_pred: Vec<f64> = wcs.iter().map(|w| a.ln() + b * w).collect();
+        fits.r2_worst_plant = fits.r2_worst_plant.min(r_squared(&ln_obs, &ln_pred));
+        all_obs.extend(&ln_obs);
+        all_pred.extend(ln_pred);
+        for (&wc, &a) in wcs.iter().zip(&medians) {
+            fits.observations.push(Observation { tau1, tau2, wc, a });
+        }
+        fits.plants.push(PlantFit {
+            tau1,
+            tau2,
+            a_coef: a,
+            b_coef: b,
+        });
+    }
+    if all_obs.len() >= 2 {
+        fits.r2_pooled = r_squared(&all_obs, &all_pred);
+    }
+    Ok(fits)
+}
+
+/// Eq. 22, A = M e^{P τ2/τ1} + N e^{Q τ2/τ1}, with `c` = [M, P, N, Q].
+pub fn eq22(c: &[f64; 4], ratio: f64) -> f64 {
+    c[0] * (c[1] * ratio).exp() + c[2] * (c[3] * ratio).exp()
+}
+
+/// Eq. 23, B(τ1, τ2), with `c` = [p00, p10, p01, p20, p11, p02, p30, p21, p12].
+pub fn eq23(c: &[f64; 9], tau1: f64, tau2: f64) -> f64 {
+    monomials(tau1, tau2)
+        .iter()
+        .zip(c)
+        .map(|(x, c)| x * c)
+        .sum()
+}
+
+/// Stage 2: eq. 22 fitted to the plants' A, with its R².
+pub fn fit_eq22(plants: &[PlantFit]) -> Result<([f64; 4], f64)> {
+    let ratio: Vec<f64> = plants.iter().map(|f| f.tau2 / f.tau1).collect();
+    let a_of: Vec<f64> = plants.iter().map(|f| f.a_coef).collect();
+    let (m, p, n, q) = fit_two_exponentials(&ratio, &a_of)?;
+    let c = [m, p, n, q];
+    let pred: Vec<f64> = ratio.iter().map(|&x| eq22(&c, x)).collect();
+    Ok((c, r_squared(&a_of, &pred)))
+}
+
+/// Stage 3: eq. 23 fitted to the plants' B, with its R².
+pub fn fit_eq23(plants: &[PlantFit]) -> Result<([f64; 9], f64)> {
+    let t1: Vec<f64> = plants.iter().map(|f| f.tau1).collect();
+    let t2: Vec<f64> = plants.iter().map(|f| f.tau2).collect();
+    let b_of: Vec<f64> = plants.iter().map(|f| f.b_coef).collect();
+    let c = fit_cubic_b(&t1, &t2, &b_of)?;
+    let pred: Vec<f64> = plants.iter().map(|f| eq23(&c, f.tau1, f.tau2)).collect();
+    Ok((c, r_squared(&b_of, &pred)))
+}
+
 /// [`fit_with_bound`] for sweeps searched over the paper's range (a_max = 500).
 pub fn fit(records: &[CsvRecord]) -> Result<EstimationModel> {
     fit_with_bound(records, crate::search::SearchConfig::default().a_max)
@@ -577,67 +711,15 @@ pub fn fit_with_bound(records: &[CsvRecord], a_max: f64) -> Result<EstimationMod
             "the sweep has no ok rows with a branch optimum".into(),
         ));
     }
-    let key = |v: f64| (v * 1e6).round() as i64;
-    // plant → ωc → branch optima over φm
-    let mut per_plant: BTreeMap<(i64, i64), BTreeMap<i64, Vec<f64>>> = BTreeMap::new();
-    for r in &used {
-        per_plant
-            .entry((key(r.tau1), key(r.tau2)))
-            .or_default()
-            .entry(key(r.wc))
-            .or_default()
-            .push(r.a_branch);
-    }
-    let (mut t1s, mut t2s, mut a_coef, mut b_coef) = (vec![], vec![], vec![], vec![]);
-    let (mut all_obs, mut all_pred, mut worst_plant_r2) = (vec![], vec![], f64::INFINITY);
-    let mut data = Vec::new();
-    let at_bound = |a: f64| a >= 0.999 * a_max;
-    let points_at_bound = used.iter().filter(|r| at_bound(r.a_branch)).count();
-    let mut cells_at_bound = 0;
-    for (&(k1, k2), by_wc) in &mut per_plant {
-        let (tau1, tau2) = (k1 as f64 / 1e6, k2 as f64 / 1e6);
-        let (mut wcs, mut medians) = (vec![], vec![]);
-        for (&kw, values) in by_wc.iter_mut() {
-            if 2 * values.iter().filter(|&&a| at_bound(a)).count() >= values.len() {
-                cells_at_bound += 1;
-                continue;
-            }
-            wcs.push(kw as f64 / 1e6);
-            medians.push(median(values));
-        }
-        let (a, b) = fit_exponential(&wcs, &medians)
-            .map_err(|e| EstimationError::Fit(format!("plant tau1={tau1}, tau2={tau2}: {e}")))?;
-        let ln_obs: Vec<f64> = medians.iter().map(|v| v.ln()).collect();
-        let ln_pred: Vec<f64> = wcs.iter().map(|w| a.ln() + b * w).collect();
-        worst_plant_r2 = worst_plant_r2.min(r_squared(&ln_obs, &ln_pred));
-        all_obs.extend(&ln_obs);
-        all_pred.extend(ln_pred);
-        for (&wc, &a) in wcs.iter().zip(&medians) {
-            data.push(Observation { tau1, tau2, wc, a });
-        }
-        t1s.push(tau1);
-        t2s.push(tau2);
-        a_coef.push(a);
-        b_coef.push(b);
-    }
-    let ratio: Vec<f64> = t1s.iter().zip(&t2s).map(|(t1, t2)| t2 / t1).collect();
-    let (m, p, n, q) = fit_two_exponentials(&ratio, &a_coef)?;
-    let a_pred: Vec<f64> = ratio
-        .iter()
-        .map(|x| m * (p * x).exp() + n * (q * x).exp())
-        .collect();
-    let b_coefficients = fit_cubic_b(&t1s, &t2s, &b_coef)?;
-    let b_pred: Vec<f64> = t1s
-        .iter()
-        .zip(&t2s)
-        .map(|(t1, t2)| {
-            monomials(*t1, *t2)
-                .iter()
-                .zip(&b_coefficients)
-                .map(|(x, c)| x * c)
-                .sum()
-        })
-        .collect();
+    let stage1 = fit_plants(
+        used.iter().map(|r| (r.tau1, r.tau2, r.wc, r.a_branch)),
+        a_max,
+        0,
+    )?;
+    let (eq22_coefficients, r2_stage2) = fit_eq22(&stage1.plants)?;
+    let (b_coefficients, r2_stage3) = fit_eq23(&stage1.plants)?;
+    let data = &stage1.observations;
+    let [m, p, n, q] = eq22_coefficients;
     let mut staged = [0.0; 13];
     staged[..4].copy_from_slice(&[m, p, n, q]);
     staged[4..].copy_from_slice(&b_coefficients);
@@ -647,7 +729,7 @@ pub fn fit_with_bound(records: &[CsvRecord], a_max: f64) -> Result<EstimationMod
         r_squared(&ln_data, &pred)
     };
     let r2_staged = r2_of(&staged);
-    let joint = refine_robustly(staged, &data);
+    let joint = refine_robustly(staged, data);
     let span = |f: &dyn Fn(&CsvRecord) -> f64| {
         used.iter()
             .fold([f64::INFINITY, f64::NEG_INFINITY], |r, x| {
@@ -669,10 +751,10 @@ pub fn fit_with_bound(records: &[CsvRecord], a_max: f64) -> Result<EstimationMod
             pm: span(&|r| r.pm),
         },
         stats: FitStats {
-            r2_stage1_pooled: r_squared(&all_obs, &all_pred),
-            r2_stage1_worst_plant: worst_plant_r2,
-            r2_stage2: r_squared(&a_coef, &a_pred),
-            r2_stage3: r_squared(&b_coef, &b_pred),
+            r2_stage1_pooled: stage1.r2_pooled,
+            r2_stage1_worst_plant: stage1.r2_worst_plant,
+            r2_stage2,
+            r2_stage3,
             r2_staged,
             r2_final: r2_of(&joint),
             worst_rel_error_median: f64::NAN,
@@ -685,8 +767,8 @@ pub fn fit_with_bound(records: &[CsvRecord], a_max: f64) -> Result<EstimationMod
             p95_rel_error_points: f64::NAN,
             points_used: used.len(),
             points_skipped: skipped,
-            points_at_bound,
-            cells_at_bound,
+            points_at_bound: stage1.points_at_bound,
+            cells_at_bound: stage1.cells_left_out,
         },
     };
     let predict = |t1: f64, t2: f64, w: f64| {

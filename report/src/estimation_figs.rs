@@ -8,7 +8,7 @@
 //! of the branch optimum, cells mostly at the search bound left out) but are computed here
 //! independently, so their R² can be checked against the shipped model's `stats`.
 
-use std::collections::BTreeMap;
+use estimation::model::{eq22, eq23, PlantFit};
 use std::path::Path;
 
 use estimation::search::{SearchConfig, Status};
@@ -155,9 +155,6 @@ pub fn load_sweep(csv: Option<&Path>, default: &Path) -> Result<SweepData> {
     })
 }
 
-/// Per plant (τ1, τ2 keys), the (ωc, median a) of its cells.
-type PlantCurves = BTreeMap<(i64, i64), Vec<(f64, f64)>>;
-
 impl SweepData {
     /// The a the fits use: the branch optimum when the data have it (as the shipped model),
     /// else the global one.
@@ -168,50 +165,6 @@ impl SweepData {
             p.a_opt
         }
     }
-
-    /// Per plant, (ωc, median over φm of the fitted a) for every cell that is not mostly at
-    /// the search bound; and the number of cells left out.
-    fn cell_medians(&self) -> (PlantCurves, usize) {
-        let mut cells: BTreeMap<(i64, i64), BTreeMap<i64, Vec<f64>>> = BTreeMap::new();
-        for p in &self.points {
-            let a = self.fitted_a(p);
-            if a.is_finite() && a > 0.0 {
-                cells
-                    .entry((key(p.tau1), key(p.tau2)))
-                    .or_default()
-                    .entry(key(p.wc))
-                    .or_default()
-                    .push(a);
-            }
-        }
-        let at_bound = |a: f64| a >= 0.999 * self.a_max;
-        let mut left_out = 0;
-        let medians = cells
-            .into_iter()
-            .map(|(plant, by_wc)| {
-                let mut curve = Vec::new();
-                for (kw, mut values) in by_wc {
-                    // A median of values mostly at the bound is only known to be ≥ a_max.
-                    if 2 * values.iter().filter(|&&a| at_bound(a)).count() >= values.len() {
-                        left_out += 1;
-                        continue;
-                    }
-                    curve.push((unkey(kw), median(&mut values)));
-                }
-                (plant, curve)
-            })
-            .collect();
-        (medians, left_out)
-    }
-}
-
-/// Per-plant fit of eq. 21 to the φm-median a at each ωc.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantFit {
-    pub tau1: f64,
-    pub tau2: f64,
-    pub a_coef: f64,
-    pub b_coef: f64,
 }
 
 /// Eqs. 21–23 fitted in stages to a sweep (stages 1–3 of the estimation crate, without its
@@ -233,113 +186,21 @@ fn key(v: f64) -> i64 {
     (v * 1000.0).round() as i64
 }
 
-fn unkey(k: i64) -> f64 {
-    k as f64 / 1000.0
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    }
-}
-
-fn r_squared(observed: &[f64], predicted: &[f64]) -> f64 {
-    let mean = observed.iter().sum::<f64>() / observed.len() as f64;
-    let total: f64 = observed.iter().map(|o| (o - mean).powi(2)).sum();
-    let residual: f64 = observed
-        .iter()
-        .zip(predicted)
-        .map(|(o, p)| (o - p).powi(2))
-        .sum();
-    1.0 - residual / total
-}
-
-/// Eq. 23's monomials in the estimation crate's order p00, p10, p01, p20, p11, p02, p30, p21,
-/// p12 (x = τ2, y = τ1).
-fn eq23_monomials(tau1: f64, tau2: f64) -> [f64; 9] {
-    let (x, y) = (tau2, tau1);
-    [
-        1.0,
-        x,
-        y,
-        x * x,
-        x * y,
-        y * y,
-        x * x * x,
-        x * x * y,
-        x * y * y,
-    ]
-}
-
-fn eq22(c: &[f64; 4], ratio: f64) -> f64 {
-    c[0] * (c[1] * ratio).exp() + c[2] * (c[3] * ratio).exp()
-}
-
-fn eq23(c: &[f64; 9], tau1: f64, tau2: f64) -> f64 {
-    eq23_monomials(tau1, tau2)
-        .iter()
-        .zip(c)
-        .map(|(m, c)| m * c)
-        .sum()
-}
-
 /// Fits eq. 21 for every plant with at least 3 usable ωc, then eqs. 22 and 23 to the A's and
 /// B's when there are enough plants.
-pub fn staged_fit(data: &SweepData) -> StagedFit {
-    let (medians, cells_left_out) = data.cell_medians();
-    let (mut ln_obs, mut ln_fit) = (Vec::new(), Vec::new());
-    let mut plants = Vec::new();
-    for ((k1, k2), curve) in medians {
-        if curve.len() < 3 {
-            continue;
-        }
-        let (x, y): (Vec<f64>, Vec<f64>) = curve.iter().copied().unzip();
-        if let Ok((a_coef, b_coef)) = estimation::model::fit_exponential(&x, &y) {
-            for (w, a) in &curve {
-                ln_obs.push(a.ln());
-                ln_fit.push(a_coef.ln() + b_coef * w);
-            }
-            plants.push(PlantFit {
-                tau1: unkey(k1),
-                tau2: unkey(k2),
-                a_coef,
-                b_coef,
-            });
-        }
-    }
-    let ratio: Vec<f64> = plants.iter().map(|f| f.tau2 / f.tau1).collect();
-    let a_of: Vec<f64> = plants.iter().map(|f| f.a_coef).collect();
-    let eq22_fit = estimation::model::fit_two_exponentials(&ratio, &a_of)
-        .ok()
-        .map(|(m, p, n, q)| {
-            let c = [m, p, n, q];
-            let pred: Vec<f64> = ratio.iter().map(|&x| eq22(&c, x)).collect();
-            (c, r_squared(&a_of, &pred))
-        });
-    let t1: Vec<f64> = plants.iter().map(|f| f.tau1).collect();
-    let t2: Vec<f64> = plants.iter().map(|f| f.tau2).collect();
-    let b_of: Vec<f64> = plants.iter().map(|f| f.b_coef).collect();
-    let eq23_fit = estimation::model::fit_cubic_b(&t1, &t2, &b_of)
-        .ok()
-        .map(|c| {
-            let pred: Vec<f64> = plants.iter().map(|f| eq23(&c, f.tau1, f.tau2)).collect();
-            (c, r_squared(&b_of, &pred))
-        });
-    StagedFit {
-        r2_stage1_pooled: if ln_obs.len() >= 2 {
-            r_squared(&ln_obs, &ln_fit)
-        } else {
-            f64::NAN
-        },
-        plants,
-        cells_left_out,
-        eq22: eq22_fit,
-        eq23: eq23_fit,
-    }
+pub fn staged_fit(data: &SweepData) -> Result<StagedFit> {
+    let points = data.points.iter().filter_map(|p| {
+        let a = data.fitted_a(p);
+        (a.is_finite() && a > 0.0).then_some((p.tau1, p.tau2, p.wc, a))
+    });
+    let stage1 = estimation::model::fit_plants(points, data.a_max, 3).map_err(est)?;
+    Ok(StagedFit {
+        r2_stage1_pooled: stage1.r2_pooled,
+        eq22: estimation::model::fit_eq22(&stage1.plants).ok(),
+        eq23: estimation::model::fit_eq23(&stage1.plants).ok(),
+        plants: stage1.plants,
+        cells_left_out: stage1.cells_left_out,
+    })
 }
 
 /// One PMSM design point of the paper (eqs. 30, 32, 34) with the optima found at the plant.
@@ -616,7 +477,7 @@ pub fn estimation_section(
     } else {
         "These data have no λ ≤ 1 branch column (a sweep CSV written before it existed): the fits below use the global optimum."
     });
-    let fit = staged_fit(data);
+    let fit = staged_fit(data)?;
     let median_of = if data.has_branch {
         "median over φm of the branch optimum"
     } else {
@@ -816,7 +677,7 @@ mod tests {
     fn staged_fit_of_the_committed_sweep_matches_the_shipped_models_stats() {
         let data = load_sweep(None, &repo_file(DEFAULT_SWEEP)).unwrap();
         assert!(data.has_branch && data.points.len() == 79_040);
-        let fit = staged_fit(&data);
+        let fit = staged_fit(&data).unwrap();
         let stats = EstimationModel::shipped().stats;
         assert_eq!(fit.plants.len(), 260);
         assert_eq!(fit.cells_left_out, stats.cells_at_bound);
