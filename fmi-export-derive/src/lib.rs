@@ -1,0 +1,586 @@
+//! `#[derive(Variables)]`: the one declaration per variable of an `fmi-export` model.
+//!
+//! ```ignore
+//! #[derive(Clone, Serialize, Deserialize, Variables)]
+//! #[fmi(dependency_set(sources = ["gain", "y0"]))]
+//! struct Integrator {
+//!     /// integrand
+//!     #[variable(causality = input, unit = "A", start = 1.0)]
+//!     x: f64,
+//!     #[variable(causality = output, depends_on = [], initial_depends_on = ["y0"])]
+//!     y: f64,
+//!     #[variable(causality = parameter, start = 2.0)]
+//!     gain: f64,
+//!     state_that_is_no_variable: Vec<f64>,
+//! }
+//! ```
+//!
+//! Every field with `#[variable(...)]` is one scalar variable; its Rust type gives the FMI
+//! type (`f64` Real, `i32` Integer, `bool` Boolean), its doc comment the description, its
+//! position among the variables the value reference (0, 1, 2, ...). Keys: `name` (default: the
+//! field name), `causality` (`input`, `output`, `parameter`, `calculated_parameter`, `local`),
+//! `variability` (default: `fixed` for parameters, `continuous` otherwise), `initial` (default:
+//! `exact` for parameters, `calculated` for outputs, calculated parameters and locals, none for
+//! inputs), `start`, `min`, `max` (expressions), `unit`, `display_unit`, `quantity` (strings),
+//! `depends_on` and `initial_depends_on` (a list of variable names, or the name of a
+//! `dependency_set` declared on the struct; absent means "may depend on every known").
+//!
+//! Checked at compile time, each with an error pointing at the declaration: the
+//! causality/variability combination and `initial` against the standard's table, start values
+//! required or forbidden, continuous only for Reals, unique names, and that every dependency
+//! names a declared variable. The rules that need the whole description (units, the
+//! ModelStructure) are checked by the test that the FMI front end's export macro emits.
+//!
+//! Generated: `impl fmi_export::Variables` (the static table and get/set by value reference;
+//! setters exist only for inputs and parameters) and a module `vr` with one `u32` constant per
+//! variable, named after it in upper case (`plant_K` → `vr::PLANT_K`).
+
+use std::collections::HashMap;
+use std::str::FromStr;
+
+use model_description::validate::{initial_case, InitialCase};
+use model_description::{Causality, Initial, Variability};
+use proc_macro::TokenStream;
+use proc_macro2::{Span, TokenStream as Tokens};
+use quote::{format_ident, quote};
+use syn::{parse_macro_input, Data, DeriveInput, Expr, Fields, Ident, LitStr, Type};
+
+#[proc_macro_derive(Variables, attributes(variable, fmi))]
+pub fn derive_variables(input: TokenStream) -> TokenStream {
+    let input = parse_macro_input!(input as DeriveInput);
+    match expand(&input) {
+        Ok(tokens) => tokens.into(),
+        Err(e) => e.to_compile_error().into(),
+    }
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+/// A dependency list as written: names, or the name of a set.
+enum DepsSpec {
+    Names(Vec<LitStr>),
+    Set(Ident),
+}
+
+struct Decl {
+    field: Ident,
+    name: String,
+    span: Span,
+    var_type: VarType,
+    causality: Causality,
+    variability: Variability,
+    initial: Option<Initial>,
+    start: Option<Expr>,
+    min: Option<Expr>,
+    max: Option<Expr>,
+    unit: Option<LitStr>,
+    display_unit: Option<LitStr>,
+    quantity: Option<LitStr>,
+    description: String,
+    depends_on: Option<DepsSpec>,
+    initial_depends_on: Option<DepsSpec>,
+}
+
+fn err<T>(span: Span, message: impl std::fmt::Display) -> syn::Result<T> {
+    Err(syn::Error::new(span, message))
+}
+
+/// `snake_case` keyword → the standard's camelCase spelling.
+fn camel(word: &str) -> String {
+    let mut out = String::new();
+    let mut upper = false;
+    for c in word.chars() {
+        if c == '_' {
+            upper = true;
+        } else if upper {
+            out.push(c.to_ascii_uppercase());
+            upper = false;
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn keyword<T: FromStr>(ident: &Ident) -> syn::Result<T>
+where
+    T::Err: std::fmt::Display,
+{
+    T::from_str(&camel(&ident.to_string())).map_err(|e| syn::Error::new(ident.span(), e))
+}
+
+fn var_type_of(ty: &Type) -> syn::Result<VarType> {
+    if let Type::Path(p) = ty {
+        if let Some(ident) = p.path.get_ident() {
+            match ident.to_string().as_str() {
+                "f64" => return Ok(VarType::Real),
+                "i32" => return Ok(VarType::Integer),
+                "bool" => return Ok(VarType::Boolean),
+                _ => {}
+            }
+        }
+    }
+    err(
+        syn::spanned::Spanned::span(ty),
+        "a variable field must be f64 (Real), i32 (Integer) or bool (Boolean)",
+    )
+}
+
+fn doc_text(attrs: &[syn::Attribute]) -> String {
+    let mut lines = Vec::new();
+    for attr in attrs {
+        if !attr.path().is_ident("doc") {
+            continue;
+        }
+        if let syn::Meta::NameValue(nv) = &attr.meta {
+            if let Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(s),
+                ..
+            }) = &nv.value
+            {
+                let line = s.value().trim().to_string();
+                if !line.is_empty() {
+                    lines.push(line);
+                }
+            }
+        }
+    }
+    lines.join(" ")
+}
+
+fn parse_deps(meta: &syn::meta::ParseNestedMeta) -> syn::Result<DepsSpec> {
+    let value = meta.value()?;
+    if value.peek(syn::token::Bracket) {
+        let content;
+        syn::bracketed!(content in value);
+        let names = content.parse_terminated(|p| p.parse::<LitStr>(), syn::Token![,])?;
+        Ok(DepsSpec::Names(names.into_iter().collect()))
+    } else {
+        Ok(DepsSpec::Set(value.parse()?))
+    }
+}
+
+fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
+    let Some(attr) = field.attrs.iter().find(|a| a.path().is_ident("variable")) else {
+        return Ok(None);
+    };
+    let ident = field.ident.clone().expect("named field");
+    let var_type = var_type_of(&field.ty)?;
+    let mut name = None;
+    let mut causality: Option<Causality> = None;
+    let mut variability = None;
+    let mut initial = None;
+    let mut start = None;
+    let mut min = None;
+    let mut max = None;
+    let mut unit = None;
+    let mut display_unit = None;
+    let mut quantity = None;
+    let mut depends_on = None;
+    let mut initial_depends_on = None;
+    attr.parse_nested_meta(|meta| {
+        let key = meta
+            .path
+            .get_ident()
+            .map(|i| i.to_string())
+            .unwrap_or_default();
+        match key.as_str() {
+            "name" => name = Some(meta.value()?.parse::<LitStr>()?),
+            "causality" => causality = Some(keyword(&meta.value()?.parse()?)?),
+            "variability" => variability = Some(keyword(&meta.value()?.parse()?)?),
+            "initial" => initial = Some(keyword(&meta.value()?.parse()?)?),
+            "start" => start = Some(meta.value()?.parse::<Expr>()?),
+            "min" => min = Some(meta.value()?.parse::<Expr>()?),
+            "max" => max = Some(meta.value()?.parse::<Expr>()?),
+            "unit" => unit = Some(meta.value()?.parse::<LitStr>()?),
+            "display_unit" => display_unit = Some(meta.value()?.parse::<LitStr>()?),
+            "quantity" => quantity = Some(meta.value()?.parse::<LitStr>()?),
+            "depends_on" => depends_on = Some(parse_deps(&meta)?),
+            "initial_depends_on" => initial_depends_on = Some(parse_deps(&meta)?),
+            _ => return Err(meta.error(format!("unknown variable key `{key}`"))),
+        }
+        Ok(())
+    })?;
+    let span = ident.span();
+    let Some(causality) = causality else {
+        return err(span, "a variable needs `causality = ...`");
+    };
+    let variability = variability.unwrap_or(match causality {
+        Causality::Parameter | Causality::CalculatedParameter => Variability::Fixed,
+        _ => Variability::Continuous,
+    });
+    let initial = initial.or(match causality {
+        Causality::Parameter => Some(Initial::Exact),
+        Causality::Output | Causality::CalculatedParameter | Causality::Local => {
+            Some(Initial::Calculated)
+        }
+        Causality::Input | Causality::Independent => None,
+    });
+    let (name, name_span) = match name {
+        Some(lit) => (lit.value(), lit.span()),
+        None => (ident.to_string(), span),
+    };
+    let decl = Decl {
+        field: ident,
+        name,
+        span: name_span,
+        var_type,
+        causality,
+        variability,
+        initial,
+        start,
+        min,
+        max,
+        unit,
+        display_unit,
+        quantity,
+        description: doc_text(&field.attrs),
+        depends_on,
+        initial_depends_on,
+    };
+    check_rules(&decl)?;
+    Ok(Some(decl))
+}
+
+/// The rules of the causality/variability/initial table (FMI 2.0 section 2.2.7, the same in
+/// FMI 3.0) that one declaration alone decides.
+fn check_rules(d: &Decl) -> syn::Result<()> {
+    let Some(case) = initial_case(d.causality, d.variability) else {
+        return err(
+            d.span,
+            format!(
+                "`{}`: causality {} with variability {} is not allowed by the standard",
+                d.name, d.causality, d.variability
+            ),
+        );
+    };
+    if d.causality == Causality::Independent {
+        return err(d.span, "independent variables are not supported");
+    }
+    if let Some(initial) = d.initial {
+        if !case.allowed().contains(&initial) {
+            return err(
+                d.span,
+                format!(
+                    "`{}`: initial = {initial} is not allowed for causality {} with variability {}",
+                    d.name, d.causality, d.variability
+                ),
+            );
+        }
+    }
+    let needs_start =
+        case == InitialCase::D || matches!(d.initial, Some(Initial::Exact | Initial::Approx));
+    match (&d.start, needs_start) {
+        (None, true) => return err(d.span, format!("`{}` needs a start value", d.name)),
+        (Some(_), false) => {
+            return err(
+                d.span,
+                format!(
+                    "`{}` is calculated (initial = calculated) and must not have a start value",
+                    d.name
+                ),
+            )
+        }
+        _ => {}
+    }
+    if d.variability == Variability::Continuous && d.var_type != VarType::Real {
+        return err(
+            d.span,
+            format!("`{}`: only Real variables can be continuous", d.name),
+        );
+    }
+    if d.var_type == VarType::Boolean && (d.min.is_some() || d.max.is_some()) {
+        return err(d.span, format!("`{}`: a Boolean has no min or max", d.name));
+    }
+    if d.var_type != VarType::Real && (d.unit.is_some() || d.display_unit.is_some()) {
+        return err(d.span, format!("`{}`: only Reals have units", d.name));
+    }
+    if d.display_unit.is_some() && d.unit.is_none() {
+        return err(d.span, format!("`{}`: a display_unit needs a unit", d.name));
+    }
+    Ok(())
+}
+
+struct ModelAttrs {
+    dependency_sets: HashMap<String, Vec<LitStr>>,
+}
+
+fn parse_model_attrs(attrs: &[syn::Attribute]) -> syn::Result<ModelAttrs> {
+    let mut dependency_sets = HashMap::new();
+    for attr in attrs.iter().filter(|a| a.path().is_ident("fmi")) {
+        attr.parse_nested_meta(|meta| {
+            if meta.path.is_ident("dependency_set") {
+                meta.parse_nested_meta(|set| {
+                    let name = set
+                        .path
+                        .get_ident()
+                        .ok_or_else(|| set.error("expected a set name"))?
+                        .to_string();
+                    let DepsSpec::Names(names) = parse_deps(&set)? else {
+                        return Err(set.error("a dependency set is a list of variable names"));
+                    };
+                    dependency_sets.insert(name, names);
+                    Ok(())
+                })
+            } else {
+                Err(meta.error("unknown `fmi` key (known: dependency_set)"))
+            }
+        })?;
+    }
+    Ok(ModelAttrs { dependency_sets })
+}
+
+fn opt_str(value: &Option<LitStr>) -> Tokens {
+    match value {
+        Some(s) => quote!(::core::option::Option::Some(#s)),
+        None => quote!(::core::option::Option::None),
+    }
+}
+
+fn value_tokens(var_type: VarType, expr: &Expr) -> Tokens {
+    match var_type {
+        VarType::Real => quote!(::fmi_export::Value::Real(#expr)),
+        VarType::Integer => quote!(::fmi_export::Value::Integer(#expr)),
+        VarType::Boolean => quote!(::fmi_export::Value::Boolean(#expr)),
+    }
+}
+
+fn enum_tokens<T: std::fmt::Debug>(type_name: &str, value: T) -> Tokens {
+    let ty = format_ident!("{type_name}");
+    let variant = format_ident!("{}", format!("{value:?}"));
+    quote!(::fmi_export::#ty::#variant)
+}
+
+/// The names a dependency list resolves to, each checked to be a declared variable.
+fn resolve_deps(
+    spec: &Option<DepsSpec>,
+    names: &[String],
+    sets: &HashMap<String, Vec<LitStr>>,
+) -> syn::Result<Tokens> {
+    let list = match spec {
+        None => return Ok(quote!(::fmi_export::Dependencies::AllKnowns)),
+        Some(DepsSpec::Names(list)) => list,
+        Some(DepsSpec::Set(set)) => match sets.get(&set.to_string()) {
+            Some(list) => list,
+            None => {
+                return err(
+                    set.span(),
+                    format!("no dependency_set `{set}` is declared on the struct"),
+                )
+            }
+        },
+    };
+    for lit in list {
+        if !names.contains(&lit.value()) {
+            return err(
+                lit.span(),
+                format!("dependency `{}` is not a declared variable", lit.value()),
+            );
+        }
+    }
+    Ok(quote!(::fmi_export::Dependencies::On(&[#(#list),*])))
+}
+
+fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
+    let Data::Struct(data) = &input.data else {
+        return err(
+            input.ident.span(),
+            "Variables can be derived for structs only",
+        );
+    };
+    let Fields::Named(fields) = &data.fields else {
+        return err(
+            input.ident.span(),
+            "Variables needs a struct with named fields",
+        );
+    };
+    let model_attrs = parse_model_attrs(&input.attrs)?;
+    let mut decls = Vec::new();
+    for field in &fields.named {
+        if let Some(decl) = parse_field(field)? {
+            decls.push(decl);
+        }
+    }
+    let names: Vec<String> = decls.iter().map(|d| d.name.clone()).collect();
+    for (i, d) in decls.iter().enumerate() {
+        if names[..i].contains(&d.name) {
+            return err(
+                d.span,
+                format!("variable name `{}` is declared twice", d.name),
+            );
+        }
+    }
+    for list in model_attrs.dependency_sets.values() {
+        resolve_deps(
+            &Some(DepsSpec::Names(list.clone())),
+            &names,
+            &HashMap::new(),
+        )?;
+    }
+
+    let mut entries = Vec::new();
+    let mut vr_consts = Vec::new();
+    let mut vr_names: Vec<String> = Vec::new();
+    for (vr, d) in decls.iter().enumerate() {
+        let vr = vr as u32;
+        let name = &d.name;
+        let var_type = match d.var_type {
+            VarType::Real => quote!(::fmi_export::VarType::Real),
+            VarType::Integer => quote!(::fmi_export::VarType::Integer),
+            VarType::Boolean => quote!(::fmi_export::VarType::Boolean),
+        };
+        let causality = enum_tokens("Causality", d.causality);
+        let variability = enum_tokens("Variability", d.variability);
+        let initial = match d.initial {
+            Some(i) => {
+                let i = enum_tokens("Initial", i);
+                quote!(::core::option::Option::Some(#i))
+            }
+            None => quote!(::core::option::Option::None),
+        };
+        let start = match &d.start {
+            Some(expr) => {
+                let value = value_tokens(d.var_type, expr);
+                quote!(::core::option::Option::Some({
+                    fn start() -> ::fmi_export::Value {
+                        #value
+                    }
+                    start as fn() -> ::fmi_export::Value
+                }))
+            }
+            None => quote!(::core::option::Option::None),
+        };
+        let bound = |b: &Option<Expr>| match b {
+            Some(expr) => {
+                let value = value_tokens(d.var_type, expr);
+                quote!(::core::option::Option::Some(#value))
+            }
+            None => quote!(::core::option::Option::None),
+        };
+        let (min, max) = (bound(&d.min), bound(&d.max));
+        let unit = opt_str(&d.unit);
+        let display_unit = opt_str(&d.display_unit);
+        let quantity = opt_str(&d.quantity);
+        let description = &d.description;
+        let dependencies = resolve_deps(&d.depends_on, &names, &model_attrs.dependency_sets)?;
+        let initial_dependencies =
+            resolve_deps(&d.initial_depends_on, &names, &model_attrs.dependency_sets)?;
+        entries.push(quote! {
+            ::fmi_export::Variable {
+                name: #name,
+                value_reference: #vr,
+                var_type: #var_type,
+                causality: #causality,
+                variability: #variability,
+                initial: #initial,
+                start: #start,
+                min: #min,
+                max: #max,
+                unit: #unit,
+                display_unit: #display_unit,
+                quantity: #quantity,
+                description: #description,
+                dependencies: #dependencies,
+                initial_dependencies: #initial_dependencies,
+            }
+        });
+        let const_name = d.name.to_ascii_uppercase();
+        if vr_names.contains(&const_name) {
+            return err(
+                d.span,
+                format!(
+                    "`{}` and another variable both give the constant vr::{const_name}",
+                    d.name
+                ),
+            );
+        }
+        let const_ident = Ident::new(&const_name, d.span);
+        let doc = format!("Value reference of `{}`.", d.name);
+        vr_consts.push(quote!(#[doc = #doc] pub const #const_ident: u32 = #vr;));
+        vr_names.push(const_name);
+    }
+
+    let settable = |d: &&Decl| {
+        matches!(d.causality, Causality::Input | Causality::Parameter)
+            && d.variability != Variability::Constant
+    };
+    let accessors = |t: VarType, rust: Tokens, get: Ident, set: Ident| {
+        let get_arms = decls
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.var_type == t)
+            .map(|(vr, d)| {
+                let vr = vr as u32;
+                let field = &d.field;
+                quote!(#vr => ::core::option::Option::Some(self.#field),)
+            });
+        let set_arms = decls
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.var_type == t && settable(d))
+            .map(|(vr, d)| {
+                let vr = vr as u32;
+                let field = &d.field;
+                quote!(#vr => { self.#field = value; true })
+            });
+        quote! {
+            #[inline]
+            fn #get(&self, vr: u32) -> ::core::option::Option<#rust> {
+                match vr {
+                    #(#get_arms)*
+                    _ => ::core::option::Option::None,
+                }
+            }
+            #[inline]
+            #[allow(unreachable_code, unused_variables)]
+            fn #set(&mut self, vr: u32, value: #rust) -> bool {
+                match vr {
+                    #(#set_arms)*
+                    _ => false,
+                }
+            }
+        }
+    };
+    let real = accessors(
+        VarType::Real,
+        quote!(f64),
+        format_ident!("get_real"),
+        format_ident!("set_real"),
+    );
+    let integer = accessors(
+        VarType::Integer,
+        quote!(i32),
+        format_ident!("get_integer"),
+        format_ident!("set_integer"),
+    );
+    let boolean = accessors(
+        VarType::Boolean,
+        quote!(bool),
+        format_ident!("get_boolean"),
+        format_ident!("set_boolean"),
+    );
+
+    let ident = &input.ident;
+    let vis = &input.vis;
+    let (impl_generics, ty_generics, where_clause) = input.generics.split_for_impl();
+    let module_doc =
+        format!("Value references of the variables of [`{ident}`], in declaration order.");
+    Ok(quote! {
+        impl #impl_generics ::fmi_export::Variables for #ident #ty_generics #where_clause {
+            const VARIABLES: &'static [::fmi_export::Variable] = &[#(#entries),*];
+            #real
+            #integer
+            #boolean
+        }
+
+        #[doc = #module_doc]
+        #vis mod vr {
+            #(#vr_consts)*
+        }
+    })
+}
