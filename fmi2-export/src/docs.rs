@@ -3,12 +3,11 @@
 
 use std::fmt::Write;
 
-use crate::variable::Start;
-use crate::xml::{escape, real_text};
-use crate::CoSimModel;
+use fmi_export::Model;
+use model_description::escape_attribute as escape;
 
 /// The documentation page of model `M`.
-pub fn documentation_html<M: CoSimModel>() -> String {
+pub fn documentation_html<M: Model>() -> String {
     let info = M::info();
     let id = M::MODEL_IDENTIFIER;
     let mut h = String::new();
@@ -20,26 +19,21 @@ pub fn documentation_html<M: CoSimModel>() -> String {
     let _ = writeln!(
         h,
         "<p>FMI 2.0 co-simulation FMU, GUID <code>{}</code>.</p>",
-        crate::xml::guid::<M>()
+        crate::description::guid::<M>()
     );
     let _ = writeln!(h, "<h2>Semantics</h2>\n{}", info.semantics_html);
     let _ = writeln!(
         h,
         "<h2>Variables</h2>\n<table border=\"1\">\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>"
     );
-    for v in M::variables() {
-        let start = match v.start {
-            Some(Start::Real(x)) => real_text(x),
-            Some(Start::Integer(x)) => x.to_string(),
-            Some(Start::Boolean(x)) => x.to_string(),
-            None => "–".into(),
-        };
+    for v in M::VARIABLES {
+        let start = v.start_value().map_or("–".into(), |x| x.to_string());
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{start}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td></tr>",
             escape(v.name),
             v.value_reference,
-            v.var_type,
+            v.var_type.name(),
             v.causality,
             v.variability,
             escape(v.unit.unwrap_or("–")),

@@ -3,10 +3,21 @@
 //!
 //! Every function catches panics (a panic becomes fmi2Error with a log line and the error
 //! state), checks the standard's state table before doing anything, checks every pointer for
-//! NULL, and logs the reason of every fmi2Error through the host's logger (format "%s").
+//! NULL, and logs the reason of every failure through the host's logger (format "%s").
 //! Enumeration arguments (`fmi2Type`, `fmi2StatusKind`) arrive as `c_int`, so that an
-//! out-of-range value from a C host is an error, not undefined behaviour.
+//! out-of-range value from a C host is an error, not undefined behaviour. A model's
+//! [`ModelError`] becomes the FMI status of its [`Status`].
+//!
+//! # Safety (all functions)
+//! The caller keeps the FMI 2.0 calling contract for pointer arguments: an array argument
+//! with length `n` is NULL or points to `n` valid elements, a string is NULL or
+//! NUL-terminated, output pointers are NULL or writable, and the callback functions are
+//! valid for the instance's life. `fmi2Component` and `fmi2FMUstate` need no trust: they are
+//! looked up in [`crate::identity`] before use, so a foreign, freed or garbage pointer is an
+//! error, never dereferenced.
 
+#![deny(unsafe_op_in_unsafe_fn)]
+// The contract is stated once, in the module documentation above.
 #![allow(clippy::missing_safety_doc)]
 
 use std::any::Any;
@@ -15,15 +26,14 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 use fmi2_abi::*;
+use fmi_export::{snapshot, Model, ModelError, Value, VarType};
 
-use crate::fmu_state::{self, StateBox, STATE_COOKIE};
+use crate::description;
+use crate::identity::{INSTANCES, STATES};
 use crate::instance::{
-    access_table, c_text, call_logger, Instance, Value, CAT_WARNING, INSTANCE_COOKIE,
-    LOG_CATEGORIES,
+    access_table, c_text, call_logger, Core, Instance, CAT_WARNING, LOG_CATEGORIES,
 };
 use crate::state_machine::{Func, Mode};
-use crate::variable::VarType;
-use crate::{xml, CoSimModel};
 
 fn panic_message(payload: &Box<dyn Any + Send>) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
@@ -35,39 +45,37 @@ fn panic_message(payload: &Box<dyn Any + Send>) -> String {
     }
 }
 
-/// The instance behind `c`, or None for NULL or a pointer that is not a live instance.
+/// The instance behind `c`, or None for NULL or a pointer that is not a live instance of `M`
+/// (decided from the address alone).
 #[inline(always)]
-unsafe fn instance_ptr<M: CoSimModel>(c: fmi2Component) -> Option<*mut Instance<M>> {
-    if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Instance<M>>()) {
-        return None;
-    }
-    let ptr = c as *mut Instance<M>;
-    // The cookie is the first field of a repr(C) struct.
-    if ptr::read(ptr as *const u64) != INSTANCE_COOKIE {
-        return None;
-    }
-    Some(ptr)
+fn instance_ptr<M: Model>(c: fmi2Component) -> Option<*mut Instance<M>> {
+    INSTANCES
+        .contains::<M>(c as usize)
+        .then_some(c as *mut Instance<M>)
 }
 
 /// Runs `body` on the instance after the state-table check; maps Err and panics to fmi2Error.
 /// Inlined into every C function so that the successful path is a straight line; all
 /// message building lives in the cold [`failed`].
 #[inline(always)]
-unsafe fn run<M: CoSimModel>(
+fn run<M: Model>(
     c: fmi2Component,
     func: Func,
-    body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, String>,
+    body: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, ModelError>,
 ) -> fmi2Status {
     let Some(ptr) = instance_ptr::<M>(c) else {
         // No instance, hence no logger to tell: the status is all the host gets.
         return fmi2Status::fmi2Error;
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let inst = &mut *ptr;
+        // SAFETY: `ptr` is a live instance of `M` (registered, so allocated by `instantiate`
+        // and not yet freed); the standard forbids concurrent calls on one instance, so this
+        // is the only reference.
+        let inst = unsafe { &mut *ptr };
         if !func.allowed_in(inst.core.mode) {
             return Err(Failure::State);
         }
-        body(inst).map_err(Failure::Message)
+        body(inst).map_err(Failure::Model)
     }));
     match outcome {
         Ok(Ok(status)) => status,
@@ -76,33 +84,34 @@ unsafe fn run<M: CoSimModel>(
     }
 }
 
-/// Why a call failed, turned into its log message only on the error path.
+/// Why a call failed, turned into its log message only on the failure path.
 enum Failure {
     State,
-    Message(String),
+    Model(ModelError),
     Panic(Box<dyn Any + Send>),
 }
 
-/// Logs the failure, enters the error state and returns fmi2Error.
+/// Logs the failure under its status, enters the state that status asks for and returns it.
 #[cold]
 #[inline(never)]
-unsafe fn failed<M: CoSimModel>(ptr: *mut Instance<M>, func: Func, failure: Failure) -> fmi2Status {
+fn failed<M: Model>(ptr: *mut Instance<M>, func: Func, failure: Failure) -> fmi2Status {
     catch_unwind(AssertUnwindSafe(|| {
-        let inst = &mut *ptr;
-        let message = match failure {
-            Failure::State => format!(
+        // SAFETY: as in `run`, whose instance this is; the body's borrow has ended.
+        let inst = unsafe { &mut *ptr };
+        let error = match failure {
+            Failure::State => ModelError::error(format!(
                 "{} is not allowed in state {:?}",
                 func.c_name(),
                 inst.core.mode
-            ),
-            Failure::Message(e) => format!("{}: {e}", func.c_name()),
-            Failure::Panic(payload) => format!(
+            )),
+            Failure::Model(e) => ModelError::new(e.status, format!("{}: {e}", func.c_name())),
+            Failure::Panic(payload) => ModelError::error(format!(
                 "{}: internal error (caught panic): {}",
                 func.c_name(),
                 panic_message(&payload)
-            ),
+            )),
         };
-        inst.fail(&message)
+        inst.fail(&error, func == Func::DoStep)
     }))
     .unwrap_or(fmi2Status::fmi2Error)
 }
@@ -115,7 +124,8 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Str
     } else if p.is_null() {
         Err(null_array(what, n))
     } else {
-        Ok(std::slice::from_raw_parts(p, n))
+        // SAFETY: non-NULL with length n: n valid elements by the calling contract.
+        Ok(unsafe { std::slice::from_raw_parts(p, n) })
     }
 }
 
@@ -126,7 +136,8 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
     } else if p.is_null() {
         Err(null_array(what, n))
     } else {
-        Ok(std::slice::from_raw_parts_mut(p, n))
+        // SAFETY: non-NULL with length n: n writable elements by the calling contract.
+        Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
 }
 
@@ -140,7 +151,8 @@ unsafe fn string_arg(p: *const c_char, what: &str) -> Result<String, String> {
     if p.is_null() {
         Err(format!("{what} is NULL"))
     } else {
-        Ok(CStr::from_ptr(p).to_string_lossy().into_owned())
+        // SAFETY: non-NULL strings are NUL-terminated by the calling contract.
+        Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
     }
 }
 
@@ -153,7 +165,7 @@ pub fn get_version() -> *const c_char {
 }
 
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn instantiate<M: CoSimModel>(
+pub unsafe fn instantiate<M: Model>(
     instance_name: fmi2String,
     fmu_type: c_int,
     guid: fmi2String,
@@ -166,22 +178,27 @@ pub unsafe fn instantiate<M: CoSimModel>(
         if functions.is_null() {
             return ptr::null_mut();
         }
-        let callbacks = *functions;
+        // SAFETY: non-NULL, points to the host's callback structure (calling contract).
+        let callbacks = unsafe { *functions };
         let name_text = if instance_name.is_null() {
             None
         } else {
-            Some(CStr::from_ptr(instance_name).to_string_lossy().into_owned())
+            // SAFETY: a non-NULL string is NUL-terminated (calling contract).
+            Some(unsafe { CStr::from_ptr(instance_name) }.to_string_lossy().into_owned())
         };
         let name = c_text(name_text.as_deref().unwrap_or(""));
         let refuse = |message: String| {
-            call_logger(
-                callbacks.logger,
-                callbacks.componentEnvironment,
-                &name,
-                fmi2Status::fmi2Error,
-                LOG_CATEGORIES[0].0,
-                &format!("fmi2Instantiate: {message}"),
-            );
+            // SAFETY: the logger comes from the host's callbacks, valid during this call.
+            unsafe {
+                call_logger(
+                    callbacks.logger,
+                    callbacks.componentEnvironment,
+                    &name,
+                    fmi2Status::fmi2Error,
+                    LOG_CATEGORIES[0].0,
+                    &format!("fmi2Instantiate: {message}"),
+                )
+            };
             ptr::null_mut()
         };
         if name_text.is_none() {
@@ -194,8 +211,9 @@ pub unsafe fn instantiate<M: CoSimModel>(
                 M::MODEL_IDENTIFIER
             ));
         }
-        let expected_guid = xml::guid::<M>();
-        let given_guid = match string_arg(guid, "fmuGUID") {
+        let expected_guid = description::guid::<M>();
+        // SAFETY: as for every string argument.
+        let given_guid = match unsafe { string_arg(guid, "fmuGUID") } {
             Ok(g) => g,
             Err(e) => return refuse(e),
         };
@@ -210,7 +228,6 @@ pub unsafe fn instantiate<M: CoSimModel>(
         };
         let on = logging_on != fmi2False;
         let instance = Box::new(Instance {
-            cookie: INSTANCE_COOKIE,
             name,
             logger: callbacks.logger,
             environment: callbacks.componentEnvironment,
@@ -219,46 +236,56 @@ pub unsafe fn instantiate<M: CoSimModel>(
             guid: expected_guid,
             core,
             preview: None,
-            access: access_table(M::variables()),
+            access: access_table(M::VARIABLES),
         });
         instance.log_call(|| format!("fmi2Instantiate(fmuType={fmu_type}, loggingOn={logging_on})"));
-        Box::into_raw(instance) as fmi2Component
+        let raw = Box::into_raw(instance);
+        INSTANCES.insert::<M>(raw as usize);
+        raw as fmi2Component
     }))
     .unwrap_or(ptr::null_mut())
 }
 
-pub unsafe fn free_instance<M: CoSimModel>(c: fmi2Component) {
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     let Some(ptr) = instance_ptr::<M>(c) else {
         return;
     };
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        let inst = &mut *ptr;
-        inst.log_call(|| "fmi2FreeInstance".into());
-        if !Func::FreeInstance.allowed_in(inst.core.mode) {
-            // Freed anyway: refusing would only leak the instance.
-            inst.log(
-                fmi2Status::fmi2Warning,
-                CAT_WARNING,
-                &format!("fmi2FreeInstance called in state {:?}", inst.core.mode),
-            );
+        {
+            // SAFETY: a live instance (see `run`).
+            let inst = unsafe { &*ptr };
+            inst.log_call(|| "fmi2FreeInstance".into());
+            if !Func::FreeInstance.allowed_in(inst.core.mode) {
+                // Freed anyway: refusing would only leak the instance.
+                inst.log(
+                    fmi2Status::fmi2Warning,
+                    CAT_WARNING,
+                    &format!("fmi2FreeInstance called in state {:?}", inst.core.mode),
+                );
+            }
         }
-        // Clear the cookie so that a second free or a later call is recognised.
-        inst.cookie = 0;
-        drop(Box::from_raw(ptr));
+        // Unregistered first: a second free, or any later call, is then refused.
+        if INSTANCES.remove::<M>(ptr as usize) {
+            // SAFETY: allocated by `instantiate` with Box::into_raw and removed from the
+            // registry just now, so freed exactly once.
+            drop(unsafe { Box::from_raw(ptr) });
+        }
     }));
 }
 
-pub unsafe fn set_debug_logging<M: CoSimModel>(
+pub unsafe fn set_debug_logging<M: Model>(
     c: fmi2Component,
     logging_on: fmi2Boolean,
     n_categories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
     run::<M>(c, Func::SetDebugLogging, |inst| {
-        let pointers = slice(categories, n_categories, "categories")?;
+        // SAFETY: array argument (calling contract).
+        let pointers = unsafe { slice(categories, n_categories, "categories") }?;
         let mut names = Vec::with_capacity(pointers.len());
         for (i, &p) in pointers.iter().enumerate() {
-            names.push(string_arg(p, &format!("categories[{i}]"))?);
+            // SAFETY: each category is a string argument.
+            names.push(unsafe { string_arg(p, &format!("categories[{i}]")) }?);
         }
         inst.set_debug_logging(logging_on != fmi2False, &names)?;
         inst.log_call(|| {
@@ -268,7 +295,7 @@ pub unsafe fn set_debug_logging<M: CoSimModel>(
     })
 }
 
-pub unsafe fn setup_experiment<M: CoSimModel>(
+pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
     _tolerance_defined: fmi2Boolean,
     _tolerance: fmi2Real,
@@ -286,7 +313,7 @@ pub unsafe fn setup_experiment<M: CoSimModel>(
     })
 }
 
-pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::EnterInitializationMode, |inst| {
         inst.log_call(|| "fmi2EnterInitializationMode".into());
         inst.enter_initialization();
@@ -294,7 +321,7 @@ pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2
     })
 }
 
-pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::ExitInitializationMode, |inst| {
         inst.log_call(|| "fmi2ExitInitializationMode".into());
         inst.exit_initialization()?;
@@ -302,7 +329,7 @@ pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2S
     })
 }
 
-pub unsafe fn terminate<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::Terminate, |inst| {
         inst.log_call(|| "fmi2Terminate".into());
         inst.core.mode = Mode::Terminated;
@@ -310,7 +337,7 @@ pub unsafe fn terminate<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     })
 }
 
-pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::Reset, |inst| {
         inst.log_call(|| "fmi2Reset".into());
         inst.reset()?;
@@ -319,7 +346,7 @@ pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
 }
 
 #[inline(always)]
-unsafe fn get_values<M: CoSimModel, T: Copy + Default>(
+unsafe fn get_values<M: Model, T: Copy + Default>(
     c: fmi2Component,
     func: Func,
     wanted: VarType,
@@ -329,8 +356,10 @@ unsafe fn get_values<M: CoSimModel, T: Copy + Default>(
     convert: impl Fn(Value) -> T,
 ) -> fmi2Status {
     run::<M>(c, func, |inst| {
-        let vrs = slice(vr, nvr, "vr")?;
-        let out = slice_mut(value, nvr, "value")?;
+        // SAFETY: array arguments of length nvr (calling contract).
+        let vrs = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: as above, writable.
+        let out = unsafe { slice_mut(value, nvr, "value") }?;
         inst.get(vrs, out, wanted, &convert)?;
         inst.log_call(|| format!("{}(vr={vrs:?})", func.c_name()));
         Ok(fmi2Status::fmi2OK)
@@ -338,7 +367,7 @@ unsafe fn get_values<M: CoSimModel, T: Copy + Default>(
 }
 
 #[inline(always)]
-unsafe fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
+unsafe fn set_values<M: Model, T: Copy + std::fmt::Debug>(
     c: fmi2Component,
     func: Func,
     wanted: VarType,
@@ -348,214 +377,247 @@ unsafe fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     convert: impl Fn(T) -> Value,
 ) -> fmi2Status {
     run::<M>(c, func, |inst| {
-        let vrs = slice(vr, nvr, "vr")?;
-        let given = slice(value, nvr, "value")?;
+        // SAFETY: array arguments of length nvr (calling contract).
+        let vrs = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: as above.
+        let given = unsafe { slice(value, nvr, "value") }?;
         inst.log_call(|| format!("{}(vr={vrs:?}, value={given:?})", func.c_name()));
         inst.set(vrs, given, wanted, &convert)?;
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn get_real<M: CoSimModel>(
+pub unsafe fn get_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    get_values::<M, _>(
-        c,
-        Func::GetReal,
-        VarType::Real,
-        vr,
-        nvr,
-        value,
-        |v| match v {
-            Value::Real(x) => x,
-            _ => f64::NAN,
-        },
-    )
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe {
+        get_values::<M, _>(
+            c,
+            Func::GetReal,
+            VarType::Real,
+            vr,
+            nvr,
+            value,
+            |v| match v {
+                Value::Real(x) => x,
+                _ => f64::NAN,
+            },
+        )
+    }
 }
 
-pub unsafe fn get_integer<M: CoSimModel>(
+pub unsafe fn get_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    get_values::<M, _>(
-        c,
-        Func::GetInteger,
-        VarType::Integer,
-        vr,
-        nvr,
-        value,
-        |v| match v {
-            Value::Integer(x) => x,
-            _ => 0,
-        },
-    )
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe {
+        get_values::<M, _>(
+            c,
+            Func::GetInteger,
+            VarType::Integer,
+            vr,
+            nvr,
+            value,
+            |v| match v {
+                Value::Integer(x) => x,
+                _ => 0,
+            },
+        )
+    }
 }
 
-pub unsafe fn get_boolean<M: CoSimModel>(
+pub unsafe fn get_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    get_values::<M, _>(
-        c,
-        Func::GetBoolean,
-        VarType::Boolean,
-        vr,
-        nvr,
-        value,
-        |v| match v {
-            Value::Boolean(true) => fmi2True,
-            _ => fmi2False,
-        },
-    )
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe {
+        get_values::<M, _>(
+            c,
+            Func::GetBoolean,
+            VarType::Boolean,
+            vr,
+            nvr,
+            value,
+            |v| match v {
+                Value::Boolean(true) => fmi2True,
+                _ => fmi2False,
+            },
+        )
+    }
 }
 
 /// There are no String variables: any value reference is unknown.
-pub unsafe fn get_string<M: CoSimModel>(
+pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
     run::<M>(c, Func::GetString, |_inst| {
-        let vrs = slice(vr, nvr, "vr")?;
-        slice_mut(value, nvr, "value")?;
+        // SAFETY: array arguments of length nvr (calling contract).
+        let vrs = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: as above.
+        unsafe { slice_mut(value, nvr, "value") }?;
         match vrs.first() {
-            Some(vr) => Err(format!(
+            Some(vr) => Err(ModelError::error(format!(
                 "unknown value reference {vr} (this model has no String variables)"
-            )),
+            ))),
             None => Ok(fmi2Status::fmi2OK),
         }
     })
 }
 
-pub unsafe fn set_real<M: CoSimModel>(
+pub unsafe fn set_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    set_values::<M, _>(c, Func::SetReal, VarType::Real, vr, nvr, value, Value::Real)
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe { set_values::<M, _>(c, Func::SetReal, VarType::Real, vr, nvr, value, Value::Real) }
 }
 
-pub unsafe fn set_integer<M: CoSimModel>(
+pub unsafe fn set_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    set_values::<M, _>(
-        c,
-        Func::SetInteger,
-        VarType::Integer,
-        vr,
-        nvr,
-        value,
-        Value::Integer,
-    )
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe {
+        set_values::<M, _>(
+            c,
+            Func::SetInteger,
+            VarType::Integer,
+            vr,
+            nvr,
+            value,
+            Value::Integer,
+        )
+    }
 }
 
 /// Any non-zero fmi2Boolean counts as true (C convention).
-pub unsafe fn set_boolean<M: CoSimModel>(
+pub unsafe fn set_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    set_values::<M, _>(c, Func::SetBoolean, VarType::Boolean, vr, nvr, value, |b| {
-        Value::Boolean(b != fmi2False)
-    })
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe {
+        set_values::<M, _>(c, Func::SetBoolean, VarType::Boolean, vr, nvr, value, |b| {
+            Value::Boolean(b != fmi2False)
+        })
+    }
 }
 
-pub unsafe fn set_string<M: CoSimModel>(
+pub unsafe fn set_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
     run::<M>(c, Func::SetString, |_inst| {
-        let vrs = slice(vr, nvr, "vr")?;
-        slice(value, nvr, "value")?;
+        // SAFETY: array arguments of length nvr (calling contract).
+        let vrs = unsafe { slice(vr, nvr, "vr") }?;
+        // SAFETY: as above.
+        unsafe { slice(value, nvr, "value") }?;
         match vrs.first() {
-            Some(vr) => Err(format!(
+            Some(vr) => Err(ModelError::error(format!(
                 "unknown value reference {vr} (this model has no String variables)"
-            )),
+            ))),
             None => Ok(fmi2Status::fmi2OK),
         }
     })
 }
 
-/// The state box behind an fmi2FMUstate, or an error for NULL or a foreign pointer.
-unsafe fn state_box<'a, M: CoSimModel>(state: fmi2FMUstate) -> Result<&'a mut StateBox<M>, String> {
+/// The saved state behind an `fmi2FMUstate`, or an error for NULL or a pointer that is not a
+/// live state of this model (decided from the address alone, before any read).
+fn state_ptr<M: Model>(state: fmi2FMUstate) -> Result<*mut Core<M>, ModelError> {
     if state.is_null() {
         return Err("FMUstate is NULL".into());
     }
-    let ptr = state as *mut StateBox<M>;
-    if !(state as usize).is_multiple_of(std::mem::align_of::<StateBox<M>>())
-        || ptr::read(ptr as *const u64) != STATE_COOKIE
-    {
-        return Err("FMUstate is not a live FMU state of this FMU".into());
+    if !STATES.contains::<M>(state as usize) {
+        return Err(ModelError::error(format!(
+            "FMUstate {state:p} is not a live FMU state of {} (another FMU's, freed, or never allocated)",
+            M::MODEL_IDENTIFIER
+        )));
     }
-    Ok(&mut *ptr)
+    Ok(state as *mut Core<M>)
 }
 
-pub unsafe fn get_fmu_state<M: CoSimModel>(
-    c: fmi2Component,
-    state: *mut fmi2FMUstate,
-) -> fmi2Status {
+/// Allocates and registers a saved state.
+fn new_state<M: Model>(core: Core<M>) -> fmi2FMUstate {
+    let raw = Box::into_raw(Box::new(core));
+    STATES.insert::<M>(raw as usize);
+    raw as fmi2FMUstate
+}
+
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     run::<M>(c, Func::GetFMUstate, |inst| {
         inst.log_call(|| "fmi2GetFMUstate".into());
         if state.is_null() {
             return Err("FMUstate (the output pointer) is NULL".into());
         }
-        if (*state).is_null() {
-            let boxed = Box::new(StateBox {
-                cookie: STATE_COOKIE,
-                core: inst.core.clone(),
-            });
-            *state = Box::into_raw(boxed) as fmi2FMUstate;
+        // SAFETY: non-NULL output pointer (calling contract).
+        let slot = unsafe { &mut *state };
+        if slot.is_null() {
+            *slot = new_state(inst.core.clone());
         } else {
             // The standard lets the host pass a previous state to be overwritten.
-            state_box::<M>(*state)?.core = inst.core.clone();
+            let saved = state_ptr::<M>(*slot)?;
+            // SAFETY: a live state of `M`, owned by this library; states are not shared
+            // between threads during a call on them.
+            unsafe { *saved = inst.core.clone() };
         }
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn set_fmu_state<M: CoSimModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     run::<M>(c, Func::SetFMUstate, |inst| {
         inst.log_call(|| "fmi2SetFMUstate".into());
-        let saved = state_box::<M>(state)?;
-        inst.core = saved.core.clone();
+        let saved = state_ptr::<M>(state)?;
+        // SAFETY: a live state of `M` (registered).
+        inst.core = unsafe { (*saved).clone() };
         inst.preview = None;
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn free_fmu_state<M: CoSimModel>(
-    c: fmi2Component,
-    state: *mut fmi2FMUstate,
-) -> fmi2Status {
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     run::<M>(c, Func::FreeFMUstate, |inst| {
         inst.log_call(|| "fmi2FreeFMUstate".into());
-        if state.is_null() || (*state).is_null() {
+        if state.is_null() {
             return Ok(fmi2Status::fmi2OK);
         }
-        let saved = state_box::<M>(*state)?;
-        saved.cookie = 0;
-        drop(Box::from_raw(saved as *mut StateBox<M>));
-        *state = ptr::null_mut();
+        // SAFETY: non-NULL in/out pointer (calling contract).
+        let slot = unsafe { &mut *state };
+        if slot.is_null() {
+            return Ok(fmi2Status::fmi2OK);
+        }
+        let saved = state_ptr::<M>(*slot)?;
+        if STATES.remove::<M>(saved as usize) {
+            // SAFETY: allocated by `new_state` and unregistered just now: freed exactly once.
+            drop(unsafe { Box::from_raw(saved) });
+        }
+        *slot = ptr::null_mut();
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
+pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
@@ -564,34 +626,39 @@ pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
         if size.is_null() {
             return Err("size is NULL".into());
         }
-        let saved = state_box::<M>(state)?;
-        *size = fmu_state::serialize(&inst.guid, &saved.core)?.len();
+        let saved = state_ptr::<M>(state)?;
+        // SAFETY: a live state of `M` (registered).
+        let bytes = snapshot::serialize(&inst.guid, unsafe { &*saved })?;
+        // SAFETY: non-NULL output pointer (calling contract).
+        unsafe { *size = bytes.len() };
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn serialize_fmu_state<M: CoSimModel>(
+pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
     serialized: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
     run::<M>(c, Func::SerializeFMUstate, |inst| {
-        let saved = state_box::<M>(state)?;
-        let bytes = fmu_state::serialize(&inst.guid, &saved.core)?;
+        let saved = state_ptr::<M>(state)?;
+        // SAFETY: a live state of `M` (registered).
+        let bytes = snapshot::serialize(&inst.guid, unsafe { &*saved })?;
         if size < bytes.len() {
-            return Err(format!(
+            return Err(ModelError::error(format!(
                 "buffer of {size} bytes is too small: the state needs {} (see fmi2SerializedFMUstateSize)",
                 bytes.len()
-            ));
+            )));
         }
-        let out = slice_mut(serialized as *mut u8, bytes.len(), "serializedState")?;
+        // SAFETY: the host's buffer of `size` >= bytes.len() writable bytes.
+        let out = unsafe { slice_mut(serialized as *mut u8, bytes.len(), "serializedState") }?;
         out.copy_from_slice(&bytes);
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn deserialize_fmu_state<M: CoSimModel>(
+pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi2Component,
     serialized: *const fmi2Byte,
     size: usize,
@@ -601,35 +668,46 @@ pub unsafe fn deserialize_fmu_state<M: CoSimModel>(
         if state.is_null() {
             return Err("FMUstate (the output pointer) is NULL".into());
         }
-        let bytes = slice(serialized as *const u8, size, "serializedState")?;
-        let core = fmu_state::deserialize::<M>(&inst.guid, bytes)?;
-        *state = Box::into_raw(Box::new(StateBox {
-            cookie: STATE_COOKIE,
-            core,
-        })) as fmi2FMUstate;
+        // SAFETY: the host's buffer of `size` bytes (calling contract).
+        let bytes = unsafe { slice(serialized as *const u8, size, "serializedState") }?;
+        let core: Core<M> = snapshot::deserialize(&inst.guid, bytes)?;
+        if matches!(
+            core.mode,
+            Mode::StartAndEnd | Mode::Fatal | Mode::StepInProgress | Mode::StepCanceled
+        ) {
+            return Err(ModelError::error(format!(
+                "serialized FMU state holds state {:?}, which an FMU state cannot have",
+                core.mode
+            )));
+        }
+        core.model
+            .check_restored()
+            .map_err(|e| ModelError::new(e.status, format!("serialized FMU state: {e}")))?;
+        // SAFETY: non-NULL output pointer (calling contract).
+        unsafe { *state = new_state(core) };
         Ok(fmi2Status::fmi2OK)
     })
 }
 
-pub unsafe fn get_directional_derivative<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::GetDirectionalDerivative, |_| {
         Err("not supported (providesDirectionalDerivative=\"false\")".into())
     })
 }
 
-pub unsafe fn set_real_input_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::SetRealInputDerivatives, |_| {
         Err("not supported (canInterpolateInputs=\"false\")".into())
     })
 }
 
-pub unsafe fn get_real_output_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::GetRealOutputDerivatives, |_| {
         Err("not supported (maxOutputDerivativeOrder=\"0\")".into())
     })
 }
 
-pub unsafe fn do_step<M: CoSimModel>(
+pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     current_communication_point: fmi2Real,
     communication_step_size: fmi2Real,
@@ -646,7 +724,7 @@ pub unsafe fn do_step<M: CoSimModel>(
 
 /// Only valid while an asynchronous step runs; doStep is synchronous, so the state table
 /// always rejects it.
-pub unsafe fn cancel_step<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     run::<M>(c, Func::CancelStep, |_| {
         Err("no asynchronous step is in progress".into())
     })
@@ -669,7 +747,7 @@ fn status_kind(kind: c_int) -> Result<fmi2StatusKind, String> {
 /// Common body of the five status getters: `answer` returns Some(value) for the kinds it
 /// provides; other kinds give fmi2Discard, as the standard asks for a status the slave cannot
 /// provide.
-unsafe fn status_query<M: CoSimModel, T>(
+unsafe fn status_query<M: Model, T>(
     c: fmi2Component,
     func: Func,
     kind: c_int,
@@ -683,7 +761,8 @@ unsafe fn status_query<M: CoSimModel, T>(
         }
         match answer(inst, kind) {
             Some(v) => {
-                *value = v;
+                // SAFETY: non-NULL output pointer (calling contract).
+                unsafe { *value = v };
                 Ok(fmi2Status::fmi2OK)
             }
             None => Ok(inst.discard(&format!(
@@ -694,47 +773,57 @@ unsafe fn status_query<M: CoSimModel, T>(
     })
 }
 
-pub unsafe fn get_status<M: CoSimModel>(
+pub unsafe fn get_status<M: Model>(
     c: fmi2Component,
     kind: c_int,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    status_query::<M, _>(c, Func::GetStatus, kind, value, |_, _| None)
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe { status_query::<M, _>(c, Func::GetStatus, kind, value, |_, _| None) }
 }
 
-pub unsafe fn get_real_status<M: CoSimModel>(
+pub unsafe fn get_real_status<M: Model>(
     c: fmi2Component,
     kind: c_int,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    status_query::<M, _>(c, Func::GetRealStatus, kind, value, |inst, kind| {
-        (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(inst.core.last_successful_time)
-    })
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe {
+        status_query::<M, _>(c, Func::GetRealStatus, kind, value, |inst, kind| {
+            (kind == fmi2StatusKind::fmi2LastSuccessfulTime)
+                .then_some(inst.core.last_successful_time)
+        })
+    }
 }
 
-pub unsafe fn get_integer_status<M: CoSimModel>(
+pub unsafe fn get_integer_status<M: Model>(
     c: fmi2Component,
     kind: c_int,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    status_query::<M, _>(c, Func::GetIntegerStatus, kind, value, |_, _| None)
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe { status_query::<M, _>(c, Func::GetIntegerStatus, kind, value, |_, _| None) }
 }
 
 /// fmi2Terminated: the slave never asks to end the simulation, so always fmi2False.
-pub unsafe fn get_boolean_status<M: CoSimModel>(
+pub unsafe fn get_boolean_status<M: Model>(
     c: fmi2Component,
     kind: c_int,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    status_query::<M, _>(c, Func::GetBooleanStatus, kind, value, |_, kind| {
-        (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
-    })
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe {
+        status_query::<M, _>(c, Func::GetBooleanStatus, kind, value, |_, kind| {
+            (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
+        })
+    }
 }
 
-pub unsafe fn get_string_status<M: CoSimModel>(
+pub unsafe fn get_string_status<M: Model>(
     c: fmi2Component,
     kind: c_int,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    status_query::<M, _>(c, Func::GetStringStatus, kind, value, |_, _| None)
+    // SAFETY: the caller's contract is passed on unchanged.
+    unsafe { status_query::<M, _>(c, Func::GetStringStatus, kind, value, |_, _| None) }
 }

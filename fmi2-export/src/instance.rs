@@ -6,9 +6,9 @@ use std::ffi::{c_void, CString};
 use fmi2_abi::{fmi2CallbackLogger, fmi2Status};
 use serde::{Deserialize, Serialize};
 
+use fmi_export::{Model, ModelError, Status, Value, VarType, Variable};
+
 use crate::state_machine::Mode;
-use crate::variable::{Causality, Initial, VarType, Variability, Variable};
-use crate::CoSimModel;
 
 /// The log categories declared in every modelDescription (`<LogCategories>`).
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
@@ -25,10 +25,6 @@ pub const LOG_CATEGORIES: [(&str, &str); 3] = [
 pub(crate) const CAT_ERROR: usize = 0;
 pub(crate) const CAT_WARNING: usize = 1;
 pub(crate) const CAT_CALLS: usize = 2;
-
-/// Magic first word of a live instance, checked on every call to catch a foreign or freed
-/// pointer early (it cannot make a dangling pointer safe, only make misuse loud).
-pub(crate) const INSTANCE_COOKIE: u64 = 0x4649_4d32_494e_5354;
 
 /// Relative tolerance for `currentCommunicationPoint` against the end of the previous step:
 /// |t − t_end| ≤ 1e-9 · max(|t_end|, h).
@@ -48,9 +44,8 @@ pub struct Core<M> {
     pub(crate) last_successful_time: f64,
 }
 
-#[repr(C)]
-pub struct Instance<M: CoSimModel> {
-    pub(crate) cookie: u64,
+/// One instance; its address is the `fmi2Component` (registered in [`crate::identity`]).
+pub struct Instance<M: Model> {
     pub(crate) name: CString,
     pub(crate) logger: Option<fmi2CallbackLogger>,
     pub(crate) environment: *mut c_void,
@@ -68,11 +63,10 @@ pub struct Instance<M: CoSimModel> {
 }
 
 /// What the one-value fast paths need to know about a value reference, precomputed from the
-/// variable table with the same rules ([`settable`]) the checked path applies.
+/// variable table with the same rules ([`Variable::settable_in`]) the checked path applies.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Access {
-    /// None for a value reference no variable has.
-    var_type: Option<VarType>,
+    var_type: VarType,
     /// Bit `Mode::bit()` set when the variable may be set in that mode.
     settable_in: u16,
 }
@@ -84,36 +78,18 @@ const SETTABLE_MODES: [Mode; 3] = [
     Mode::StepComplete,
 ];
 
-/// Value references above this (relative to the table size) get no fast-path entry: a sparse
-/// numbering would make the index table large, and the checked path handles it anyway.
-const MAX_ACCESS_SLACK: usize = 64;
-
-/// The access table of `variables`, indexed by value reference (empty for sparse numberings).
+/// The access table of `variables` (value reference = position, as the derive numbers them).
 pub(crate) fn access_table(variables: &[Variable]) -> Box<[Access]> {
-    let Some(max_vr) = variables.iter().map(|v| v.value_reference as usize).max() else {
-        return Box::new([]);
-    };
-    if max_vr > 4 * variables.len() + MAX_ACCESS_SLACK {
-        return Box::new([]);
-    }
-    let mut table = vec![
-        Access {
-            var_type: None,
-            settable_in: 0,
-        };
-        max_vr + 1
-    ];
-    for var in variables {
-        let settable_in = SETTABLE_MODES
-            .iter()
-            .filter(|&&mode| settable(var, mode))
-            .fold(0, |bits, &mode| bits | mode.bit());
-        table[var.value_reference as usize] = Access {
-            var_type: Some(var.var_type),
-            settable_in,
-        };
-    }
-    table.into_boxed_slice()
+    variables
+        .iter()
+        .map(|var| Access {
+            var_type: var.var_type,
+            settable_in: SETTABLE_MODES
+                .iter()
+                .filter(|&&mode| settable(var, mode))
+                .fold(0, |bits, &mode| bits | mode.bit()),
+        })
+        .collect()
 }
 
 /// Turns text into a C string, replacing interior NULs (the message must reach the host).
@@ -147,56 +123,10 @@ pub(crate) unsafe fn call_logger(
     }
 }
 
-/// Whether `var` may be set in `mode` (footnotes of the table in FMI 2.0.4 section 4.2.4).
+/// Whether `var` may be set in `mode` (FMI 2.0.4 section 4.2.4).
 #[inline]
 pub fn settable(var: &Variable, mode: Mode) -> bool {
-    if var.variability == Variability::Constant {
-        return false;
-    }
-    let input = var.causality == Causality::Input;
-    match mode {
-        Mode::Instantiated => {
-            input
-                || matches!(
-                    var.effective_initial(),
-                    Some(Initial::Exact | Initial::Approx)
-                )
-        }
-        Mode::InitializationMode => input || var.effective_initial() == Some(Initial::Exact),
-        Mode::StepComplete => {
-            input
-                || (var.causality == Causality::Parameter
-                    && var.variability == Variability::Tunable)
-        }
-        _ => false,
-    }
-}
-
-fn type_name(t: VarType) -> &'static str {
-    match t {
-        VarType::Real => "Real",
-        VarType::Integer => "Integer",
-        VarType::Boolean => "Boolean",
-    }
-}
-
-/// A value the layer can pass to the model's typed setters.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-}
-
-impl Value {
-    /// False only for a non-finite Real (which no setter accepts).
-    #[inline]
-    fn is_finite(self) -> bool {
-        match self {
-            Value::Real(x) => x.is_finite(),
-            _ => true,
-        }
-    }
+    mode.phase().is_some_and(|phase| var.settable_in(phase))
 }
 
 /// `a.max(b)` for the step checks, without `f64::max`'s NaN handling: it differs only when `h`
@@ -210,20 +140,21 @@ fn larger(a: f64, b: f64) -> f64 {
     }
 }
 
-impl<M: CoSimModel> Instance<M> {
+impl<M: Model> Instance<M> {
     /// A fresh model with every start value of the table applied.
-    pub(crate) fn fresh_core(start_time: f64) -> Result<Core<M>, String> {
+    pub(crate) fn fresh_core(start_time: f64) -> Result<Core<M>, ModelError> {
         let mut model = M::new();
-        for var in M::variables() {
+        for var in M::VARIABLES {
             if !settable(var, Mode::Instantiated) {
                 continue;
             }
-            let vr = var.value_reference;
-            match var.start {
-                Some(crate::Start::Real(x)) => model.set_real(vr, x)?,
-                Some(crate::Start::Integer(x)) => model.set_integer(vr, x)?,
-                Some(crate::Start::Boolean(x)) => model.set_boolean(vr, x)?,
-                None => {}
+            if let Some(start) = var.start_value() {
+                if !model.set_value(var.value_reference, start) {
+                    return Err(ModelError::fatal(format!(
+                        "internal error: the start value of `{}` cannot be set",
+                        var.name
+                    )));
+                }
             }
         }
         Ok(Core {
@@ -275,27 +206,38 @@ impl<M: CoSimModel> Instance<M> {
         fmi2Status::fmi2Discard
     }
 
-    /// Logs an error, enters the error state and returns fmi2Error.
-    pub(crate) fn fail(&mut self, message: &str) -> fmi2Status {
-        self.log(fmi2Status::fmi2Error, CAT_ERROR, message);
-        self.core.mode = Mode::Error;
-        fmi2Status::fmi2Error
+    /// Logs a model's or the layer's failure under its status and returns that status:
+    /// Warning and Discard leave the state as it is (a discarded step enters StepFailed),
+    /// Error and Fatal enter their state.
+    pub(crate) fn fail(&mut self, error: &ModelError, step: bool) -> fmi2Status {
+        match error.status {
+            Status::Warning => {
+                self.log(fmi2Status::fmi2Warning, CAT_WARNING, &error.message);
+                fmi2Status::fmi2Warning
+            }
+            Status::Discard => {
+                if step {
+                    self.core.mode = Mode::StepFailed;
+                }
+                self.discard(&error.message)
+            }
+            Status::Error => {
+                self.log(fmi2Status::fmi2Error, CAT_ERROR, &error.message);
+                self.core.mode = Mode::Error;
+                fmi2Status::fmi2Error
+            }
+            Status::Fatal => {
+                self.log(fmi2Status::fmi2Fatal, CAT_ERROR, &error.message);
+                self.core.mode = Mode::Fatal;
+                fmi2Status::fmi2Fatal
+            }
+        }
     }
 
     /// The variable with value reference `vr`, checked to be of type `wanted`.
     #[inline]
     fn lookup(vr: u32, wanted: VarType) -> Result<&'static Variable, String> {
-        let variables = M::variables();
-        // Fast path: tables listed in value-reference order (both of ours) are indexed
-        // directly; value references are unique (`validate_table`), so this finds the same
-        // variable as the search.
-        let var = match variables.get(vr as usize) {
-            Some(var) if var.value_reference == vr => var,
-            _ => variables
-                .iter()
-                .find(|v| v.value_reference == vr)
-                .ok_or_else(|| format!("unknown value reference {vr}"))?,
-        };
+        let var = M::variable(vr).ok_or_else(|| format!("unknown value reference {vr}"))?;
         if var.var_type != wanted {
             return Err(Self::type_mismatch(vr, var, wanted));
         }
@@ -307,12 +249,13 @@ impl<M: CoSimModel> Instance<M> {
         format!(
             "value reference {vr} is `{}`, a {} variable, not a {} one",
             var.name,
-            type_name(var.var_type),
-            type_name(wanted)
+            var.var_type.name(),
+            wanted.name()
         )
     }
 
-    /// Sets values after checking every one (so a rejected call changes nothing). `convert`
+    /// Sets values after checking every one (so a rejected call changes nothing; a model's
+    /// warning from [`Model::check_set`] is returned after all values are stored). `convert`
     /// turns the C values into [`Value`]s; nothing is allocated.
     #[inline(always)]
     pub(crate) fn set<T: Copy>(
@@ -321,19 +264,26 @@ impl<M: CoSimModel> Instance<M> {
         given: &[T],
         wanted: VarType,
         convert: impl Fn(T) -> Value,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         // One value (the master's usual call): known, of the wanted type, settable in this
         // mode and finite means every check of `set_many` passes, so apply it directly.
         if let ([vr], [raw]) = (vrs, given) {
             if let Some(access) = self.access.get(*vr as usize) {
                 let value = convert(*raw);
-                if access.var_type == Some(wanted)
+                if access.var_type == wanted
                     && access.settable_in & self.core.mode.bit() != 0
                     && value.is_finite()
                 {
-                    self.apply(*vr, value)?;
+                    let var = &M::VARIABLES[*vr as usize];
+                    let checked = self.core.model.check_set(var, value);
+                    if let Err(e) = &checked {
+                        if e.status != Status::Warning {
+                            return checked;
+                        }
+                    }
+                    self.apply(var, value)?;
                     self.preview = None;
-                    return Ok(());
+                    return checked;
                 }
             }
         }
@@ -341,11 +291,15 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     #[inline]
-    fn apply(&mut self, vr: u32, value: Value) -> Result<(), String> {
-        match value {
-            Value::Real(x) => self.core.model.set_real(vr, x),
-            Value::Integer(x) => self.core.model.set_integer(vr, x),
-            Value::Boolean(x) => self.core.model.set_boolean(vr, x),
+    fn apply(&mut self, var: &Variable, value: Value) -> Result<(), ModelError> {
+        if self.core.model.set_value(var.value_reference, value) {
+            Ok(())
+        } else {
+            Err(ModelError::fatal(format!(
+                "internal error: `{}` has no setter for a {} value",
+                var.name,
+                value.var_type().name()
+            )))
         }
     }
 
@@ -356,36 +310,41 @@ impl<M: CoSimModel> Instance<M> {
         given: &[T],
         wanted: VarType,
         convert: impl Fn(T) -> Value,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         let mode = self.core.mode;
+        let mut warning = None;
         for (&vr, &raw) in vrs.iter().zip(given) {
             let var = Self::lookup(vr, wanted)?;
             if !settable(var, mode) {
-                return Err(format!(
-                    "`{}` (value reference {vr}, causality {:?}, variability {:?}) cannot be set in state {:?}",
+                return Err(ModelError::error(format!(
+                    "`{}` (value reference {vr}, causality {}, variability {}) cannot be set in state {:?}",
                     var.name, var.causality, var.variability, mode
-                ));
+                )));
             }
-            if let Value::Real(x) = convert(raw) {
-                if !x.is_finite() {
-                    return Err(format!(
-                        "value {x} for `{}` (value reference {vr}) is not a finite number",
-                        var.name
-                    ));
-                }
+            let value = convert(raw);
+            if !value.is_finite() {
+                return Err(ModelError::error(format!(
+                    "value {value} for `{}` (value reference {vr}) is not a finite number",
+                    var.name
+                )));
+            }
+            match self.core.model.check_set(var, value) {
+                Ok(()) => {}
+                Err(e) if e.status == Status::Warning => warning = Some(e),
+                Err(e) => return Err(e),
             }
         }
         for (&vr, &raw) in vrs.iter().zip(given) {
-            self.apply(vr, convert(raw))?;
+            self.apply(&M::VARIABLES[vr as usize], convert(raw))?;
         }
         self.preview = None;
-        Ok(())
+        warning.map_or(Ok(()), Err)
     }
 
     /// The model to read values from: in initialization mode, the model as initialised from
     /// the values set so far (computed once per batch of sets).
     #[inline]
-    fn readable_model(&mut self) -> Result<&M, String> {
+    fn readable_model(&mut self) -> Result<&M, ModelError> {
         if self.core.mode != Mode::InitializationMode {
             return Ok(&self.core.model);
         }
@@ -393,17 +352,26 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     #[cold]
-    fn preview_model(&mut self) -> Result<&M, String> {
+    fn preview_model(&mut self) -> Result<&M, ModelError> {
         if self.preview.is_none() {
             let mut preview = self.core.model.clone();
-            preview
-                .exit_initialization(self.core.start_time)
-                .map_err(|e| format!("initial values cannot be calculated: {e}"))?;
+            match preview.exit_initialization(self.core.start_time) {
+                Ok(()) => {}
+                Err(e) if e.status == Status::Warning => {}
+                Err(e) => {
+                    return Err(ModelError::new(
+                        e.status,
+                        format!("initial values cannot be calculated: {e}"),
+                    ))
+                }
+            }
             self.preview = Some(preview);
         }
         match &self.preview {
             Some(preview) => Ok(preview),
-            None => Err("internal error: no initialization preview".into()),
+            None => Err(ModelError::fatal(
+                "internal error: no initialization preview",
+            )),
         }
     }
 
@@ -416,12 +384,12 @@ impl<M: CoSimModel> Instance<M> {
         out: &mut [T],
         wanted: VarType,
         convert: impl Fn(Value) -> T,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         // One value outside initialization mode (the master's usual call): inline.
         if let ([vr], [slot]) = (vrs, &mut *out) {
             if self.core.mode != Mode::InitializationMode {
                 if let Some(access) = self.access.get(*vr as usize) {
-                    if access.var_type == Some(wanted) {
+                    if access.var_type == wanted {
                         *slot = convert(Self::read(&self.core.model, *vr, wanted)?);
                         return Ok(());
                     }
@@ -432,12 +400,19 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     #[inline(always)]
-    fn read(model: &M, vr: u32, wanted: VarType) -> Result<Value, String> {
-        Ok(match wanted {
-            VarType::Real => Value::Real(model.get_real(vr)?),
-            VarType::Integer => Value::Integer(model.get_integer(vr)?),
-            VarType::Boolean => Value::Boolean(model.get_boolean(vr)?),
-        })
+    fn read(model: &M, vr: u32, wanted: VarType) -> Result<Value, ModelError> {
+        match model.get_value(vr, wanted) {
+            Some(value) => Ok(value),
+            None => Err(Self::no_getter(vr, wanted)),
+        }
+    }
+
+    #[cold]
+    fn no_getter(vr: u32, wanted: VarType) -> ModelError {
+        ModelError::fatal(format!(
+            "internal error: value reference {vr} has no {} getter",
+            wanted.name()
+        ))
     }
 
     #[inline(never)]
@@ -447,12 +422,13 @@ impl<M: CoSimModel> Instance<M> {
         out: &mut [T],
         wanted: VarType,
         convert: impl Fn(Value) -> T,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         for &vr in vrs {
             Self::lookup(vr, wanted)?;
         }
         let model = self.readable_model()?;
-        let read = |vr: u32| -> Result<T, String> { Ok(convert(Self::read(model, vr, wanted)?)) };
+        let read =
+            |vr: u32| -> Result<T, ModelError> { Ok(convert(Self::read(model, vr, wanted)?)) };
         // Staged so that a failing getter leaves the host's buffer as it was.
         if vrs.len() <= GET_BATCH {
             let mut staged = [T::default(); GET_BATCH];
@@ -502,17 +478,24 @@ impl<M: CoSimModel> Instance<M> {
         self.preview = None;
     }
 
-    pub(crate) fn exit_initialization(&mut self) -> Result<(), String> {
-        self.core.model.exit_initialization(self.core.start_time)?;
+    /// Leaves initialization; a model's warning is returned after the state changed.
+    pub(crate) fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        let outcome = self.core.model.exit_initialization(self.core.start_time);
+        if let Err(e) = &outcome {
+            if e.status != Status::Warning {
+                return outcome;
+            }
+        }
         self.preview = None;
         self.core.mode = Mode::StepComplete;
         self.core.time = self.core.start_time;
         self.core.last_successful_time = self.core.start_time;
-        Ok(())
+        outcome
     }
 
+    /// One communication step; a model's warning is returned after the time advanced.
     #[inline]
-    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         let expected = self.core.time;
         let tolerance = TIME_TOLERANCE * larger(expected.abs(), h);
         // One branch on the usual path; the cold function says which check failed. Comparisons
@@ -526,12 +509,17 @@ impl<M: CoSimModel> Instance<M> {
             None => true,
         };
         if !(step_ok & within_stop) {
-            return Err(self.step_rejected(t, h));
+            return Err(ModelError::error(self.step_rejected(t, h)));
         }
-        self.core.model.do_step(t, h)?;
+        let outcome = self.core.model.do_step(t, h);
+        if let Err(e) = &outcome {
+            if e.status != Status::Warning {
+                return outcome;
+            }
+        }
         self.core.time = t + h;
         self.core.last_successful_time = self.core.time;
-        Ok(())
+        outcome
     }
 
     /// The message for a rejected doStep, in the order the checks are documented.
@@ -558,7 +546,7 @@ impl<M: CoSimModel> Instance<M> {
         )
     }
 
-    pub(crate) fn reset(&mut self) -> Result<(), String> {
+    pub(crate) fn reset(&mut self) -> Result<(), ModelError> {
         self.core = Self::fresh_core(0.0)?;
         self.preview = None;
         Ok(())
@@ -594,49 +582,50 @@ impl<M: CoSimModel> Instance<M> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmi_export::Variables;
+
+    /// One variable of each kind whose settability differs.
+    #[derive(fmi_export::Variables)]
+    #[allow(dead_code)]
+    struct Cells {
+        #[variable(causality = output)]
+        out: f64,
+        #[variable(causality = parameter, start = 1.0)]
+        p: f64,
+        #[variable(causality = calculated_parameter)]
+        cp: f64,
+        #[variable(causality = input, start = 0.0)]
+        input: f64,
+        #[variable(causality = parameter, variability = tunable, start = 1.0)]
+        tunable: f64,
+        #[variable(causality = parameter, start = 1)]
+        n: i32,
+        #[variable(causality = parameter, start = false)]
+        flag: bool,
+    }
 
     /// The fast path's table against the cells of FMI 2.0.4 section 4.2.4 for each kind of
-    /// variable, with gaps in the numbering and out-of-order entries.
+    /// variable.
     #[test]
     fn access_table_matches_the_standards_settable_cells() {
-        let variables = [
-            Variable::real_input(5, "in", None, 0.0),
-            Variable::real_output(0, "out", None, Variability::Continuous),
-            Variable::real_parameter(2, "p", None, 1.0),
-            Variable::real_calculated_parameter(3, "cp", None),
-            Variable::integer_parameter(7, "n", 1),
-            Variable::boolean_parameter(9, "flag", false),
-        ];
-        let table = access_table(&variables);
-        assert_eq!(table.len(), 10);
+        let table = access_table(Cells::VARIABLES);
+        assert_eq!(table.len(), 7);
         let all =
             Mode::Instantiated.bit() | Mode::InitializationMode.bit() | Mode::StepComplete.bit();
         let before_step = Mode::Instantiated.bit() | Mode::InitializationMode.bit();
-        let expected: [(usize, Option<VarType>, u16); 10] = [
-            (0, Some(VarType::Real), 0),
-            (1, None, 0),
-            (2, Some(VarType::Real), before_step),
-            (3, Some(VarType::Real), 0),
-            (4, None, 0),
-            (5, Some(VarType::Real), all),
-            (6, None, 0),
-            (7, Some(VarType::Integer), before_step),
-            (8, None, 0),
-            (9, Some(VarType::Boolean), before_step),
+        let expected: [(u32, VarType, u16); 7] = [
+            (vr::OUT, VarType::Real, 0),
+            (vr::P, VarType::Real, before_step),
+            (vr::CP, VarType::Real, 0),
+            (vr::INPUT, VarType::Real, all),
+            (vr::TUNABLE, VarType::Real, all),
+            (vr::N, VarType::Integer, before_step),
+            (vr::FLAG, VarType::Boolean, before_step),
         ];
         for (vr, var_type, settable_in) in expected {
-            assert_eq!(table[vr].var_type, var_type, "vr {vr}");
-            assert_eq!(table[vr].settable_in, settable_in, "vr {vr}");
+            let entry = table[vr as usize];
+            assert_eq!(entry.var_type, var_type, "vr {vr}");
+            assert_eq!(entry.settable_in, settable_in, "vr {vr}");
         }
-    }
-
-    #[test]
-    fn sparse_numbering_gets_no_fast_path_table() {
-        let variables = [
-            Variable::real_input(0, "in", None, 0.0),
-            Variable::real_input(1_000_000, "far", None, 0.0),
-        ];
-        assert!(access_table(&variables).is_empty());
-        assert!(access_table(&[]).is_empty());
     }
 }

@@ -5,6 +5,7 @@
 //! never entered (a caught panic puts the instance into `Error`, from which it can be reset);
 //! they are kept so that the table reads exactly like the standard's.
 
+use fmi_export::Phase;
 use serde::{Deserialize, Serialize};
 
 /// The states of a co-simulation slave.
@@ -26,6 +27,17 @@ impl Mode {
     /// This mode's bit in the state masks.
     pub(crate) const fn bit(self) -> u16 {
         1 << (self as u16)
+    }
+
+    /// The phase of the model-facing rules ([`fmi_export::Variable::settable_in`]) in which
+    /// variables can be set, or None for the states that reject every set.
+    pub const fn phase(self) -> Option<Phase> {
+        match self {
+            Mode::Instantiated => Some(Phase::Instantiated),
+            Mode::InitializationMode => Some(Phase::Initialization),
+            Mode::StepComplete => Some(Phase::Stepping),
+            _ => None,
+        }
     }
 }
 
@@ -121,7 +133,7 @@ const GETTERS: u16 = mask(&[
     Error,
 ]);
 /// Which variables may be set in which of these states is refined by
-/// [`crate::instance::settable`] (footnotes of the standard's table).
+/// [`fmi_export::Variable::settable_in`] (footnotes of the standard's table).
 const SETTERS: u16 = mask(&[Instantiated, InitializationMode, StepComplete]);
 const OUTPUT_DERIVATIVES: u16 = mask(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 const STATUS: u16 = mask(&[StepComplete, StepInProgress, StepFailed, Terminated]);

@@ -3,41 +3,46 @@
 //! checks with their log messages, FMU states, and the generated modelDescription checked by
 //! the independent reader and validator of the `model-description` crate.
 
+// SAFETY (every `unsafe` block below): the tests call the exported functions as a C host
+// would, with valid pointers and lengths, except where a test passes a bad pointer on purpose
+// to check that it is refused without being read.
+
 use std::ffi::CString;
 use std::ptr;
-use std::sync::LazyLock;
 
 use fmi2_abi::{fmi2Component, fmi2FMUstate, fmi2Status, fmi2Type};
 use fmi2_export::test_host::LogRecorder;
-use fmi2_export::{CoSimModel, DefaultExperiment, ModelInfo, Variability, Variable};
+use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
 use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Serialize, Deserialize)]
+#[derive(Clone, Serialize, Deserialize, Variables)]
 struct Toy {
+    /// integrand
+    #[variable(causality = input, unit = "A", start = 1.0)]
     x: f64,
+    #[variable(causality = output, depends_on = [], initial_depends_on = ["y0"])]
     y: f64,
+    #[variable(causality = parameter, start = 2.0)]
     gain: f64,
+    #[variable(causality = parameter, start = 0.0)]
     y0: f64,
+    #[variable(causality = parameter, min = 1, max = 5, start = 3)]
     n: i32,
+    #[variable(causality = parameter, start = false)]
     flag: bool,
+    #[variable(causality = calculated_parameter, initial_depends_on = ["gain"])]
+    gain_twice: f64,
 }
 
-static TABLE: LazyLock<Vec<Variable>> = LazyLock::new(|| {
-    vec![
-        Variable::real_input(0, "x", Some("A"), 1.0).describe("integrand"),
-        Variable::real_output(1, "y", None, Variability::Continuous)
-            .depends_on(&[])
-            .initially_depends_on(&["y0"]),
-        Variable::real_parameter(2, "gain", None, 2.0),
-        Variable::real_parameter(3, "y0", None, 0.0),
-        Variable::integer_parameter(4, "n", 3).range(1.0, 5.0),
-        Variable::boolean_parameter(5, "flag", false),
-        Variable::real_calculated_parameter(6, "gain_twice", None).initially_depends_on(&["gain"]),
-    ]
-});
-
-impl CoSimModel for Toy {
+impl Model for Toy {
     const MODEL_IDENTIFIER: &'static str = "Toy";
+    const UNITS: &'static [UnitDecl] = &[UnitDecl::new(
+        "A",
+        fmi_export::units::BaseUnit {
+            a: 1,
+            ..fmi_export::units::SI_ONE
+        },
+    )];
     fn info() -> ModelInfo {
         ModelInfo {
             description: "toy integrator <&> \"quoted\"",
@@ -49,10 +54,8 @@ impl CoSimModel for Toy {
             },
         }
     }
-    fn variables() -> &'static [Variable] {
-        &TABLE
-    }
     fn new() -> Self {
+        // Values no start value has: the tests see that every start value is applied.
         Toy {
             x: f64::MAX,
             y: 0.0,
@@ -60,53 +63,46 @@ impl CoSimModel for Toy {
             y0: f64::MAX,
             n: -1,
             flag: true,
+            gain_twice: 0.0,
         }
     }
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        match vr {
-            0 => self.x = value,
-            2 => self.gain = value,
-            3 => self.y0 = value,
-            _ => return Err(format!("vr {vr}")),
-        }
-        Ok(())
-    }
-    fn get_real(&self, vr: u32) -> Result<f64, String> {
-        Ok(match vr {
-            0 => self.x,
-            1 => self.y,
-            2 => self.gain,
-            3 => self.y0,
-            6 => 2.0 * self.gain,
-            _ => return Err(format!("vr {vr}")),
-        })
-    }
-    fn set_integer(&mut self, _vr: u32, value: i32) -> Result<(), String> {
-        self.n = value;
-        Ok(())
-    }
-    fn get_integer(&self, _vr: u32) -> Result<i32, String> {
-        Ok(self.n)
-    }
-    fn set_boolean(&mut self, _vr: u32, value: bool) -> Result<(), String> {
-        self.flag = value;
-        Ok(())
-    }
-    fn get_boolean(&self, _vr: u32) -> Result<bool, String> {
-        Ok(self.flag)
-    }
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
         if self.gain > 100.0 {
-            return Err(format!("gain = {} must be at most 100", self.gain));
+            return Err(ModelError::error(format!(
+                "gain = {} must be at most 100",
+                self.gain
+            )));
         }
         self.y = self.y0;
+        self.gain_twice = 2.0 * self.gain;
         Ok(())
     }
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        if self.x == 1234.0 {
-            panic!("the toy model panics on purpose");
+    fn check_set(
+        &self,
+        var: &'static fmi_export::Variable,
+        value: fmi_export::Value,
+    ) -> Result<(), ModelError> {
+        match (var.name, value) {
+            ("gain", fmi_export::Value::Real(g)) if g < 0.0 => Err(ModelError::error(format!(
+                "gain = {g} must not be negative"
+            ))),
+            ("y0", fmi_export::Value::Real(y)) if y > 1e6 => {
+                Err(ModelError::warning(format!("y0 = {y} is unusually large")))
+            }
+            _ => Ok(()),
+        }
+    }
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
+        match self.x {
+            1234.0 => panic!("the toy model panics on purpose"),
+            -1.0 => return Err(ModelError::discard("x = -1: step not taken")),
+            -3.0 => return Err(ModelError::fatal("x = -3: beyond repair")),
+            _ => {}
         }
         self.y += self.gain * self.x * h;
+        if self.x == -2.0 {
+            return Err(ModelError::warning("x = -2: step taken, with a remark"));
+        }
         Ok(())
     }
 }
@@ -123,24 +119,33 @@ struct Host {
 impl Host {
     fn new(logging_on: bool) -> Host {
         let log = LogRecorder::new();
-        let c = instantiate_with(&log, "toy", &fmi2_export::xml::guid::<Toy>(), 1, logging_on);
+        let c = instantiate_with(
+            &log,
+            "toy",
+            &fmi2_export::description::guid::<Toy>(),
+            1,
+            logging_on,
+        );
         assert!(!c.is_null(), "instantiate failed: {:?}", log.take());
         Host { c, log }
     }
     fn initialized() -> Host {
         let h = Host::new(true);
-        assert_eq!(fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
-        assert_eq!(fmi2ExitInitializationMode(h.c), fmi2OK);
+        assert_eq!(
+            unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0) },
+            fmi2OK
+        );
+        assert_eq!(unsafe { fmi2EnterInitializationMode(h.c) }, fmi2OK);
+        assert_eq!(unsafe { fmi2ExitInitializationMode(h.c) }, fmi2OK);
         h.log.take();
         h
     }
     fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        fmi2SetReal(self.c, &vr, 1, &v)
+        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
     }
     fn get(&self, vr: u32) -> f64 {
         let mut v = f64::NAN;
-        assert_eq!(fmi2GetReal(self.c, &vr, 1, &mut v), fmi2OK);
+        assert_eq!(unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) }, fmi2OK);
         v
     }
     /// Asserts fmi2Error and a logged error message containing `needle`.
@@ -156,7 +161,7 @@ impl Host {
 
 impl Drop for Host {
     fn drop(&mut self) {
-        fmi2FreeInstance(self.c);
+        unsafe { fmi2FreeInstance(self.c) };
     }
 }
 
@@ -170,23 +175,25 @@ fn instantiate_with(
     let name = CString::new(name).unwrap();
     let guid = CString::new(guid).unwrap();
     let callbacks = log.callbacks();
-    fmi2Instantiate(
-        name.as_ptr(),
-        fmu_type,
-        guid.as_ptr(),
-        ptr::null(),
-        &callbacks,
-        0,
-        logging_on as i32,
-    )
+    unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmu_type,
+            guid.as_ptr(),
+            ptr::null(),
+            &callbacks,
+            0,
+            logging_on as i32,
+        )
+    }
 }
 
 #[test]
 fn generated_model_description_passes_the_independent_validator() {
-    let xml = fmi2_export::xml::model_description::<Toy>();
+    let xml = fmi2_export::description::model_description_xml::<Toy>();
     let md = model_description::ModelDescription::from_xml(&xml).expect("well-formed");
     assert_eq!(md.validate(), Ok(()), "{xml}");
-    assert_eq!(md.guid, fmi2_export::xml::guid::<Toy>());
+    assert_eq!(md.guid, fmi2_export::description::guid::<Toy>());
     assert_eq!(md.model_name, "Toy");
     assert_eq!(
         md.description.as_deref(),
@@ -212,7 +219,7 @@ fn generated_model_description_passes_the_independent_validator() {
             .as_deref(),
         Some(&[4][..])
     );
-    let guid = fmi2_export::xml::guid::<Toy>();
+    let guid = fmi2_export::description::guid::<Toy>();
     assert_eq!(guid.len(), 38);
     assert!(guid.starts_with('{') && guid.ends_with('}') && guid.matches('-').count() == 4);
 }
@@ -220,7 +227,7 @@ fn generated_model_description_passes_the_independent_validator() {
 #[test]
 fn instantiate_refuses_bad_arguments_with_a_log_message() {
     let log = LogRecorder::new();
-    let guid = fmi2_export::xml::guid::<Toy>();
+    let guid = fmi2_export::description::guid::<Toy>();
     let c = instantiate_with(
         &log,
         "toy",
@@ -247,125 +254,137 @@ fn instantiate_refuses_bad_arguments_with_a_log_message() {
     assert!(log.last_error().unwrap().contains("fmuType 77"));
     let callbacks = log.callbacks();
     let g = CString::new(guid.clone()).unwrap();
-    let c = fmi2Instantiate(ptr::null(), 1, g.as_ptr(), ptr::null(), &callbacks, 0, 0);
+    let c = unsafe { fmi2Instantiate(ptr::null(), 1, g.as_ptr(), ptr::null(), &callbacks, 0, 0) };
     assert!(c.is_null());
     assert!(log.last_error().unwrap().contains("instanceName is NULL"));
     let n = CString::new("toy").unwrap();
-    let c = fmi2Instantiate(n.as_ptr(), 1, ptr::null(), ptr::null(), &callbacks, 0, 0);
+    let c = unsafe { fmi2Instantiate(n.as_ptr(), 1, ptr::null(), ptr::null(), &callbacks, 0, 0) };
     assert!(c.is_null());
     assert!(log.last_error().unwrap().contains("fmuGUID is NULL"));
-    let c = fmi2Instantiate(n.as_ptr(), 1, g.as_ptr(), ptr::null(), ptr::null(), 0, 0);
+    let c = unsafe { fmi2Instantiate(n.as_ptr(), 1, g.as_ptr(), ptr::null(), ptr::null(), 0, 0) };
     assert!(c.is_null(), "NULL callbacks");
     // A NULL logger is tolerated: messages are dropped.
     let mut quiet = callbacks;
     quiet.logger = None;
-    let c = fmi2Instantiate(n.as_ptr(), 1, g.as_ptr(), ptr::null(), &quiet, 0, 1);
+    let c = unsafe { fmi2Instantiate(n.as_ptr(), 1, g.as_ptr(), ptr::null(), &quiet, 0, 1) };
     assert!(!c.is_null());
-    assert_eq!(fmi2DoStep(c, 0.0, 1.0, 0), fmi2Error);
-    fmi2FreeInstance(c);
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1.0, 0) }, fmi2Error);
+    unsafe { fmi2FreeInstance(c) };
 }
 
 #[test]
 fn calls_out_of_order_are_errors_and_enter_the_error_state() {
     let h = Host::new(false);
     h.expect_error(
-        fmi2DoStep(h.c, 0.0, 0.1, 0),
+        unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) },
         "fmi2DoStep is not allowed in state Instantiated",
     );
     // Now in the error state: only getters, reset, free and FMU-state functions work.
     h.expect_error(
-        fmi2EnterInitializationMode(h.c),
+        unsafe { fmi2EnterInitializationMode(h.c) },
         "not allowed in state Error",
     );
-    assert_eq!(fmi2Reset(h.c), fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
     let mut v = 0.0;
     h.expect_error(
-        fmi2GetReal(h.c, &0, 1, &mut v),
+        unsafe { fmi2GetReal(h.c, &0, 1, &mut v) },
         "fmi2GetReal is not allowed in state Instantiated",
     );
-    assert_eq!(fmi2Reset(h.c), fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
     h.expect_error(
-        fmi2ExitInitializationMode(h.c),
+        unsafe { fmi2ExitInitializationMode(h.c) },
         "not allowed in state Instantiated",
     );
-    assert_eq!(fmi2Reset(h.c), fmi2OK);
-    h.expect_error(fmi2Terminate(h.c), "fmi2Terminate is not allowed");
-    assert_eq!(fmi2Reset(h.c), fmi2OK);
-    h.expect_error(fmi2CancelStep(h.c), "fmi2CancelStep is not allowed");
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
+    h.expect_error(
+        unsafe { fmi2Terminate(h.c) },
+        "fmi2Terminate is not allowed",
+    );
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
+    h.expect_error(
+        unsafe { fmi2CancelStep(h.c) },
+        "fmi2CancelStep is not allowed",
+    );
     let h = Host::initialized();
     h.expect_error(
-        fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0),
+        unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0) },
         "not allowed in state StepComplete",
     );
     let h = Host::initialized();
-    assert_eq!(fmi2Terminate(h.c), fmi2OK);
+    assert_eq!(unsafe { fmi2Terminate(h.c) }, fmi2OK);
     h.expect_error(
-        fmi2DoStep(h.c, 0.0, 0.1, 0),
+        unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) },
         "not allowed in state Terminated",
     );
     // NULL component: an error status, nothing to log to.
-    assert_eq!(fmi2DoStep(ptr::null_mut(), 0.0, 0.1, 0), fmi2Error);
-    assert_eq!(fmi2Reset(ptr::null_mut()), fmi2Error);
-    fmi2FreeInstance(ptr::null_mut());
+    assert_eq!(
+        unsafe { fmi2DoStep(ptr::null_mut(), 0.0, 0.1, 0) },
+        fmi2Error
+    );
+    assert_eq!(unsafe { fmi2Reset(ptr::null_mut()) }, fmi2Error);
+    unsafe { fmi2FreeInstance(ptr::null_mut()) };
 }
 
 #[test]
 fn variable_access_is_checked_per_value_reference_type_and_state() {
     let h = Host::new(false);
     h.expect_error(h.set(99, 1.0), "unknown value reference 99");
-    fmi2Reset(h.c);
+    unsafe { fmi2Reset(h.c) };
     h.expect_error(h.set(1, 1.0), "`y` (value reference 1");
-    fmi2Reset(h.c);
+    unsafe { fmi2Reset(h.c) };
     h.expect_error(
         h.set(0, f64::NAN),
         "value NaN for `x` (value reference 0) is not a finite number",
     );
-    fmi2Reset(h.c);
+    unsafe { fmi2Reset(h.c) };
     h.expect_error(h.set(2, f64::INFINITY), "`gain`");
-    fmi2Reset(h.c);
+    unsafe { fmi2Reset(h.c) };
     h.expect_error(
-        fmi2SetInteger(h.c, &0, 1, &3),
+        unsafe { fmi2SetInteger(h.c, &0, 1, &3) },
         "`x`, a Real variable, not a Integer one",
     );
-    fmi2Reset(h.c);
+    unsafe { fmi2Reset(h.c) };
     h.expect_error(
-        fmi2SetReal(h.c, ptr::null(), 1, &1.0),
+        unsafe { fmi2SetReal(h.c, ptr::null(), 1, &1.0) },
         "vr is NULL but its length is 1",
     );
-    fmi2Reset(h.c);
-    h.expect_error(fmi2SetReal(h.c, &0, 1, ptr::null()), "value is NULL");
-    fmi2Reset(h.c);
+    unsafe { fmi2Reset(h.c) };
+    h.expect_error(
+        unsafe { fmi2SetReal(h.c, &0, 1, ptr::null()) },
+        "value is NULL",
+    );
+    unsafe { fmi2Reset(h.c) };
     // A rejected batch changes nothing, even its valid entries.
     let vrs = [2u32, 99];
     let vals = [5.0, 1.0];
     h.expect_error(
-        fmi2SetReal(h.c, vrs.as_ptr(), 2, vals.as_ptr()),
+        unsafe { fmi2SetReal(h.c, vrs.as_ptr(), 2, vals.as_ptr()) },
         "unknown value reference 99",
     );
-    fmi2Reset(h.c);
+    unsafe { fmi2Reset(h.c) };
     assert_eq!(
-        fmi2SetReal(h.c, ptr::null(), 0, ptr::null()),
+        unsafe { fmi2SetReal(h.c, ptr::null(), 0, ptr::null()) },
         fmi2OK,
         "empty call"
     );
     assert_eq!(h.set(2, 3.0), fmi2OK);
-    assert_eq!(fmi2SetInteger(h.c, &4, 1, &2), fmi2OK);
-    assert_eq!(fmi2SetBoolean(h.c, &5, 1, &1), fmi2OK);
-    assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
+    assert_eq!(unsafe { fmi2SetInteger(h.c, &4, 1, &2) }, fmi2OK);
+    assert_eq!(unsafe { fmi2SetBoolean(h.c, &5, 1, &1) }, fmi2OK);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(h.c) }, fmi2OK);
     // Calculated values in initialization mode reflect what was set.
     assert_eq!(h.get(6), 6.0);
-    assert_eq!(fmi2ExitInitializationMode(h.c), fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(h.c) }, fmi2OK);
     let (mut n, mut flag) = (0, 0);
-    assert_eq!(fmi2GetInteger(h.c, &4, 1, &mut n), fmi2OK);
-    assert_eq!(fmi2GetBoolean(h.c, &5, 1, &mut flag), fmi2OK);
+    assert_eq!(unsafe { fmi2GetInteger(h.c, &4, 1, &mut n) }, fmi2OK);
+    assert_eq!(unsafe { fmi2GetBoolean(h.c, &5, 1, &mut flag) }, fmi2OK);
     assert_eq!((n, flag), (2, 1));
     // Inputs may be set in step mode, fixed parameters not.
     assert_eq!(h.set(0, 0.5), fmi2OK);
-    h.expect_error(h.set(2, 1.0), "`gain` (value reference 2, causality Parameter, variability Fixed) cannot be set in state StepComplete");
+    h.expect_error(h.set(2, 1.0), "`gain` (value reference 2, causality parameter, variability fixed) cannot be set in state StepComplete");
     let mut s: *const std::ffi::c_char = ptr::null();
     let h = Host::initialized();
     h.expect_error(
-        fmi2GetString(h.c, &0, 1, &mut s),
+        unsafe { fmi2GetString(h.c, &0, 1, &mut s) },
         "unknown value reference 0",
     );
 }
@@ -374,63 +393,78 @@ fn variable_access_is_checked_per_value_reference_type_and_state() {
 fn do_step_checks_step_size_and_communication_point() {
     let h = Host::initialized();
     for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
-        h.expect_error(fmi2DoStep(h.c, 0.0, bad, 0), "communicationStepSize");
-        fmi2Reset(h.c);
-        fmi2EnterInitializationMode(h.c);
-        fmi2ExitInitializationMode(h.c);
+        h.expect_error(
+            unsafe { fmi2DoStep(h.c, 0.0, bad, 0) },
+            "communicationStepSize",
+        );
+        unsafe { fmi2Reset(h.c) };
+        unsafe { fmi2EnterInitializationMode(h.c) };
+        unsafe { fmi2ExitInitializationMode(h.c) };
     }
-    assert_eq!(fmi2DoStep(h.c, 0.0, 0.25, 0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.25, 0) }, fmi2OK);
     h.expect_error(
-        fmi2DoStep(h.c, 0.5, 0.25, 0),
+        unsafe { fmi2DoStep(h.c, 0.5, 0.25, 0) },
         "currentCommunicationPoint 0.5 does not continue the previous step, which ended at 0.25",
     );
     let h = Host::initialized();
-    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2OK);
     // Rounding-level mismatches are accepted (0.1 + 0.2 != 0.3 in binary).
-    assert_eq!(fmi2DoStep(h.c, 0.1 + 1e-17, 0.2, 0), fmi2OK);
-    assert_eq!(fmi2DoStep(h.c, 0.3, 0.2, 0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.1 + 1e-17, 0.2, 0) }, fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.3, 0.2, 0) }, fmi2OK);
     // y' = gain·x = 2 over 0.5 s.
     assert!((h.get(1) - 1.0).abs() < 1e-15);
     let mut t = 0.0;
-    assert_eq!(fmi2GetRealStatus(h.c, 2, &mut t), fmi2OK);
+    assert_eq!(unsafe { fmi2GetRealStatus(h.c, 2, &mut t) }, fmi2OK);
     assert!((t - 0.5).abs() < 1e-15);
     let mut terminated = 7;
-    assert_eq!(fmi2GetBooleanStatus(h.c, 3, &mut terminated), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetBooleanStatus(h.c, 3, &mut terminated) },
+        fmi2OK
+    );
     assert_eq!(terminated, 0);
     let mut status = fmi2OK;
-    assert_eq!(fmi2GetStatus(h.c, 0, &mut status), fmi2Discard);
+    assert_eq!(unsafe { fmi2GetStatus(h.c, 0, &mut status) }, fmi2Discard);
     let mut i = 0;
-    assert_eq!(fmi2GetIntegerStatus(h.c, 0, &mut i), fmi2Discard);
-    h.expect_error(fmi2GetRealStatus(h.c, 9, &mut t), "fmi2StatusKind 9");
+    assert_eq!(unsafe { fmi2GetIntegerStatus(h.c, 0, &mut i) }, fmi2Discard);
+    h.expect_error(
+        unsafe { fmi2GetRealStatus(h.c, 9, &mut t) },
+        "fmi2StatusKind 9",
+    );
     // Stop time from fmi2SetupExperiment is enforced.
     let h = Host::new(false);
-    assert_eq!(fmi2SetupExperiment(h.c, 0, 0.0, 1.0, 1, 1.5), fmi2OK);
-    fmi2EnterInitializationMode(h.c);
-    fmi2ExitInitializationMode(h.c);
-    assert_eq!(fmi2DoStep(h.c, 1.0, 0.5, 0), fmi2OK);
-    h.expect_error(fmi2DoStep(h.c, 1.5, 0.5, 0), "beyond stopTime 1.5");
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 1.0, 1, 1.5) },
+        fmi2OK
+    );
+    unsafe { fmi2EnterInitializationMode(h.c) };
+    unsafe { fmi2ExitInitializationMode(h.c) };
+    assert_eq!(unsafe { fmi2DoStep(h.c, 1.0, 0.5, 0) }, fmi2OK);
+    h.expect_error(
+        unsafe { fmi2DoStep(h.c, 1.5, 0.5, 0) },
+        "beyond stopTime 1.5",
+    );
 }
 
 #[test]
 fn model_errors_and_panics_become_logged_errors() {
     let h = Host::new(false);
     assert_eq!(h.set(2, 500.0), fmi2OK);
-    fmi2EnterInitializationMode(h.c);
+    unsafe { fmi2EnterInitializationMode(h.c) };
     h.expect_error(
-        fmi2ExitInitializationMode(h.c),
+        unsafe { fmi2ExitInitializationMode(h.c) },
         "gain = 500 must be at most 100",
     );
     let h = Host::initialized();
     assert_eq!(h.set(0, 1234.0), fmi2OK);
     h.expect_error(
-        fmi2DoStep(h.c, 0.0, 0.1, 0),
+        unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) },
         "caught panic): the toy model panics on purpose",
     );
     // The instance survives: reset and run again.
-    assert_eq!(fmi2Reset(h.c), fmi2OK);
-    assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
-    assert_eq!(fmi2ExitInitializationMode(h.c), fmi2OK);
-    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(h.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(h.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2OK);
     assert_eq!(h.get(0), 1.0, "reset restored the start value of x");
 }
 
@@ -439,40 +473,43 @@ fn unsupported_capabilities_and_logging_categories() {
     let h = Host::initialized();
     let mut out = 0.0;
     h.expect_error(
-        fmi2GetDirectionalDerivative(h.c, &1, 1, &0, 1, &1.0, &mut out),
+        unsafe { fmi2GetDirectionalDerivative(h.c, &1, 1, &0, 1, &1.0, &mut out) },
         "providesDirectionalDerivative",
     );
     let h = Host::initialized();
     h.expect_error(
-        fmi2SetRealInputDerivatives(h.c, &0, 1, &1, &1.0),
+        unsafe { fmi2SetRealInputDerivatives(h.c, &0, 1, &1, &1.0) },
         "canInterpolateInputs",
     );
     let h = Host::initialized();
     h.expect_error(
-        fmi2GetRealOutputDerivatives(h.c, &1, 1, &1, &mut out),
+        unsafe { fmi2GetRealOutputDerivatives(h.c, &1, 1, &1, &mut out) },
         "maxOutputDerivativeOrder",
     );
     let h = Host::initialized();
     let bogus = CString::new("logEverything").unwrap();
     let cats = [bogus.as_ptr()];
     h.expect_error(
-        fmi2SetDebugLogging(h.c, 1, 1, cats.as_ptr()),
+        unsafe { fmi2SetDebugLogging(h.c, 1, 1, cats.as_ptr()) },
         "unknown log category `logEverything`",
     );
     // logCalls on: every call is logged; off: nothing but errors.
     let h = Host::initialized();
-    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2OK);
     let records = h.log.take();
     assert!(records.iter().any(|r| r.category == "logCalls"
         && r.message.starts_with("fmi2DoStep(")
         && r.instance == "toy"));
     let calls = CString::new("logCalls").unwrap();
     let cats = [calls.as_ptr()];
-    assert_eq!(fmi2SetDebugLogging(h.c, 0, 1, cats.as_ptr()), fmi2OK);
-    assert_eq!(fmi2DoStep(h.c, 0.1, 0.1, 0), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(h.c, 0, 1, cats.as_ptr()) },
+        fmi2OK
+    );
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.1, 0.1, 0) }, fmi2OK);
     assert!(h.log.take().is_empty());
     let h = Host::new(false);
-    assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(h.c) }, fmi2OK);
     assert!(h.log.take().is_empty(), "loggingOn=false logs no calls");
 }
 
@@ -480,41 +517,47 @@ fn unsupported_capabilities_and_logging_categories() {
 fn fmu_state_restores_bit_for_bit_and_serialization_rejects_garbage() {
     let h = Host::initialized();
     assert_eq!(h.set(0, 0.3), fmi2OK);
-    assert_eq!(fmi2DoStep(h.c, 0.0, 0.1, 0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2OK);
     let mut state: fmi2FMUstate = ptr::null_mut();
-    assert_eq!(fmi2GetFMUstate(h.c, &mut state), fmi2OK);
+    assert_eq!(unsafe { fmi2GetFMUstate(h.c, &mut state) }, fmi2OK);
     let run = |t0: f64| -> Vec<u64> {
         let mut out = Vec::new();
         for k in 0..5 {
             let x = 0.1 * k as f64 + 0.7;
             assert_eq!(h.set(0, x), fmi2OK);
-            assert_eq!(fmi2DoStep(h.c, t0 + 0.1 * k as f64, 0.1, 0), fmi2OK);
+            assert_eq!(
+                unsafe { fmi2DoStep(h.c, t0 + 0.1 * k as f64, 0.1, 0) },
+                fmi2OK
+            );
             out.push(h.get(1).to_bits());
         }
         out
     };
     let first = run(0.1);
-    assert_eq!(fmi2SetFMUstate(h.c, state), fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(h.c, state) }, fmi2OK);
     let second = run(0.1);
     assert_eq!(first, second);
     // Serialize, deserialize, restore: same again.
     let mut size = 0usize;
-    assert_eq!(fmi2SerializedFMUstateSize(h.c, state, &mut size), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(h.c, state, &mut size) },
+        fmi2OK
+    );
     let mut bytes = vec![0 as std::ffi::c_char; size];
     h.expect_error(
-        fmi2SerializeFMUstate(h.c, state, bytes.as_mut_ptr(), size - 1),
+        unsafe { fmi2SerializeFMUstate(h.c, state, bytes.as_mut_ptr(), size - 1) },
         "too small",
     );
     assert_eq!(
-        fmi2SerializeFMUstate(h.c, state, bytes.as_mut_ptr(), size),
+        unsafe { fmi2SerializeFMUstate(h.c, state, bytes.as_mut_ptr(), size) },
         fmi2OK
     );
     let mut restored: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
-        fmi2DeSerializeFMUstate(h.c, bytes.as_ptr(), size, &mut restored),
+        unsafe { fmi2DeSerializeFMUstate(h.c, bytes.as_ptr(), size, &mut restored) },
         fmi2OK
     );
-    assert_eq!(fmi2SetFMUstate(h.c, restored), fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(h.c, restored) }, fmi2OK);
     assert_eq!(run(0.1), first);
     // Garbage: flipped byte, truncation, random bytes, trailing bytes.
     let mut garbage: Vec<Vec<std::ffi::c_char>> = Vec::new();
@@ -533,19 +576,111 @@ fn fmu_state_restores_bit_for_bit_and_serialization_rejects_garbage() {
     garbage.push(Vec::new());
     for g in &garbage {
         let mut out: fmi2FMUstate = ptr::null_mut();
-        let status = fmi2DeSerializeFMUstate(h.c, g.as_ptr(), g.len(), &mut out);
+        let status = unsafe { fmi2DeSerializeFMUstate(h.c, g.as_ptr(), g.len(), &mut out) };
         h.expect_error(status, "serialized");
         assert!(out.is_null());
         assert_eq!(
-            fmi2SetFMUstate(h.c, state),
+            unsafe { fmi2SetFMUstate(h.c, state) },
             fmi2OK,
             "recovery from the error state"
         );
     }
     // A NULL state is an error; freeing NULL is fine.
-    h.expect_error(fmi2SetFMUstate(h.c, ptr::null_mut()), "FMUstate is NULL");
-    assert_eq!(fmi2FreeFMUstate(h.c, &mut state), fmi2OK);
+    h.expect_error(
+        unsafe { fmi2SetFMUstate(h.c, ptr::null_mut()) },
+        "FMUstate is NULL",
+    );
+    assert_eq!(unsafe { fmi2FreeFMUstate(h.c, &mut state) }, fmi2OK);
     assert!(state.is_null());
-    assert_eq!(fmi2FreeFMUstate(h.c, &mut restored), fmi2OK);
-    assert_eq!(fmi2FreeFMUstate(h.c, &mut state), fmi2OK);
+    assert_eq!(unsafe { fmi2FreeFMUstate(h.c, &mut restored) }, fmi2OK);
+    assert_eq!(unsafe { fmi2FreeFMUstate(h.c, &mut state) }, fmi2OK);
+}
+
+#[test]
+fn model_errors_return_the_status_they_carry() {
+    // Warning: the step is taken and time advances.
+    let h = Host::initialized();
+    assert_eq!(h.set(0, -2.0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.5, 0) }, fmi2Warning);
+    assert_eq!(h.get(1), -2.0, "y = gain·x·h = 2·(-2)·0.5");
+    let records = h.log.take();
+    assert!(records
+        .iter()
+        .any(|r| r.status == 1 && r.message.contains("step taken, with a remark")));
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.5, 0.5, 0) }, fmi2Warning);
+    // Discard: not taken; the instance is in stepFailed, where the status is still readable
+    // and a further step is refused.
+    let h = Host::initialized();
+    assert_eq!(h.set(0, -1.0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.5, 0) }, fmi2Discard);
+    let mut t = f64::NAN;
+    assert_eq!(unsafe { fmi2GetRealStatus(h.c, 2, &mut t) }, fmi2OK);
+    assert_eq!(t, 0.0, "last successful time");
+    h.expect_error(
+        unsafe { fmi2DoStep(h.c, 0.0, 0.5, 0) },
+        "not allowed in state StepFailed",
+    );
+    // Fatal: only freeing is left.
+    let h = Host::initialized();
+    assert_eq!(h.set(0, -3.0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.5, 0) }, fmi2Fatal);
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2Error);
+    assert_eq!(h.set(0, 1.0), fmi2Error);
+    // A set refused by the model changes nothing; a warning keeps the value.
+    let h = Host::new(false);
+    h.expect_error(h.set(2, -1.0), "gain = -1 must not be negative");
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
+    let vrs = [3u32, 2];
+    let values = [2e6, 5.0];
+    assert_eq!(
+        unsafe { fmi2SetReal(h.c, vrs.as_ptr(), 2, values.as_ptr()) },
+        fmi2Warning
+    );
+    assert_eq!(unsafe { fmi2EnterInitializationMode(h.c) }, fmi2OK);
+    assert_eq!(h.get(6), 10.0, "gain was set with the warned y0");
+    assert_eq!(h.get(1), 2e6);
+}
+
+#[test]
+fn freed_and_made_up_pointers_are_refused_without_being_read() {
+    let h = Host::initialized();
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(h.c, &mut state) }, fmi2OK);
+    let mut copy = state;
+    assert_eq!(unsafe { fmi2FreeFMUstate(h.c, &mut state) }, fmi2OK);
+    h.expect_error(
+        unsafe { fmi2SetFMUstate(h.c, copy) },
+        "is not a live FMU state of Toy",
+    );
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
+    h.expect_error(
+        unsafe { fmi2FreeFMUstate(h.c, &mut copy) },
+        "is not a live FMU state of Toy",
+    );
+    assert!(!copy.is_null(), "a refused free leaves the pointer");
+    // Memory that looks like anything at all: never read, never a state or an instance.
+    let mut fake = [0u64; 64];
+    let fake_ptr = fake.as_mut_ptr() as fmi2FMUstate;
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
+    h.expect_error(
+        unsafe { fmi2SetFMUstate(h.c, fake_ptr) },
+        "not a live FMU state",
+    );
+    assert_eq!(unsafe { fmi2DoStep(fake_ptr, 0.0, 0.1, 0) }, fmi2Error);
+    assert_eq!(unsafe { fmi2Terminate(fake_ptr) }, fmi2Error);
+    unsafe { fmi2FreeInstance(fake_ptr) };
+    assert!(fake.iter().all(|&w| w == 0), "nothing was written");
+    // A freed instance: every call is an error, a second free does nothing.
+    let log = LogRecorder::new();
+    let c = instantiate_with(
+        &log,
+        "gone",
+        &fmi2_export::description::guid::<Toy>(),
+        1,
+        false,
+    );
+    assert!(!c.is_null());
+    unsafe { fmi2FreeInstance(c) };
+    assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, fmi2Error);
+    unsafe { fmi2FreeInstance(c) };
 }

@@ -15,47 +15,13 @@
 //! is exactly one sample at t + h. A Gauss–Seidel master stepping the plant first gets
 //! sampled-data control without extra delay.
 
-use std::sync::LazyLock;
-
-use fmi2_export::{CoSimModel, DefaultExperiment, ModelInfo, Variability, Variable};
+use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
+use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
 use fopid::fractional::DEFAULT_GL_MEMORY;
 use fopid::plant::Plant;
 use fopid::tuning::{tune_fopid, Spec};
 use fopid::{Approximation, ControllerConfig, DiscreteFopid, FopidParams, OutputLimits};
 use serde::{Deserialize, Serialize};
-
-/// Value references, in the order of the interface (Reals, then Integers, then Booleans).
-pub mod vr {
-    pub const REFERENCE: u32 = 0;
-    pub const MEASUREMENT: u32 = 1;
-    pub const U: u32 = 2;
-    pub const KP: u32 = 3;
-    pub const KI: u32 = 4;
-    pub const KD: u32 = 5;
-    pub const LAMBDA: u32 = 6;
-    pub const MU: u32 = 7;
-    pub const SAMPLE_PERIOD: u32 = 8;
-    pub const U_MIN: u32 = 9;
-    pub const U_MAX: u32 = 10;
-    pub const OUSTALOUP_WB: u32 = 11;
-    pub const OUSTALOUP_WH: u32 = 12;
-    pub const WC: u32 = 13;
-    pub const PM: u32 = 14;
-    pub const A: u32 = 15;
-    pub const PLANT_K: u32 = 16;
-    pub const PLANT_TAU1: u32 = 17;
-    pub const PLANT_TAU2: u32 = 18;
-    pub const ACTIVE_KP: u32 = 19;
-    pub const ACTIVE_KI: u32 = 20;
-    pub const ACTIVE_KD: u32 = 21;
-    pub const ACTIVE_LAMBDA: u32 = 22;
-    pub const ACTIVE_MU: u32 = 23;
-    pub const APPROXIMATION: u32 = 24;
-    pub const OUSTALOUP_ORDER: u32 = 25;
-    pub const GL_MEMORY: u32 = 26;
-    pub const DESIGN_MODE: u32 = 27;
-    pub const LIMIT_OUTPUT: u32 = 28;
-}
 
 /// `approximation` values.
 pub const APPROXIMATION_OUSTALOUP: i32 = 1;
@@ -64,102 +30,168 @@ pub const APPROXIMATION_GRUNWALD_LETNIKOV: i32 = 2;
 /// Relative tolerance for h being a multiple of Ts.
 pub const SAMPLE_TOLERANCE: f64 = 1e-9;
 
-/// What the active gains depend on at initialization.
-const GAIN_SOURCES: &[&str] = &[
-    "Kp",
-    "Ki",
-    "Kd",
-    "lambda",
-    "mu",
-    "wc",
-    "pm",
-    "a",
-    "plant_K",
-    "plant_tau1",
-    "plant_tau2",
-    "design_mode",
+/// The units the controller's variables use.
+pub const UNITS: &[UnitDecl] = &[
+    UnitDecl {
+        name: "rpm",
+        // rpm = rad/s · π/30
+        base_unit: BaseUnit {
+            s: -1,
+            rad: 1,
+            factor: std::f64::consts::PI / 30.0,
+            ..SI_ONE
+        },
+        display_units: &[DisplayUnitDecl {
+            name: "rad/s",
+            factor: std::f64::consts::PI / 30.0,
+            offset: 0.0,
+        }],
+    },
+    UnitDecl::new("A", BaseUnit { a: 1, ..SI_ONE }),
+    UnitDecl::new("s", BaseUnit { s: 1, ..SI_ONE }),
+    UnitDecl::new(
+        "rad/s",
+        BaseUnit {
+            s: -1,
+            rad: 1,
+            ..SI_ONE
+        },
+    ),
+    UnitDecl::new(
+        "deg",
+        BaseUnit {
+            rad: 1,
+            factor: std::f64::consts::PI / 180.0,
+            ..SI_ONE
+        },
+    ),
+    UnitDecl::new("1/s", BaseUnit { s: -1, ..SI_ONE }),
+    UnitDecl::new("1/s2", BaseUnit { s: -2, ..SI_ONE }),
 ];
 
-static VARIABLES: LazyLock<Vec<Variable>> = LazyLock::new(|| {
-    let Approximation::Oustaloup { wb, wh, order } = Approximation::default() else {
-        unreachable!("the core's default approximation is Oustaloup")
-    };
-    let pmsm = Plant::PMSM;
-    let p = Variable::real_parameter;
-    vec![
-        Variable::real_input(vr::REFERENCE, "reference", Some("rpm"), 0.0)
-            .describe("speed reference"),
-        Variable::real_input(vr::MEASUREMENT, "measurement", Some("rpm"), 0.0)
-            .describe("measured speed"),
-        Variable::real_output(vr::U, "u", Some("A"), Variability::Discrete)
-            .describe("q-axis current reference (controller output)")
-            .depends_on(&["reference", "measurement"]),
-        p(vr::KP, "Kp", None, 8.032).describe("manual proportional gain (C1, eq. 30)"),
-        p(vr::KI, "Ki", None, 13.207).describe("manual integral gain"),
-        p(vr::KD, "Kd", None, 0.0076).describe("manual derivative gain"),
-        p(vr::LAMBDA, "lambda", None, 0.983).describe("manual integral order"),
-        p(vr::MU, "mu", None, 0.983).describe("manual derivative order"),
-        p(vr::SAMPLE_PERIOD, "sample_period", Some("s"), 1e-4)
-            .describe("controller sample period Ts"),
-        p(vr::U_MIN, "u_min", Some("A"), -1e6)
-            .describe("lower output limit (active only if limit_output)"),
-        p(vr::U_MAX, "u_max", Some("A"), 1e6)
-            .describe("upper output limit (active only if limit_output)"),
-        p(vr::OUSTALOUP_WB, "oustaloup_wb", Some("rad/s"), wb)
-            .describe("lower edge of the Oustaloup band"),
-        p(vr::OUSTALOUP_WH, "oustaloup_wh", Some("rad/s"), wh)
-            .describe("upper edge of the Oustaloup band"),
-        p(vr::WC, "wc", Some("rad/s"), 40.0).describe("design crossover (design mode)"),
-        p(vr::PM, "pm", Some("deg"), 55.0).describe("design phase margin (design mode)"),
-        p(vr::A, "a", None, 9.968).describe("design coefficient a of Kd = 1/(a Ki) (design mode)"),
-        p(vr::PLANT_K, "plant_K", None, pmsm.k).describe("plant gain K for design mode"),
-        p(vr::PLANT_TAU1, "plant_tau1", Some("1/s"), pmsm.tau1)
-            .describe("plant tau1 for design mode"),
-        p(vr::PLANT_TAU2, "plant_tau2", Some("1/s2"), pmsm.tau2)
-            .describe("plant tau2 for design mode"),
-        Variable::real_calculated_parameter(vr::ACTIVE_KP, "active_Kp", None)
-            .describe("proportional gain in use")
-            .initially_depends_on(GAIN_SOURCES),
-        Variable::real_calculated_parameter(vr::ACTIVE_KI, "active_Ki", None)
-            .describe("integral gain in use")
-            .initially_depends_on(GAIN_SOURCES),
-        Variable::real_calculated_parameter(vr::ACTIVE_KD, "active_Kd", None)
-            .describe("derivative gain in use")
-            .initially_depends_on(GAIN_SOURCES),
-        Variable::real_calculated_parameter(vr::ACTIVE_LAMBDA, "active_lambda", None)
-            .describe("integral order in use")
-            .initially_depends_on(GAIN_SOURCES),
-        Variable::real_calculated_parameter(vr::ACTIVE_MU, "active_mu", None)
-            .describe("derivative order in use")
-            .initially_depends_on(GAIN_SOURCES),
-        Variable::integer_parameter(vr::APPROXIMATION, "approximation", APPROXIMATION_OUSTALOUP)
-            .describe("approximation of s^alpha: 1 = Oustaloup, 2 = Gruenwald-Letnikov")
-            .range(1.0, 2.0),
-        Variable::integer_parameter(vr::OUSTALOUP_ORDER, "oustaloup_order", order as i32)
-            .describe("Oustaloup order N (2N+1 sections)"),
-        Variable::integer_parameter(vr::GL_MEMORY, "gl_memory", DEFAULT_GL_MEMORY as i32)
-            .describe("Gruenwald-Letnikov memory (samples)"),
-        Variable::boolean_parameter(vr::DESIGN_MODE, "design_mode", false)
-            .describe("tune the gains from wc, pm, a and the plant model instead of using Kp..mu"),
-        Variable::boolean_parameter(vr::LIMIT_OUTPUT, "limit_output", false)
-            .describe("saturate u to [u_min, u_max] (with anti-windup)"),
-    ]
-});
+/// The core's default Oustaloup band and order (the start values of the interface).
+fn default_oustaloup() -> (f64, f64, usize) {
+    match Approximation::default() {
+        Approximation::Oustaloup { wb, wh, order } => (wb, wh, order),
+        // The core documents Oustaloup as its default; should that change, the band of
+        // Oustaloup's filter keeps the values of the paper's study.
+        _ => (1.0e-2, 1.0e5, 5),
+    }
+}
 
-/// The controller model behind the FMU.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// The controller model behind the FMU: one field per variable (declared here, numbered in
+/// this order), plus the discrete controller built at initialization.
+#[derive(Debug, Clone, Serialize, Deserialize, Variables)]
+#[fmi(dependency_set(gain_sources = [
+    "Kp", "Ki", "Kd", "lambda", "mu", "wc", "pm", "a", "plant_K", "plant_tau1", "plant_tau2",
+    "design_mode",
+]))]
 pub struct FopidController {
-    /// Real variables other than `u` and `active_*`, indexed by value reference.
-    reals: [f64; 19],
+    /// speed reference
+    #[variable(causality = input, unit = "rpm", quantity = "AngularVelocity", start = 0.0)]
+    reference: f64,
+    /// measured speed
+    #[variable(causality = input, unit = "rpm", quantity = "AngularVelocity", start = 0.0)]
+    measurement: f64,
+    /// q-axis current reference (controller output)
+    #[variable(
+        causality = output,
+        variability = discrete,
+        unit = "A",
+        quantity = "ElectricCurrent",
+        depends_on = ["reference", "measurement"]
+    )]
+    u: f64,
+    /// manual proportional gain (C1, eq. 30)
+    #[variable(name = "Kp", causality = parameter, start = 8.032)]
+    kp: f64,
+    /// manual integral gain
+    #[variable(name = "Ki", causality = parameter, start = 13.207)]
+    ki: f64,
+    /// manual derivative gain
+    #[variable(name = "Kd", causality = parameter, start = 0.0076)]
+    kd: f64,
+    /// manual integral order
+    #[variable(causality = parameter, start = 0.983)]
+    lambda: f64,
+    /// manual derivative order
+    #[variable(causality = parameter, start = 0.983)]
+    mu: f64,
+    /// controller sample period Ts
+    #[variable(causality = parameter, unit = "s", quantity = "Time", start = 1e-4)]
+    sample_period: f64,
+    /// lower output limit (active only if limit_output)
+    #[variable(causality = parameter, unit = "A", quantity = "ElectricCurrent", start = -1e6)]
+    u_min: f64,
+    /// upper output limit (active only if limit_output)
+    #[variable(causality = parameter, unit = "A", quantity = "ElectricCurrent", start = 1e6)]
+    u_max: f64,
+    /// lower edge of the Oustaloup band
+    #[variable(
+        causality = parameter,
+        unit = "rad/s",
+        quantity = "AngularFrequency",
+        start = default_oustaloup().0
+    )]
+    oustaloup_wb: f64,
+    /// upper edge of the Oustaloup band
+    #[variable(
+        causality = parameter,
+        unit = "rad/s",
+        quantity = "AngularFrequency",
+        start = default_oustaloup().1
+    )]
+    oustaloup_wh: f64,
+    /// design crossover (design mode)
+    #[variable(causality = parameter, unit = "rad/s", quantity = "AngularFrequency", start = 40.0)]
+    wc: f64,
+    /// design phase margin (design mode)
+    #[variable(causality = parameter, unit = "deg", quantity = "Angle", start = 55.0)]
+    pm: f64,
+    /// design coefficient a of Kd = 1/(a Ki) (design mode)
+    #[variable(causality = parameter, start = 9.968)]
+    a: f64,
+    /// plant gain K for design mode
+    #[variable(name = "plant_K", causality = parameter, start = Plant::PMSM.k)]
+    plant_k: f64,
+    /// plant tau1 for design mode
+    #[variable(causality = parameter, unit = "1/s", start = Plant::PMSM.tau1)]
+    plant_tau1: f64,
+    /// plant tau2 for design mode
+    #[variable(causality = parameter, unit = "1/s2", start = Plant::PMSM.tau2)]
+    plant_tau2: f64,
+    /// proportional gain in use
+    #[variable(name = "active_Kp", causality = calculated_parameter, initial_depends_on = gain_sources)]
+    active_kp: f64,
+    /// integral gain in use
+    #[variable(name = "active_Ki", causality = calculated_parameter, initial_depends_on = gain_sources)]
+    active_ki: f64,
+    /// derivative gain in use
+    #[variable(name = "active_Kd", causality = calculated_parameter, initial_depends_on = gain_sources)]
+    active_kd: f64,
+    /// integral order in use
+    #[variable(causality = calculated_parameter, initial_depends_on = gain_sources)]
+    active_lambda: f64,
+    /// derivative order in use
+    #[variable(causality = calculated_parameter, initial_depends_on = gain_sources)]
+    active_mu: f64,
+    /// approximation of s^alpha: 1 = Oustaloup, 2 = Gruenwald-Letnikov
+    #[variable(causality = parameter, min = 1, max = 2, start = APPROXIMATION_OUSTALOUP)]
     approximation: i32,
+    /// Oustaloup order N (2N+1 sections)
+    #[variable(causality = parameter, start = default_oustaloup().2 as i32)]
     oustaloup_order: i32,
+    /// Gruenwald-Letnikov memory (samples)
+    #[variable(causality = parameter, start = DEFAULT_GL_MEMORY as i32)]
     gl_memory: i32,
+    /// tune the gains from wc, pm, a and the plant model instead of using Kp..mu
+    #[variable(causality = parameter, start = false)]
     design_mode: bool,
+    /// saturate u to [u_min, u_max] (with anti-windup)
+    #[variable(causality = parameter, start = false)]
     limit_output: bool,
     /// Set by initialization.
-    active: Option<FopidParams>,
     controller: Option<DiscreteFopid>,
-    u: f64,
     /// (h, Ts, samples per step) of the last accepted step: a fixed-step run checks h once.
     /// Not part of the FMU state (recomputed after deserialization).
     #[serde(skip)]
@@ -167,10 +199,6 @@ pub struct FopidController {
 }
 
 impl FopidController {
-    fn real(&self, vr: u32) -> f64 {
-        self.reals[vr as usize]
-    }
-
     fn positive_count(name: &str, value: i32) -> Result<usize, String> {
         usize::try_from(value)
             .ok()
@@ -181,26 +209,22 @@ impl FopidController {
     /// The gains: manual, or the paper's tuning in design mode.
     fn gains(&self) -> Result<FopidParams, String> {
         if self.design_mode {
-            let plant = Plant::new(
-                self.real(vr::PLANT_K),
-                self.real(vr::PLANT_TAU1),
-                self.real(vr::PLANT_TAU2),
-            )
-            .map_err(|e| format!("design mode: {e}"))?;
+            let plant = Plant::new(self.plant_k, self.plant_tau1, self.plant_tau2)
+                .map_err(|e| format!("design mode: {e}"))?;
             let spec = Spec {
-                wc: self.real(vr::WC),
-                pm_deg: self.real(vr::PM),
+                wc: self.wc,
+                pm_deg: self.pm,
             };
-            let tuned = tune_fopid(&plant, spec, self.real(vr::A))
+            let tuned = tune_fopid(&plant, spec, self.a)
                 .map_err(|e| format!("design mode (wc, pm, a): {e}"))?;
             Ok(tuned.params)
         } else {
             let params = FopidParams {
-                kp: self.real(vr::KP),
-                ki: self.real(vr::KI),
-                kd: self.real(vr::KD),
-                lambda: self.real(vr::LAMBDA),
-                mu: self.real(vr::MU),
+                kp: self.kp,
+                ki: self.ki,
+                kd: self.kd,
+                lambda: self.lambda,
+                mu: self.mu,
             };
             params
                 .validate()
@@ -212,8 +236,8 @@ impl FopidController {
     fn config(&self, params: FopidParams) -> Result<ControllerConfig, String> {
         let approximation = match self.approximation {
             APPROXIMATION_OUSTALOUP => Approximation::Oustaloup {
-                wb: self.real(vr::OUSTALOUP_WB),
-                wh: self.real(vr::OUSTALOUP_WH),
+                wb: self.oustaloup_wb,
+                wh: self.oustaloup_wh,
                 order: Self::positive_count("oustaloup_order", self.oustaloup_order)?,
             },
             APPROXIMATION_GRUNWALD_LETNIKOV => Approximation::GrunwaldLetnikov {
@@ -226,24 +250,25 @@ impl FopidController {
             }
         };
         let limits = self.limit_output.then_some(OutputLimits {
-            min: self.real(vr::U_MIN),
-            max: self.real(vr::U_MAX),
+            min: self.u_min,
+            max: self.u_max,
         });
         Ok(ControllerConfig {
             params,
-            ts: self.real(vr::SAMPLE_PERIOD),
+            ts: self.sample_period,
             approximation,
             limits,
         })
     }
 
     fn error_signal(&self) -> f64 {
-        self.real(vr::REFERENCE) - self.real(vr::MEASUREMENT)
+        self.reference - self.measurement
     }
 }
 
-impl CoSimModel for FopidController {
+impl Model for FopidController {
     const MODEL_IDENTIFIER: &'static str = "FopidController";
+    const UNITS: &'static [UnitDecl] = UNITS;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -269,114 +294,61 @@ impl CoSimModel for FopidController {
         }
     }
 
-    fn variables() -> &'static [Variable] {
-        &VARIABLES
-    }
-
     fn new() -> Self {
         FopidController {
-            reals: [0.0; 19],
+            reference: 0.0,
+            measurement: 0.0,
+            u: 0.0,
+            kp: 0.0,
+            ki: 0.0,
+            kd: 0.0,
+            lambda: 0.0,
+            mu: 0.0,
+            sample_period: 0.0,
+            u_min: 0.0,
+            u_max: 0.0,
+            oustaloup_wb: 0.0,
+            oustaloup_wh: 0.0,
+            wc: 0.0,
+            pm: 0.0,
+            a: 0.0,
+            plant_k: 0.0,
+            plant_tau1: 0.0,
+            plant_tau2: 0.0,
+            active_kp: 0.0,
+            active_ki: 0.0,
+            active_kd: 0.0,
+            active_lambda: 0.0,
+            active_mu: 0.0,
             approximation: 0,
             oustaloup_order: 0,
             gl_memory: 0,
             design_mode: false,
             limit_output: false,
-            active: None,
             controller: None,
-            u: 0.0,
             last_step: None,
         }
     }
 
-    #[inline]
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        match vr {
-            vr::U | vr::ACTIVE_KP..=vr::ACTIVE_MU => {
-                Err(format!("value reference {vr} is calculated"))
-            }
-            _ => match self.reals.get_mut(vr as usize) {
-                Some(slot) => {
-                    *slot = value;
-                    Ok(())
-                }
-                None => Err(format!("unknown Real value reference {vr}")),
-            },
-        }
-    }
-
-    #[inline]
-    fn get_real(&self, vr: u32) -> Result<f64, String> {
-        let active = |f: fn(&FopidParams) -> f64| {
-            self.active
-                .as_ref()
-                .map(f)
-                .ok_or_else(|| "the active gains are known after initialization".to_string())
-        };
-        match vr {
-            vr::U => Ok(self.u),
-            vr::ACTIVE_KP => active(|p| p.kp),
-            vr::ACTIVE_KI => active(|p| p.ki),
-            vr::ACTIVE_KD => active(|p| p.kd),
-            vr::ACTIVE_LAMBDA => active(|p| p.lambda),
-            vr::ACTIVE_MU => active(|p| p.mu),
-            _ => self
-                .reals
-                .get(vr as usize)
-                .copied()
-                .ok_or_else(|| format!("unknown Real value reference {vr}")),
-        }
-    }
-
-    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
-        match vr {
-            vr::APPROXIMATION => self.approximation = value,
-            vr::OUSTALOUP_ORDER => self.oustaloup_order = value,
-            vr::GL_MEMORY => self.gl_memory = value,
-            _ => return Err(format!("unknown Integer value reference {vr}")),
-        }
-        Ok(())
-    }
-
-    fn get_integer(&self, vr: u32) -> Result<i32, String> {
-        match vr {
-            vr::APPROXIMATION => Ok(self.approximation),
-            vr::OUSTALOUP_ORDER => Ok(self.oustaloup_order),
-            vr::GL_MEMORY => Ok(self.gl_memory),
-            _ => Err(format!("unknown Integer value reference {vr}")),
-        }
-    }
-
-    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
-        match vr {
-            vr::DESIGN_MODE => self.design_mode = value,
-            vr::LIMIT_OUTPUT => self.limit_output = value,
-            _ => return Err(format!("unknown Boolean value reference {vr}")),
-        }
-        Ok(())
-    }
-
-    fn get_boolean(&self, vr: u32) -> Result<bool, String> {
-        match vr {
-            vr::DESIGN_MODE => Ok(self.design_mode),
-            vr::LIMIT_OUTPUT => Ok(self.limit_output),
-            _ => Err(format!("unknown Boolean value reference {vr}")),
-        }
-    }
-
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
         let params = self.gains()?;
         let config = self.config(params)?;
-        let mut controller = DiscreteFopid::new(config).map_err(|e| e.to_string())?;
+        let mut controller =
+            DiscreteFopid::new(config).map_err(|e| ModelError::error(e.to_string()))?;
         // The first sample, at t0.
         self.u = controller.step(self.error_signal());
-        self.active = Some(params);
+        self.active_kp = params.kp;
+        self.active_ki = params.ki;
+        self.active_kd = params.kd;
+        self.active_lambda = params.lambda;
+        self.active_mu = params.mu;
         self.controller = Some(controller);
         Ok(())
     }
 
     #[inline]
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        let ts = self.real(vr::SAMPLE_PERIOD);
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
+        let ts = self.sample_period;
         let samples = match self.last_step {
             Some((last_h, last_ts, samples)) if last_h == h && last_ts == ts => samples,
             _ => {
@@ -389,7 +361,7 @@ impl CoSimModel for FopidController {
         let controller = self
             .controller
             .as_mut()
-            .ok_or_else(|| "the controller is not initialized".to_string())?;
+            .ok_or_else(|| ModelError::error("the controller is not initialized"))?;
         for _ in 0..samples {
             self.u = controller.step(error);
         }
@@ -412,17 +384,3 @@ impl FopidController {
 }
 
 fmi2_export::export_fmi2!(FopidController);
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn variable_table_is_consistent_and_in_interface_order() {
-        let vars = FopidController::variables();
-        fmi2_export::validate_table(vars).unwrap();
-        for (i, v) in vars.iter().enumerate() {
-            assert_eq!(v.value_reference as usize, i, "{}", v.name);
-        }
-    }
-}

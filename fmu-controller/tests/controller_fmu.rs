@@ -22,19 +22,19 @@ impl Inst {
     fn new() -> Inst {
         let log = LogRecorder::new();
         let name = CString::new("ctl").unwrap();
-        let guid = CString::new(fmi2_export::xml::guid::<FopidController>()).unwrap();
+        let guid = CString::new(fmi2_export::description::guid::<FopidController>()).unwrap();
         let cb = log.callbacks();
-        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 0);
+        let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 0) };
         assert!(!c.is_null());
         Inst { c, log }
     }
     fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        fmi2SetReal(self.c, &vr, 1, &v)
+        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
     }
     fn get(&self, vr: u32) -> f64 {
         let mut v = f64::NAN;
         assert_eq!(
-            fmi2GetReal(self.c, &vr, 1, &mut v),
+            unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) },
             fmi2OK,
             "{:?}",
             self.log.take()
@@ -42,13 +42,16 @@ impl Inst {
         v
     }
     fn enter(&self) {
-        assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
+        assert_eq!(
+            unsafe { fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0) },
+            fmi2OK
+        );
+        assert_eq!(unsafe { fmi2EnterInitializationMode(self.c) }, fmi2OK);
     }
     fn init(&self) {
         self.enter();
         assert_eq!(
-            fmi2ExitInitializationMode(self.c),
+            unsafe { fmi2ExitInitializationMode(self.c) },
             fmi2OK,
             "{:?}",
             self.log.take()
@@ -58,7 +61,7 @@ impl Inst {
 
 impl Drop for Inst {
     fn drop(&mut self) {
-        fmi2FreeInstance(self.c);
+        unsafe { fmi2FreeInstance(self.c) };
     }
 }
 
@@ -80,7 +83,7 @@ fn c1_config() -> ControllerConfig {
 
 #[test]
 fn model_description_matches_the_interface_and_validates() {
-    let xml = fmi2_export::xml::model_description::<FopidController>();
+    let xml = fmi2_export::description::model_description_xml::<FopidController>();
     let md = model_description::ModelDescription::from_xml(&xml).unwrap();
     assert_eq!(md.validate(), Ok(()));
     assert_eq!(md.model_name, "FopidController");
@@ -181,14 +184,20 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
         assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
         assert_eq!(c.set(vr::MEASUREMENT, 400.0), fmi2OK);
         if let Approximation::GrunwaldLetnikov { memory } = approximation {
-            assert_eq!(fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &2), fmi2OK);
             assert_eq!(
-                fmi2SetInteger(c.c, &vr::GL_MEMORY, 1, &(memory as i32)),
+                unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &2) },
+                fmi2OK
+            );
+            assert_eq!(
+                unsafe { fmi2SetInteger(c.c, &vr::GL_MEMORY, 1, &(memory as i32)) },
                 fmi2OK
             );
         }
         if let Some(l) = limits {
-            assert_eq!(fmi2SetBoolean(c.c, &vr::LIMIT_OUTPUT, 1, &1), fmi2OK);
+            assert_eq!(
+                unsafe { fmi2SetBoolean(c.c, &vr::LIMIT_OUTPUT, 1, &1) },
+                fmi2OK
+            );
             assert_eq!(c.set(vr::U_MIN, l.min), fmi2OK);
             assert_eq!(c.set(vr::U_MAX, l.max), fmi2OK);
         }
@@ -209,7 +218,12 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
             // Mix one-sample and five-sample communication steps.
             let n = if k % 3 == 0 { 5 } else { 1 };
             let h = n as f64 * 1e-4;
-            assert_eq!(fmi2DoStep(c.c, t, h, 1), fmi2OK, "{:?}", c.log.take());
+            assert_eq!(
+                unsafe { fmi2DoStep(c.c, t, h, 1) },
+                fmi2OK,
+                "{:?}",
+                c.log.take()
+            );
             t += h;
             let mut expected = 0.0;
             for _ in 0..n {
@@ -231,12 +245,15 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
 #[test]
 fn design_mode_uses_the_papers_tuning() {
     let c = Inst::new();
-    assert_eq!(fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
+        fmi2OK
+    );
     c.enter();
     // Calculated parameters are available in initialization mode already.
     let in_init = c.get(vr::ACTIVE_KP);
     assert_eq!(
-        fmi2ExitInitializationMode(c.c),
+        unsafe { fmi2ExitInitializationMode(c.c) },
         fmi2OK,
         "{:?}",
         c.log.take()
@@ -279,10 +296,13 @@ fn design_mode_uses_the_papers_tuning() {
     )
     .unwrap_err();
     let c = Inst::new();
-    assert_eq!(fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
+        fmi2OK
+    );
     assert_eq!(c.set(vr::A, -1.0), fmi2OK);
     c.enter();
-    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     let message = c.log.last_error().unwrap();
     assert!(message.contains(&core_error.to_string()), "{message}");
     println!("infeasible design: {message}");
@@ -292,7 +312,7 @@ fn design_mode_uses_the_papers_tuning() {
 fn step_sizes_that_are_not_multiples_of_ts_and_bad_parameters_are_rejected() {
     let c = Inst::new();
     c.init();
-    assert_eq!(fmi2DoStep(c.c, 0.0, 1.5e-4, 1), fmi2Error);
+    assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, 1.5e-4, 1) }, fmi2Error);
     assert!(c
         .log
         .last_error()
@@ -300,25 +320,28 @@ fn step_sizes_that_are_not_multiples_of_ts_and_bad_parameters_are_rejected() {
         .contains("not a positive multiple of sample_period"));
     let c = Inst::new();
     c.init();
-    assert_eq!(fmi2DoStep(c.c, 0.0, 0.4e-4, 1), fmi2Error);
+    assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, 0.4e-4, 1) }, fmi2Error);
     // A multiple within 1e-9 relative is accepted (0.3/1e-4 is not exactly 3000 in binary).
     let c = Inst::new();
     c.init();
-    assert_eq!(fmi2DoStep(c.c, 0.0, 0.3, 1), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, 0.3, 1) }, fmi2OK);
     let c = Inst::new();
-    assert_eq!(fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &3), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &3) },
+        fmi2OK
+    );
     c.enter();
-    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     assert!(c.log.last_error().unwrap().contains("approximation = 3"));
     let c = Inst::new();
     assert_eq!(c.set(vr::KP, -1.0), fmi2OK);
     c.enter();
-    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     assert!(c.log.last_error().unwrap().contains("manual gains"));
     let c = Inst::new();
     assert_eq!(c.set(vr::SAMPLE_PERIOD, 0.0), fmi2OK);
     c.enter();
-    assert_eq!(fmi2ExitInitializationMode(c.c), fmi2Error);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     assert!(c.log.last_error().is_some());
     let c = Inst::new();
     c.init();
@@ -334,7 +357,10 @@ fn run_segment(c: &Inst, t0: f64) -> Vec<u64> {
     (0..50)
         .map(|k| {
             assert_eq!(c.set(vr::MEASUREMENT, 10.0 * k as f64), fmi2OK);
-            assert_eq!(fmi2DoStep(c.c, t0 + k as f64 * 1e-4, 1e-4, 0), fmi2OK);
+            assert_eq!(
+                unsafe { fmi2DoStep(c.c, t0 + k as f64 * 1e-4, 1e-4, 0) },
+                fmi2OK
+            );
             c.get(vr::U).to_bits()
         })
         .collect()
@@ -347,34 +373,37 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
     c.init();
     let _ = run_segment(&c, 0.0);
     let mut state: fmi2FMUstate = ptr::null_mut();
-    assert_eq!(fmi2GetFMUstate(c.c, &mut state), fmi2OK);
+    assert_eq!(unsafe { fmi2GetFMUstate(c.c, &mut state) }, fmi2OK);
     let first = run_segment(&c, 50e-4);
-    assert_eq!(fmi2SetFMUstate(c.c, state), fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(c.c, state) }, fmi2OK);
     assert_eq!(run_segment(&c, 50e-4), first);
     let mut size = 0;
-    assert_eq!(fmi2SerializedFMUstateSize(c.c, state, &mut size), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(c.c, state, &mut size) },
+        fmi2OK
+    );
     let mut bytes = vec![0; size];
     assert_eq!(
-        fmi2SerializeFMUstate(c.c, state, bytes.as_mut_ptr(), size),
+        unsafe { fmi2SerializeFMUstate(c.c, state, bytes.as_mut_ptr(), size) },
         fmi2OK
     );
     let d = Inst::new();
     let mut restored: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
-        fmi2DeSerializeFMUstate(d.c, bytes.as_ptr(), size, &mut restored),
+        unsafe { fmi2DeSerializeFMUstate(d.c, bytes.as_ptr(), size, &mut restored) },
         fmi2OK
     );
-    assert_eq!(fmi2SetFMUstate(d.c, restored), fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(d.c, restored) }, fmi2OK);
     assert_eq!(run_segment(&d, 50e-4), first);
     bytes[size - 1] ^= 1;
     let mut bad: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
-        fmi2DeSerializeFMUstate(d.c, bytes.as_ptr(), size, &mut bad),
+        unsafe { fmi2DeSerializeFMUstate(d.c, bytes.as_ptr(), size, &mut bad) },
         fmi2Error
     );
     assert!(d.log.last_error().unwrap().contains("checksum"));
-    fmi2FreeFMUstate(c.c, &mut state);
-    fmi2FreeFMUstate(d.c, &mut restored);
+    unsafe { fmi2FreeFMUstate(c.c, &mut state) };
+    unsafe { fmi2FreeFMUstate(d.c, &mut restored) };
 }
 
 fn trajectory(reference: f64) -> Vec<u64> {
@@ -387,7 +416,7 @@ fn trajectory(reference: f64) -> Vec<u64> {
                 c.set(vr::MEASUREMENT, (k as f64 * 0.01).sin() * reference),
                 fmi2OK
             );
-            assert_eq!(fmi2DoStep(c.c, k as f64 * 1e-4, 1e-4, 1), fmi2OK);
+            assert_eq!(unsafe { fmi2DoStep(c.c, k as f64 * 1e-4, 1e-4, 1) }, fmi2OK);
             c.get(vr::U).to_bits()
         })
         .collect()

@@ -16,24 +16,33 @@ static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn cycle(log: &LogRecorder, name: &CString, guid: &CString) {
     let cb = log.callbacks();
-    let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 1);
+    let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 1) };
     assert!(!c.is_null());
     let reference = 1000.0;
-    assert_eq!(fmi2SetReal(c, &vr::REFERENCE, 1, &reference), fmi2OK);
-    assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
-    assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
-    assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetReal(c, &vr::REFERENCE, 1, &reference) },
+        fmi2OK
+    );
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) },
+        fmi2OK
+    );
+    assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(c) }, fmi2OK);
     for n in 0..5 {
-        assert_eq!(fmi2DoStep(c, n as f64 * 1e-4, 1e-4, 1), fmi2OK);
+        assert_eq!(unsafe { fmi2DoStep(c, n as f64 * 1e-4, 1e-4, 1) }, fmi2OK);
     }
     let mut state: fmi2FMUstate = ptr::null_mut();
-    assert_eq!(fmi2GetFMUstate(c, &mut state), fmi2OK);
+    assert_eq!(unsafe { fmi2GetFMUstate(c, &mut state) }, fmi2OK);
     let mut size = 0;
-    assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), fmi2OK);
-    assert_eq!(fmi2FreeFMUstate(c, &mut state), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(c, state, &mut size) },
+        fmi2OK
+    );
+    assert_eq!(unsafe { fmi2FreeFMUstate(c, &mut state) }, fmi2OK);
     // An error path too (its message is logged and then dropped).
-    assert_ne!(fmi2DoStep(c, 0.0, -1.0, 1), fmi2OK);
-    fmi2FreeInstance(c);
+    assert_ne!(unsafe { fmi2DoStep(c, 0.0, -1.0, 1) }, fmi2OK);
+    unsafe { fmi2FreeInstance(c) };
     log.take();
 }
 
@@ -41,7 +50,7 @@ fn cycle(log: &LogRecorder, name: &CString, guid: &CString) {
 fn a_thousand_cycles_leak_nothing() {
     let log = LogRecorder::new();
     let name = CString::new("ctl").unwrap();
-    let guid = CString::new(fmi2_export::xml::guid::<FopidController>()).unwrap();
+    let guid = CString::new(fmi2_export::description::guid::<FopidController>()).unwrap();
     // Warm-up: lazily built immutable tables are allocated once and kept.
     cycle(&log, &name, &guid);
     let leaked = live_bytes_after(|| {

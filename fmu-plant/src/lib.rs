@@ -10,63 +10,93 @@
 //! h > 0. `speed` has no direct feedthrough (ModelStructure dependencies=""). At t0 the plant
 //! is at rest at `initial_speed`.
 
-use std::sync::LazyLock;
-
-use fmi2_export::{CoSimModel, DefaultExperiment, ModelInfo, Variability, Variable};
+use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
+use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
 use fopid::plant::{Plant, PlantSim};
 use serde::{Deserialize, Serialize};
 
-/// Value references (Reals, in the order of the interface).
-pub mod vr {
-    pub const IQ_REF: u32 = 0;
-    pub const LOAD_TORQUE: u32 = 1;
-    pub const SPEED: u32 = 2;
-    pub const K: u32 = 3;
-    pub const TAU1: u32 = 4;
-    pub const TAU2: u32 = 5;
-    pub const TORQUE_CONSTANT: u32 = 6;
-    pub const INITIAL_SPEED: u32 = 7;
-}
+/// The units the plant's variables use.
+pub const UNITS: &[UnitDecl] = &[
+    UnitDecl::new("A", BaseUnit { a: 1, ..SI_ONE }),
+    UnitDecl::new(
+        "N.m",
+        BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -2,
+            ..SI_ONE
+        },
+    ),
+    UnitDecl {
+        name: "rpm",
+        // rpm = rad/s · π/30
+        base_unit: BaseUnit {
+            s: -1,
+            rad: 1,
+            factor: std::f64::consts::PI / 30.0,
+            ..SI_ONE
+        },
+        display_units: &[DisplayUnitDecl {
+            name: "rad/s",
+            factor: std::f64::consts::PI / 30.0,
+            offset: 0.0,
+        }],
+    },
+    UnitDecl::new("1/s", BaseUnit { s: -1, ..SI_ONE }),
+    UnitDecl::new("1/s2", BaseUnit { s: -2, ..SI_ONE }),
+    UnitDecl::new(
+        "N.m/A",
+        BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -2,
+            a: -1,
+            ..SI_ONE
+        },
+    ),
+];
 
-static VARIABLES: LazyLock<Vec<Variable>> = LazyLock::new(|| {
-    let pmsm = Plant::PMSM;
-    vec![
-        Variable::real_input(vr::IQ_REF, "iq_ref", Some("A"), 0.0)
-            .describe("q-axis current reference"),
-        Variable::real_input(vr::LOAD_TORQUE, "load_torque", Some("N.m"), 0.0)
-            .describe("load torque T_L"),
-        Variable::real_output(vr::SPEED, "speed", Some("rpm"), Variability::Continuous)
-            .describe("motor speed n")
-            .depends_on(&[])
-            .initially_depends_on(&["initial_speed"]),
-        Variable::real_parameter(vr::K, "K", None, pmsm.k)
-            .describe("plant gain K of G(s)=K/(s^3+tau1 s^2+tau2 s)"),
-        Variable::real_parameter(vr::TAU1, "tau1", Some("1/s"), pmsm.tau1).describe("tau1 = 1/T_l"),
-        Variable::real_parameter(vr::TAU2, "tau2", Some("1/s2"), pmsm.tau2)
-            .describe("tau2 = K_s/(R T_s T_l)"),
-        Variable::real_parameter(vr::TORQUE_CONSTANT, "torque_constant", Some("N.m/A"), 1.0)
-            .describe("C_m: the load enters as T_L/C_m subtracted from iq (eq. 25)"),
-        Variable::real_parameter(vr::INITIAL_SPEED, "initial_speed", Some("rpm"), 0.0)
-            .describe("speed at t0 (plant otherwise at rest)"),
-    ]
-});
-
-/// The plant model behind the FMU.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// The plant model behind the FMU: one field per variable (declared here, numbered in this
+/// order), plus the exact simulator built at initialization.
+#[derive(Debug, Clone, Serialize, Deserialize, Variables)]
 pub struct PmsmPlant {
+    /// q-axis current reference
+    #[variable(causality = input, unit = "A", quantity = "ElectricCurrent", start = 0.0)]
     iq_ref: f64,
+    /// load torque T_L
+    #[variable(causality = input, unit = "N.m", quantity = "Torque", start = 0.0)]
     load_torque: f64,
+    /// motor speed n
+    #[variable(
+        causality = output,
+        unit = "rpm",
+        quantity = "AngularVelocity",
+        depends_on = [],
+        initial_depends_on = ["initial_speed"]
+    )]
+    speed: f64,
+    /// plant gain K of G(s)=K/(s^3+tau1 s^2+tau2 s)
+    #[variable(name = "K", causality = parameter, start = Plant::PMSM.k)]
     k: f64,
+    /// tau1 = 1/T_l
+    #[variable(causality = parameter, unit = "1/s", start = Plant::PMSM.tau1)]
     tau1: f64,
+    /// tau2 = K_s/(R T_s T_l)
+    #[variable(causality = parameter, unit = "1/s2", start = Plant::PMSM.tau2)]
     tau2: f64,
+    /// C_m: the load enters as T_L/C_m subtracted from iq (eq. 25)
+    #[variable(causality = parameter, unit = "N.m/A", start = 1.0)]
     torque_constant: f64,
+    /// speed at t0 (plant otherwise at rest)
+    #[variable(causality = parameter, unit = "rpm", quantity = "AngularVelocity", start = 0.0)]
     initial_speed: f64,
     /// Present after initialization.
     sim: Option<PlantSim>,
 }
 
-impl CoSimModel for PmsmPlant {
+impl Model for PmsmPlant {
     const MODEL_IDENTIFIER: &'static str = "PmsmPlant";
+    const UNITS: &'static [UnitDecl] = UNITS;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -85,14 +115,11 @@ impl CoSimModel for PmsmPlant {
         }
     }
 
-    fn variables() -> &'static [Variable] {
-        &VARIABLES
-    }
-
     fn new() -> Self {
         PmsmPlant {
             iq_ref: 0.0,
             load_torque: 0.0,
+            speed: 0.0,
             k: 0.0,
             tau1: 0.0,
             tau2: 0.0,
@@ -102,72 +129,35 @@ impl CoSimModel for PmsmPlant {
         }
     }
 
-    #[inline]
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        let slot = match vr {
-            vr::IQ_REF => &mut self.iq_ref,
-            vr::LOAD_TORQUE => &mut self.load_torque,
-            vr::K => &mut self.k,
-            vr::TAU1 => &mut self.tau1,
-            vr::TAU2 => &mut self.tau2,
-            vr::TORQUE_CONSTANT => &mut self.torque_constant,
-            vr::INITIAL_SPEED => &mut self.initial_speed,
-            _ => return Err(format!("value reference {vr} cannot be set")),
-        };
-        *slot = value;
-        Ok(())
-    }
-
-    #[inline]
-    fn get_real(&self, vr: u32) -> Result<f64, String> {
-        Ok(match vr {
-            vr::IQ_REF => self.iq_ref,
-            vr::LOAD_TORQUE => self.load_torque,
-            vr::SPEED => self
-                .sim
-                .as_ref()
-                .map_or(self.initial_speed, PlantSim::speed),
-            vr::K => self.k,
-            vr::TAU1 => self.tau1,
-            vr::TAU2 => self.tau2,
-            vr::TORQUE_CONSTANT => self.torque_constant,
-            vr::INITIAL_SPEED => self.initial_speed,
-            _ => return Err(format!("unknown value reference {vr}")),
-        })
-    }
-
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
         if self.torque_constant <= 0.0 {
-            return Err(format!(
+            return Err(ModelError::error(format!(
                 "torque_constant = {} must be > 0",
                 self.torque_constant
-            ));
+            )));
         }
-        let plant = Plant::new(self.k, self.tau1, self.tau2).map_err(|e| e.to_string())?;
-        self.sim = Some(PlantSim::new(plant, self.initial_speed).map_err(|e| e.to_string())?);
+        let plant = Plant::new(self.k, self.tau1, self.tau2)
+            .map_err(|e| ModelError::error(e.to_string()))?;
+        let sim = PlantSim::new(plant, self.initial_speed)
+            .map_err(|e| ModelError::error(e.to_string()))?;
+        self.speed = sim.speed();
+        self.sim = Some(sim);
         Ok(())
     }
 
     #[inline]
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
         let load_current = self.load_torque / self.torque_constant;
         match &mut self.sim {
-            Some(sim) => sim
-                .advance(self.iq_ref, load_current, h)
-                .map_err(|e| e.to_string()),
-            None => Err("the plant is not initialized".into()),
+            Some(sim) => {
+                sim.advance(self.iq_ref, load_current, h)
+                    .map_err(|e| ModelError::error(e.to_string()))?;
+                self.speed = sim.speed();
+                Ok(())
+            }
+            None => Err(ModelError::error("the plant is not initialized")),
         }
     }
 }
 
 fmi2_export::export_fmi2!(PmsmPlant);
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn variable_table_is_consistent() {
-        fmi2_export::validate_table(PmsmPlant::variables()).unwrap();
-    }
-}

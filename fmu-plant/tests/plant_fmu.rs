@@ -18,36 +18,42 @@ impl Inst {
     fn new() -> Inst {
         let log = LogRecorder::new();
         let name = CString::new("plant").unwrap();
-        let guid = CString::new(fmi2_export::xml::guid::<PmsmPlant>()).unwrap();
+        let guid = CString::new(fmi2_export::description::guid::<PmsmPlant>()).unwrap();
         let cb = log.callbacks();
-        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 0);
+        let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 0) };
         assert!(!c.is_null());
         Inst { c, log }
     }
     fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        fmi2SetReal(self.c, &vr, 1, &v)
+        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
     }
     fn speed(&self) -> f64 {
         let mut v = f64::NAN;
-        assert_eq!(fmi2GetReal(self.c, &vr::SPEED, 1, &mut v), fmi2OK);
+        assert_eq!(
+            unsafe { fmi2GetReal(self.c, &vr::SPEED, 1, &mut v) },
+            fmi2OK
+        );
         v
     }
     fn init(&self, t0: f64) {
-        assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, t0, 0, 0.0), fmi2OK);
-        assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
-        assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK);
+        assert_eq!(
+            unsafe { fmi2SetupExperiment(self.c, 0, 0.0, t0, 0, 0.0) },
+            fmi2OK
+        );
+        assert_eq!(unsafe { fmi2EnterInitializationMode(self.c) }, fmi2OK);
+        assert_eq!(unsafe { fmi2ExitInitializationMode(self.c) }, fmi2OK);
     }
 }
 
 impl Drop for Inst {
     fn drop(&mut self) {
-        fmi2FreeInstance(self.c);
+        unsafe { fmi2FreeInstance(self.c) };
     }
 }
 
 #[test]
 fn model_description_matches_the_interface_and_validates() {
-    let xml = fmi2_export::xml::model_description::<PmsmPlant>();
+    let xml = fmi2_export::description::model_description_xml::<PmsmPlant>();
     let md = model_description::ModelDescription::from_xml(&xml).unwrap();
     assert_eq!(md.validate(), Ok(()));
     assert_eq!(md.fmi_version, "2.0");
@@ -145,7 +151,7 @@ fn constant_input_response_matches_the_analytic_solution_for_several_step_sizes(
         let mut worst: f64 = 0.0;
         for n in 1..=steps {
             let t = (n - 1) as f64 * h;
-            assert_eq!(fmi2DoStep(p.c, t, h, 1), fmi2OK);
+            assert_eq!(unsafe { fmi2DoStep(p.c, t, h, 1) }, fmi2OK);
             let exact = analytic_speed(k, tau1, tau2, u, y0, n as f64 * h);
             worst = worst.max((p.speed() - exact).abs() / (1.0 + exact.abs()));
         }
@@ -163,23 +169,23 @@ fn misuse_is_reported_with_a_message() {
         .last_error()
         .unwrap()
         .contains("`iq_ref` (value reference 0) is not a finite number"));
-    assert_eq!(fmi2Reset(p.c), fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(p.c) }, fmi2OK);
     assert_eq!(p.set(vr::TORQUE_CONSTANT, 0.0), fmi2OK);
-    assert_eq!(fmi2EnterInitializationMode(p.c), fmi2OK);
-    assert_eq!(fmi2ExitInitializationMode(p.c), fmi2Error);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(p.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(p.c) }, fmi2Error);
     assert!(p
         .log
         .last_error()
         .unwrap()
         .contains("torque_constant = 0 must be > 0"));
-    assert_eq!(fmi2Reset(p.c), fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(p.c) }, fmi2OK);
     assert_eq!(p.set(vr::TAU1, -3.0), fmi2OK);
-    assert_eq!(fmi2EnterInitializationMode(p.c), fmi2OK);
-    assert_eq!(fmi2ExitInitializationMode(p.c), fmi2Error);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(p.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(p.c) }, fmi2Error);
     assert!(p.log.last_error().unwrap().contains("tau1"));
     let p = Inst::new();
     p.init(0.0);
-    assert_eq!(fmi2DoStep(p.c, 0.0, -1e-4, 1), fmi2Error);
+    assert_eq!(unsafe { fmi2DoStep(p.c, 0.0, -1e-4, 1) }, fmi2Error);
     assert!(p.log.last_error().unwrap().contains("h = -0.0001"));
     let p = Inst::new();
     p.init(0.0);
@@ -187,7 +193,7 @@ fn misuse_is_reported_with_a_message() {
     assert!(p.log.last_error().unwrap().contains("`K`"));
     let p = Inst::new();
     p.init(0.0);
-    assert_eq!(fmi2DoStep(p.c, 1e-3, 1e-4, 1), fmi2Error);
+    assert_eq!(unsafe { fmi2DoStep(p.c, 1e-3, 1e-4, 1) }, fmi2Error);
     assert!(p.log.last_error().unwrap().contains("does not continue"));
 }
 
@@ -197,47 +203,56 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
     assert_eq!(p.set(vr::IQ_REF, 1.0), fmi2OK);
     p.init(0.0);
     for n in 0..10 {
-        assert_eq!(fmi2DoStep(p.c, n as f64 * 1e-3, 1e-3, 1), fmi2OK);
+        assert_eq!(unsafe { fmi2DoStep(p.c, n as f64 * 1e-3, 1e-3, 1) }, fmi2OK);
     }
     let mut state: fmi2FMUstate = ptr::null_mut();
-    assert_eq!(fmi2GetFMUstate(p.c, &mut state), fmi2OK);
+    assert_eq!(unsafe { fmi2GetFMUstate(p.c, &mut state) }, fmi2OK);
     let run = || -> Vec<u64> {
         (0..20)
             .map(|n| {
                 assert_eq!(p.set(vr::IQ_REF, (n as f64 * 0.37).sin()), fmi2OK);
-                assert_eq!(fmi2DoStep(p.c, 0.01 + n as f64 * 2e-3, 2e-3, 0), fmi2OK);
+                assert_eq!(
+                    unsafe { fmi2DoStep(p.c, 0.01 + n as f64 * 2e-3, 2e-3, 0) },
+                    fmi2OK
+                );
                 p.speed().to_bits()
             })
             .collect()
     };
     let first = run();
-    assert_eq!(fmi2SetFMUstate(p.c, state), fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(p.c, state) }, fmi2OK);
     assert_eq!(run(), first);
     let mut size = 0;
-    assert_eq!(fmi2SerializedFMUstateSize(p.c, state, &mut size), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(p.c, state, &mut size) },
+        fmi2OK
+    );
     let mut bytes = vec![0; size];
     assert_eq!(
-        fmi2SerializeFMUstate(p.c, state, bytes.as_mut_ptr(), size),
+        unsafe { fmi2SerializeFMUstate(p.c, state, bytes.as_mut_ptr(), size) },
         fmi2OK
     );
     // Deserialized into a fresh instance: same outputs.
     let q = Inst::new();
     let mut restored: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
-        fmi2DeSerializeFMUstate(q.c, bytes.as_ptr(), size, &mut restored),
+        unsafe { fmi2DeSerializeFMUstate(q.c, bytes.as_ptr(), size, &mut restored) },
         fmi2OK
     );
-    assert_eq!(fmi2SetFMUstate(q.c, restored), fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(q.c, restored) }, fmi2OK);
     let second: Vec<u64> = (0..20)
         .map(|n| {
             assert_eq!(q.set(vr::IQ_REF, (n as f64 * 0.37).sin()), fmi2OK);
-            assert_eq!(fmi2DoStep(q.c, 0.01 + n as f64 * 2e-3, 2e-3, 0), fmi2OK);
+            assert_eq!(
+                unsafe { fmi2DoStep(q.c, 0.01 + n as f64 * 2e-3, 2e-3, 0) },
+                fmi2OK
+            );
             q.speed().to_bits()
         })
         .collect();
     assert_eq!(second, first);
-    fmi2FreeFMUstate(p.c, &mut state);
-    fmi2FreeFMUstate(q.c, &mut restored);
+    unsafe { fmi2FreeFMUstate(p.c, &mut state) };
+    unsafe { fmi2FreeFMUstate(q.c, &mut restored) };
 }
 
 fn trajectory(h: f64, steps: usize) -> Vec<u64> {
@@ -246,7 +261,7 @@ fn trajectory(h: f64, steps: usize) -> Vec<u64> {
     (0..steps)
         .map(|n| {
             assert_eq!(p.set(vr::IQ_REF, 1.0 + (n % 7) as f64), fmi2OK);
-            assert_eq!(fmi2DoStep(p.c, n as f64 * h, h, 1), fmi2OK);
+            assert_eq!(unsafe { fmi2DoStep(p.c, n as f64 * h, h, 1) }, fmi2OK);
             p.speed().to_bits()
         })
         .collect()

@@ -7,6 +7,7 @@ every such skip into a failure: in CI nothing may be skipped silently.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -19,8 +20,21 @@ ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
 
 FMU_DIR = ROOT / "target" / "fmu"
-CONTROLLER_FMU = FMU_DIR / "FopidController.fmu"
-PLANT_FMU = FMU_DIR / "PmsmPlant.fmu"
+
+
+def _workspace_fmus() -> dict[str, Path]:
+    """The workspace's FMUs (`[workspace.metadata.fopid] fmus` in Cargo.toml): crate -> .fmu path."""
+    metadata = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps", "--offline"],
+        cwd=ROOT, capture_output=True, text=True, check=True, timeout=120,
+    )
+    entries = json.loads(metadata.stdout)["metadata"]["fopid"]["fmus"]
+    return {e["crate"]: FMU_DIR / f"{e['model']}.fmu" for e in entries}
+
+
+FMUS = _workspace_fmus()
+CONTROLLER_FMU = FMUS["fmu-controller"]
+PLANT_FMU = FMUS["fmu-plant"]
 FOPID_BINARY = ROOT / "target" / "release" / "fopid"
 SYSTEM_SSD = ROOT / "systems" / "pmsm_speed_loop.ssd"
 

@@ -25,14 +25,19 @@ pub fn pmsm_ssd() -> PathBuf {
     workspace_root().join("systems/pmsm_speed_loop.ssd")
 }
 
-pub const FMUS: [&str; 2] = ["FopidController.fmu", "PmsmPlant.fmu"];
+/// The workspace's FMUs (`[workspace.metadata.fopid]` in the workspace's Cargo.toml).
+pub fn fmu_crates() -> Vec<fmu_package::FmuCrate> {
+    fmu_package::workspace_fmus(&workspace_root()).expect("the workspace's FMU list")
+}
 
-/// Sources the FMUs are built from: a change in any of them triggers a re-pack.
-const SOURCE_DIRS: [&str; 5] = [
-    "fmu-controller",
-    "fmu-plant",
+/// Shared sources every FMU is built from (besides its own crate): a change in any of them
+/// triggers a re-pack.
+const SHARED_SOURCE_DIRS: [&str; 6] = [
+    "fmi-export",
+    "fmi-export-derive",
     "fmi2-export",
     "fmi2-abi",
+    "model-description/src",
     "fopid/src",
 ];
 
@@ -54,12 +59,17 @@ fn newest_mtime(dir: &Path, newest: &mut SystemTime) {
 
 fn up_to_date(root: &Path) -> bool {
     let mut newest_source = SystemTime::UNIX_EPOCH;
-    for dir in SOURCE_DIRS {
+    for dir in SHARED_SOURCE_DIRS {
         newest_mtime(&root.join(dir), &mut newest_source);
     }
+    let fmus = fmu_crates();
+    for fmu in &fmus {
+        newest_mtime(&fmu.dir, &mut newest_source);
+    }
     newest_mtime(&root.join("tools/src/cmd/pack.rs"), &mut newest_source);
-    FMUS.iter().all(|name| {
-        std::fs::metadata(root.join("target/fmu").join(name))
+    newest_mtime(&root.join("fmu-package/src"), &mut newest_source);
+    fmus.iter().all(|fmu| {
+        std::fs::metadata(root.join("target/fmu").join(fmu.fmu_file_name()))
             .and_then(|m| m.modified())
             .is_ok_and(|built| built >= newest_source)
     })

@@ -69,7 +69,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let params = tuned.params;
     let achieved = margins(&params, &plant).context("margins of the tuned loop")?;
 
-    super::report::ensure_fmus(false)?;
+    let fmus = super::report::ensure_fmus(false)?;
     if !args.system.is_file() {
         anyhow::bail!(
             "system {} not found (run from the repository root or give --system)",
@@ -155,12 +155,10 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     // out/: the FMUs, the CSV and the plots.
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    for fmu in super::report::FMUS {
-        let name = Path::new(fmu)
-            .file_name()
-            .expect("FMU paths have a file name");
+    for fmu in &fmus {
+        let name = fmu.file_name().expect("FMU paths have a file name");
         std::fs::copy(fmu, args.out.join(name))
-            .with_context(|| format!("cannot copy {fmu} to {}", args.out.display()))?;
+            .with_context(|| format!("cannot copy {} to {}", fmu.display(), args.out.display()))?;
     }
     let csv_path = args.out.join("demo.csv");
     write_csv(&csv_path, &case)?;

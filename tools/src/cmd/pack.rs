@@ -1,6 +1,7 @@
-//! `fopid pack`: builds the two FMU crates in release and writes `FopidController.fmu` and
-//! `PmsmPlant.fmu`. The archive contents (modelDescription.xml, documentation) are read from the
-//! built libraries themselves (`fmi2_export::package`), so they always match the binary.
+//! `fopid pack`: builds the workspace's FMU crates (the list in `[workspace.metadata.fopid]`)
+//! in release and writes one `<model>.fmu` per crate. The archive contents (modelDescription.xml,
+//! documentation) are read from the built libraries themselves (`fmu_package`), so they always
+//! match the binary.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -15,12 +16,6 @@ pub struct PackArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The FMU crates and their library file names.
-const FMU_CRATES: [(&str, &str); 2] = [
-    ("fmu-controller", "libfmu_controller.so"),
-    ("fmu-plant", "libfmu_plant.so"),
-];
-
 fn workspace_root() -> PathBuf {
     let tools = Path::new(env!("CARGO_MANIFEST_DIR"));
     tools.parent().unwrap_or(tools).to_path_buf()
@@ -34,13 +29,24 @@ fn target_dir(root: &Path) -> PathBuf {
     }
 }
 
+/// Where `fopid pack` (without `--out`) writes the workspace's FMUs.
+pub fn packed_fmus() -> anyhow::Result<Vec<PathBuf>> {
+    let root = workspace_root();
+    let fmus = fmu_package::workspace_fmus(&root).context("reading the list of FMUs")?;
+    Ok(fmus
+        .iter()
+        .map(|fmu| root.join("target").join("fmu").join(fmu.fmu_file_name()))
+        .collect())
+}
+
 pub fn run(args: PackArgs) -> anyhow::Result<()> {
     let root = workspace_root();
+    let fmus = fmu_package::workspace_fmus(&root).context("reading the list of FMUs")?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut build = Command::new(&cargo);
     build.current_dir(&root).args(["build", "--release"]);
-    for (krate, _) in FMU_CRATES {
-        build.args(["-p", krate]);
+    for fmu in &fmus {
+        build.args(["-p", &fmu.package]);
     }
     let status = build
         .status()
@@ -50,10 +56,18 @@ pub fn run(args: PackArgs) -> anyhow::Result<()> {
     }
     let out = args.out.unwrap_or_else(|| root.join("target").join("fmu"));
     let release = target_dir(&root).join("release");
-    for (krate, library) in FMU_CRATES {
-        let library = release.join(library);
-        let written = fmi2_export::package::pack_library(&library, &out)
-            .with_context(|| format!("packing {krate}"))?;
+    for fmu in &fmus {
+        let library = release.join(fmu.library_file_name());
+        let written = fmu_package::pack_library(&library, &out)
+            .with_context(|| format!("packing {}", fmu.package))?;
+        if written.file_name() != Some(fmu.fmu_file_name().as_ref()) {
+            bail!(
+                "{} declares modelIdentifier {:?}, but the workspace's FMU list says {}",
+                fmu.package,
+                written.file_name().unwrap_or_default(),
+                fmu.model
+            );
+        }
         println!("wrote {}", written.display());
     }
     Ok(())

@@ -38,14 +38,12 @@ pub struct ReportArgs {
     pub system: PathBuf,
 }
 
-/// The FMUs the SSP system refers to.
-pub const FMUS: [&str; 2] = ["target/fmu/FopidController.fmu", "target/fmu/PmsmPlant.fmu"];
-
-/// Packs the FMUs by running this binary's own `pack` subcommand (unless `only_if_missing` and
-/// both exist).
-pub fn ensure_fmus(only_if_missing: bool) -> anyhow::Result<()> {
-    if only_if_missing && FMUS.iter().all(|p| Path::new(p).is_file()) {
-        return Ok(());
+/// Packs the workspace's FMUs (the SSP system refers to them) by running this binary's own
+/// `pack` subcommand (unless `only_if_missing` and all exist); returns their paths.
+pub fn ensure_fmus(only_if_missing: bool) -> anyhow::Result<Vec<PathBuf>> {
+    let fmus = super::pack::packed_fmus()?;
+    if only_if_missing && fmus.iter().all(|p| p.is_file()) {
+        return Ok(fmus);
     }
     let exe =
         std::env::current_exe().context("cannot locate the fopid binary to run `fopid pack`")?;
@@ -57,15 +55,18 @@ pub fn ensure_fmus(only_if_missing: bool) -> anyhow::Result<()> {
     if !status.success() {
         anyhow::bail!(
             "`fopid pack` failed ({status}); the FMUs {} are needed",
-            FMUS.join(", ")
+            fmus.iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         );
     }
-    for p in FMUS {
-        if !Path::new(p).is_file() {
-            anyhow::bail!("`fopid pack` succeeded but {p} does not exist");
+    for p in &fmus {
+        if !p.is_file() {
+            anyhow::bail!("`fopid pack` succeeded but {} does not exist", p.display());
         }
     }
-    Ok(())
+    Ok(fmus)
 }
 
 pub fn run(args: ReportArgs) -> anyhow::Result<()> {

@@ -1,7 +1,17 @@
-//! Writing the `.fmu` archive: `modelDescription.xml`, `binaries/linux64/<id>.so` and
-//! `documentation/index.html`, taken from a built FMU library through its non-FMI symbols.
+//! `fmu-package`: the `.fmu` archives of `fopid pack`, kept out of the runtime that FMUs link.
+//!
+//! * [`pack_library`] writes `modelDescription.xml`, `binaries/linux64/<id>.so` and
+//!   `documentation/index.html`, taken from a built FMU library through its non-FMI symbols
+//!   (emitted by `fmi2_export::export_fmi2!`), with the binary's debug sections stripped;
+//!   [`read_fmu`] reads such an archive back.
+//! * [`workspace_fmus`] is the one list of the workspace's FMUs: `[workspace.metadata.fopid]`
+//!   `fmus` in the workspace's Cargo.toml, read through `cargo metadata`.
 
-use std::ffi::{c_char, CStr};
+pub mod fmus;
+
+pub use fmus::{workspace_fmus, FmuCrate};
+
+use std::ffi::c_char;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -65,23 +75,26 @@ pub fn read_library(library: &Path, binary: Vec<u8>) -> Result<FmuContents, Pack
         message: e.to_string(),
     })?;
     let text = |symbol: &'static str| -> Result<String, PackageError> {
-        // SAFETY: the symbols are `extern "C" fn() -> *const c_char` emitted by export_fmi2!,
-        // returning NUL-terminated text that lives as long as the library.
+        let missing = || PackageError::MissingSymbol {
+            path: library.to_path_buf(),
+            symbol,
+        };
+        // SAFETY: the symbols are `unsafe extern "C" fn(*mut c_char, usize) -> usize` emitted
+        // by export_fmi2!: they return the size the text needs (with its NUL) and copy it only
+        // into a buffer that large.
         unsafe {
-            let f: libloading::Symbol<unsafe extern "C" fn() -> *const c_char> = lib
-                .get(symbol.as_bytes())
-                .map_err(|_| PackageError::MissingSymbol {
-                    path: library.to_path_buf(),
-                    symbol,
-                })?;
-            let p = f();
-            if p.is_null() {
-                return Err(PackageError::MissingSymbol {
-                    path: library.to_path_buf(),
-                    symbol,
-                });
+            let f: libloading::Symbol<unsafe extern "C" fn(*mut c_char, usize) -> usize> =
+                lib.get(symbol.as_bytes()).map_err(|_| missing())?;
+            let needed = f(std::ptr::null_mut(), 0);
+            if needed == 0 {
+                return Err(missing());
             }
-            Ok(CStr::from_ptr(p).to_string_lossy().into_owned())
+            let mut buffer = vec![0u8; needed];
+            if f(buffer.as_mut_ptr() as *mut c_char, buffer.len()) != needed {
+                return Err(missing());
+            }
+            buffer.pop();
+            Ok(String::from_utf8_lossy(&buffer).into_owned())
         }
     };
     Ok(FmuContents {
