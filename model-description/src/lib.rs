@@ -65,6 +65,7 @@ mod read;
 mod types;
 pub mod validate;
 mod write;
+pub mod xml;
 
 pub use error::{Error, Position};
 pub use types::*;

@@ -1,104 +1,17 @@
-//! The reader: XML text → a small element tree (with source positions) → the typed model.
+//! The reader: XML text → the shared element tree ([`crate::xml`], bounded in size and depth)
+//! → the typed model.
 //!
 //! It ignores elements and attributes it does not know (Annotations, VendorAnnotations,
 //! SourceFiles, namespaced schema hints...), so files written by other tools load.
 
 use crate::error::{Error, Position};
 use crate::types::*;
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::{Reader, XmlVersion};
+use crate::xml::{Document, Element as Node, XmlError};
 
-/// One element of the parsed document.
-struct Node {
-    name: String,
-    attributes: Vec<(String, String)>,
-    children: Vec<Node>,
-    /// Byte offset of the element's `<`.
-    offset: usize,
-}
-
-fn xml_error(text: &str, offset: u64, message: impl std::fmt::Display) -> Error {
+fn xml_error(text: &str, error: XmlError) -> Error {
     Error::Xml {
-        position: Position::of_offset(text, offset as usize),
-        message: message.to_string(),
-    }
-}
-
-fn node_of(text: &str, start: &BytesStart<'_>, offset: usize) -> Result<Node, Error> {
-    let name = start.local_name().as_ref().to_string();
-    let mut attributes = Vec::new();
-    for attribute in start.attributes() {
-        let attribute = attribute.map_err(|e| xml_error(text, offset as u64, e))?;
-        let value = attribute
-            .normalized_value(XmlVersion::Explicit1_0)
-            .map_err(|e| xml_error(text, offset as u64, e))?;
-        attributes.push((
-            attribute.key.local_name().as_ref().to_string(),
-            value.into_owned(),
-        ));
-    }
-    Ok(Node {
-        name,
-        attributes,
-        children: Vec::new(),
-        offset,
-    })
-}
-
-/// Parses well-formed XML into its root element.
-fn parse_tree(text: &str) -> Result<Node, Error> {
-    let mut reader = Reader::from_str(text);
-    let mut stack: Vec<Node> = Vec::new();
-    let mut root: Option<Node> = None;
-    loop {
-        let offset = reader.buffer_position() as usize;
-        let event = reader
-            .read_event()
-            .map_err(|e| xml_error(text, reader.error_position(), e))?;
-        let finished = match event {
-            Event::Start(start) => {
-                stack.push(node_of(text, &start, offset)?);
-                None
-            }
-            Event::Empty(start) => Some(node_of(text, &start, offset)?),
-            Event::End(_) => stack.pop(),
-            Event::Text(t) => {
-                if stack.is_empty() && !t.trim().is_empty() {
-                    return Err(xml_error(
-                        text,
-                        offset as u64,
-                        "text outside the root element",
-                    ));
-                }
-                None
-            }
-            Event::Eof => {
-                if let Some(open) = stack.last() {
-                    return Err(xml_error(
-                        text,
-                        text.len() as u64,
-                        format!("unexpected end of document: <{}> is not closed", open.name),
-                    ));
-                }
-                return root.ok_or_else(|| {
-                    xml_error(text, text.len() as u64, "document has no root element")
-                });
-            }
-            _ => None,
-        };
-        if let Some(node) = finished {
-            match stack.last_mut() {
-                Some(parent) => parent.children.push(node),
-                None if root.is_none() => root = Some(node),
-                None => {
-                    return Err(xml_error(
-                        text,
-                        node.offset as u64,
-                        format!("a second root element <{}>", node.name),
-                    ))
-                }
-            }
-        }
+        position: Position::of_offset(text, error.offset()),
+        message: error.message(),
     }
 }
 
@@ -211,34 +124,30 @@ impl<T: AttributeValue> AttributeValue for List<T> {
 
 /// An element being read, with a human-readable description for error messages.
 struct Element<'d> {
-    node: &'d Node,
+    node: Node<'d>,
     text: &'d str,
     label: String,
 }
 
 impl<'d> Element<'d> {
-    fn new(node: &'d Node, text: &'d str) -> Self {
+    fn new(node: Node<'d>, text: &'d str) -> Self {
         Element {
             node,
             text,
-            label: format!("<{}>", node.name),
+            label: format!("<{}>", node.name()),
         }
     }
 
-    fn labelled(node: &'d Node, text: &'d str, label: String) -> Self {
+    fn labelled(node: Node<'d>, text: &'d str, label: String) -> Self {
         Element { node, text, label }
     }
 
     fn position(&self) -> Position {
-        Position::of_offset(self.text, self.node.offset)
+        Position::of_offset(self.text, self.node.offset())
     }
 
     fn raw(&self, name: &str) -> Option<&'d str> {
-        self.node
-            .attributes
-            .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
+        self.node.attr(name)
     }
 
     fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
@@ -269,19 +178,19 @@ impl<'d> Element<'d> {
         Ok(self.opt(name)?.unwrap_or(default))
     }
 
-    fn children(&self, name: &'static str) -> impl Iterator<Item = &'d Node> + 'd {
-        self.node.children.iter().filter(move |c| c.name == name)
+    fn children(&self, name: &'static str) -> impl Iterator<Item = Node<'d>> + 'd {
+        self.node.children_named(name)
     }
 
-    fn child(&self, name: &'static str) -> Option<&'d Node> {
-        self.node.children.iter().find(|c| c.name == name)
+    fn child(&self, name: &'static str) -> Option<Node<'d>> {
+        self.node.child(name)
     }
 
-    fn sub(&self, node: &'d Node) -> Element<'d> {
+    fn sub(&self, node: Node<'d>) -> Element<'d> {
         Element::labelled(
             node,
             self.text,
-            format!("<{}> in {}", node.name, self.label),
+            format!("<{}> in {}", node.name(), self.label),
         )
     }
 }
@@ -289,21 +198,21 @@ impl<'d> Element<'d> {
 impl ModelDescription {
     /// Reads a `modelDescription.xml` from text.
     pub fn from_xml(text: &str) -> Result<Self, Error> {
-        let root = parse_tree(text)?;
-        if root.name != "fmiModelDescription" {
+        let document = Document::parse(text).map_err(|e| xml_error(text, e))?;
+        let root = document.root();
+        if root.name() != "fmiModelDescription" {
             return Err(Error::WrongRoot {
-                found: root.name.clone(),
-                position: Position::of_offset(text, root.offset),
+                found: root.name().to_string(),
+                position: Position::of_offset(text, root.offset()),
             });
         }
-        read_root(&Element::new(&root, text))
+        read_root(&Element::new(root, text))
     }
 
     /// Reads a `modelDescription.xml` from raw bytes (as stored in an FMU archive): UTF-8,
     /// with or without a byte-order mark.
     pub fn from_xml_bytes(bytes: &[u8]) -> Result<Self, Error> {
-        let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-        let text = std::str::from_utf8(bytes).map_err(|e| Error::Encoding {
+        let text = crate::xml::text_of(bytes).map_err(|e| Error::Encoding {
             message: e.to_string(),
         })?;
         Self::from_xml(text)
@@ -453,11 +362,10 @@ fn read_unit(e: &Element<'_>) -> Result<Unit, Error> {
 
 const TYPE_ELEMENTS: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enumeration"];
 
-fn type_element<'d>(e: &Element<'d>) -> Result<&'d Node, Error> {
+fn type_element<'d>(e: &Element<'d>) -> Result<Node<'d>, Error> {
     e.node
-        .children
-        .iter()
-        .find(|c| TYPE_ELEMENTS.contains(&c.name.as_str()))
+        .children()
+        .find(|c| TYPE_ELEMENTS.contains(&c.name()))
         .ok_or(Error::MissingElement {
             element: e.label.clone(),
             child: "Real, Integer, Boolean, String or Enumeration",
@@ -470,7 +378,7 @@ fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
     let e = Element::labelled(e.node, e.text, format!("<SimpleType> \"{name}\""));
     let node = type_element(&e)?;
     let t = e.sub(node);
-    let kind = match node.name.as_str() {
+    let kind = match node.name() {
         "Real" => SimpleTypeKind::Real(RealType {
             quantity: t.opt("quantity")?,
             unit: t.opt("unit")?,
@@ -511,12 +419,12 @@ fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
     })
 }
 
-fn read_variable(node: &Node, text: &str, index: usize) -> Result<ScalarVariable, Error> {
+fn read_variable(node: Node<'_>, text: &str, index: usize) -> Result<ScalarVariable, Error> {
     let e = Element::labelled(node, text, format!("<ScalarVariable> number {index}"));
     let name: String = e.req("name")?;
     let e = Element::labelled(node, text, format!("<ScalarVariable> \"{name}\""));
     let t = e.sub(type_element(&e)?);
-    let value = match t.node.name.as_str() {
+    let value = match t.node.name() {
         "Real" => VariableValue::Real(RealVariable {
             declared_type: t.opt("declaredType")?,
             quantity: t.opt("quantity")?,
