@@ -35,8 +35,8 @@ fn bench(c: &mut Criterion) {
             let options = cosim::SimulationOptions {
                 stop: Some(1.0),
                 step: Some(1e-4),
-                sets: vec![("controller.reference".into(), "1".into())],
-                record: Some(vec!["plant.speed".into()]),
+                parameters: vec![cosim::Assignment::real("controller", "reference", 1.0)],
+                record: Some(vec![cosim::VariableName::new("plant", "speed")]),
                 ..Default::default()
             };
             group.bench_function("a_rust_master_on_fmus", |b| {

@@ -16,7 +16,9 @@ pub(crate) enum ExtractError {
     NotAnArchive(String),
     /// An entry whose name would escape the extraction folder or is otherwise unsafe.
     UnsafeEntry { name: String, reason: &'static str },
-    /// Reading an entry or writing it to disk failed.
+    /// The entries together would extract to more than the limit.
+    TooLarge { limit: u64 },
+    /// Reading an entry or writing it to disk failed (the message names the entry).
     Io(String),
 }
 
@@ -27,6 +29,11 @@ impl std::fmt::Display for ExtractError {
             ExtractError::UnsafeEntry { name, reason } => {
                 write!(f, "rejected archive entry '{name}': {reason}")
             }
+            ExtractError::TooLarge { limit } => write!(
+                f,
+                "the archive extracts to more than the limit of {limit} bytes (raise it with {}=BYTES)",
+                crate::importer::MAX_EXTRACTED_BYTES_ENV
+            ),
             ExtractError::Io(m) => write!(f, "cannot extract: {m}"),
         }
     }
@@ -59,36 +66,66 @@ pub(crate) fn checked_entry_path(raw: &[u8]) -> Result<PathBuf, (String, &'stati
     Ok(path)
 }
 
-/// Extracts every entry of the archive at `archive` into `dest` (which must exist).
-pub(crate) fn extract_safely(archive: &Path, dest: &Path) -> Result<(), ExtractError> {
+/// Extracts every entry of the archive at `archive` into `dest` (which must exist), writing at
+/// most `max_bytes` in total. Symbolic links are rejected (nothing written may point outside
+/// `dest`); every I/O error names the entry.
+pub(crate) fn extract_safely(archive: &Path, dest: &Path, max_bytes: u64) -> Result<(), ExtractError> {
     let file = fs::File::open(archive).map_err(|e| ExtractError::Io(e.to_string()))?;
     let mut zip = zip::ZipArchive::new(io::BufReader::new(file))
         .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
-    // Check all names first so that a hostile archive leaves nothing behind.
+    // Check all names and the declared sizes first so that a hostile archive leaves nothing
+    // behind; the sizes are checked again while writing (a header may lie).
     let mut paths = Vec::with_capacity(zip.len());
+    let mut declared: u64 = 0;
     for i in 0..zip.len() {
         let entry = zip
             .by_index(i)
             .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
         let path = checked_entry_path(entry.name_raw())
             .map_err(|(name, reason)| ExtractError::UnsafeEntry { name, reason })?;
+        if entry.is_symlink() {
+            return Err(ExtractError::UnsafeEntry {
+                name: String::from_utf8_lossy(entry.name_raw()).into_owned(),
+                reason: "is a symbolic link",
+            });
+        }
+        declared = declared.saturating_add(entry.size());
+        if declared > max_bytes {
+            return Err(ExtractError::TooLarge { limit: max_bytes });
+        }
         paths.push((path, entry.is_dir()));
     }
+    let mut written: u64 = 0;
     for (i, (relative, is_dir)) in paths.into_iter().enumerate() {
+        let io_error = |e: io::Error| ExtractError::Io(format!("entry '{}': {e}", relative.display()));
         let target = dest.join(&relative);
         if is_dir {
-            fs::create_dir_all(&target).map_err(|e| ExtractError::Io(e.to_string()))?;
+            fs::create_dir_all(&target).map_err(io_error)?;
             continue;
         }
         if let Some(parent) = target.parent() {
-            fs::create_dir_all(parent).map_err(|e| ExtractError::Io(e.to_string()))?;
+            fs::create_dir_all(parent).map_err(io_error)?;
         }
-        let mut entry = zip
+        let entry = zip
             .by_index(i)
             .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
-        let mut out = fs::File::create(&target).map_err(|e| ExtractError::Io(e.to_string()))?;
-        io::copy(&mut entry, &mut out)
-            .map_err(|e| ExtractError::Io(format!("{}: {e}", relative.display())))?;
+        let mut out = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&target)
+            .map_err(|e| match e.kind() {
+                io::ErrorKind::AlreadyExists => ExtractError::UnsafeEntry {
+                    name: relative.display().to_string(),
+                    reason: "is present twice in the archive",
+                },
+                _ => io_error(e),
+            })?;
+        let remaining = max_bytes - written;
+        let copied = io::copy(&mut io::Read::take(entry, remaining + 1), &mut out).map_err(io_error)?;
+        written += copied;
+        if written > max_bytes {
+            return Err(ExtractError::TooLarge { limit: max_bytes });
+        }
     }
     Ok(())
 }

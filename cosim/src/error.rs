@@ -34,6 +34,15 @@ pub enum Error {
         last_log: Vec<String>,
     },
 
+    /// An FMU function returned an integer that is not a status of its FMI version.
+    #[error("{component} ({}): {function} returned {value}, which is not an FMI status", fmu.display())]
+    InvalidStatus {
+        component: String,
+        fmu: PathBuf,
+        function: &'static str,
+        value: i32,
+    },
+
     /// A component name that the system does not contain.
     #[error("unknown component '{component}' in {context} (the system has: {known})")]
     UnknownComponent {

@@ -2,20 +2,24 @@
 //!
 //! * [`ssp`] reads SSP 1.0/2.0 system structures (`.ssd` files, `.ssp` archives): components,
 //!   connectors, connections, parameter bindings, DefaultExperiment.
-//! * [`fmu`] imports `.fmu` archives safely (private temp folder, hostile entry names rejected,
-//!   all 34 functions resolved at load) and wraps an instance as a [`Slave`].
-//! * [`System`] checks the wiring once; [`simulate`] / [`simulate_with`] run the FMI 2.0
+//! * [`importer`] extracts `.fmu` archives safely (private temp folder removed on drop and on
+//!   SIGINT/SIGTERM via [`temp`], hostile entry names and symlinks rejected, size bounded) and
+//!   hands them to the importer of their FMI version: [`fmi2`] (all 34 functions resolved at
+//!   load, statuses read as raw integers), which wraps an instance as a [`Slave`] described by
+//!   the version-neutral [`model::ModelInfo`].
+//! * [`System`] checks the wiring once; [`simulate`] / [`simulate_with`] run the FMI
 //!   initialization and fixed-step Gauss–Seidel (components in connection order, see
 //!   [`System::step_order`]) or Jacobi stepping ([`master`] documents the exact algorithm),
 //!   with external [`Signal`]s for undriven inputs.
-//! * [`output::CsvWriter`] streams rows to CSV, never leaving a partial line.
+//! * [`output::CsvWriter`] streams rows to CSV, never leaving a partial line; memory does not
+//!   grow with the number of steps ([`master::Trajectories`] keeps them when asked).
 //!
 //! ```no_run
 //! let mut system = cosim::System::load(std::path::Path::new("systems/pmsm_speed_loop.ssd"))?;
 //! let options = cosim::SimulationOptions {
 //!     stop: Some(1.0),
 //!     step: Some(1e-4),
-//!     sets: vec![("controller.reference".into(), "1".into())],
+//!     parameters: vec![cosim::Assignment::real("controller", "reference", 1.0)],
 //!     ..Default::default()
 //! };
 //! let result = cosim::simulate(&mut system, &options)?;
@@ -28,19 +32,25 @@
 
 mod archive;
 pub mod error;
-pub mod fmu;
+pub mod fmi2;
+mod fsutil;
+pub mod importer;
 pub mod log;
 pub mod master;
+pub mod model;
 pub mod output;
 pub mod signal;
 pub mod slave;
 pub mod ssp;
 pub mod system;
+pub mod temp;
 
 pub use error::{Error, Result};
+pub use importer::{load_fmu, LoadOptions};
 pub use log::LogLevel;
 pub use master::{
-    simulate, simulate_with, Algorithm, NoSink, RowSink, SimResult, SimulationOptions,
+    simulate, simulate_with, Algorithm, Assignment, Input, InputTarget, NoSink, RowSink,
+    RunSummary, SimResult, SimulationOptions, Trajectories, Value, VariableName,
 };
 pub use signal::Signal;
 pub use slave::Slave;

@@ -29,7 +29,7 @@ impl FromStr for LogLevel {
             "debug" => LogLevel::Debug,
             other => {
                 return Err(Error::option(
-                    "--log",
+                    "log level",
                     format!("'{other}' is not one of error, warning, info, debug"),
                 ))
             }

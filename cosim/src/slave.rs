@@ -1,19 +1,21 @@
 //! The [`Slave`] trait: what the master needs from one co-simulation component.
 //!
-//! [`crate::fmu::FmuSlave`] implements it over a loaded FMU binary; tests implement it with
-//! in-process fakes so the master's algorithm can be checked without any FMU.
+//! [`crate::fmi2::Fmu2Slave`] implements it over a loaded FMI 2.0 binary; an importer for
+//! another FMI version implements it the same way (see [`crate::importer`]); tests implement it
+//! with in-process fakes so the master's algorithm can be checked without any FMU.
 
-use model_description::ModelDescription;
-
+use crate::model::ModelInfo;
 use crate::{LogLevel, Result};
 
-/// One FMI 2.0 co-simulation instance, already instantiated. Calls follow the FMI 2.0 state
-/// machine; an implementation returns [`crate::Error::Status`] for fmi2Error/fmi2Fatal.
+/// One co-simulation instance, already instantiated. Calls follow the FMI co-simulation state
+/// machine (instantiated → initialization → stepping → terminated); an implementation returns
+/// [`crate::Error::Status`] for an error status and [`crate::Error::InvalidStatus`] for a value
+/// that is no status at all. Value references and kinds are those of [`Slave::model`].
 pub trait Slave {
     /// The instance name (the SSD component name).
     fn instance_name(&self) -> &str;
-    /// The component's model description (variables by name, value references, types).
-    fn description(&self) -> &ModelDescription;
+    /// The component's variables (by name, with value references, kinds and roles).
+    fn model(&self) -> &ModelInfo;
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()>;
     fn enter_initialization_mode(&mut self) -> Result<()>;
     fn exit_initialization_mode(&mut self) -> Result<()>;

@@ -2,26 +2,38 @@
 //! `SystemStructure.ssd` and its resources.
 //!
 //! What is read: the root `System` (nested systems are rejected), its `Connectors` (system-level
-//! ports), `Elements/Component` (name, `source`, `Connectors`, `ParameterBindings` with inline
-//! `ssv:ParameterSet` or a `source` file), `Connections` (with an optional
-//! `LinearTransformation`), system-level `ParameterBindings` (parameter names `component.var`,
-//! as FMPy's `simulate_ssp` names them) and `DefaultExperiment`. Namespace prefixes are ignored
-//! (elements are matched by local name), so both the SSP 1.0 and 2.0 namespaces are accepted.
+//! ports; their type children such as `<ssc:Real unit="rpm"/>` and the document's `ssd:Units`
+//! are accepted and not needed), `Elements/Component` (name, `source`, `Connectors`,
+//! `ParameterBindings` with inline `ssv:ParameterSet` or a `source` file), `Connections` (with an
+//! optional `LinearTransformation`), system-level `ParameterBindings` (parameter names
+//! `component.var`, as FMPy's `simulate_ssp` names them) and `DefaultExperiment` with its
+//! start and stop time and the OSP annotation's step size
+//! (`ssd:Annotations/ssc:Annotation type="com.opensimulationplatform"`, then
+//! `osp:Algorithm/osp:FixedStepAlgorithm baseStepSize`, as libcosim reads it; the
+//! `osp:Algorithm` level may be left out). Namespace prefixes are ignored (elements are matched by
+//! local name), so both the SSP 1.0 and 2.0 namespaces are accepted.
+//!
+//! References (component and ParameterBinding `source`) are relative paths (an optional
+//! `file:` scheme is dropped) and must resolve, after following links, inside the reference
+//! root: the extracted package for an `.ssp`, and for a bare `.ssd` the folder that holds the
+//! `.ssd`'s folder (a project's `systems/` beside its `target/`), unless the caller gives
+//! another. Absolute paths, other URI schemes and anything that is not a regular file are
+//! rejected; a parameter file is read only up to [`MAX_PARAMETER_FILE_BYTES`].
 
-use std::path::{Path, PathBuf};
+use std::path::{Component as PathComponent, Path, PathBuf};
 
-use quick_xml::events::{BytesStart, Event};
+use model_description::xml::{Document, Element as Node};
 
-use crate::{Error, Result};
+use crate::{Error, Result, Value};
 
-/// A parameter value from an `ssv:Parameter`.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ParameterValue {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
+/// Largest `ssv:ParameterSet` file a binding may reference.
+pub const MAX_PARAMETER_FILE_BYTES: u64 = 16 * 1024 * 1024;
+
+/// Largest `.ssd` read.
+pub const MAX_SSD_BYTES: u64 = model_description::xml::DEFAULT_LIMITS.max_bytes as u64;
+
+/// A parameter value from an `ssv:Parameter` (the master's typed [`Value`]).
+pub type ParameterValue = Value;
 
 /// `kind` of an `ssd:Connector`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,8 +94,12 @@ pub struct SystemStructure {
     pub connections: Vec<Connection>,
     pub start_time: Option<f64>,
     pub stop_time: Option<f64>,
+    /// The OSP FixedStepAlgorithm's `baseStepSize`, if the DefaultExperiment has one.
+    pub step_size: Option<f64>,
     /// The folder component sources are relative to.
     pub base_dir: PathBuf,
+    /// The folder every reference must resolve inside.
+    pub root: PathBuf,
 }
 
 impl SystemStructure {
@@ -130,92 +146,48 @@ impl SystemStructure {
     }
 }
 
-/// A minimal element tree: enough for the SSD's attribute-only content.
-#[derive(Debug)]
-struct Node {
-    name: String,
-    attributes: Vec<(String, String)>,
-    children: Vec<Node>,
-}
-
-impl Node {
-    fn attr(&self, name: &str) -> Option<&str> {
-        self.attributes
-            .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
+/// Resolves a `source` reference: relative to `base_dir`, and inside `root` once links are
+/// followed. The error says why, without the caller's path.
+pub fn resolve_reference(base_dir: &Path, root: &Path, reference: &str) -> std::result::Result<PathBuf, String> {
+    let relative = reference.strip_prefix("file:").unwrap_or(reference);
+    if relative.starts_with("//") {
+        return Err(format!("\"{reference}\" is not a relative reference"));
     }
-
-    fn child(&self, name: &str) -> Option<&Node> {
-        self.children.iter().find(|c| c.name == name)
-    }
-
-    fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Node> + 'a {
-        self.children.iter().filter(move |c| c.name == name)
-    }
-}
-
-fn local(name: &str) -> String {
-    match name.rsplit_once(':') {
-        Some((_, l)) => l.to_string(),
-        None => name.to_string(),
-    }
-}
-
-fn start_node(e: &BytesStart<'_>) -> std::result::Result<Node, String> {
-    let mut attributes = Vec::new();
-    for attr in e.attributes() {
-        let attr = attr.map_err(|err| err.to_string())?;
-        let key = local(attr.key.as_ref());
-        let value = attr
-            .normalized_value(quick_xml::XmlVersion::Implicit1_0)
-            .map_err(|err| err.to_string())?;
-        attributes.push((key, value.into_owned()));
-    }
-    Ok(Node {
-        name: local(e.name().as_ref()),
-        attributes,
-        children: Vec::new(),
-    })
-}
-
-/// Parses XML text into a tree (text content is ignored: the SSD keeps everything in attributes).
-fn parse_tree(text: &str) -> std::result::Result<Node, String> {
-    let mut reader = quick_xml::Reader::from_str(text);
-    let mut stack: Vec<Node> = Vec::new();
-    let mut root: Option<Node> = None;
-    loop {
-        let position = reader.buffer_position();
-        let event = reader
-            .read_event()
-            .map_err(|e| format!("malformed XML near byte {position}: {e}"))?;
-        match event {
-            Event::Start(e) => stack.push(start_node(&e)?),
-            Event::Empty(e) => {
-                let node = start_node(&e)?;
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(node),
-                    None => root = Some(node),
-                }
-            }
-            Event::End(_) => {
-                let node = stack.pop().ok_or("unbalanced closing tag")?;
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(node),
-                    None => root = Some(node),
-                }
-            }
-            Event::Eof => break,
-            _ => {}
+    if let Some((scheme, _)) = relative.split_once(':') {
+        if scheme.len() > 1 && scheme.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c)) {
+            return Err(format!("\"{reference}\": URI scheme \"{scheme}\" is not supported (only relative paths)"));
         }
     }
-    if !stack.is_empty() {
+    let path = Path::new(relative);
+    if path.is_absolute() || path.components().any(|c| matches!(c, PathComponent::RootDir | PathComponent::Prefix(_))) {
+        return Err(format!("\"{reference}\" is an absolute path; references must be relative"));
+    }
+    let joined = base_dir.join(path);
+    if !joined.exists() {
+        return Err(format!("{}: no such file", joined.display()));
+    }
+    let resolved = joined
+        .canonicalize()
+        .map_err(|e| format!("\"{reference}\" ({}): {e}", joined.display()))?;
+    let root = root
+        .canonicalize()
+        .map_err(|e| format!("reference root {}: {e}", root.display()))?;
+    if !resolved.starts_with(&root) {
         return Err(format!(
-            "unclosed element <{}>",
-            stack[stack.len() - 1].name
+            "\"{reference}\" resolves to {}, outside {}",
+            resolved.display(),
+            root.display()
         ));
     }
-    root.ok_or_else(|| "no root element".to_string())
+    if !resolved.is_file() {
+        return Err(format!("\"{reference}\" is not a regular file"));
+    }
+    Ok(resolved)
+}
+
+/// Parses SSD text into the shared element tree (bounded in size and depth).
+fn parse_tree(path: &Path, text: &str) -> Result<Document> {
+    Document::parse(text).map_err(|e| Error::system(path, format!("malformed XML: {e}")))
 }
 
 fn parse_f64(path: &Path, what: &str, text: &str) -> Result<f64> {
@@ -240,7 +212,7 @@ fn parse_kind(path: &Path, connector: &str, kind: &str) -> Result<ConnectorKind>
     })
 }
 
-fn connectors(path: &Path, element: &Node) -> Result<Vec<ConnectorDecl>> {
+fn connectors(path: &Path, element: Node<'_>) -> Result<Vec<ConnectorDecl>> {
     let mut out = Vec::new();
     if let Some(list) = element.child("Connectors") {
         for c in list.children_named("Connector") {
@@ -260,7 +232,7 @@ fn connectors(path: &Path, element: &Node) -> Result<Vec<ConnectorDecl>> {
 }
 
 /// The parameters of an `ssv:ParameterSet` element.
-fn parameter_set(path: &Path, set: &Node) -> Result<Vec<(String, ParameterValue)>> {
+fn parameter_set(path: &Path, set: Node<'_>) -> Result<Vec<(String, ParameterValue)>> {
     let mut out = Vec::new();
     let Some(list) = set.child("Parameters") else {
         return Ok(out);
@@ -269,7 +241,7 @@ fn parameter_set(path: &Path, set: &Node) -> Result<Vec<(String, ParameterValue)
         let name = p
             .attr("name")
             .ok_or_else(|| Error::system(path, "an ssv:Parameter lacks its name"))?;
-        let typed = p.children.first().ok_or_else(|| {
+        let typed = p.children().next().ok_or_else(|| {
             Error::system(path, format!("parameter '{name}' has no value element"))
         })?;
         let raw = typed.attr("value").ok_or_else(|| {
@@ -284,7 +256,7 @@ fn parameter_set(path: &Path, set: &Node) -> Result<Vec<(String, ParameterValue)
                 format!("parameter '{name}': value=\"{raw}\" is not {expected}"),
             )
         };
-        let value = match typed.name.as_str() {
+        let value = match typed.name() {
             "Real" => ParameterValue::Real(raw.trim().parse().map_err(|_| bad("a number"))?),
             "Integer" | "Enumeration" => {
                 ParameterValue::Integer(raw.trim().parse().map_err(|_| bad("an integer"))?)
@@ -309,7 +281,12 @@ fn parameter_set(path: &Path, set: &Node) -> Result<Vec<(String, ParameterValue)
 
 /// All parameter values of an element's `ParameterBindings`, with the binding's prefix removed
 /// (values whose names lack the prefix do not apply to the element and are dropped).
-fn bindings(path: &Path, base_dir: &Path, element: &Node) -> Result<Vec<(String, ParameterValue)>> {
+fn bindings(
+    path: &Path,
+    base_dir: &Path,
+    root_dir: &Path,
+    element: Node<'_>,
+) -> Result<Vec<(String, ParameterValue)>> {
     let mut out = Vec::new();
     let Some(list) = element.child("ParameterBindings") else {
         return Ok(out);
@@ -320,19 +297,22 @@ fn bindings(path: &Path, base_dir: &Path, element: &Node) -> Result<Vec<(String,
         }
         let prefix = binding.attr("prefix").unwrap_or("");
         let values = if let Some(source) = binding.attr("source") {
-            let file = base_dir.join(source);
-            let text = std::fs::read_to_string(&file).map_err(|e| Error::io(&file, e))?;
-            let root = parse_tree(&text).map_err(|m| Error::system(&file, m))?;
-            if root.name != "ParameterSet" {
+            let file = resolve_reference(base_dir, root_dir, source)
+                .map_err(|m| Error::system(path, format!("ParameterBinding source {m}")))?;
+            let text = crate::fsutil::read_text_bounded(&file, MAX_PARAMETER_FILE_BYTES)
+                .map_err(|m| Error::system(&file, m))?;
+            let document = parse_tree(&file, &text)?;
+            let root = document.root();
+            if root.name() != "ParameterSet" {
                 return Err(Error::system(
                     &file,
                     format!(
                         "root element is <{}>, expected <ssv:ParameterSet>",
-                        root.name
+                        root.name()
                     ),
                 ));
             }
-            parameter_set(&file, &root)?
+            parameter_set(&file, root)?
         } else if let Some(inline) = binding.child("ParameterValues") {
             let mut values = Vec::new();
             for set in inline.children_named("ParameterSet") {
@@ -351,15 +331,27 @@ fn bindings(path: &Path, base_dir: &Path, element: &Node) -> Result<Vec<(String,
     Ok(out)
 }
 
-/// Parses SSD text. `path` is used in messages, `base_dir` resolves `source` attributes.
+/// Parses SSD text. `path` is used in messages, `base_dir` resolves `source` attributes, and
+/// every reference must stay inside `base_dir` (see [`parse_ssd_within`] for another root).
 pub fn parse_ssd(text: &str, path: &Path, base_dir: &Path) -> Result<SystemStructure> {
-    let root = parse_tree(text).map_err(|m| Error::system(path, m))?;
-    if root.name != "SystemStructureDescription" {
+    parse_ssd_within(text, path, base_dir, base_dir)
+}
+
+/// [`parse_ssd`] with references allowed anywhere inside `root` (which holds `base_dir`).
+pub fn parse_ssd_within(
+    text: &str,
+    path: &Path,
+    base_dir: &Path,
+    root_dir: &Path,
+) -> Result<SystemStructure> {
+    let document = parse_tree(path, text)?;
+    let root = document.root();
+    if root.name() != "SystemStructureDescription" {
         return Err(Error::system(
             path,
             format!(
                 "root element is <{}>, expected <ssd:SystemStructureDescription>",
-                root.name
+                root.name()
             ),
         ));
     }
@@ -375,8 +367,8 @@ pub fn parse_ssd(text: &str, path: &Path, base_dir: &Path) -> Result<SystemStruc
         .ok_or_else(|| Error::system(path, "no <ssd:System> element"))?;
     let mut components = Vec::new();
     if let Some(elements) = system.child("Elements") {
-        for element in &elements.children {
-            match element.name.as_str() {
+        for element in elements.children() {
+            match element.name() {
                 "Component" => {
                     let name = element
                         .attr("name")
@@ -402,7 +394,7 @@ pub fn parse_ssd(text: &str, path: &Path, base_dir: &Path) -> Result<SystemStruc
                         name: name.to_string(),
                         source: source.to_string(),
                         connectors: connectors(path, element)?,
-                        parameters: bindings(path, base_dir, element)?,
+                        parameters: bindings(path, base_dir, root_dir, element)?,
                     });
                 }
                 "System" => {
@@ -414,7 +406,7 @@ pub fn parse_ssd(text: &str, path: &Path, base_dir: &Path) -> Result<SystemStruc
         }
     }
     // System-level bindings name parameters `component.variable`.
-    for (name, value) in bindings(path, base_dir, system)? {
+    for (name, value) in bindings(path, base_dir, root_dir, system)? {
         let (component, variable) = name.split_once('.').ok_or_else(|| {
             Error::system(
                 path,
@@ -463,7 +455,7 @@ pub fn parse_ssd(text: &str, path: &Path, base_dir: &Path) -> Result<SystemStruc
             });
         }
     }
-    let (mut start_time, mut stop_time) = (None, None);
+    let (mut start_time, mut stop_time, mut step_size) = (None, None, None);
     if let Some(experiment) = root.child("DefaultExperiment") {
         if let Some(t) = experiment.attr("startTime") {
             start_time = Some(parse_f64(path, "startTime", t)?);
@@ -471,6 +463,7 @@ pub fn parse_ssd(text: &str, path: &Path, base_dir: &Path) -> Result<SystemStruc
         if let Some(t) = experiment.attr("stopTime") {
             stop_time = Some(parse_f64(path, "stopTime", t)?);
         }
+        step_size = osp_base_step(path, experiment)?;
     }
     Ok(SystemStructure {
         name: root.attr("name").unwrap_or("").to_string(),
@@ -480,8 +473,47 @@ pub fn parse_ssd(text: &str, path: &Path, base_dir: &Path) -> Result<SystemStruc
         connections,
         start_time,
         stop_time,
+        step_size,
         base_dir: base_dir.to_path_buf(),
+        root: root_dir.to_path_buf(),
     })
+}
+
+/// The `baseStepSize` of the OSP fixed-step algorithm annotation of a DefaultExperiment.
+fn osp_base_step(path: &Path, experiment: Node<'_>) -> Result<Option<f64>> {
+    let Some(annotations) = experiment.child("Annotations") else {
+        return Ok(None);
+    };
+    for annotation in annotations.children_named("Annotation") {
+        if annotation.attr("type") != Some("com.opensimulationplatform") {
+            continue;
+        }
+        let algorithms = annotation
+            .child("Algorithm")
+            .into_iter()
+            .flat_map(|a| a.children())
+            .chain(annotation.children());
+        for algorithm in algorithms {
+            if algorithm.name() != "FixedStepAlgorithm" {
+                continue;
+            }
+            let Some(text) = algorithm.attr("baseStepSize") else {
+                return Err(Error::system(
+                    path,
+                    "osp:FixedStepAlgorithm lacks its baseStepSize",
+                ));
+            };
+            let step = parse_f64(path, "baseStepSize", text)?;
+            if !(step.is_finite() && step > 0.0) {
+                return Err(Error::system(
+                    path,
+                    format!("baseStepSize=\"{text}\" must be a finite number > 0"),
+                ));
+            }
+            return Ok(Some(step));
+        }
+    }
+    Ok(None)
 }
 
 #[cfg(test)]

@@ -3,18 +3,18 @@
 
 use std::path::{Path, PathBuf};
 
-use model_description::{BaseType, Causality, ScalarVariable};
-
 use crate::archive::extract_safely;
-use crate::fmu::FmuSlave;
-use crate::ssp::{parse_ssd, ConnectorKind, ParameterValue, SystemStructure};
-use crate::{Error, LogLevel, Result, Slave};
+use crate::importer::{load_fmu, LoadOptions};
+use crate::model::{Causality, ValueKind, VariableInfo};
+use crate::ssp::{parse_ssd_within, resolve_reference, ConnectorKind, SystemStructure};
+use crate::temp::TempFolder;
+use crate::{Error, LogLevel, Result, Slave, Value, VariableName};
 
 /// One component: its SSD name, its slave and the parameter values the SSD binds to it.
 pub struct Component {
     pub name: String,
     pub slave: Box<dyn Slave>,
-    pub parameters: Vec<(String, ParameterValue)>,
+    pub parameters: Vec<(String, Value)>,
 }
 
 /// A resolved connection between two components' Real variables: `end = factor·start + offset`.
@@ -47,8 +47,9 @@ pub struct System {
     pub(crate) order: Vec<usize>,
     /// Whether a simulation has run (the slaves then need a reset first).
     pub(crate) used: bool,
-    /// The extracted `.ssp` archive, if the system came from one (deleted on drop).
-    pub(crate) _archive: Option<tempfile::TempDir>,
+    /// The extracted `.ssp` archive, if the system came from one (deleted on drop, after the
+    /// components, which field order guarantees).
+    pub(crate) _archive: Option<TempFolder>,
 }
 
 impl std::fmt::Debug for System {
@@ -66,9 +67,9 @@ pub(crate) fn variable<'a>(
     slave: &'a dyn Slave,
     component: &str,
     name: &str,
-) -> Result<&'a ScalarVariable> {
+) -> Result<&'a VariableInfo> {
     slave
-        .description()
+        .model()
         .variable(name)
         .ok_or_else(|| Error::variable(component, name, "no such variable in the modelDescription"))
 }
@@ -155,7 +156,7 @@ impl System {
                     end_var.causality.as_str()
                 )));
             }
-            if end_var.base_type() != BaseType::Real {
+            if end_var.kind != ValueKind::Real {
                 return Err(bad("only Real variables can be connected".to_string()));
             }
             let to_vr = end_var.value_reference;
@@ -192,7 +193,7 @@ impl System {
                             start_var.causality.as_str()
                         )));
                     }
-                    if start_var.base_type() != BaseType::Real {
+                    if start_var.kind != ValueKind::Real {
                         return Err(bad("only Real variables can be connected".to_string()));
                     }
                     links.push(Link {
@@ -240,42 +241,63 @@ impl System {
     /// Reads a `.ssd` file or `.ssp` archive and loads every component's FMU, with the FMUs'
     /// log messages shown from [`LogLevel::Warning`] up.
     pub fn load(path: &Path) -> Result<Self> {
-        Self::load_with_log(path, LogLevel::default())
+        Self::load_with(path, &LoadOptions::default())
     }
 
     /// [`System::load`] with a chosen log level for the FMUs' messages.
     pub fn load_with_log(path: &Path, level: LogLevel) -> Result<Self> {
+        Self::load_with(path, &LoadOptions::with_log_level(level))
+    }
+
+    /// Reads a `.ssd` file or `.ssp` archive and loads every component's FMU. References
+    /// resolve inside the package for an `.ssp`; for a bare `.ssd` relative to its folder and
+    /// inside that folder's parent (see [`crate::ssp`]).
+    pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Self> {
         let is_archive = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("ssp"));
-        let (text, base_dir, archive) = if is_archive {
+        let read_ssd = |file: &Path| {
+            crate::fsutil::read_text_bounded(file, crate::ssp::MAX_SSD_BYTES)
+                .map_err(|e| Error::system(path, format!("{}: {e}", file.display())))
+        };
+        let (text, base_dir, root, archive) = if is_archive {
             if !path.is_file() {
                 return Err(Error::system(path, "no such SSP archive"));
             }
-            let folder = tempfile::Builder::new()
-                .prefix("cosim-ssp-")
-                .tempdir()
-                .map_err(|e| Error::io(path, e))?;
-            extract_safely(path, folder.path()).map_err(|e| Error::system(path, e.to_string()))?;
+            let folder = TempFolder::new("cosim-ssp-").map_err(|e| Error::io(path, e))?;
+            extract_safely(path, folder.path(), options.max_extracted_bytes)
+                .map_err(|e| Error::system(path, e.to_string()))?;
             let ssd = folder.path().join("SystemStructure.ssd");
-            let text = std::fs::read_to_string(&ssd)
-                .map_err(|_| Error::system(path, "the archive has no SystemStructure.ssd"))?;
+            if !ssd.is_file() {
+                return Err(Error::system(path, "the archive has no SystemStructure.ssd"));
+            }
+            let text = read_ssd(&ssd)?;
             let base = folder.path().to_path_buf();
-            (text, base, Some(folder))
+            (text, base.clone(), base, Some(folder))
         } else {
-            let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+            if !path.is_file() {
+                return Err(Error::system(path, "no such system structure file"));
+            }
+            let text = read_ssd(path)?;
             let base = path
                 .parent()
+                .filter(|p| !p.as_os_str().is_empty())
                 .map(Path::to_path_buf)
                 .unwrap_or_else(|| PathBuf::from("."));
-            (text, base, None)
+            let root = base
+                .canonicalize()
+                .ok()
+                .and_then(|b| b.parent().map(Path::to_path_buf))
+                .unwrap_or_else(|| base.clone());
+            (text, base, root, None)
         };
-        let structure = parse_ssd(&text, path, &base_dir)?;
+        let structure = parse_ssd_within(&text, path, &base_dir, &root)?;
         let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(structure.components.len());
         for decl in &structure.components {
-            let source = decl.source.strip_prefix("file://").unwrap_or(&decl.source);
-            let fmu = base_dir.join(source);
-            slaves.push(Box::new(FmuSlave::load(&fmu, &decl.name, level)?));
+            let fmu = resolve_reference(&base_dir, &root, &decl.source).map_err(|m| {
+                Error::system(path, format!("component '{}': source {m}", decl.name))
+            })?;
+            slaves.push(load_fmu(&fmu, &decl.name, options)?);
         }
         let mut system = System::new(path, structure, slaves)?;
         system._archive = archive;
@@ -331,29 +353,27 @@ impl System {
             })
     }
 
-    /// Reads a Real variable `component.variable` now (e.g. after a run, in the terminated state).
-    pub fn get_real(&mut self, qualified: &str) -> Result<f64> {
-        let (component, name) = split_qualified(qualified, "variable")?;
-        let c = self.component_index(component, qualified)?;
+    /// The variable `name`, as its component's model declares it.
+    pub fn variable(&self, name: &VariableName) -> Result<&VariableInfo> {
+        let c = self.component_index(&name.component, &name.to_string())?;
+        variable(self.components[c].slave.as_ref(), &name.component, &name.variable)
+    }
+
+    /// Reads a Real variable now (e.g. after a run, in the terminated state).
+    pub fn get_real(&mut self, name: &VariableName) -> Result<f64> {
+        let c = self.component_index(&name.component, &name.to_string())?;
         let slave = self.components[c].slave.as_mut();
-        let var = variable(slave, component, name)?;
-        if var.base_type() != BaseType::Real {
-            return Err(Error::variable(component, name, "is not a Real variable"));
+        let var = variable(slave, &name.component, &name.variable)?;
+        if var.kind != ValueKind::Real {
+            return Err(Error::variable(
+                &name.component,
+                &name.variable,
+                "is not a Real variable",
+            ));
         }
         let vr = var.value_reference;
         let mut value = [0.0];
         slave.get_real(&[vr], &mut value)?;
         Ok(value[0])
-    }
-}
-
-/// Splits `component.variable` at the first dot (variable names may contain dots themselves).
-pub fn split_qualified<'a>(text: &'a str, option: &str) -> Result<(&'a str, &'a str)> {
-    match text.split_once('.') {
-        Some((c, v)) if !c.is_empty() && !v.is_empty() => Ok((c, v)),
-        _ => Err(Error::option(
-            option,
-            format!("'{text}' is not of the form component.variable"),
-        )),
     }
 }

@@ -8,20 +8,20 @@
 #[path = "support/fmus.rs"]
 mod fmus;
 
-use cosim::{simulate, Algorithm, SimulationOptions, System};
+use cosim::{simulate, Algorithm, Assignment, SimulationOptions, System, VariableName};
 use fopid::{FopidParams, Plant};
 
 fn max_error(algorithm: Algorithm, gains: [f64; 5]) -> f64 {
     let mut system = System::load(&fmus::pmsm_ssd()).unwrap();
     assert_eq!(system.step_order(), vec!["plant", "controller"]);
-    let mut sets = fmus::gain_sets(gains);
-    sets.push(("controller.reference".into(), "1".into()));
+    let mut parameters = fmus::gain_assignments(gains);
+    parameters.push(Assignment::real("controller", "reference", 1.0));
     let options = SimulationOptions {
         stop: Some(1.0),
         step: Some(1e-4),
         algorithm,
-        sets,
-        record: Some(vec!["plant.speed".into()]),
+        parameters,
+        record: Some(vec![VariableName::new("plant", "speed")]),
         ..Default::default()
     };
     let result = simulate(&mut system, &options).unwrap();
@@ -77,7 +77,7 @@ fn a_do_step_error_stops_the_run_with_the_fmus_message() {
         stop: Some(0.01),
         step: Some(1e-4),
         // The controller's samples must divide the communication step: 3e-4 does not.
-        sets: vec![("controller.sample_period".into(), "3e-4".into())],
+        parameters: vec![Assignment::real("controller", "sample_period", 3e-4)],
         ..Default::default()
     };
     let err = simulate(&mut system, &options).unwrap_err().to_string();

@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use cosim::fmu::FmuSlave;
+use cosim::fmi2::Fmu2Slave as FmuSlave;
 use cosim::{LogLevel, Slave};
 
 const GOOD_MD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
@@ -25,19 +25,17 @@ const GOOD_MD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 "#;
 
 fn compile_stub(dir: &Path, omit_do_step: bool) -> Vec<u8> {
+    compile_stub_with(dir, if omit_do_step { &["-DOMIT_DO_STEP"] } else { &[] })
+}
+
+fn compile_stub_with(dir: &Path, defines: &[&str]) -> Vec<u8> {
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support/stub_fmu.c");
-    let out = dir.join(if omit_do_step {
-        "stub_nostep.so"
-    } else {
-        "stub.so"
-    });
+    let out = dir.join(format!("stub{}.so", defines.join("").replace(['-', '=', '"', '/', '.'], "_")));
     let mut cmd = Command::new("cc");
     cmd.args(["-shared", "-fPIC", "-O1", "-o"])
         .arg(&out)
-        .arg(&source);
-    if omit_do_step {
-        cmd.arg("-DOMIT_DO_STEP");
-    }
+        .arg(&source)
+        .args(defines);
     let status = cmd
         .status()
         .expect("a C compiler (cc) is needed for the loader tests");
@@ -104,7 +102,7 @@ fn a_well_formed_stub_loads_steps_and_drops() {
     );
     let mut slave = FmuSlave::load(&path, "comp", LogLevel::Error).unwrap();
     assert_eq!(slave.instance_name(), "comp");
-    assert_eq!(slave.description().guid, "{stub-guid}");
+    assert_eq!(slave.model_description().guid, "{stub-guid}");
     slave.setup_experiment(0.0, Some(1.0)).unwrap();
     slave.enter_initialization_mode().unwrap();
     slave.exit_initialization_mode().unwrap();
@@ -224,4 +222,123 @@ fn missing_and_corrupt_archives() {
     let corrupt = f.dir.path().join("corrupt.fmu");
     std::fs::write(&corrupt, b"PK\x03\x04 this is not a zip").unwrap();
     assert!(load_error(&corrupt).contains("not a valid zip archive"));
+}
+
+#[test]
+fn a_status_that_is_not_an_fmi_status_is_a_typed_error() {
+    let f = Fixture::new();
+    let seven = compile_stub_with(f.dir.path(), &["-DDO_STEP_STATUS=7"]);
+    let path = f.fmu(
+        "seven.fmu",
+        &[
+            ("modelDescription.xml", GOOD_MD.as_bytes()),
+            ("binaries/linux64/Stub.so", &seven),
+        ],
+    );
+    let mut slave = FmuSlave::load(&path, "comp", LogLevel::Error).unwrap();
+    slave.setup_experiment(0.0, Some(1.0)).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    slave.exit_initialization_mode().unwrap();
+    match slave.do_step(0.0, 0.1) {
+        Err(cosim::Error::InvalidStatus {
+            component,
+            fmu,
+            function,
+            value,
+        }) => {
+            assert_eq!((component.as_str(), function, value), ("comp", "fmi2DoStep", 7));
+            assert_eq!(fmu, path);
+        }
+        other => panic!("expected InvalidStatus, got {other:?}"),
+    }
+    let text = slave.do_step(0.1, 0.1).unwrap_err().to_string();
+    assert!(
+        text.contains("comp (") && text.contains("seven.fmu): fmi2DoStep returned 7, which is not an FMI status"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_model_identifier_that_escapes_is_refused_before_anything_loads() {
+    let f = Fixture::new();
+    let marker = f.dir.path().join("constructor-ran");
+    let define = format!("-DMARKER_PATH=\"{}\"", marker.display());
+    let evil = compile_stub_with(f.dir.path(), &[&define]);
+    // binaries/linux64/../../evil.so is the archive's own top-level evil.so: the identifier
+    // alone must be refused, wherever the path would lead.
+    let md = GOOD_MD.replace(r#"modelIdentifier="Stub""#, r#"modelIdentifier="../../evil""#);
+    let path = f.fmu(
+        "escape.fmu",
+        &[
+            ("modelDescription.xml", md.as_bytes()),
+            ("evil.so", &evil),
+            ("binaries/linux64/Stub.so", &f.stub),
+        ],
+    );
+    let err = load_error(&path);
+    assert!(err.contains("is not a valid C identifier"), "{err}");
+    assert!(!marker.exists(), "the library outside binaries/ was loaded");
+}
+
+#[test]
+fn symlinks_and_oversized_archives_are_refused_naming_the_entry() {
+    let f = Fixture::new();
+    // A symlink entry (unix mode 0o120777) pointing out of the folder, then a file below it.
+    let path = f.dir.path().join("link.fmu");
+    {
+        let file = std::fs::File::create(&path).unwrap();
+        let mut zip = zip::ZipWriter::new(file);
+        let options = zip::write::SimpleFileOptions::default();
+        zip.add_symlink("resources", "/tmp", options).unwrap();
+        zip.start_file("resources/x", options).unwrap();
+        zip.write_all(b"x").unwrap();
+        zip.finish().unwrap();
+    }
+    let err = load_error(&path);
+    assert!(err.contains("rejected archive entry 'resources': is a symbolic link"), "{err}");
+
+    let path = f.fmu(
+        "big.fmu",
+        &[
+            ("modelDescription.xml", GOOD_MD.as_bytes()),
+            ("binaries/linux64/Stub.so", &f.stub),
+            ("resources/zeros", &vec![0u8; 100_000]),
+        ],
+    );
+    let small = cosim::LoadOptions {
+        max_extracted_bytes: 50_000,
+        ..cosim::LoadOptions::with_log_level(LogLevel::Error)
+    };
+    let err = cosim::load_fmu(&path, "comp", &small).err().unwrap().to_string();
+    assert!(err.contains("extracts to more than the limit of 50000 bytes"), "{err}");
+    assert!(cosim::load_fmu(&path, "comp", &cosim::LoadOptions::with_log_level(LogLevel::Error)).is_ok());
+}
+
+#[test]
+fn a_binary_that_cannot_load_gives_the_loaders_reason() {
+    let f = Fixture::new();
+    let garbage = f.fmu(
+        "garbage.fmu",
+        &[
+            ("modelDescription.xml", GOOD_MD.as_bytes()),
+            ("binaries/linux64/Stub.so", b"this is not a shared library"),
+        ],
+    );
+    let err = load_error(&garbage);
+    assert!(err.contains("cannot load binaries/linux64/Stub.so (the file is not an ELF shared library)"), "{err}");
+    // dlerror's own text follows, once.
+    assert!(err.matches("Stub.so").count() >= 2, "{err}");
+    // The same binary with another machine in its ELF header.
+    let mut foreign = f.stub.clone();
+    let other: u16 = if cfg!(target_arch = "aarch64") { 62 } else { 183 };
+    foreign[18..20].copy_from_slice(&other.to_le_bytes());
+    let path = f.fmu(
+        "foreign.fmu",
+        &[
+            ("modelDescription.xml", GOOD_MD.as_bytes()),
+            ("binaries/linux64/Stub.so", &foreign),
+        ],
+    );
+    let err = load_error(&path);
+    assert!(err.contains(&format!("ELF machine {other}), this host is")), "{err}");
 }

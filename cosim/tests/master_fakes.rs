@@ -8,8 +8,10 @@
 use std::path::Path;
 
 use cosim::ssp::{parse_ssd, SystemStructure};
+use cosim::model::ModelInfo;
 use cosim::{
-    simulate, simulate_with, Algorithm, Error, RowSink, Signal, SimulationOptions, Slave, System,
+    simulate, simulate_with, Algorithm, Assignment, Error, Input, InputTarget, RowSink, Signal,
+    SimulationOptions, Slave, System, Value, VariableName,
 };
 use model_description::{
     Causality, Initial, ModelDescription, RealVariable, ScalarVariable, Variability, VariableValue,
@@ -38,7 +40,7 @@ fn real(name: &str, vr: u32, causality: Causality, start: Option<f64>) -> Scalar
 
 struct Fake {
     name: String,
-    md: ModelDescription,
+    info: ModelInfo,
     values: Vec<f64>,
     kind: Kind,
     /// Fail (fmi2Error) at the first doStep at or after this time.
@@ -61,7 +63,7 @@ impl Fake {
         ];
         Fake {
             name: name.into(),
-            md,
+            info: cosim::fmi2::model_info(&md),
             values: vec![0.0, 0.0, 0.0],
             kind: Kind::Integrator,
             fail_at: None,
@@ -79,7 +81,7 @@ impl Fake {
         ];
         Fake {
             name: name.into(),
-            md,
+            info: cosim::fmi2::model_info(&md),
             values: vec![0.0, 0.0, 0.0, 1.0],
             kind: Kind::Controller,
             fail_at: None,
@@ -98,8 +100,8 @@ impl Slave for Fake {
     fn instance_name(&self) -> &str {
         &self.name
     }
-    fn description(&self) -> &ModelDescription {
-        &self.md
+    fn model(&self) -> &ModelInfo {
+        &self.info
     }
     fn setup_experiment(&mut self, _start: f64, _stop: Option<f64>) -> cosim::Result<()> {
         self.calls.push("setup".into());
@@ -167,6 +169,10 @@ impl Slave for Fake {
     }
 }
 
+fn var(component: &str, variable: &str) -> InputTarget {
+    InputTarget::Variable(VariableName::new(component, variable))
+}
+
 fn ssd(plant_first: bool) -> String {
     let to_ctl = r#"<ssd:Connection startElement="plant" startConnector="y" endElement="ctl" endConnector="m"/>"#;
     let to_plant = r#"<ssd:Connection startElement="ctl" startConnector="u" endElement="plant" endConnector="u"/>"#;
@@ -224,7 +230,7 @@ fn options(algorithm: Algorithm) -> SimulationOptions {
     SimulationOptions {
         step: Some(0.01),
         algorithm,
-        sets: vec![("ctl.r".into(), "2".into())],
+        parameters: vec![Assignment::real("ctl", "r", 2.0)],
         ..Default::default()
     }
 }
@@ -300,9 +306,9 @@ fn gauss_seidel_order_follows_the_connection_list() {
 #[test]
 fn external_signal_on_a_system_port_is_sampled_at_the_start_of_each_step() {
     let mut opts = options(Algorithm::GaussSeidel);
-    opts.sets.clear();
-    opts.inputs = vec![(
-        "ref".into(),
+    opts.parameters.clear();
+    opts.inputs = vec![Input::new(
+        InputTarget::Connector("ref".into()),
         Signal::parse("step:0.05:0:1", Path::new(".")).unwrap(),
     )];
     let r = simulate(&mut system(true), &opts).unwrap();
@@ -379,7 +385,7 @@ fn bad_options_give_typed_one_line_errors() {
                 step: Some(0.0),
                 ..Default::default()
             },
-            "step size 0 must be > 0",
+            "invalid step size: 0 must be > 0",
         ),
         (
             SimulationOptions {
@@ -399,7 +405,7 @@ fn bad_options_give_typed_one_line_errors() {
         (
             SimulationOptions {
                 step: Some(0.01),
-                sets: vec![("nope.kp".into(), "1".into())],
+                parameters: vec![Assignment::real("nope", "kp", 1.0)],
                 ..Default::default()
             },
             "unknown component 'nope'",
@@ -407,7 +413,7 @@ fn bad_options_give_typed_one_line_errors() {
         (
             SimulationOptions {
                 step: Some(0.01),
-                sets: vec![("ctl.nope".into(), "1".into())],
+                parameters: vec![Assignment::real("ctl", "nope", 1.0)],
                 ..Default::default()
             },
             "ctl.nope: no such variable",
@@ -415,15 +421,18 @@ fn bad_options_give_typed_one_line_errors() {
         (
             SimulationOptions {
                 step: Some(0.01),
-                sets: vec![("ctl.kp".into(), "abc".into())],
+                parameters: vec![Assignment::new(
+                    VariableName::new("ctl", "kp"),
+                    Value::Boolean(true),
+                )],
                 ..Default::default()
             },
-            "ctl.kp: value 'abc' is not a number",
+            "ctl.kp: parameter: value Boolean(true) does not fit a Real variable",
         ),
         (
             SimulationOptions {
                 step: Some(0.01),
-                sets: vec![("plant.y".into(), "1".into())],
+                parameters: vec![Assignment::real("plant", "y", 1.0)],
                 ..Default::default()
             },
             "plant.y: cannot be set",
@@ -431,7 +440,7 @@ fn bad_options_give_typed_one_line_errors() {
         (
             SimulationOptions {
                 step: Some(0.01),
-                inputs: vec![("ctl.m".into(), Signal::Constant(1.0))],
+                inputs: vec![Input::new(var("ctl", "m"), Signal::Constant(1.0))],
                 ..Default::default()
             },
             "ctl.m is already driven",
@@ -439,7 +448,7 @@ fn bad_options_give_typed_one_line_errors() {
         (
             SimulationOptions {
                 step: Some(0.01),
-                inputs: vec![("plant.y".into(), Signal::Constant(1.0))],
+                inputs: vec![Input::new(var("plant", "y"), Signal::Constant(1.0))],
                 ..Default::default()
             },
             "plant.y: is not an input",
@@ -447,7 +456,7 @@ fn bad_options_give_typed_one_line_errors() {
         (
             SimulationOptions {
                 step: Some(0.01),
-                inputs: vec![("ctl.r".into(), Signal::Constant(f64::NAN))],
+                inputs: vec![Input::new(var("ctl", "r"), Signal::Constant(f64::NAN))],
                 ..Default::default()
             },
             "signal 'ctl.r': value NaN at t = 0 is not finite",
@@ -455,10 +464,10 @@ fn bad_options_give_typed_one_line_errors() {
         (
             SimulationOptions {
                 step: Some(0.01),
-                sets: vec![("kp".into(), "1".into())],
+                parameters: vec![Assignment::real("ctl", "kp", f64::NAN)],
                 ..Default::default()
             },
-            "is not of the form component.variable",
+            "ctl.kp: parameter: value NaN is not a finite number",
         ),
     ];
     for (opts, needle) in cases {

@@ -189,50 +189,58 @@ impl LoopRunner for CosimLoop {
         let cosim_err =
             |e: cosim::Error| ReportError::Cosim(format!("{}: {e}", self.system.display()));
         let mut system = cosim::System::load(&self.system).map_err(cosim_err)?;
-        // `{:?}` prints the shortest text that parses back to the same f64.
-        let set = |name: &str, v: f64| (name.to_string(), format!("{v:?}"));
-        let sets = vec![
-            set("controller.Kp", params.kp),
-            set("controller.Ki", params.ki),
-            set("controller.Kd", params.kd),
-            set("controller.lambda", params.lambda),
-            set("controller.mu", params.mu),
-            set("plant.K", plant.k),
-            set("plant.tau1", plant.tau1),
-            set("plant.tau2", plant.tau2),
-            set("plant.torque_constant", 1.0),
-            set("controller.sample_period", self.step),
+        let set = |name: &str, v: f64| cosim::Assignment::real("controller", name, v);
+        let plant_set = |name: &str, v: f64| cosim::Assignment::real("plant", name, v);
+        let mut parameters = vec![
+            set("Kp", params.kp),
+            set("Ki", params.ki),
+            set("Kd", params.kd),
+            set("lambda", params.lambda),
+            set("mu", params.mu),
+            plant_set("K", plant.k),
+            plant_set("tau1", plant.tau1),
+            plant_set("tau2", plant.tau2),
+            plant_set("torque_constant", 1.0),
+            set("sample_period", self.step),
         ];
-        let mut sets = sets;
         // The report's fractional-operator setting, stated in the report, not the FMU default.
         if let Approximation::Oustaloup { wb, wh, order } = REPORT_APPROXIMATION {
-            sets.push(set("controller.oustaloup_wb", wb));
-            sets.push(set("controller.oustaloup_wh", wh));
-            sets.push(("controller.approximation".into(), "1".into()));
-            sets.push(("controller.oustaloup_order".into(), order.to_string()));
+            parameters.push(set("oustaloup_wb", wb));
+            parameters.push(set("oustaloup_wh", wh));
+            parameters.push(cosim::Assignment::integer("controller", "approximation", 1));
+            parameters.push(cosim::Assignment::integer(
+                "controller",
+                "oustaloup_order",
+                order as i64,
+            ));
         }
-        sets.push(("controller.design_mode".into(), "false".into()));
-        sets.push(("controller.limit_output".into(), "false".into()));
-        let base = std::path::Path::new(".");
-        let reference = cosim::Signal::parse(&format!("const:{:?}", scenario.reference), base)
-            .map_err(cosim_err)?;
+        parameters.push(cosim::Assignment::boolean("controller", "design_mode", false));
+        parameters.push(cosim::Assignment::boolean("controller", "limit_output", false));
+        let reference = cosim::Signal::Constant(scenario.reference);
         let load = match scenario.load_step {
-            Some((t, current)) => format!("step:{t:?}:0:{current:?}"),
-            None => "const:0".to_string(),
+            Some((time, current)) => cosim::Signal::Step {
+                time,
+                before: 0.0,
+                after: current,
+            },
+            None => cosim::Signal::Constant(0.0),
         };
-        let load = cosim::Signal::parse(&load, base).map_err(cosim_err)?;
+        let connector = |name: &str| cosim::InputTarget::Connector(name.to_string());
+        let (speed_component, speed_variable) = COSIM_SPEED
+            .split_once('.')
+            .expect("COSIM_SPEED is component.variable");
         let options = cosim::SimulationOptions {
             start: Some(0.0),
             stop: Some(scenario.stop_time),
             step: Some(self.step),
             algorithm: cosim::Algorithm::GaussSeidel,
-            sets,
+            parameters,
             inputs: vec![
-                ("reference".into(), reference),
-                ("load_torque".into(), load),
+                cosim::Input::new(connector("reference"), reference),
+                cosim::Input::new(connector("load_torque"), load),
             ],
-            record: Some(vec![COSIM_SPEED.to_string()]),
-            log_level: None,
+            record: Some(vec![cosim::VariableName::new(speed_component, speed_variable)]),
+            ..Default::default()
         };
         let result = cosim::simulate(&mut system, &options).map_err(cosim_err)?;
         let y = result

@@ -1,13 +1,17 @@
-//! The FMU importer: a `.fmu` archive extracted safely into a private temporary folder, its
-//! `modelDescription.xml` read with the `model-description` crate, its binary loaded with
+//! [`Fmu2Slave`]: an extracted FMI 2.0 `.fmu` whose description is read with the
+//! `model-description` crate and checked (the rules loading depends on: fmiVersion, a
+//! co-simulation interface, a modelIdentifier that is a C identifier, unique variable names)
+//! before anything is loaded; its binary, found inside the extraction folder, loaded with
 //! `libloading` (all 34 FMI 2.0 common and co-simulation functions resolved up front, as FMPy
-//! does) and instantiated; [`FmuSlave`] then implements [`Slave`] over the C API.
+//! does) and instantiated. Every status the FMU returns is read as a raw integer
+//! ([`super::api`]); a value FMI 2.0 does not define is [`Error::InvalidStatus`].
 //!
-//! Every load error names the `.fmu` file. The FMU's log messages reach the user on stderr as
+//! Every load error names the `.fmu` file; a binary that cannot be loaded gets the loader's
+//! reason and, for an ELF file, the machine it was built for. The FMU's log messages reach the user on stderr as
 //! `[component] level: category: message` when their level is enabled (see [`LogLevel`]); the
 //! last few are kept regardless and attached to the error of a failing call.
 //!
-//! Dropping an [`FmuSlave`] terminates an initialized instance (unless it failed), frees it,
+//! Dropping an [`Fmu2Slave`] terminates an initialized instance (unless it failed), frees it,
 //! unloads the library and deletes the extracted files, in that order.
 
 use std::collections::VecDeque;
@@ -19,10 +23,16 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::Mutex;
 
 use fmi2_abi::host::{host_logger, lossy_string, LogSink};
-use fmi2_abi::*;
-use model_description::ModelDescription;
+use fmi2_abi::{
+    fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2False, fmi2String, fmi2True, fmi2Type,
+    FMI2_TYPES_PLATFORM, FMI2_VERSION,
+};
+use model_description::{ModelDescription, Rule};
 
-use crate::archive::extract_safely;
+use super::api::{Api, RawStatus, Status};
+use crate::importer::{ExtractedFmu, LoadOptions};
+use crate::model::ModelInfo;
+use crate::temp::TempFolder;
 use crate::{Error, LogLevel, Result, Slave};
 
 /// How many of an FMU's last log messages an error carries.
@@ -101,94 +111,6 @@ unsafe extern "C" fn free_memory(obj: *mut c_void) {
     free(obj)
 }
 
-/// The 34 functions, resolved at load.
-#[allow(dead_code)] // every symbol is resolved (a missing one fails the load), not all are called
-struct Api {
-    get_types_platform: fmi2GetTypesPlatformTYPE,
-    get_version: fmi2GetVersionTYPE,
-    set_debug_logging: fmi2SetDebugLoggingTYPE,
-    instantiate: fmi2InstantiateTYPE,
-    free_instance: fmi2FreeInstanceTYPE,
-    setup_experiment: fmi2SetupExperimentTYPE,
-    enter_initialization_mode: fmi2EnterInitializationModeTYPE,
-    exit_initialization_mode: fmi2ExitInitializationModeTYPE,
-    terminate: fmi2TerminateTYPE,
-    reset: fmi2ResetTYPE,
-    get_real: fmi2GetRealTYPE,
-    get_integer: fmi2GetIntegerTYPE,
-    get_boolean: fmi2GetBooleanTYPE,
-    get_string: fmi2GetStringTYPE,
-    set_real: fmi2SetRealTYPE,
-    set_integer: fmi2SetIntegerTYPE,
-    set_boolean: fmi2SetBooleanTYPE,
-    set_string: fmi2SetStringTYPE,
-    get_fmu_state: fmi2GetFMUstateTYPE,
-    set_fmu_state: fmi2SetFMUstateTYPE,
-    free_fmu_state: fmi2FreeFMUstateTYPE,
-    serialized_fmu_state_size: fmi2SerializedFMUstateSizeTYPE,
-    serialize_fmu_state: fmi2SerializeFMUstateTYPE,
-    de_serialize_fmu_state: fmi2DeSerializeFMUstateTYPE,
-    get_directional_derivative: fmi2GetDirectionalDerivativeTYPE,
-    set_real_input_derivatives: fmi2SetRealInputDerivativesTYPE,
-    get_real_output_derivatives: fmi2GetRealOutputDerivativesTYPE,
-    do_step: fmi2DoStepTYPE,
-    cancel_step: fmi2CancelStepTYPE,
-    get_status: fmi2GetStatusTYPE,
-    get_real_status: fmi2GetRealStatusTYPE,
-    get_integer_status: fmi2GetIntegerStatusTYPE,
-    get_boolean_status: fmi2GetBooleanStatusTYPE,
-    get_string_status: fmi2GetStringStatusTYPE,
-}
-
-impl Api {
-    /// Resolves every function; `Err(name)` for the first one missing.
-    unsafe fn resolve(library: &libloading::Library) -> std::result::Result<Api, String> {
-        macro_rules! sym {
-            ($name:literal) => {
-                *library
-                    .get(concat!($name, "\0").as_bytes())
-                    .map_err(|_| $name.to_string())?
-            };
-        }
-        Ok(Api {
-            get_types_platform: sym!("fmi2GetTypesPlatform"),
-            get_version: sym!("fmi2GetVersion"),
-            set_debug_logging: sym!("fmi2SetDebugLogging"),
-            instantiate: sym!("fmi2Instantiate"),
-            free_instance: sym!("fmi2FreeInstance"),
-            setup_experiment: sym!("fmi2SetupExperiment"),
-            enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
-            exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
-            terminate: sym!("fmi2Terminate"),
-            reset: sym!("fmi2Reset"),
-            get_real: sym!("fmi2GetReal"),
-            get_integer: sym!("fmi2GetInteger"),
-            get_boolean: sym!("fmi2GetBoolean"),
-            get_string: sym!("fmi2GetString"),
-            set_real: sym!("fmi2SetReal"),
-            set_integer: sym!("fmi2SetInteger"),
-            set_boolean: sym!("fmi2SetBoolean"),
-            set_string: sym!("fmi2SetString"),
-            get_fmu_state: sym!("fmi2GetFMUstate"),
-            set_fmu_state: sym!("fmi2SetFMUstate"),
-            free_fmu_state: sym!("fmi2FreeFMUstate"),
-            serialized_fmu_state_size: sym!("fmi2SerializedFMUstateSize"),
-            serialize_fmu_state: sym!("fmi2SerializeFMUstate"),
-            de_serialize_fmu_state: sym!("fmi2DeSerializeFMUstate"),
-            get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
-            set_real_input_derivatives: sym!("fmi2SetRealInputDerivatives"),
-            get_real_output_derivatives: sym!("fmi2GetRealOutputDerivatives"),
-            do_step: sym!("fmi2DoStep"),
-            cancel_step: sym!("fmi2CancelStep"),
-            get_status: sym!("fmi2GetStatus"),
-            get_real_status: sym!("fmi2GetRealStatus"),
-            get_integer_status: sym!("fmi2GetIntegerStatus"),
-            get_boolean_status: sym!("fmi2GetBooleanStatus"),
-            get_string_status: sym!("fmi2GetStringStatus"),
-        })
-    }
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
     Instantiated,
@@ -199,8 +121,8 @@ enum Phase {
     Failed,
 }
 
-/// An instantiated FMU (see the module docs).
-pub struct FmuSlave {
+/// An instantiated FMI 2.0 FMU (see the module docs).
+pub struct Fmu2Slave {
     instance: fmi2Component,
     api: Api,
     phase: Phase,
@@ -208,12 +130,58 @@ pub struct FmuSlave {
     name: String,
     path: PathBuf,
     description: ModelDescription,
+    model: ModelInfo,
     booleans: Vec<fmi2Boolean>,
     // Kept alive while the instance exists; dropped in this order after `Drop::drop`.
     _callbacks: Box<fmi2CallbackFunctions>,
     environment: Box<LogEnvironment>,
     _library: libloading::Library,
-    _folder: tempfile::TempDir,
+    _folder: TempFolder,
+}
+
+/// The description's problems that make loading unsafe or meaningless.
+const LOAD_RULES: [Rule; 4] = [
+    Rule::FmiVersion,
+    Rule::NoInterface,
+    Rule::ModelIdentifier,
+    Rule::DuplicateName,
+];
+
+/// The machine an ELF file was built for, from its header, when it is not this one's.
+fn elf_machine_mismatch(binary: &Path) -> Option<String> {
+    use std::io::Read;
+    let mut header = [0u8; 20];
+    std::fs::File::open(binary).ok()?.read_exact(&mut header).ok()?;
+    if &header[..4] != b"\x7fELF" {
+        return Some("the file is not an ELF shared library".to_string());
+    }
+    let machine = if header[5] == 2 {
+        u16::from_be_bytes([header[18], header[19]])
+    } else {
+        u16::from_le_bytes([header[18], header[19]])
+    };
+    let name = match machine {
+        3 => "x86 (32-bit)",
+        40 => "ARM (32-bit)",
+        62 => "x86-64",
+        183 => "AArch64",
+        243 => "RISC-V",
+        _ => "another machine",
+    };
+    let native = match std::env::consts::ARCH {
+        "x86_64" => 62,
+        "aarch64" => 183,
+        "x86" => 3,
+        "arm" => 40,
+        "riscv64" => 243,
+        _ => return None,
+    };
+    (machine != native).then(|| {
+        format!(
+            "it is built for {name} (ELF machine {machine}), this host is {}",
+            std::env::consts::ARCH
+        )
+    })
 }
 
 /// Percent-encodes a path into a `file://` URI (RFC 3986 unreserved characters and `/` kept).
@@ -251,35 +219,60 @@ fn categories_for(description: &ModelDescription, level: LogLevel) -> Vec<String
         .collect()
 }
 
-impl FmuSlave {
-    /// Loads the FMU at `path` and instantiates it as `instance_name` for co-simulation.
-    pub fn load(path: &Path, instance_name: &str, level: LogLevel) -> Result<FmuSlave> {
+impl Fmu2Slave {
+    /// Loads the FMI 2.0 FMU at `path` and instantiates it as `instance_name` for
+    /// co-simulation (default [`LoadOptions`] but for the log level).
+    pub fn load(path: &Path, instance_name: &str, level: LogLevel) -> Result<Fmu2Slave> {
+        let extracted = ExtractedFmu::extract(path, &LoadOptions::with_log_level(level))?;
+        Self::from_extracted(extracted, instance_name, level)
+    }
+
+    /// Reads, checks, loads and instantiates an extracted FMI 2.0 FMU.
+    pub fn from_extracted(
+        extracted: ExtractedFmu,
+        instance_name: &str,
+        level: LogLevel,
+    ) -> Result<Fmu2Slave> {
+        let ExtractedFmu {
+            path,
+            folder,
+            description: bytes,
+        } = extracted;
+        let path = path.as_path();
         let fail = |message: String| Error::fmu(path, message);
-        if !path.is_file() {
-            return Err(fail("no such FMU file".to_string()));
-        }
-        let folder = tempfile::Builder::new()
-            .prefix("cosim-fmu-")
-            .tempdir()
-            .map_err(|e| fail(format!("cannot create a temporary folder: {e}")))?;
-        extract_safely(path, folder.path()).map_err(|e| fail(e.to_string()))?;
-        let xml_path = folder.path().join("modelDescription.xml");
-        let bytes = std::fs::read(&xml_path)
-            .map_err(|_| fail("the archive has no modelDescription.xml".to_string()))?;
         let description = ModelDescription::from_xml_bytes(&bytes)
             .map_err(|e| fail(format!("modelDescription.xml: {e}")))?;
+        drop(bytes);
         if description.fmi_version != "2.0" {
             return Err(fail(format!(
                 "modelDescription.xml: fmiVersion \"{}\" is not 2.0",
                 description.fmi_version
             )));
         }
+        if description.co_simulation.is_none() {
+            return Err(fail(
+                "modelDescription.xml: the FMU does not support co-simulation".to_string(),
+            ));
+        }
+        if let Err(problems) = description.validate() {
+            let fatal: Vec<String> = problems
+                .iter()
+                .filter(|p| LOAD_RULES.contains(&p.rule))
+                .map(|p| p.message.clone())
+                .collect();
+            if !fatal.is_empty() {
+                return Err(fail(format!(
+                    "modelDescription.xml: {}",
+                    fatal.join("; ")
+                )));
+            }
+        }
         let identifier = description
             .co_simulation_model_identifier()
-            .ok_or_else(|| {
-                fail("modelDescription.xml: the FMU does not support co-simulation".to_string())
-            })?
+            .unwrap_or_default()
             .to_string();
+        // Checked above as a C identifier, so the path stays in binaries/<platform>/; checked
+        // again after resolving links, so that nothing outside the extraction folder loads.
         let relative = format!("binaries/{PLATFORM}/{identifier}.{LIBRARY_EXTENSION}");
         let binary = folder.path().join(&relative);
         if !binary.is_file() {
@@ -287,10 +280,28 @@ impl FmuSlave {
                 "no binary for this platform: {relative} is missing"
             )));
         }
+        let inside = match (binary.canonicalize(), folder.path().canonicalize()) {
+            (Ok(b), Ok(f)) => b.starts_with(f),
+            _ => false,
+        };
+        if !inside {
+            return Err(fail(format!(
+                "{relative} resolves outside the extracted FMU"
+            )));
+        }
         // SAFETY: loading a library runs its initialisers; an FMU binary is trusted code.
-        let library = unsafe { libloading::Library::new(&binary) }
-            .map_err(|e| fail(format!("cannot load {relative}: {e}")))?;
-        // SAFETY: the symbols are given the FMI 2.0 signatures of fmi2FunctionTypes.h.
+        let library = unsafe { libloading::Library::new(&binary) }.map_err(|e| {
+            let why = elf_machine_mismatch(&binary)
+                .map(|m| format!(" ({m})"))
+                .unwrap_or_default();
+            // libloading's Display says only "dlopen failed"; the loader's text is the source.
+            let reason = std::error::Error::source(&e)
+                .map(|s| s.to_string())
+                .unwrap_or_else(|| e.to_string());
+            fail(format!("cannot load {relative}{why}: {reason}"))
+        })?;
+        // SAFETY: the symbols are given the FMI 2.0 signatures of fmi2FunctionTypes.h, with
+        // raw integers for every returned status.
         let api = unsafe { Api::resolve(&library) }
             .map_err(|name| fail(format!("{relative} lacks the function {name}")))?;
         // SAFETY: both return static strings per the standard; NULL is checked.
@@ -356,13 +367,14 @@ impl FmuSlave {
                 }
             )));
         }
-        let mut slave = FmuSlave {
+        let mut slave = Fmu2Slave {
             instance,
             api,
             phase: Phase::Instantiated,
             time: 0.0,
             name: instance_name.to_string(),
             path: path.to_path_buf(),
+            model: super::model_info(&description),
             description,
             booleans: Vec::new(),
             _callbacks: callbacks,
@@ -379,20 +391,36 @@ impl FmuSlave {
         &self.path
     }
 
-    /// Maps a status to `Ok` (OK, Warning) or an error carrying the FMU's last log lines.
+    /// The FMI 2.0 model description as read from the archive.
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.description
+    }
+
+    /// Maps a raw status to `Ok` (OK, Warning) or an error carrying the FMU's last log lines.
     #[inline(always)]
-    fn check(&mut self, function: &'static str, raw: fmi2Status) -> Result<()> {
-        match raw {
-            fmi2Status::fmi2OK | fmi2Status::fmi2Warning => Ok(()),
-            status => self.failed(function, status),
+    fn check(&mut self, function: &'static str, raw: RawStatus) -> Result<()> {
+        // fmi2OK = 0, fmi2Warning = 1.
+        if raw == 0 || raw == 1 {
+            return Ok(());
         }
+        self.failed(function, raw)
     }
 
     /// The error of a call that did not return OK or Warning (kept out of the stepping path).
     #[cold]
     #[inline(never)]
-    fn failed(&mut self, function: &'static str, status: fmi2Status) -> Result<()> {
-        if matches!(status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal) {
+    fn failed(&mut self, function: &'static str, raw: RawStatus) -> Result<()> {
+        let Some(status) = Status::from_raw(raw) else {
+            // Not a status at all: nothing about the instance can be trusted any more.
+            self.phase = Phase::Failed;
+            return Err(Error::InvalidStatus {
+                component: self.name.clone(),
+                fmu: self.path.clone(),
+                function,
+                value: raw,
+            });
+        };
+        if matches!(status, Status::Error | Status::Fatal) {
             self.phase = Phase::Failed;
         }
         Err(Error::Status {
@@ -437,13 +465,13 @@ fn length_mismatch(vrs: usize, values: usize) -> Error {
     )
 }
 
-impl Slave for FmuSlave {
+impl Slave for Fmu2Slave {
     fn instance_name(&self) -> &str {
         &self.name
     }
 
-    fn description(&self) -> &ModelDescription {
-        &self.description
+    fn model(&self) -> &ModelInfo {
+        &self.model
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
@@ -601,7 +629,7 @@ impl Slave for FmuSlave {
     }
 }
 
-impl Drop for FmuSlave {
+impl Drop for Fmu2Slave {
     fn drop(&mut self) {
         // SAFETY: the instance is live; it is freed exactly once, here.
         unsafe {

@@ -129,3 +129,12 @@ pub fn gain_sets(gains: [f64; 5]) -> Vec<(String, String)> {
         .map(|(name, v)| (format!("controller.{name}"), format!("{v:?}")))
         .collect()
 }
+
+/// The same gains as typed assignments for the library.
+pub fn gain_assignments(gains: [f64; 5]) -> Vec<cosim::Assignment> {
+    ["Kp", "Ki", "Kd", "lambda", "mu"]
+        .iter()
+        .zip(gains)
+        .map(|(name, v)| cosim::Assignment::real("controller", name, v))
+        .collect()
+}

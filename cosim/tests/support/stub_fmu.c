@@ -1,6 +1,7 @@
 /* A stub FMI 2.0 co-simulation binary for the importer's tests: it exports the 34 functions
- * (fmi2DoStep is left out when OMIT_DO_STEP is defined), accepts only the GUID "{stub-guid}"
- * and logs the reason when it refuses to instantiate. It has no model behind it. */
+ * (fmi2DoStep is left out when OMIT_DO_STEP is defined, and returns DO_STEP_STATUS when that is
+ * defined), accepts only the GUID "{stub-guid}" and logs the reason when it refuses to
+ * instantiate; with MARKER_PATH defined, loading it creates that file. No model behind it. */
 #include <stddef.h>
 #include <string.h>
 
@@ -58,7 +59,20 @@ OK_FUNCTION(fmi2GetDirectionalDerivative)
 OK_FUNCTION(fmi2SetRealInputDerivatives)
 OK_FUNCTION(fmi2GetRealOutputDerivatives)
 #ifndef OMIT_DO_STEP
+#ifdef DO_STEP_STATUS
+int fmi2DoStep(void) { return DO_STEP_STATUS; }
+#else
 OK_FUNCTION(fmi2DoStep)
+#endif
+#endif
+
+#ifdef MARKER_PATH
+#include <stdio.h>
+/* Proves whether the library was loaded at all: its constructor leaves a file behind. */
+__attribute__((constructor)) static void leave_marker(void) {
+    FILE *f = fopen(MARKER_PATH, "w");
+    if (f != NULL) fclose(f);
+}
 #endif
 OK_FUNCTION(fmi2CancelStep)
 OK_FUNCTION(fmi2GetStatus)

@@ -10,9 +10,16 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use cosim::master::parse_assignment;
+use cosim::model::{Causality, ValueKind};
 use cosim::output::CsvWriter;
-use cosim::{Algorithm, LogLevel, NoSink, RowSink, Signal, SimulationOptions, System};
+use cosim::{
+    Algorithm, Assignment, Input, InputTarget, LoadOptions, LogLevel, RowSink, Signal,
+    SimulationOptions, System, Value, VariableName,
+};
+
+/// Most samples kept in memory for the step metrics (two f64 each: 160 MB). A longer run
+/// still runs and streams to `--out`; its metrics are reported as not computed.
+pub const METRICS_MAX_POINTS: usize = 10_000_000;
 
 #[derive(Args)]
 pub struct SimArgs {
@@ -24,9 +31,13 @@ pub struct SimArgs {
     /// Stop time (s); default the system's DefaultExperiment stopTime.
     #[arg(long, allow_hyphen_values = true)]
     pub stop: Option<f64>,
-    /// Communication step size (s); default the smallest FMU DefaultExperiment stepSize.
+    /// Communication step size (s); default the system's OSP FixedStepAlgorithm baseStepSize,
+    /// else the smallest FMU DefaultExperiment stepSize.
     #[arg(long, allow_hyphen_values = true)]
     pub step: Option<f64>,
+    /// Refuse runs of more communication steps than this (at most 2^53).
+    #[arg(long, default_value_t = cosim::master::DEFAULT_MAX_STEPS)]
+    pub max_steps: u64,
     /// Coupling: gauss-seidel (components stepped in connection order) or jacobi.
     #[arg(long, default_value = "gauss-seidel")]
     pub algorithm: String,
@@ -41,7 +52,7 @@ pub struct SimArgs {
     /// Variables to record, `component.variable` (repeatable); default every output.
     #[arg(long = "record", value_name = "COMP.VAR")]
     pub record: Vec<String>,
-    /// Write the recorded trajectories here as CSV.
+    /// Write the recorded trajectories here as CSV (streamed row by row).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print one JSON object (metrics, final values, stop time, steps, wall time) instead of text.
@@ -50,10 +61,14 @@ pub struct SimArgs {
     /// Which FMU log messages to show on stderr: error, warning, info or debug.
     #[arg(long, default_value = "warning")]
     pub log: String,
+    /// Bound on the bytes each .fmu/.ssp archive may extract to; default the
+    /// COSIM_MAX_EXTRACTED_BYTES environment variable, else 512 MiB.
+    #[arg(long, value_name = "BYTES")]
+    pub max_extracted_bytes: Option<u64>,
     /// Recorded variable for the step metrics (overshoot, settling, rise time, ITAE). Default:
     /// the component variable that drives the system's first output connector (plant.speed
     /// for the shipped speed loop, via its `speed` output); if the system has no output
-    /// connector, the first recorded variable.
+    /// connector, the first recorded variable. Kept in memory up to 10^7 samples.
     #[arg(long, value_name = "COMP.VAR")]
     pub metrics: Option<String>,
     /// What sets the step size for the metrics: a component variable `COMP.VAR` or a system
@@ -65,12 +80,126 @@ pub struct SimArgs {
     pub reference: Option<String>,
 }
 
+/// Splits `NAME=VALUE` (as in `--set` and `--input`) into its two halves.
+pub fn parse_assignment(text: &str, option: &str) -> anyhow::Result<(String, String)> {
+    match text.split_once('=') {
+        Some((name, value)) if !name.trim().is_empty() && !value.trim().is_empty() => {
+            Ok((name.trim().to_string(), value.trim().to_string()))
+        }
+        _ => anyhow::bail!("invalid {option}: '{text}' is not of the form component.variable=VALUE"),
+    }
+}
+
+fn parse_algorithm(text: &str) -> anyhow::Result<Algorithm> {
+    match text {
+        "gauss-seidel" => Ok(Algorithm::GaussSeidel),
+        "jacobi" => Ok(Algorithm::Jacobi),
+        other => anyhow::bail!("invalid --algorithm: '{other}' is not one of gauss-seidel, jacobi"),
+    }
+}
+
+fn qualified(text: &str, option: &str) -> anyhow::Result<VariableName> {
+    VariableName::from_qualified(text)
+        .with_context(|| format!("invalid {option}: '{text}' is not of the form component.variable"))
+}
+
+/// The typed value of `--set NAME=TEXT` for a variable of this kind.
+fn parse_value(name: &VariableName, kind: ValueKind, text: &str) -> anyhow::Result<Value> {
+    let bad = |expected: &str| anyhow::anyhow!("{name}: value '{text}' is not {expected}");
+    Ok(match kind {
+        ValueKind::Real => {
+            let v: f64 = text.parse().map_err(|_| bad("a number"))?;
+            if !v.is_finite() {
+                return Err(bad("a finite number"));
+            }
+            Value::Real(v)
+        }
+        ValueKind::Integer | ValueKind::Enumeration => {
+            Value::Integer(text.parse().map_err(|_| bad("an integer"))?)
+        }
+        ValueKind::Boolean => Value::Boolean(match text {
+            "true" | "1" => true,
+            "false" | "0" => false,
+            _ => return Err(bad("true or false")),
+        }),
+        ValueKind::String => Value::String(text.to_string()),
+        ValueKind::Other => anyhow::bail!("{name}: variables of this type cannot be set"),
+    })
+}
+
+/// Keeps the samples of one recorded column for the step metrics, up to a bound.
+struct MetricsColumn {
+    name: Option<String>,
+    index: Option<usize>,
+    times: Vec<f64>,
+    values: Vec<f64>,
+    limit: usize,
+    overflowed: bool,
+}
+
+impl MetricsColumn {
+    fn new(name: Option<String>, limit: usize) -> Self {
+        MetricsColumn {
+            name,
+            index: None,
+            times: Vec::new(),
+            values: Vec::new(),
+            limit,
+            overflowed: false,
+        }
+    }
+}
+
+impl RowSink for MetricsColumn {
+    fn header(&mut self, names: &[String]) -> cosim::Result<()> {
+        self.index = self
+            .name
+            .as_ref()
+            .and_then(|n| names.iter().position(|m| m == n));
+        Ok(())
+    }
+    fn row(&mut self, time: f64, values: &[f64]) -> cosim::Result<()> {
+        let Some(i) = self.index else {
+            return Ok(());
+        };
+        if self.times.len() == self.limit {
+            // Past the bound: stop keeping (and free) rather than grow.
+            self.overflowed = true;
+            self.times = Vec::new();
+            self.values = Vec::new();
+            self.index = None;
+            return Ok(());
+        }
+        self.times.push(time);
+        self.values.push(values[i]);
+        Ok(())
+    }
+    fn wants_rows(&self) -> bool {
+        self.index.is_some()
+    }
+}
+
+/// A sink that drops rows but can stand in for a missing `--out`.
+struct Nothing;
+
+impl RowSink for Nothing {
+    fn header(&mut self, _names: &[String]) -> cosim::Result<()> {
+        Ok(())
+    }
+    fn row(&mut self, _time: f64, _values: &[f64]) -> cosim::Result<()> {
+        Ok(())
+    }
+    fn wants_rows(&self) -> bool {
+        false
+    }
+}
+
 /// The variable the step metrics are computed on: `--metrics`, else the source of the system's
 /// first output connector, else the first recorded variable. The second value says why.
 pub fn metrics_variable(
     explicit: Option<&str>,
     system: &System,
-    recorded: &[String],
+    recorded: &[VariableName],
 ) -> Option<(String, String)> {
     if let Some(var) = explicit {
         return Some((var.to_string(), "--metrics".to_string()));
@@ -80,7 +209,7 @@ pub fn metrics_variable(
     }
     recorded
         .first()
-        .map(|var| (var.clone(), "first recorded variable".to_string()))
+        .map(|var| (var.to_string(), "first recorded variable".to_string()))
 }
 
 /// The component variable whose final value is the step size: `--reference` (a component
@@ -109,15 +238,17 @@ pub fn reference_variable(
     }
     Ok(system.components().iter().find_map(|c| {
         c.slave
-            .description()
+            .model()
             .variable("reference")
-            .filter(|v| v.causality == model_description::Causality::Input)
+            .filter(|v| v.causality == Causality::Input)
             .map(|_| format!("{}.reference", c.name))
     }))
 }
 
 pub fn run(args: SimArgs) -> anyhow::Result<()> {
-    let algorithm: Algorithm = args.algorithm.parse()?;
+    // Temporary folders go away on Ctrl-C and SIGTERM too.
+    cosim::temp::remove_on_signals().context("cannot install the signal handler")?;
+    let algorithm = parse_algorithm(&args.algorithm)?;
     // Obvious option errors first, before any FMU is loaded.
     if let Some(step) = args.step {
         if !(step.is_finite() && step > 0.0) {
@@ -131,10 +262,21 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let level: LogLevel = args.log.parse()?;
+    if args.max_steps > cosim::master::MAX_STEPS_LIMIT {
+        anyhow::bail!(
+            "invalid --max-steps: {} is more than 2^53 = {}",
+            args.max_steps,
+            cosim::master::MAX_STEPS_LIMIT
+        );
+    }
+    let level: LogLevel = args
+        .log
+        .parse()
+        .map_err(|e: cosim::Error| anyhow::anyhow!("invalid --log: {}", e.to_string().trim_start_matches("invalid log level: ")))?;
     let mut sets = Vec::new();
     for text in &args.sets {
-        sets.push(parse_assignment(text, "--set")?);
+        let (name, value) = parse_assignment(text, "--set")?;
+        sets.push((qualified(&name, "--set")?, value));
     }
     let base_dir = std::env::current_dir().context("cannot read the current directory")?;
     let mut inputs = Vec::new();
@@ -142,49 +284,99 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         let (target, spec) = parse_assignment(text, "--input")?;
         inputs.push((target, Signal::parse(&spec, &base_dir)?));
     }
+    let mut record = Vec::new();
+    for text in &args.record {
+        record.push(qualified(text, "--record")?);
+    }
+    let mut load = LoadOptions::with_log_level(level);
+    if let Some(bytes) = args.max_extracted_bytes {
+        load.max_extracted_bytes = bytes;
+    }
+    let mut system = System::load_with(&args.system, &load)?;
+    // Typed against the loaded models: `--set` values by the variable's kind, `--input`
+    // targets as a system input connector if one has that name, else component.variable.
+    let mut parameters = Vec::with_capacity(sets.len());
+    for (name, text) in &sets {
+        let kind = system.variable(name)?.kind;
+        parameters.push(Assignment::new(name.clone(), parse_value(name, kind, text)?));
+    }
+    let is_connector = |name: &str| {
+        system
+            .structure()
+            .system_connectors
+            .iter()
+            .any(|c| c.name == name && c.kind == cosim::ssp::ConnectorKind::Input)
+    };
+    let mut typed_inputs = Vec::with_capacity(inputs.len());
+    for (target, signal) in inputs {
+        let target = if is_connector(&target) {
+            InputTarget::Connector(target)
+        } else {
+            InputTarget::Variable(qualified(&target, "--input")?)
+        };
+        typed_inputs.push(Input::new(target, signal));
+    }
     let options = SimulationOptions {
         start: args.start,
         stop: args.stop,
         step: args.step,
         algorithm,
-        sets,
-        inputs,
-        record: if args.record.is_empty() {
-            None
-        } else {
-            Some(args.record.clone())
-        },
+        parameters,
+        inputs: typed_inputs,
+        record: if record.is_empty() { None } else { Some(record) },
         log_level: None,
+        max_steps: args.max_steps,
     };
-    let mut system = System::load_with_log(&args.system, level)?;
     // Resolved before the run so that a bad --reference fails fast.
     let reference_var = reference_variable(args.reference.as_deref(), &system)?;
+    let recorded_names: Vec<VariableName> = match &options.record {
+        Some(list) => list.clone(),
+        None => system
+            .components()
+            .iter()
+            .flat_map(|c| {
+                c.slave
+                    .model()
+                    .variables()
+                    .iter()
+                    .filter(|v| v.causality == Causality::Output && v.kind == ValueKind::Real)
+                    .map(move |v| VariableName::new(&c.name, &v.name))
+            })
+            .collect(),
+    };
+    let metrics_var = metrics_variable(args.metrics.as_deref(), &system, &recorded_names);
+    let mut metrics = MetricsColumn::new(metrics_var.as_ref().map(|(v, _)| v.clone()), METRICS_MAX_POINTS);
     let result = match &args.out {
         Some(path) => {
             let mut csv = CsvWriter::create(path)?;
-            let outcome = cosim::simulate_with(&mut system, &options, &mut csv);
+            let outcome = cosim::simulate_with(&mut system, &options, &mut (&mut csv, &mut metrics));
             // Flush the complete rows written so far, whether or not the run succeeded.
             let flushed = csv.finish();
             let result = outcome?;
             flushed?;
             result
         }
-        None => cosim::simulate_with(&mut system, &options, &mut NoSink as &mut dyn RowSink)?,
+        None => cosim::simulate_with(&mut system, &options, &mut (&mut Nothing, &mut metrics))?,
     };
 
     // Metrics: of the system's output (or the chosen variable) against the reference's final value.
-    let metrics_var = metrics_variable(args.metrics.as_deref(), &system, &result.names);
     let mut metrics_json = serde_json::Value::Null;
     let mut metrics_text = String::from("step metrics: not computed (no recorded variable)");
     if let Some((var, why)) = &metrics_var {
-        let column = result.column(var);
-        if column.is_none() && args.metrics.is_some() {
+        let recorded = result.names.iter().any(|n| n == var);
+        let column = (recorded && !metrics.overflowed).then_some(metrics.values.as_slice());
+        if !recorded && args.metrics.is_some() {
             anyhow::bail!(
                 "--metrics {var}: not a recorded variable (recorded: {})",
                 result.names.join(", ")
             );
         }
         match (column, &reference_var) {
+            (None, _) if metrics.overflowed => {
+                metrics_text = format!(
+                    "step metrics of {var}: not computed (more than {METRICS_MAX_POINTS} samples; compute them from --out)"
+                )
+            }
             (None, _) => {
                 metrics_text = format!(
                     "step metrics of {var} ({why}): not computed ({var} is not recorded; add --record {var} or choose --metrics)"
@@ -196,8 +388,8 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
                 )
             }
             (Some(column), Some(reference_name)) => {
-                let reference = system.get_real(reference_name)?;
-                match fopid::metrics::step_metrics(&result.times, column, reference) {
+                let reference = system.get_real(&qualified(reference_name, "--reference")?)?;
+                match fopid::metrics::step_metrics(&metrics.times, column, reference) {
                     Ok(m) => {
                         metrics_text = format!(
                             "step metrics of {var} ({why}; step {reference} from {reference_name}): overshoot {:.3} %, settling time {:.4} s, rise time {:.4} s, ITAE {:.6}",
@@ -221,7 +413,12 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let finals = result.final_values();
+    let finals: Vec<(String, f64)> = result
+        .names
+        .iter()
+        .cloned()
+        .zip(result.final_values.iter().copied())
+        .collect();
     if args.json {
         let final_values: serde_json::Map<String, serde_json::Value> = finals
             .iter()

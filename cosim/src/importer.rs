@@ -1,0 +1,124 @@
+//! Loading a `.fmu`: one safe extraction for every FMI version, then the importer of the version
+//! that `modelDescription.xml` declares.
+//!
+//! An importer for another FMI version plugs in at [`load_fmu`]: it receives the
+//! [`ExtractedFmu`] (the private folder, kept alive by whoever holds it, and the raw bytes of the
+//! description), and returns a [`Slave`] whose [`Slave::model`] is the version-neutral
+//! [`crate::model::ModelInfo`]. The master, the SSP reader and the CLI need nothing else.
+
+use std::path::{Path, PathBuf};
+
+use crate::archive::extract_safely;
+use crate::temp::TempFolder;
+use crate::{fmi2, Error, LogLevel, Result, Slave};
+
+/// Default bound on the bytes an archive may extract to (all entries together): far above any
+/// real FMU or SSP of this project (a few MB), far below what fills a disk.
+pub const DEFAULT_MAX_EXTRACTED_BYTES: u64 = 512 * 1024 * 1024;
+
+/// Environment variable that overrides [`DEFAULT_MAX_EXTRACTED_BYTES`] (a byte count) when a
+/// caller leaves [`LoadOptions::max_extracted_bytes`] at its default.
+pub const MAX_EXTRACTED_BYTES_ENV: &str = "COSIM_MAX_EXTRACTED_BYTES";
+
+/// Largest `modelDescription.xml` read (the project's are ~10 kB; large real ones ~10 MB).
+pub const MAX_DESCRIPTION_BYTES: u64 = 64 * 1024 * 1024;
+
+/// How FMUs and systems are loaded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadOptions {
+    /// Which of the FMUs' log messages reach stderr.
+    pub log_level: LogLevel,
+    /// Bound on the total size an archive may extract to.
+    pub max_extracted_bytes: u64,
+}
+
+impl Default for LoadOptions {
+    /// Log level warning; the extraction bound from [`MAX_EXTRACTED_BYTES_ENV`] if set to a
+    /// number, else [`DEFAULT_MAX_EXTRACTED_BYTES`].
+    fn default() -> Self {
+        let max_extracted_bytes = std::env::var(MAX_EXTRACTED_BYTES_ENV)
+            .ok()
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(DEFAULT_MAX_EXTRACTED_BYTES);
+        LoadOptions {
+            log_level: LogLevel::default(),
+            max_extracted_bytes,
+        }
+    }
+}
+
+impl LoadOptions {
+    /// The default options with this log level.
+    pub fn with_log_level(level: LogLevel) -> Self {
+        LoadOptions {
+            log_level: level,
+            ..Default::default()
+        }
+    }
+}
+
+/// A `.fmu` extracted into a private temporary folder (removed when this value, or the slave
+/// that took it over, is dropped).
+pub struct ExtractedFmu {
+    /// The `.fmu` file, for messages.
+    pub path: PathBuf,
+    /// The extraction folder.
+    pub folder: TempFolder,
+    /// The raw bytes of `modelDescription.xml`.
+    pub description: Vec<u8>,
+}
+
+impl ExtractedFmu {
+    /// Extracts the archive at `path` with the entry checks and the size bound.
+    pub fn extract(path: &Path, options: &LoadOptions) -> Result<ExtractedFmu> {
+        let fail = |message: String| Error::fmu(path, message);
+        if !path.is_file() {
+            return Err(fail("no such FMU file".to_string()));
+        }
+        let folder = TempFolder::new("cosim-fmu-")
+            .map_err(|e| fail(format!("cannot create a temporary folder: {e}")))?;
+        extract_safely(path, folder.path(), options.max_extracted_bytes)
+            .map_err(|e| fail(e.to_string()))?;
+        let xml = folder.path().join("modelDescription.xml");
+        if !xml.is_file() {
+            return Err(fail("the archive has no modelDescription.xml".to_string()));
+        }
+        let description = crate::fsutil::read_bounded(&xml, MAX_DESCRIPTION_BYTES)
+            .map_err(|e| fail(format!("modelDescription.xml: {e}")))?;
+        Ok(ExtractedFmu {
+            path: path.to_path_buf(),
+            folder,
+            description,
+        })
+    }
+
+    /// The `fmiVersion` attribute of the description's root element.
+    pub fn fmi_version(&self) -> Result<String> {
+        model_description::xml::root_attribute(&self.description, "fmiVersion")
+            .map_err(|e| Error::fmu(&self.path, format!("modelDescription.xml: {e}")))?
+            .ok_or_else(|| {
+                Error::fmu(
+                    &self.path,
+                    "modelDescription.xml: the root element has no fmiVersion",
+                )
+            })
+    }
+}
+
+/// Loads the FMU at `path` and instantiates it as `instance_name` for co-simulation, with the
+/// importer of its FMI version.
+pub fn load_fmu(path: &Path, instance_name: &str, options: &LoadOptions) -> Result<Box<dyn Slave>> {
+    let extracted = ExtractedFmu::extract(path, options)?;
+    let version = extracted.fmi_version()?;
+    match version.as_str() {
+        v if v == "2.0" || v.starts_with("2.0.") => Ok(Box::new(fmi2::Fmu2Slave::from_extracted(
+            extracted,
+            instance_name,
+            options.log_level,
+        )?)),
+        other => Err(Error::fmu(
+            path,
+            format!("modelDescription.xml: fmiVersion \"{other}\" is not supported (this master imports FMI 2.0)"),
+        )),
+    }
+}

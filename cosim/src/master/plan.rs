@@ -1,0 +1,326 @@
+//! The plan of a run: times and step count, the wiring of every component (what to fetch after
+//! each step, which inputs come from which outputs or signals), the recorded columns, all
+//! resolved by name once and checked before any slave is touched.
+
+use super::options::{Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT};
+use crate::model::{Causality, ValueKind};
+use crate::system::variable;
+use crate::{Error, Result, Signal, System};
+
+/// Per-component wiring, resolved once.
+pub(super) struct Wiring {
+    /// Value references read after each step (connection sources and recorded variables).
+    pub fetch_vrs: Vec<u32>,
+    /// Connected inputs: value references and their sources (component, fetch slot, factor,
+    /// offset).
+    pub input_vrs: Vec<u32>,
+    pub input_sources: Vec<(usize, usize, f64, f64)>,
+    /// Inputs fed by external signals: value references and signal indices.
+    pub external_vrs: Vec<u32>,
+    pub external_signals: Vec<usize>,
+}
+
+impl Wiring {
+    fn fetch_slot(&mut self, vr: u32) -> usize {
+        match self.fetch_vrs.iter().position(|&v| v == vr) {
+            Some(slot) => slot,
+            None => {
+                self.fetch_vrs.push(vr);
+                self.fetch_vrs.len() - 1
+            }
+        }
+    }
+}
+
+pub(super) struct Plan {
+    pub start: f64,
+    pub stop: f64,
+    pub step: f64,
+    /// Communication steps from start to stop (the last one possibly shorter).
+    pub steps: u64,
+    pub wiring: Vec<Wiring>,
+    /// (what it drives, for messages; the signal)
+    pub signals: Vec<(String, Signal)>,
+    /// (component, fetch slot) per recorded column.
+    pub record: Vec<(usize, usize)>,
+    pub names: Vec<String>,
+    /// The assignments resolved to component indices, in order.
+    pub parameters: Vec<(usize, String, Value)>,
+}
+
+fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64, u64)> {
+    let (mut fmu_stop, mut fmu_step) = (None::<f64>, None::<f64>);
+    for c in &system.components {
+        let model = c.slave.model();
+        if let Some(s) = model.default_stop {
+            fmu_stop = Some(fmu_stop.map_or(s, |v| v.min(s)));
+        }
+        if let Some(s) = model.default_step {
+            fmu_step = Some(fmu_step.map_or(s, |v| v.min(s)));
+        }
+    }
+    let start = options.start.or(system.structure.start_time).unwrap_or(0.0);
+    let stop = options
+        .stop
+        .or(system.structure.stop_time)
+        .or(fmu_stop)
+        .ok_or_else(|| {
+            Error::option(
+                "stop time",
+                "none given and none in the system or its FMUs",
+            )
+        })?;
+    let step = options
+        .step
+        .or(system.structure.step_size)
+        .or(fmu_step)
+        .ok_or_else(|| Error::option("step size", "none given and none in the system or its FMUs"))?;
+    if !start.is_finite() {
+        return Err(Error::option("start time", format!("{start} is not finite")));
+    }
+    if !stop.is_finite() || stop <= start {
+        return Err(Error::option(
+            "stop time",
+            format!("{stop} must be finite and after the start time {start}"),
+        ));
+    }
+    if !step.is_finite() || step <= 0.0 {
+        return Err(Error::option("step size", format!("{step} must be > 0")));
+    }
+    let limit = options.max_steps.min(MAX_STEPS_LIMIT);
+    if options.max_steps > MAX_STEPS_LIMIT {
+        return Err(Error::option(
+            "step limit",
+            format!(
+                "{} is more than {MAX_STEPS_LIMIT} (2^53, where the step counter stops being exact)",
+                options.max_steps
+            ),
+        ));
+    }
+    // Within 1e-9 of a whole number of steps, the last step is a full one.
+    let count = ((stop - start) / step - 1e-9).ceil().max(1.0);
+    if !(count <= limit as f64) {
+        return Err(Error::option(
+            "step count",
+            format!(
+                "{start} to {stop} s in steps of {step} s is {count:.3e} communication steps, more than the limit of {limit}"
+            ),
+        ));
+    }
+    Ok((start, stop, step, count as u64))
+}
+
+fn not_of_form(what: &str, text: &str) -> Error {
+    Error::option(what, format!("'{text}' is not of the form component.variable"))
+}
+
+pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
+    let (start, stop, step, steps) = times(system, options)?;
+    let mut wiring: Vec<Wiring> = system
+        .components
+        .iter()
+        .map(|_| Wiring {
+            fetch_vrs: Vec::new(),
+            input_vrs: Vec::new(),
+            input_sources: Vec::new(),
+            external_vrs: Vec::new(),
+            external_signals: Vec::new(),
+        })
+        .collect();
+    for link in &system.links {
+        let slot = wiring[link.from_component].fetch_slot(link.from_vr);
+        let w = &mut wiring[link.to_component];
+        w.input_vrs.push(link.to_vr);
+        w.input_sources
+            .push((link.from_component, slot, link.factor, link.offset));
+    }
+    // Assignments: the variable must exist and take a value of this kind before initialization.
+    let mut parameters = Vec::with_capacity(options.parameters.len());
+    for Assignment { variable: name, value } in &options.parameters {
+        let c = system.component_index(&name.component, &format!("parameter {name}"))?;
+        let var = variable(system.components[c].slave.as_ref(), &name.component, &name.variable)?;
+        check_settable(&name.component, var, "parameter")?;
+        parameters.push((c, name.variable.clone(), value.clone()));
+    }
+    // External signals: resolve targets and check nothing is driven twice.
+    let mut signals = Vec::new();
+    for input in &options.inputs {
+        let index = signals.len();
+        let mut add = |c: usize, vr: u32, name: &str| -> Result<()> {
+            let w = &mut wiring[c];
+            if w.input_vrs.contains(&vr) || w.external_vrs.contains(&vr) {
+                return Err(Error::option(
+                    "input",
+                    format!("{name} is already driven by a connection or another input"),
+                ));
+            }
+            w.external_vrs.push(vr);
+            w.external_signals.push(index);
+            Ok(())
+        };
+        match &input.target {
+            InputTarget::Connector(connector) => {
+                let port = system
+                    .ports
+                    .iter()
+                    .find(|p| &p.name == connector)
+                    .ok_or_else(|| {
+                        Error::option(
+                            "input",
+                            format!(
+                                "'{connector}' is not a system input connector (the system has: {})",
+                                system
+                                    .ports
+                                    .iter()
+                                    .map(|p| p.name.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ),
+                        )
+                    })?;
+                for &(c, vr, factor, offset) in &port.targets {
+                    if factor != 1.0 || offset != 0.0 {
+                        return Err(Error::option(
+                            "input",
+                            format!("system connector '{connector}' has a LinearTransformation, which is not supported for external signals"),
+                        ));
+                    }
+                    add(c, vr, &format!("{}.{vr}", system.components[c].name))?;
+                }
+            }
+            InputTarget::Variable(name) => {
+                let (component, var_name) = (name.component.as_str(), name.variable.as_str());
+                let c = system.component_index(component, &format!("input {name}"))?;
+                let var = variable(system.components[c].slave.as_ref(), component, var_name)?;
+                if var.causality != Causality::Input {
+                    return Err(Error::variable(
+                        component,
+                        var_name,
+                        format!(
+                            "is not an input (causality {}), so no signal can drive it",
+                            var.causality.as_str()
+                        ),
+                    ));
+                }
+                if var.kind != ValueKind::Real {
+                    return Err(Error::variable(
+                        component,
+                        var_name,
+                        "signals drive Real inputs only",
+                    ));
+                }
+                add(c, var.value_reference, &name.to_string())?;
+            }
+        }
+        signals.push((input.target.to_string(), input.signal.clone()));
+    }
+    // Recorded variables.
+    let names: Vec<VariableName> = match &options.record {
+        Some(list) => list.clone(),
+        None => system
+            .components
+            .iter()
+            .flat_map(|c| {
+                c.slave
+                    .model()
+                    .variables()
+                    .iter()
+                    .filter(|v| v.causality == Causality::Output && v.kind == ValueKind::Real)
+                    .map(move |v| VariableName::new(&c.name, &v.name))
+            })
+            .collect(),
+    };
+    let mut record = Vec::with_capacity(names.len());
+    for name in &names {
+        if name.component.is_empty() || name.variable.is_empty() {
+            return Err(not_of_form("recorded variable", &name.to_string()));
+        }
+        let c = system.component_index(&name.component, &format!("recorded variable {name}"))?;
+        let var = variable(system.components[c].slave.as_ref(), &name.component, &name.variable)?;
+        if var.kind != ValueKind::Real {
+            return Err(Error::variable(
+                &name.component,
+                &name.variable,
+                "only Real variables can be recorded",
+            ));
+        }
+        let slot = wiring[c].fetch_slot(var.value_reference);
+        record.push((c, slot));
+    }
+    Ok(Plan {
+        start,
+        stop,
+        step,
+        steps,
+        wiring,
+        signals,
+        record,
+        names: names.iter().map(ToString::to_string).collect(),
+        parameters,
+    })
+}
+
+fn check_settable(component: &str, var: &crate::model::VariableInfo, context: &str) -> Result<()> {
+    if var.settable_at_start {
+        return Ok(());
+    }
+    Err(Error::variable(
+        component,
+        &var.name,
+        format!(
+            "cannot be set ({context}): causality {}, variability {}; only inputs and variables with initial exact/approx can",
+            var.causality.as_str(),
+            var.variability.as_str()
+        ),
+    ))
+}
+
+/// Writes a start value/parameter into a slave, converting between numeric kinds where exact.
+pub(super) fn apply_value(
+    system: &mut System,
+    c: usize,
+    var_name: &str,
+    value: &Value,
+    context: &str,
+) -> Result<()> {
+    let component = system.components[c].name.clone();
+    let slave = system.components[c].slave.as_mut();
+    let var = variable(slave, &component, var_name)?;
+    check_settable(&component, var, context)?;
+    let vr = [var.value_reference];
+    let kind = var.kind;
+    let mismatch = || {
+        Error::variable(
+            &component,
+            var_name,
+            format!("{context}: value {value:?} does not fit a {kind} variable"),
+        )
+    };
+    match (kind, value) {
+        (_, Value::Real(v)) if !v.is_finite() => Err(Error::variable(
+            &component,
+            var_name,
+            format!("{context}: value {v} is not a finite number"),
+        )),
+        (ValueKind::Real, Value::Real(v)) => slave.set_real(&vr, &[*v]),
+        (ValueKind::Real, Value::Integer(v)) if (*v as f64) as i64 == *v => {
+            slave.set_real(&vr, &[*v as f64])
+        }
+        (ValueKind::Integer | ValueKind::Enumeration, Value::Integer(v)) => {
+            let v = i32::try_from(*v).map_err(|_| mismatch())?;
+            slave.set_integer(&vr, &[v])
+        }
+        (ValueKind::Integer | ValueKind::Enumeration, Value::Real(v))
+            if v.fract() == 0.0 && v.abs() <= i32::MAX as f64 =>
+        {
+            slave.set_integer(&vr, &[*v as i32])
+        }
+        (ValueKind::Boolean, Value::Boolean(b)) => slave.set_boolean(&vr, &[*b]),
+        (ValueKind::String, _) => Err(Error::variable(
+            &component,
+            var_name,
+            "String variables are not supported",
+        )),
+        _ => Err(mismatch()),
+    }
+}

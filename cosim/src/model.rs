@@ -1,0 +1,146 @@
+//! What the master knows about a component's model, independent of the FMI version.
+//!
+//! Each importer (today [`crate::fmi2`]) translates its own model description into a
+//! [`ModelInfo`] once, at load; the master, the system checks and the CLI read only this. An
+//! importer for another FMI version therefore fills the same table and nothing else changes.
+
+use std::collections::HashMap;
+use std::fmt;
+
+/// The role of a variable, as far as the master cares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    /// FMI 3.0's structural parameters (none in FMI 2.0).
+    StructuralParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+impl Causality {
+    /// The standard's spelling, for messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::StructuralParameter => "structuralParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        }
+    }
+}
+
+/// When a variable's value may change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+impl Variability {
+    /// The standard's spelling, for messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// The value type of a variable, in the master's terms: `Real` is FMI 2.0's Real and FMI 3.0's
+/// Float64; `Integer` is FMI 2.0's Integer and FMI 3.0's Int32; everything the master cannot
+/// exchange is `Other`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ValueKind {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+    /// A type the master does not read or write (e.g. FMI 3.0's Float32, Binary, Clock).
+    Other,
+}
+
+impl fmt::Display for ValueKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ValueKind::Real => "Real",
+            ValueKind::Integer => "Integer",
+            ValueKind::Boolean => "Boolean",
+            ValueKind::String => "String",
+            ValueKind::Enumeration => "Enumeration",
+            ValueKind::Other => "unsupported",
+        })
+    }
+}
+
+/// One variable of a component's model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariableInfo {
+    pub name: String,
+    pub value_reference: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub kind: ValueKind,
+    /// Whether the master may set it before initialization (inputs, and variables with
+    /// `initial` exact or approx that are not constants), per the importer's standard.
+    pub settable_at_start: bool,
+}
+
+/// A component's model as the master sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInfo {
+    /// `modelName` of the description.
+    pub model_name: String,
+    /// `fmiVersion` of the description, e.g. "2.0".
+    pub fmi_version: String,
+    variables: Vec<VariableInfo>,
+    by_name: HashMap<String, usize>,
+    /// DefaultExperiment stopTime, if the model states one.
+    pub default_stop: Option<f64>,
+    /// DefaultExperiment stepSize, if the model states one.
+    pub default_step: Option<f64>,
+}
+
+impl ModelInfo {
+    /// A model with these variables (a later duplicate name is ignored by the lookup).
+    pub fn new(
+        model_name: impl Into<String>,
+        fmi_version: impl Into<String>,
+        variables: Vec<VariableInfo>,
+    ) -> ModelInfo {
+        let mut by_name = HashMap::with_capacity(variables.len());
+        for (i, v) in variables.iter().enumerate() {
+            by_name.entry(v.name.clone()).or_insert(i);
+        }
+        ModelInfo {
+            model_name: model_name.into(),
+            fmi_version: fmi_version.into(),
+            variables,
+            by_name,
+            default_stop: None,
+            default_step: None,
+        }
+    }
+
+    /// The variable with this name, if any.
+    pub fn variable(&self, name: &str) -> Option<&VariableInfo> {
+        self.by_name.get(name).map(|&i| &self.variables[i])
+    }
+
+    /// Every variable, in the description's order.
+    pub fn variables(&self) -> &[VariableInfo] {
+        &self.variables
+    }
+}
