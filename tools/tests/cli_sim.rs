@@ -210,7 +210,7 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
     .unwrap();
     assert_one_line_error(
         &fopid(&["sim", missing.to_str().unwrap()]),
-        "Nope.fmu: no such FMU file",
+        "Nope.fmu: no such file",
     );
     let corrupt = dir.join("corrupt.ssd");
     std::fs::write(dir.join("Corrupt.fmu"), b"not a zip").unwrap();
@@ -354,14 +354,12 @@ fn metrics_default_to_the_system_output_against_the_reference_signal() {
         no_outputs, text,
         "the shipped system changed: update this test"
     );
-    // Written to the scratch folder, with the FMU sources made absolute.
-    let fmu_dir = format!("{}/", fmus::workspace_root().join("target/fmu").display());
-    let no_outputs_ssd = dir.join("no_outputs.ssd");
-    std::fs::write(
-        &no_outputs_ssd,
-        no_outputs.replace("../target/fmu/", &fmu_dir),
-    )
-    .unwrap();
+    // Written beside target/fmu (references may not leave the .ssd folder's parent, nor be
+    // absolute), with the FMU sources relative to it.
+    let beside = fmus::workspace_root().join(format!("target/sim-test-{}", std::process::id()));
+    std::fs::create_dir_all(&beside).unwrap();
+    let no_outputs_ssd = beside.join("no_outputs.ssd");
+    std::fs::write(&no_outputs_ssd, no_outputs.replace("../target/fmu/", "../fmu/")).unwrap();
     let (json, _, _) = sim_json(
         &[
             "sim",
@@ -382,6 +380,7 @@ fn metrics_default_to_the_system_output_against_the_reference_signal() {
         json["metrics"]["variable_chosen_as"],
         "first recorded variable"
     );
+    std::fs::remove_dir_all(&beside).unwrap();
 
     // A --reference that names nothing fails before the run, in one line.
     assert_one_line_error(
