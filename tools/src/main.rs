@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+mod ssp_package;
 
 #[derive(Parser)]
 #[command(

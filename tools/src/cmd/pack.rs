@@ -56,5 +56,6 @@ pub fn run(args: PackArgs) -> anyhow::Result<()> {
             .with_context(|| format!("packing {krate}"))?;
         println!("wrote {}", written.display());
     }
+    println!("wrote {}", crate::ssp_package::write_ssp(&out)?.display());
     Ok(())
 }
