@@ -34,6 +34,12 @@ section "benchmarks, smoke run (each criterion benchmark once, no timing)"
 # building and running.
 cargo test --workspace --release --benches
 
+section "distributed sweep on a one-node Slurm cluster (scripts/slurm_check.sh)"
+# Installs slurm-wlm and munge when missing, starts private daemons on localhost, runs
+# docs/slurm_sweep.sh on a 24-point grid and compares the merge byte for byte with `fopid sweep`;
+# stops the daemons it started (by pid) and is bounded in time.
+bash scripts/slurm_check.sh
+
 section "Python venv (target/venv)"
 bash scripts/venv.sh
 
