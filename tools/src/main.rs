@@ -33,6 +33,10 @@ enum Command {
         about = "Build both FMUs and write target/fmu/FopidController.fmu and target/fmu/PmsmPlant.fmu"
     )]
     Pack(cmd::pack::PackArgs),
+    #[command(
+        about = "Write the FMI Cross-Check tree (FMUs, inputs, reference results) of both FMUs"
+    )]
+    Crosscheck(cmd::crosscheck::CrosscheckArgs),
     #[command(about = "Co-simulate an SSP system (.ssd or .ssp) of FMUs with a fixed-step master")]
     Sim(cmd::sim::SimArgs),
     #[command(about = "Sweep the design grid for the optimal coefficient a (paper section 3.1)")]
@@ -52,6 +56,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Tune(args) => cmd::tune::run(args),
         Command::Pack(args) => cmd::pack::run(args),
+        Command::Crosscheck(args) => cmd::crosscheck::run(args),
         Command::Sim(args) => cmd::sim::run(args),
         Command::Sweep(args) => cmd::sweep::run(args),
         Command::Fit(args) => cmd::fit::run(args),

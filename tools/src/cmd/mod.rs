@@ -1,5 +1,6 @@
 //! One module per subcommand; each owns its clap `Args` and a `run`.
 
+pub mod crosscheck;
 pub mod demo;
 pub mod fit;
 pub mod pack;

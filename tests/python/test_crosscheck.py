@@ -1,0 +1,205 @@
+"""The FMI Cross-Check tree written by `fopid crosscheck`, read by FMPy's own cross-check tools.
+
+* `fmpy.cross_check.validate_vendor_repo.validate_repo`: the tree's layout, the FMUs'
+  modelDescription (schema-validated), the `_ref.opt` and CSV files: no problem for both FMUs;
+  then again with FMPy's results beside them (the `results/` half of a vendor repository).
+* `python -m fmpy.cross_check --simulate`: FMPy simulates each FMU on its `_in.csv` and scores it
+  against `_ref.csv`: every cell valid, both at 100 %.
+* Beyond the cross-check's 10 % bands: FMPy's run equals the reference to rounding, and the
+  plant's reference equals an exact zero-order-hold discretisation of G(s) built with SciPy.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import FOPID_BINARY, _existing
+
+VERSION_DIR = ("fmus", "2.0", "cs", "linux64", "fopid-fmu")
+MODELS = ("FopidController", "PmsmPlant")
+
+
+@pytest.fixture(scope="module")
+def tree(controller_fmu, plant_fmu, tmp_path_factory) -> Path:
+    binary = _existing(FOPID_BINARY, "run `cargo build --release -p tools`")
+    out = tmp_path_factory.mktemp("crosscheck")
+    run = subprocess.run(
+        [str(binary), "crosscheck", "--out", str(out), "--fmus", str(controller_fmu.parent)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert run.returncode == 0, run.stderr
+    return out
+
+
+def _model_dirs(tree: Path) -> dict[str, Path]:
+    versions = list(tree.joinpath(*VERSION_DIR).iterdir())
+    assert len(versions) == 1, f"one version folder expected, found {versions}"
+    return {model: versions[0] / model for model in MODELS}
+
+
+def test_tree_has_the_cross_check_layout(tree):
+    for model, directory in _model_dirs(tree).items():
+        names = sorted(p.name for p in directory.iterdir())
+        assert names == sorted(
+            [f"{model}.fmu", f"{model}_in.csv", f"{model}_ref.csv", f"{model}_ref.opt", "ReadMe.txt"]
+        ), names
+    # Nothing left over from the run (staging or scratch folders).
+    (version,) = tree.joinpath(*VERSION_DIR).iterdir()
+    assert sorted(p.name for p in version.iterdir()) == sorted(MODELS)
+
+
+def test_validate_repo_finds_no_problem(tree):
+    from fmpy.cross_check.validate_vendor_repo import validate_repo
+
+    fmu_count, result_count, problems = validate_repo(str(tree))
+    assert problems == []
+    assert (fmu_count, result_count) == (2, 0)
+
+
+def _report_rows(report: str) -> dict[str, list[str]]:
+    rows = {}
+    for row in report.split("<tr>")[1:]:
+        cells = re.findall(r'<span class="label (label-[a-z]+)"[^>]*>([^<]*)<', row)
+        for model in MODELS:
+            if f"/{model}</td>" in row:
+                rows[model] = cells
+    return rows
+
+
+def test_fmpy_cross_check_simulates_both_fmus_at_100_percent(tree, tmp_path):
+    # Without --result_dir: with it FMPy also plots, which needs plotly (not a test dependency).
+    report = tmp_path / "report.html"
+    run = subprocess.run(
+        [sys.executable, "-m", "fmpy.cross_check", "--fmus_dir", str(tree / "fmus"), "--simulate",
+         "--report", str(report)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert run.returncode == 0, run.stderr
+    rows = _report_rows(report.read_text())
+    assert sorted(rows) == sorted(MODELS), report.read_text()
+    for model, cells in rows.items():
+        print(model, cells)
+        # model description, options, input, reference, documentation, simulation, result
+        assert len(cells) == 7, (model, cells)
+        assert all(kind == "label-success" for kind, _ in cells), (model, cells)
+        assert cells[-1][1] == "100 %", (model, cells)
+
+
+def _simulate_like_the_cross_check(directory: Path, model: str):
+    """What `python -m fmpy.cross_check --simulate` runs for one FMU."""
+    import fmpy
+    from fmpy.util import read_csv, read_ref_opt_file
+
+    options = read_ref_opt_file(str(directory / f"{model}_ref.opt"))
+    reference = read_csv(str(directory / f"{model}_ref.csv"))
+    result = fmpy.simulate_fmu(
+        str(directory / f"{model}.fmu"),
+        validate=False,
+        step_size=options["StepSize"],
+        stop_time=options["StopTime"],
+        input=read_csv(str(directory / f"{model}_in.csv")),
+        output=list(reference.dtype.names[1:]),
+    )
+    return options, reference, result
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_cross_check_run_reproduces_the_reference_to_rounding(tree, model):
+    """The reference's step is the one FMPy picks for these FMUs, and its inputs switch between
+    communication points, so FMPy's cross-check run does our master's arithmetic."""
+    directory = _model_dirs(tree)[model]
+    options, reference, result = _simulate_like_the_cross_check(directory, model)
+    assert len(result) == len(reference) == round(options["StopTime"] / options["StepSize"]) + 1
+    assert np.max(np.abs(result["time"] - reference["time"])) < 1e-12
+    for name in reference.dtype.names[1:]:
+        scale = np.max(np.abs(reference[name]))
+        assert scale > 0, f"{model}.{name} never moves: the inputs do not exercise it"
+        difference = np.max(np.abs(result[name] - reference[name])) / scale
+        print(f"{model}.{name}: FMPy vs reference {difference:.3e} of its range")
+        assert difference <= 1e-12
+
+
+def test_validate_repo_accepts_fmpy_results_beside_the_tree(tree):
+    """The results half of a vendor repository, as `fmpy.cross_check --result_dir` writes it
+    (`<Model>_out.csv` and a `passed` file), minus its plot: validate_repo re-scores each result
+    against our reference."""
+    import fmpy
+    from fmpy.cross_check.validate_vendor_repo import validate_repo
+
+    for model, directory in _model_dirs(tree).items():
+        _, _, result = _simulate_like_the_cross_check(directory, model)
+        version = directory.parent.name
+        out = tree.joinpath("results", "2.0", "cs", "linux64", "FMPy", fmpy.__version__, "fopid-fmu",
+                            version, model)
+        out.mkdir(parents=True)
+        header = ",".join(result.dtype.names)
+        np.savetxt(out / f"{model}_out.csv", result, delimiter=",", header=header, comments="", fmt="%.17g")
+        (out / "passed").touch()
+    fmu_count, result_count, problems = validate_repo(str(tree))
+    assert problems == []
+    assert (fmu_count, result_count) == (2, 2)
+
+
+def test_plant_reference_is_the_exact_zero_order_hold_response(tree):
+    """Independent truth: G(s) = K/(s^3 + tau1 s^2 + tau2 s) (eq. 29, the FMU's defaults)
+    discretised exactly for inputs held over each step (SciPy's matrix exponential), driven by
+    iq_ref - load_torque / C_m with C_m = 1 N.m/A, the input table read at each step's start."""
+    from fmpy import read_model_description
+    from fmpy.util import read_csv
+    from scipy import signal
+
+    directory = _model_dirs(tree)["PmsmPlant"]
+    md = read_model_description(str(directory / "PmsmPlant.fmu"))
+    start = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
+    reference = read_csv(str(directory / "PmsmPlant_ref.csv"))
+    inputs = read_csv(str(directory / "PmsmPlant_in.csv"))
+    times = reference["time"]
+    step = times[1] - times[0]
+
+    def held(name):
+        # The table value at each communication point (the switches lie between them).
+        t_in, values = inputs["time"], inputs[name]
+        return np.array([values[np.searchsorted(t_in, t, side="right") - 1] for t in times])
+
+    drive = held("iq_ref") - held("load_torque") / start["torque_constant"]
+    system = signal.cont2discrete(
+        ([start["K"]], [1.0, start["tau1"], start["tau2"], 0.0]), step, method="zoh"
+    )
+    _, exact = signal.dlsim(system, drive, t=np.arange(len(times)) * step)
+    exact = exact[:, 0]
+    scale = np.max(np.abs(exact))
+    assert scale > 100.0, "the speed must move by hundreds of rpm"
+    error = np.max(np.abs(reference["speed"] - exact)) / scale
+    print(f"PmsmPlant reference vs exact ZOH: {error:.3e} of its range")
+    assert error <= 1e-9
+    # The load step really acted: the ramp's slope halves after it.
+    slope_before = np.polyfit(times[(times > 0.3) & (times < 0.5)], reference["speed"][(times > 0.3) & (times < 0.5)], 1)[0]
+    slope_after = np.polyfit(times[times > 0.7], reference["speed"][times > 0.7], 1)[0]
+    assert abs(slope_after / slope_before - 0.5) < 0.02
+
+
+def test_missing_fmus_fail_with_a_clear_message_and_leave_nothing(tmp_path):
+    binary = _existing(FOPID_BINARY, "run `cargo build --release -p tools`")
+    out = tmp_path / "tree"
+    run = subprocess.run(
+        [str(binary), "crosscheck", "--out", str(out), "--fmus", str(tmp_path / "nowhere")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert run.returncode == 1
+    assert "FopidController.fmu is missing" in run.stderr, run.stderr
+    leftovers = [p for p in out.rglob("*") if p.is_file() or p.name.startswith(".staging")]
+    assert leftovers == [], leftovers

@@ -1,0 +1,413 @@
+//! `fopid crosscheck`: the FMI Cross-Check tree of both FMUs,
+//! `DIR/fmus/2.0/cs/linux64/fopid-fmu/<version>/<Model>/` with `<Model>.fmu`, `<Model>_in.csv`
+//! (inputs that exercise the model: a speed step and a load step), `<Model>_ref.csv` (the outputs,
+//! computed by this project's master `cosim` running the FMU alone on those inputs),
+//! `<Model>_ref.opt` (start, stop, step) and `ReadMe.txt`. This is the layout FMPy's
+//! `fmpy.cross_check.validate_vendor_repo.validate_repo` and `python -m fmpy.cross_check` read.
+//!
+//! The inputs are steps that switch between two communication points: the table ramps from the
+//! old value at the point before to the new one at the point after, so every importer, whether it
+//! holds or interpolates the table linearly, feeds the FMU the same value at each communication
+//! point, and the step is the one FMPy's cross-check picks: its run reproduces the reference.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use clap::Args;
+use cosim::signal::Interpolation;
+use cosim::{Algorithm, Signal, SimulationOptions, System};
+
+#[derive(Args)]
+pub struct CrosscheckArgs {
+    /// Root of the tree (the "vendor repository"); the files go to
+    /// DIR/fmus/2.0/cs/linux64/fopid-fmu/VERSION/MODEL/ [default: target/crosscheck under the
+    /// workspace root]
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Folder with the packed FMUs (`fopid pack`) [default: target/fmu under the workspace root]
+    #[arg(long, value_name = "DIR")]
+    pub fmus: Option<PathBuf>,
+}
+
+/// Name of the exporting tool in the tree.
+const TOOL: &str = "fopid-fmu";
+const PLATFORM: &str = "linux64";
+const START: f64 = 0.0;
+const STOP: f64 = 1.0;
+/// Communication step (s), 16 controller samples of 1e-4 s, 626 result rows. FMPy's
+/// `simulate_fmu` (what `fmpy.cross_check --simulate` runs) does not read StepSize for
+/// co-simulation: it steps at the FMU's DefaultExperiment stepSize (1e-4 s) doubled until a run
+/// has at most 1000 steps, 1.6e-3 s over 1 s. With the same step its run is this reference.
+const STEP: f64 = 1.6e-3;
+
+/// A piecewise-constant input: `initial` from the start, then `(time, value)` switches.
+struct Input {
+    variable: &'static str,
+    initial: f64,
+    switches: &'static [(f64, f64)],
+    what: &'static str,
+}
+
+impl Input {
+    fn value_at(&self, t: f64, after: bool) -> f64 {
+        let mut value = self.initial;
+        for &(time, v) in self.switches {
+            if time < t || (after && time == t) {
+                value = v;
+            }
+        }
+        value
+    }
+
+    /// What the master feeds the FMU: the value after a switch from the first communication
+    /// point after it on (the table's ramp, see [`input_csv`], reaches it exactly there).
+    fn signal(&self) -> Signal {
+        let mut times = vec![START];
+        let mut values = vec![self.initial];
+        for &(time, value) in self.switches {
+            times.push(grid_around(time).1);
+            values.push(value);
+        }
+        Signal::Table {
+            times,
+            values,
+            interpolation: Interpolation::Hold,
+        }
+    }
+}
+
+/// One model of the tree.
+struct Case {
+    model: &'static str,
+    inputs: &'static [Input],
+    outputs: &'static [&'static str],
+    summary: &'static str,
+}
+
+/// Switching times lie half-way between communication points (0.1 s = 62.5 steps, ...).
+const CASES: [Case; 2] = [
+    Case {
+        model: "FopidController",
+        inputs: &[
+            Input {
+                variable: "reference",
+                initial: 0.0,
+                switches: &[(0.1, 1000.0)],
+                what: "speed step 0 -> 1000 rpm at 0.1 s",
+            },
+            Input {
+                variable: "measurement",
+                initial: 0.0,
+                switches: &[(0.3, 1000.0), (0.7, 950.0)],
+                what: "measured speed 0 -> 1000 rpm at 0.3 s, then the drop a load step \
+                       causes, 1000 -> 950 rpm at 0.7 s",
+            },
+        ],
+        outputs: &["u"],
+        summary: "discrete simplified FOPID (the paper's C1 by default), q-axis current \
+                  reference u (A) from the speed reference and measurement (rpm)",
+    },
+    Case {
+        model: "PmsmPlant",
+        inputs: &[
+            Input {
+                variable: "iq_ref",
+                initial: 0.0,
+                switches: &[(0.1, 400.0)],
+                what: "q-axis current step 0 -> 400 A at 0.1 s (the speed ramps up)",
+            },
+            Input {
+                variable: "load_torque",
+                initial: 0.0,
+                switches: &[(0.5, 200.0)],
+                what: "load torque step 0 -> 200 N.m at 0.5 s (half the drive: the ramp \
+                       slows to half its slope)",
+            },
+        ],
+        outputs: &["speed"],
+        summary: "PMSM speed servo G(s) = K/(s^3 + tau1 s^2 + tau2 s) of eq. 29, speed (rpm) \
+                  from the q-axis current (A) minus the load torque over the torque constant",
+    },
+];
+
+/// The FMI versions the tree is written for, with the folder of their FMUs relative to the FMU
+/// folder. FMI 3.0 FMUs (`target/fmu/fmi3/`, from a later `fopid pack`) get their tree
+/// `fmus/3.0/cs/linux64/...` here once the reference master, `cosim`, can run them: add
+/// `("3.0", "fmi3")` and a loader for them in `reference_outputs`.
+const FMI_VERSIONS: [(&str, &str); 1] = [("2.0", "")];
+
+fn workspace_root() -> PathBuf {
+    let tools = Path::new(env!("CARGO_MANIFEST_DIR"));
+    tools.parent().unwrap_or(tools).to_path_buf()
+}
+
+/// Removes a folder on drop unless disarmed.
+struct Scratch(Option<PathBuf>);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if let Some(path) = self.0.take() {
+            let _ = std::fs::remove_dir_all(path);
+        }
+    }
+}
+
+fn csv_number(value: f64) -> String {
+    // Shortest text that reads back to the same f64.
+    format!("{value}")
+}
+
+/// The communication points just before and just after a switching time.
+fn grid_around(t: f64) -> (f64, f64) {
+    let k = ((t - START) / STEP).floor();
+    let at = |k: f64| ((START + k * STEP) * 1e9).round() / 1e9;
+    (at(k), at(k + 1.0))
+}
+
+/// `<Model>_in.csv`: the start row, for each switch a row at the communication point before it
+/// (old values) and one at the point after it (new values), and the stop row. No time repeats:
+/// importers that interpolate linearly (FMPy) and those that hold see the same value at every
+/// communication point, and FMPy finds no input event to step to.
+fn input_csv(case: &Case) -> String {
+    let mut times: Vec<f64> = case
+        .inputs
+        .iter()
+        .flat_map(|i| i.switches.iter().map(|s| s.0))
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let mut text = String::from("time");
+    for input in case.inputs {
+        let _ = write!(text, ",{}", input.variable);
+    }
+    text.push('\n');
+    // A row written at time `at` with the inputs' values just before or after time `t`.
+    let row = |at: f64, t: f64, after: bool, text: &mut String| {
+        text.push_str(&csv_number(at));
+        for input in case.inputs {
+            let _ = write!(text, ",{}", csv_number(input.value_at(t, after)));
+        }
+        text.push('\n');
+    };
+    row(START, START, true, &mut text);
+    for &t in &times {
+        let (before, after) = grid_around(t);
+        row(before, t, false, &mut text);
+        row(after, t, true, &mut text);
+    }
+    row(STOP, STOP, true, &mut text);
+    text
+}
+
+/// A one-component system around the FMU (copied beside it), for `cosim`.
+fn single_component_ssd(case: &Case) -> String {
+    let mut connectors = String::new();
+    for input in case.inputs {
+        let _ = writeln!(
+            connectors,
+            "          <ssd:Connector name=\"{}\" kind=\"input\"><ssc:Real/></ssd:Connector>",
+            input.variable
+        );
+    }
+    for output in case.outputs {
+        let _ = writeln!(
+            connectors,
+            "          <ssd:Connector name=\"{output}\" kind=\"output\"><ssc:Real/></ssd:Connector>"
+        );
+    }
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+         <ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" version=\"1.0\" name=\"{model}\">\n\
+         \x20 <ssd:System name=\"{model}\">\n\
+         \x20   <ssd:Elements>\n\
+         \x20     <ssd:Component name=\"{model}\" type=\"application/x-fmu-sharedlibrary\" source=\"{model}.fmu\">\n\
+         \x20       <ssd:Connectors>\n{connectors}\
+         \x20       </ssd:Connectors>\n\
+         \x20     </ssd:Component>\n\
+         \x20   </ssd:Elements>\n\
+         \x20 </ssd:System>\n\
+         </ssd:SystemStructureDescription>\n",
+        model = case.model
+    )
+}
+
+/// Runs the FMU alone in `cosim` on the case's inputs; returns `<Model>_ref.csv`.
+fn reference_outputs(case: &Case, fmu: &Path, scratch: &Path) -> anyhow::Result<String> {
+    std::fs::create_dir_all(scratch)?;
+    std::fs::copy(fmu, scratch.join(format!("{}.fmu", case.model)))
+        .with_context(|| format!("cannot copy {}", fmu.display()))?;
+    let ssd = scratch.join("system.ssd");
+    std::fs::write(&ssd, single_component_ssd(case))?;
+    let mut system = System::load(&ssd)?;
+    let recorded: Vec<String> = case
+        .outputs
+        .iter()
+        .map(|o| format!("{}.{o}", case.model))
+        .collect();
+    let options = SimulationOptions {
+        start: Some(START),
+        stop: Some(STOP),
+        step: Some(STEP),
+        algorithm: Algorithm::GaussSeidel,
+        sets: Vec::new(),
+        inputs: case
+            .inputs
+            .iter()
+            .map(|i| (format!("{}.{}", case.model, i.variable), i.signal()))
+            .collect(),
+        record: Some(recorded.clone()),
+        log_level: None,
+    };
+    let result = cosim::simulate(&mut system, &options)?;
+    let expected_rows = ((STOP - START) / STEP).round() as usize + 1;
+    if result.times.len() != expected_rows {
+        bail!(
+            "{}: the master recorded {} rows, expected {expected_rows}",
+            case.model,
+            result.times.len()
+        );
+    }
+    let columns: Vec<&[f64]> = recorded
+        .iter()
+        .map(|name| {
+            result
+                .column(name)
+                .with_context(|| format!("{name} was not recorded"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let mut text = String::from("time");
+    for output in case.outputs {
+        let _ = write!(text, ",{output}");
+    }
+    text.push('\n');
+    for (row, &t) in result.times.iter().enumerate() {
+        // The communication points as multiples of the step, free of accumulated rounding.
+        let exact = ((START + row as f64 * STEP) * 1e9).round() / 1e9;
+        if (exact - t).abs() > 1e-9 {
+            bail!("{}: communication point {t} is not {exact}", case.model);
+        }
+        let t = exact;
+        text.push_str(&csv_number(t));
+        for column in &columns {
+            let value = column[row];
+            if !value.is_finite() {
+                bail!("{}: output is {value} at t = {t}", case.model);
+            }
+            let _ = write!(text, ",{}", csv_number(value));
+        }
+        text.push('\n');
+    }
+    Ok(text)
+}
+
+fn ref_opt() -> String {
+    format!(
+        "StartTime, {}\nStopTime, {}\nStepSize, {}\nRelTol, 0.0001\n",
+        csv_number(START),
+        csv_number(STOP),
+        csv_number(STEP)
+    )
+}
+
+fn readme(case: &Case, fmi_version: &str) -> String {
+    let mut text = format!(
+        "{model} (FMI {fmi_version} co-simulation, {PLATFORM}), exported by {TOOL} {version}\n\
+         \n\
+         {summary}.\n\
+         \n\
+         Inputs ({model}_in.csv): steps; the table ramps from the old value at the communication\n\
+         point before the switching time to the new value at the point after it, so holding or\n\
+         linearly interpolating the table gives the same value at every communication point:\n",
+        model = case.model,
+        version = env!("CARGO_PKG_VERSION"),
+        summary = case.summary,
+    );
+    for input in case.inputs {
+        let _ = writeln!(text, "  {}: {}", input.variable, input.what);
+    }
+    let _ = write!(
+        text,
+        "\n\
+         Reference ({model}_ref.csv): the FMU alone, all parameters at their start values, stepped\n\
+         by the project's fixed-step co-simulation master (`cosim`, the library behind `fopid sim`)\n\
+         from {START} s to {STOP} s with a communication step of {STEP} s; inputs set before each\n\
+         step from the table, outputs recorded after it (the first row after initialization).\n\
+         \n\
+         Regenerate with: cargo run --release -p tools -- pack && \\\n\
+         \x20   cargo run --release -p tools -- crosscheck --out DIR\n",
+        model = case.model,
+    );
+    text
+}
+
+/// Writes one model's folder into `staging`, complete, or fails.
+fn write_model(case: &Case, fmu: &Path, staging: &Path, fmi_version: &str) -> anyhow::Result<()> {
+    std::fs::create_dir_all(staging)?;
+    let model_dir = staging.join(case.model);
+    std::fs::create_dir_all(&model_dir)?;
+    std::fs::copy(fmu, model_dir.join(format!("{}.fmu", case.model)))
+        .with_context(|| format!("cannot copy {}", fmu.display()))?;
+    let reference = reference_outputs(case, fmu, &staging.join(format!(".run-{}", case.model)))?;
+    let files = [
+        (format!("{}_in.csv", case.model), input_csv(case)),
+        (format!("{}_ref.csv", case.model), reference),
+        (format!("{}_ref.opt", case.model), ref_opt()),
+        ("ReadMe.txt".to_string(), readme(case, fmi_version)),
+    ];
+    for (name, text) in files {
+        let path = model_dir.join(&name);
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let _ = std::fs::remove_dir_all(staging.join(format!(".run-{}", case.model)));
+    Ok(())
+}
+
+pub fn run(args: CrosscheckArgs) -> anyhow::Result<()> {
+    let root = workspace_root();
+    let out = args.out.unwrap_or_else(|| root.join("target").join("crosscheck"));
+    let fmus = args.fmus.unwrap_or_else(|| root.join("target").join("fmu"));
+    for (fmi_version, subdir) in FMI_VERSIONS {
+        let fmu_dir = fmus.join(subdir);
+        let tree = out
+            .join("fmus")
+            .join(fmi_version)
+            .join("cs")
+            .join(PLATFORM)
+            .join(TOOL)
+            .join(env!("CARGO_PKG_VERSION"));
+        std::fs::create_dir_all(&tree)
+            .with_context(|| format!("cannot create {}", tree.display()))?;
+        // Everything is written beside the tree first and moved in only when complete.
+        let staging = tree.join(format!(".staging-{}", std::process::id()));
+        let _staging_guard = Scratch(Some(staging.clone()));
+        for case in &CASES {
+            let fmu = fmu_dir.join(format!("{}.fmu", case.model));
+            if !fmu.is_file() {
+                bail!("{} is missing: run `fopid pack` first", fmu.display());
+            }
+            write_model(case, &fmu, &staging, fmi_version)
+                .with_context(|| format!("cross-check files of {}", case.model))?;
+        }
+        for case in &CASES {
+            let target = tree.join(case.model);
+            if target.exists() {
+                std::fs::remove_dir_all(&target)
+                    .with_context(|| format!("cannot replace {}", target.display()))?;
+            }
+            std::fs::rename(staging.join(case.model), &target)
+                .with_context(|| format!("cannot move {} into place", target.display()))?;
+            println!("wrote {}", target.display());
+        }
+    }
+    let fmi3 = fmus.join("fmi3");
+    if fmi3.is_dir() {
+        eprintln!(
+            "note: {} holds FMI 3.0 FMUs; their cross-check tree is not written yet (the reference \
+             master runs FMI 2.0 only)",
+            fmi3.display()
+        );
+    }
+    Ok(())
+}
