@@ -116,7 +116,10 @@ fn real_unit<'a>(
     allowed: &[Causality],
 ) -> anyhow::Result<Option<&'a str>> {
     let v = md.variable(variable).with_context(|| {
-        format!("{component}: the FMU {} has no variable '{variable}'", md.model_name)
+        format!(
+            "{component}: the FMU {} has no variable '{variable}'",
+            md.model_name
+        )
     })?;
     if !allowed.contains(&v.causality) {
         bail!(
@@ -127,12 +130,18 @@ fn real_unit<'a>(
     }
     match &v.value {
         VariableValue::Real(real) => Ok(real.unit.as_deref()),
-        _ => bail!("{component}.{variable}: not a Real variable in {}", md.model_name),
+        _ => bail!(
+            "{component}.{variable}: not a Real variable in {}",
+            md.model_name
+        ),
     }
 }
 
 fn unit_xml(unit: &Unit) -> String {
-    let mut text = format!("    <ssc:Unit name=\"{}\">\n      <ssc:BaseUnit", attr(&unit.name));
+    let mut text = format!(
+        "    <ssc:Unit name=\"{}\">\n      <ssc:BaseUnit",
+        attr(&unit.name)
+    );
     if let Some(base) = &unit.base_unit {
         let exponents = [
             ("kg", base.kg),
@@ -168,7 +177,9 @@ fn real_value_xml(value: f64, unit: Option<&str>) -> String {
 }
 
 /// `SystemStructure.ssd` for the loop, given each model's description (by model name).
-pub fn system_structure(descriptions: &BTreeMap<String, ModelDescription>) -> anyhow::Result<String> {
+pub fn system_structure(
+    descriptions: &BTreeMap<String, ModelDescription>,
+) -> anyhow::Result<String> {
     let mut used_units: Vec<String> = Vec::new();
     fn use_unit(unit: Option<&str>, used: &mut Vec<String>) {
         if let Some(u) = unit {
@@ -296,9 +307,10 @@ const MAX_DESCRIPTION_BYTES: u64 = 16 << 20;
 
 /// Reads and parses `modelDescription.xml` of an `.fmu`.
 pub fn read_model_description(fmu: &Path) -> anyhow::Result<ModelDescription> {
-    let file = std::fs::File::open(fmu).with_context(|| format!("cannot open {}", fmu.display()))?;
-    let mut archive =
-        zip::ZipArchive::new(file).with_context(|| format!("{} is not a zip archive", fmu.display()))?;
+    let file =
+        std::fs::File::open(fmu).with_context(|| format!("cannot open {}", fmu.display()))?;
+    let mut archive = zip::ZipArchive::new(file)
+        .with_context(|| format!("{} is not a zip archive", fmu.display()))?;
     let entry = archive
         .by_name("modelDescription.xml")
         .with_context(|| format!("{} has no modelDescription.xml", fmu.display()))?;
@@ -308,7 +320,10 @@ pub fn read_model_description(fmu: &Path) -> anyhow::Result<ModelDescription> {
         .read_to_end(&mut bytes)
         .with_context(|| format!("reading modelDescription.xml of {}", fmu.display()))?;
     if bytes.len() as u64 > MAX_DESCRIPTION_BYTES {
-        bail!("{}: modelDescription.xml is larger than {MAX_DESCRIPTION_BYTES} bytes", fmu.display());
+        bail!(
+            "{}: modelDescription.xml is larger than {MAX_DESCRIPTION_BYTES} bytes",
+            fmu.display()
+        );
     }
     ModelDescription::from_xml_bytes(&bytes)
         .with_context(|| format!("modelDescription.xml of {}", fmu.display()))
@@ -351,15 +366,169 @@ pub fn write_ssp(fmu_dir: &Path) -> anyhow::Result<PathBuf> {
     zip.start_file("SystemStructure.ssd", deflated)?;
     zip.write_all(ssd.as_bytes())?;
     for (model, path) in &fmus {
-        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let bytes =
+            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
         zip.start_file(format!("resources/{model}.fmu"), stored)?;
         zip.write_all(&bytes)?;
     }
     zip.finish()?
         .sync_all()
         .with_context(|| format!("writing {}", temporary.display()))?;
-    std::fs::rename(&temporary, &target)
-        .with_context(|| format!("cannot rename {} to {}", temporary.display(), target.display()))?;
+    std::fs::rename(&temporary, &target).with_context(|| {
+        format!(
+            "cannot rename {} to {}",
+            temporary.display(),
+            target.display()
+        )
+    })?;
     guard.0 = None;
     Ok(target)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_description::{BaseUnit, RealVariable, ScalarVariable};
+
+    fn real(name: &str, vr: u32, causality: Causality, unit: Option<&str>) -> ScalarVariable {
+        let mut v = ScalarVariable::new(
+            name,
+            vr,
+            VariableValue::Real(RealVariable {
+                unit: unit.map(str::to_string),
+                ..Default::default()
+            }),
+        );
+        v.causality = causality;
+        v
+    }
+
+    fn unit(name: &str, base: BaseUnit) -> Unit {
+        Unit {
+            name: name.to_string(),
+            base_unit: Some(base),
+            display_units: Vec::new(),
+        }
+    }
+
+    /// Descriptions shaped like the two FMUs', with the units given here.
+    fn descriptions(speed_unit: &str) -> BTreeMap<String, ModelDescription> {
+        let rpm = BaseUnit {
+            s: -1,
+            rad: 1,
+            factor: std::f64::consts::PI / 30.0,
+            ..Default::default()
+        };
+        let ampere = BaseUnit {
+            a: 1,
+            ..Default::default()
+        };
+        let mut controller = ModelDescription::new("FopidController", "{c}");
+        controller.model_variables = vec![
+            real("reference", 0, Causality::Input, Some(speed_unit)),
+            real("measurement", 1, Causality::Input, Some(speed_unit)),
+            real("u", 2, Causality::Output, Some("A")),
+        ];
+        for (i, name) in ["Kp", "Ki", "Kd", "lambda", "mu"].iter().enumerate() {
+            controller
+                .model_variables
+                .push(real(name, 3 + i as u32, Causality::Parameter, None));
+        }
+        controller.unit_definitions =
+            vec![unit(speed_unit, rpm.clone()), unit("A", ampere.clone())];
+        let mut plant = ModelDescription::new("PmsmPlant", "{p}");
+        plant.model_variables = vec![
+            real("iq_ref", 0, Causality::Input, Some("A")),
+            real("speed", 1, Causality::Output, Some(speed_unit)),
+            real("K", 2, Causality::Parameter, None),
+            real("tau1", 3, Causality::Parameter, Some("1/s")),
+            real("tau2", 4, Causality::Parameter, None),
+        ];
+        plant.unit_definitions = vec![
+            unit(speed_unit, rpm),
+            unit("A", ampere),
+            unit(
+                "1/s",
+                BaseUnit {
+                    s: -1,
+                    ..Default::default()
+                },
+            ),
+        ];
+        [controller, plant]
+            .into_iter()
+            .map(|md| (md.model_name.clone(), md))
+            .collect()
+    }
+
+    #[test]
+    fn connector_units_and_unit_definitions_come_from_the_fmus() {
+        let ssd = system_structure(&descriptions("rev/min")).unwrap();
+        assert!(ssd.contains(
+            "<ssd:Connector name=\"speed\" kind=\"output\"><ssc:Real unit=\"rev/min\"/></ssd:Connector>"
+        ));
+        assert!(ssd.contains("<ssc:Unit name=\"rev/min\">"));
+        assert!(ssd.contains("<ssc:BaseUnit s=\"-1\" rad=\"1\" factor=\"0.10471975511965977\"/>"));
+        assert!(ssd.contains("<ssc:Unit name=\"1/s\">"));
+        // Every unit defined once, in the SSD's schema order: System, Units, DefaultExperiment.
+        assert_eq!(ssd.matches("<ssc:Unit name=\"A\">").count(), 1);
+        let (system, units, experiment) = (
+            ssd.find("</ssd:System>").unwrap(),
+            ssd.find("<ssd:Units>").unwrap(),
+            ssd.find("<ssd:DefaultExperiment").unwrap(),
+        );
+        assert!(system < units && units < experiment);
+    }
+
+    #[test]
+    fn bindings_are_written_per_component_and_prefixed_at_system_level() {
+        let ssd = system_structure(&descriptions("rpm")).unwrap();
+        assert!(ssd.contains(
+            "<ssv:Parameter name=\"reference\"><ssv:Real value=\"1000\" unit=\"rpm\"/></ssv:Parameter>"
+        ));
+        assert!(ssd.contains(
+            "<ssv:Parameter name=\"controller.reference\"><ssv:Real value=\"1000\" unit=\"rpm\"/></ssv:Parameter>"
+        ));
+        assert!(ssd.contains("<ssv:Parameter name=\"plant.K\"><ssv:Real value=\"47979.257\"/>"));
+        assert!(ssd.contains("<osp:FixedStepAlgorithm baseStepSize=\"0.0001\"/>"));
+        // No system connectors, and every connection names both elements.
+        assert!(!ssd.contains("<ssd:System name=\"pmsm_speed_loop\">\n    <ssd:Connectors>"));
+        for line in ssd.lines().filter(|l| l.contains("<ssd:Connection ")) {
+            assert!(
+                line.contains("startElement=") && line.contains("endElement="),
+                "{line}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_missing_or_mistyped_variable_is_named() {
+        let mut md = descriptions("rpm");
+        md.get_mut("PmsmPlant")
+            .unwrap()
+            .model_variables
+            .retain(|v| v.name != "tau2");
+        let error = system_structure(&md).unwrap_err().to_string();
+        assert!(error.contains("plant") && error.contains("tau2"), "{error}");
+
+        let mut md = descriptions("rpm");
+        let u = md
+            .get_mut("FopidController")
+            .unwrap()
+            .model_variables
+            .iter_mut()
+            .find(|v| v.name == "u")
+            .unwrap();
+        u.causality = Causality::Input;
+        let error = system_structure(&md).unwrap_err().to_string();
+        assert!(
+            error.contains("controller.u") && error.contains("causality"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn attribute_text_is_escaped() {
+        assert_eq!(attr("a<b&\"c\""), "a&lt;b&amp;&quot;c&quot;");
+    }
 }

@@ -366,7 +366,9 @@ fn write_model(case: &Case, fmu: &Path, staging: &Path, fmi_version: &str) -> an
 
 pub fn run(args: CrosscheckArgs) -> anyhow::Result<()> {
     let root = workspace_root();
-    let out = args.out.unwrap_or_else(|| root.join("target").join("crosscheck"));
+    let out = args
+        .out
+        .unwrap_or_else(|| root.join("target").join("crosscheck"));
     let fmus = args.fmus.unwrap_or_else(|| root.join("target").join("fmu"));
     for (fmi_version, subdir) in FMI_VERSIONS {
         let fmu_dir = fmus.join(subdir);
@@ -410,4 +412,58 @@ pub fn run(args: CrosscheckArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn input_tables_ramp_between_two_communication_points_and_never_repeat_a_time() {
+        for case in &CASES {
+            let text = input_csv(case);
+            let rows: Vec<Vec<f64>> = text
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').map(|f| f.parse().unwrap()).collect())
+                .collect();
+            assert_eq!(rows.first().unwrap()[0], START);
+            assert_eq!(rows.last().unwrap()[0], STOP);
+            for pair in rows.windows(2) {
+                assert!(
+                    pair[1][0] > pair[0][0],
+                    "{}: time repeats in\n{text}",
+                    case.model
+                );
+            }
+            for input in case.inputs {
+                for &(t, value) in input.switches {
+                    let (before, after) = grid_around(t);
+                    // The switch lies strictly between two communication points one step apart.
+                    assert!(before < t && t < after, "{t}");
+                    assert!(((after - before) - STEP).abs() < 1e-12);
+                    let column = 1 + case
+                        .inputs
+                        .iter()
+                        .position(|i| std::ptr::eq(i, input))
+                        .unwrap();
+                    let at = |time: f64| rows.iter().find(|r| r[0] == time).unwrap()[column];
+                    assert_eq!(at(after), value);
+                    assert_eq!(at(before), input.value_at(t, false));
+                    // And the master's signal switches at the same point.
+                    let signal = input.signal();
+                    assert_eq!(signal.value_at(before), input.value_at(t, false));
+                    assert_eq!(signal.value_at(after), value);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn ref_opt_is_what_fmpy_reads() {
+        assert_eq!(
+            ref_opt(),
+            "StartTime, 0\nStopTime, 1\nStepSize, 0.0016\nRelTol, 0.0001\n"
+        );
+    }
 }
