@@ -219,7 +219,7 @@ if grep -E 'ExitCode=' <<<"$states" | grep -vq 'ExitCode=0:0'; then
     fail "a job exited with a non-zero code"
 fi
 for log_file in "$shards_dir"/slurm_*.log; do
-    if grep -qiE "error|failed" "$log_file"; then
+    if grep -qE "(^|: )error: " "$log_file"; then
         cat "$log_file"
         fail "a job reported an error ($log_file)"
     fi

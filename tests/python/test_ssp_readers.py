@@ -8,6 +8,8 @@
   against a mirror of that scheme written on the FMPy driver.
 * `fopid sim`: the archive runs bit for bit like the shipped `systems/pmsm_speed_loop.ssd` with
   the same reference.
+* fmu-manipulation-toolbox's `fmucontainer` on the shipped `.ssd` (zipped with the FMUs): one
+  container FMU with the system's inputs, running like `fopid sim --algorithm jacobi`.
 
 And the units: every connector's unit is the FMU variable's unit, defined in `ssd:Units` with the
 FMU's base unit.
@@ -261,3 +263,41 @@ def test_fopid_sim_runs_the_archive_bit_identically_to_the_shipped_ssd(ssp, fopi
         assert archive_text[name] == shipped_text[name], f"{name} differs ({algorithm})"
     assert abs(archive["plant.speed"][-1] - REFERENCE) < 0.02 * REFERENCE
     assert shipped["plant.speed"][-1] == archive["plant.speed"][-1]
+
+
+def test_fmucontainer_builds_the_shipped_ssd_into_one_fmu_that_runs_like_fopid_sim(
+    system_ssd, fopid_sim, tmp_path
+):
+    """fmu-manipulation-toolbox's `fmucontainer` reads the shipped system (zipped with the FMUs,
+    units and all) and exposes its system connectors as the container's interface; the container
+    steps its FMUs in parallel from the values of the previous step, i.e. Jacobi, so FMPy running
+    it must reproduce `fopid sim --algorithm jacobi` on the .ssd."""
+    import sys
+
+    import fmpy
+    from test_master import _ssp_from_shipped_ssd
+
+    ssp = _ssp_from_shipped_ssd(system_ssd, tmp_path)
+    tool = Path(sys.executable).parent / "fmucontainer"
+    run = subprocess.run(
+        [str(tool), "-container", ssp.name], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    container = tmp_path / "pmsm_speed_loop.fmu"
+    assert run.returncode == 0 and container.is_file(), run.stdout + run.stderr
+    md = fmpy.read_model_description(str(container))
+    interface = {v.name: v.causality for v in md.modelVariables if v.causality in ("input", "output")}
+    assert interface == {"reference": "input", "load_torque": "input", "speed": "output"}
+
+    result = fmpy.simulate_fmu(
+        str(container), stop_time=STOP, output_interval=STEP, start_values={"reference": REFERENCE},
+        output=["speed"],
+    )
+    rust = _fopid_sim(
+        fopid_sim, system_ssd, tmp_path / "jacobi.csv", "--stop", str(STOP), "--algorithm", "jacobi",
+        "--set", f"controller.reference={REFERENCE!r}",
+    )
+    assert len(result) == len(rust["time"])
+    assert np.max(np.abs(result["time"] - rust["time"])) < 1e-12
+    difference = np.max(np.abs(result["speed"] - rust["plant.speed"])) / REFERENCE
+    print(f"fmucontainer FMU in FMPy vs fopid sim (Jacobi): {difference:.3e} of the step")
+    assert difference <= AGREEMENT
