@@ -15,6 +15,7 @@ import os
 import re
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -174,10 +175,14 @@ def test_plant_reference_is_the_exact_zero_order_hold_response(tree):
         return np.array([values[np.searchsorted(t_in, t, side="right") - 1] for t in times])
 
     drive = held("iq_ref") - held("load_torque") / start["torque_constant"]
-    system = signal.cont2discrete(
-        ([start["K"]], [1.0, start["tau1"], start["tau2"], 0.0]), step, method="zoh"
-    )
-    _, exact = signal.dlsim(system, drive, t=np.arange(len(times)) * step)
+    with warnings.catch_warnings():
+        # SciPy flags the discretised numerator's tiny leading coefficient; the response is
+        # checked against the FMU below, so a meaningless one would fail there.
+        warnings.simplefilter("ignore", signal.BadCoefficients)
+        system = signal.cont2discrete(
+            ([start["K"]], [1.0, start["tau1"], start["tau2"], 0.0]), step, method="zoh"
+        )
+        _, exact = signal.dlsim(system, drive, t=np.arange(len(times)) * step)
     exact = exact[:, 0]
     scale = np.max(np.abs(exact))
     assert scale > 100.0, "the speed must move by hundreds of rpm"
