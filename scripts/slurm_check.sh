@@ -43,9 +43,15 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null ||
         own_policy=1
     fi
     export DEBIAN_FRONTEND=noninteractive
-    timeout 600 apt-get update -qq
-    timeout 900 apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null
-    ((own_policy)) && rm -f "$policy"
+    install_status=0
+    {
+        timeout 600 apt-get update -qq &&
+            timeout 900 apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null
+    } || install_status=$?
+    if ((own_policy)); then
+        rm -f "$policy"
+    fi
+    ((install_status == 0)) || fail "apt-get could not install slurm-wlm and munge (status $install_status)"
 fi
 getent passwd munge >/dev/null || fail "the munge package did not create the user munge"
 
