@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 use cosim::signal::Interpolation;
-use cosim::{Algorithm, Signal, SimulationOptions, System};
+use cosim::{Algorithm, InputTarget, Signal, SimulationOptions, System, VariableName};
 
 #[derive(Args)]
 pub struct CrosscheckArgs {
@@ -42,14 +42,14 @@ const STOP: f64 = 1.0;
 const STEP: f64 = 1.6e-3;
 
 /// A piecewise-constant input: `initial` from the start, then `(time, value)` switches.
-struct Input {
+struct StepInput {
     variable: &'static str,
     initial: f64,
     switches: &'static [(f64, f64)],
     what: &'static str,
 }
 
-impl Input {
+impl StepInput {
     fn value_at(&self, t: f64, after: bool) -> f64 {
         let mut value = self.initial;
         for &(time, v) in self.switches {
@@ -80,7 +80,7 @@ impl Input {
 /// One model of the tree.
 struct Case {
     model: &'static str,
-    inputs: &'static [Input],
+    inputs: &'static [StepInput],
     outputs: &'static [&'static str],
     summary: &'static str,
 }
@@ -90,13 +90,13 @@ const CASES: [Case; 2] = [
     Case {
         model: "FopidController",
         inputs: &[
-            Input {
+            StepInput {
                 variable: "reference",
                 initial: 0.0,
                 switches: &[(0.1, 1000.0)],
                 what: "speed step 0 -> 1000 rpm at 0.1 s",
             },
-            Input {
+            StepInput {
                 variable: "measurement",
                 initial: 0.0,
                 switches: &[(0.3, 1000.0), (0.7, 950.0)],
@@ -111,13 +111,13 @@ const CASES: [Case; 2] = [
     Case {
         model: "PmsmPlant",
         inputs: &[
-            Input {
+            StepInput {
                 variable: "iq_ref",
                 initial: 0.0,
                 switches: &[(0.1, 400.0)],
                 what: "q-axis current step 0 -> 400 A at 0.1 s (the speed ramps up)",
             },
-            Input {
+            StepInput {
                 variable: "load_torque",
                 initial: 0.0,
                 switches: &[(0.5, 200.0)],
@@ -233,7 +233,9 @@ fn single_component_ssd(case: &Case) -> String {
     )
 }
 
-/// Runs the FMU alone in `cosim` on the case's inputs; returns `<Model>_ref.csv`.
+/// Runs the FMU alone in `cosim` on the case's inputs; returns `<Model>_ref.csv`. Every
+/// argument of the run (stop, step, inputs, record) is explicit: nothing comes from the FMU's
+/// DefaultExperiment.
 fn reference_outputs(case: &Case, fmu: &Path, scratch: &Path) -> anyhow::Result<String> {
     std::fs::create_dir_all(scratch)?;
     std::fs::copy(fmu, scratch.join(format!("{}.fmu", case.model)))
@@ -241,24 +243,26 @@ fn reference_outputs(case: &Case, fmu: &Path, scratch: &Path) -> anyhow::Result<
     let ssd = scratch.join("system.ssd");
     std::fs::write(&ssd, single_component_ssd(case))?;
     let mut system = System::load(&ssd)?;
-    let recorded: Vec<String> = case
+    let recorded: Vec<VariableName> = case
         .outputs
         .iter()
-        .map(|o| format!("{}.{o}", case.model))
+        .map(|o| VariableName::new(case.model, *o))
         .collect();
     let options = SimulationOptions {
         start: Some(START),
         stop: Some(STOP),
         step: Some(STEP),
         algorithm: Algorithm::GaussSeidel,
-        sets: Vec::new(),
         inputs: case
             .inputs
             .iter()
-            .map(|i| (format!("{}.{}", case.model, i.variable), i.signal()))
+            .map(|i| {
+                let target = InputTarget::Variable(VariableName::new(case.model, i.variable));
+                cosim::Input::new(target, i.signal())
+            })
             .collect(),
         record: Some(recorded.clone()),
-        log_level: None,
+        ..SimulationOptions::default()
     };
     let result = cosim::simulate(&mut system, &options)?;
     let expected_rows = ((STOP - START) / STEP).round() as usize + 1;
@@ -272,8 +276,9 @@ fn reference_outputs(case: &Case, fmu: &Path, scratch: &Path) -> anyhow::Result<
     let columns: Vec<&[f64]> = recorded
         .iter()
         .map(|name| {
+            let name = name.to_string();
             result
-                .column(name)
+                .column(&name)
                 .with_context(|| format!("{name} was not recorded"))
         })
         .collect::<anyhow::Result<_>>()?;
