@@ -86,7 +86,7 @@ cleanup() {
         wait "$pid" 2>/dev/null
     done
     if ((status != 0)); then
-        for file in "$work"/*.log; do
+        for file in "$work"/*.log "$work"/jobs/shards/*.log; do
             [[ -f $file ]] || continue
             echo "---- last lines of $file ----"
             tail -n 20 "$file"
@@ -178,7 +178,8 @@ wait_for() { # wait_for SECONDS DESCRIPTION COMMAND...
     local bound=$1 what=$2
     shift 2
     local until=$((SECONDS + bound))
-    while ! "$@" >/dev/null 2>&1; do
+    # Not redirected: a condition that fails the check must be able to say why.
+    while ! "$@"; do
         for pid in "${pids[@]}"; do
             kill -0 "$pid" 2>/dev/null || fail "a daemon (pid $pid) exited while waiting for $what"
         done
@@ -186,8 +187,9 @@ wait_for() { # wait_for SECONDS DESCRIPTION COMMAND...
         sleep 1
     done
 }
-node_idle() { [[ "$(timeout 10 sinfo -h -n "$host" -o %T)" == idle* ]]; }
-wait_for 60 "slurmctld to answer" timeout 10 scontrol ping
+ctld_answers() { timeout 10 scontrol ping >/dev/null 2>&1; }
+node_idle() { [[ "$(timeout 10 sinfo -h -n "$host" -o %T 2>/dev/null)" == idle* ]]; }
+wait_for 60 "slurmctld to answer" ctld_answers
 wait_for 60 "node $host to be idle" node_idle
 log "cluster up: $(timeout 10 sinfo -h -o '%P %D %c %T')"
 
@@ -205,7 +207,7 @@ job_ids=("$array_job" "$merge_job")
 
 jobs_done() {
     local queued
-    queued=$(timeout 10 squeue -h -j "$array_job,$merge_job" -o '%i %T %r')
+    queued=$(timeout 10 squeue -h -j "$array_job,$merge_job" -o '%i %T %r' 2>/dev/null)
     if grep -q DependencyNeverSatisfied <<<"$queued"; then
         timeout 10 scontrol show job "$array_job" | grep -E 'JobId|JobState|ExitCode' >&2
         fail "an array task failed, so the merge job can never run"
