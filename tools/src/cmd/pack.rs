@@ -70,5 +70,6 @@ pub fn run(args: PackArgs) -> anyhow::Result<()> {
         }
         println!("wrote {}", written.display());
     }
+    println!("wrote {}", crate::ssp_package::write_ssp(&out)?.display());
     Ok(())
 }
