@@ -10,11 +10,15 @@
 //! * [`tuning`]: the paper's tuning (eqs. 2–16) plus FOPI and integer PID, and [`tuning::margins`].
 //! * [`reference`]: exact continuous closed-loop responses by numerical inverse Laplace transform.
 //! * [`metrics`]: overshoot, settling, rise time, ITAE, speed drop and recovery time.
+//! * [`drive`]: the physical PMSM drive of eqs. 24–27 (current loop, optional inverter lag,
+//!   current and voltage limits with anti-windup), its reduction to eq. 28/29, and an exact
+//!   piecewise-linear simulator.
 //! * [`sim`]: the in-process sampled-data closed loop (discrete controller + exact plant).
 //!
 //! Every fallible entry point returns [`Error`]; nothing in this crate panics on bad input.
 
 pub mod controller;
+pub mod drive;
 pub mod error;
 pub mod fractional;
 pub mod metrics;

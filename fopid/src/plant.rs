@@ -193,6 +193,13 @@ impl PlantSim {
         self.z[1] * self.omega0
     }
 
+    /// Speed and its first two time derivatives (rpm, rpm/s, rpm/s²): the state of the
+    /// controllable-canonical realisation of [`Plant::state_space`].
+    pub fn derivatives(&self) -> [f64; 3] {
+        let w0 = self.omega0;
+        [self.z[0], self.z[1] * w0, self.z[2] * w0 * w0]
+    }
+
     /// The plant being simulated.
     pub fn plant(&self) -> Plant {
         self.plant
