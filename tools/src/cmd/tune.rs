@@ -3,6 +3,7 @@
 
 use anyhow::{bail, Context};
 use clap::Args;
+use fopid::drive::Motor;
 use fopid::reference::unstable_pole_count;
 use fopid::tuning::{gain_crossovers_of, margins, tune_fopid, Spec};
 use fopid::{FopidParams, Plant};
@@ -23,6 +24,11 @@ pub struct TuneArgs {
     /// Plant as K,TAU1,TAU2 (K in rpm/(A·s²), τ1 in 1/s, τ2 in 1/s²); default: the PMSM of eq. 29.
     #[arg(long, value_name = "K,TAU1,TAU2", default_value = EQ29)]
     plant: String,
+    /// Plant from motor data instead of --plant: R (Ω), L (H), C_e (V/rpm), C_m (N·m/A),
+    /// GD² (N·m²) and the current loop's K_s (V/A) and T_s (s) of eqs. 24–27, reduced to
+    /// K, τ1, τ2 (printed). The default motor of PmsmDrive reduces to eq. 29.
+    #[arg(long, value_name = "R,L,CE,CM,GD2,KS,TS", conflicts_with = "plant")]
+    motor: Option<String>,
     /// Gain crossover frequency ωc in rad/s (> 0).
     #[arg(long, value_name = "RAD_PER_S")]
     wc: f64,
@@ -63,6 +69,25 @@ fn parse_plant(text: &str) -> anyhow::Result<Plant> {
         }
     }
     Ok(plant)
+}
+
+fn parse_motor(text: &str) -> anyhow::Result<Motor> {
+    const NAMES: [&str; 7] = ["R", "L", "CE", "CM", "GD2", "KS", "TS"];
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != NAMES.len() {
+        bail!("--motor must be seven comma-separated numbers R,L,CE,CM,GD2,KS,TS, got {text:?}");
+    }
+    let mut v = [0.0; 7];
+    for (value, (part, name)) in v.iter_mut().zip(parts.iter().zip(NAMES)) {
+        let parsed: f64 = part
+            .parse()
+            .with_context(|| format!("--motor: {name} = {part:?} is not a number"))?;
+        *value = parsed;
+        if !(parsed.is_finite() && parsed > 0.0) {
+            bail!("--motor: {name} = {value} must be a finite number > 0");
+        }
+    }
+    Ok(Motor::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6])?)
 }
 
 /// What `--a` asked for.
@@ -139,7 +164,11 @@ fn root_json(p: &FopidParams) -> serde_json::Value {
 }
 
 pub fn run(args: TuneArgs) -> anyhow::Result<()> {
-    let plant = parse_plant(&args.plant)?;
+    let motor = args.motor.as_deref().map(parse_motor).transpose()?;
+    let plant = match &motor {
+        Some(m) => m.reduce().context("--motor: reducing to K, tau1, tau2")?,
+        None => parse_plant(&args.plant)?,
+    };
     let spec = Spec {
         wc: args.wc,
         pm_deg: args.pm,
@@ -153,7 +182,7 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
     let achieved = margins(&p, &plant).context("computing the achieved margins")?;
     check_meets_spec(&p, &plant, &spec)?;
     if args.json {
-        let out = json!({
+        let mut out = json!({
             "Kp": p.kp,
             "Ki": p.ki,
             "Kd": p.kd,
@@ -165,8 +194,21 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
             "phase_slope": achieved.phase_slope,
             "other_roots": tuned.other_roots.iter().map(root_json).collect::<Vec<_>>(),
         });
+        if motor.is_some() {
+            out["plant"] = json!({ "K": plant.k, "tau1": plant.tau1, "tau2": plant.tau2 });
+        }
         println!("{out}");
     } else {
+        if let Some(m) = &motor {
+            println!(
+                "motor: R = {} ohm, L = {} H, C_e = {} V/rpm, C_m = {} N.m/A, GD2 = {} N.m^2, \
+                 K_s = {} V/A, T_s = {} s",
+                m.r, m.l, m.ce, m.cm, m.gd2, m.ks, m.ts
+            );
+            println!("derived K    = {}", plant.k);
+            println!("derived tau1 = {}", plant.tau1);
+            println!("derived tau2 = {}", plant.tau2);
+        }
         println!(
             "plant: G(s) = {}/(s^3 + {} s^2 + {} s)",
             plant.k, plant.tau1, plant.tau2
