@@ -121,7 +121,14 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         ASource::Model(model) => Some(model.as_ref()),
         ASource::PaperFallback { .. } => None,
     };
-    let (figures, section) = report::estimation_figs::estimation_section(&sweep, model)?;
+    let (mut figures, mut section) = report::estimation_figs::estimation_section(&sweep, model)?;
+    let drive = report::drive_study::run_drive_study(
+        &report::drive_study::InProcessDriveLoop,
+        report::drive_study::DriveStudySettings::default(),
+    )?;
+    let (drive_figures, drive_doc) = report::drive_study::drive_section(&drive)?;
+    figures.extend(drive_figures);
+    section.blocks.extend(drive_doc.blocks);
     let written = write_report(&study, &args.out, figures, section)?;
     println!(
         "wrote {} files to {} in {:.1} s (open {})",
