@@ -157,7 +157,7 @@ impl Motor {
         let l = r / plant.tau1;
         let c = ce * plant.k / l;
         let disc = plant.tau2 * plant.tau2 - 4.0 * c;
-        if !(disc >= 0.0) {
+        if disc.is_nan() || disc < 0.0 {
             return Err(Error::InvalidArgument(format!(
                 "no motor with R = {r}, C_e = {ce}, C_m = {cm} reduces to K = {}, tau2 = {}: \
                  tau2^2 < 4 C_e K tau1/R",

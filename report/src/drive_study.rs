@@ -151,7 +151,7 @@ impl DriveLoop for InProcessDriveLoop {
 
 fn samples(settings: &DriveStudySettings) -> Result<usize> {
     let n = settings.stop_time / settings.ts;
-    if !(n.is_finite() && n >= 1.0 && n <= 1e8) {
+    if !(1.0..=1e8).contains(&n) {
         return Err(ReportError::InvalidInput(format!(
             "drive study: stop time {} s at step {} s",
             settings.stop_time, settings.ts
