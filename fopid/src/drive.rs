@@ -286,7 +286,7 @@ fn mode_index(m: Mode) -> usize {
 }
 
 /// A guard c·z > 0 of a mode, and the mode that follows when it crosses zero.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Guard {
     c: Vector,
     next: Mode,
@@ -301,6 +301,20 @@ struct GridCache {
     phi: Mat,
 }
 
+/// A mode's augmented matrix, guards and grid spacing, built once per drive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct ModeTable {
+    a: Mat,
+    guards: Vec<Guard>,
+    /// Guard-watching grid spacing 0.25/‖A‖₁ of the state block (s).
+    max_dt: f64,
+}
+
+/// Grid intervals of uniform spacing per mode segment before the spacing starts doubling: by
+/// then (about 4 s for the default motor) the oscillatory transients have decayed, and what is
+/// left varies monotonically on the coarser grid. Bounds the work of a huge step.
+const UNIFORM_GRID_INTERVALS: u64 = 4096;
+
 /// Exact simulator of a [`Drive`] under a zero-order hold of i_ref and T_L.
 ///
 /// Cloning (or serialising and deserialising) a `DriveSim` reproduces later outputs bit for bit.
@@ -310,6 +324,8 @@ pub struct DriveSim {
     /// (i, n, x_I, u).
     x: [f64; STATES],
     mode: Mode,
+    /// Per mode (index as in `MODES`).
+    tables: Vec<ModeTable>,
     /// Last grid exponential per mode.
     cache: [Option<GridCache>; 5],
     switches_last_step: usize,
@@ -330,10 +346,27 @@ impl DriveSim {
                 )));
             }
         }
+        let tables = MODES
+            .iter()
+            .map(|&m| {
+                let a = matrix(&drive, m);
+                let norm = norm1(&state_block(&a));
+                ModeTable {
+                    guards: guards(&drive, m),
+                    max_dt: if norm > 0.0 {
+                        0.25 / norm
+                    } else {
+                        f64::INFINITY
+                    },
+                    a,
+                }
+            })
+            .collect();
         let mut sim = DriveSim {
             drive,
             x: [0.0, initial_speed, u0, u0],
             mode: Mode::Linear,
+            tables,
             cache: Default::default(),
             switches_last_step: 0,
         };
@@ -455,123 +488,6 @@ impl DriveSim {
         Ok(())
     }
 
-    /// The augmented matrix M of mode `m`: dz/dt = M z.
-    fn matrix(&self, m: Mode) -> Mat {
-        let p = &self.drive.motor;
-        let j = p.inertia();
-        let ki = p.ks / p.ts;
-        let mut a = [[0.0; D]; D];
-        a[N][I] = p.cm / j;
-        a[N][TL] = -1.0 / j;
-        a[I][I] = -p.r / p.l;
-        a[I][N] = -p.ce / p.l;
-        match self.drive.inverter_lag {
-            None => {
-                a[I][XI] = 1.0 / p.l;
-                if m == Mode::Linear {
-                    a[XI][R_REF] = ki;
-                    a[XI][I] = -ki;
-                }
-            }
-            Some(tp) => {
-                a[I][U] = 1.0 / p.l;
-                let integrating = matches!(
-                    m,
-                    Mode::Linear
-                        | Mode::Clamped {
-                            integrating: true,
-                            ..
-                        }
-                );
-                if integrating {
-                    a[XI][R_REF] = ki;
-                    a[XI][I] = -ki;
-                }
-                if m == Mode::Linear {
-                    // T_p du/dt = K_s e + x_I − u
-                    a[U][R_REF] = p.ks / tp;
-                    a[U][I] = -p.ks / tp;
-                    a[U][XI] = 1.0 / tp;
-                    a[U][U] = -1.0 / tp;
-                }
-            }
-        }
-        a
-    }
-
-    /// The guards of mode `m` (empty without a voltage limit).
-    fn guards(&self, m: Mode) -> Vec<Guard> {
-        if self.drive.limits.uq_max.is_none() {
-            return Vec::new();
-        }
-        let lag = self.drive.inverter_lag.is_some();
-        let ks = self.drive.motor.ks;
-        // The clamped state: the integrator under eq. 27, the lag output otherwise.
-        let held = if lag { U } else { XI };
-        let mut out = Vec::with_capacity(2);
-        match m {
-            Mode::Linear => {
-                for high in [true, false] {
-                    let s = if high { 1.0 } else { -1.0 };
-                    let mut c = [0.0; D];
-                    c[UMAX] = 1.0;
-                    c[held] = -s;
-                    out.push(Guard {
-                        c,
-                        next: Mode::Clamped {
-                            high,
-                            integrating: false,
-                        },
-                    });
-                }
-            }
-            Mode::Clamped { high, integrating } => {
-                let s = if high { 1.0 } else { -1.0 };
-                // Error e = r − i, signed towards the limit.
-                let mut e = [0.0; D];
-                e[R_REF] = s;
-                e[I] = -s;
-                if !lag {
-                    // Clamped while the error pushes into the limit.
-                    out.push(Guard {
-                        c: e,
-                        next: Mode::Linear,
-                    });
-                } else {
-                    // Clamped while the command v = K_s e + x_I is beyond the limit.
-                    let mut v = [0.0; D];
-                    v[R_REF] = s * ks;
-                    v[I] = -s * ks;
-                    v[XI] = s;
-                    v[UMAX] = -1.0;
-                    out.push(Guard {
-                        c: v,
-                        next: Mode::Linear,
-                    });
-                    let (c, next) = if integrating {
-                        (
-                            e.map(|x| -x),
-                            Mode::Clamped {
-                                high,
-                                integrating: false,
-                            },
-                        )
-                    } else {
-                        (
-                            e,
-                            Mode::Clamped {
-                                high,
-                                integrating: true,
-                            },
-                        )
-                    };
-                    out.push(Guard { c, next });
-                }
-            }
-        }
-        out
-    }
-
     /// Whether mode `m` can hold at z: every guard positive, or zero and moving into the
     /// positive side (first non-negligible time derivative positive).
     fn consistent(&self, m: Mode, z: &Vector) -> bool {
@@ -583,16 +499,20 @@ impl DriveSim {
                 return false;
             }
         }
-        let a = self.matrix(m);
+        let table = &self.tables[mode_index(m)];
+        if table.guards.is_empty() {
+            return true;
+        }
+        let a = &table.a;
         // z and its first three time derivatives along the mode's flow.
         let mut ders = [[0.0; D]; 4];
         let mut zz = *z;
         snap(&mut zz, m, self.drive.inverter_lag.is_some());
         ders[0] = zz;
         for k in 1..4 {
-            ders[k] = mat_vec(&a, &ders[k - 1]);
+            ders[k] = mat_vec(a, &ders[k - 1]);
         }
-        self.guards(m).iter().all(|g| {
+        table.guards.iter().all(|g| {
             for d in &ders {
                 let value = dot(&g.c, d);
                 let scale: f64 = g.c.iter().zip(d).map(|(c, x)| (c * x).abs()).sum();
@@ -620,58 +540,82 @@ impl DriveSim {
     /// throughout (z is then the state at the end), or the time used and the next mode at the
     /// first guard crossing (z is then the state there).
     fn run_mode(&mut self, m: Mode, z: &mut Vector, duration: f64) -> Result<Option<(f64, Mode)>> {
-        let a = self.matrix(m);
-        let guards = self.guards(m);
-        if guards.is_empty() {
+        let idx = mode_index(m);
+        let a = self.tables[idx].a;
+        if self.tables[idx].guards.is_empty() {
             let phi = self.grid_exp(m, &a, duration)?;
             *z = mat_vec(&phi, z);
             return Ok(None);
         }
-        let norm = norm1(&state_block(&a));
-        let max_dt = if norm > 0.0 { 0.25 / norm } else { duration };
-        let n_sub = (duration / max_dt).ceil().clamp(1.0, 1e9) as u64;
-        let dt = duration / n_sub as f64;
-        let phi = self.grid_exp(m, &a, dt)?;
+        let max_dt = self.tables[idx].max_dt;
+        let n_uniform = (duration / max_dt).ceil().max(1.0);
+        // Uniform grid dividing the duration when it is short enough (the common case, one
+        // cached exponential per mode); else uniform spacing max_dt, then doubling.
+        let (dt0, n0) = if n_uniform <= UNIFORM_GRID_INTERVALS as f64 {
+            (duration / n_uniform, n_uniform as u64)
+        } else {
+            (max_dt, UNIFORM_GRID_INTERVALS)
+        };
+        let phi0 = self.grid_exp(m, &a, dt0)?;
         let mut t = 0.0;
-        for k in 0..n_sub {
+        let mut k: u64 = 0;
+        let mut dt = dt0;
+        loop {
+            let last_uniform = n0 == n_uniform as u64 && k + 1 == n0;
+            let span = if k < n0 { dt0 } else { dt.min(duration - t) };
+            let phi = if k < n0 { phi0 } else { finite_exp(&a, span)? };
             let za = *z;
             let zb = mat_vec(&phi, &za);
-            let span = if k + 1 == n_sub { duration - t } else { dt };
-            // Earliest crossing within [t, t + dt] over all guards.
-            let mut first: Option<(f64, Vector, Mode)> = None;
-            let dza = mat_vec(&a, &za);
-            let dzb = mat_vec(&a, &zb);
-            for g in &guards {
-                let ga = dot(&g.c, &za);
-                let gb = dot(&g.c, &zb);
-                // A crossing counts when the guard goes negative beyond round-off; the root is
-                // then located at zero.
-                let below = |c: &Vector, z: &Vector| dot(c, z) < -ROUND_OFF * abs_dot(c, z);
-                let hi = if below(&g.c, &zb) {
-                    Some(dt)
-                } else {
-                    hermite_dip(ga.max(0.0), gb, dot(&g.c, &dza) * dt, dot(&g.c, &dzb) * dt)
-                        .map(|s| s * dt)
-                        .filter(|&tau| {
-                            let e = expm(&scaled(&a, tau));
-                            below(&g.c, &mat_vec(&e, &za))
-                        })
-                };
-                if let Some(hi) = hi {
-                    let (tau, zt) = locate(&a, &g.c, &za, hi);
-                    if first.as_ref().is_none_or(|f| tau < f.0) {
-                        first = Some((tau, zt, g.next));
-                    }
-                }
-            }
-            if let Some((tau, zt, next)) = first {
+            if let Some((tau, zt, next)) = self.first_crossing(idx, &a, &za, &zb, span) {
                 *z = zt;
                 return Ok(Some((t + tau, next)));
             }
             *z = zb;
             t += span;
+            k += 1;
+            if last_uniform || (k >= n0 && duration - t <= 1e-15 * duration) {
+                return Ok(None);
+            }
+            if k >= n0 {
+                dt *= 2.0;
+            }
         }
-        Ok(None)
+    }
+
+    /// The earliest guard crossing of mode table `idx` within one grid interval from za (at 0)
+    /// to zb (at `span`): time from za, state there, next mode.
+    fn first_crossing(
+        &self,
+        idx: usize,
+        a: &Mat,
+        za: &Vector,
+        zb: &Vector,
+        span: f64,
+    ) -> Option<(f64, Vector, Mode)> {
+        // A crossing counts when the guard goes negative beyond round-off; the root is then
+        // located at zero.
+        let below = |c: &Vector, z: &Vector| dot(c, z) < -ROUND_OFF * abs_dot(c, z);
+        let mut first: Option<(f64, Vector, Mode)> = None;
+        let dza = mat_vec(a, za);
+        let dzb = mat_vec(a, zb);
+        for g in &self.tables[idx].guards {
+            let hi = if below(&g.c, zb) {
+                Some(span)
+            } else {
+                let ga = dot(&g.c, za).max(0.0);
+                let gb = dot(&g.c, zb);
+                hermite_dip(ga, gb, dot(&g.c, &dza) * span, dot(&g.c, &dzb) * span)
+                    .map(|s| s * span)
+                    .filter(|&tau| below(&g.c, &mat_vec(&expm(&scaled(a, tau)), za)))
+            };
+            if let Some(hi) = hi {
+                let (tau, zt) = locate(a, &g.c, za, hi);
+                if first.as_ref().is_none_or(|f| tau < f.0) {
+                    first = Some((tau, zt, g.next));
+                }
+            }
+        }
+        first
     }
 
     /// e^{M dt} for mode `m`, cached per mode for the last dt.
@@ -682,17 +626,140 @@ impl DriveSim {
                 return Ok(c.phi);
             }
         }
-        let phi = expm(&scaled(a, dt));
-        if phi.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(Error::OutOfRange {
-                name: "step size h",
-                value: dt,
-                expected: "small enough for a finite discretisation",
-            });
-        }
+        let phi = finite_exp(a, dt)?;
         self.cache[idx] = Some(GridCache { dt, phi });
         Ok(phi)
     }
+}
+
+/// The augmented matrix M of mode `m`: dz/dt = M z.
+fn matrix(drive: &Drive, m: Mode) -> Mat {
+    let p = &drive.motor;
+    let j = p.inertia();
+    let ki = p.ks / p.ts;
+    let mut a = [[0.0; D]; D];
+    a[N][I] = p.cm / j;
+    a[N][TL] = -1.0 / j;
+    a[I][I] = -p.r / p.l;
+    a[I][N] = -p.ce / p.l;
+    match drive.inverter_lag {
+        None => {
+            a[I][XI] = 1.0 / p.l;
+            if m == Mode::Linear {
+                a[XI][R_REF] = ki;
+                a[XI][I] = -ki;
+            }
+        }
+        Some(tp) => {
+            a[I][U] = 1.0 / p.l;
+            let integrating = matches!(
+                m,
+                Mode::Linear
+                    | Mode::Clamped {
+                        integrating: true,
+                        ..
+                    }
+            );
+            if integrating {
+                a[XI][R_REF] = ki;
+                a[XI][I] = -ki;
+            }
+            if m == Mode::Linear {
+                // T_p du/dt = K_s e + x_I − u
+                a[U][R_REF] = p.ks / tp;
+                a[U][I] = -p.ks / tp;
+                a[U][XI] = 1.0 / tp;
+                a[U][U] = -1.0 / tp;
+            }
+        }
+    }
+    a
+}
+
+/// The guards of mode `m` (empty without a voltage limit).
+fn guards(drive: &Drive, m: Mode) -> Vec<Guard> {
+    if drive.limits.uq_max.is_none() {
+        return Vec::new();
+    }
+    let lag = drive.inverter_lag.is_some();
+    let ks = drive.motor.ks;
+    // The clamped state: the integrator under eq. 27, the lag output otherwise.
+    let held = if lag { U } else { XI };
+    let mut out = Vec::with_capacity(2);
+    match m {
+        Mode::Linear => {
+            for high in [true, false] {
+                let s = if high { 1.0 } else { -1.0 };
+                let mut c = [0.0; D];
+                c[UMAX] = 1.0;
+                c[held] = -s;
+                out.push(Guard {
+                    c,
+                    next: Mode::Clamped {
+                        high,
+                        integrating: false,
+                    },
+                });
+            }
+        }
+        Mode::Clamped { high, integrating } => {
+            let s = if high { 1.0 } else { -1.0 };
+            // Error e = r − i, signed towards the limit.
+            let mut e = [0.0; D];
+            e[R_REF] = s;
+            e[I] = -s;
+            if !lag {
+                // Clamped while the error pushes into the limit.
+                out.push(Guard {
+                    c: e,
+                    next: Mode::Linear,
+                });
+            } else {
+                // Clamped while the command v = K_s e + x_I is beyond the limit.
+                let mut v = [0.0; D];
+                v[R_REF] = s * ks;
+                v[I] = -s * ks;
+                v[XI] = s;
+                v[UMAX] = -1.0;
+                out.push(Guard {
+                    c: v,
+                    next: Mode::Linear,
+                });
+                let (c, next) = if integrating {
+                    (
+                        e.map(|x| -x),
+                        Mode::Clamped {
+                            high,
+                            integrating: false,
+                        },
+                    )
+                } else {
+                    (
+                        e,
+                        Mode::Clamped {
+                            high,
+                            integrating: true,
+                        },
+                    )
+                };
+                out.push(Guard { c, next });
+            }
+        }
+    }
+    out
+}
+
+/// e^{M dt}, or an error if it overflows.
+fn finite_exp(a: &Mat, dt: f64) -> Result<Mat> {
+    let phi = expm(&scaled(a, dt));
+    if phi.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(Error::OutOfRange {
+            name: "step size h",
+            value: dt,
+            expected: "small enough for a finite discretisation",
+        });
+    }
+    Ok(phi)
 }
 
 /// Sets the clamped state of a clamped mode exactly to its limit (removes round-off drift and

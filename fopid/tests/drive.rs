@@ -472,3 +472,31 @@ fn from_plant_inverts_reduce() {
     assert!((back.tau1 / plant.tau1 - 1.0).abs() < 1e-12);
     assert!((back.tau2 / plant.tau2 - 1.0).abs() < 1e-12);
 }
+
+#[test]
+fn a_huge_step_is_cheap_and_ends_at_the_voltage_limited_speed() {
+    // With |u| <= uq_max and no load, the speed settles where the back-EMF takes the whole
+    // voltage: n = uq_max/C_e (i = 0). One step of 1e6 s gets there
+    // (the guard grid's spacing grows after the transients, so this takes well under a second).
+    let motor = Motor::eq29();
+    let umax = 400.0;
+    for lag in [None, Some(5e-3)] {
+        let drive = Drive {
+            motor,
+            inverter_lag: lag,
+            limits: Limits {
+                iq_max: Some(1500.0),
+                uq_max: Some(umax),
+            },
+        };
+        let mut sim = DriveSim::new(drive, 0.0).unwrap();
+        sim.advance(1000.0, 0.0, 1e6).unwrap();
+        let expected = umax / motor.ce;
+        assert!(
+            (sim.speed() / expected - 1.0).abs() < 1e-9,
+            "{} vs {expected}",
+            sim.speed()
+        );
+        assert!(sim.iq().abs() < 1e-6 && (sim.uq() - umax).abs() < 1e-9);
+    }
+}
