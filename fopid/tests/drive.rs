@@ -500,3 +500,46 @@ fn a_huge_step_is_cheap_and_ends_at_the_voltage_limited_speed() {
         assert!(sim.iq().abs() < 1e-6 && (sim.uq() - umax).abs() < 1e-9);
     }
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Exactness across switches: one step of h equals a step of θh followed by (1−θ)h,
+        /// whatever switches fall inside, and the voltage never leaves its limit.
+        #[test]
+        fn splitting_a_step_changes_nothing(
+            inputs in proptest::collection::vec((-1500.0f64..1500.0, -400.0f64..400.0), 1..12),
+            h in 1e-4f64..0.05,
+            theta in 0.05f64..0.95,
+            lagged in proptest::bool::ANY,
+            umax in 80.0f64..500.0,
+        ) {
+            let motor = Motor::eq29();
+            let drive = Drive {
+                motor,
+                inverter_lag: if lagged { Some(2e-3) } else { None },
+                limits: Limits { iq_max: Some(1200.0), uq_max: Some(umax) },
+            };
+            let mut whole = DriveSim::new(drive, 0.0).unwrap();
+            let mut split = DriveSim::new(drive, 0.0).unwrap();
+            for &(iq, tl) in &inputs {
+                whole.advance(iq, tl, h).unwrap();
+                split.advance(iq, tl, theta * h).unwrap();
+                prop_assert!(split.uq().abs() <= umax);
+                split.advance(iq, tl, (1.0 - theta) * h).unwrap();
+                prop_assert!(whole.uq().abs() <= umax);
+                let scale = whole.speed().abs().max(100.0);
+                prop_assert!((whole.speed() - split.speed()).abs() < 1e-9 * scale,
+                    "speed {} vs {}", whole.speed(), split.speed());
+                prop_assert!((whole.iq() - split.iq()).abs() < 1e-9 * 1500.0,
+                    "iq {} vs {}", whole.iq(), split.iq());
+                prop_assert!((whole.uq() - split.uq()).abs() < 1e-9 * umax,
+                    "uq {} vs {}", whole.uq(), split.uq());
+            }
+        }
+    }
+}
