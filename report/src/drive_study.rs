@@ -149,6 +149,101 @@ impl DriveLoop for InProcessDriveLoop {
     }
 }
 
+/// The Rust co-simulation master (`cosim`, Gauss–Seidel, drive first) stepping
+/// FopidController.fmu and PmsmDrive.fmu of an SSP system (`systems/pmsm_drive_loop.ssd`:
+/// components `controller` and `drive`); the limits are switched by parameters per run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CosimDriveLoop {
+    pub system: std::path::PathBuf,
+}
+
+impl DriveLoop for CosimDriveLoop {
+    fn describe(&self) -> String {
+        format!(
+            "Rust co-simulation master (cosim, Gauss–Seidel, drive first) stepping \
+             FopidController.fmu and PmsmDrive.fmu of {}",
+            self.system.display()
+        )
+    }
+
+    fn run(
+        &self,
+        params: &FopidParams,
+        configuration: &Configuration,
+        settings: &DriveStudySettings,
+    ) -> Result<DriveTrace> {
+        let cosim_err =
+            |e: cosim::Error| ReportError::Cosim(format!("{}: {e}", self.system.display()));
+        let mut system = cosim::System::load(&self.system).map_err(cosim_err)?;
+        // `{:?}` prints the shortest text that parses back to the same f64.
+        let set = |name: &str, v: f64| (name.to_string(), format!("{v:?}"));
+        let flag = |name: &str, on: bool| (name.to_string(), on.to_string());
+        let mut sets = vec![
+            set("controller.Kp", params.kp),
+            set("controller.Ki", params.ki),
+            set("controller.Kd", params.kd),
+            set("controller.lambda", params.lambda),
+            set("controller.mu", params.mu),
+            set("controller.sample_period", settings.ts),
+            flag("controller.design_mode", false),
+            flag(
+                "controller.limit_output",
+                configuration.controller_limit.is_some(),
+            ),
+            flag("drive.limit_current", configuration.drive_iq_max.is_some()),
+            flag("drive.limit_voltage", false),
+        ];
+        if let Some(m) = configuration.controller_limit {
+            sets.push(set("controller.u_min", -m));
+            sets.push(set("controller.u_max", m));
+        }
+        if let Some(m) = configuration.drive_iq_max {
+            sets.push(set("drive.iq_max", m));
+        }
+        if let fopid::Approximation::Oustaloup { wb, wh, order } = REPORT_APPROXIMATION {
+            sets.push(set("controller.oustaloup_wb", wb));
+            sets.push(set("controller.oustaloup_wh", wh));
+            sets.push(("controller.approximation".into(), "1".into()));
+            sets.push(("controller.oustaloup_order".into(), order.to_string()));
+        }
+        let base = std::path::Path::new(".");
+        let reference = cosim::Signal::parse(&format!("const:{:?}", settings.reference_rpm), base)
+            .map_err(cosim_err)?;
+        let load = cosim::Signal::parse(
+            &format!("step:{:?}:0:{:?}", settings.load_time, settings.load_torque),
+            base,
+        )
+        .map_err(cosim_err)?;
+        let columns = ["drive.speed", "drive.iq", "controller.u"];
+        let options = cosim::SimulationOptions {
+            start: Some(0.0),
+            stop: Some(settings.stop_time),
+            step: Some(settings.ts),
+            algorithm: cosim::Algorithm::GaussSeidel,
+            sets,
+            inputs: vec![
+                ("reference".into(), reference),
+                ("load_torque".into(), load),
+            ],
+            record: Some(columns.iter().map(|c| c.to_string()).collect()),
+            log_level: None,
+        };
+        let result = cosim::simulate(&mut system, &options).map_err(cosim_err)?;
+        let column = |name: &str| {
+            result
+                .column(name)
+                .map(<[f64]>::to_vec)
+                .ok_or_else(|| ReportError::Cosim(format!("{name} was not recorded")))
+        };
+        Ok(DriveTrace {
+            speed: column(columns[0])?,
+            iq: column(columns[1])?,
+            iq_ref: column(columns[2])?,
+            t: result.times,
+        })
+    }
+}
+
 fn samples(settings: &DriveStudySettings) -> Result<usize> {
     let n = settings.stop_time / settings.ts;
     if !(1.0..=1e8).contains(&n) {

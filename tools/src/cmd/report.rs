@@ -36,6 +36,9 @@ pub struct ReportArgs {
     /// The SSP system co-simulated by the master.
     #[arg(long, default_value = "systems/pmsm_speed_loop.ssd")]
     pub system: PathBuf,
+    /// The SSP system of the physical drive (section "current limit and anti-windup").
+    #[arg(long, default_value = "systems/pmsm_drive_loop.ssd")]
+    pub drive_system: PathBuf,
 }
 
 /// Packs the workspace's FMUs (the SSP system refers to them) by running this binary's own
@@ -123,8 +126,14 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         ASource::PaperFallback { .. } => None,
     };
     let (mut figures, mut section) = report::estimation_figs::estimation_section(&sweep, model)?;
+    let drive_loop: Box<dyn report::drive_study::DriveLoop> = match args.loop_kind {
+        LoopKind::Master => Box::new(report::drive_study::CosimDriveLoop {
+            system: args.drive_system.clone(),
+        }),
+        LoopKind::InProcess => Box::new(report::drive_study::InProcessDriveLoop),
+    };
     let drive = report::drive_study::run_drive_study(
-        &report::drive_study::InProcessDriveLoop,
+        drive_loop.as_ref(),
         report::drive_study::DriveStudySettings::default(),
     )?;
     let (drive_figures, drive_doc) = report::drive_study::drive_section(&drive)?;
