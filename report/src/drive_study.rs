@@ -291,6 +291,22 @@ pub struct DriveStudy {
     /// max |n − n_exact| (rpm) and |i_q − i_q,exact| (A) of the linear run.
     pub linear_speed_deviation: f64,
     pub linear_current_deviation: f64,
+    /// The anti-windup case run on without load: (t, n − r) at [`TAIL_TIMES`].
+    pub anti_windup_tail: Vec<(f64, f64)>,
+}
+
+/// Times (s) at which the slow return of the anti-windup case is reported.
+pub const TAIL_TIMES: [f64; 3] = [1.0, 3.0, 10.0];
+
+/// The speed error of a case at the load time (rpm).
+pub fn error_before_load(case: &DriveCase, s: &DriveStudySettings) -> f64 {
+    let k = case
+        .trace
+        .t
+        .iter()
+        .position(|&t| t >= s.load_time - 0.5 * s.ts)
+        .unwrap_or(case.trace.t.len() - 1);
+    case.trace.speed[k] - s.reference_rpm
 }
 
 fn metrics(
@@ -435,7 +451,27 @@ pub fn run_drive_study(runner: &dyn DriveLoop, settings: DriveStudySettings) -> 
             .map(|(&i, x)| (v[i] - x).abs())
             .fold(0.0, f64::max)
     };
+    // The anti-windup case without load up to the last tail time, for its slow return.
+    let t_end = TAIL_TIMES[TAIL_TIMES.len() - 1];
+    let long = DriveStudySettings {
+        load_time: t_end + 1.0,
+        load_torque: 0.0,
+        stop_time: t_end,
+        ..settings
+    };
+    let tail_trace = runner.run(&params, &anti_windup.configuration, &long)?;
+    let anti_windup_tail = TAIL_TIMES
+        .iter()
+        .map(|&t| {
+            let k = ((t / settings.ts).round() as usize).min(tail_trace.speed.len() - 1);
+            (
+                tail_trace.t[k],
+                tail_trace.speed[k] - settings.reference_rpm,
+            )
+        })
+        .collect();
     Ok(DriveStudy {
+        anti_windup_tail,
         linear_speed_deviation: dev(&linear.trace.speed, &exact.speed),
         linear_current_deviation: dev(&linear.trace.iq, &exact.iq),
         source: runner.describe(),
@@ -588,13 +624,14 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
     );
     let mut t = Table::new(
         "C1 on the drive: step and load responses with and without the current limit and anti-windup",
-        &["configuration", "overshoot (%)", "settling 2 % (s)", "peak |i_q| (A)", "speed drop (%)", "recovery 2 % of drop (s)"],
+        &["configuration", "overshoot (%)", "settling 2 % (s)", "n − r at the load time (rpm)", "peak |i_q| (A)", "speed drop (%)", "recovery 2 % of drop (s)"],
     );
     for c in [&study.linear, &study.anti_windup, &study.drive_only] {
         t.push_row([
             c.label.clone(),
             format!("{:.2}", c.step.overshoot_pct),
             fmt_time(c.step.settling_time),
+            format!("{:.3}", error_before_load(c, s)),
             format!("{:.0}", c.peak_iq),
             format!("{:.3}", c.load.speed_drop_pct),
             fmt_time(c.load.recovery_time),
@@ -603,6 +640,20 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
     doc.table(t);
     let aw = &study.anti_windup.step;
     let wu = &study.drive_only.step;
+    let tail: Vec<String> = study
+        .anti_windup_tail
+        .iter()
+        .map(|(t, e)| format!("{e:.3} rpm at {t} s"))
+        .collect();
+    doc.para(format!(
+        "Anti-windup has a price here: after settling, the speed creeps back to the reference \
+         slowly ({}, in a run without load). While the output was clamped the integrator was \
+         held but the fractional filter in front of it, s^(1−λ) realised by Oustaloup sections \
+         with poles down to 1e-2 rad/s, kept filtering the large early error; its slow sections \
+         release that memory over seconds. The 2 % settling time does not see it; the speed \
+         drop after the load is measured from the speed held just before the load.",
+        tail.join(", ")
+    ));
     let after_load_peak = |c: &DriveCase| {
         c.trace
             .t

@@ -39,3 +39,15 @@ fn anti_windup_settles_faster_than_windup_and_the_linear_loop_is_exact() {
     assert_eq!(figures.len(), 2);
     assert!(doc.to_markdown().contains("anti-windup"));
 }
+
+#[test]
+fn the_anti_windup_case_returns_to_the_reference_slowly_but_surely() {
+    let study = run_drive_study(&InProcessDriveLoop, DriveStudySettings::default()).unwrap();
+    let tail = &study.anti_windup_tail;
+    eprintln!("{tail:?}");
+    // Monotone approach, and the linear loop has no such tail at the load time.
+    assert!(tail.windows(2).all(|w| w[1].1.abs() < w[0].1.abs()));
+    assert!(tail.last().unwrap().1.abs() < 0.2);
+    let s = DriveStudySettings::default();
+    assert!(report::drive_study::error_before_load(&study.linear, &s).abs() < 0.05);
+}
