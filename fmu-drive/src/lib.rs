@@ -164,7 +164,7 @@ pub struct PmsmDrive {
 impl PmsmDrive {
     /// The drive the parameters describe (validated).
     fn configured(&self) -> Result<Drive, ModelError> {
-        if !(self.inverter_lag >= 0.0) {
+        if self.inverter_lag.is_nan() || self.inverter_lag < 0.0 {
             return Err(ModelError::error(format!(
                 "inverter_lag = {} must be >= 0 (0: eq. 27)",
                 self.inverter_lag
