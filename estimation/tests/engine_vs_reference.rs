@@ -80,3 +80,31 @@ fn grid_corner_loops_match_the_exact_reference() {
     }
     assert!(compared >= 4, "only {compared} stable loops compared");
 }
+
+#[test]
+fn lane_kernels_equal_the_cores_scalar_talbot_bit_for_bit() {
+    use estimation::response::Kernel;
+    let engine = ItaeEngine::paper_default();
+    let contour = engine.contour().clone();
+    for (tau1, tau2, wc, pm, a) in [
+        (90.0, 11000.0, 70.0, 30.0, 2.0),
+        (127.38, 9995.678, 40.0, 55.0, 9.968),
+        (180.0, 6000.0, 34.0, 60.0, 400.0),
+    ] {
+        let plant = Plant {
+            k: 47979.257,
+            tau1,
+            tau2,
+        };
+        let params = tune_fopid(&plant, Spec { wc, pm_deg: pm }, a)
+            .expect("tunes")
+            .params;
+        let mut scalar = vec![0.0; contour.times().len()];
+        contour.step_error(&params, &plant, &mut scalar);
+        for kernel in [Kernel::Baseline, Kernel::Avx2, Kernel::Avx512] {
+            let e = engine.clone().with_kernel(kernel).error_response(&params, &plant);
+            let same = e.iter().zip(&scalar).all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(same, "{kernel:?} differs from FixedTalbot::step_error at {plant:?}");
+        }
+    }
+}

@@ -2,8 +2,6 @@
 //! Laplace transform of Y(s) = C G/(1 + C G)/s (unit reference step) and
 //! Y(s) = −G/(1 + C G)/s (unit load step, as an equivalent current subtracted from i_q, eq. 25).
 //!
-//! CONTRACT (owned by the tuning helper): `step_response`, `load_response`.
-//!
 //! # Methods and accuracy
 //!
 //! * The default, [`Method::DeHoog`], is the method of de Hoog, Knight & Stokes (1982): the
@@ -143,7 +141,33 @@ pub fn unstable_pole_count(params: &FopidParams, plant: &Plant) -> Result<usize>
     ];
     let top = scales.iter().cloned().fold(0.0, f64::max);
     let low = scales.iter().cloned().fold(f64::INFINITY, f64::min);
-    let (w_lo, mut w_hi) = (low * 1e-9, top * 1e3);
+    let mut w_hi = top * 1e3;
+    // Start where D(jω) is provably still close to D(0) > 0: if the terms that vanish at ω = 0
+    // sum (in magnitude, each increasing in ω) to at most D(0)/2 at w, then D stays in the disc
+    // of radius D(0)/2 around D(0) on (0, w], so its continuous phase at w is its principal
+    // argument (|arg| < π/6). Skipping those decades (down to low·1e-9 before) is where most of
+    // the count's cost went.
+    let (d0, constant_s_lambda) = if lam > 0.0 {
+        (k * kp * ki, false)
+    } else {
+        (k * kp * (1.0 + ki), true)
+    };
+    let vanishing = |w: f64| {
+        let wl = w.powf(lam);
+        let t_plant = wl * w * (t2 + t1 * w + w * w);
+        let t_prop = if constant_s_lambda { 0.0 } else { k * kp * wl };
+        t_plant + t_prop + k * kp * kd * w.powf(lam + mu)
+    };
+    let mut w_lo = low * 1e-9;
+    if d0.is_finite() && d0 > 0.0 {
+        for decade in 0..9 {
+            let w = low * 10f64.powi(-decade);
+            if vanishing(w) <= 0.5 * d0 {
+                w_lo = w;
+                break;
+            }
+        }
+    }
     let mut tracker = PhaseTracker::new(d, w_lo, 0.0);
     let steps = ((w_hi / w_lo).log10() * 40.0).ceil() as usize;
     let ratio = (w_hi / w_lo).powf(1.0 / steps as f64);
@@ -329,6 +353,32 @@ impl FixedTalbot {
     /// Number of nodes M.
     pub fn nodes(&self) -> usize {
         self.z.len()
+    }
+
+    /// The normalised nodes z_k (s_k = r(t)·z_k), k = 0..M.
+    pub fn node_points(&self) -> &[Complex64] {
+        &self.z
+    }
+
+    /// ln z_k, k = 0..M (so that s^α = r^α e^{α ln z_k} costs one complex power per node).
+    pub fn ln_node_points(&self) -> &[Complex64] {
+        &self.ln_z
+    }
+
+    /// The weights of f(t) = (r/M) Σ_k Re(weight_k F(r z_k)) (e^{2M z_k/5} and the half weight
+    /// of k = 0 folded in).
+    pub fn weights(&self) -> &[Complex64] {
+        &self.weight
+    }
+
+    /// r(t) = 2M/(5t) per time.
+    pub fn scales(&self) -> &[f64] {
+        &self.scale
+    }
+
+    /// ln r(t) per time.
+    pub fn ln_scales(&self) -> &[f64] {
+        &self.ln_scale
     }
 
     /// f(t) at every time for an arbitrary transform F.
