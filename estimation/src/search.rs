@@ -195,40 +195,147 @@ fn coarse_grid(config: &SearchConfig) -> Vec<f64> {
         .collect()
 }
 
-/// Minimises `objective` over a in [a_min, a_max] by the paper's refinement. Generic so that a
-/// brute-force check can reuse it with another loss. Returns (a, loss at a, evaluations), or
-/// the losses of the coarse grid when none was finite.
-pub fn refine_minimum(
-    config: &SearchConfig,
-    mut objective: impl FnMut(f64) -> Loss,
-) -> (Option<(f64, Loss)>, Vec<Loss>, usize) {
-    let coarse_a = coarse_grid(config);
-    let coarse: Vec<Loss> = coarse_a.iter().map(|&a| objective(a)).collect();
-    let (best, extra) = refine_from(config, &coarse_a, &coarse, Loss::value, objective);
-    (best, coarse, coarse_a.len() + extra)
+/// The coarse grid of a, evaluated lazily: every other point first (ratio ≈ 1.93 between
+/// neighbours for the default 41 points), then both neighbours of every local minimum of what
+/// has been evaluated, until every local minimum has its neighbours evaluated. The best of the
+/// evaluated points is then a local minimum with both neighbours known, which brackets the
+/// refinement exactly as the full coarse grid would whenever the full grid's best point lies
+/// next to a local minimum of the half grid (always within one basin; each basin of the loss
+/// is several coarse points wide, so both basins of the module docs are seen). On the paper's
+/// full grid this finds the full coarse grid's bracket at every design point (estimation
+/// README) for ≈ 23 instead of 41 evaluations.
+pub struct CoarseScan {
+    a: Vec<f64>,
+    loss: Vec<Option<Loss>>,
+    /// Evaluations spent on the coarse grid.
+    pub evaluations: usize,
 }
 
-/// The refinement from an evaluated coarse grid, minimising `value(loss)` (∞ excludes a point).
-/// Returns the best (a, loss) and the number of new evaluations.
-fn refine_from(
+impl CoarseScan {
+    /// Evaluates every other point of the coarse grid of `config` (and the last one).
+    pub fn new(config: &SearchConfig, mut objective: impl FnMut(f64) -> Loss) -> Self {
+        let a = coarse_grid(config);
+        let n = a.len();
+        let mut scan = CoarseScan {
+            loss: vec![None; n],
+            a,
+            evaluations: 0,
+        };
+        for i in (0..n).filter(|&i| i % 2 == 0 || i == n - 1) {
+            scan.evaluate(i, &mut objective);
+        }
+        scan
+    }
+
+    fn evaluate(&mut self, i: usize, objective: &mut impl FnMut(f64) -> Loss) {
+        if self.loss[i].is_none() {
+            self.loss[i] = Some(objective(self.a[i]));
+            self.evaluations += 1;
+        }
+    }
+
+    /// The coarse values of a.
+    pub fn grid(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// The losses evaluated so far (None: not evaluated).
+    pub fn losses(&self) -> &[Option<Loss>] {
+        &self.loss
+    }
+
+    /// Index of the best coarse point by `value` (∞ excludes a point; first of equal values),
+    /// after evaluating the neighbours of every local minimum; None when nothing is finite.
+    pub fn best(
+        &mut self,
+        value: impl Fn(&Loss) -> f64,
+        mut objective: impl FnMut(f64) -> Loss,
+    ) -> Option<usize> {
+        let n = self.a.len();
+        loop {
+            let known: Vec<(usize, f64)> = (0..n)
+                .filter_map(|i| self.loss[i].as_ref().map(|l| (i, value(l))))
+                .collect();
+            let mut missing = Vec::new();
+            for (pos, &(i, v)) in known.iter().enumerate() {
+                if !v.is_finite() {
+                    continue;
+                }
+                let left_ok = pos == 0 || v <= known[pos - 1].1;
+                let right_ok = pos + 1 == known.len() || v <= known[pos + 1].1;
+                if left_ok && right_ok {
+                    for j in [i.wrapping_sub(1), i + 1] {
+                        if j < n && self.loss[j].is_none() {
+                            missing.push(j);
+                        }
+                    }
+                }
+            }
+            if missing.is_empty() {
+                break;
+            }
+            for j in missing {
+                self.evaluate(j, &mut objective);
+            }
+        }
+        let best = |scan: &Self| {
+            (0..n)
+                .filter_map(|i| scan.loss[i].as_ref().map(|l| (i, value(l))))
+                .filter(|(_, v)| v.is_finite())
+                .min_by(|x, y| x.1.total_cmp(&y.1))
+                .map(|(i, _)| i)
+        };
+        if let Some(k) = best(self) {
+            return Some(k);
+        }
+        // Nothing finite on the half grid: look at every coarse point before giving up (and so
+        // that the status of the design point is decided on the full grid).
+        for i in 0..n {
+            self.evaluate(i, &mut objective);
+        }
+        best(self)
+    }
+
+    /// (a, loss) of coarse point `i`, which must have been evaluated.
+    fn point(&self, i: usize) -> (f64, Loss) {
+        (self.a[i], self.loss[i].expect("evaluated coarse point"))
+    }
+}
+
+/// Minimises `objective` over a in [a_min, a_max]: the lazy coarse scan ([`CoarseScan`]), then
+/// the paper's refinement. Generic so that another loss can reuse it. Returns the best
+/// (a, loss), or None when no coarse point had a finite loss, and the evaluations spent.
+pub fn minimise(
     config: &SearchConfig,
-    coarse_a: &[f64],
-    coarse: &[Loss],
-    value: impl Fn(&Loss) -> f64,
     mut objective: impl FnMut(f64) -> Loss,
 ) -> (Option<(f64, Loss)>, usize) {
-    let n = coarse_a.len();
+    let mut scan = CoarseScan::new(config, &mut objective);
+    let found = scan.best(Loss::value, &mut objective);
+    let mut evaluations = scan.evaluations;
+    let best = found.map(|k| {
+        let (best, extra) = refine_from(config, &scan, k, Loss::value, &mut objective);
+        evaluations += extra;
+        best
+    });
+    (best, evaluations)
+}
+
+/// The paper's refinement around coarse point `k` of `scan`, minimising `value(loss)`: 5-point
+/// grids over the bracket (a_{k−1}, a_{k+1}) (clipped at the range ends), halved with 2 new
+/// evaluations per level until the spacing is ≤ the resolution. Returns the best (a, loss) and
+/// the number of new evaluations.
+fn refine_from(
+    config: &SearchConfig,
+    scan: &CoarseScan,
+    k: usize,
+    value: impl Fn(&Loss) -> f64,
+    mut objective: impl FnMut(f64) -> Loss,
+) -> ((f64, Loss), usize) {
+    let n = scan.a.len();
     let mut evaluations = 0;
-    let best = (0..n)
-        .filter(|&i| value(&coarse[i]).is_finite())
-        .min_by(|&i, &j| value(&coarse[i]).total_cmp(&value(&coarse[j])));
-    let Some(k) = best else {
-        return (None, evaluations);
-    };
-    // Bracket around the best point: (a_{k−1}, a_{k+1}), clipped at the range ends.
-    let mut left = (coarse_a[k.saturating_sub(1)], coarse[k.saturating_sub(1)]);
-    let mut right = (coarse_a[(k + 1).min(n - 1)], coarse[(k + 1).min(n - 1)]);
-    let mut best = (coarse_a[k], coarse[k]);
+    let mut left = scan.point(k.saturating_sub(1));
+    let mut right = scan.point((k + 1).min(n - 1));
+    let mut best = scan.point(k);
     loop {
         let h = (right.0 - left.0) / 4.0;
         if h <= config.resolution {
@@ -255,7 +362,7 @@ fn refine_from(
         left = pts[kb.saturating_sub(1)];
         right = pts[(kb + 1).min(4)];
     }
-    (Some(best), evaluations)
+    (best, evaluations)
 }
 
 /// The loss restricted to the branch λ ≤ [`BRANCH_MAX_LAMBDA`] (∞ elsewhere).
@@ -274,11 +381,12 @@ pub fn optimal_a(
     wc: f64,
     pm_deg: f64,
 ) -> Optimum {
-    let objective = |a: f64| loss(engine, plant, wc, pm_deg, a);
-    let coarse_a = coarse_grid(config);
-    let coarse: Vec<Loss> = coarse_a.iter().map(|&a| objective(a)).collect();
-    let (best, extra) = refine_from(config, &coarse_a, &coarse, Loss::value, objective);
-    let mut evaluations = coarse_a.len() + extra;
+    let mut objective = |a: f64| loss(engine, plant, wc, pm_deg, a);
+    let mut scan = CoarseScan::new(config, &mut objective);
+    let found = scan.best(Loss::value, &mut objective);
+    let best = found.map(|k| refine_from(config, &scan, k, Loss::value, &mut objective));
+    let mut evaluations = scan.evaluations + best.map_or(0, |(_, extra)| extra);
+    let best = best.map(|(b, _)| b);
     let branch_of = |a: f64, loss: &Loss| match loss {
         Loss::Value(j, p) if p.lambda <= BRANCH_MAX_LAMBDA => BranchOptimum {
             a,
@@ -299,10 +407,19 @@ pub fn optimal_a(
             let branch = if params.lambda <= BRANCH_MAX_LAMBDA {
                 branch_of(a, &Loss::Value(j, params))
             } else {
-                let (found, extra) =
-                    refine_from(config, &coarse_a, &coarse, branch_value, objective);
-                evaluations += extra;
-                found.map_or(BranchOptimum::NONE, |(a, l)| branch_of(a, &l))
+                let before = scan.evaluations;
+                match scan.best(branch_value, &mut objective) {
+                    Some(k) => {
+                        let ((a, l), extra) =
+                            refine_from(config, &scan, k, branch_value, &mut objective);
+                        evaluations += scan.evaluations - before + extra;
+                        branch_of(a, &l)
+                    }
+                    None => {
+                        evaluations += scan.evaluations - before;
+                        BranchOptimum::NONE
+                    }
+                }
             };
             Optimum {
                 status: Status::Ok,
@@ -314,7 +431,12 @@ pub fn optimal_a(
             }
         }
         _ => {
-            let status = if coarse.iter().all(|l| matches!(l, Loss::NoRoot)) {
+            let status = if scan
+                .losses()
+                .iter()
+                .flatten()
+                .all(|l| matches!(l, Loss::NoRoot))
+            {
                 Status::NoRoot
             } else {
                 Status::Unstable
