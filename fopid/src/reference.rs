@@ -125,11 +125,15 @@ pub fn unstable_pole_count(params: &FopidParams, plant: &Plant) -> Result<usize>
     let lam = if params.ki > 0.0 { params.lambda } else { 0.0 };
     let (k, kp, ki, kd, mu) = (plant.k, params.kp, params.ki, params.kd, params.mu);
     let (t1, t2) = (plant.tau1, plant.tau2);
+    // (jω)^α = ω^α e^{jαπ/2}: the phasors are the same at every ω.
+    let (phasor_l, phasor_lm) = (
+        Complex64::cis(lam * FRAC_PI_2),
+        Complex64::cis((lam + mu) * FRAC_PI_2),
+    );
     let d = move |w: f64| {
         let s = Complex64::new(0.0, w);
-        let pw = |a: f64| Complex64::from_polar(w.powf(a), a * FRAC_PI_2);
-        let sl = pw(lam);
-        sl * s * (s * s + t1 * s + t2) + k * kp * (sl + ki + kd * pw(lam + mu))
+        let sl = phasor_l * w.powf(lam);
+        sl * s * (s * s + t1 * s + t2) + k * kp * (sl + ki + kd * (phasor_lm * w.powf(lam + mu)))
     };
     // Frequencies beyond which D(jω) ≈ (jω)^{λ'+3}: well above every term's balance point.
     let scales = [
@@ -141,7 +145,26 @@ pub fn unstable_pole_count(params: &FopidParams, plant: &Plant) -> Result<usize>
     ];
     let top = scales.iter().cloned().fold(0.0, f64::max);
     let low = scales.iter().cloned().fold(f64::INFINITY, f64::min);
+    // End where D(jω)/(jω)^{λ'+3} is provably near 1 for every larger ω: the other terms over
+    // ω^{λ'+3} (τ1/ω, τ2/ω², K Kp/ω³ or its λ' = 0 form, K Kp Ki/ω^{λ'+3}, K Kp Kd ω^{μ−3}) all
+    // decrease with ω, so once they sum to ≤ 1/2 the ratio stays in the disc of radius 1/2
+    // around 1 and its phase needs no tracking (formerly a fixed top·1e3).
+    let beyond = |w: f64| {
+        let prop = if lam > 0.0 {
+            k * kp * (w.powi(-3) + ki * w.powf(-(lam + 3.0)))
+        } else {
+            k * kp * (1.0 + ki) * w.powi(-3)
+        };
+        t1 / w + t2 / (w * w) + prop + k * kp * kd * w.powf(mu - 3.0)
+    };
     let mut w_hi = top * 1e3;
+    for octave in 0..10 {
+        let w = top * 2f64.powi(octave);
+        if beyond(w) <= 0.5 {
+            w_hi = w;
+            break;
+        }
+    }
     // Start where D(jω) is provably still close to D(0) > 0: if the terms that vanish at ω = 0
     // sum (in magnitude, each increasing in ω) to at most D(0)/2 at w, then D stays in the disc
     // of radius D(0)/2 around D(0) on (0, w], so its continuous phase at w is its principal
