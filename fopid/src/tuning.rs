@@ -220,9 +220,14 @@ fn scan_roots(
 /// Root v of the phase quadratic a·sin(φ+θ)·v² + a·sin θ·v − sin(φ−θ) = 0 on branch `plus`
 /// (the +√ or −√ root), computed without cancellation.
 fn fopid_v(lambda: f64, theta: f64, a: f64, plus: bool) -> Option<f64> {
+    fopid_v_with(lambda, theta, theta.sin(), a, plus)
+}
+
+/// [`fopid_v`] with sin θ given (the λ scan calls it 800 times per tuning with the same θ).
+fn fopid_v_with(lambda: f64, theta: f64, sin_theta: f64, a: f64, plus: bool) -> Option<f64> {
     let phi = lambda * FRAC_PI_2;
     let qa = a * (phi + theta).sin();
-    let qb = a * theta.sin();
+    let qb = a * sin_theta;
     let qc = -(phi - theta).sin();
     let disc = qb * qb - 4.0 * qa * qc;
     if disc < 0.0 {
@@ -310,14 +315,20 @@ pub fn tune_fopid(plant: &Plant, spec: Spec, a: f64) -> Result<TunedFopid> {
     positive("a", a)?;
     let p = Problem::new(plant, &spec);
     let mut lambdas: Vec<(f64, f64)> = Vec::new();
+    // Hoisted out of the scan (same values, so the same roots to the bit): e^{−jθ}, sin θ, and
+    // one sin_cos(λπ/2) per λ shared by fopid_normalised and fopid_flat_residual.
+    let rotate = Complex64::from_polar(1.0, -p.theta);
+    let sin_theta = p.theta.sin();
     for plus in [true, false] {
         let mut roots = Vec::new();
         let residual = |lam: f64| {
-            let v = fopid_v(lam, p.theta, a, plus)?;
+            let v = fopid_v_with(lam, p.theta, sin_theta, a, plus)?;
+            let (s, c) = (lam * FRAC_PI_2).sin_cos();
+            let u = 1.0 / (a * v);
+            let cn = Complex64::new(1.0 + c * (u + v), s * (u - v));
             // The quadratic also admits arg C = θ ± π: keep only the right half-line.
-            let cn = fopid_normalised(lam, v, a);
-            let dir = cn * Complex64::from_polar(1.0, -p.theta);
-            (dir.re > 0.0).then(|| fopid_flat_residual(&p, lam, v, a))
+            let dir = cn * rotate;
+            (dir.re > 0.0).then(|| lam * s / p.wc * (u + v + 4.0 * c / a) / cn.norm_sqr() + p.m)
         };
         let accept = |lam: f64| {
             let Some(v) = fopid_v(lam, p.theta, a, plus) else {
