@@ -32,13 +32,16 @@ pub enum EstimationError {
     /// The worker thread pool could not be built.
     #[error("cannot start {threads} worker threads: {reason}")]
     Threads { threads: usize, reason: String },
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    /// Reading or writing a file failed (the OS error is in the message, once: it is not also
+    /// chained as a source, which printed it twice).
+    #[error("{path}: {reason}")]
     Io {
         path: String,
-        #[source]
-        source: std::io::Error,
+        reason: std::io::Error,
     },
+    /// A sweep journal (the finished design points of an interrupted run) cannot be used.
+    #[error("journal {path}: {reason}")]
+    Journal { path: String, reason: String },
 }
 
 /// `Result` with [`EstimationError`].
@@ -56,9 +59,9 @@ pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64> {
     }
 }
 
-pub(crate) fn io_error(path: &std::path::Path, source: std::io::Error) -> EstimationError {
+pub(crate) fn io_error(path: &std::path::Path, reason: std::io::Error) -> EstimationError {
     EstimationError::Io {
         path: path.display().to_string(),
-        source,
+        reason,
     }
 }

@@ -9,6 +9,7 @@
 
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
+use std::sync::Mutex;
 use std::path::Path;
 
 use fopid::Plant;
@@ -26,6 +27,12 @@ pub const CSV_HEADER: &str = "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status";
 /// λ ≤ 1, see [`crate::search`]), which is what the model is fitted on. Readers accept both.
 pub const CSV_HEADER_WITH_BRANCH: &str =
     "tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status,a_branch,itae_branch,lambda_branch";
+
+/// Most values one axis may have.
+pub const MAX_AXIS_VALUES: usize = 1_000_000;
+
+/// Most design points a sweep accepts (about 1,300 times the paper's grid).
+pub const MAX_GRID_POINTS: usize = 100_000_000;
 
 /// The four axes of the design grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,9 +56,14 @@ impl Grid {
         }
     }
 
-    /// Number of design points.
+    /// Number of design points (saturating: [`Grid::validate`] refuses grids above
+    /// [`MAX_GRID_POINTS`]).
     pub fn len(&self) -> usize {
-        self.tau1.len() * self.tau2.len() * self.wc.len() * self.pm.len()
+        self.tau1
+            .len()
+            .saturating_mul(self.tau2.len())
+            .saturating_mul(self.wc.len())
+            .saturating_mul(self.pm.len())
     }
 
     /// True when some axis is empty.
@@ -70,8 +82,17 @@ impl Grid {
         (self.tau1[i1], self.tau2[i2], self.wc[iw], self.pm[ip])
     }
 
-    /// Checks every axis value: τ1, τ2, ωc > 0 and φm in (0, 90) degrees.
+    /// Checks every axis value (τ1, τ2, ωc > 0 and φm in (0, 90) degrees) and the size: at
+    /// least one and at most [`MAX_GRID_POINTS`] design points.
     pub fn validate(&self) -> Result<()> {
+        let points = self.len();
+        if points == 0 || points > MAX_GRID_POINTS {
+            return Err(EstimationError::InvalidValue {
+                name: "number of design points",
+                value: points as f64,
+                expected: "between 1 and 100,000,000 (the paper's grid has 79,040)",
+            });
+        }
         for (name, values) in [("tau1", &self.tau1), ("tau2", &self.tau2), ("wc", &self.wc)] {
             for &v in values {
                 crate::error::check_positive(name, v)?;
@@ -96,10 +117,13 @@ fn range_values(start: f64, stop: f64, step: f64) -> Option<Vec<f64>> {
     if !(start.is_finite() && stop.is_finite() && step.is_finite() && step > 0.0 && stop >= start) {
         return None;
     }
-    let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
-    if count > 1_000_000 {
+    // Counted in f64 first: (stop − start)/step can exceed usize (1e300), and a cast would
+    // saturate and the + 1 wrap to 0 values.
+    let intervals = ((stop - start) / step + 1e-9).floor();
+    if !(intervals < MAX_AXIS_VALUES as f64) {
         return None;
     }
+    let count = intervals as usize + 1;
     Some(
         (0..count)
             .map(|i| round_sig(start + step * i as f64))
@@ -271,8 +295,27 @@ pub fn run_with_engine(config: &SweepConfig, engine: &ItaeEngine) -> Result<Swee
     config.search.validate()?;
     crate::error::check_positive("K", config.k)?;
     let range = config.shard.range(config.grid.len());
-    let bar = if config.progress && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(range.len() as u64);
+    let bar = progress_bar(config, range.len());
+    let work = || -> Vec<SweepRow> {
+        range
+            .clone()
+            .into_par_iter()
+            .map(|index| {
+                let row = compute_row(config, engine, index);
+                bar.inc(1);
+                row
+            })
+            .collect()
+    };
+    let rows = in_pool(config.threads, work)?;
+    bar.finish_and_clear();
+    let evaluations = rows.iter().map(|r| r.optimum.evaluations).sum();
+    Ok(SweepOutcome { rows, evaluations })
+}
+
+fn progress_bar(config: &SweepConfig, len: usize) -> indicatif::ProgressBar {
+    if config.progress && std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(len as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
                 "{elapsed_precise} [{bar:40}] {pos}/{len} {per_sec} ETA {eta}",
@@ -283,44 +326,284 @@ pub fn run_with_engine(config: &SweepConfig, engine: &ItaeEngine) -> Result<Swee
         bar
     } else {
         indicatif::ProgressBar::hidden()
+    }
+}
+
+/// The optimum of design point `index` (a pure function of the configuration and the index:
+/// what makes the bytes independent of threads, shards and resumption).
+fn compute_row(config: &SweepConfig, engine: &ItaeEngine, index: usize) -> SweepRow {
+    let (tau1, tau2, wc, pm) = config.grid.point(index);
+    let plant = Plant {
+        k: config.k,
+        tau1,
+        tau2,
     };
-    let work = || -> Vec<SweepRow> {
-        range
-            .clone()
-            .into_par_iter()
-            .map(|index| {
-                let (tau1, tau2, wc, pm) = config.grid.point(index);
-                let plant = Plant {
-                    k: config.k,
-                    tau1,
-                    tau2,
-                };
-                let optimum = optimal_a(engine, &config.search, &plant, wc, pm);
-                bar.inc(1);
-                SweepRow {
-                    tau1,
-                    tau2,
-                    wc,
-                    pm,
-                    optimum,
-                }
-            })
-            .collect()
-    };
-    let rows = match config.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
+    let optimum = optimal_a(engine, &config.search, &plant, wc, pm);
+    SweepRow {
+        tau1,
+        tau2,
+        wc,
+        pm,
+        optimum,
+    }
+}
+
+fn in_pool<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> Result<T> {
+    match threads {
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
             .map_err(|e| EstimationError::Threads {
                 threads: n,
                 reason: e.to_string(),
             })?
-            .install(work),
-        None => work(),
+            .install(work)),
+        None => Ok(work()),
+    }
+}
+
+/// The journal of a sweep in progress: a header naming the sweep (grid, K, search, shard and
+/// engine, hashed), then one line `index,row` per finished design point, appended as each point
+/// finishes. A sweep that is interrupted (Ctrl-C, a killed job) keeps its finished points there;
+/// the same sweep run again reads them instead of recomputing, and the final CSV is the same, byte
+/// for byte (each row is a pure function of its design point and is stored as its CSV text).
+pub struct Journal {
+    path: std::path::PathBuf,
+    file: Mutex<std::fs::File>,
+    range: std::ops::Range<usize>,
+    done: Vec<Option<String>>,
+}
+
+/// Version of the journal format (in its header).
+const JOURNAL_MAGIC: &str = "fopid-sweep-journal 1";
+
+impl Journal {
+    /// The journal of `config` at `path`: an existing one of the same sweep is read (a torn last
+    /// line, from a kill in mid-write, is dropped), one of another sweep is refused, and a
+    /// missing one is created (so an unwritable place fails here, before any computation).
+    pub fn open(path: &Path, config: &SweepConfig, engine: &ItaeEngine) -> Result<Self> {
+        config.grid.validate()?;
+        let header = format!("{JOURNAL_MAGIC} {}", fingerprint(config, engine));
+        let range = config.shard.range(config.grid.len());
+        let bad = |reason: String| EstimationError::Journal {
+            path: path.display().to_string(),
+            reason,
+        };
+        let mut done: Vec<Option<String>> = vec![None; range.len()];
+        let mut keep = 0u64;
+        match std::fs::read(path) {
+            Ok(bytes) => {
+                let text = String::from_utf8_lossy(&bytes);
+                let mut offset = 0usize;
+                for (n, piece) in text.split_inclusive('\n').enumerate() {
+                    let Some(line) = piece.strip_suffix('\n') else {
+                        // A torn last line (killed in mid-write): that point is computed
+                        // again; a torn header means nothing was finished.
+                        break;
+                    };
+                    if n == 0 {
+                        if line != header {
+                            return Err(bad(format!(
+                                "it belongs to another sweep (header {line:?}, this sweep's is \
+                                 {header:?}); remove it, or rerun with that sweep's options"
+                            )));
+                        }
+                    } else {
+                        let (index, row) = parse_journal_line(config, &range, line)
+                            .map_err(|reason| bad(format!("line {}: {reason}", n + 1)))?;
+                        done[index - range.start] = Some(row);
+                    }
+                    offset += piece.len();
+                }
+                keep = offset as u64;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io_error(path, e)),
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .read(true)
+            .write(true)
+            .truncate(false)
+            .open(path)
+            .map_err(|e| io_error(path, e))?;
+        file.set_len(keep).map_err(|e| io_error(path, e))?;
+        use std::io::Seek as _;
+        file.seek(std::io::SeekFrom::End(0))
+            .map_err(|e| io_error(path, e))?;
+        if keep == 0 {
+            file.write_all(format!("{header}\n").as_bytes())
+                .map_err(|e| io_error(path, e))?;
+        }
+        Ok(Journal {
+            path: path.to_path_buf(),
+            file: Mutex::new(file),
+            range,
+            done,
+        })
+    }
+
+    /// The journal's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Design points already finished (read from the journal when it was opened).
+    pub fn finished(&self) -> usize {
+        self.done.iter().filter(|d| d.is_some()).count()
+    }
+
+    fn record(&self, index: usize, row: &str) -> Result<()> {
+        let line = format!("{index},{row}\n");
+        let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
+        // One write per line: a kill leaves at most one torn line, which open() drops.
+        file.write_all(line.as_bytes())
+            .map_err(|e| io_error(&self.path, e))
+    }
+
+    /// Deletes the journal (after the final CSV is written).
+    pub fn remove(self) -> Result<()> {
+        drop(self.file);
+        std::fs::remove_file(&self.path).map_err(|e| io_error(&self.path, e))
+    }
+}
+
+fn parse_journal_line(
+    config: &SweepConfig,
+    range: &std::ops::Range<usize>,
+    line: &str,
+) -> std::result::Result<(usize, String), String> {
+    let (index, row) = line
+        .split_once(',')
+        .ok_or_else(|| "no index field".to_string())?;
+    let index: usize = index
+        .parse()
+        .map_err(|_| format!("index {index:?} is not a whole number"))?;
+    if !range.contains(&index) {
+        return Err(format!("index {index} is outside this shard"));
+    }
+    let record = parse_csv("journal", &format!("{CSV_HEADER_WITH_BRANCH}\n{row}\n"))
+        .map_err(|e| e.to_string())?;
+    let (tau1, tau2, wc, pm) = config.grid.point(index);
+    match record.as_slice() {
+        [r] if (r.tau1, r.tau2, r.wc, r.pm) == (tau1, tau2, wc, pm) => Ok((index, row.to_string())),
+        _ => Err(format!(
+            "row is not design point {index} (tau1={tau1}, tau2={tau2}, wc={wc}, pm={pm})"
+        )),
+    }
+}
+
+/// A 64-bit FNV-1a hash of everything a row depends on (grid values, K, search, shard, engine).
+fn fingerprint(config: &SweepConfig, engine: &ItaeEngine) -> String {
+    let mut text = format!(
+        "estimation {} k={} search={:?} shard={}/{} horizon={} times={} nodes={}",
+        env!("CARGO_PKG_VERSION"),
+        config.k,
+        config.search,
+        config.shard.index,
+        config.shard.count,
+        engine.horizon(),
+        engine.times().len(),
+        engine.contour().nodes()
+    );
+    for (name, axis) in [
+        ("tau1", &config.grid.tau1),
+        ("tau2", &config.grid.tau2),
+        ("wc", &config.grid.wc),
+        ("pm", &config.grid.pm),
+    ] {
+        let _ = write!(text, " {name}=");
+        for v in axis {
+            let _ = write!(text, "{v},");
+        }
+    }
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in text.bytes() {
+        hash ^= u64::from(byte);
+        hash = hash.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!(
+        "{} points, shard {}/{}, {hash:016x}",
+        config.grid.len(),
+        config.shard.index,
+        config.shard.count
+    )
+}
+
+/// What [`run_journaled`] did.
+#[derive(Debug, Clone)]
+pub struct JournaledOutcome {
+    /// The sweep's CSV text (header and every row of the shard, in grid order).
+    pub csv: String,
+    /// Design points computed in this run, and read from the journal.
+    pub computed: usize,
+    pub resumed: usize,
+    /// ITAE evaluations of the points computed in this run.
+    pub evaluations: usize,
+}
+
+/// Runs the sweep (the configured shard) with the default engine, skipping the points the
+/// journal already has and journaling every point as it finishes. Open the journal with
+/// [`Journal::open`] and the same engine ([`ItaeEngine::paper_default`]).
+pub fn run_journaled(config: &SweepConfig, journal: &Journal) -> Result<JournaledOutcome> {
+    run_journaled_with_engine(config, &ItaeEngine::paper_default(), journal)
+}
+
+/// [`run_journaled`] with a given engine.
+pub fn run_journaled_with_engine(
+    config: &SweepConfig,
+    engine: &ItaeEngine,
+    journal: &Journal,
+) -> Result<JournaledOutcome> {
+    config.grid.validate()?;
+    config.search.validate()?;
+    crate::error::check_positive("K", config.k)?;
+    let range = config.shard.range(config.grid.len());
+    if range != journal.range {
+        return Err(EstimationError::Journal {
+            path: journal.path.display().to_string(),
+            reason: "opened for another shard of the grid".into(),
+        });
+    }
+    let pending: Vec<usize> = range
+        .clone()
+        .filter(|&i| journal.done[i - range.start].is_none())
+        .collect();
+    let bar = progress_bar(config, pending.len());
+    let work = || -> Result<Vec<(usize, String, usize)>> {
+        pending
+            .par_iter()
+            .map(|&index| {
+                let row = compute_row(config, engine, index);
+                let text = row.to_csv();
+                journal.record(index, &text)?;
+                bar.inc(1);
+                Ok((index, text, row.optimum.evaluations))
+            })
+            .collect()
     };
+    let computed = in_pool(config.threads, work)??;
     bar.finish_and_clear();
-    let evaluations = rows.iter().map(|r| r.optimum.evaluations).sum();
-    Ok(SweepOutcome { rows, evaluations })
+    let evaluations = computed.iter().map(|c| c.2).sum();
+    let mut rows: Vec<Option<String>> = journal.done.clone();
+    let resumed = journal.finished();
+    let computed_count = computed.len();
+    for (index, text, _) in computed {
+        rows[index - range.start] = Some(text);
+    }
+    let mut csv = String::with_capacity(range.len() * 150 + 96);
+    csv.push_str(CSV_HEADER_WITH_BRANCH);
+    csv.push('\n');
+    for row in rows {
+        csv.push_str(&row.expect("every point of the shard is journaled or computed"));
+        csv.push('\n');
+    }
+    Ok(JournaledOutcome {
+        csv,
+        computed: computed_count,
+        resumed,
+        evaluations,
+    })
 }
 
 /// The CSV text of rows (header + one line per row).
@@ -335,31 +618,10 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
     out
 }
 
-/// Writes `text` to `path` atomically: a temporary file beside it, then a rename.
+/// Writes `text` to `path` atomically ([`atomic_write::write`]: temporary file beside it,
+/// fsync, rename; nothing left behind on error).
 pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .ok_or_else(|| io_error(path, std::io::Error::other("not a file path")))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp.{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(text.as_bytes())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io_error(path, e));
-    }
-    Ok(())
+    atomic_write::write(path, text.as_bytes()).map_err(|e| io_error(path, e))
 }
 
 /// One parsed CSV record (numbers as text too, so that merge can copy bytes).

@@ -228,3 +228,74 @@ fn shipped_model_is_valid_and_fitted_on_the_paper_grid() {
     assert_eq!(m.ranges.wc, [34.0, 70.0]);
     assert!(m.stats.points_used > 70_000, "{:?}", m.stats);
 }
+
+#[test]
+fn an_interrupted_sweep_resumes_from_its_journal_byte_for_byte() {
+    use estimation::response::ItaeEngine;
+    use estimation::sweep::{run_journaled_with_engine, Journal};
+    let engine = ItaeEngine::paper_default();
+    let config = small_config(Shard::ALL, 2);
+    let dir = tempfile::tempdir().unwrap();
+    let uninterrupted = sweep::to_csv(&sweep::run(&config).unwrap().rows);
+
+    // A run that was killed after three points, in the middle of writing the fourth line.
+    let path = dir.path().join("s.csv.journal");
+    drop(Journal::open(&path, &config, &engine).unwrap());
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (index, row) in uninterrupted.lines().skip(1).enumerate().take(3) {
+        text += &format!("{index},{row}\n");
+    }
+    text += "3,100,7000,38";
+    std::fs::write(&path, &text).unwrap();
+
+    let journal = Journal::open(&path, &config, &engine).unwrap();
+    assert_eq!(journal.finished(), 3);
+    let resumed = run_journaled_with_engine(&config, &engine, &journal).unwrap();
+    assert_eq!((resumed.resumed, resumed.computed), (3, 5));
+    assert_eq!(resumed.csv, uninterrupted);
+    // The journal now holds every point (the torn line was dropped), and can be removed.
+    let lines = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(lines.lines().count(), 1 + 8);
+    assert!(lines.ends_with('\n'));
+    journal.remove().unwrap();
+    assert!(!path.exists());
+}
+
+#[test]
+fn a_journal_of_another_sweep_or_with_a_wrong_row_is_refused() {
+    use estimation::response::ItaeEngine;
+    use estimation::sweep::Journal;
+    let engine = ItaeEngine::paper_default();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("j");
+    drop(Journal::open(&path, &small_config(Shard::ALL, 1), &engine).unwrap());
+    // Same file, other shard: another sweep.
+    let err = Journal::open(&path, &small_config(Shard { index: 1, count: 2 }, 1), &engine)
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("another sweep"), "{err}");
+    // A row whose design point is not the one its index names.
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text += "0,170,7000,64,56,1,1,1,1,1,ok,1,1,1\n";
+    std::fs::write(&path, text).unwrap();
+    let err = Journal::open(&path, &small_config(Shard::ALL, 1), &engine)
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("is not design point 0"), "{err}");
+}
+
+#[test]
+fn overflowing_ranges_and_grids_are_refused() {
+    // (1e300 − 90)/1 values: the count overflowed to 0 design points before.
+    let err = parse_list("tau1", "90:1e300:1").unwrap_err();
+    assert!(err.to_string().contains("1,000,000"), "{err}");
+    let axis: Vec<f64> = (1..=1000).map(|i| i as f64).collect();
+    let huge = Grid {
+        tau1: axis.clone(),
+        tau2: axis.clone(),
+        wc: axis.clone(),
+        pm: vec![45.0; 1000],
+    };
+    let err = huge.validate().unwrap_err();
+    assert!(err.to_string().contains("number of design points"), "{err}");
+}
