@@ -138,3 +138,84 @@ fn fit_reports_each_stage() {
     assert_eq!(json["b_coefficients"].as_array().unwrap().len(), 9);
     assert!(json["stats"]["worst_rel_error_points"].as_f64().unwrap() < 1e-6);
 }
+
+#[test]
+fn an_overflowing_range_is_refused() {
+    let dir = scratch("sweep4");
+    let out = dir.join("x.csv");
+    let o = fopid()
+        .args(["sweep", "--tau1", "90:1e300:1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "0 design points accepted");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("tau1") && err.contains("1,000,000"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn an_unwritable_out_fails_before_computing_with_the_reason_once() {
+    let o = fopid()
+        .args(["sweep", "--tau1", "100", "--tau2", "8000", "--wc", "40", "--pm", "40"])
+        .args(["--out", "/nonexistent/x.csv"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    // Named as the option, before the sweep (whose summary line would follow a computation).
+    assert!(err.contains("--out /nonexistent/x.csv"), "{err}");
+    assert!(!err.contains("design points"), "{err}");
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+}
+
+#[test]
+fn a_killed_sweep_resumes_and_gives_the_same_bytes() {
+    let dir = scratch("sweep5");
+    let grid = ["--tau1", "100", "--tau2", "6800", "--threads", "1"];
+    let full = dir.join("full.csv");
+    let o = fopid()
+        .arg("sweep")
+        .args(grid)
+        .arg("--out")
+        .arg(&full)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Kill a second run once its journal holds a few finished points.
+    let out = dir.join("resumed.csv");
+    let journal = dir.join("resumed.csv.journal");
+    let mut child = fopid()
+        .arg("sweep")
+        .args(grid)
+        .arg("--out")
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    loop {
+        let lines = std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count());
+        if lines > 10 || std::time::Instant::now() > deadline {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!out.exists(), "the run finished before it could be interrupted");
+    let kept = std::fs::read_to_string(&journal).unwrap().lines().count() - 1;
+    assert!(kept >= 10, "journal kept {kept} points");
+    let o = fopid()
+        .arg("sweep")
+        .args(grid)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("resuming:"), "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&full).unwrap());
+    assert!(!journal.exists(), "journal left behind");
+}

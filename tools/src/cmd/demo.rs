@@ -3,7 +3,6 @@
 //! a 1000 rpm speed step at t = 0 and a load step at t = 0.5 s with the Rust master on
 //! `systems/pmsm_speed_loop.ssd`, prints the results and writes `out/` (FMUs, CSV, SVG plots).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -210,12 +209,7 @@ fn write_csv(path: &Path, case: &report::study::LoopCase) -> anyhow::Result<()> 
         };
         text.push_str(&format!("{t},{y},{e}\n"));
     }
-    let tmp = path.with_extension("csv.tmp");
-    let mut file =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    file.write_all(text.as_bytes())
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    drop(file);
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    atomic_write::write(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }

@@ -60,6 +60,11 @@ impl GridArgs {
 /// optimum; status ok, no_root or unstable) followed by a_branch,itae_branch,lambda_branch
 /// (the best a among tunings with λ ≤ 1, which `fopid fit` uses), rows in τ1, τ2, ωc, φm
 /// nested order, identical bytes for any thread count or sharding; written atomically.
+///
+/// `--out` is checked before anything is computed. While the sweep runs, every finished design
+/// point is appended to the journal `<out>.journal`; if the sweep is interrupted, running the
+/// same command again resumes from it (the final CSV is byte-identical to an uninterrupted run)
+/// and the journal is removed once the CSV is written.
 #[derive(Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct SweepArgs {
@@ -100,10 +105,19 @@ struct MergeArgs {
     grid: GridArgs,
 }
 
+/// Where the sweep writing `out` journals its finished design points: `<out>.journal`.
+fn journal_path(out: &std::path::Path) -> PathBuf {
+    let mut name = out.as_os_str().to_owned();
+    name.push(".journal");
+    PathBuf::from(name)
+}
+
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     if let Some(SweepCommand::Merge(merge)) = args.command {
         let grid = merge.grid.grid()?;
         let paths: Vec<&std::path::Path> = merge.shards.iter().map(|p| p.as_path()).collect();
+        atomic_write::check_writable(&merge.out)
+            .with_context(|| format!("--out {}", merge.out.display()))?;
         let text = sweep::merge(&grid, &paths)?;
         sweep::write_atomic(&merge.out, &text)?;
         eprintln!(
@@ -131,20 +145,37 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         progress: true,
     };
     let points = shard.range(config.grid.len()).len();
+    // Fail on an unwritable --out now, not after hours of computing.
+    atomic_write::check_writable(&args.out)
+        .with_context(|| format!("--out {}", args.out.display()))?;
+    let journal_path = journal_path(&args.out);
+    let engine = estimation::response::ItaeEngine::paper_default();
+    let journal = sweep::Journal::open(&journal_path, &config, &engine)?;
+    if journal.finished() > 0 {
+        eprintln!(
+            "resuming: {} of {points} design points already finished in {}",
+            journal.finished(),
+            journal_path.display()
+        );
+    }
     let start = std::time::Instant::now();
-    let outcome = sweep::run(&config)?;
+    let outcome = sweep::run_journaled_with_engine(&config, &engine, &journal)?;
     let elapsed = start.elapsed().as_secs_f64();
-    sweep::write_atomic(&args.out, &sweep::to_csv(&outcome.rows))
+    sweep::write_atomic(&args.out, &outcome.csv)
         .with_context(|| format!("writing the sweep to {}", args.out.display()))?;
+    journal.remove()?;
     let failed = outcome
-        .rows
-        .iter()
-        .filter(|r| r.optimum.status != estimation::search::Status::Ok)
+        .csv
+        .lines()
+        .skip(1)
+        .filter(|line| line.split(',').nth(9) != Some("ok"))
         .count();
     eprintln!(
-        "{points} design points ({failed} without an optimum) in {elapsed:.1} s, {:.1} ITAE \
-         evaluations per point -> {}",
-        outcome.evaluations as f64 / points.max(1) as f64,
+        "{points} design points ({failed} without an optimum; {} computed in {elapsed:.1} s, {:.1} \
+         ITAE evaluations per computed point; {} resumed from the journal) -> {}",
+        outcome.computed,
+        outcome.evaluations as f64 / outcome.computed.max(1) as f64,
+        outcome.resumed,
         args.out.display()
     );
     Ok(())
