@@ -9,8 +9,8 @@
 
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
-use std::sync::Mutex;
 use std::path::Path;
+use std::sync::Mutex;
 
 use fopid::Plant;
 use rayon::prelude::*;

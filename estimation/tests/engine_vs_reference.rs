@@ -102,9 +102,18 @@ fn lane_kernels_equal_the_cores_scalar_talbot_bit_for_bit() {
         let mut scalar = vec![0.0; contour.times().len()];
         contour.step_error(&params, &plant, &mut scalar);
         for kernel in [Kernel::Baseline, Kernel::Avx2, Kernel::Avx512] {
-            let e = engine.clone().with_kernel(kernel).error_response(&params, &plant);
-            let same = e.iter().zip(&scalar).all(|(x, y)| x.to_bits() == y.to_bits());
-            assert!(same, "{kernel:?} differs from FixedTalbot::step_error at {plant:?}");
+            let e = engine
+                .clone()
+                .with_kernel(kernel)
+                .error_response(&params, &plant);
+            let same = e
+                .iter()
+                .zip(&scalar)
+                .all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(
+                same,
+                "{kernel:?} differs from FixedTalbot::step_error at {plant:?}"
+            );
         }
     }
 }

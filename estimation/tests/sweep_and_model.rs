@@ -270,9 +270,13 @@ fn a_journal_of_another_sweep_or_with_a_wrong_row_is_refused() {
     let path = dir.path().join("j");
     drop(Journal::open(&path, &small_config(Shard::ALL, 1), &engine).unwrap());
     // Same file, other shard: another sweep.
-    let err = Journal::open(&path, &small_config(Shard { index: 1, count: 2 }, 1), &engine)
-        .err()
-        .expect("refused");
+    let err = Journal::open(
+        &path,
+        &small_config(Shard { index: 1, count: 2 }, 1),
+        &engine,
+    )
+    .err()
+    .expect("refused");
     assert!(err.to_string().contains("another sweep"), "{err}");
     // A row whose design point is not the one its index names.
     let mut text = std::fs::read_to_string(&path).unwrap();
