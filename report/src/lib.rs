@@ -13,6 +13,7 @@ pub mod table;
 pub use error::{ReportError, Result};
 pub mod coefficient;
 pub mod document;
+pub mod estimation_data;
 pub mod estimation_figs;
 pub mod generate;
 pub mod loops;
