@@ -157,7 +157,9 @@ fn an_overflowing_range_is_refused() {
 #[test]
 fn an_unwritable_out_fails_before_computing_with_the_reason_once() {
     let o = fopid()
-        .args(["sweep", "--tau1", "100", "--tau2", "8000", "--wc", "40", "--pm", "40"])
+        .args([
+            "sweep", "--tau1", "100", "--tau2", "8000", "--wc", "40", "--pm", "40",
+        ])
         .args(["--out", "/nonexistent/x.csv"])
         .output()
         .unwrap();
@@ -203,7 +205,10 @@ fn a_killed_sweep_resumes_and_gives_the_same_bytes() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    assert!(!out.exists(), "the run finished before it could be interrupted");
+    assert!(
+        !out.exists(),
+        "the run finished before it could be interrupted"
+    );
     let kept = std::fs::read_to_string(&journal).unwrap().lines().count() - 1;
     assert!(kept >= 10, "journal kept {kept} points");
     let o = fopid()
