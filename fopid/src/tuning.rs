@@ -199,11 +199,23 @@ fn scan_roots(
     accept: impl Fn(f64) -> bool,
     roots: &mut Vec<f64>,
 ) {
+    scan_roots_with(|_, lam| residual(lam), &residual, accept, roots)
+}
+
+/// [`scan_roots`] with a separate residual for the grid points (given the grid index too, so
+/// that it can use [`scan_angles`]); only its sign and domain matter, every bracket is refined
+/// with `residual` itself.
+fn scan_roots_with(
+    scan: impl Fn(usize, f64) -> Option<f64>,
+    residual: impl Fn(f64) -> Option<f64>,
+    accept: impl Fn(f64) -> bool,
+    roots: &mut Vec<f64>,
+) {
     let step = 2.0 / LAMBDA_SCAN_POINTS as f64;
     let mut prev: Option<(f64, f64)> = None;
     for i in 1..LAMBDA_SCAN_POINTS {
         let lam = i as f64 * step;
-        let cur = residual(lam).map(|r| (lam, r));
+        let cur = scan(i, lam).map(|r| (lam, r));
         if let (Some((l0, r0)), Some((l1, r1))) = (prev, cur) {
             if r0 == 0.0 || r0 * r1 < 0.0 {
                 if let Some(root) = brent(&residual, l0, l1, 1e-14) {
@@ -229,6 +241,22 @@ fn fopid_v_with(lambda: f64, theta: f64, sin_theta: f64, a: f64, plus: bool) -> 
     let qa = a * (phi + theta).sin();
     let qb = a * sin_theta;
     let qc = -(phi - theta).sin();
+    quadratic_root(qa, qb, qc, plus)
+}
+
+/// (sin, cos) of λπ/2 at the λ scan's grid points i·2/[`LAMBDA_SCAN_POINTS`].
+fn scan_angles() -> &'static [(f64, f64)] {
+    static ANGLES: std::sync::LazyLock<Vec<(f64, f64)>> = std::sync::LazyLock::new(|| {
+        let step = 2.0 / LAMBDA_SCAN_POINTS as f64;
+        (0..LAMBDA_SCAN_POINTS)
+            .map(|i| (i as f64 * step * FRAC_PI_2).sin_cos())
+            .collect()
+    });
+    &ANGLES
+}
+
+/// The positive root of qa·v² + qb·v + qc = 0 on branch `plus`, without cancellation.
+fn quadratic_root(qa: f64, qb: f64, qc: f64, plus: bool) -> Option<f64> {
     let disc = qb * qb - 4.0 * qa * qc;
     if disc < 0.0 {
         return None;
@@ -318,7 +346,7 @@ pub fn tune_fopid(plant: &Plant, spec: Spec, a: f64) -> Result<TunedFopid> {
     // Hoisted out of the scan (same values, so the same roots to the bit): e^{−jθ}, sin θ, and
     // one sin_cos(λπ/2) per λ shared by fopid_normalised and fopid_flat_residual.
     let rotate = Complex64::from_polar(1.0, -p.theta);
-    let sin_theta = p.theta.sin();
+    let (sin_theta, cos_theta) = p.theta.sin_cos();
     for plus in [true, false] {
         let mut roots = Vec::new();
         let residual = |lam: f64| {
@@ -330,6 +358,20 @@ pub fn tune_fopid(plant: &Plant, spec: Spec, a: f64) -> Result<TunedFopid> {
             let dir = cn * rotate;
             (dir.re > 0.0).then(|| lam * s / p.wc * (u + v + 4.0 * c / a) / cn.norm_sqr() + p.m)
         };
+        // The grid points of the scan only need the residual's sign: sin(φ ± θ) from the
+        // tabulated sin φ, cos φ by the addition formulas, no transcendental call per point.
+        // The brackets are refined (and the roots accepted) with the exact residual above.
+        let angles = scan_angles();
+        let scan = |i: usize, lam: f64| {
+            let (s, c) = angles[i];
+            let qa = a * (s * cos_theta + c * sin_theta);
+            let qc = -(s * cos_theta - c * sin_theta);
+            let v = quadratic_root(qa, a * sin_theta, qc, plus)?;
+            let u = 1.0 / (a * v);
+            let cn = Complex64::new(1.0 + c * (u + v), s * (u - v));
+            let dir = cn * rotate;
+            (dir.re > 0.0).then(|| lam * s / p.wc * (u + v + 4.0 * c / a) / cn.norm_sqr() + p.m)
+        };
         let accept = |lam: f64| {
             let Some(v) = fopid_v(lam, p.theta, a, plus) else {
                 return false;
@@ -338,7 +380,7 @@ pub fn tune_fopid(plant: &Plant, spec: Spec, a: f64) -> Result<TunedFopid> {
             let flat_ok = fopid_flat_residual(&p, lam, v, a).abs() < 1e-8 * (1.0 + p.m.abs());
             phase_ok && flat_ok
         };
-        scan_roots(residual, accept, &mut roots);
+        scan_roots_with(scan, residual, accept, &mut roots);
         for lam in roots {
             if let Some(v) = fopid_v(lam, p.theta, a, plus) {
                 if !lambdas.iter().any(|(l, _)| (l - lam).abs() < 1e-9) {
