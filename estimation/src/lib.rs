@@ -2,11 +2,14 @@
 //! simplified FOPID (Kd = 1/(a Ki), μ = λ) over a grid of plants (τ1, τ2) and specifications
 //! (ωc, φm), and the estimation model a = A(τ1, τ2) e^{B(τ1, τ2) ωc} fitted to it (eqs. 21–23).
 //!
-//! * [`response`]: the ITAE of the exact loop over the core's batched fixed-Talbot evaluator.
+//! * [`response`]: the ITAE of the exact loop on the core's fixed-Talbot contour: a per-plant
+//!   table of what does not depend on a, and an explicit-lane (time, node) loop.
 //! * [`search`]: the optimal a of one design point by the paper's grid refinement (global and
 //!   on the λ ≤ 1 branch).
-//! * [`sweep`]: the design grid, sharding, the parallel sweep and its CSV (write and merge).
+//! * [`sweep`]: the design grid, sharding, the parallel sweep, its journal (resuming an
+//!   interrupted sweep) and its CSV (write and merge).
 //! * [`model`]: fitting eqs. 21–23 and [`EstimationModel`] (load, shipped, predict).
+//! * [`error`]: the crate's typed error.
 //!
 //! Tuning (eqs. 2–4), the inverse Laplace contour and the stability count are the core's
 //! (`fopid::tuning::tune_fopid`, `fopid::reference`); this crate adds only the search and the fit.
