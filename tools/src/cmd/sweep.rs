@@ -53,8 +53,9 @@ impl GridArgs {
 /// (horizon 2 s) where e(t) is computed from the exact transfer function (no approximation of
 /// s^λ) by a fixed-Talbot inverse Laplace transform with 48 nodes at 400 uniform times,
 /// integrated by the trapezoidal rule split at zero crossings with an end correction. The
-/// optimum is found by the paper's refinement: 41 log-spaced a over [0.001, 500], then
-/// repeated 5-point grids over the bracket around the best until the spacing is ≤ 0.001.
+/// optimum is found by the paper's refinement: 41 log-spaced a over [0.001, 500] (every other
+/// one first, then both neighbours of every local minimum), then repeated 5-point grids over
+/// the bracket around the best until the spacing is ≤ 0.001.
 ///
 /// Output: CSV with columns tau1,tau2,wc,pm,a_opt,itae,Kp,Ki,lambda,status (the global
 /// optimum; status ok, no_root or unstable) followed by a_branch,itae_branch,lambda_branch
