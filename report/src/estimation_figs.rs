@@ -426,13 +426,15 @@ pub fn estimation_section(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
 
     fn repo_file(rel: &str) -> std::path::PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
     }
 
-    /// The report's own stages 1–3 on the committed sweep agree with the estimation crate's
-    /// fit of the shipped model (a second implementation of the medians, censoring and stage 1).
+    /// Stages 1–3 run by the report on the committed sweep (the estimation crate's functions,
+    /// on the report's loading of the CSV) reproduce the statistics stored with the shipped
+    /// model: the figures show the fit that was shipped.
     #[test]
     fn staged_fit_of_the_committed_sweep_matches_the_shipped_models_stats() {
         let data = load_sweep(None, &repo_file(DEFAULT_SWEEP)).unwrap();
