@@ -26,39 +26,55 @@ pub fn run(args: FitArgs) -> anyhow::Result<()> {
     let fitted = model::fit(&records)?;
     fitted.save(&args.out)?;
     let s = &fitted.stats;
-    println!(
+    let mut out = String::new();
+    out += &format!(
         "fitted on {} design points ({} skipped: no optimum; {} with a at the search bound, \
          {} (plant, wc) cells left out because at least half of their pm are at the bound)",
         s.points_used, s.points_skipped, s.points_at_bound, s.cells_at_bound
     );
-    println!(
+    out.push('\n');
+    out += &format!(
         "eq. 21  ln a = ln A + B wc:      R² pooled {:.5}, worst plant {:.5}",
         s.r2_stage1_pooled, s.r2_stage1_worst_plant
     );
-    println!("eq. 22  A = M e^(P x) + N e^(Q x): R² {:.5}", s.r2_stage2);
-    println!("eq. 23  B cubic in (tau2, tau1):  R² {:.5}", s.r2_stage3);
-    println!("stages 1-3 chained, ln a:         R² {:.5}", s.r2_staged);
-    println!(
+    out.push('\n');
+    out += &format!("eq. 22  A = M e^(P x) + N e^(Q x): R² {:.5}", s.r2_stage2);
+    out.push('\n');
+    out += &format!("eq. 23  B cubic in (tau2, tau1):  R² {:.5}", s.r2_stage3);
+    out.push('\n');
+    out += &format!("stages 1-3 chained, ln a:         R² {:.5}", s.r2_staged);
+    out.push('\n');
+    out += &format!(
         "joint refinement, ln a:           R² {:.5}  (M={:.6e}, P={:.6e}, N={:.6e}, Q={:.6e})",
         s.r2_final, fitted.m, fitted.p, fitted.n, fitted.q
     );
-    println!(
+    out.push('\n');
+    out += &format!(
         "final model vs median a over pm:  worst relative error {:.2} %, median {:.2} %, 95th percentile {:.2} %",
         100.0 * s.worst_rel_error_median,
         100.0 * s.median_rel_error_median,
         100.0 * s.p95_rel_error_median
     );
-    println!(
+    out.push('\n');
+    out += &format!(
         "final model vs every branch a:    worst relative error {:.2} %, median {:.2} %, 95th percentile {:.2} %",
         100.0 * s.worst_rel_error_points,
         100.0 * s.median_rel_error_points,
         100.0 * s.p95_rel_error_points
     );
-    println!(
+    out.push('\n');
+    out += &format!(
         "floor of any model without pm:    median {:.2} %, 95th percentile {:.2} % (median over pm vs each a)",
         100.0 * s.median_rel_error_points_floor,
         100.0 * s.p95_rel_error_points_floor
     );
-    println!("model -> {}", args.out.display());
+    out.push('\n');
+    out += &format!("model -> {}", args.out.display());
+    out.push('\n');
+    // A closed stdout (`fopid fit … | head`) is not an error: the model is already written.
+    match std::io::Write::write_all(&mut std::io::stdout().lock(), out.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(e.into()),
+        _ => {}
+    }
     Ok(())
 }
