@@ -319,8 +319,9 @@ pub const MAX_TALBOT_NODES: usize = 200;
 ///
 /// Because r·t = 2M/5 for every t, e^{t s_k} = e^{2M z_k/5} does not depend on t and is folded
 /// into the weights. [`FixedTalbot::step_error`] goes further for the FOPID loop: s^α = r^α z^α,
-/// so a whole response costs one complex power per node and one real power per time (this is
-/// what makes the estimation sweep's ~5·10⁶ ITAE evaluations affordable).
+/// so a whole response costs one complex power per node and one real power per time. The
+/// estimation sweep's ITAE engine runs the same arithmetic over explicit SIMD lanes on this
+/// contour (its nodes, weights and scales are public) and is tested against this loop.
 #[derive(Debug, Clone)]
 pub struct FixedTalbot {
     times: Vec<f64>,
