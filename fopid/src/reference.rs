@@ -2,8 +2,6 @@
 //! Laplace transform of Y(s) = C G/(1 + C G)/s (unit reference step) and
 //! Y(s) = −G/(1 + C G)/s (unit load step, as an equivalent current subtracted from i_q, eq. 25).
 //!
-//! CONTRACT (owned by the tuning helper): `step_response`, `load_response`.
-//!
 //! # Methods and accuracy
 //!
 //! * The default, [`Method::DeHoog`], is the method of de Hoog, Knight & Stokes (1982): the
@@ -127,11 +125,15 @@ pub fn unstable_pole_count(params: &FopidParams, plant: &Plant) -> Result<usize>
     let lam = if params.ki > 0.0 { params.lambda } else { 0.0 };
     let (k, kp, ki, kd, mu) = (plant.k, params.kp, params.ki, params.kd, params.mu);
     let (t1, t2) = (plant.tau1, plant.tau2);
+    // (jω)^α = ω^α e^{jαπ/2}: the phasors are the same at every ω.
+    let (phasor_l, phasor_lm) = (
+        Complex64::cis(lam * FRAC_PI_2),
+        Complex64::cis((lam + mu) * FRAC_PI_2),
+    );
     let d = move |w: f64| {
         let s = Complex64::new(0.0, w);
-        let pw = |a: f64| Complex64::from_polar(w.powf(a), a * FRAC_PI_2);
-        let sl = pw(lam);
-        sl * s * (s * s + t1 * s + t2) + k * kp * (sl + ki + kd * pw(lam + mu))
+        let sl = phasor_l * w.powf(lam);
+        sl * s * (s * s + t1 * s + t2) + k * kp * (sl + ki + kd * (phasor_lm * w.powf(lam + mu)))
     };
     // Frequencies beyond which D(jω) ≈ (jω)^{λ'+3}: well above every term's balance point.
     let scales = [
@@ -143,7 +145,52 @@ pub fn unstable_pole_count(params: &FopidParams, plant: &Plant) -> Result<usize>
     ];
     let top = scales.iter().cloned().fold(0.0, f64::max);
     let low = scales.iter().cloned().fold(f64::INFINITY, f64::min);
-    let (w_lo, mut w_hi) = (low * 1e-9, top * 1e3);
+    // End where D(jω)/(jω)^{λ'+3} is provably near 1 for every larger ω: the other terms over
+    // ω^{λ'+3} (τ1/ω, τ2/ω², K Kp/ω³ or its λ' = 0 form, K Kp Ki/ω^{λ'+3}, K Kp Kd ω^{μ−3}) all
+    // decrease with ω, so once they sum to ≤ 1/2 the ratio stays in the disc of radius 1/2
+    // around 1 and its phase needs no tracking (formerly a fixed top·1e3).
+    let beyond = |w: f64| {
+        let prop = if lam > 0.0 {
+            k * kp * (w.powi(-3) + ki * w.powf(-(lam + 3.0)))
+        } else {
+            k * kp * (1.0 + ki) * w.powi(-3)
+        };
+        t1 / w + t2 / (w * w) + prop + k * kp * kd * w.powf(mu - 3.0)
+    };
+    let mut w_hi = top * 1e3;
+    for octave in 0..10 {
+        let w = top * 2f64.powi(octave);
+        if beyond(w) <= 0.5 {
+            w_hi = w;
+            break;
+        }
+    }
+    // Start where D(jω) is provably still close to D(0) > 0: if the terms that vanish at ω = 0
+    // sum (in magnitude, each increasing in ω) to at most D(0)/2 at w, then D stays in the disc
+    // of radius D(0)/2 around D(0) on (0, w], so its continuous phase at w is its principal
+    // argument (|arg| < π/6). Skipping those decades (down to low·1e-9 before) is where most of
+    // the count's cost went.
+    let (d0, constant_s_lambda) = if lam > 0.0 {
+        (k * kp * ki, false)
+    } else {
+        (k * kp * (1.0 + ki), true)
+    };
+    let vanishing = |w: f64| {
+        let wl = w.powf(lam);
+        let t_plant = wl * w * (t2 + t1 * w + w * w);
+        let t_prop = if constant_s_lambda { 0.0 } else { k * kp * wl };
+        t_plant + t_prop + k * kp * kd * w.powf(lam + mu)
+    };
+    let mut w_lo = low * 1e-9;
+    if d0.is_finite() && d0 > 0.0 {
+        for decade in 0..9 {
+            let w = low * 10f64.powi(-decade);
+            if vanishing(w) <= 0.5 * d0 {
+                w_lo = w;
+                break;
+            }
+        }
+    }
     let mut tracker = PhaseTracker::new(d, w_lo, 0.0);
     let steps = ((w_hi / w_lo).log10() * 40.0).ceil() as usize;
     let ratio = (w_hi / w_lo).powf(1.0 / steps as f64);
@@ -272,8 +319,9 @@ pub const MAX_TALBOT_NODES: usize = 200;
 ///
 /// Because r·t = 2M/5 for every t, e^{t s_k} = e^{2M z_k/5} does not depend on t and is folded
 /// into the weights. [`FixedTalbot::step_error`] goes further for the FOPID loop: s^α = r^α z^α,
-/// so a whole response costs one complex power per node and one real power per time (this is
-/// what makes the estimation sweep's ~5·10⁶ ITAE evaluations affordable).
+/// so a whole response costs one complex power per node and one real power per time. The
+/// estimation sweep's ITAE engine runs the same arithmetic over explicit SIMD lanes on this
+/// contour (its nodes, weights and scales are public) and is tested against this loop.
 #[derive(Debug, Clone)]
 pub struct FixedTalbot {
     times: Vec<f64>,
@@ -329,6 +377,32 @@ impl FixedTalbot {
     /// Number of nodes M.
     pub fn nodes(&self) -> usize {
         self.z.len()
+    }
+
+    /// The normalised nodes z_k (s_k = r(t)·z_k), k = 0..M.
+    pub fn node_points(&self) -> &[Complex64] {
+        &self.z
+    }
+
+    /// ln z_k, k = 0..M (so that s^α = r^α e^{α ln z_k} costs one complex power per node).
+    pub fn ln_node_points(&self) -> &[Complex64] {
+        &self.ln_z
+    }
+
+    /// The weights of f(t) = (r/M) Σ_k Re(weight_k F(r z_k)) (e^{2M z_k/5} and the half weight
+    /// of k = 0 folded in).
+    pub fn weights(&self) -> &[Complex64] {
+        &self.weight
+    }
+
+    /// r(t) = 2M/(5t) per time.
+    pub fn scales(&self) -> &[f64] {
+        &self.scale
+    }
+
+    /// ln r(t) per time.
+    pub fn ln_scales(&self) -> &[f64] {
+        &self.ln_scale
     }
 
     /// f(t) at every time for an arbitrary transform F.

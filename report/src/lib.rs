@@ -14,6 +14,7 @@ pub use error::{ReportError, Result};
 pub mod coefficient;
 pub mod document;
 pub mod drive_study;
+pub mod estimation_data;
 pub mod estimation_figs;
 pub mod generate;
 pub mod loops;
