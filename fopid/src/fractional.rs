@@ -64,6 +64,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{finite, in_open_range, positive};
+use crate::irid::Biquad;
 use crate::{Error, Result};
 
 /// Frequency ωp (rad/s) at which the Oustaloup sections are matched exactly: the bilinear
@@ -90,6 +91,19 @@ pub enum Approximation {
     Oustaloup { wb: f64, wh: f64, order: usize },
     /// Grünwald–Letnikov with a memory of `memory` samples.
     GrunwaldLetnikov { memory: usize },
+    /// Chen's impulse response invariant discretisation of order `order` (numerator and
+    /// denominator), fitted at the operator's sample period; see [`crate::irid`].
+    Irid { order: usize },
+    /// The refined Oustaloup filter of Xue and Chen on [wb, wh] rad/s with 2N+1 classic sections
+    /// (`order` = N), weights `b` and `d`, mid-band gain renormalised; see
+    /// [`crate::refined_oustaloup`].
+    RefinedOustaloup {
+        wb: f64,
+        wh: f64,
+        order: usize,
+        b: f64,
+        d: f64,
+    },
 }
 
 impl Default for Approximation {
@@ -113,26 +127,42 @@ impl Approximation {
         }
     }
 
-    /// Checks the settings: 0 < wb < wh finite, 1 ≤ order ≤ [`MAX_OUSTALOUP_ORDER`],
-    /// 1 ≤ memory ≤ [`MAX_GL_MEMORY`].
+    /// IRID of order [`crate::irid::DEFAULT_IRID_ORDER`] (5, Chen's default).
+    pub fn default_irid() -> Self {
+        Approximation::Irid {
+            order: crate::irid::DEFAULT_IRID_ORDER,
+        }
+    }
+
+    /// The refined Oustaloup filter on the default band of [`Approximation::default`]
+    /// ([1e-2, 1e5] rad/s, N = 5) with FOMCON's weights b = 10, d = 9.
+    pub fn default_refined_oustaloup() -> Self {
+        Approximation::RefinedOustaloup {
+            wb: 1.0e-2,
+            wh: 1.0e5,
+            order: 5,
+            b: crate::refined_oustaloup::DEFAULT_B,
+            d: crate::refined_oustaloup::DEFAULT_D,
+        }
+    }
+
+    /// Checks the settings: 0 < wb < wh finite, 1 ≤ order ≤ [`MAX_OUSTALOUP_ORDER`] (both
+    /// Oustaloup filters), 1 ≤ memory ≤ [`MAX_GL_MEMORY`], IRID order in
+    /// [`crate::irid::MIN_IRID_ORDER`]..=[`crate::irid::MAX_IRID_ORDER`], weights b, d > 0.
     pub fn validate(&self) -> Result<()> {
         match *self {
-            Approximation::Oustaloup { wb, wh, order } => {
-                positive("Oustaloup wb", wb)?;
-                positive("Oustaloup wh", wh)?;
-                if wb >= wh {
-                    return Err(Error::InvalidArgument(format!(
-                        "Oustaloup band must satisfy wb < wh, got wb = {wb}, wh = {wh}"
-                    )));
-                }
-                if !(1..=MAX_OUSTALOUP_ORDER).contains(&order) {
-                    return Err(Error::OutOfRange {
-                        name: "Oustaloup order",
-                        value: order as f64,
-                        expected: "an integer in 1..=100",
-                    });
-                }
+            Approximation::Oustaloup { wb, wh, order } => check_band(wb, wh, order)?,
+            Approximation::RefinedOustaloup {
+                wb,
+                wh,
+                order,
+                b,
+                d,
+            } => {
+                check_band(wb, wh, order)?;
+                crate::refined_oustaloup::check_weights(b, d)?;
             }
+            Approximation::Irid { order } => crate::irid::check_order(order)?,
             Approximation::GrunwaldLetnikov { memory } => {
                 if !(1..=MAX_GL_MEMORY).contains(&memory) {
                     return Err(Error::OutOfRange {
@@ -145,6 +175,24 @@ impl Approximation {
         }
         Ok(())
     }
+}
+
+fn check_band(wb: f64, wh: f64, order: usize) -> Result<()> {
+    positive("Oustaloup wb", wb)?;
+    positive("Oustaloup wh", wh)?;
+    if wb >= wh {
+        return Err(Error::InvalidArgument(format!(
+            "Oustaloup band must satisfy wb < wh, got wb = {wb}, wh = {wh}"
+        )));
+    }
+    if !(1..=MAX_OUSTALOUP_ORDER).contains(&order) {
+        return Err(Error::OutOfRange {
+            name: "Oustaloup order",
+            value: order as f64,
+            expected: "an integer in 1..=100",
+        });
+    }
+    Ok(())
 }
 
 /// y_k = b0 x_k + b1 x_{k−1} − a1 y_{k−1}, transposed direct form II.
@@ -186,6 +234,11 @@ enum FractionalPart {
         gain: f64,
         sections: Vec<FirstOrderSection>,
     },
+    /// IRID: gain and a cascade of first/second-order sections.
+    Irid {
+        gain: f64,
+        sections: Vec<Biquad>,
+    },
     GrunwaldLetnikov {
         /// Ts^−f w_j.
         weights: Vec<f64>,
@@ -211,8 +264,13 @@ impl FractionalOperator {
         in_open_range("fractional order alpha", alpha, -2.0, 2.0, "in (-2, 2)")?;
         positive("sample period Ts", ts)?;
         approx.validate()?;
-        let n = alpha.trunc();
-        let f = alpha - n;
+        let mut n = alpha.trunc();
+        let mut f = alpha - n;
+        // The refined filter is defined for orders in (0, 1) only: s^f = s^(f+1)/s for f < 0.
+        if matches!(approx, Approximation::RefinedOustaloup { .. }) && f < 0.0 {
+            n -= 1.0;
+            f += 1.0;
+        }
         let integer = (0..n.abs() as usize)
             .map(|_| {
                 if n < 0.0 {
@@ -230,6 +288,30 @@ impl FractionalOperator {
         } else {
             match approx {
                 Approximation::Oustaloup { wb, wh, order } => oustaloup(f, ts, wb, wh, order)?,
+                Approximation::RefinedOustaloup {
+                    wb,
+                    wh,
+                    order,
+                    b,
+                    d,
+                } => {
+                    let filter = crate::refined_oustaloup::design(f, wb, wh, order, b, d)?;
+                    let sections = discretise(&filter.sections, ts);
+                    for s in &sections {
+                        finite_all("refined Oustaloup section coefficient", &[s.b0, s.b1, s.a1])?;
+                    }
+                    FractionalPart::Oustaloup {
+                        gain: filter.gain,
+                        sections,
+                    }
+                }
+                Approximation::Irid { order } => {
+                    let design = crate::irid::design(f, ts, order)?;
+                    FractionalPart::Irid {
+                        gain: design.gain,
+                        sections: design.sections,
+                    }
+                }
                 Approximation::GrunwaldLetnikov { memory } => {
                     let scale = ts.powf(-f);
                     let mut weights = Vec::with_capacity(memory);
@@ -264,6 +346,13 @@ impl FractionalOperator {
         let mut v = match &mut self.fractional {
             FractionalPart::Identity => x,
             FractionalPart::Oustaloup { gain, sections } => {
+                let mut v = x * *gain;
+                for s in sections.iter_mut() {
+                    v = s.step(v);
+                }
+                v
+            }
+            FractionalPart::Irid { gain, sections } => {
                 let mut v = x * *gain;
                 for s in sections.iter_mut() {
                     v = s.step(v);
@@ -309,6 +398,7 @@ impl FractionalOperator {
             FractionalPart::Oustaloup { sections, .. } => {
                 sections.iter_mut().for_each(|s| s.state = 0.0)
             }
+            FractionalPart::Irid { sections, .. } => sections.iter_mut().for_each(Biquad::reset),
             FractionalPart::GrunwaldLetnikov { history, head, .. } => {
                 history.iter_mut().for_each(|h| *h = 0.0);
                 *head = 0;
@@ -346,6 +436,9 @@ impl FractionalOperator {
         let mut h = match &self.fractional {
             FractionalPart::Identity => Complex64::new(1.0, 0.0),
             FractionalPart::Oustaloup { gain, sections } => sections
+                .iter()
+                .fold(Complex64::new(*gain, 0.0), |acc, s| acc * s.response(zinv)),
+            FractionalPart::Irid { gain, sections } => sections
                 .iter()
                 .fold(Complex64::new(*gain, 0.0), |acc, s| acc * s.response(zinv)),
             FractionalPart::GrunwaldLetnikov { weights, .. } => {
@@ -398,6 +491,26 @@ fn oustaloup(f: f64, ts: f64, wb: f64, wh: f64, order: usize) -> Result<Fraction
     let n = order as f64;
     let count = 2.0 * n + 1.0;
     let ratio = wh / wb;
+    let pairs: Vec<(f64, f64)> = (0..(2 * order + 1))
+        .map(|i| {
+            let k = i as f64 - n;
+            let zero = wb * ratio.powf((k + n + 0.5 * (1.0 - f)) / count);
+            let pole = wb * ratio.powf((k + n + 0.5 * (1.0 + f)) / count);
+            (zero, pole)
+        })
+        .collect();
+    let sections = discretise(&pairs, ts);
+    let gain = wh.powf(f);
+    finite("Oustaloup gain wh^alpha", gain)?;
+    for s in &sections {
+        finite_all("Oustaloup section coefficient", &[s.b0, s.b1, s.a1])?;
+    }
+    Ok(FractionalPart::Oustaloup { gain, sections })
+}
+
+/// Discretises continuous sections (s + zero)/(s + pole): bilinear (prewarped at ωp) where
+/// that puts the pole in (0, 1), deadbeat phase-matched above (see the module docs).
+fn discretise(pairs: &[(f64, f64)], ts: f64) -> Vec<FirstOrderSection> {
     let wp = if PREWARP_RAD_S * ts < 1.0 {
         PREWARP_RAD_S
     } else {
@@ -405,23 +518,16 @@ fn oustaloup(f: f64, ts: f64, wb: f64, wh: f64, order: usize) -> Result<Fraction
     };
     // s → c (z − 1)/(z + 1), exact at ωp; c ≈ 2/Ts.
     let c = wp / (0.5 * wp * ts).tan();
-    let mut sections = Vec::with_capacity(2 * order + 1);
-    for i in 0..(2 * order + 1) {
-        let k = i as f64 - n;
-        let zero = wb * ratio.powf((k + n + 0.5 * (1.0 - f)) / count);
-        let pole = wb * ratio.powf((k + n + 0.5 * (1.0 + f)) / count);
-        sections.push(if pole < c {
-            bilinear_section(zero, pole, c)
-        } else {
-            deadbeat_section(zero, pole, wp, ts, c)
-        });
-    }
-    let gain = wh.powf(f);
-    finite("Oustaloup gain wh^alpha", gain)?;
-    for s in &sections {
-        finite_all("Oustaloup section coefficient", &[s.b0, s.b1, s.a1])?;
-    }
-    Ok(FractionalPart::Oustaloup { gain, sections })
+    pairs
+        .iter()
+        .map(|&(zero, pole)| {
+            if pole < c {
+                bilinear_section(zero, pole, c)
+            } else {
+                deadbeat_section(zero, pole, wp, ts, c)
+            }
+        })
+        .collect()
 }
 
 /// (s + zero)/(s + pole) with s → c (z − 1)/(z + 1). The discrete pole (c − pole)/(c + pole) is

@@ -5,7 +5,9 @@
 //!
 //! * [`plant`]: the third-order servo plant G(s) = K/(s³ + τ1 s² + τ2 s) (eq. 18), its frequency
 //!   response, continuous phase and phase slope, and an exact zero-order-hold simulator.
-//! * [`fractional`]: discrete-time approximations of s^α (Oustaloup, Grünwald–Letnikov).
+//! * [`fractional`]: discrete-time approximations of s^α (Oustaloup, Grünwald–Letnikov, Chen's
+//!   impulse response invariant discretisation [`irid`], the refined Oustaloup filter
+//!   [`refined_oustaloup`]).
 //! * [`controller`]: the continuous FOPID law and its discrete, one-call-per-sample realisation.
 //! * [`tuning`]: the paper's tuning (eqs. 2–16) plus FOPI and integer PID, and [`tuning::margins`].
 //! * [`reference`]: exact continuous closed-loop responses by numerical inverse Laplace transform.
@@ -17,9 +19,11 @@
 pub mod controller;
 pub mod error;
 pub mod fractional;
+pub mod irid;
 pub mod metrics;
 pub mod plant;
 pub mod reference;
+pub mod refined_oustaloup;
 pub mod sim;
 pub mod tuning;
 

@@ -90,6 +90,35 @@ fn grunwald_letnikov_default_figures() {
     }
 }
 
+/// C1, C3, C5: the controllers whose operators the approximation report covers.
+const C1_C3_C5: [usize; 3] = [0, 1, 3];
+
+#[test]
+fn irid_default_follows_the_exact_step_within_one_percent() {
+    for row in C1_C3_C5.map(|i| PAPER[i]) {
+        let dev = max_deviation(params(row), Approximation::default_irid(), 10);
+        println!(
+            "{}: IRID order 5, max |y - y_exact| over 0-1 s = {:.3} % of the step",
+            row.0,
+            100.0 * dev
+        );
+        assert!(dev < 0.01, "{}: deviation {:.4} % ≥ 1 %", row.0, 100.0 * dev);
+    }
+}
+
+#[test]
+fn refined_oustaloup_default_follows_the_exact_step_within_one_percent() {
+    for row in C1_C3_C5.map(|i| PAPER[i]) {
+        let dev = max_deviation(params(row), Approximation::default_refined_oustaloup(), 10);
+        println!(
+            "{}: refined Oustaloup (b 10, d 9), max |y - y_exact| over 0-1 s = {:.3} % of the step",
+            row.0,
+            100.0 * dev
+        );
+        assert!(dev < 0.01, "{}: deviation {:.4} % ≥ 1 %", row.0, 100.0 * dev);
+    }
+}
+
 #[test]
 fn load_step_inside_a_sample_follows_the_exact_superposition() {
     // Reference step at 0 plus a unit equivalent-current load at 0.30005 s (mid-sample): by
