@@ -570,17 +570,20 @@ mod tests {
     fn roots_of_known_polynomials() {
         // (z − 0.5)(z − 0.9)(z² − z + 0.5): roots 0.5, 0.9, 0.5 ± 0.5j.
         let p = [1.0, -2.4, 2.35, -1.15, 0.225];
-        let mut r = roots(&p).unwrap();
-        r.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        let r = roots(&p).unwrap();
+        assert_eq!(r.len(), 4);
         let want = [
             Complex64::new(0.5, -0.5),
             Complex64::new(0.5, 0.0),
             Complex64::new(0.5, 0.5),
             Complex64::new(0.9, 0.0),
         ];
-        for (a, b) in r.iter().zip(want) {
-            assert!((a - b).norm() < 1e-12, "{a} vs {b}");
+        for w in want {
+            let nearest = r.iter().map(|z| (z - w).norm()).fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-12, "{w}: nearest root at {nearest} in {r:?}");
         }
+        // Exact conjugate pairs, exactly real roots.
+        assert_eq!(r.iter().filter(|z| z.im == 0.0).count(), 2);
     }
 
     #[test]

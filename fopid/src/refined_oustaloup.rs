@@ -130,7 +130,7 @@ mod tests {
             gain: common_gain(q, 1e5, DEFAULT_B, DEFAULT_D),
             ..f.clone()
         };
-        let w = 31.6;
+        let w: f64 = 31.6;
         let exact = w.powf(q);
         let low_db = 20.0 * (common.eval(Complex64::new(0.0, w)).norm() / exact).log10();
         // (d/b)^q = 0.9^0.9: −0.823 dB.
