@@ -55,8 +55,11 @@ pub const IRID_WINDOW_S: f64 = 0.5;
 pub const IRID_MIN_SAMPLES: usize = 200;
 /// Most samples fitted (bounds the design cost for very small Ts).
 pub const IRID_MAX_SAMPLES: usize = 20_000;
-/// Most Steiglitz–McBride iterations (they usually converge in fewer than 10).
-pub const SM_MAX_ITERATIONS: usize = 40;
+/// Most Steiglitz–McBride iterations (they settle in about 15 where they converge).
+pub const SM_MAX_ITERATIONS: usize = 20;
+/// Relative coefficient change at which Steiglitz–McBride stops (the least-squares problems are
+/// ill-conditioned, so the coefficients jitter at about 1e-7 once converged).
+pub const SM_TOLERANCE: f64 = 1e-6;
 
 /// Number of impulse-response samples fitted at sample period `ts`.
 pub fn window_samples(ts: f64) -> usize {
@@ -346,13 +349,24 @@ fn filter_impulse(b: &[f64], a: &[f64], len: usize) -> Vec<f64> {
 }
 
 /// Steiglitz–McBride: with u = δ/A_i and v = h/A_i (A_i the present denominator), solve
-/// v ≈ B u − (A − 1) v for (B, A) by least squares, and repeat until the coefficients settle.
-/// Stops early (keeping the last stable fit) if an iterate's denominator is not stable.
+/// v ≈ B u − (A − 1) v for (B, A) by least squares, and repeat until the coefficients settle
+/// (relative change below [`SM_TOLERANCE`]) or [`SM_MAX_ITERATIONS`] have run. The method is
+/// not a descent method, and near a pole–zero cancellation it can alternate between two fits, so
+/// the result is the iterate (Prony's start included) with the smallest output error
+/// ‖B/A δ − h‖; iterates with an unstable denominator are skipped. Returns the iterations run.
 fn steiglitz_mcbride(h: &[f64], b: &mut Vec<f64>, a: &mut Vec<f64>) -> Result<usize> {
     let n = a.len() - 1;
     let len = h.len();
+    let output_error = |b: &[f64], a: &[f64]| -> f64 {
+        filter_impulse(b, a, len)
+            .iter()
+            .zip(h)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum()
+    };
+    let mut best = (output_error(b, a), b.clone(), a.clone());
     let mut iterations = 0;
-    for _ in 0..SM_MAX_ITERATIONS {
+    while iterations < SM_MAX_ITERATIONS {
         let u = filter_impulse(&[1.0], a, len);
         let v = filter(&[1.0], a, h);
         let m = DMatrix::from_fn(len, 2 * n + 1, |i, j| {
@@ -372,6 +386,7 @@ fn steiglitz_mcbride(h: &[f64], b: &mut Vec<f64>, a: &mut Vec<f64>) -> Result<us
             }
         });
         let theta = least_squares(m, DVector::from_column_slice(&v))?;
+        iterations += 1;
         let new_b: Vec<f64> = theta.iter().take(n + 1).copied().collect();
         let mut new_a = vec![1.0];
         new_a.extend(theta.iter().skip(n + 1));
@@ -386,11 +401,16 @@ fn steiglitz_mcbride(h: &[f64], b: &mut Vec<f64>, a: &mut Vec<f64>) -> Result<us
             .fold(0.0, f64::max);
         *a = new_a;
         *b = new_b;
-        iterations += 1;
-        if change < 1e-10 {
+        let err = output_error(b, a);
+        if err < best.0 {
+            best = (err, b.clone(), a.clone());
+        }
+        if change < SM_TOLERANCE {
             break;
         }
     }
+    *b = best.1;
+    *a = best.2;
     Ok(iterations)
 }
 
