@@ -1,6 +1,8 @@
 //! Discrete-time approximations of the fractional operator s^α, α in (−2, 2): integer part exact,
-//! fractional part in (−1, 1) by Oustaloup's recursive filter or Grünwald–Letnikov with a finite
-//! memory, always realised as cascaded low-order sections.
+//! fractional part in (−1, 1) by Oustaloup's recursive filter, the refined Oustaloup filter of Xue
+//! and Chen ([`crate::refined_oustaloup`]), Grünwald–Letnikov with a finite memory, or Chen's
+//! impulse response invariant discretisation ([`crate::irid`]), always realised as cascaded
+//! low-order sections.
 //!
 //! CONTRACT (owned by the core-numerics helper): `Approximation` (with documented `Default`) and
 //! `FractionalOperator::{new, step, reset}`.
@@ -53,6 +55,9 @@
 //! | Oustaloup default | [1, 2) (backward-difference s) | 0.025 dB | 3.45° |
 //! | GL, memory [`DEFAULT_GL_MEMORY`] = 10 000 (1 s at 1e-4) | (−2, 1) | 13.1 dB | 54° |
 //! | GL default | [1, 2) | 1.4 dB | 6.3° |
+//! | refined Oustaloup, [`Approximation::default_refined_oustaloup`] (same band, b 10, d 9) | (−2, 1) | 0.026 dB | 0.57° |
+//! | IRID, [`Approximation::default_irid`] (order 5), α grid 0.05 | (−1, 1) | 1.41 dB | 18.5° |
+//! | IRID default, over [10, 1000] rad/s | (−1, 1) | 0.30 dB | 2.2° |
 //!
 //! Oustaloup's worst phase error sits at 1000 rad/s and comes from the band edge ωh (the top
 //! pole alone lags atan(1000/1e5) = 0.57°); inside the band it is the N = 5 ripple. GL's worst case is the

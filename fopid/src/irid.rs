@@ -29,11 +29,18 @@
 //!   of 1/G, is reflected to 1/z̄ with the gain scaled by |z| (same magnitude response);
 //!   with the defaults this does not happen for any r on a 0.01 grid.
 //!
-//! # Accuracy (Ts = 1e-4 s, order 5, checked by the tests `numerics_irid`)
-//! The integrator fit matches h_k within 0.3 % of h_0 (root mean square over the window, worst
-//! r on a grid), the closed loops C1, C3, C5 stay within 1 % of the exact step response. Any
-//! real-coefficient discrete filter is real at the Nyquist frequency, so the phase error tends
-//! to |r|·90° at π/Ts; over the servo band [1, 1000] rad/s the errors are in the report's table.
+//! # Accuracy (Ts = 1e-4 s, order 5, r on a 0.05 grid; checked by the tests `numerics_irid`)
+//! * Impulse response, integrators (r < 0, the fitted filter itself): within 5.5e-4 of h_0
+//!   (root mean square over the 5000 samples), 1.5e-2 of h_0 at the worst sample.
+//! * Impulse response, differentiators (r > 0, the inverse of the integrator fit): from k = 10 on
+//!   it follows Ts·h(kTs) within 3–29 % (relative l2); the first samples hold the singular part,
+//!   which no sampled kernel has.
+//! * Frequency response against (jω)^r: 1.41 dB and 18.5° over [1, 1000] rad/s (the low end, below
+//!   the window's reach), 0.30 dB and 2.2° over [10, 1000], 0.21 dB and 1.3° over [30, 300]. Any
+//!   real-coefficient discrete filter is real at the Nyquist frequency, so the phase error tends
+//!   to |r|·90° at π/Ts.
+//! * Closed loops C1, C3, C5 of the paper: within 0.24 %, 0.44 %, 0.73 % of the exact step
+//!   (test `closed_loop`); with Chen's own L = 200 and Prony they miss it by up to 12 %.
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;

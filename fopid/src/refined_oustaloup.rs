@@ -20,6 +20,14 @@
 //! s = 0 means the filter has no DC gain: at frequencies below p1 (≈ 1e-6 rad/s for the default
 //! band) it differentiates. Negative orders are realised as s^(q−1)·s with the integer part exact
 //! (see [`crate::fractional`]): FOMCON splits the order the same way (fractional part in (0, 1)).
+//! The price is the trapezoidal integrator's zero at the Nyquist frequency: for negative orders the
+//! magnitude falls off near π/Ts (−50 dB at 0.999 π/Ts), far above the servo band.
+//!
+//! # Accuracy
+//! Discretised like the classic filter (bilinear sections, deadbeat above Nyquist), on the
+//! default band [1e-2, 1e5] rad/s with N = 5 at Ts = 1e-4 s: within 0.026 dB and 0.57° of (jω)^α
+//! over [1, 1000] rad/s for α on a 0.01 grid over (−2, 1) (test `numerics_irid`), and the
+//! closed loops C1, C3, C5 within 0.17 %, 0.23 %, 0.21 % of the exact step (test `closed_loop`).
 
 use num_complex::Complex64;
 
