@@ -57,7 +57,7 @@
 //! | GL default | [1, 2) | 1.4 dB | 6.3° |
 //! | refined Oustaloup, [`Approximation::default_refined_oustaloup`] (same band, b 10, d 9) | (−2, 1) | 0.026 dB | 0.57° |
 //! | IRID, [`Approximation::default_irid`] (order 5), α grid 0.05 | (−1, 1) | 1.41 dB | 18.5° |
-//! | IRID default, over [10, 1000] rad/s | (−1, 1) | 0.30 dB | 2.2° |
+//! | IRID default, over [10, 1000] rad/s | (−1, 1) | 0.30 dB | 2.8° |
 //!
 //! Oustaloup's worst phase error sits at 1000 rad/s and comes from the band edge ωh (the top
 //! pole alone lags atan(1000/1e5) = 0.57°); inside the band it is the N = 5 ripple. GL's worst case is the
@@ -275,6 +275,11 @@ impl FractionalOperator {
         if matches!(approx, Approximation::RefinedOustaloup { .. }) && f < 0.0 {
             n -= 1.0;
             f += 1.0;
+        }
+        // IRID of a differentiator above 1/2 as s·s^(f−1): see `crate::irid` (split orders).
+        if matches!(approx, Approximation::Irid { .. }) && f > crate::irid::SPLIT_ABOVE {
+            n += 1.0;
+            f -= 1.0;
         }
         let integer = (0..n.abs() as usize)
             .map(|_| {

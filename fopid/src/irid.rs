@@ -29,17 +29,28 @@
 //!   of 1/G, is reflected to 1/z̄ with the gain scaled by |z| (same magnitude response);
 //!   with the defaults this does not happen for any r on a 0.01 grid.
 //!
+//! # Split orders
+//! For r > [`SPLIT_ABOVE`] (1/2) [`crate::fractional::FractionalOperator`] runs s^r as the exact
+//! backward difference s times the IRID of the integrator s^(r−1), instead of inverting the fit
+//! of s^−r. Near r = 1 the inverse alternates between fits (Steiglitz–McBride does not settle)
+//! and can put a pole on the negative real axis (a mode that flips sign every sample); the split
+//! form fits only integrators, which settle, and it lowers C5's closed-loop error from 0.73 % to
+//! 0.56 %. The price is the backward difference's lag ωTs/2 (2.9° at 1000 rad/s) and, for the
+//! integral path of a controller with λ < 1/2 (none of the paper's), the loss of integral action
+//! (the difference cancels the integrator). [`design`] itself is Chen's method for every r.
+//!
 //! # Accuracy (Ts = 1e-4 s, order 5, r on a 0.05 grid; checked by the tests `numerics_irid`)
 //! * Impulse response, integrators (r < 0, the fitted filter itself): within 5.5e-4 of h_0
 //!   (root mean square over the 5000 samples), 1.5e-2 of h_0 at the worst sample.
-//! * Impulse response, differentiators (r > 0, the inverse of the integrator fit): from k = 10 on
-//!   it follows Ts·h(kTs) within 3–29 % (relative l2); the first samples hold the singular part,
-//!   which no sampled kernel has.
-//! * Frequency response against (jω)^r: 1.41 dB and 18.5° over [1, 1000] rad/s (the low end, below
-//!   the window's reach), 0.30 dB and 2.2° over [10, 1000], 0.21 dB and 1.3° over [30, 300]. Any
+//! * Impulse response, differentiators (r > 0, as the operator runs them): from k = 10 on it
+//!   follows Ts·h(kTs) within 30 % (relative l2); the first samples hold the singular part, which
+//!   no sampled kernel has.
+//! * Frequency response of the operator against (jω)^r: 1.41 dB and 18.5° over [1, 1000] rad/s
+//!   (the low end, below the window's reach), 0.30 dB and 2.8° over [10, 1000], 0.21 dB and 1.35°
+//!   over [30, 300]. Any
 //!   real-coefficient discrete filter is real at the Nyquist frequency, so the phase error tends
 //!   to |r|·90° at π/Ts.
-//! * Closed loops C1, C3, C5 of the paper: within 0.24 %, 0.44 %, 0.73 % of the exact step
+//! * Closed loops C1, C3, C5 of the paper: within 0.26 %, 0.44 %, 0.56 % of the exact step
 //!   (test `closed_loop`); with Chen's own L = 200 and Prony they miss it by up to 12 %.
 
 use nalgebra::{DMatrix, DVector};
@@ -48,6 +59,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{in_open_range, positive};
 use crate::{Error, Result};
+
+/// Differentiator orders above this are realised as s·s^(r−1) in [`crate::fractional`].
+pub const SPLIT_ABOVE: f64 = 0.5;
 
 /// Default order n of the IRID filter (Chen's default).
 pub const DEFAULT_IRID_ORDER: usize = 5;

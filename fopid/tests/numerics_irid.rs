@@ -95,7 +95,7 @@ fn differentiator_impulse_response_follows_the_sampled_kernel() {
 #[test]
 fn irid_frequency_response_is_within_documented_bounds() {
     // Documented in fopid::irid: (dB, degrees) over three bands, every r on the grid.
-    let bands = [((1.0, 1000.0), (1.45, 18.6)), ((10.0, 1000.0), (0.30, 2.3)), ((30.0, 300.0), (0.21, 1.35))];
+    let bands = [((1.0, 1000.0), (1.45, 18.6)), ((10.0, 1000.0), (0.30, 2.8)), ((30.0, 300.0), (0.21, 1.35))];
     for ((lo, hi), (max_db, max_deg)) in bands {
         let mut worst = (0.0f64, 0.0f64);
         for r in orders() {
