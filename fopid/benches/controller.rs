@@ -1,5 +1,6 @@
-//! Cost per sample of `DiscreteFopid::step` for each approximation (Oustaloup default; GL with
-//! several memories) and of `PlantSim::advance` at a fixed step (cached discretisation).
+//! Cost per sample of `DiscreteFopid::step` for each approximation (Oustaloup default, refined
+//! Oustaloup default, IRID order 5; GL with several memories) and of `PlantSim::advance` at a
+//! fixed step (cached discretisation).
 
 use std::hint::black_box;
 
@@ -19,6 +20,11 @@ fn controller_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("DiscreteFopid::step");
     let approximations = [
         ("Oustaloup default (N=5)", Approximation::default()),
+        (
+            "refined Oustaloup default (N=5, b=10, d=9)",
+            Approximation::default_refined_oustaloup(),
+        ),
+        ("IRID order 5", Approximation::default_irid()),
         (
             "GL memory 100",
             Approximation::GrunwaldLetnikov { memory: 100 },
@@ -51,6 +57,32 @@ fn controller_step(c: &mut Criterion) {
     group.finish();
 }
 
+/// Design cost (once per controller, at instantiation): IRID fits two operators by
+/// Steiglitz–McBride on 5000 samples each.
+fn controller_new(c: &mut Criterion) {
+    let mut group = c.benchmark_group("DiscreteFopid::new");
+    group.sample_size(10);
+    for (name, approximation) in [
+        ("Oustaloup default (N=5)", Approximation::default()),
+        (
+            "refined Oustaloup default",
+            Approximation::default_refined_oustaloup(),
+        ),
+        ("IRID order 5", Approximation::default_irid()),
+    ] {
+        let config = ControllerConfig {
+            params: C1,
+            ts: 1e-4,
+            approximation,
+            limits: None,
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(DiscreteFopid::new(black_box(config)).expect("valid")))
+        });
+    }
+    group.finish();
+}
+
 fn plant_advance(c: &mut Criterion) {
     let mut sim = PlantSim::new(Plant::PMSM, 0.0).expect("valid plant");
     let mut u = 0.0f64;
@@ -63,5 +95,5 @@ fn plant_advance(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, controller_step, plant_advance);
+criterion_group!(benches, controller_step, controller_new, plant_advance);
 criterion_main!(benches);
