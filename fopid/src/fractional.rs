@@ -435,6 +435,19 @@ impl FractionalOperator {
         self.ts
     }
 
+    /// Multiplications per [`FractionalOperator::step`] (a machine-independent cost): 3 per
+    /// first-order section plus the gain for Oustaloup, 5 per section plus the gain for IRID,
+    /// one per tap for Grünwald–Letnikov, one per integer stage.
+    pub fn multiplies_per_sample(&self) -> usize {
+        let fractional = match &self.fractional {
+            FractionalPart::Identity => 0,
+            FractionalPart::Oustaloup { sections, .. } => 3 * sections.len() + 1,
+            FractionalPart::Irid { sections, .. } => 5 * sections.len() + 1,
+            FractionalPart::GrunwaldLetnikov { weights, .. } => weights.len(),
+        };
+        fractional + self.integer.len()
+    }
+
     /// The approximation in use.
     pub fn approximation(&self) -> Approximation {
         self.approximation

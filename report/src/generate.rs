@@ -512,6 +512,12 @@ pub fn write_report(
     }
     doc.blocks.extend(extra_doc.blocks);
 
+    let (approx_figs, approx_doc) = crate::approximations::approximation_section()?;
+    for (name, fig) in &approx_figs {
+        save(name, fig)?;
+    }
+    doc.blocks.extend(approx_doc.blocks);
+
     let md = out_dir.join("index.md");
     std::fs::write(&md, doc.to_markdown()).map_err(io(&md))?;
     let html = out_dir.join("index.html");

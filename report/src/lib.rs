@@ -5,12 +5,14 @@
 //! * [`plot`]: figure descriptions (line charts, stacked panels, region maps) rendered to SVG.
 //! * [`table`]: tables rendered as Markdown and HTML from the same cells.
 //! * [`error`]: the crate's typed error.
+//! * [`approximations`]: the s^r approximations compared (error tables, Bode error, closed loops).
 
 pub mod error;
 pub mod plot;
 pub mod table;
 
 pub use error::{ReportError, Result};
+pub mod approximations;
 pub mod coefficient;
 pub mod document;
 pub mod estimation_figs;
