@@ -268,7 +268,7 @@ pub fn approximation_section() -> Result<(Vec<(String, Figure)>, Document)> {
         nyquist_band_top(ts),
     )?;
     doc.table(full);
-    doc.para("Near the Nyquist frequency every real-coefficient discrete filter has a real response, so the phase error there tends to |r|·90° for all of them; the trapezoidal integrator of a split order (refined Oustaloup with r < 0, every approximation for the integral action) has its zero at π/Ts, hence the large magnitude errors of the refined filter for negative orders. Over the servo band, where the loop crosses over (40–52 rad/s) and the derivative acts, the errors are these:");
+    doc.para("Near the Nyquist frequency every real-coefficient discrete filter has a real response, so the phase error there tends to |r|·90° for all of them; the refined filter runs negative orders as s^(q−1)·s with q − 1 > 0, and the trapezoidal integrator has its zero at π/Ts, hence its large magnitude errors there for negative orders (IRID's split differentiators, s·s^(r−1) above r = 1/2, carry the backward difference's lag ωTs/2 instead). Over the servo band, where the loop crosses over (40–52 rad/s) and the derivative acts, the errors are these:");
     doc.table(error_table(
         "Worst error against (jω)^r over [1, 1000] rad/s, magnitude / phase".into(),
         1.0,
@@ -303,6 +303,6 @@ pub fn approximation_section() -> Result<(Vec<(String, Figure)>, Document)> {
         "approx_closed_loops.svg",
         "C1, C3, C5 with each approximation: deviation from the exact continuous step response (numerical inverse Laplace transform, no approximation of s^r).",
     );
-    doc.para("Cost: the multiplications above are counted from the operators; the time per sample is measured by `cargo bench -p fopid --bench controller` (group DiscreteFopid::step, C1): IRID (5 sections per operator) is the cheapest of the four, the refined filter costs two sections more than Oustaloup per operator, Grünwald–Letnikov costs one multiplication per memory sample. IRID's price is paid once, at design: two Steiglitz–McBride fits of 5000 samples each (group DiscreteFopid::new).");
+    doc.para("Cost: the multiplications above are counted from the operators; the time per sample is measured by `cargo bench -p fopid --bench controller` (group DiscreteFopid::step, C1): IRID (5 sections per operator) needs the fewest multiplications and ran as fast as Oustaloup in the measurement that came with this section (91 ns against 96 ns per C1 step, loaded machine), the refined filter costs two sections more than Oustaloup per operator (124 ns), Grünwald–Letnikov one multiplication per memory sample (29 µs with 10,000). IRID's price is paid once, at design: two Steiglitz–McBride fits of 5000 samples each (group DiscreteFopid::new).");
     Ok((figs, doc))
 }
