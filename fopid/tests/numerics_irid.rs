@@ -201,3 +201,26 @@ fn irid_works_at_coarser_and_finer_sampling_and_every_order() {
         previous = design(-0.5, 1e-3, order).unwrap().fit_rms;
     }
 }
+
+#[test]
+fn cloned_controllers_continue_bit_for_bit_and_reset_restarts() {
+    // The FMU's saved states rely on Clone/Serialize capturing the whole state.
+    for approximation in [Approximation::default_irid(), Approximation::default_refined_oustaloup()] {
+        let config = fopid::ControllerConfig {
+            params: fopid::FopidParams { kp: 7.532, ki: 49.843, lambda: 1.27, kd: 0.0604, mu: 0.556 },
+            ts: TS,
+            approximation,
+            limits: None,
+        };
+        let mut a = fopid::DiscreteFopid::new(config).unwrap();
+        let first: Vec<f64> = (0..100).map(|k| a.step((k as f64 * 0.1).sin())).collect();
+        let mut b = a.clone();
+        for k in 100..300 {
+            let e = (k as f64 * 0.1).sin();
+            assert_eq!(a.step(e).to_bits(), b.step(e).to_bits(), "{approximation:?} at {k}");
+        }
+        a.reset();
+        let again: Vec<f64> = (0..100).map(|k| a.step((k as f64 * 0.1).sin())).collect();
+        assert_eq!(first, again, "{approximation:?}: reset is not a fresh start");
+    }
+}

@@ -118,3 +118,38 @@ proptest! {
         }
     }
 }
+
+/// IRID and refined Oustaloup settings, valid and not: each IRID design is a fit of up to 20,000
+/// samples, so this runs fewer cases.
+fn new_approximation() -> impl Strategy<Value = Approximation> {
+    prop_oneof![
+        (0usize..14).prop_map(|order| Approximation::Irid { order }),
+        (any_value(), any_value(), 0usize..8, any_value(), any_value()).prop_map(
+            |(wb, wh, order, b, d)| Approximation::RefinedOustaloup { wb, wh, order, b, d }
+        ),
+        (1e-3..1.0f64, 1e2..1e6f64, 1usize..8, 0.1..100.0f64, 0.1..100.0f64).prop_map(
+            |(wb, wh, order, b, d)| Approximation::RefinedOustaloup { wb, wh, order, b, d }
+        ),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    #[test]
+    fn new_approximations_never_panic(alpha in any_value(),
+                                      ts in prop_oneof![any_value(), 1e-5..1e-1f64],
+                                      approx in new_approximation(),
+                                      inputs in prop::collection::vec(-1e3..1e3f64, 1..50)) {
+        if let Ok(mut op) = FractionalOperator::new(alpha, ts, approx) {
+            for x in inputs {
+                let y = op.step(x);
+                if (1e-5..1.0).contains(&ts) {
+                    prop_assert!(y.is_finite(), "alpha {} ts {} {:?}: {}", alpha, ts, approx, y);
+                }
+            }
+            op.reset();
+            let _ = op.freq_response(1.0);
+        }
+    }
+}
