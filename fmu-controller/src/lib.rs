@@ -26,6 +26,11 @@ use serde::{Deserialize, Serialize};
 /// `approximation` values.
 pub const APPROXIMATION_OUSTALOUP: i32 = 1;
 pub const APPROXIMATION_GRUNWALD_LETNIKOV: i32 = 2;
+/// Chen's impulse response invariant discretisation (`fopid::irid`), order `irid_order`.
+pub const APPROXIMATION_IRID: i32 = 3;
+/// The refined Oustaloup filter of Xue and Chen (`fopid::refined_oustaloup`) on the Oustaloup
+/// band and order, weights `refined_b`, `refined_d`.
+pub const APPROXIMATION_REFINED_OUSTALOUP: i32 = 4;
 
 /// Relative tolerance for h being a multiple of Ts.
 pub const SAMPLE_TOLERANCE: f64 = 1e-9;
@@ -126,7 +131,7 @@ pub struct FopidController {
     /// upper output limit (active only if limit_output)
     #[variable(causality = parameter, unit = "A", quantity = "ElectricCurrent", start = 1e6)]
     u_max: f64,
-    /// lower edge of the Oustaloup band
+    /// lower edge of the Oustaloup band (classic and refined)
     #[variable(
         causality = parameter,
         unit = "rad/s",
@@ -134,7 +139,7 @@ pub struct FopidController {
         start = default_oustaloup().0
     )]
     oustaloup_wb: f64,
-    /// upper edge of the Oustaloup band
+    /// upper edge of the Oustaloup band (classic and refined)
     #[variable(
         causality = parameter,
         unit = "rad/s",
@@ -175,10 +180,10 @@ pub struct FopidController {
     /// derivative order in use
     #[variable(causality = calculated_parameter, initial_depends_on = gain_sources)]
     active_mu: f64,
-    /// approximation of s^alpha: 1 = Oustaloup, 2 = Gruenwald-Letnikov
-    #[variable(causality = parameter, min = 1, max = 2, start = APPROXIMATION_OUSTALOUP)]
+    /// approximation of s^alpha: 1 = Oustaloup, 2 = Gruenwald-Letnikov, 3 = impulse response invariant (IRID), 4 = refined Oustaloup
+    #[variable(causality = parameter, min = 1, max = 4, start = APPROXIMATION_OUSTALOUP)]
     approximation: i32,
-    /// Oustaloup order N (2N+1 sections)
+    /// Oustaloup order N (2N+1 sections; classic and refined)
     #[variable(causality = parameter, start = default_oustaloup().2 as i32)]
     oustaloup_order: i32,
     /// Gruenwald-Letnikov memory (samples)
@@ -190,6 +195,15 @@ pub struct FopidController {
     /// saturate u to [u_min, u_max] (with anti-windup)
     #[variable(causality = parameter, start = false)]
     limit_output: bool,
+    /// IRID order n, numerator and denominator (approximation = 3)
+    #[variable(causality = parameter, min = 2, max = 10, start = fopid::irid::DEFAULT_IRID_ORDER as i32)]
+    irid_order: i32,
+    /// refined Oustaloup weight b (approximation = 4)
+    #[variable(causality = parameter, start = fopid::refined_oustaloup::DEFAULT_B)]
+    refined_b: f64,
+    /// refined Oustaloup weight d (approximation = 4)
+    #[variable(causality = parameter, start = fopid::refined_oustaloup::DEFAULT_D)]
+    refined_d: f64,
     /// Set by initialization.
     controller: Option<DiscreteFopid>,
     /// (h, Ts, samples per step) of the last accepted step: a fixed-step run checks h once.
@@ -243,12 +257,25 @@ impl FopidController {
             APPROXIMATION_GRUNWALD_LETNIKOV => Approximation::GrunwaldLetnikov {
                 memory: Self::positive_count("gl_memory", self.gl_memory)?,
             },
+            APPROXIMATION_IRID => Approximation::Irid {
+                order: Self::positive_count("irid_order", self.irid_order)?,
+            },
+            APPROXIMATION_REFINED_OUSTALOUP => Approximation::RefinedOustaloup {
+                wb: self.oustaloup_wb,
+                wh: self.oustaloup_wh,
+                order: Self::positive_count("oustaloup_order", self.oustaloup_order)?,
+                b: self.refined_b,
+                d: self.refined_d,
+            },
             other => {
                 return Err(format!(
-                    "approximation = {other} is not 1 (Oustaloup) or 2 (Gruenwald-Letnikov)"
+                    "approximation = {other} is not 1 (Oustaloup), 2 (Gruenwald-Letnikov), 3 (IRID) or 4 (refined Oustaloup)"
                 ))
             }
         };
+        approximation
+            .validate()
+            .map_err(|e| format!("approximation = {}: {e}", self.approximation))?;
         let limits = self.limit_output.then_some(OutputLimits {
             min: self.u_min,
             max: self.u_max,
@@ -283,9 +310,26 @@ impl Model for FopidController {
                 <p>With <code>design_mode</code> the gains are computed in fmi2ExitInitializationMode by the \
                 paper's tuning (Kd = 1/(a·Ki), λ = μ) from <code>wc</code>, <code>pm</code>, <code>a</code> and the \
                 plant model; an infeasible specification makes that call return fmi2Error with the reason. \
-                <code>active_*</code> report the gains in use. The fractional operators are realised by \
-                Oustaloup's filter on [oustaloup_wb, oustaloup_wh] with order N (approximation = 1) or by \
-                Grünwald–Letnikov with gl_memory samples (approximation = 2).</p>",
+                <code>active_*</code> report the gains in use. The fractional operators s^(1−λ) and s^μ (integer parts exact) are realised \
+                by one of four approximations, chosen by <code>approximation</code>:</p>\
+                <ul>\
+                <li>1: Oustaloup's filter with 2N+1 sections on [oustaloup_wb, oustaloup_wh] rad/s, N = \
+                <code>oustaloup_order</code> (default [1e-2, 1e5], N = 5).</li>\
+                <li>2: Grünwald–Letnikov with <code>gl_memory</code> samples (default 10,000).</li>\
+                <li>3: Chen's impulse response invariant discretisation (IRID, the paper's experiments): an \
+                IIR of order <code>irid_order</code> (2–10, default 5) fitted at Ts to the sampled impulse \
+                response of the integrator s^−q over 0.5 s (Chen's first sample (7Ts/8)^q, Prony then \
+                Steiglitz–McBride), run as a cascade of sections; differentiators up to order 1/2 are the \
+                inverse fit, above it s·s^(μ−1). The fit runs in fmi2ExitInitializationMode (about 0.1 s per \
+                operator at Ts = 1e-4 s). With the paper's C1, C3, C5 the loop stays within 0.6 % of the \
+                exact continuous step response.</li>\
+                <li>4: the refined Oustaloup filter of Xue and Chen on the same band and order, weights \
+                <code>refined_b</code> and <code>refined_d</code> (FOMCON's defaults 10 and 9, both &gt; 0), with \
+                the mid-band gain renormalised to be exact at √(oustaloup_wb·oustaloup_wh) (the commonly \
+                coded gain (d·ωh/b)^q is (d/b)^q too low); negative orders run as s^(q+1)/s.</li>\
+                </ul>\
+                <p>Settings of an approximation that is not selected are ignored; invalid settings of the \
+                selected one make fmi2ExitInitializationMode return fmi2Error naming the parameter.</p>",
             default_experiment: DefaultExperiment {
                 start_time: 0.0,
                 stop_time: 1.0,
@@ -325,6 +369,9 @@ impl Model for FopidController {
             gl_memory: 0,
             design_mode: false,
             limit_output: false,
+            irid_order: 0,
+            refined_b: 0.0,
+            refined_d: 0.0,
             controller: None,
             last_step: None,
         }

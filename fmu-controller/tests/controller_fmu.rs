@@ -148,10 +148,23 @@ fn model_description_matches_the_interface_and_validates() {
         "gl_memory",
         "design_mode",
         "limit_output",
+        "irid_order",
+        "refined_b",
+        "refined_d",
     ] {
         let v = md.variable(name).unwrap();
         assert_eq!(format!("{:?}", v.causality), "Parameter", "{name}");
     }
+    // FOMCON's weights, Chen's order, and the four approximations' range.
+    for (name, start) in [("refined_b", 10.0), ("refined_d", 9.0)] {
+        let model_description::VariableValue::Real(r) = &md.variable(name).unwrap().value else {
+            panic!("{name} is not a Real")
+        };
+        assert_eq!(r.start, Some(start), "{name}");
+    }
+    let xml_has = |needle: &str| xml.contains(needle);
+    assert!(xml_has(r#"name="irid_order""#) && xml_has(r#"start="5""#));
+    assert!(xml_has(r#"min="1" max="4""#), "approximation range 1..4");
     assert!(md.unit("deg").is_some() && md.unit("rad/s").is_some() && md.unit("rpm").is_some());
     // u depends on the two inputs (indices 1 and 2).
     let outputs = &md.model_structure.outputs;
@@ -172,6 +185,25 @@ fn model_description_matches_the_interface_and_validates() {
 fn constant_error_response_equals_the_core_controller_bit_for_bit() {
     for (approximation, limits) in [
         (Approximation::default(), None),
+        (Approximation::default_irid(), None),
+        (
+            Approximation::Irid { order: 4 },
+            Some(OutputLimits {
+                min: -40.0,
+                max: 40.0,
+            }),
+        ),
+        (Approximation::default_refined_oustaloup(), None),
+        (
+            Approximation::RefinedOustaloup {
+                wb: 1e-3,
+                wh: 1e4,
+                order: 4,
+                b: 8.0,
+                d: 7.0,
+            },
+            None,
+        ),
         (
             Approximation::GrunwaldLetnikov { memory: 500 },
             Some(OutputLimits {
@@ -183,15 +215,29 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
         let c = Inst::new();
         assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
         assert_eq!(c.set(vr::MEASUREMENT, 400.0), fmi2OK);
-        if let Approximation::GrunwaldLetnikov { memory } = approximation {
-            assert_eq!(
-                unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &2) },
-                fmi2OK
-            );
-            assert_eq!(
-                unsafe { fmi2SetInteger(c.c, &vr::GL_MEMORY, 1, &(memory as i32)) },
-                fmi2OK
-            );
+        let set_int = |vr: u32, v: i32| assert_eq!(unsafe { fmi2SetInteger(c.c, &vr, 1, &v) }, fmi2OK);
+        match approximation {
+            Approximation::GrunwaldLetnikov { memory } => {
+                set_int(vr::APPROXIMATION, 2);
+                set_int(vr::GL_MEMORY, memory as i32);
+            }
+            Approximation::Irid { order } => {
+                set_int(vr::APPROXIMATION, 3);
+                set_int(vr::IRID_ORDER, order as i32);
+            }
+            Approximation::RefinedOustaloup { wb, wh, order, b, d } => {
+                set_int(vr::APPROXIMATION, 4);
+                set_int(vr::OUSTALOUP_ORDER, order as i32);
+                for (vr, v) in [
+                    (vr::OUSTALOUP_WB, wb),
+                    (vr::OUSTALOUP_WH, wh),
+                    (vr::REFINED_B, b),
+                    (vr::REFINED_D, d),
+                ] {
+                    assert_eq!(c.set(vr, v), fmi2OK);
+                }
+            }
+            Approximation::Oustaloup { .. } => {}
         }
         if let Some(l) = limits {
             assert_eq!(
@@ -327,12 +373,33 @@ fn step_sizes_that_are_not_multiples_of_ts_and_bad_parameters_are_rejected() {
     assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, 0.3, 1) }, fmi2OK);
     let c = Inst::new();
     assert_eq!(
-        unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &3) },
+        unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &5) },
         fmi2OK
     );
     c.enter();
     assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
-    assert!(c.log.last_error().unwrap().contains("approximation = 3"));
+    assert!(c.log.last_error().unwrap().contains("approximation = 5"));
+    // Bad settings of the selected new approximations name their parameter.
+    for (approximation, setting, message) in [
+        (3, vr::IRID_ORDER, "IRID order"),
+        (4, vr::REFINED_B, "weight b"),
+        (4, vr::REFINED_D, "weight d"),
+    ] {
+        let c = Inst::new();
+        assert_eq!(
+            unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &approximation) },
+            fmi2OK
+        );
+        if approximation == 3 {
+            assert_eq!(unsafe { fmi2SetInteger(c.c, &setting, 1, &11) }, fmi2OK);
+        } else {
+            assert_eq!(c.set(setting, -1.0), fmi2OK);
+        }
+        c.enter();
+        assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
+        let e = c.log.last_error().unwrap();
+        assert!(e.contains(message) && e.contains(&format!("approximation = {approximation}")), "{e}");
+    }
     let c = Inst::new();
     assert_eq!(c.set(vr::KP, -1.0), fmi2OK);
     c.enter();
@@ -368,8 +435,19 @@ fn run_segment(c: &Inst, t0: f64) -> Vec<u64> {
 
 #[test]
 fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
+    for approximation in [1, 3, 4] {
+        restored_state_case(approximation);
+    }
+}
+
+/// One approximation (1 Oustaloup, 3 IRID, 4 refined): the state holds every section.
+fn restored_state_case(approximation: i32) {
     let c = Inst::new();
     assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &approximation) },
+        fmi2OK
+    );
     c.init();
     let _ = run_segment(&c, 0.0);
     let mut state: fmi2FMUstate = ptr::null_mut();
