@@ -20,7 +20,7 @@ use num_complex::Complex64;
 use crate::document::Document;
 use crate::error::{core, Result};
 use crate::loops::{exact_response, REPORT_TS};
-use crate::paper::{PaperController, C1, C3, C5};
+use crate::paper::{C1, C3, C5};
 use crate::plot::{Figure, LegendPosition, LineChart, Panel, Series, Stroke};
 use crate::table::Table;
 
