@@ -215,7 +215,8 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
         let c = Inst::new();
         assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
         assert_eq!(c.set(vr::MEASUREMENT, 400.0), fmi2OK);
-        let set_int = |vr: u32, v: i32| assert_eq!(unsafe { fmi2SetInteger(c.c, &vr, 1, &v) }, fmi2OK);
+        let set_int =
+            |vr: u32, v: i32| assert_eq!(unsafe { fmi2SetInteger(c.c, &vr, 1, &v) }, fmi2OK);
         match approximation {
             Approximation::GrunwaldLetnikov { memory } => {
                 set_int(vr::APPROXIMATION, 2);
@@ -225,7 +226,13 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
                 set_int(vr::APPROXIMATION, 3);
                 set_int(vr::IRID_ORDER, order as i32);
             }
-            Approximation::RefinedOustaloup { wb, wh, order, b, d } => {
+            Approximation::RefinedOustaloup {
+                wb,
+                wh,
+                order,
+                b,
+                d,
+            } => {
                 set_int(vr::APPROXIMATION, 4);
                 set_int(vr::OUSTALOUP_ORDER, order as i32);
                 for (vr, v) in [
@@ -398,7 +405,10 @@ fn step_sizes_that_are_not_multiples_of_ts_and_bad_parameters_are_rejected() {
         c.enter();
         assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
         let e = c.log.last_error().unwrap();
-        assert!(e.contains(message) && e.contains(&format!("approximation = {approximation}")), "{e}");
+        assert!(
+            e.contains(message) && e.contains(&format!("approximation = {approximation}")),
+            "{e}"
+        );
     }
     let c = Inst::new();
     assert_eq!(c.set(vr::KP, -1.0), fmi2OK);

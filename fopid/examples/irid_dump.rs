@@ -20,7 +20,11 @@ fn main() {
             }
         };
         // The fit the operator runs: s^(r−1) for r above the split (see fopid::irid).
-        let fitted = if r > fopid::irid::SPLIT_ABOVE { r - 1.0 } else { r };
+        let fitted = if r > fopid::irid::SPLIT_ABOVE {
+            r - 1.0
+        } else {
+            r
+        };
         let design = match fopid::irid::design(fitted, ts, 5) {
             Ok(d) => d,
             Err(e) => {
@@ -28,8 +32,8 @@ fn main() {
                 std::process::exit(1);
             }
         };
-        let mut op = FractionalOperator::new(r, ts, Approximation::default_irid())
-            .expect("designed above");
+        let mut op =
+            FractionalOperator::new(r, ts, Approximation::default_irid()).expect("designed above");
         let impulse: Vec<f64> = (0..200)
             .map(|k| op.step(if k == 0 { 1.0 } else { 0.0 }))
             .collect();

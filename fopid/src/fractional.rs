@@ -240,10 +240,7 @@ enum FractionalPart {
         sections: Vec<FirstOrderSection>,
     },
     /// IRID: gain and a cascade of first/second-order sections.
-    Irid {
-        gain: f64,
-        sections: Vec<Biquad>,
-    },
+    Irid { gain: f64, sections: Vec<Biquad> },
     GrunwaldLetnikov {
         /// Ts^−f w_j.
         weights: Vec<f64>,

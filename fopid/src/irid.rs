@@ -199,7 +199,9 @@ impl IridDesign {
         let zinv = Complex64::from_polar(1.0, -w * self.ts);
         self.sections
             .iter()
-            .fold(Complex64::new(self.gain, 0.0), |acc, s| acc * s.response(zinv))
+            .fold(Complex64::new(self.gain, 0.0), |acc, s| {
+                acc * s.response(zinv)
+            })
     }
 
     /// First `len` samples of the cascade's impulse response.
@@ -328,7 +330,9 @@ fn least_squares(m: DMatrix<f64>, y: DVector<f64>) -> Result<DVector<f64>> {
     if theta.iter().all(|v| v.is_finite()) {
         Ok(theta)
     } else {
-        Err(Error::Infeasible("IRID least squares gave a non-finite fit".into()))
+        Err(Error::Infeasible(
+            "IRID least squares gave a non-finite fit".into(),
+        ))
     }
 }
 
@@ -545,7 +549,11 @@ fn cascade(zeros: &[Complex64], poles: &[Complex64]) -> Result<Vec<Biquad>> {
                 _ => [1.0, 0.0, 0.0],
             }
         };
-        sections.push(Biquad { b: num, a, s: [0.0; 2] });
+        sections.push(Biquad {
+            b: num,
+            a,
+            s: [0.0; 2],
+        });
     }
     // Slowest real poles first, each with its nearest real zero.
     real_poles.sort_by(|x, y| y.total_cmp(x));
@@ -620,7 +628,10 @@ mod tests {
             Complex64::new(0.9, 0.0),
         ];
         for w in want {
-            let nearest = r.iter().map(|z| (z - w).norm()).fold(f64::INFINITY, f64::min);
+            let nearest = r
+                .iter()
+                .map(|z| (z - w).norm())
+                .fold(f64::INFINITY, f64::min);
             assert!(nearest < 1e-12, "{w}: nearest root at {nearest} in {r:?}");
         }
         // Exact conjugate pairs, exactly real roots.

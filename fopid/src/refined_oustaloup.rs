@@ -93,7 +93,8 @@ pub fn design(q: f64, wb: f64, wh: f64, order: usize, b: f64, d: f64) -> Result<
     let qb = b * wh;
     let qc = d * q;
     let disc = qb * qb - 4.0 * qa * qc;
-    if !(disc > 0.0) || !disc.is_finite() {
+    // NaN fails the finiteness check.
+    if !disc.is_finite() || disc <= 0.0 {
         return Err(Error::InvalidArgument(format!(
             "refined Oustaloup: the denominator d(1-q)s^2 + b wh s + d q has no real roots for \
              b = {b}, d = {d}, wh = {wh}, q = {q}"
@@ -112,7 +113,12 @@ pub fn design(q: f64, wb: f64, wh: f64, order: usize, b: f64, d: f64) -> Result<
     let wc = (wb * wh).sqrt();
     let at_centre = filter.eval(Complex64::new(0.0, wc)).norm();
     filter.gain *= wc.powf(q) / at_centre;
-    if !filter.gain.is_finite() || filter.sections.iter().any(|(z, p)| !z.is_finite() || !p.is_finite()) {
+    if !filter.gain.is_finite()
+        || filter
+            .sections
+            .iter()
+            .any(|(z, p)| !z.is_finite() || !p.is_finite())
+    {
         return Err(Error::InvalidArgument(format!(
             "refined Oustaloup on [{wb}, {wh}] with N = {order}, q = {q}: coefficients not finite"
         )));
@@ -142,7 +148,10 @@ mod tests {
         let exact = w.powf(q);
         let low_db = 20.0 * (common.eval(Complex64::new(0.0, w)).norm() / exact).log10();
         // (d/b)^q = 0.9^0.9: −0.823 dB.
-        assert!((low_db - 20.0 * 0.9f64.powf(0.9).log10()).abs() < 0.01, "{low_db}");
+        assert!(
+            (low_db - 20.0 * 0.9f64.powf(0.9).log10()).abs() < 0.01,
+            "{low_db}"
+        );
         let fixed_db = 20.0 * (f.eval(Complex64::new(0.0, w)).norm() / exact).log10();
         assert!(fixed_db.abs() < 0.01, "{fixed_db}");
     }

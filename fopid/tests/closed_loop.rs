@@ -102,7 +102,12 @@ fn irid_default_follows_the_exact_step_within_one_percent() {
             row.0,
             100.0 * dev
         );
-        assert!(dev < 0.01, "{}: deviation {:.4} % ≥ 1 %", row.0, 100.0 * dev);
+        assert!(
+            dev < 0.01,
+            "{}: deviation {:.4} % ≥ 1 %",
+            row.0,
+            100.0 * dev
+        );
     }
 }
 
@@ -115,7 +120,12 @@ fn refined_oustaloup_default_follows_the_exact_step_within_one_percent() {
             row.0,
             100.0 * dev
         );
-        assert!(dev < 0.01, "{}: deviation {:.4} % ≥ 1 %", row.0, 100.0 * dev);
+        assert!(
+            dev < 0.01,
+            "{}: deviation {:.4} % ≥ 1 %",
+            row.0,
+            100.0 * dev
+        );
     }
 }
 

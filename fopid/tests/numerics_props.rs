@@ -124,12 +124,34 @@ proptest! {
 fn new_approximation() -> impl Strategy<Value = Approximation> {
     prop_oneof![
         (0usize..14).prop_map(|order| Approximation::Irid { order }),
-        (any_value(), any_value(), 0usize..8, any_value(), any_value()).prop_map(
-            |(wb, wh, order, b, d)| Approximation::RefinedOustaloup { wb, wh, order, b, d }
-        ),
-        (1e-3..1.0f64, 1e2..1e6f64, 1usize..8, 0.1..100.0f64, 0.1..100.0f64).prop_map(
-            |(wb, wh, order, b, d)| Approximation::RefinedOustaloup { wb, wh, order, b, d }
-        ),
+        (
+            any_value(),
+            any_value(),
+            0usize..8,
+            any_value(),
+            any_value()
+        )
+            .prop_map(|(wb, wh, order, b, d)| Approximation::RefinedOustaloup {
+                wb,
+                wh,
+                order,
+                b,
+                d
+            }),
+        (
+            1e-3..1.0f64,
+            1e2..1e6f64,
+            1usize..8,
+            0.1..100.0f64,
+            0.1..100.0f64
+        )
+            .prop_map(|(wb, wh, order, b, d)| Approximation::RefinedOustaloup {
+                wb,
+                wh,
+                order,
+                b,
+                d
+            }),
     ]
 }
 

@@ -37,8 +37,14 @@ const POINTS: usize = 400;
 pub fn approximations() -> Vec<(&'static str, Approximation)> {
     vec![
         ("Oustaloup", Approximation::default()),
-        ("refined Oustaloup", Approximation::default_refined_oustaloup()),
-        ("Grünwald–Letnikov", Approximation::default_grunwald_letnikov()),
+        (
+            "refined Oustaloup",
+            Approximation::default_refined_oustaloup(),
+        ),
+        (
+            "Grünwald–Letnikov",
+            Approximation::default_grunwald_letnikov(),
+        ),
         ("IRID", Approximation::default_irid()),
     ]
 }
@@ -84,10 +90,16 @@ pub fn nyquist_band_top(ts: f64) -> f64 {
 
 /// The rows of the error table: (label, order r).
 pub fn table_rows() -> Vec<(String, f64)> {
-    let mut rows: Vec<(String, f64)> = TABLE_ORDERS.iter().map(|&r| (format!("s^{r}"), r)).collect();
+    let mut rows: Vec<(String, f64)> = TABLE_ORDERS
+        .iter()
+        .map(|&r| (format!("s^{r}"), r))
+        .collect();
     for c in [&C1, &C3, &C5] {
         let p = c.params;
-        rows.push((format!("{} s^(1−λ) = s^{:.3}", c.id, 1.0 - p.lambda), 1.0 - p.lambda));
+        rows.push((
+            format!("{} s^(1−λ) = s^{:.3}", c.id, 1.0 - p.lambda),
+            1.0 - p.lambda,
+        ));
         rows.push((format!("{} s^μ = s^{}", c.id, p.mu), p.mu));
     }
     rows
@@ -156,8 +168,8 @@ pub fn closed_loops() -> Result<Vec<ApproximationLoop>> {
 fn multiplies(p: &FopidParams, approximation: Approximation) -> Result<usize> {
     let a = FractionalOperator::new(1.0 - p.lambda, REPORT_TS, approximation)
         .map_err(core("operator s^(1-lambda)"))?;
-    let b = FractionalOperator::new(p.mu, REPORT_TS, approximation)
-        .map_err(core("operator s^mu"))?;
+    let b =
+        FractionalOperator::new(p.mu, REPORT_TS, approximation).map_err(core("operator s^mu"))?;
     Ok(a.multiplies_per_sample() + b.multiplies_per_sample())
 }
 
@@ -250,7 +262,10 @@ pub fn approximation_section() -> Result<(Vec<(String, Figure)>, Document)> {
     let ts = REPORT_TS;
     let mut doc = Document::default();
     let mut figs = Vec::new();
-    doc.heading(1, "Approximations of s^r: Oustaloup, refined Oustaloup, Grünwald–Letnikov, IRID");
+    doc.heading(
+        1,
+        "Approximations of s^r: Oustaloup, refined Oustaloup, Grünwald–Letnikov, IRID",
+    );
     doc.para(format!(
         "Each approximation at Ts = {ts} s with its documented default (`fopid::fractional`): Oustaloup and the refined Oustaloup filter on [1e-2, 1e5] rad/s with N = 5 (11 sections), the refined one with FOMCON's weights b = 10, d = 9; Grünwald–Letnikov with a memory of 10,000 samples; IRID of order 5. Integer parts of an order are exact (trapezoidal integrator, backward difference)."
     ));
@@ -290,10 +305,14 @@ pub fn approximation_section() -> Result<(Vec<(String, Figure)>, Document)> {
     );
     for l in &loops {
         t.push_row([
-            format!("{}", l.controller),
+            l.controller.to_string(),
             l.approximation.to_string(),
             format!("{:.3}", 100.0 * l.max_deviation),
-            if l.max_deviation < 0.01 { "yes".into() } else { "NO".to_string() },
+            if l.max_deviation < 0.01 {
+                "yes".into()
+            } else {
+                "NO".to_string()
+            },
             l.multiplies.to_string(),
         ]);
     }
