@@ -51,7 +51,10 @@ impl CsvWriter {
     pub fn finish(mut self) -> Result<()> {
         self.flush()?;
         if let Some(file) = self.file.take() {
-            file.sync_all().map_err(|e| Error::io(&self.path, e))?;
+            // Devices and pipes (/dev/null, /dev/stdout, a FIFO) cannot be synced.
+            if file.metadata().is_ok_and(|m| m.is_file()) {
+                file.sync_all().map_err(|e| Error::io(&self.path, e))?;
+            }
         }
         Ok(())
     }
