@@ -60,7 +60,7 @@ pub enum Error {
         message: String,
     },
 
-    /// A malformed or out-of-range option (`--set`, `--input`, step, stop time, ...).
+    /// A malformed or out-of-range simulation option (parameter, input, step, stop time, ...).
     #[error("invalid {option}: {message}")]
     InvalidOption { option: String, message: String },
 

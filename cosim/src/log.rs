@@ -1,4 +1,4 @@
-//! Log levels for the FMUs' messages (`--log error|warning|info|debug`).
+//! Log levels for the FMUs' messages (error, warning, info, debug).
 
 use std::str::FromStr;
 

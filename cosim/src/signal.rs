@@ -1,6 +1,6 @@
 //! External signals for inputs that no connection drives.
 //!
-//! Syntax (the value of `--input comp.var=SIGNAL`):
+//! Syntax of [`Signal::parse`] (what a CLI may take as a signal argument):
 //! * `const:V`: V at all times;
 //! * `step:T0:V0:V1`: V0 before T0, V1 from T0 on;
 //! * `csv:FILE` or `csv:FILE:linear` (also `csv:FILE:hold`, the default): a table with time in

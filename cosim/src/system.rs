@@ -256,9 +256,17 @@ impl System {
         let is_archive = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("ssp"));
-        let read_ssd = |file: &Path| {
-            crate::fsutil::read_text_bounded(file, crate::ssp::MAX_SSD_BYTES)
-                .map_err(|e| Error::system(path, format!("{}: {e}", file.display())))
+        // The error names `path` once; inside an archive also the entry.
+        let read_ssd = |file: &Path, entry: Option<&str>| {
+            crate::fsutil::read_text_bounded(file, crate::ssp::MAX_SSD_BYTES).map_err(|e| {
+                Error::system(
+                    path,
+                    match entry {
+                        Some(entry) => format!("{entry}: {e}"),
+                        None => e,
+                    },
+                )
+            })
         };
         let (text, base_dir, root, archive) = if is_archive {
             if !path.is_file() {
@@ -271,14 +279,14 @@ impl System {
             if !ssd.is_file() {
                 return Err(Error::system(path, "the archive has no SystemStructure.ssd"));
             }
-            let text = read_ssd(&ssd)?;
+            let text = read_ssd(&ssd, Some("SystemStructure.ssd"))?;
             let base = folder.path().to_path_buf();
             (text, base.clone(), base, Some(folder))
         } else {
             if !path.is_file() {
                 return Err(Error::system(path, "no such system structure file"));
             }
-            let text = read_ssd(path)?;
+            let text = read_ssd(path, None)?;
             let base = path
                 .parent()
                 .filter(|p| !p.as_os_str().is_empty())
