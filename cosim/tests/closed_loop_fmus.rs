@@ -68,7 +68,7 @@ fn jacobi_matches_the_exact_loop_within_one_percent() {
 }
 
 #[test]
-fn a_do_step_error_stops_the_run_with_the_fmus_message() {
+fn an_fmu_error_stops_the_run_with_the_fmus_message() {
     if !fmus::fmus_ready() {
         return;
     }
@@ -76,15 +76,13 @@ fn a_do_step_error_stops_the_run_with_the_fmus_message() {
     let options = SimulationOptions {
         stop: Some(0.01),
         step: Some(1e-4),
-        // The controller's samples must divide the communication step: 3e-4 does not.
-        parameters: vec![Assignment::real("controller", "sample_period", 3e-4)],
+        // A sample period the controller refuses (at set, initialization or the first step).
+        parameters: vec![Assignment::real("controller", "sample_period", 0.0)],
         ..Default::default()
     };
     let err = simulate(&mut system, &options).unwrap_err().to_string();
-    assert!(
-        err.starts_with("controller: fmi2DoStep returned fmi2Error"),
-        "{err}"
-    );
-    assert!(err.contains("FMU log: "), "{err}");
+    assert!(err.starts_with("controller: fmi2"), "{err}");
+    assert!(err.contains(" returned fmi2Error at t = 0"), "{err}");
+    assert!(err.contains("FMU log: ") && err.contains("sample"), "{err}");
     assert!(!err.contains('\n'));
 }

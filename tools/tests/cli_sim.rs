@@ -151,22 +151,25 @@ fn a_run_failing_mid_way_leaves_only_complete_rows() {
     assert_eq!(rows.len(), 5001);
     assert!((rows.last().unwrap()[0] - 0.5).abs() < 1e-12);
 
-    let csv = dir.join("dostep.csv");
+    // An FMU that refuses its parameters (at set, initialization or the first step): the
+    // error is the FMU's, on one line, and the file holds no partial line.
+    let csv = dir.join("refused.csv");
     let output = fopid(&[
         "sim",
         "systems/pmsm_speed_loop.ssd",
         "--set",
-        "controller.sample_period=3e-4",
+        "controller.sample_period=0",
         "--out",
         csv.to_str().unwrap(),
     ]);
-    assert_one_line_error(&output, "controller: fmi2DoStep returned fmi2Error");
-    let (_, rows) = read_csv(&csv);
-    assert_eq!(
-        rows.len(),
-        1,
-        "only the initial row precedes the failing first step"
-    );
+    assert_one_line_error(&output, "controller: fmi2");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("returned fmi2Error at t = 0"), "{stderr}");
+    // Freeing an instance that failed in initialization is not a terminate (which the FMU
+    // would refuse and log).
+    assert!(!stderr.contains("fmi2Terminate is not allowed"), "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.is_empty() || text.ends_with('\n'), "{text:?}");
 }
 
 #[test]

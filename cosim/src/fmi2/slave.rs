@@ -633,7 +633,9 @@ impl Drop for Fmu2Slave {
     fn drop(&mut self) {
         // SAFETY: the instance is live; it is freed exactly once, here.
         unsafe {
-            if matches!(self.phase, Phase::Initialization | Phase::Stepping) {
+            // fmi2Terminate is allowed after initialization only (not in Initialization Mode,
+            // not after an error); fmi2FreeInstance is allowed in every state.
+            if self.phase == Phase::Stepping {
                 (self.api.terminate)(self.instance);
             }
             (self.api.free_instance)(self.instance);
