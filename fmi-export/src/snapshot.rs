@@ -1,4 +1,5 @@
-//! FMU states (fmi2GetFMUstate & co.) and their serialized form.
+//! Saved states as bytes: a versioned, GUID-bound, checksummed envelope around the JSON of
+//! whatever the front end saves (its own bookkeeping and the model).
 //!
 //! Byte format, version 1 (all integers little-endian):
 //!
@@ -7,30 +8,19 @@
 //! | 8 | magic `FMI2SNAP` |
 //! | 4 | format version (1) |
 //! | 2 + n | GUID length and GUID of the model (UTF-8) |
-//! | 8 + m | payload length and payload: the [`Core`] as JSON (serde_json, float_roundtrip) |
+//! | 8 + m | payload length and payload: JSON (serde_json, float_roundtrip) |
 //! | 8 | the first 8 bytes of SHA-256 over everything before |
 //!
 //! Deserializing checks each field and returns a message naming the first one that is wrong;
-//! no byte sequence can produce an invalid state.
+//! what the payload means is checked by the caller (the front end's state, then
+//! [`crate::Model::check_restored`]).
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
-use crate::instance::Core;
-use crate::state_machine::Mode;
-
 const MAGIC: &[u8; 8] = b"FMI2SNAP";
 const FORMAT_VERSION: u32 = 1;
-
-/// The heap object behind an `fmi2FMUstate` pointer.
-#[repr(C)]
-pub(crate) struct StateBox<M> {
-    pub(crate) cookie: u64,
-    pub(crate) core: Core<M>,
-}
-
-pub(crate) const STATE_COOKIE: u64 = 0x4649_4d32_5354_4154;
 
 fn checksum(bytes: &[u8]) -> [u8; 8] {
     let digest = Sha256::digest(bytes);
@@ -40,9 +30,9 @@ fn checksum(bytes: &[u8]) -> [u8; 8] {
 }
 
 /// Serializes an FMU state.
-pub(crate) fn serialize<M: Serialize>(guid: &str, core: &Core<M>) -> Result<Vec<u8>, String> {
-    let payload =
-        serde_json::to_vec(core).map_err(|e| format!("the FMU state cannot be serialized: {e}"))?;
+pub fn serialize<T: Serialize>(guid: &str, state: &T) -> Result<Vec<u8>, String> {
+    let payload = serde_json::to_vec(state)
+        .map_err(|e| format!("the FMU state cannot be serialized: {e}"))?;
     let guid_len = u16::try_from(guid.len()).map_err(|_| "GUID too long".to_string())?;
     let mut out = Vec::with_capacity(payload.len() + guid.len() + 30);
     out.extend_from_slice(MAGIC);
@@ -74,10 +64,7 @@ fn take<'a>(bytes: &'a [u8], pos: &mut usize, n: usize, what: &str) -> Result<&'
 }
 
 /// Deserializes an FMU state written by [`serialize`] for the model with `guid`.
-pub(crate) fn deserialize<M: DeserializeOwned>(
-    guid: &str,
-    bytes: &[u8],
-) -> Result<Core<M>, String> {
+pub fn deserialize<T: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<T, String> {
     let mut pos = 0;
     if take(bytes, &mut pos, 8, "the magic number")? != MAGIC {
         return Err("serialized FMU state does not start with the magic number FMI2SNAP".into());
@@ -123,16 +110,6 @@ pub(crate) fn deserialize<M: DeserializeOwned>(
     if stored_sum != checksum(&bytes[..body_end]) {
         return Err("serialized FMU state fails its checksum (corrupted bytes)".into());
     }
-    let core: Core<M> = serde_json::from_slice(payload)
-        .map_err(|e| format!("serialized FMU state payload is not a valid state: {e}"))?;
-    if matches!(
-        core.mode,
-        Mode::StartAndEnd | Mode::Fatal | Mode::StepInProgress | Mode::StepCanceled
-    ) {
-        return Err(format!(
-            "serialized FMU state holds state {:?}, which an FMU state cannot have",
-            core.mode
-        ));
-    }
-    Ok(core)
+    serde_json::from_slice(payload)
+        .map_err(|e| format!("serialized FMU state payload is not a valid state: {e}"))
 }
