@@ -97,9 +97,10 @@ fn write_ssp(path: &Path, ssd: &str) {
     let options = zip::write::SimpleFileOptions::default();
     zip.start_file("SystemStructure.ssd", options).unwrap();
     zip.write_all(ssd.as_bytes()).unwrap();
-    for fmu in fmus::FMUS {
-        zip.start_file(format!("resources/{fmu}"), options).unwrap();
-        zip.write_all(&std::fs::read(root.join("target/fmu").join(fmu)).unwrap())
+    for fmu in fmus::fmu_crates() {
+        let file = fmu.fmu_file_name();
+        zip.start_file(format!("resources/{file}"), options).unwrap();
+        zip.write_all(&std::fs::read(root.join("target/fmu").join(&file)).unwrap())
             .unwrap();
     }
     zip.finish().unwrap();
