@@ -69,7 +69,11 @@ pub(crate) fn checked_entry_path(raw: &[u8]) -> Result<PathBuf, (String, &'stati
 /// Extracts every entry of the archive at `archive` into `dest` (which must exist), writing at
 /// most `max_bytes` in total. Symbolic links are rejected (nothing written may point outside
 /// `dest`); every I/O error names the entry.
-pub(crate) fn extract_safely(archive: &Path, dest: &Path, max_bytes: u64) -> Result<(), ExtractError> {
+pub(crate) fn extract_safely(
+    archive: &Path,
+    dest: &Path,
+    max_bytes: u64,
+) -> Result<(), ExtractError> {
     let file = fs::File::open(archive).map_err(|e| ExtractError::Io(e.to_string()))?;
     let mut zip = zip::ZipArchive::new(io::BufReader::new(file))
         .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
@@ -97,7 +101,8 @@ pub(crate) fn extract_safely(archive: &Path, dest: &Path, max_bytes: u64) -> Res
     }
     let mut written: u64 = 0;
     for (i, (relative, is_dir)) in paths.into_iter().enumerate() {
-        let io_error = |e: io::Error| ExtractError::Io(format!("entry '{}': {e}", relative.display()));
+        let io_error =
+            |e: io::Error| ExtractError::Io(format!("entry '{}': {e}", relative.display()));
         let target = dest.join(&relative);
         if is_dir {
             fs::create_dir_all(&target).map_err(io_error)?;
@@ -121,7 +126,8 @@ pub(crate) fn extract_safely(archive: &Path, dest: &Path, max_bytes: u64) -> Res
                 _ => io_error(e),
             })?;
         let remaining = max_bytes - written;
-        let copied = io::copy(&mut io::Read::take(entry, remaining + 1), &mut out).map_err(io_error)?;
+        let copied =
+            io::copy(&mut io::Read::take(entry, remaining + 1), &mut out).map_err(io_error)?;
         written += copied;
         if written > max_bytes {
             return Err(ExtractError::TooLarge { limit: max_bytes });

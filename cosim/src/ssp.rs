@@ -148,19 +148,35 @@ impl SystemStructure {
 
 /// Resolves a `source` reference: relative to `base_dir`, and inside `root` once links are
 /// followed. The error says why, without the caller's path.
-pub fn resolve_reference(base_dir: &Path, root: &Path, reference: &str) -> std::result::Result<PathBuf, String> {
+pub fn resolve_reference(
+    base_dir: &Path,
+    root: &Path,
+    reference: &str,
+) -> std::result::Result<PathBuf, String> {
     let relative = reference.strip_prefix("file:").unwrap_or(reference);
     if relative.starts_with("//") {
         return Err(format!("\"{reference}\" is not a relative reference"));
     }
     if let Some((scheme, _)) = relative.split_once(':') {
-        if scheme.len() > 1 && scheme.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c)) {
-            return Err(format!("\"{reference}\": URI scheme \"{scheme}\" is not supported (only relative paths)"));
+        if scheme.len() > 1
+            && scheme
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
+        {
+            return Err(format!(
+                "\"{reference}\": URI scheme \"{scheme}\" is not supported (only relative paths)"
+            ));
         }
     }
     let path = Path::new(relative);
-    if path.is_absolute() || path.components().any(|c| matches!(c, PathComponent::RootDir | PathComponent::Prefix(_))) {
-        return Err(format!("\"{reference}\" is an absolute path; references must be relative"));
+    if path.is_absolute()
+        || path
+            .components()
+            .any(|c| matches!(c, PathComponent::RootDir | PathComponent::Prefix(_)))
+    {
+        return Err(format!(
+            "\"{reference}\" is an absolute path; references must be relative"
+        ));
     }
     let joined = base_dir.join(path);
     if !joined.exists() {

@@ -277,7 +277,10 @@ impl System {
                 .map_err(|e| Error::system(path, e.to_string()))?;
             let ssd = folder.path().join("SystemStructure.ssd");
             if !ssd.is_file() {
-                return Err(Error::system(path, "the archive has no SystemStructure.ssd"));
+                return Err(Error::system(
+                    path,
+                    "the archive has no SystemStructure.ssd",
+                ));
             }
             let text = read_ssd(&ssd, Some("SystemStructure.ssd"))?;
             let base = folder.path().to_path_buf();
@@ -364,7 +367,11 @@ impl System {
     /// The variable `name`, as its component's model declares it.
     pub fn variable(&self, name: &VariableName) -> Result<&VariableInfo> {
         let c = self.component_index(&name.component, &name.to_string())?;
-        variable(self.components[c].slave.as_ref(), &name.component, &name.variable)
+        variable(
+            self.components[c].slave.as_ref(),
+            &name.component,
+            &name.variable,
+        )
     }
 
     /// Reads a Real variable now (e.g. after a run, in the terminated state).

@@ -37,11 +37,21 @@ fn corpus_and_artifacts_replay_cleanly() {
             let started = Instant::now();
             parsed += run(&data) as usize;
             let took = started.elapsed();
-            assert!(took < Duration::from_secs(10), "{}: {took:?}", entry.path().display());
+            assert!(
+                took < Duration::from_secs(10),
+                "{}: {took:?}",
+                entry.path().display()
+            );
             files += 1;
         }
     }
-    assert!(files >= 4, "only {files} corpus files: the seeds are missing");
+    assert!(
+        files >= 4,
+        "only {files} corpus files: the seeds are missing"
+    );
     // The seeds that are valid systems (shipped, OSP layout, bindings) read.
-    assert!(parsed >= 3, "only {parsed} of {files} corpus files read as systems");
+    assert!(
+        parsed >= 3,
+        "only {parsed} of {files} corpus files read as systems"
+    );
 }

@@ -25,12 +25,22 @@ const GOOD_MD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 "#;
 
 fn compile_stub(dir: &Path, omit_do_step: bool) -> Vec<u8> {
-    compile_stub_with(dir, if omit_do_step { &["-DOMIT_DO_STEP"] } else { &[] })
+    compile_stub_with(
+        dir,
+        if omit_do_step {
+            &["-DOMIT_DO_STEP"]
+        } else {
+            &[]
+        },
+    )
 }
 
 fn compile_stub_with(dir: &Path, defines: &[&str]) -> Vec<u8> {
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support/stub_fmu.c");
-    let out = dir.join(format!("stub{}.so", defines.join("").replace(['-', '=', '"', '/', '.'], "_")));
+    let out = dir.join(format!(
+        "stub{}.so",
+        defines.join("").replace(['-', '=', '"', '/', '.'], "_")
+    ));
     let mut cmd = Command::new("cc");
     cmd.args(["-shared", "-fPIC", "-O1", "-o"])
         .arg(&out)
@@ -246,14 +256,18 @@ fn a_status_that_is_not_an_fmi_status_is_a_typed_error() {
             function,
             value,
         }) => {
-            assert_eq!((component.as_str(), function, value), ("comp", "fmi2DoStep", 7));
+            assert_eq!(
+                (component.as_str(), function, value),
+                ("comp", "fmi2DoStep", 7)
+            );
             assert_eq!(fmu, path);
         }
         other => panic!("expected InvalidStatus, got {other:?}"),
     }
     let text = slave.do_step(0.1, 0.1).unwrap_err().to_string();
     assert!(
-        text.contains("comp (") && text.contains("seven.fmu): fmi2DoStep returned 7, which is not an FMI status"),
+        text.contains("comp (")
+            && text.contains("seven.fmu): fmi2DoStep returned 7, which is not an FMI status"),
         "{text}"
     );
 }
@@ -266,7 +280,10 @@ fn a_model_identifier_that_escapes_is_refused_before_anything_loads() {
     let evil = compile_stub_with(f.dir.path(), &[&define]);
     // binaries/linux64/../../evil.so is the archive's own top-level evil.so: the identifier
     // alone must be refused, wherever the path would lead.
-    let md = GOOD_MD.replace(r#"modelIdentifier="Stub""#, r#"modelIdentifier="../../evil""#);
+    let md = GOOD_MD.replace(
+        r#"modelIdentifier="Stub""#,
+        r#"modelIdentifier="../../evil""#,
+    );
     let path = f.fmu(
         "escape.fmu",
         &[
@@ -295,7 +312,10 @@ fn symlinks_and_oversized_archives_are_refused_naming_the_entry() {
         zip.finish().unwrap();
     }
     let err = load_error(&path);
-    assert!(err.contains("rejected archive entry 'resources': is a symbolic link"), "{err}");
+    assert!(
+        err.contains("rejected archive entry 'resources': is a symbolic link"),
+        "{err}"
+    );
 
     let path = f.fmu(
         "big.fmu",
@@ -309,9 +329,20 @@ fn symlinks_and_oversized_archives_are_refused_naming_the_entry() {
         max_extracted_bytes: 50_000,
         ..cosim::LoadOptions::with_log_level(LogLevel::Error)
     };
-    let err = cosim::load_fmu(&path, "comp", &small).err().unwrap().to_string();
-    assert!(err.contains("extracts to more than the limit of 50000 bytes"), "{err}");
-    assert!(cosim::load_fmu(&path, "comp", &cosim::LoadOptions::with_log_level(LogLevel::Error)).is_ok());
+    let err = cosim::load_fmu(&path, "comp", &small)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("extracts to more than the limit of 50000 bytes"),
+        "{err}"
+    );
+    assert!(cosim::load_fmu(
+        &path,
+        "comp",
+        &cosim::LoadOptions::with_log_level(LogLevel::Error)
+    )
+    .is_ok());
 }
 
 #[test]
@@ -325,12 +356,21 @@ fn a_binary_that_cannot_load_gives_the_loaders_reason() {
         ],
     );
     let err = load_error(&garbage);
-    assert!(err.contains("cannot load binaries/linux64/Stub.so (the file is not an ELF shared library)"), "{err}");
+    assert!(
+        err.contains(
+            "cannot load binaries/linux64/Stub.so (the file is not an ELF shared library)"
+        ),
+        "{err}"
+    );
     // dlerror's own text follows, once.
     assert!(err.matches("Stub.so").count() >= 2, "{err}");
     // The same binary with another machine in its ELF header.
     let mut foreign = f.stub.clone();
-    let other: u16 = if cfg!(target_arch = "aarch64") { 62 } else { 183 };
+    let other: u16 = if cfg!(target_arch = "aarch64") {
+        62
+    } else {
+        183
+    };
     foreign[18..20].copy_from_slice(&other.to_le_bytes());
     let path = f.fmu(
         "foreign.fmu",
@@ -340,5 +380,8 @@ fn a_binary_that_cannot_load_gives_the_loaders_reason() {
         ],
     );
     let err = load_error(&path);
-    assert!(err.contains(&format!("ELF machine {other}), this host is")), "{err}");
+    assert!(
+        err.contains(&format!("ELF machine {other}), this host is")),
+        "{err}"
+    );
 }

@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use cosim::ssp::{parse_ssd, SystemStructure};
 use cosim::model::ModelInfo;
+use cosim::ssp::{parse_ssd, SystemStructure};
 use cosim::{
     simulate, simulate_with, Algorithm, Assignment, Error, Input, InputTarget, RowSink, Signal,
     SimulationOptions, Slave, System, Value, VariableName,

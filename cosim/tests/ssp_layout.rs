@@ -99,7 +99,8 @@ fn write_ssp(path: &Path, ssd: &str) {
     zip.write_all(ssd.as_bytes()).unwrap();
     for fmu in fmus::fmu_crates() {
         let file = fmu.fmu_file_name();
-        zip.start_file(format!("resources/{file}"), options).unwrap();
+        zip.start_file(format!("resources/{file}"), options)
+            .unwrap();
         zip.write_all(&std::fs::read(root.join("target/fmu").join(&file)).unwrap())
             .unwrap();
     }
@@ -148,8 +149,16 @@ fn the_ssp_runs_bit_identically_to_the_shipped_ssd_with_the_osp_step() {
     assert_eq!(a.len(), b.len());
     assert!(a == b, "the .ssp and the .ssd runs differ");
     // And the speed did respond to the bound reference.
-    let speed = from_ssp.names.iter().position(|n| n == "plant.speed").unwrap();
-    assert!(from_ssp.final_values[speed] > 500.0, "{:?}", from_ssp.final_values);
+    let speed = from_ssp
+        .names
+        .iter()
+        .position(|n| n == "plant.speed")
+        .unwrap();
+    assert!(
+        from_ssp.final_values[speed] > 500.0,
+        "{:?}",
+        from_ssp.final_values
+    );
 }
 
 #[test]
@@ -180,13 +189,20 @@ fn an_ssp_cannot_reach_files_outside_the_package() {
             "absolute.ssp",
             LAYOUT.replace(
                 r#"source="resources/FopidController.fmu""#,
-                &format!(r#"source="{}""#, dir.path().join("FopidController.fmu").display()),
+                &format!(
+                    r#"source="{}""#,
+                    dir.path().join("FopidController.fmu").display()
+                ),
             ),
             "is an absolute path",
         ),
         (
             "zero.ssp",
-            LAYOUT.replacen("<ssd:ParameterBinding>", r#"<ssd:ParameterBinding source="/dev/zero">"#, 1),
+            LAYOUT.replacen(
+                "<ssd:ParameterBinding>",
+                r#"<ssd:ParameterBinding source="/dev/zero">"#,
+                1,
+            ),
             "ParameterBinding source \"/dev/zero\" is an absolute path",
         ),
         (
@@ -211,7 +227,10 @@ fn an_ssp_cannot_reach_files_outside_the_package() {
         &path,
         &LAYOUT.replace(
             r#"source="resources/FopidController.fmu""#,
-            &format!(r#"source="../../../../../../../../../..{}""#, dir.path().join("FopidController.fmu").display()),
+            &format!(
+                r#"source="../../../../../../../../../..{}""#,
+                dir.path().join("FopidController.fmu").display()
+            ),
         ),
     );
     let err = System::load(&path).unwrap_err().to_string();

@@ -90,10 +90,20 @@ fn the_osp_libcosim_fmpy_layout_is_read_whole() {
     let s = parse_ssd(&flat, Path::new("x.ssd"), Path::new(".")).unwrap();
     assert_eq!(s.step_size, Some(2.5e-4));
     let other = OSP_LAYOUT.replace("com.opensimulationplatform", "org.example");
-    assert_eq!(parse_ssd(&other, Path::new("x.ssd"), Path::new(".")).unwrap().step_size, None);
+    assert_eq!(
+        parse_ssd(&other, Path::new("x.ssd"), Path::new("."))
+            .unwrap()
+            .step_size,
+        None
+    );
     let bad = OSP_LAYOUT.replace("baseStepSize=\"1e-4\"", "baseStepSize=\"-1\"");
-    let err = parse_ssd(&bad, Path::new("x.ssd"), Path::new(".")).unwrap_err().to_string();
-    assert!(err.contains("baseStepSize=\"-1\" must be a finite number > 0"), "{err}");
+    let err = parse_ssd(&bad, Path::new("x.ssd"), Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("baseStepSize=\"-1\" must be a finite number > 0"),
+        "{err}"
+    );
 }
 
 fn with_binding_source(source: &str) -> String {
@@ -117,15 +127,26 @@ fn parameter_files_resolve_inside_the_package_and_are_bounded() {
     )
     .unwrap();
     let read = |source: &str| {
-        parse_ssd_within(&with_binding_source(source), Path::new("s.ssd"), &package, &package)
+        parse_ssd_within(
+            &with_binding_source(source),
+            Path::new("s.ssd"),
+            &package,
+            &package,
+        )
     };
     let ok = read("resources/p.ssv").unwrap();
-    assert_eq!(ok.components[0].parameters[0], ("Kp".to_string(), Value::Real(3.0)));
+    assert_eq!(
+        ok.components[0].parameters[0],
+        ("Kp".to_string(), Value::Real(3.0))
+    );
     for (source, needle) in [
         ("/etc/passwd", "is an absolute path"),
         ("/dev/zero", "is an absolute path"),
         ("file:///etc/passwd", "is not a relative reference"),
-        ("https://example.org/p.ssv", "URI scheme \"https\" is not supported"),
+        (
+            "https://example.org/p.ssv",
+            "URI scheme \"https\" is not supported",
+        ),
         ("../outside.ssv", "outside"),
         ("resources/../../outside.ssv", "outside"),
         ("resources/none.ssv", "no such file"),
@@ -148,6 +169,11 @@ fn a_deeply_nested_ssd_is_an_error_not_a_stack_overflow() {
         "<a>".repeat(150_000),
         "</a>".repeat(150_000)
     );
-    let err = parse_ssd(&deep, Path::new("deep.ssd"), Path::new(".")).unwrap_err().to_string();
-    assert!(err.starts_with("deep.ssd: malformed XML: elements nest deeper than the limit of 256"), "{err}");
+    let err = parse_ssd(&deep, Path::new("deep.ssd"), Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("deep.ssd: malformed XML: elements nest deeper than the limit of 256"),
+        "{err}"
+    );
 }

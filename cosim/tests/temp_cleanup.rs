@@ -18,8 +18,8 @@ const GOOD_MD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 
 fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
     let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-    let options =
-        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
     for (name, bytes) in entries {
         zip.start_file(*name, options).unwrap();
         zip.write_all(bytes).unwrap();
@@ -32,7 +32,12 @@ fn leftovers(tmp: &Path) -> Vec<PathBuf> {
         .unwrap()
         .flatten()
         .map(|e| e.path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("cosim-"))
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("cosim-")
+        })
         .collect()
 }
 
@@ -49,9 +54,14 @@ fn failed_loads_leave_no_extracted_folder() {
     // old recursive tree, which aborted and left the folder behind.
     let deep = GOOD_MD.replace(
         "<ModelStructure/>",
-        &format!("<ModelStructure/>{}{}", "<a>".repeat(150_000), "</a>".repeat(150_000)),
+        &format!(
+            "<ModelStructure/>{}{}",
+            "<a>".repeat(150_000),
+            "</a>".repeat(150_000)
+        ),
     );
-    let cases: Vec<(&str, Vec<(&str, Vec<u8>)>, &str)> = vec![
+    type Entries = Vec<(&'static str, Vec<u8>)>;
+    let cases: Vec<(&str, Entries, &str)> = vec![
         (
             "deep.fmu",
             vec![("modelDescription.xml", deep.into_bytes())],
@@ -87,15 +97,25 @@ fn failed_loads_leave_no_extracted_folder() {
         let path = work.path().join(name);
         let entries: Vec<(&str, &[u8])> = entries.iter().map(|(n, b)| (*n, b.as_slice())).collect();
         write_zip(&path, &entries);
-        let err = cosim::load_fmu(&path, "comp", &options).err().expect(name).to_string();
+        let err = cosim::load_fmu(&path, "comp", &options)
+            .err()
+            .expect(name)
+            .to_string();
         assert!(err.contains(needle), "{name}: {err}");
-        assert_eq!(leftovers(&tmp), Vec::<PathBuf>::new(), "{name} left its folder");
+        assert_eq!(
+            leftovers(&tmp),
+            Vec::<PathBuf>::new(),
+            "{name} left its folder"
+        );
         assert!(cosim::temp::live_folders().is_empty(), "{name}");
     }
     // A bad .ssp archive too.
     let ssp = work.path().join("empty.ssp");
     write_zip(&ssp, &[("README", b"no ssd here")]);
     let err = cosim::System::load(&ssp).unwrap_err().to_string();
-    assert!(err.contains("the archive has no SystemStructure.ssd"), "{err}");
+    assert!(
+        err.contains("the archive has no SystemStructure.ssd"),
+        "{err}"
+    );
     assert_eq!(leftovers(&tmp), Vec::<PathBuf>::new());
 }

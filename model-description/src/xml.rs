@@ -223,10 +223,7 @@ impl Document {
             if open.is_empty() && (root_closed || !elements.is_empty()) {
                 return Err(XmlError::Malformed {
                     offset,
-                    message: format!(
-                        "a second root element <{}>",
-                        start.local_name().as_ref()
-                    ),
+                    message: format!("a second root element <{}>", start.local_name().as_ref()),
                 });
             }
             if open.len() >= limits.max_depth {
@@ -361,7 +358,10 @@ mod tests {
         assert_eq!(names, ["b", "c", "b"]);
         assert_eq!(root.children_named("b").count(), 2);
         assert_eq!(root.child("c").unwrap().child("d").unwrap().name(), "d");
-        assert_eq!(root.children_named("b").nth(1).unwrap().attr("n"), Some("2"));
+        assert_eq!(
+            root.children_named("b").nth(1).unwrap().attr("n"),
+            Some("2")
+        );
     }
 
     #[test]
@@ -369,7 +369,13 @@ mod tests {
         // 150,000 levels: far past any stack if built, walked or dropped recursively.
         let deep = "<a>".repeat(150_000) + &"</a>".repeat(150_000);
         let err = Document::parse(&deep).unwrap_err();
-        assert_eq!(err, XmlError::TooDeep { offset: 256 * 3, limit: 256 });
+        assert_eq!(
+            err,
+            XmlError::TooDeep {
+                offset: 256 * 3,
+                limit: 256
+            }
+        );
         // Within a raised depth limit the tree is built and dropped iteratively.
         let limits = Limits {
             max_depth: 200_000,
@@ -384,7 +390,10 @@ mod tests {
         };
         assert_eq!(
             Document::parse_with("<a>          </a>", &small).unwrap_err(),
-            XmlError::TooLarge { bytes: 17, limit: 10 }
+            XmlError::TooLarge {
+                bytes: 17,
+                limit: 10
+            }
         );
         let few = Limits {
             max_elements: 2,
@@ -413,7 +422,10 @@ mod tests {
     #[test]
     fn reads_one_root_attribute() {
         let text = b"\xEF\xBB\xBF<?xml version=\"1.0\"?><!-- c --><fmiModelDescription fmiVersion=\"3.0\"><x/>";
-        assert_eq!(root_attribute(text, "fmiVersion").unwrap(), Some("3.0".into()));
+        assert_eq!(
+            root_attribute(text, "fmiVersion").unwrap(),
+            Some("3.0".into())
+        );
         assert_eq!(root_attribute(text, "guid").unwrap(), None);
         assert!(root_attribute(b"", "x").is_err());
     }

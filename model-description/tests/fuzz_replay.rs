@@ -30,17 +30,28 @@ fn corpus_and_artifacts_replay_cleanly() {
             let started = Instant::now();
             run(&data);
             let took = started.elapsed();
-            assert!(took < Duration::from_secs(10), "{}: {took:?}", entry.path().display());
+            assert!(
+                took < Duration::from_secs(10),
+                "{}: {took:?}",
+                entry.path().display()
+            );
             files += 1;
         }
     }
-    assert!(files >= 4, "only {files} corpus files: the seeds are missing");
+    assert!(
+        files >= 4,
+        "only {files} corpus files: the seeds are missing"
+    );
 }
 
 #[test]
 fn the_shipped_descriptions_in_the_corpus_read() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/model_description");
-    for name in ["seed_FopidController.xml", "seed_PmsmPlant.xml", "seed_stub.xml"] {
+    for name in [
+        "seed_FopidController.xml",
+        "seed_PmsmPlant.xml",
+        "seed_stub.xml",
+    ] {
         let bytes = std::fs::read(root.join(name)).unwrap();
         let md = ModelDescription::from_xml_bytes(&bytes).unwrap();
         assert_eq!(md.fmi_version, "2.0", "{name}");

@@ -12,7 +12,10 @@ fn deeply_nested_xml_is_an_error_not_a_stack_overflow() {
     );
     match ModelDescription::from_xml(&text) {
         Err(Error::Xml { message, position }) => {
-            assert!(message.contains("deeper than the limit of 256"), "{message}");
+            assert!(
+                message.contains("deeper than the limit of 256"),
+                "{message}"
+            );
             assert_eq!(position.line, 1);
         }
         other => panic!("expected an XML error, got {other:?}"),

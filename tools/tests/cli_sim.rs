@@ -362,7 +362,11 @@ fn metrics_default_to_the_system_output_against_the_reference_signal() {
     let beside = fmus::workspace_root().join(format!("target/sim-test-{}", std::process::id()));
     std::fs::create_dir_all(&beside).unwrap();
     let no_outputs_ssd = beside.join("no_outputs.ssd");
-    std::fs::write(&no_outputs_ssd, no_outputs.replace("../target/fmu/", "../fmu/")).unwrap();
+    std::fs::write(
+        &no_outputs_ssd,
+        no_outputs.replace("../target/fmu/", "../fmu/"),
+    )
+    .unwrap();
     let (json, _, _) = sim_json(
         &[
             "sim",

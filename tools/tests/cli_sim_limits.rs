@@ -36,13 +36,33 @@ fn absurd_step_counts_are_refused_with_one_line() {
             text.trim_end().lines().count() == 1 && text.contains("invalid step count"),
             "--stop {stop}: {text}"
         );
-        assert!(text.contains("more than the limit of 10000000000"), "{text}");
+        assert!(
+            text.contains("more than the limit of 10000000000"),
+            "{text}"
+        );
         assert!(started.elapsed() < Duration::from_secs(60));
     }
-    let output = fopid(&["sim", ssd, "--stop", "1e3", "--step", "1e-4", "--max-steps", "1000"]);
-    assert!(stderr(&output).contains("more than the limit of 1000"), "{}", stderr(&output));
+    let output = fopid(&[
+        "sim",
+        ssd,
+        "--stop",
+        "1e3",
+        "--step",
+        "1e-4",
+        "--max-steps",
+        "1000",
+    ]);
+    assert!(
+        stderr(&output).contains("more than the limit of 1000"),
+        "{}",
+        stderr(&output)
+    );
     let output = fopid(&["sim", ssd, "--max-steps", "18014398509481984"]);
-    assert!(stderr(&output).contains("invalid --max-steps"), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("invalid --max-steps"),
+        "{}",
+        stderr(&output)
+    );
 }
 
 /// Peak resident memory of a `fopid sim` run in kB, measured by GNU time.
@@ -102,7 +122,12 @@ fn cosim_folders(tmp: &Path) -> Vec<PathBuf> {
         .unwrap()
         .flatten()
         .map(|e| e.path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("cosim-"))
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("cosim-")
+        })
         .collect()
 }
 
@@ -130,7 +155,10 @@ fn interrupted_run_cleans_up(signal: &str, code: i32) {
     // Wait until both FMUs are extracted (the run then steps for minutes).
     let started = Instant::now();
     while cosim_folders(&tmp).len() < 2 {
-        assert!(started.elapsed() < Duration::from_secs(60), "the FMUs were never extracted");
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the FMUs were never extracted"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(200));
@@ -141,7 +169,11 @@ fn interrupted_run_cleans_up(signal: &str, code: i32) {
     assert!(status.success());
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(code), "after SIG{signal}");
-    assert_eq!(cosim_folders(&tmp), Vec::<PathBuf>::new(), "after SIG{signal}");
+    assert_eq!(
+        cosim_folders(&tmp),
+        Vec::<PathBuf>::new(),
+        "after SIG{signal}"
+    );
 }
 
 #[test]

@@ -13,7 +13,7 @@ pub use slave::{Fmu2Slave, PLATFORM};
 
 use model_description::{BaseType, Initial, ModelDescription};
 
-use crate::model::{Causality, ModelInfo, ValueKind, VariableInfo, Variability};
+use crate::model::{Causality, ModelInfo, ValueKind, Variability, VariableInfo};
 
 /// The master's view of an FMI 2.0 model description.
 pub fn model_info(description: &ModelDescription) -> ModelInfo {
@@ -30,9 +30,7 @@ pub fn model_info(description: &ModelDescription) -> ModelInfo {
             };
             let causality = match v.causality {
                 model_description::Causality::Parameter => Causality::Parameter,
-                model_description::Causality::CalculatedParameter => {
-                    Causality::CalculatedParameter
-                }
+                model_description::Causality::CalculatedParameter => Causality::CalculatedParameter,
                 model_description::Causality::Input => Causality::Input,
                 model_description::Causality::Output => Causality::Output,
                 model_description::Causality::Local => Causality::Local,

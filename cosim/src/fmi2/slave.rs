@@ -151,7 +151,10 @@ const LOAD_RULES: [Rule; 4] = [
 fn elf_machine_mismatch(binary: &Path) -> Option<String> {
     use std::io::Read;
     let mut header = [0u8; 20];
-    std::fs::File::open(binary).ok()?.read_exact(&mut header).ok()?;
+    std::fs::File::open(binary)
+        .ok()?
+        .read_exact(&mut header)
+        .ok()?;
     if &header[..4] != b"\x7fELF" {
         return Some("the file is not an ELF shared library".to_string());
     }
@@ -261,10 +264,7 @@ impl Fmu2Slave {
                 .map(|p| p.message.clone())
                 .collect();
             if !fatal.is_empty() {
-                return Err(fail(format!(
-                    "modelDescription.xml: {}",
-                    fatal.join("; ")
-                )));
+                return Err(fail(format!("modelDescription.xml: {}", fatal.join("; "))));
             }
         }
         let identifier = description

@@ -85,12 +85,18 @@ impl Assignment {
 
     /// `component.variable` = an Integer value.
     pub fn integer(component: &str, variable: &str, value: i64) -> Self {
-        Self::new(VariableName::new(component, variable), Value::Integer(value))
+        Self::new(
+            VariableName::new(component, variable),
+            Value::Integer(value),
+        )
     }
 
     /// `component.variable` = a Boolean value.
     pub fn boolean(component: &str, variable: &str, value: bool) -> Self {
-        Self::new(VariableName::new(component, variable), Value::Boolean(value))
+        Self::new(
+            VariableName::new(component, variable),
+            Value::Boolean(value),
+        )
     }
 }
 

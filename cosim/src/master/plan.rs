@@ -2,7 +2,9 @@
 //! each step, which inputs come from which outputs or signals), the recorded columns, all
 //! resolved by name once and checked before any slave is touched.
 
-use super::options::{Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT};
+use super::options::{
+    Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT,
+};
 use crate::model::{Causality, ValueKind};
 use crate::system::variable;
 use crate::{Error, Result, Signal, System};
@@ -65,18 +67,20 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
         .or(system.structure.stop_time)
         .or(fmu_stop)
         .ok_or_else(|| {
-            Error::option(
-                "stop time",
-                "none given and none in the system or its FMUs",
-            )
+            Error::option("stop time", "none given and none in the system or its FMUs")
         })?;
     let step = options
         .step
         .or(system.structure.step_size)
         .or(fmu_step)
-        .ok_or_else(|| Error::option("step size", "none given and none in the system or its FMUs"))?;
+        .ok_or_else(|| {
+            Error::option("step size", "none given and none in the system or its FMUs")
+        })?;
     if !start.is_finite() {
-        return Err(Error::option("start time", format!("{start} is not finite")));
+        return Err(Error::option(
+            "start time",
+            format!("{start} is not finite"),
+        ));
     }
     if !stop.is_finite() || stop <= start {
         return Err(Error::option(
@@ -99,7 +103,9 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
     }
     // Within 1e-9 of a whole number of steps, the last step is a full one.
     let count = ((stop - start) / step - 1e-9).ceil().max(1.0);
-    if !(count <= limit as f64) {
+    // NaN cannot occur (finite stop, start, step > 0); a count beyond the limit, or infinite
+    // (span/step overflows), is refused.
+    if count > limit as f64 {
         return Err(Error::option(
             "step count",
             format!(
@@ -111,7 +117,10 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
 }
 
 fn not_of_form(what: &str, text: &str) -> Error {
-    Error::option(what, format!("'{text}' is not of the form component.variable"))
+    Error::option(
+        what,
+        format!("'{text}' is not of the form component.variable"),
+    )
 }
 
 pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
@@ -136,9 +145,17 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
     }
     // Assignments: the variable must exist and take a value of this kind before initialization.
     let mut parameters = Vec::with_capacity(options.parameters.len());
-    for Assignment { variable: name, value } in &options.parameters {
+    for Assignment {
+        variable: name,
+        value,
+    } in &options.parameters
+    {
         let c = system.component_index(&name.component, &format!("parameter {name}"))?;
-        let var = variable(system.components[c].slave.as_ref(), &name.component, &name.variable)?;
+        let var = variable(
+            system.components[c].slave.as_ref(),
+            &name.component,
+            &name.variable,
+        )?;
         check_settable(&name.component, var, "parameter")?;
         parameters.push((c, name.variable.clone(), value.clone()));
     }
@@ -236,7 +253,11 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
             return Err(not_of_form("recorded variable", &name.to_string()));
         }
         let c = system.component_index(&name.component, &format!("recorded variable {name}"))?;
-        let var = variable(system.components[c].slave.as_ref(), &name.component, &name.variable)?;
+        let var = variable(
+            system.components[c].slave.as_ref(),
+            &name.component,
+            &name.variable,
+        )?;
         if var.kind != ValueKind::Real {
             return Err(Error::variable(
                 &name.component,

@@ -204,4 +204,3 @@ pub(super) fn propagate(slaves: &mut Slaves, schedule: &mut Schedule) -> Result<
     }
     Ok(())
 }
-

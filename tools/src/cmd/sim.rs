@@ -86,7 +86,9 @@ pub fn parse_assignment(text: &str, option: &str) -> anyhow::Result<(String, Str
         Some((name, value)) if !name.trim().is_empty() && !value.trim().is_empty() => {
             Ok((name.trim().to_string(), value.trim().to_string()))
         }
-        _ => anyhow::bail!("invalid {option}: '{text}' is not of the form component.variable=VALUE"),
+        _ => {
+            anyhow::bail!("invalid {option}: '{text}' is not of the form component.variable=VALUE")
+        }
     }
 }
 
@@ -99,8 +101,9 @@ fn parse_algorithm(text: &str) -> anyhow::Result<Algorithm> {
 }
 
 fn qualified(text: &str, option: &str) -> anyhow::Result<VariableName> {
-    VariableName::from_qualified(text)
-        .with_context(|| format!("invalid {option}: '{text}' is not of the form component.variable"))
+    VariableName::from_qualified(text).with_context(|| {
+        format!("invalid {option}: '{text}' is not of the form component.variable")
+    })
 }
 
 /// The typed value of `--set NAME=TEXT` for a variable of this kind.
@@ -269,10 +272,12 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
             cosim::master::MAX_STEPS_LIMIT
         );
     }
-    let level: LogLevel = args
-        .log
-        .parse()
-        .map_err(|e: cosim::Error| anyhow::anyhow!("invalid --log: {}", e.to_string().trim_start_matches("invalid log level: ")))?;
+    let level: LogLevel = args.log.parse().map_err(|e: cosim::Error| {
+        anyhow::anyhow!(
+            "invalid --log: {}",
+            e.to_string().trim_start_matches("invalid log level: ")
+        )
+    })?;
     let mut sets = Vec::new();
     for text in &args.sets {
         let (name, value) = parse_assignment(text, "--set")?;
@@ -298,7 +303,10 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
     let mut parameters = Vec::with_capacity(sets.len());
     for (name, text) in &sets {
         let kind = system.variable(name)?.kind;
-        parameters.push(Assignment::new(name.clone(), parse_value(name, kind, text)?));
+        parameters.push(Assignment::new(
+            name.clone(),
+            parse_value(name, kind, text)?,
+        ));
     }
     let is_connector = |name: &str| {
         system
@@ -323,7 +331,11 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         algorithm,
         parameters,
         inputs: typed_inputs,
-        record: if record.is_empty() { None } else { Some(record) },
+        record: if record.is_empty() {
+            None
+        } else {
+            Some(record)
+        },
         log_level: None,
         max_steps: args.max_steps,
     };
@@ -345,11 +357,15 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
             .collect(),
     };
     let metrics_var = metrics_variable(args.metrics.as_deref(), &system, &recorded_names);
-    let mut metrics = MetricsColumn::new(metrics_var.as_ref().map(|(v, _)| v.clone()), METRICS_MAX_POINTS);
+    let mut metrics = MetricsColumn::new(
+        metrics_var.as_ref().map(|(v, _)| v.clone()),
+        METRICS_MAX_POINTS,
+    );
     let result = match &args.out {
         Some(path) => {
             let mut csv = CsvWriter::create(path)?;
-            let outcome = cosim::simulate_with(&mut system, &options, &mut (&mut csv, &mut metrics));
+            let outcome =
+                cosim::simulate_with(&mut system, &options, &mut (&mut csv, &mut metrics));
             // Flush the complete rows written so far, whether or not the run succeeded.
             let flushed = csv.finish();
             let result = outcome?;
