@@ -1,8 +1,5 @@
 //! The FOPID law C(s) = Kp (1 + Ki s^−λ + Kd s^μ) (paper eq. 1), continuous and discrete.
 //!
-//! CONTRACT (owned by the core-numerics helper): `FopidParams` (+ `validate`, `eval`),
-//! `OutputLimits`, `ControllerConfig`, `DiscreteFopid::{new, step, reset, output}`.
-//!
 //! The discrete controller realises s^−λ as (1/s)·s^(1−λ): the fractional operator s^(1−λ)
 //! (order in (−1, 1)) followed by an exact trapezoidal integrator, so a constant error makes the
 //! output ramp without bound (true integral action) whatever the approximation of s^(1−λ).

@@ -2,9 +2,6 @@
 //! fractional part in (−1, 1) by Oustaloup's recursive filter or Grünwald–Letnikov with a finite
 //! memory, always realised as cascaded low-order sections.
 //!
-//! CONTRACT (owned by the core-numerics helper): `Approximation` (with documented `Default`) and
-//! `FractionalOperator::{new, step, reset}`.
-//!
 //! # Splitting
 //! α = n + f with n = trunc(α) (towards zero) and f in (−1, 1). The integer part is exact in the
 //! discrete sense: each 1/s is a trapezoidal (Tustin) integrator, whose frequency response has

@@ -1,8 +1,5 @@
 //! Step and load-disturbance metrics of sampled responses (definitions in the docs of each field).
 //!
-//! CONTRACT (owned by the tuning helper): `StepMetrics`, `step_metrics`, `LoadMetrics`,
-//! `load_metrics`, `itae`.
-//!
 //! Conventions shared by every function here:
 //! * the signal is taken as linear between samples, and every crossing time (of a band edge or a
 //!   10 %/90 % level) is interpolated linearly between the two samples that bracket it;

@@ -1,9 +1,6 @@
 //! The servo plant G(s) = K / (s³ + τ1 s² + τ2 s) (paper eq. 18), from q-axis current reference
 //! (A) to speed (rpm). The PMSM values of eq. 29 are [`Plant::PMSM`].
 //!
-//! CONTRACT (owned by the core-numerics helper; signatures are relied on by other crates):
-//! `Plant::{new, PMSM, eval, freq_response, phase, phase_slope}` and `PlantSim`.
-//!
 //! [`PlantSim`] propagates the state exactly under a zero-order hold: the 3×3 system augmented
 //! with the (held) input is exponentiated by scaling-and-squaring with a diagonal Padé
 //! approximant, in internally balanced coordinates so that the matrix entries are all of order

@@ -2,8 +2,6 @@
 //! Laplace transform of Y(s) = C G/(1 + C G)/s (unit reference step) and
 //! Y(s) = −G/(1 + C G)/s (unit load step, as an equivalent current subtracted from i_q, eq. 25).
 //!
-//! CONTRACT (owned by the tuning helper): `step_response`, `load_response`.
-//!
 //! # Methods and accuracy
 //!
 //! * The default, [`Method::DeHoog`], is the method of de Hoog, Knight & Stokes (1982): the

@@ -2,8 +2,6 @@
 //! over each sample under a zero-order hold, with the controller fed the fresh measurement
 //! (textbook sampled-data control; this is what a Gauss–Seidel master does with the FMUs).
 //!
-//! CONTRACT (owned by the core-numerics helper): `Scenario`, `closed_loop`.
-//!
 //! Order at each sample k: measure y_k, compute u_k = C(r − y_k), hold u_k over [t_k, t_k + Ts]
 //! while the plant advances exactly. A load step inside a sample is honoured exactly by
 //! splitting that sample's plant advance at the step time.
