@@ -19,7 +19,7 @@ use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
 use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
 use fopid::fractional::DEFAULT_GL_MEMORY;
 use fopid::plant::Plant;
-use fopid::tuning::{tune_fopid, Spec};
+use fopid::tuning::{tune_fopid_meeting_spec, Spec};
 use fopid::{Approximation, ControllerConfig, DiscreteFopid, FopidParams, OutputLimits};
 use serde::{Deserialize, Serialize};
 
@@ -215,7 +215,7 @@ impl FopidController {
                 wc: self.wc,
                 pm_deg: self.pm,
             };
-            let tuned = tune_fopid(&plant, spec, self.a)
+            let tuned = tune_fopid_meeting_spec(&plant, spec, self.a)
                 .map_err(|e| format!("design mode (wc, pm, a): {e}"))?;
             Ok(tuned.params)
         } else {

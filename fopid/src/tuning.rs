@@ -2,8 +2,11 @@
 //! coefficient a, the simplified FOPID with Kd = 1/(a·Ki) and μ = λ; plus FOPI and integer PID
 //! from the same three specifications, and [`margins`] of any loop.
 //!
-//! CONTRACT (owned by the tuning helper): `Spec`, `TunedFopid`, `tune_fopid`, `tune_fopi`,
-//! `tune_pid`, `Margins`, `margins`, `margins_of`.
+//! A root of the equations is not always a controller that meets the specification: the
+//! loop may cross 0 dB again elsewhere, be unstable, or (for extreme a) have gains that are not
+//! meaningful in floating point. [`check_meets_spec`] and [`tune_fopid_meeting_spec`] decide that
+//! once, for every user of a single tuning (`fopid tune`, the controller FMU's design mode, the
+//! demo and the report).
 //!
 //! # How the equations are solved
 //!
@@ -615,4 +618,165 @@ fn crossings_with_phase(open_loop: &impl Fn(Complex64) -> Complex64) -> Result<V
         }
     }
     Ok(out)
+}
+
+/// Largest magnitude the integral or derivative term of C(jωc)/Kp = 1 + Ki(jωc)^−λ +
+/// Kd(jωc)^μ may have next to the proportional term 1: 1/√ε ≈ 6.7·10⁷. Beyond it fewer than
+/// half of the digits of the proportional action survive the sum in double precision, and Kp
+/// itself is reported as 0 to any printed precision (e.g. a = 1e-300 gives Kp ≈ 6·10⁻¹⁵⁰ with
+/// Ki ≈ 8·10¹⁵⁰): a degenerate limit, not a PID-type controller.
+pub const MAX_TERM_RATIO: f64 = 67_108_864.0;
+
+/// What a tuned loop does beyond the equations it was solved from: every other gain crossover
+/// (rad/s, phase margin in degrees) and the closed loop's right-half-plane pole count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assessment {
+    pub other_crossovers: Vec<(f64, f64)>,
+    pub unstable_poles: usize,
+}
+
+/// The gain crossovers of C·G other than `spec.wc` (relative distance > 1e-6) and the number of
+/// unstable closed-loop poles ([`crate::reference::unstable_pole_count`]).
+pub fn assess(params: &FopidParams, plant: &Plant, spec: &Spec) -> Result<Assessment> {
+    let crossings = gain_crossovers_of(|s| params.eval(s) * plant.eval(s))?;
+    let other_crossovers = crossings
+        .into_iter()
+        .filter(|(w, _)| ((w - spec.wc) / spec.wc).abs() > 1e-6)
+        .collect();
+    let unstable_poles = crate::reference::unstable_pole_count(params, plant)?;
+    Ok(Assessment {
+        other_crossovers,
+        unstable_poles,
+    })
+}
+
+/// Whether a root of eqs. 2–4 is a controller that meets the specification as a user means it:
+/// finite gains whose proportional term is not lost next to the others ([`MAX_TERM_RATIO`]),
+/// `spec.wc` the loop's only gain crossover, and a stable closed loop. The root solves the
+/// equations *at* ωc; a loop that crosses 0 dB again elsewhere, or is unstable, does not meet
+/// the specification, and [`Error::Infeasible`] says why.
+pub fn check_meets_spec(params: &FopidParams, plant: &Plant, spec: &Spec) -> Result<()> {
+    check_params(params)?;
+    for (name, gain) in [
+        ("Kp", params.kp),
+        ("Ki", params.ki),
+        ("Kd", params.kd),
+        ("Kp·Ki", params.kp * params.ki),
+        ("Kp·Kd", params.kp * params.kd),
+    ] {
+        if !gain.is_finite() {
+            return Err(Error::Infeasible(format!(
+                "the tuned gain {name} = {gain} is not a finite number"
+            )));
+        }
+    }
+    let integral = params.ki * spec.wc.powf(-params.lambda);
+    let derivative = params.kd * spec.wc.powf(params.mu);
+    let largest = integral.max(derivative);
+    if !(largest <= MAX_TERM_RATIO) {
+        return Err(Error::Infeasible(format!(
+            "the root with lambda = {:.6} has Kp = {:e}, Ki = {:e}, Kd = {:e}: at wc = {} rad/s \
+             its integral and derivative terms are {integral:.3e} and {derivative:.3e} times the \
+             proportional one (more than {MAX_TERM_RATIO:e}), so the proportional action is lost \
+             to rounding and the gains are not meaningful",
+            params.lambda, params.kp, params.ki, params.kd, spec.wc
+        )));
+    }
+    let found = assess(params, plant, spec)?;
+    if !found.other_crossovers.is_empty() {
+        let others: Vec<String> = found
+            .other_crossovers
+            .iter()
+            .map(|(w, pm)| format!("{w:.4} rad/s (phase margin {pm:.2} deg)"))
+            .collect();
+        return Err(Error::Infeasible(format!(
+            "the root with lambda = {:.6} meets |C G| = 1 and the phase margin at wc = {} rad/s, \
+             but its open loop also crosses 0 dB at {}, so wc is not the loop's only gain \
+             crossover",
+            params.lambda,
+            spec.wc,
+            others.join(", ")
+        )));
+    }
+    if found.unstable_poles > 0 {
+        return Err(Error::Infeasible(format!(
+            "the tuned closed loop has {} pole(s) in the right half plane",
+            found.unstable_poles
+        )));
+    }
+    Ok(())
+}
+
+/// [`tune_fopid`] followed by [`check_meets_spec`] on the chosen root: what `fopid tune`, the
+/// controller FMU's design mode and the demo use.
+pub fn tune_fopid_meeting_spec(plant: &Plant, spec: Spec, a: f64) -> Result<TunedFopid> {
+    let tuned = tune_fopid(plant, spec, a)?;
+    check_meets_spec(&tuned.params, plant, &spec)?;
+    Ok(tuned)
+}
+
+#[cfg(test)]
+mod spec_tests {
+    use super::*;
+
+    /// Sign changes of ln|L(jω)| on a fine log grid, counted independently of the crossover
+    /// search.
+    fn crossings_on_grid(params: &FopidParams, plant: &Plant) -> usize {
+        let n = 200_000;
+        let (lo, hi) = (1e-2f64, 1e5f64);
+        let gain = |i: usize| {
+            let w = lo * (hi / lo).powf(i as f64 / n as f64);
+            let s = Complex64::new(0.0, w);
+            (params.eval(s) * plant.eval(s)).norm().ln()
+        };
+        (1..=n).filter(|&i| gain(i - 1) * gain(i) < 0.0).count()
+    }
+
+    #[test]
+    fn a_second_gain_crossover_is_refused_and_the_papers_spec_accepted() {
+        let plant = Plant::PMSM;
+        let bad = Spec {
+            wc: 90.0,
+            pm_deg: 80.0,
+        };
+        let tuned = tune_fopid(&plant, bad, 1.0).unwrap();
+        assert!(crossings_on_grid(&tuned.params, &plant) >= 2);
+        let err = tune_fopid_meeting_spec(&plant, bad, 1.0).unwrap_err();
+        assert!(
+            err.to_string()
+                .starts_with("infeasible specification: the root with lambda")
+                && err
+                    .to_string()
+                    .contains("not the loop's only gain crossover"),
+            "{err}"
+        );
+        // C1's specification (eq. 30): one crossover, stable.
+        let c1 = Spec {
+            wc: 40.0,
+            pm_deg: 55.0,
+        };
+        let tuned = tune_fopid_meeting_spec(&plant, c1, 9.968).unwrap();
+        assert_eq!(crossings_on_grid(&tuned.params, &plant), 1);
+    }
+
+    #[test]
+    fn degenerate_gains_of_extreme_a_are_refused() {
+        let plant = Plant::PMSM;
+        let spec = Spec {
+            wc: 40.0,
+            pm_deg: 55.0,
+        };
+        // The root exists, but Kp is below any printed precision.
+        let root = tune_fopid(&plant, spec, 1e-300).unwrap();
+        assert!(root.params.kp < 1e-100 && root.params.ki > 1e100);
+        let err = tune_fopid_meeting_spec(&plant, spec, 1e-300).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("the proportional action is lost to rounding"),
+            "{err}"
+        );
+        // Small but sane a is kept: the proportional term is within 1/sqrt(eps) of the others.
+        let kept = tune_fopid_meeting_spec(&plant, spec, 1e-3).unwrap();
+        assert!(kept.params.kp > 0.1);
+    }
 }

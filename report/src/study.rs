@@ -384,9 +384,12 @@ pub fn feasibility(
                 Family::IntegerPid => fopid::tuning::tune_pid(plant, spec),
                 Family::SimplifiedFopid => fopid::tuning::tune_fopid(plant, spec, a_of(wc, pm)),
             };
+            // The paper's maps classify every root by stability alone (a second gain
+            // crossover still counts as feasible there); the assessment is the one
+            // `fopid tune` and the controller FMU apply (fopid::tuning::assess).
             let cell = match tuned {
-                Ok(t) => match fopid::reference::unstable_pole_count(&t.params, plant) {
-                    Ok(0) => Feasibility::FeasibleStable,
+                Ok(t) => match fopid::tuning::assess(&t.params, plant, &spec) {
+                    Ok(found) if found.unstable_poles == 0 => Feasibility::FeasibleStable,
                     Ok(_) => Feasibility::FeasibleUnstable,
                     Err(e) => {
                         return Err(core(format!("stability at ωc = {wc}, φm = {pm}°"))(e))

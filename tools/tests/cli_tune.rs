@@ -228,3 +228,19 @@ fn a_root_with_a_second_gain_crossover_is_reported_as_not_meeting_the_spec() {
     let o = fopid(&["--wc", "40", "--pm", "55", "--a", "9.968"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn degenerate_gains_of_an_extreme_a_are_refused_not_printed_as_zero() {
+    // a = 1e-300 has a root with Kp ≈ 6e-150 and Ki ≈ 8e150, which printed as Kp = 0.000000.
+    let o = fopid(&["--wc", "40", "--pm", "55", "--a", "1e-300"]);
+    assert!(!o.status.success(), "degenerate gains must fail");
+    let err = stderr(&o);
+    assert!(
+        err.contains("infeasible") && err.contains("proportional action is lost to rounding"),
+        "{err}"
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stdout).is_empty(),
+        "nothing printed as a result"
+    );
+}

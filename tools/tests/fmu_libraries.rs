@@ -1,6 +1,9 @@
-//! The two packed FMU libraries loaded side by side in one process, as a master loads them:
-//! an instance or FMU state of one FMU handed to the other, a freed state used again and a
-//! double free are each refused with fmi2Error, without reading the foreign or freed memory.
+//! The packed FMU libraries loaded as a master loads them:
+//! * side by side in one process, an instance or FMU state of one FMU handed to the other, a
+//!   freed state used again and a double free are each refused with fmi2Error, without
+//!   reading the foreign or freed memory;
+//! * the controller's design mode refuses at fmi2ExitInitializationMode what `fopid tune`
+//!   refuses, with the same message.
 
 #[path = "../../cosim/tests/support/fmus.rs"]
 mod fmus;
@@ -15,6 +18,7 @@ use libloading::Library;
 struct Fmu {
     _library: Library,
     guid: CString,
+    description: model_description::ModelDescription,
     instantiate: fmi2InstantiateTYPE,
     free_instance: fmi2FreeInstanceTYPE,
     enter: fmi2EnterInitializationModeTYPE,
@@ -24,6 +28,8 @@ struct Fmu {
     set_state: fmi2SetFMUstateTYPE,
     free_state: fmi2FreeFMUstateTYPE,
     state_size: fmi2SerializedFMUstateSizeTYPE,
+    set_real: fmi2SetRealTYPE,
+    set_boolean: fmi2SetBooleanTYPE,
 }
 
 impl Fmu {
@@ -54,7 +60,8 @@ impl Fmu {
                 };
             }
             Fmu {
-                guid: CString::new(md.guid).unwrap(),
+                guid: CString::new(md.guid.clone()).unwrap(),
+                description: md,
                 instantiate: sym!(b"fmi2Instantiate"),
                 free_instance: sym!(b"fmi2FreeInstance"),
                 enter: sym!(b"fmi2EnterInitializationMode"),
@@ -64,14 +71,34 @@ impl Fmu {
                 set_state: sym!(b"fmi2SetFMUstate"),
                 free_state: sym!(b"fmi2FreeFMUstate"),
                 state_size: sym!(b"fmi2SerializedFMUstateSize"),
+                set_real: sym!(b"fmi2SetReal"),
+                set_boolean: sym!(b"fmi2SetBoolean"),
                 _library: library,
             }
         }
     }
 
+    /// An instance in the Instantiated state, logging through `callbacks`.
+    fn instantiate(&self, callbacks: &fmi2CallbackFunctions) -> fmi2Component {
+        let name = CString::new("identity").unwrap();
+        // SAFETY: valid strings and callbacks that live through the call.
+        let c = unsafe {
+            (self.instantiate)(
+                name.as_ptr(),
+                fmi2Type::fmi2CoSimulation,
+                self.guid.as_ptr(),
+                ptr::null(),
+                callbacks,
+                fmi2False,
+                fmi2False,
+            )
+        };
+        assert!(!c.is_null());
+        c
+    }
+
     /// An initialized instance (no logger: the statuses are what is checked).
     fn instance(&self) -> fmi2Component {
-        let name = CString::new("identity").unwrap();
         let callbacks = fmi2CallbackFunctions {
             logger: None,
             allocateMemory: None,
@@ -79,18 +106,9 @@ impl Fmu {
             stepFinished: None,
             componentEnvironment: ptr::null_mut(),
         };
-        // SAFETY: valid strings and callbacks that live through the call.
+        let c = self.instantiate(&callbacks);
+        // SAFETY: a live instance of this FMU.
         unsafe {
-            let c = (self.instantiate)(
-                name.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                self.guid.as_ptr(),
-                ptr::null(),
-                &callbacks,
-                fmi2False,
-                fmi2False,
-            );
-            assert!(!c.is_null());
             assert_eq!((self.enter)(c), fmi2Status::fmi2OK);
             assert_eq!((self.exit)(c), fmi2Status::fmi2OK);
             c
@@ -172,4 +190,67 @@ fn instances_and_states_of_the_other_fmu_or_freed_ones_are_errors() {
             (plant.free_instance)(instance);
         }
     }
+}
+
+/// The value reference of a variable, from the library's own description.
+fn value_reference(fmu: &Fmu, name: &str) -> u32 {
+    fmu.description.variable(name).unwrap().value_reference
+}
+
+#[test]
+fn design_mode_refuses_what_fopid_tune_refuses_with_the_same_message() {
+    if !fmus::fmus_ready() {
+        return;
+    }
+    // wc = 90 rad/s, pm = 80 deg, a = 1: the root's loop crosses 0 dB twice more.
+    let tune = std::process::Command::new(env!("CARGO_BIN_EXE_fopid"))
+        .args(["tune", "--wc", "90", "--pm", "80", "--a", "1"])
+        .output()
+        .unwrap();
+    assert!(!tune.status.success());
+    let stderr = String::from_utf8_lossy(&tune.stderr);
+    let refusal = stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("error: "))
+        .expect("fopid tune prints an error line")
+        .to_string();
+    assert!(
+        refusal.contains("not the loop's only gain crossover"),
+        "{refusal}"
+    );
+
+    let controller = Fmu::load("fmu-controller");
+    let log = fmi2_export::test_host::LogRecorder::new();
+    let callbacks = log.callbacks();
+    let c = controller.instantiate(&callbacks);
+    let reals = [
+        (value_reference(&controller, "wc"), 90.0),
+        (value_reference(&controller, "pm"), 80.0),
+        (value_reference(&controller, "a"), 1.0),
+    ];
+    let design_mode = value_reference(&controller, "design_mode");
+    use fmi2Status::*;
+    // SAFETY: a live instance and valid one-element arrays.
+    unsafe {
+        for (vr, value) in reals {
+            assert_eq!((controller.set_real)(c, &vr, 1, &value), fmi2OK);
+        }
+        assert_eq!(
+            (controller.set_boolean)(c, &design_mode, 1, &fmi2True),
+            fmi2OK
+        );
+        assert_eq!((controller.enter)(c), fmi2OK);
+        assert_eq!((controller.exit)(c), fmi2Error);
+    }
+    let message = log.last_error().expect("the refusal is logged");
+    assert!(
+        message.starts_with("fmi2ExitInitializationMode: design mode (wc, pm, a): "),
+        "{message}"
+    );
+    assert!(
+        message.ends_with(&refusal),
+        "the FMU says {message:?}, fopid tune says {refusal:?}"
+    );
+    // SAFETY: a live instance, freed once.
+    unsafe { (controller.free_instance)(c) };
 }

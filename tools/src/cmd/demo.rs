@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::Args;
 use fopid::sim::Scenario;
-use fopid::tuning::{margins, tune_fopid, Spec};
+use fopid::tuning::{margins, tune_fopid_meeting_spec, Spec};
 use fopid::Plant;
 use report::coefficient::ASource;
 use report::loops::CosimLoop;
@@ -65,7 +65,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         }
     };
     println!("a: {a_note}");
-    let tuned = tune_fopid(&plant, spec, a).context("tuning the simplified FOPID")?;
+    let tuned = tune_fopid_meeting_spec(&plant, spec, a).context("tuning the simplified FOPID")?;
     let params = tuned.params;
     let achieved = margins(&params, &plant).context("margins of the tuned loop")?;
 

@@ -3,8 +3,7 @@
 
 use anyhow::{bail, Context};
 use clap::Args;
-use fopid::reference::unstable_pole_count;
-use fopid::tuning::{gain_crossovers_of, margins, tune_fopid, Spec};
+use fopid::tuning::{margins, tune_fopid_meeting_spec, Spec};
 use fopid::{FopidParams, Plant};
 use serde_json::json;
 
@@ -103,37 +102,6 @@ fn estimated_a(plant: &Plant, spec: &Spec) -> anyhow::Result<f64> {
     Ok(a)
 }
 
-/// The root solves eqs. 2–4 *at* ωc, but the specification is the loop's gain crossover: a root
-/// whose open loop crosses 0 dB again elsewhere, or whose closed loop is unstable, does not meet
-/// it, and saying so beats printing a controller with another crossover and margin.
-fn check_meets_spec(p: &FopidParams, plant: &Plant, spec: &Spec) -> anyhow::Result<()> {
-    let crossings = gain_crossovers_of(|s| p.eval(s) * plant.eval(s))
-        .context("computing the gain crossovers")?;
-    let others: Vec<String> = crossings
-        .iter()
-        .filter(|(w, _)| ((w - spec.wc) / spec.wc).abs() > 1e-6)
-        .map(|(w, pm)| format!("{w:.4} rad/s (phase margin {pm:.2} deg)"))
-        .collect();
-    if !others.is_empty() {
-        bail!(
-            "infeasible specification: the root with lambda = {:.6} meets |C G| = 1 and the phase \
-             margin at wc = {} rad/s, but its open loop also crosses 0 dB at {}, so wc is not the \
-             loop's only gain crossover",
-            p.lambda,
-            spec.wc,
-            others.join(", ")
-        );
-    }
-    let unstable = unstable_pole_count(p, plant).context("checking closed-loop stability")?;
-    if unstable > 0 {
-        bail!(
-            "infeasible specification: the tuned closed loop has {unstable} pole(s) in the right \
-             half plane"
-        );
-    }
-    Ok(())
-}
-
 fn root_json(p: &FopidParams) -> serde_json::Value {
     json!({ "Kp": p.kp, "Ki": p.ki, "Kd": p.kd, "lambda": p.lambda, "mu": p.mu })
 }
@@ -148,10 +116,11 @@ pub fn run(args: TuneArgs) -> anyhow::Result<()> {
         Coefficient::Given(a) => (a, false),
         Coefficient::Auto => (estimated_a(&plant, &spec)?, true),
     };
-    let tuned = tune_fopid(&plant, spec, a)?;
+    // A root whose loop crosses 0 dB again, is unstable or has degenerate gains is refused
+    // (fopid::tuning::check_meets_spec), with the reason.
+    let tuned = tune_fopid_meeting_spec(&plant, spec, a)?;
     let p = tuned.params;
     let achieved = margins(&p, &plant).context("computing the achieved margins")?;
-    check_meets_spec(&p, &plant, &spec)?;
     if args.json {
         let out = json!({
             "Kp": p.kp,
