@@ -34,6 +34,9 @@ section "benchmarks, smoke run (each criterion benchmark once, no timing)"
 # building and running.
 cargo test --workspace --release --benches
 
+section "valgrind on fopid sim: FMU libraries unloaded leak nothing (scripts/leak_check.sh)"
+bash scripts/leak_check.sh
+
 section "Python venv (target/venv)"
 bash scripts/venv.sh
 
