@@ -11,6 +11,8 @@
 //! Tuning (eqs. 2–4), the inverse Laplace contour and the stability count are the core's
 //! (`fopid::tuning::tune_fopid`, `fopid::reference`); this crate adds only the search and the fit.
 
+#![forbid(unsafe_code)]
+
 pub mod error;
 pub mod model;
 pub mod response;

@@ -35,6 +35,8 @@
 //! setters exist only for inputs and parameters) and a module `vr` with one `u32` constant per
 //! variable, named after it in upper case (`plant_K` → `vr::PLANT_K`).
 
+#![forbid(unsafe_code)]
+
 use std::collections::HashMap;
 use std::str::FromStr;
 

@@ -10,6 +10,64 @@
 //!   a step, with errors that carry their status ([`ModelError`]), and optional hooks to validate
 //!   a value before it is set and a state after it is restored.
 //!
+//! A valid declaration (the same struct with one mistake each is shown below not to compile):
+//!
+//! ```
+//! #[derive(fmi_export::Variables)]
+//! struct Gain {
+//!     /// input signal
+//!     #[variable(causality = input, start = 0.0)]
+//!     u: f64,
+//!     #[variable(causality = output, depends_on = ["u"])]
+//!     y: f64,
+//!     #[variable(causality = parameter, min = 1, max = 8, start = 2)]
+//!     k: i32,
+//! }
+//! use fmi_export::Variables;
+//! assert_eq!(Gain::VARIABLES[vr::Y as usize].name, "y");
+//! ```
+//!
+//! A dependency on a variable that is not declared:
+//! ```compile_fail
+//! #[derive(fmi_export::Variables)]
+//! struct Gain {
+//!     #[variable(causality = input, start = 0.0)]
+//!     u: f64,
+//!     #[variable(causality = output, depends_on = ["v"])]
+//!     y: f64,
+//! }
+//! ```
+//! A parameter without a start value, and a calculated output with one:
+//! ```compile_fail
+//! #[derive(fmi_export::Variables)]
+//! struct Gain {
+//!     #[variable(causality = parameter)]
+//!     k: f64,
+//! }
+//! ```
+//! ```compile_fail
+//! #[derive(fmi_export::Variables)]
+//! struct Gain {
+//!     #[variable(causality = output, start = 1.0)]
+//!     y: f64,
+//! }
+//! ```
+//! A combination the standard forbids (a continuous parameter), and a continuous Integer:
+//! ```compile_fail
+//! #[derive(fmi_export::Variables)]
+//! struct Gain {
+//!     #[variable(causality = parameter, variability = continuous, start = 1.0)]
+//!     k: f64,
+//! }
+//! ```
+//! ```compile_fail
+//! #[derive(fmi_export::Variables)]
+//! struct Gain {
+//!     #[variable(causality = input, start = 1)]
+//!     n: i32,
+//! }
+//! ```
+//!
 //! The rules every front end applies the same way live here too: which variables may be set in
 //! which phase ([`Variable::settable_in`]) and the versioned, checksummed byte format of saved
 //! states ([`snapshot`]).

@@ -69,7 +69,7 @@ macro_rules! export_fmi2 {
     ($model:ty) => {
         mod __fmi2_exports {
             // The safety contract of every function is the FMI 2.0 standard's (see `entry`).
-            #![allow(non_snake_case, clippy::missing_safety_doc)]
+            #![allow(non_snake_case, unsafe_code, clippy::missing_safety_doc)]
             use super::*;
             use std::ffi::{c_char, c_int};
             use $crate::abi::*;

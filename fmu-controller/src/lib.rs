@@ -15,6 +15,9 @@
 //! is exactly one sample at t + h. A Gauss–Seidel master stepping the plant first gets
 //! sampled-data control without extra delay.
 
+// Model code has no unsafe; only the exports that `export_fmi2!` emits are allowed it.
+#![deny(unsafe_code)]
+
 use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
 use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
 use fopid::fractional::DEFAULT_GL_MEMORY;

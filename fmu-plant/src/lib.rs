@@ -10,6 +10,9 @@
 //! h > 0. `speed` has no direct feedthrough (ModelStructure dependencies=""). At t0 the plant
 //! is at rest at `initial_speed`.
 
+// Model code has no unsafe; only the exports that `export_fmi2!` emits are allowed it.
+#![deny(unsafe_code)]
+
 use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
 use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
 use fopid::plant::{Plant, PlantSim};

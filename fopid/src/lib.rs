@@ -14,6 +14,8 @@
 //!
 //! Every fallible entry point returns [`Error`]; nothing in this crate panics on bad input.
 
+#![forbid(unsafe_code)]
+
 pub mod controller;
 pub mod error;
 pub mod fractional;

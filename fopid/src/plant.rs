@@ -23,14 +23,6 @@ pub struct Plant {
     pub tau2: f64,
 }
 
-/// A continuous state-space realisation ẋ = A x + B u, y = C x.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StateSpace {
-    pub a: [[f64; 3]; 3],
-    pub b: [f64; 3],
-    pub c: [f64; 3],
-}
-
 impl Plant {
     /// The PMSM speed servo of eq. 29.
     pub const PMSM: Plant = Plant {
@@ -80,20 +72,6 @@ impl Plant {
         let x = self.tau2 - w * w;
         let y = self.tau1 * w;
         -self.tau1 * (self.tau2 + w * w) / (x * x + y * y)
-    }
-
-    /// The controllable-canonical realisation with physical states x = (y, ẏ, ÿ):
-    /// y''' = −τ2 ẏ − τ1 ÿ + K u, output the speed y.
-    pub fn state_space(&self) -> StateSpace {
-        StateSpace {
-            a: [
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0],
-                [0.0, -self.tau2, -self.tau1],
-            ],
-            b: [0.0, 0.0, self.k],
-            c: [1.0, 0.0, 0.0],
-        }
     }
 }
 
@@ -183,11 +161,6 @@ impl PlantSim {
     /// Present speed (rpm).
     pub fn speed(&self) -> f64 {
         self.z[0]
-    }
-
-    /// Present acceleration dy/dt (rpm/s).
-    pub fn acceleration(&self) -> f64 {
-        self.z[1] * self.omega0
     }
 
     /// The plant being simulated.

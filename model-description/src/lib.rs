@@ -60,6 +60,8 @@
 //! assert_eq!(ModelDescription::from_xml(&xml).unwrap(), md);
 //! ```
 
+#![forbid(unsafe_code)]
+
 mod error;
 mod read;
 mod types;

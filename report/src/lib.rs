@@ -6,6 +6,8 @@
 //! * [`table`]: tables rendered as Markdown and HTML from the same cells.
 //! * [`error`]: the crate's typed error.
 
+#![forbid(unsafe_code)]
+
 pub mod error;
 pub mod plot;
 pub mod table;

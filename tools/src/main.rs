@@ -3,6 +3,8 @@
 //! Each subcommand lives in its own module under `cmd/` with its own clap `Args` and `run`;
 //! this file only dispatches.
 
+#![forbid(unsafe_code)]
+
 use clap::{Parser, Subcommand};
 
 mod cmd;
