@@ -1,6 +1,6 @@
-//! FopidController through its exported C functions: the interface of fmu_interface.md, exact
-//! agreement with `fopid::DiscreteFopid`, design mode against `fopid::tuning`, misuse, FMU
-//! states and threads.
+//! FopidController through its exported C functions: the interface as its crate docs and the
+//! README describe it, exact agreement with `fopid::DiscreteFopid`, design mode against
+//! `fopid::tuning`, misuse, FMU states and threads.
 
 use std::ffi::CString;
 use std::ptr;

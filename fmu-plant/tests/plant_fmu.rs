@@ -1,5 +1,5 @@
-//! PmsmPlant through its exported C functions: the interface of fmu_interface.md, the step
-//! response against the analytic solution, misuse, FMU states and threads.
+//! PmsmPlant through its exported C functions: the interface as its crate docs and the README
+//! describe it, the step response against the analytic solution, misuse, FMU states and threads.
 
 use std::ffi::CString;
 use std::ptr;

@@ -1,7 +1,7 @@
 //! Static checks of the FMI 2.0 standard's rules that the XML schema cannot express.
 //!
 //! The rules follow the FMI 2.0.x standard, sections 2.2.1 to 2.2.8, and match what FMPy's
-//! validator (`fmpy/validation.py`) checks, so that a description passing here also passes
+//! validator checks, so that a description passing here also passes
 //! there. Every [`Problem`] carries the [`Rule`] it breaks and names the variable (or element)
 //! concerned.
 

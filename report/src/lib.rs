@@ -2,6 +2,16 @@
 //! regenerated as SVG figures and Markdown/HTML tables, each number side by side with the
 //! paper's printed value.
 //!
+//! * [`generate`]: runs the whole study and writes `index.md`, `index.html` and the figures.
+//! * [`study`]: the computations behind each figure and table (responses, metrics, margins,
+//!   feasibility maps).
+//! * [`estimation_figs`]: Figs. 4–9, the optimal a over the design grid and the fits of eqs. 21–23.
+//! * [`loops`]: the closed loops behind the time responses (the co-simulation master over the
+//!   FMUs, or the in-process loop).
+//! * [`coefficient`]: where the simplified FOPID's a comes from (the shipped estimation model or
+//!   the paper's values).
+//! * [`paper`]: the numbers printed in the paper, shown beside the computed ones.
+//! * [`document`]: a report as blocks, rendered to Markdown and HTML.
 //! * [`plot`]: figure descriptions (line charts, stacked panels, region maps) rendered to SVG.
 //! * [`table`]: tables rendered as Markdown and HTML from the same cells.
 //! * [`error`]: the crate's typed error.

@@ -122,7 +122,7 @@ pub fn fmus_ready() -> bool {
     }
 }
 
-/// The paper's controllers (GUIDE.md, eqs. 30–34): name, Kp, Ki, Kd, λ, μ.
+/// The paper's controllers (its eqs. 30–34): name, Kp, Ki, Kd, λ, μ.
 pub const CONTROLLERS: [(&str, [f64; 5]); 5] = [
     ("C1", [8.032, 13.207, 0.0076, 0.983, 0.983]),
     ("C3", [8.896, 29.815, 0.0685, 1.299, 0.403]),
