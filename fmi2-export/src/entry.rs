@@ -49,9 +49,7 @@ fn panic_message(payload: &Box<dyn Any + Send>) -> String {
 /// (decided from the address alone).
 #[inline(always)]
 fn instance_ptr<M: Model>(c: fmi2Component) -> Option<*mut Instance<M>> {
-    INSTANCES
-        .contains::<M>(c as usize)
-        .then_some(c as *mut Instance<M>)
+    crate::identity::is_live_instance::<M>(c as usize).then_some(c as *mut Instance<M>)
 }
 
 /// Runs `body` on the instance after the state-table check; maps Err and panics to fmi2Error.
