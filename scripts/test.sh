@@ -40,6 +40,9 @@ section "distributed sweep on a one-node Slurm cluster (scripts/slurm_check.sh)"
 # stops the daemons it started (by pid) and is bounded in time.
 bash scripts/slurm_check.sh
 
+section "valgrind on fopid sim: FMU libraries unloaded leak nothing (scripts/leak_check.sh)"
+bash scripts/leak_check.sh
+
 section "Python venv (target/venv)"
 bash scripts/venv.sh
 

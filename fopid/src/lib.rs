@@ -19,6 +19,8 @@
 //!
 //! Every fallible entry point returns [`Error`]; nothing in this crate panics on bad input.
 
+#![forbid(unsafe_code)]
+
 pub mod controller;
 pub mod drive;
 pub mod error;

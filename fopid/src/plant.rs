@@ -1,9 +1,6 @@
 //! The servo plant G(s) = K / (s³ + τ1 s² + τ2 s) (paper eq. 18), from q-axis current reference
 //! (A) to speed (rpm). The PMSM values of eq. 29 are [`Plant::PMSM`].
 //!
-//! CONTRACT (owned by the core-numerics helper; signatures are relied on by other crates):
-//! `Plant::{new, PMSM, eval, freq_response, phase, phase_slope}` and `PlantSim`.
-//!
 //! [`PlantSim`] propagates the state exactly under a zero-order hold: the 3×3 system augmented
 //! with the (held) input is exponentiated by scaling-and-squaring with a diagonal Padé
 //! approximant, in internally balanced coordinates so that the matrix entries are all of order
@@ -24,14 +21,6 @@ pub struct Plant {
     pub tau1: f64,
     /// τ2 = K_s/(R T_s T_l) (1/s²).
     pub tau2: f64,
-}
-
-/// A continuous state-space realisation ẋ = A x + B u, y = C x.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StateSpace {
-    pub a: [[f64; 3]; 3],
-    pub b: [f64; 3],
-    pub c: [f64; 3],
 }
 
 impl Plant {
@@ -83,20 +72,6 @@ impl Plant {
         let x = self.tau2 - w * w;
         let y = self.tau1 * w;
         -self.tau1 * (self.tau2 + w * w) / (x * x + y * y)
-    }
-
-    /// The controllable-canonical realisation with physical states x = (y, ẏ, ÿ):
-    /// y''' = −τ2 ẏ − τ1 ÿ + K u, output the speed y.
-    pub fn state_space(&self) -> StateSpace {
-        StateSpace {
-            a: [
-                [0.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0],
-                [0.0, -self.tau2, -self.tau1],
-            ],
-            b: [0.0, 0.0, self.k],
-            c: [1.0, 0.0, 0.0],
-        }
     }
 }
 
@@ -188,13 +163,8 @@ impl PlantSim {
         self.z[0]
     }
 
-    /// Present acceleration dy/dt (rpm/s).
-    pub fn acceleration(&self) -> f64 {
-        self.z[1] * self.omega0
-    }
-
     /// Speed and its first two time derivatives (rpm, rpm/s, rpm/s²): the state of the
-    /// controllable-canonical realisation of [`Plant::state_space`].
+    /// controllable-canonical realisation of G(s).
     pub fn derivatives(&self) -> [f64; 3] {
         let w0 = self.omega0;
         [self.z[0], self.z[1] * w0, self.z[2] * w0 * w0]
