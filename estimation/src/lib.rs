@@ -14,7 +14,9 @@
 //! Tuning (eqs. 2–4), the inverse Laplace contour and the stability count are the core's
 //! (`fopid::tuning::tune_fopid`, `fopid::reference`); this crate adds only the search and the fit.
 
-#![forbid(unsafe_code)]
+// The only unsafe code: calls of the SIMD kernels compiled with `#[target_feature]`, after
+// run-time detection of the feature (estimation::response).
+#![deny(unsafe_code)]
 
 pub mod error;
 pub mod model;

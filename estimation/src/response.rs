@@ -172,12 +172,14 @@ fn lane_loop(table: &PlantTable, c: &Controller, acc_out: &mut [f64]) {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
+#[allow(unsafe_code)]
 unsafe fn lane_loop_avx512(table: &PlantTable, c: &Controller, acc: &mut [f64]) {
     lane_loop(table, c, acc)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
+#[allow(unsafe_code)]
 unsafe fn lane_loop_avx2(table: &PlantTable, c: &Controller, acc: &mut [f64]) {
     lane_loop(table, c, acc)
 }
@@ -318,6 +320,7 @@ impl ItaeEngine {
             r_der: &r_der,
         };
         let mut acc = vec![0.0; table.padded];
+        #[allow(unsafe_code)]
         match self.kernel {
             // SAFETY: the variant was chosen by run-time detection of the CPU feature.
             #[cfg(target_arch = "x86_64")]

@@ -175,10 +175,13 @@ impl DriveLoop for CosimDriveLoop {
         let cosim_err =
             |e: cosim::Error| ReportError::Cosim(format!("{}: {e}", self.system.display()));
         let mut system = cosim::System::load(&self.system).map_err(cosim_err)?;
-        // `{:?}` prints the shortest text that parses back to the same f64.
-        let set = |name: &str, v: f64| (name.to_string(), format!("{v:?}"));
-        let flag = |name: &str, on: bool| (name.to_string(), on.to_string());
-        let mut sets = vec![
+        let qualified = |name: &str| {
+            cosim::VariableName::from_qualified(name).expect("names here are component.variable")
+        };
+        let set = |name: &str, v: f64| cosim::Assignment::new(qualified(name), cosim::Value::Real(v));
+        let flag =
+            |name: &str, on: bool| cosim::Assignment::new(qualified(name), cosim::Value::Boolean(on));
+        let mut parameters = vec![
             set("controller.Kp", params.kp),
             set("controller.Ki", params.ki),
             set("controller.Kd", params.kd),
@@ -194,39 +197,42 @@ impl DriveLoop for CosimDriveLoop {
             flag("drive.limit_voltage", false),
         ];
         if let Some(m) = configuration.controller_limit {
-            sets.push(set("controller.u_min", -m));
-            sets.push(set("controller.u_max", m));
+            parameters.push(set("controller.u_min", -m));
+            parameters.push(set("controller.u_max", m));
         }
         if let Some(m) = configuration.drive_iq_max {
-            sets.push(set("drive.iq_max", m));
+            parameters.push(set("drive.iq_max", m));
         }
         if let fopid::Approximation::Oustaloup { wb, wh, order } = REPORT_APPROXIMATION {
-            sets.push(set("controller.oustaloup_wb", wb));
-            sets.push(set("controller.oustaloup_wh", wh));
-            sets.push(("controller.approximation".into(), "1".into()));
-            sets.push(("controller.oustaloup_order".into(), order.to_string()));
+            parameters.push(set("controller.oustaloup_wb", wb));
+            parameters.push(set("controller.oustaloup_wh", wh));
+            parameters.push(cosim::Assignment::integer("controller", "approximation", 1));
+            parameters.push(cosim::Assignment::integer(
+                "controller",
+                "oustaloup_order",
+                order as i64,
+            ));
         }
-        let base = std::path::Path::new(".");
-        let reference = cosim::Signal::parse(&format!("const:{:?}", settings.reference_rpm), base)
-            .map_err(cosim_err)?;
-        let load = cosim::Signal::parse(
-            &format!("step:{:?}:0:{:?}", settings.load_time, settings.load_torque),
-            base,
-        )
-        .map_err(cosim_err)?;
+        let reference = cosim::Signal::Constant(settings.reference_rpm);
+        let load = cosim::Signal::Step {
+            time: settings.load_time,
+            before: 0.0,
+            after: settings.load_torque,
+        };
+        let connector = |name: &str| cosim::InputTarget::Connector(name.to_string());
         let columns = ["drive.speed", "drive.iq", "controller.u"];
         let options = cosim::SimulationOptions {
             start: Some(0.0),
             stop: Some(settings.stop_time),
             step: Some(settings.ts),
             algorithm: cosim::Algorithm::GaussSeidel,
-            sets,
+            parameters,
             inputs: vec![
-                ("reference".into(), reference),
-                ("load_torque".into(), load),
+                cosim::Input::new(connector("reference"), reference),
+                cosim::Input::new(connector("load_torque"), load),
             ],
-            record: Some(columns.iter().map(|c| c.to_string()).collect()),
-            log_level: None,
+            record: Some(columns.iter().map(|c| qualified(c)).collect()),
+            ..Default::default()
         };
         let result = cosim::simulate(&mut system, &options).map_err(cosim_err)?;
         let column = |name: &str| {
