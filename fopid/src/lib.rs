@@ -11,6 +11,7 @@
 //! * [`reference`]: exact continuous closed-loop responses by numerical inverse Laplace transform.
 //! * [`metrics`]: overshoot, settling, rise time, ITAE, speed drop and recovery time.
 //! * [`sim`]: the in-process sampled-data closed loop (discrete controller + exact plant).
+//! * [`sampling`]: which controller samples fall into a communication step of any size.
 //!
 //! Every fallible entry point returns [`Error`]; nothing in this crate panics on bad input.
 
@@ -20,6 +21,7 @@ pub mod fractional;
 pub mod metrics;
 pub mod plant;
 pub mod reference;
+pub mod sampling;
 pub mod sim;
 pub mod tuning;
 
