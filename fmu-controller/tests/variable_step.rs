@@ -1,0 +1,173 @@
+//! Communication steps of any size through the exported C functions, against
+//! `fopid::DiscreteFopid` stepped directly: the samples in (t, t+h] run on the input held since
+//! t, `u` is held between samples (zero-order hold). Sample counts come from exact integer
+//! arithmetic on a microsecond grid, independently of the FMU's clock.
+
+use std::ffi::c_int;
+use std::ptr;
+
+use fmi2_abi::{fmi2CallbackFunctions, fmi2Component};
+use fopid::{Approximation, ControllerConfig, DiscreteFopid, FopidParams};
+use hostile_host::{fmu_under_test, Fmi2Functions, Fmu, DISCARD, ERROR, OK};
+
+fn fmu() -> Fmu {
+    fmu_under_test!(fmu_controller, "FopidController")
+}
+
+/// C1 of eq. 30 at the interface's defaults, written out independently of the FMU.
+fn c1() -> ControllerConfig {
+    ControllerConfig {
+        params: FopidParams {
+            kp: 8.032,
+            ki: 13.207,
+            kd: 0.0076,
+            lambda: 0.983,
+            mu: 0.983,
+        },
+        ts: 1e-4,
+        approximation: Approximation::default(),
+        limits: None,
+    }
+}
+
+struct Inst {
+    f: Fmi2Functions,
+    c: fmi2Component,
+    reference: u32,
+    measurement: u32,
+    u: u32,
+}
+
+impl Inst {
+    fn new(fmu: &Fmu) -> Inst {
+        let guid = std::ffi::CString::new(fmu.guid.clone()).unwrap();
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: ptr::null_mut(),
+        };
+        let f = fmu.functions;
+        let c = (f.instantiate)(c"t".as_ptr(), 1, guid.as_ptr(), ptr::null(), &callbacks, 0, 0);
+        assert!(!c.is_null());
+        Inst {
+            f,
+            c,
+            reference: 0,
+            measurement: 1,
+            u: fmu.real_outputs[0],
+        }
+    }
+    fn set(&self, vr: u32, v: f64) {
+        assert_eq!((self.f.set_real)(self.c, &vr, 1, &v), OK);
+    }
+    fn u(&self) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!((self.f.get_real)(self.c, &self.u, 1, &mut v), OK);
+        v
+    }
+    fn init(&self, reference: f64, measurement: f64) {
+        assert_eq!((self.f.setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!((self.f.enter_initialization_mode)(self.c), OK);
+        self.set(self.reference, reference);
+        self.set(self.measurement, measurement);
+        assert_eq!((self.f.exit_initialization_mode)(self.c), OK);
+    }
+    fn step(&self, t: f64, h: f64) -> c_int {
+        (self.f.do_step)(self.c, t, h, 1)
+    }
+}
+
+impl Drop for Inst {
+    fn drop(&mut self) {
+        (self.f.free_instance)(self.c);
+    }
+}
+
+/// Runs the FMU over steps of `steps_us` microseconds (Ts = 100 µs) with a measurement that
+/// changes at every communication point, and the directly stepped controller next to it.
+fn compare(steps_us: &[i64]) {
+    let fmu = fmu();
+    let inst = Inst::new(&fmu);
+    let measurement = |t_us: i64| 250.0 * (t_us as f64 * 1e-6 * 37.0).sin() + 0.01 * t_us as f64;
+    let reference = 1000.0;
+    inst.init(reference, measurement(0));
+    let mut direct = DiscreteFopid::new(c1()).unwrap();
+    direct.step(reference - measurement(0));
+    assert_eq!(inst.u().to_bits(), direct.output().to_bits(), "first sample at t0");
+    let ts_us = 100;
+    let mut t_us = 0i64;
+    let mut t = 0.0;
+    for (i, &h_us) in steps_us.iter().enumerate() {
+        let y = measurement(t_us);
+        inst.set(inst.measurement, y);
+        let h = h_us as f64 * 1e-6;
+        assert_eq!(inst.step(t, h), OK, "step {i}: h = {h}");
+        let samples = ((t_us + 1)..=(t_us + h_us)).filter(|x| x % ts_us == 0).count();
+        for _ in 0..samples {
+            direct.step(reference - y);
+        }
+        assert_eq!(
+            inst.u().to_bits(),
+            direct.output().to_bits(),
+            "step {i} (t = {t}, h = {h}, {samples} samples): u = {} but the controller gives {}",
+            inst.u(),
+            direct.output()
+        );
+        t += h;
+        t_us += h_us;
+    }
+}
+
+#[test]
+fn steps_of_two_and_a_half_periods() {
+    compare(&[250; 40]);
+}
+
+#[test]
+fn steps_of_one_and_a_half_periods() {
+    compare(&[150; 40]);
+}
+
+#[test]
+fn steps_shorter_than_a_period_hold_the_output() {
+    compare(&[37; 100]);
+}
+
+#[test]
+fn irregular_steps() {
+    // A fixed pseudo-random sequence (xorshift) of 1..=700 µs steps, with exact multiples and
+    // steps that end on a sample mixed in.
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut steps = vec![250, 150, 37, 100, 63, 1, 99, 100, 1000, 7, 93];
+    for _ in 0..400 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        steps.push(1 + (x % 700) as i64);
+    }
+    compare(&steps);
+}
+
+#[test]
+fn steps_of_exactly_one_period_match_the_in_process_loop_sample_for_sample() {
+    compare(&[100; 2000]);
+}
+
+#[test]
+fn a_step_beyond_the_work_bound_is_refused_at_once_and_changes_nothing() {
+    let fmu = fmu();
+    let inst = Inst::new(&fmu);
+    inst.init(1000.0, 0.0);
+    assert_eq!(inst.step(0.0, 1e-4), OK);
+    let u = inst.u();
+    let start = std::time::Instant::now();
+    let status = inst.step(1e-4, 1e300);
+    assert!(status == DISCARD || status == ERROR, "status {status}");
+    assert!(start.elapsed().as_secs_f64() < 1.0, "took {:?}", start.elapsed());
+    assert_eq!(inst.u().to_bits(), u.to_bits());
+    let mut last = f64::NAN;
+    assert_eq!((inst.f.get_real_status)(inst.c, 2, &mut last), OK);
+    assert_eq!(last, 1e-4, "last successful time");
+}
