@@ -112,6 +112,26 @@ pub trait Model: Variables + Clone + Serialize + DeserializeOwned + Send + 'stat
     }
 }
 
+/// Checks every variable's value of `model` as a set would (finite Reals, then
+/// [`Model::check_set`]): the first step of validating a restored state, before the model's own
+/// [`Model::check_restored`]. Outputs and calculated values pass through `check_set` too; a
+/// model's `check_set` accepts whatever it computes itself.
+pub fn check_values<M: Model>(model: &M) -> Result<(), ModelError> {
+    for var in M::VARIABLES {
+        let Some(value) = model.get_value(var.value_reference, var.var_type) else {
+            continue;
+        };
+        if !value.is_finite() {
+            return Err(ModelError::error(format!(
+                "{} = {value} is not a finite number",
+                var.name
+            )));
+        }
+        model.check_set(var, value)?;
+    }
+    Ok(())
+}
+
 /// Messages of the front end's own checks (NULL arguments, wrong phase, ...) are errors.
 impl From<String> for ModelError {
     fn from(message: String) -> Self {

@@ -33,6 +33,7 @@ use crate::identity::{INSTANCES, STATES};
 use crate::instance::{
     access_table, c_text, call_logger, Core, Instance, CAT_WARNING, LOG_CATEGORIES,
 };
+use crate::panic_hook::{self, InFmuCall};
 use crate::state_machine::{Func, Mode};
 
 fn panic_message(payload: &Box<dyn Any + Send>) -> String {
@@ -67,6 +68,7 @@ fn run<M: Model>(
         // No instance, hence no logger to tell: the status is all the host gets.
         return fmi2Status::fmi2Error;
     };
+    let _in_call = InFmuCall::enter();
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `ptr` is a live instance of `M` (registered, so allocated by `instantiate`
         // and not yet freed); the standard forbids concurrent calls on one instance, so this
@@ -108,7 +110,7 @@ fn failed<M: Model>(ptr: *mut Instance<M>, func: Func, failure: Failure) -> fmi2
             Failure::Panic(payload) => ModelError::error(format!(
                 "{}: internal error (caught panic): {}",
                 func.c_name(),
-                panic_message(&payload)
+                panic_hook::take_message().unwrap_or_else(|| panic_message(&payload))
             )),
         };
         inst.fail(&error, func == Func::DoStep)
@@ -174,6 +176,8 @@ pub unsafe fn instantiate<M: Model>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
+    panic_hook::install();
+    let _in_call = InFmuCall::enter();
     catch_unwind(AssertUnwindSafe(|| {
         if functions.is_null() {
             return ptr::null_mut();
@@ -250,6 +254,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     let Some(ptr) = instance_ptr::<M>(c) else {
         return;
     };
+    let _in_call = InFmuCall::enter();
     let _ = catch_unwind(AssertUnwindSafe(|| {
         {
             // SAFETY: a live instance (see `run`).
@@ -680,6 +685,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
                 core.mode
             )));
         }
+        fmi_export::model::check_values(&core.model)
+            .map_err(|e| ModelError::new(e.status, format!("serialized FMU state: {e}")))?;
         core.model
             .check_restored()
             .map_err(|e| ModelError::new(e.status, format!("serialized FMU state: {e}")))?;
@@ -689,22 +696,47 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     })
 }
 
+/// Answers a call of an optional function this FMU does not provide (or, for fmi2CancelStep,
+/// has nothing to act on): fmi2Discard with the reason (logged under logStatusWarning), in any
+/// state of a live instance and without changing it. The standard's fmi2Error would end the
+/// instance (it "cannot continue"), yet nothing happened: the call was ignored, its outputs are
+/// untouched, and the simulation stays correct without it.
+fn decline<M: Model>(c: fmi2Component, func: Func, reason: &str) -> fmi2Status {
+    let Some(ptr) = instance_ptr::<M>(c) else {
+        return fmi2Status::fmi2Error;
+    };
+    let _in_call = InFmuCall::enter();
+    catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: a live instance (see `run`).
+        let inst = unsafe { &*ptr };
+        inst.log_call(|| func.c_name().to_string());
+        inst.discard(&format!("{}: ignored, {reason}", func.c_name()))
+    }))
+    .unwrap_or(fmi2Status::fmi2Error)
+}
+
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, Func::GetDirectionalDerivative, |_| {
-        Err("not supported (providesDirectionalDerivative=\"false\")".into())
-    })
+    decline::<M>(
+        c,
+        Func::GetDirectionalDerivative,
+        "directional derivatives are not provided (providesDirectionalDerivative=\"false\"); the output is not written",
+    )
 }
 
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, Func::SetRealInputDerivatives, |_| {
-        Err("not supported (canInterpolateInputs=\"false\")".into())
-    })
+    decline::<M>(
+        c,
+        Func::SetRealInputDerivatives,
+        "this FMU cannot interpolate inputs (canInterpolateInputs=\"false\"): inputs are held constant over each step",
+    )
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, Func::GetRealOutputDerivatives, |_| {
-        Err("not supported (maxOutputDerivativeOrder=\"0\")".into())
-    })
+    decline::<M>(
+        c,
+        Func::GetRealOutputDerivatives,
+        "output derivatives are not provided (maxOutputDerivativeOrder=\"0\"); the output is not written",
+    )
 }
 
 pub unsafe fn do_step<M: Model>(
@@ -722,12 +754,14 @@ pub unsafe fn do_step<M: Model>(
     })
 }
 
-/// Only valid while an asynchronous step runs; doStep is synchronous, so the state table
-/// always rejects it.
+/// Only meaningful while an asynchronous step is pending (fmi2DoStep returned fmi2Pending),
+/// which never happens here: doStep is synchronous. So there is nothing to cancel.
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, Func::CancelStep, |_| {
-        Err("no asynchronous step is in progress".into())
-    })
+    decline::<M>(
+        c,
+        Func::CancelStep,
+        "no asynchronous step is pending (fmi2DoStep is synchronous and never returns fmi2Pending): nothing to cancel",
+    )
 }
 
 fn status_kind(kind: c_int) -> Result<fmi2StatusKind, String> {

@@ -32,6 +32,7 @@ pub mod docs;
 pub mod entry;
 pub mod identity;
 pub mod instance;
+pub mod panic_hook;
 pub mod state_machine;
 #[cfg(feature = "test-host")]
 pub mod test_host;

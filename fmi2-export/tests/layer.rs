@@ -149,6 +149,17 @@ impl Host {
         v
     }
     /// Asserts fmi2Error and a logged error message containing `needle`.
+    /// An unsupported optional call: fmi2Discard, logged with its reason, and the instance
+    /// goes on (a step still succeeds).
+    fn expect_declined(&self, status: fmi2Status, needle: &str) {
+        assert_eq!(status, fmi2Discard);
+        let records = self.log.take();
+        assert!(
+            records.iter().any(|r| r.status == 2 && r.message.contains(needle)),
+            "no fmi2Discard log line mentions {needle:?}: {records:?}"
+        );
+    }
+
     fn expect_error(&self, status: fmi2Status, needle: &str) {
         assert_eq!(status, fmi2Error);
         let message = self.log.last_error().expect("an error message was logged");
@@ -301,10 +312,10 @@ fn calls_out_of_order_are_errors_and_enter_the_error_state() {
         "fmi2Terminate is not allowed",
     );
     assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
-    h.expect_error(
-        unsafe { fmi2CancelStep(h.c) },
-        "fmi2CancelStep is not allowed",
-    );
+    // Nothing is pending, so there is nothing to cancel: declined (logged only with logging on,
+    // as every fmi2Discard), in any state, harmlessly.
+    assert_eq!(unsafe { fmi2CancelStep(h.c) }, fmi2Discard);
+    assert_eq!(unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0) }, fmi2OK);
     let h = Host::initialized();
     h.expect_error(
         unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0) },
@@ -470,22 +481,25 @@ fn model_errors_and_panics_become_logged_errors() {
 
 #[test]
 fn unsupported_capabilities_and_logging_categories() {
+    // Unsupported optional functions are declined (fmi2Discard), write nothing, and leave the
+    // instance as it was: the next step succeeds.
     let h = Host::initialized();
     let mut out = 0.0;
-    h.expect_error(
+    h.expect_declined(
         unsafe { fmi2GetDirectionalDerivative(h.c, &1, 1, &0, 1, &1.0, &mut out) },
         "providesDirectionalDerivative",
     );
-    let h = Host::initialized();
-    h.expect_error(
+    h.expect_declined(
         unsafe { fmi2SetRealInputDerivatives(h.c, &0, 1, &1, &1.0) },
         "canInterpolateInputs",
     );
-    let h = Host::initialized();
-    h.expect_error(
+    h.expect_declined(
         unsafe { fmi2GetRealOutputDerivatives(h.c, &1, 1, &1, &mut out) },
         "maxOutputDerivativeOrder",
     );
+    h.expect_declined(unsafe { fmi2CancelStep(h.c) }, "no asynchronous step is pending");
+    assert_eq!(out, 0.0, "nothing written");
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2OK);
     let h = Host::initialized();
     let bogus = CString::new("logEverything").unwrap();
     let cats = [bogus.as_ptr()];
@@ -683,4 +697,38 @@ fn freed_and_made_up_pointers_are_refused_without_being_read() {
     unsafe { fmi2FreeInstance(c) };
     assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, fmi2Error);
     unsafe { fmi2FreeInstance(c) };
+}
+
+/// The body of [`a_panic_inside_the_fmu_reaches_the_host_only_through_the_logger`], run in a
+/// child process so that its stderr can be read.
+#[test]
+#[ignore = "run as a child process by a_panic_inside_the_fmu_reaches_the_host_only_through_the_logger"]
+fn panic_in_a_child_process() {
+    let h = Host::initialized();
+    assert_eq!(h.set(0, 1234.0), fmi2OK);
+    assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2Error);
+    let message = h.log.last_error().expect("the panic is logged");
+    assert!(message.contains("the toy model panics on purpose"), "{message}");
+    assert!(message.contains("layer.rs:"), "the location is logged: {message}");
+    println!("CHILD-DONE");
+}
+
+#[test]
+fn a_panic_inside_the_fmu_reaches_the_host_only_through_the_logger() {
+    let child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "panic_in_a_child_process", "--ignored", "--nocapture"])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&child.stdout);
+    let stderr = String::from_utf8_lossy(&child.stderr);
+    assert!(child.status.success(), "{stdout}\n{stderr}");
+    assert!(stdout.contains("CHILD-DONE"), "{stdout}");
+    for text in [&stdout, &stderr] {
+        assert!(!text.contains("panicked"), "panic text on the host's output: {text}");
+        assert!(!text.contains("backtrace"), "backtrace on the host's output: {text}");
+    }
+    // A panic outside any FMU call still reaches the hook installed before (the harness's).
+    let outside = std::panic::catch_unwind(|| panic!("outside the FMU"));
+    assert!(outside.is_err());
 }

@@ -7,18 +7,28 @@
 //! fmi2ExitInitializationMode (an infeasible specification is fmi2Error with the core crate's
 //! message). The gains in use are the calculated parameters `active_*`.
 //!
-//! doStep semantics: the controller samples at t0 + k·Ts (Ts = `sample_period`). `u` after
-//! initialization is the first sample, computed from the inputs set before
-//! fmi2ExitInitializationMode. `fmi2DoStep(t, h)` reads the inputs set before it, runs the
-//! samples in (t, t+h] holding those inputs, and leaves `u` = the output of the last one; h must
-//! be a positive multiple of Ts within 1e-9 relative (otherwise fmi2Error), so with h = Ts it
-//! is exactly one sample at t + h. A Gauss–Seidel master stepping the plant first gets
-//! sampled-data control without extra delay.
+//! doStep semantics: the controller samples at t_k = t0 + k·Ts (Ts = `sample_period`). `u` after
+//! initialization is the sample at t0, computed from the inputs set before
+//! fmi2ExitInitializationMode. `fmi2DoStep(t, h)` accepts any h > 0: it runs the samples t_k in
+//! (t, t+h] on the inputs set before the call and leaves `u` = the output of the last one; a
+//! step with no sample in it (h < Ts, or between two samples) holds `u` (zero-order hold). So
+//! with h = Ts it is exactly one sample at t + h, and a Gauss–Seidel master stepping the plant
+//! first gets sampled-data control without extra delay.
+//!
+//! Bounded work: a step runs at most [`MAX_SAMPLES_PER_STEP`] samples and at most
+//! [`MAX_TAPS_PER_STEP`] filter taps (samples × taps per sample, see [`taps_per_sample`]); a step
+//! beyond either returns fmi2Discard before computing anything, naming the bound (the host may
+//! use smaller steps). Parameters are checked when set (`sample_period` ≥
+//! [`MIN_SAMPLE_PERIOD`], orders and memories within their bounds, gains and design values in
+//! their ranges), their relations at fmi2ExitInitializationMode, and a deserialized FMU state
+//! field by field as strictly ([`Model::check_restored`]).
 
 use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
 use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
-use fopid::fractional::DEFAULT_GL_MEMORY;
+use fmi_export::{Value, Variable};
+use fopid::fractional::{DEFAULT_GL_MEMORY, MAX_OUSTALOUP_ORDER};
 use fopid::plant::Plant;
+use fopid::sampling::SampleClock;
 use fopid::tuning::{tune_fopid, Spec};
 use fopid::{Approximation, ControllerConfig, DiscreteFopid, FopidParams, OutputLimits};
 use serde::{Deserialize, Serialize};
@@ -27,8 +37,27 @@ use serde::{Deserialize, Serialize};
 pub const APPROXIMATION_OUSTALOUP: i32 = 1;
 pub const APPROXIMATION_GRUNWALD_LETNIKOV: i32 = 2;
 
-/// Relative tolerance for h being a multiple of Ts.
-pub const SAMPLE_TOLERANCE: f64 = 1e-9;
+/// Smallest accepted `sample_period` (s).
+pub const MIN_SAMPLE_PERIOD: f64 = 1e-9;
+
+/// Most samples one fmi2DoStep runs (about 0.2 s of work with the default Oustaloup filter).
+pub const MAX_SAMPLES_PER_STEP: u64 = 10_000_000;
+
+/// Most filter taps one fmi2DoStep evaluates (samples × [`taps_per_sample`]; about 1 s of work).
+pub const MAX_TAPS_PER_STEP: f64 = 2e9;
+
+/// Largest accepted `gl_memory` (samples): 2 × 100,000 taps per sample, 3.2 MB per instance.
+pub const MAX_GL_MEMORY: i32 = 100_000;
+
+/// The multiply-adds of one sample: both fractional operators (2N+1 sections each for
+/// Oustaloup, `memory` weights each for Grünwald–Letnikov) plus the integer parts.
+pub fn taps_per_sample(approximation: &Approximation) -> f64 {
+    let per_operator = match *approximation {
+        Approximation::Oustaloup { order, .. } => 2 * order + 1,
+        Approximation::GrunwaldLetnikov { memory } => memory,
+    };
+    (2 * per_operator + 8) as f64
+}
 
 /// The units the controller's variables use.
 pub const UNITS: &[UnitDecl] = &[
@@ -118,7 +147,13 @@ pub struct FopidController {
     #[variable(causality = parameter, start = 0.983)]
     mu: f64,
     /// controller sample period Ts
-    #[variable(causality = parameter, unit = "s", quantity = "Time", start = 1e-4)]
+    #[variable(
+        causality = parameter,
+        unit = "s",
+        quantity = "Time",
+        min = MIN_SAMPLE_PERIOD,
+        start = 1e-4
+    )]
     sample_period: f64,
     /// lower output limit (active only if limit_output)
     #[variable(causality = parameter, unit = "A", quantity = "ElectricCurrent", start = -1e6)]
@@ -179,10 +214,15 @@ pub struct FopidController {
     #[variable(causality = parameter, min = 1, max = 2, start = APPROXIMATION_OUSTALOUP)]
     approximation: i32,
     /// Oustaloup order N (2N+1 sections)
-    #[variable(causality = parameter, start = default_oustaloup().2 as i32)]
+    #[variable(
+        causality = parameter,
+        min = 1,
+        max = MAX_OUSTALOUP_ORDER as i32,
+        start = default_oustaloup().2 as i32
+    )]
     oustaloup_order: i32,
     /// Gruenwald-Letnikov memory (samples)
-    #[variable(causality = parameter, start = DEFAULT_GL_MEMORY as i32)]
+    #[variable(causality = parameter, min = 1, max = MAX_GL_MEMORY, start = DEFAULT_GL_MEMORY as i32)]
     gl_memory: i32,
     /// tune the gains from wc, pm, a and the plant model instead of using Kp..mu
     #[variable(causality = parameter, start = false)]
@@ -192,10 +232,8 @@ pub struct FopidController {
     limit_output: bool,
     /// Set by initialization.
     controller: Option<DiscreteFopid>,
-    /// (h, Ts, samples per step) of the last accepted step: a fixed-step run checks h once.
-    /// Not part of the FMU state (recomputed after deserialization).
-    #[serde(skip)]
-    last_step: Option<(f64, f64, u64)>,
+    /// The samples taken so far (set by initialization).
+    clock: Option<SampleClock>,
 }
 
 impl FopidController {
@@ -273,13 +311,20 @@ impl Model for FopidController {
     fn info() -> ModelInfo {
         ModelInfo {
             description: "Simplified fractional-order PID speed controller C(s)=Kp(1+Ki s^-lambda+Kd s^mu), sampled at Ts, manual gains or tuned from (wc, pm, a)",
-            semantics_html: "<p>The controller samples at t0 + k·Ts (Ts = <code>sample_period</code>) on the error \
-                e = reference − measurement. After fmi2ExitInitializationMode, <code>u</code> is the first sample, \
-                computed from the inputs set before that call (t = t0). fmi2DoStep(t, h) reads the inputs set \
-                before it, runs the samples in (t, t+h] holding them, and leaves <code>u</code> = the output of \
-                the last sample; with h = Ts that is exactly one sample at t + h. h must be a positive multiple \
-                of Ts within 1e-9 relative, otherwise fmi2Error. A Gauss–Seidel master that steps the plant first \
-                (measurement = y(t+h)) therefore gets sampled-data control with no extra delay.</p>\
+            semantics_html: "<p>The controller samples at t<sub>k</sub> = t0 + k·Ts (Ts = <code>sample_period</code>) on the error \
+                e = reference − measurement. After fmi2ExitInitializationMode, <code>u</code> is the sample at t0, \
+                computed from the inputs set before that call. fmi2DoStep(t, h) accepts any h &gt; 0 \
+                (canHandleVariableCommunicationStepSize): it runs the samples t<sub>k</sub> in (t, t+h] on the inputs \
+                set before the call and leaves <code>u</code> = the output of the last one; a step that holds no \
+                sample (h &lt; Ts, or h not a multiple of Ts) keeps <code>u</code> (zero-order hold). With h = Ts that \
+                is exactly one sample at t + h, so a Gauss–Seidel master that steps the plant first \
+                (measurement = y(t+h)) gets sampled-data control with no extra delay.</p>\
+                <p>Bounded work: one doStep runs at most 10,000,000 samples and at most 2e9 filter taps \
+                (samples × taps per sample: 2(2N+1)+8 for Oustaloup, 2·gl_memory+8 for Grünwald–Letnikov); a longer \
+                step returns fmi2Discard before computing anything, with a log line naming the bound. \
+                <code>sample_period</code> ≥ 1e-9 s, <code>oustaloup_order</code> ≤ 100 and <code>gl_memory</code> ≤ 100,000 \
+                are checked when set, relations (u_min &lt; u_max, wb &lt; wh, a feasible design) at \
+                fmi2ExitInitializationMode, and a deserialized FMU state as strictly.</p>\
                 <p>With <code>design_mode</code> the gains are computed in fmi2ExitInitializationMode by the \
                 paper's tuning (Kd = 1/(a·Ki), λ = μ) from <code>wc</code>, <code>pm</code>, <code>a</code> and the \
                 plant model; an infeasible specification makes that call return fmi2Error with the reason. \
@@ -326,15 +371,54 @@ impl Model for FopidController {
             design_mode: false,
             limit_output: false,
             controller: None,
-            last_step: None,
+            clock: None,
         }
     }
 
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
+    fn check_set(&self, var: &'static Variable, value: Value) -> Result<(), ModelError> {
+        let refuse = |expected: &str| {
+            Err(ModelError::error(format!(
+                "{} = {value} is out of range: it must be {expected}",
+                var.name
+            )))
+        };
+        match (var.name, value) {
+            ("sample_period", Value::Real(ts)) if !(ts >= MIN_SAMPLE_PERIOD) => refuse(&format!(
+                "at least {MIN_SAMPLE_PERIOD:e} s (a doStep runs at most {MAX_SAMPLES_PER_STEP} samples)"
+            )),
+            ("Kp" | "oustaloup_wb" | "oustaloup_wh" | "wc" | "a" | "plant_K" | "plant_tau1"
+            | "plant_tau2", Value::Real(x))
+                if !(x > 0.0) =>
+            {
+                refuse("> 0")
+            }
+            ("Ki" | "Kd", Value::Real(x)) if !(x >= 0.0) => refuse(">= 0"),
+            ("lambda" | "mu", Value::Real(x)) if !(x > 0.0 && x < 2.0) => refuse("in (0, 2)"),
+            ("pm", Value::Real(x)) if !(x > 0.0 && x < 180.0) => refuse("in (0, 180) degrees"),
+            ("approximation", Value::Integer(n))
+                if n != APPROXIMATION_OUSTALOUP && n != APPROXIMATION_GRUNWALD_LETNIKOV =>
+            {
+                refuse("1 (Oustaloup) or 2 (Gruenwald-Letnikov)")
+            }
+            ("oustaloup_order", Value::Integer(n))
+                if !(1..=MAX_OUSTALOUP_ORDER as i32).contains(&n) =>
+            {
+                refuse(&format!("an integer in 1..={MAX_OUSTALOUP_ORDER}"))
+            }
+            ("gl_memory", Value::Integer(n)) if !(1..=MAX_GL_MEMORY).contains(&n) => {
+                refuse(&format!("an integer in 1..={MAX_GL_MEMORY}"))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
         let params = self.gains()?;
         let config = self.config(params)?;
         let mut controller =
             DiscreteFopid::new(config).map_err(|e| ModelError::error(e.to_string()))?;
+        let clock = SampleClock::new(start_time, self.sample_period)
+            .map_err(|e| ModelError::error(e.to_string()))?;
         // The first sample, at t0.
         self.u = controller.step(self.error_signal());
         self.active_kp = params.kp;
@@ -343,44 +427,115 @@ impl Model for FopidController {
         self.active_lambda = params.lambda;
         self.active_mu = params.mu;
         self.controller = Some(controller);
+        self.clock = Some(clock);
         Ok(())
     }
 
     #[inline]
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
-        let ts = self.sample_period;
-        let samples = match self.last_step {
-            Some((last_h, last_ts, samples)) if last_h == h && last_ts == ts => samples,
-            _ => {
-                let samples = Self::samples_per_step(h, ts)?;
-                self.last_step = Some((h, ts, samples));
-                samples
-            }
-        };
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         let error = self.error_signal();
-        let controller = self
-            .controller
-            .as_mut()
-            .ok_or_else(|| ModelError::error("the controller is not initialized"))?;
+        let (Some(controller), Some(clock)) = (self.controller.as_mut(), self.clock.as_mut()) else {
+            return Err(ModelError::error("the controller is not initialized"));
+        };
+        let due = clock.due_until(t + h);
+        if due == 0.0 {
+            // No sample in (t, t+h]: u is held.
+            return Ok(());
+        }
+        if due > MAX_SAMPLES_PER_STEP as f64
+            || due * taps_per_sample(&controller.config().approximation) > MAX_TAPS_PER_STEP
+        {
+            return Err(Self::too_much_work(t, h, due, controller));
+        }
+        let samples = due as u64;
         for _ in 0..samples {
             self.u = controller.step(error);
         }
-        Ok(())
+        clock
+            .advance(samples)
+            .map_err(|e| ModelError::error(e.to_string()))
+    }
+
+    fn check_restored(&self) -> Result<(), ModelError> {
+        let refuse = |what: String| Err(ModelError::error(what));
+        match (&self.controller, &self.clock) {
+            (None, None) => Ok(()),
+            (Some(restored), Some(clock)) => {
+                // Everything but the filters' memory must be what initialization builds from
+                // these (already checked) parameters: rebuild it and compare at rest.
+                let params = self.gains()?;
+                let fresh = DiscreteFopid::new(self.config(params)?)
+                    .map_err(|e| ModelError::error(e.to_string()))?;
+                let mut at_rest = restored.clone();
+                at_rest.reset();
+                if at_rest != fresh {
+                    return refuse(
+                        "the controller's coefficients or sizes are not those its parameters give"
+                            .into(),
+                    );
+                }
+                ring_positions_in_range(restored)?;
+                let active = [self.active_kp, self.active_ki, self.active_kd, self.active_lambda, self.active_mu];
+                if active != [params.kp, params.ki, params.kd, params.lambda, params.mu] {
+                    return refuse("active_* are not the gains the parameters give".into());
+                }
+                if self.u != restored.output() {
+                    return refuse(format!("u = {} is not the controller's last output", self.u));
+                }
+                if SampleClock::restore(clock.start_time(), clock.sample_period(), clock.taken()).is_err()
+                    || clock.sample_period() != self.sample_period
+                {
+                    return refuse(format!(
+                        "the sample clock (t0 = {}, Ts = {}) does not match sample_period = {}",
+                        clock.start_time(),
+                        clock.sample_period(),
+                        self.sample_period
+                    ));
+                }
+                Ok(())
+            }
+            _ => refuse("the controller and its sample clock must both be set, or neither".into()),
+        }
     }
 }
 
 impl FopidController {
-    /// How many samples a step of `h` runs: h must be a positive multiple of Ts.
-    fn samples_per_step(h: f64, ts: f64) -> Result<u64, String> {
-        let ratio = h / ts;
-        let samples = ratio.round();
-        if samples < 1.0 || (ratio - samples).abs() > SAMPLE_TOLERANCE * samples {
-            return Err(format!(
-                "communicationStepSize h = {h} s is not a positive multiple of sample_period Ts = {ts} s (h/Ts = {ratio})"
-            ));
-        }
-        Ok(samples as u64)
+    #[cold]
+    fn too_much_work(t: f64, h: f64, due: f64, controller: &DiscreteFopid) -> ModelError {
+        let config = controller.config();
+        let taps = taps_per_sample(&config.approximation);
+        let limit = (MAX_SAMPLES_PER_STEP as f64).min((MAX_TAPS_PER_STEP / taps).floor());
+        ModelError::discard(format!(
+            "the step (t = {t}, h = {h}) holds {due:e} samples of sample_period Ts = {} s, but a doStep runs at most {limit} samples here (at most {MAX_SAMPLES_PER_STEP} samples and {MAX_TAPS_PER_STEP:e} filter taps per step, {taps} taps per sample); nothing was computed: use smaller steps",
+            config.ts
+        ))
     }
+}
+
+/// A restored Grünwald–Letnikov ring buffer's write position must lie inside the buffer (the
+/// comparison at rest cannot see it, reset puts it at 0). Read from the controller's own
+/// serialized form: every `head` next to a `history`.
+fn ring_positions_in_range(controller: &DiscreteFopid) -> Result<(), ModelError> {
+    fn walk(node: &serde_json::Value) -> Result<(), ModelError> {
+        match node {
+            serde_json::Value::Object(map) => {
+                if let (Some(head), Some(history)) = (map.get("head"), map.get("history")) {
+                    let len = history.as_array().map_or(0, Vec::len) as u64;
+                    if head.as_u64().is_none_or(|h| h >= len) {
+                        return Err(ModelError::error(format!(
+                            "a Gruenwald-Letnikov buffer position {head} is outside its {len} samples"
+                        )));
+                    }
+                }
+                map.values().try_for_each(walk)
+            }
+            serde_json::Value::Array(items) => items.iter().try_for_each(walk),
+            _ => Ok(()),
+        }
+    }
+    let value = serde_json::to_value(controller)
+        .map_err(|e| ModelError::error(format!("the controller cannot be inspected: {e}")))?;
+    walk(&value)
 }
 
 fmi2_export::export_fmi2!(FopidController);

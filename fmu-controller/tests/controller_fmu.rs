@@ -285,22 +285,35 @@ fn design_mode_uses_the_papers_tuning() {
     // The paper prints C1 to 3-4 significant digits.
     assert!((active[0] - 8.032).abs() < 5e-3 && (active[1] - 13.207).abs() < 5e-2);
     assert!((active[3] - 0.983).abs() < 5e-3 && (active[2] - 0.0076).abs() < 1e-4);
-    // A specification the tuning rejects: fmi2Error carrying the core's own message.
-    let core_error = tune_fopid(
-        &Plant::PMSM,
-        Spec {
-            wc: 40.0,
-            pm_deg: 55.0,
-        },
-        -1.0,
-    )
-    .unwrap_err();
+    // A value no design can use is refused when it is set, naming the variable.
     let c = Inst::new();
     assert_eq!(
         unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
         fmi2OK
     );
-    assert_eq!(c.set(vr::A, -1.0), fmi2OK);
+    assert_eq!(c.set(vr::A, -1.0), fmi2Error);
+    assert!(c.log.last_error().unwrap().contains("a = -1"));
+    // A specification the tuning rejects: fmi2Error carrying the core's own message.
+    let candidates = [40.0, 1.0, 1e3, 1e5].into_iter().flat_map(|wc| {
+        [55.0, 1.0, 10.0, 120.0, 170.0]
+            .into_iter()
+            .flat_map(move |pm_deg| [9.968, 1e-3, 1.0, 1e6].map(|a| (wc, pm_deg, a)))
+    });
+    let (spec, a, core_error) = candidates
+        .into_iter()
+        .find_map(|(wc, pm_deg, a)| {
+            let spec = Spec { wc, pm_deg };
+            tune_fopid(&Plant::PMSM, spec, a).err().map(|e| (spec, a, e))
+        })
+        .expect("one of these specifications is infeasible");
+    let c = Inst::new();
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
+        fmi2OK
+    );
+    assert_eq!(c.set(vr::WC, spec.wc), fmi2OK);
+    assert_eq!(c.set(vr::PM, spec.pm_deg), fmi2OK);
+    assert_eq!(c.set(vr::A, a), fmi2OK);
     c.enter();
     assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     let message = c.log.last_error().unwrap();
@@ -309,40 +322,47 @@ fn design_mode_uses_the_papers_tuning() {
 }
 
 #[test]
-fn step_sizes_that_are_not_multiples_of_ts_and_bad_parameters_are_rejected() {
-    let c = Inst::new();
-    c.init();
-    assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, 1.5e-4, 1) }, fmi2Error);
-    assert!(c
-        .log
-        .last_error()
-        .unwrap()
-        .contains("not a positive multiple of sample_period"));
-    let c = Inst::new();
-    c.init();
-    assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, 0.4e-4, 1) }, fmi2Error);
-    // A multiple within 1e-9 relative is accepted (0.3/1e-4 is not exactly 3000 in binary).
-    let c = Inst::new();
-    c.init();
-    assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, 0.3, 1) }, fmi2OK);
+fn any_step_size_is_accepted_and_bad_parameters_are_refused_when_set() {
+    // Steps that are not multiples of Ts, shorter than Ts, or long (variable_step.rs checks
+    // the values against the controller stepped directly).
+    for h in [1.5e-4, 0.4e-4, 0.3] {
+        let c = Inst::new();
+        c.init();
+        assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, h, 1) }, fmi2OK, "h = {h}");
+    }
     let c = Inst::new();
     assert_eq!(
         unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &3) },
-        fmi2OK
+        fmi2Error
     );
-    c.enter();
-    assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     assert!(c.log.last_error().unwrap().contains("approximation = 3"));
+    for (vr, value, name) in [
+        (vr::KP, -1.0, "Kp = -1"),
+        (vr::SAMPLE_PERIOD, 0.0, "sample_period = 0"),
+        (vr::SAMPLE_PERIOD, 1e-300, "sample_period = 1e-300"),
+        (vr::LAMBDA, 2.0, "lambda = 2"),
+    ] {
+        let c = Inst::new();
+        assert_eq!(c.set(vr, value), fmi2Error, "{name}");
+        assert!(c.log.last_error().unwrap().contains(name), "{name}");
+    }
+    for (vr, value, name) in [
+        (vr::GL_MEMORY, 100_001, "gl_memory = 100001"),
+        (vr::OUSTALOUP_ORDER, 0, "oustaloup_order = 0"),
+        (vr::OUSTALOUP_ORDER, i32::MAX, "oustaloup_order = 2147483647"),
+    ] {
+        let c = Inst::new();
+        assert_eq!(unsafe { fmi2SetInteger(c.c, &vr, 1, &value) }, fmi2Error, "{name}");
+        assert!(c.log.last_error().unwrap().contains(name), "{name}");
+    }
+    // Relations are checked when leaving initialization.
     let c = Inst::new();
-    assert_eq!(c.set(vr::KP, -1.0), fmi2OK);
+    assert_eq!(unsafe { fmi2SetBoolean(c.c, &vr::LIMIT_OUTPUT, 1, &1) }, fmi2OK);
+    assert_eq!(c.set(vr::U_MIN, 5.0), fmi2OK);
+    assert_eq!(c.set(vr::U_MAX, 1.0), fmi2OK);
     c.enter();
     assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
-    assert!(c.log.last_error().unwrap().contains("manual gains"));
-    let c = Inst::new();
-    assert_eq!(c.set(vr::SAMPLE_PERIOD, 0.0), fmi2OK);
-    c.enter();
-    assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
-    assert!(c.log.last_error().is_some());
+    assert!(c.log.last_error().unwrap().contains("min < max"));
     let c = Inst::new();
     c.init();
     assert_eq!(c.set(vr::KP, 2.0), fmi2Error);

@@ -9,9 +9,13 @@
 //! (`fopid::plant::PlantSim`), so the result is exact for piecewise-constant inputs and any
 //! h > 0. `speed` has no direct feedthrough (ModelStructure dependencies=""). At t0 the plant
 //! is at rest at `initial_speed`.
+//!
+//! Parameters are checked when set (K, tau1, tau2 and torque_constant > 0), and a deserialized
+//! FMU state as strictly: its parameters as a set would, its simulator against the one
+//! initialization builds from them (only the motion state may differ).
 
 use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
-use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Variables};
+use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Value, Variable, Variables};
 use fopid::plant::{Plant, PlantSim};
 use serde::{Deserialize, Serialize};
 
@@ -157,6 +161,57 @@ impl Model for PmsmPlant {
             }
             None => Err(ModelError::error("the plant is not initialized")),
         }
+    }
+
+    fn check_set(&self, var: &'static Variable, value: Value) -> Result<(), ModelError> {
+        match (var.name, value) {
+            ("K" | "tau1" | "tau2" | "torque_constant", Value::Real(x)) if !(x > 0.0) => {
+                Err(ModelError::error(format!(
+                    "{} = {value} is out of range: it must be > 0",
+                    var.name
+                )))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn check_restored(&self) -> Result<(), ModelError> {
+        let Some(restored) = &self.sim else {
+            return Ok(());
+        };
+        let plant = Plant::new(self.k, self.tau1, self.tau2)
+            .map_err(|e| ModelError::error(e.to_string()))?;
+        let mut fresh = PlantSim::new(plant, self.initial_speed)
+            .map_err(|e| ModelError::error(e.to_string()))?;
+        let as_json = |sim: &PlantSim| {
+            serde_json::to_value(sim)
+                .map_err(|e| ModelError::error(format!("the plant cannot be inspected: {e}")))
+        };
+        let restored_json = as_json(restored)?;
+        // The cached discretisation, if any, must be the one of its step size: compute it.
+        if let Some(h) = restored_json.pointer("/cache/h").and_then(serde_json::Value::as_f64) {
+            fresh
+                .advance(0.0, 0.0, h)
+                .map_err(|e| ModelError::error(format!("cached step size: {e}")))?;
+        }
+        let mut fresh_json = as_json(&fresh)?;
+        // The motion state is the one thing initialization does not fix.
+        if let (Some(z), Some(slot)) = (restored_json.get("z").cloned(), fresh_json.get_mut("z")) {
+            *slot = z;
+        }
+        if restored_json != fresh_json {
+            return Err(ModelError::error(
+                "the plant simulator's coefficients are not those its parameters give",
+            ));
+        }
+        if self.speed != restored.speed() {
+            return Err(ModelError::error(format!(
+                "speed = {} is not the simulator's speed {}",
+                self.speed,
+                restored.speed()
+            )));
+        }
+        Ok(())
     }
 }
 

@@ -301,10 +301,13 @@ fn attribute(xml: &str, name: &str) -> Option<String> {
 #[macro_export]
 macro_rules! fmu_under_test {
     ($fmu:ident, $name:expr) => {{
-        #[allow(unused_unsafe)]
-        let xml = unsafe { std::ffi::CStr::from_ptr($fmu::fopid_fmu_model_description()) }
-            .to_string_lossy()
-            .into_owned();
+        // The symbol copies the NUL-terminated text into a buffer and returns the size needed.
+        // SAFETY: NULL asks for the size only; then the buffer has exactly that size.
+        let needed = unsafe { $fmu::fopid_fmu_model_description(std::ptr::null_mut(), 0) };
+        let mut buffer = vec![0u8; needed];
+        unsafe { $fmu::fopid_fmu_model_description(buffer.as_mut_ptr() as *mut _, needed) };
+        buffer.pop();
+        let xml = String::from_utf8_lossy(&buffer).into_owned();
         $crate::Fmu::new($name, $crate::fmi2_functions!($fmu), &xml)
     }};
 }
