@@ -41,4 +41,9 @@ section "pytest tests/python (FMPy, validators, exact reference)"
 # Every artefact was built above, so a missing one is a failure here, never a skip.
 FOPID_REQUIRE_ALL=1 target/venv/bin/python -m pytest tests/python -q
 
+section "valgrind, short run (scripts/valgrind_check.sh --quick)"
+# memcheck over fopid sim and an FMPy loop over both FMUs (states, irregular steps, unload and
+# reload): 0 errors and 0 bytes definitely lost in the project's code. About 30 s of CPU.
+bash scripts/valgrind_check.sh --quick
+
 section "all tests passed in $((SECONDS - start)) s"

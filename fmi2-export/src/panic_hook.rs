@@ -23,28 +23,39 @@ thread_local! {
     static LAST: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
+/// The hook that was installed before ours (the default one unless the FMU is linked into a
+/// Rust program that set its own). A static, not a capture: the boxed hook we install is then
+/// a zero-sized function item, so installing it allocates nothing that could outlive the
+/// library when a host unloads it.
+#[cfg(not(fuzzing))]
+static PREVIOUS: std::sync::OnceLock<Box<dyn Fn(&std::panic::PanicHookInfo<'_>) + Sync + Send>> =
+    std::sync::OnceLock::new();
+
+#[cfg(not(fuzzing))]
+fn hook(info: &std::panic::PanicHookInfo<'_>) {
+    if DEPTH.with(Cell::get) > 0 {
+        let text = match info.location() {
+            Some(at) => format!("{} (at {}:{})", payload_text(info.payload()), at.file(), at.line()),
+            None => payload_text(info.payload()),
+        };
+        LAST.with(|last| {
+            if let Ok(mut last) = last.try_borrow_mut() {
+                *last = Some(text);
+            }
+        });
+    } else if let Some(previous) = PREVIOUS.get() {
+        previous(info);
+    }
+}
+
 /// Installs the hook (once per library).
 pub(crate) fn install() {
     #[cfg(not(fuzzing))]
     {
         static ONCE: std::sync::Once = std::sync::Once::new();
         ONCE.call_once(|| {
-            let previous = std::panic::take_hook();
-            std::panic::set_hook(Box::new(move |info| {
-                if DEPTH.with(Cell::get) > 0 {
-                    let text = match info.location() {
-                        Some(at) => format!("{} (at {}:{})", payload_text(info.payload()), at.file(), at.line()),
-                        None => payload_text(info.payload()),
-                    };
-                    LAST.with(|last| {
-                        if let Ok(mut last) = last.try_borrow_mut() {
-                            *last = Some(text);
-                        }
-                    });
-                } else {
-                    previous(info);
-                }
-            }));
+            let _ = PREVIOUS.set(std::panic::take_hook());
+            std::panic::set_hook(Box::new(hook));
         });
     }
 }
