@@ -19,7 +19,13 @@ if [[ "${1:-}" == "--quick" ]]; then
     stop=0.02
 fi
 
-command -v valgrind >/dev/null || { echo "valgrind_check: valgrind is not installed" >&2; exit 1; }
+if ! command -v valgrind >/dev/null; then
+    # A fresh machine: install it (Debian/Ubuntu), as the test command installs what it needs.
+    if command -v apt-get >/dev/null && [[ $(id -u) == 0 ]]; then
+        apt-get install -y -q valgrind >/dev/null || { apt-get update -q >/dev/null && apt-get install -y -q valgrind >/dev/null; }
+    fi
+    command -v valgrind >/dev/null || { echo "valgrind_check: valgrind is not installed" >&2; exit 1; }
+fi
 for f in target/fmu/FopidController.fmu target/fmu/PmsmPlant.fmu target/release/fopid target/venv/bin/python; do
     [[ -e "$f" ]] || { echo "valgrind_check: $f is missing (run scripts/test.sh or fopid pack)" >&2; exit 1; }
 done
