@@ -60,6 +60,7 @@ pub(crate) fn install() {
     }
 }
 
+#[cfg(not(fuzzing))]
 fn payload_text(payload: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_string()
