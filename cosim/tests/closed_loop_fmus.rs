@@ -74,15 +74,15 @@ fn a_do_step_error_stops_the_run_with_the_fmus_message() {
     }
     let mut system = System::load(&fmus::pmsm_ssd()).unwrap();
     let options = SimulationOptions {
-        stop: Some(0.01),
-        step: Some(1e-4),
-        // The controller's samples must divide the communication step: 3e-4 does not.
-        sets: vec![("controller.sample_period".into(), "3e-4".into())],
+        stop: Some(1001.0),
+        step: Some(1001.0),
+        // One step of 1.001e7 samples: beyond the controller's bound of 1e7 samples per doStep,
+        // which it refuses with fmi2Discard before computing anything.
         ..Default::default()
     };
     let err = simulate(&mut system, &options).unwrap_err().to_string();
     assert!(
-        err.starts_with("controller: fmi2DoStep returned fmi2Error"),
+        err.starts_with("controller: fmi2DoStep returned fmi2Discard"),
         "{err}"
     );
     assert!(err.contains("FMU log: "), "{err}");

@@ -763,7 +763,12 @@ impl<'f> Session<'f> {
             }
             op::DO_STEP => {
                 let flags = r.byte();
-                let h = r.real();
+                // Long but valid steps are bounded work, yet seconds of it under a sanitizer: the
+                // fuzzer reaches the bound itself with 1e300 or a tiny sample period instead.
+                let h = match r.real() {
+                    h if h > 0.01 && h < 1e7 => 0.01,
+                    h => h,
+                };
                 let t = if flags & 1 == 0 { self.slot().now } else { r.real() };
                 let status = self.call("fmi2DoStep", |f, c| (f.do_step)(c, t, h, ((flags >> 1) & 1) as c_int));
                 if status == OK {

@@ -155,12 +155,15 @@ fn a_run_failing_mid_way_leaves_only_complete_rows() {
     let output = fopid(&[
         "sim",
         "systems/pmsm_speed_loop.ssd",
-        "--set",
-        "controller.sample_period=3e-4",
+        "--stop",
+        "1001",
+        "--step",
+        "1001",
         "--out",
         csv.to_str().unwrap(),
     ]);
-    assert_one_line_error(&output, "controller: fmi2DoStep returned fmi2Error");
+    // 1.001e7 samples in one step: beyond the controller's per-call bound (fmi2Discard).
+    assert_one_line_error(&output, "controller: fmi2DoStep returned fmi2Discard");
     let (_, rows) = read_csv(&csv);
     assert_eq!(
         rows.len(),
