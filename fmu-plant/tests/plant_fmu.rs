@@ -170,19 +170,17 @@ fn misuse_is_reported_with_a_message() {
         .unwrap()
         .contains("`iq_ref` (value reference 0) is not a finite number"));
     assert_eq!(unsafe { fmi2Reset(p.c) }, fmi2OK);
-    assert_eq!(p.set(vr::TORQUE_CONSTANT, 0.0), fmi2OK);
-    assert_eq!(unsafe { fmi2EnterInitializationMode(p.c) }, fmi2OK);
-    assert_eq!(unsafe { fmi2ExitInitializationMode(p.c) }, fmi2Error);
+    // Out-of-range parameters are refused when set, naming the variable.
+    assert_eq!(p.set(vr::TORQUE_CONSTANT, 0.0), fmi2Error);
     assert!(p
         .log
         .last_error()
         .unwrap()
-        .contains("torque_constant = 0 must be > 0"));
+        .contains("torque_constant = 0.0 is out of range: it must be > 0"));
     assert_eq!(unsafe { fmi2Reset(p.c) }, fmi2OK);
-    assert_eq!(p.set(vr::TAU1, -3.0), fmi2OK);
-    assert_eq!(unsafe { fmi2EnterInitializationMode(p.c) }, fmi2OK);
-    assert_eq!(unsafe { fmi2ExitInitializationMode(p.c) }, fmi2Error);
-    assert!(p.log.last_error().unwrap().contains("tau1"));
+    assert_eq!(p.set(vr::TAU1, -3.0), fmi2Error);
+    assert!(p.log.last_error().unwrap().contains("tau1 = -3"));
+    assert_eq!(unsafe { fmi2Reset(p.c) }, fmi2OK);
     let p = Inst::new();
     p.init(0.0);
     assert_eq!(unsafe { fmi2DoStep(p.c, 0.0, -1e-4, 1) }, fmi2Error);
