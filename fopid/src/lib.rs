@@ -16,6 +16,7 @@
 //!   current and voltage limits with anti-windup), its reduction to eq. 28/29, and an exact
 //!   piecewise-linear simulator.
 //! * [`sim`]: the in-process sampled-data closed loop (discrete controller + exact plant).
+//! * [`sampling`]: which controller samples fall into a communication step of any size.
 //!
 //! Every fallible entry point returns [`Error`]; nothing in this crate panics on bad input.
 
@@ -30,6 +31,7 @@ pub mod metrics;
 pub mod plant;
 pub mod reference;
 pub mod refined_oustaloup;
+pub mod sampling;
 pub mod sim;
 pub mod tuning;
 

@@ -157,19 +157,21 @@ fn a_run_failing_mid_way_leaves_only_complete_rows() {
     let output = fopid(&[
         "sim",
         "systems/pmsm_speed_loop.ssd",
-        "--set",
-        "controller.sample_period=0",
+        "--stop",
+        "1001",
+        "--step",
+        "1001",
         "--out",
         csv.to_str().unwrap(),
     ]);
-    assert_one_line_error(&output, "controller: fmi2");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(stderr.contains("returned fmi2Error at t = 0"), "{stderr}");
-    // Freeing an instance that failed in initialization is not a terminate (which the FMU
-    // would refuse and log).
-    assert!(!stderr.contains("fmi2Terminate is not allowed"), "{stderr}");
-    let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.is_empty() || text.ends_with('\n'), "{text:?}");
+    // 1.001e7 samples in one step: beyond the controller's per-call bound (fmi2Discard).
+    assert_one_line_error(&output, "controller: fmi2DoStep returned fmi2Discard");
+    let (_, rows) = read_csv(&csv);
+    assert_eq!(
+        rows.len(),
+        1,
+        "only the initial row precedes the failing first step"
+    );
 }
 
 #[test]
