@@ -26,6 +26,10 @@ cargo build --release --workspace
 section "pack FMUs into target/fmu/"
 cargo run --release -p tools -- pack
 
+# Before the Rust tests: fmi3-abi checks its types against the FMI 3.0 headers in FMPy's wheel.
+section "Python venv (target/venv)"
+bash scripts/venv.sh
+
 section "cargo test --workspace --release"
 cargo test --workspace --release
 
@@ -33,9 +37,6 @@ section "benchmarks, smoke run (each criterion benchmark once, no timing)"
 # Speed is measured by `cargo bench` and bench/, never asserted; this only keeps the benches
 # building and running.
 cargo test --workspace --release --benches
-
-section "Python venv (target/venv)"
-bash scripts/venv.sh
 
 section "pytest tests/python (FMPy, validators, exact reference)"
 # Every artefact was built above, so a missing one is a failure here, never a skip.

@@ -1,0 +1,619 @@
+//! The FMI 3.0 C ABI as Rust types: the platform types of `fmi3PlatformTypes.h`, the status and
+//! enumeration types, the callback types and the function-pointer types of
+//! `fmi3FunctionTypes.h`, and the names of the 75 functions of `fmi3Functions.h`.
+//!
+//! Written once here and shared: the FMI 3.0 export front end implements these signatures, and
+//! the importer loads them with `libloading`. Nothing else in the workspace spells out the
+//! FMI 3.0 C ABI. The tests in `tests/headers.rs` check every type, enumeration value, function
+//! signature and function name against the official headers shipped in FMPy's wheel.
+//!
+//! Differences from FMI 2.0 worth knowing:
+//! * `fmi3Boolean` is C `bool` (one byte), not `int`;
+//! * the logger is an ordinary (non-variadic) function taking a finished message, so a Rust host
+//!   needs no C trampoline;
+//! * every get/set function takes the number of values besides the number of value references
+//!   (arrays), and `fmi3DoStep` returns four values through pointers.
+//!
+//! Status values are a transparent wrapper around the C `int` rather than a Rust `enum`: a
+//! foreign FMU may return any integer, and receiving an undefined discriminant into a Rust enum
+//! would be undefined behaviour. [`fmi3Status::known`] classifies the raw value.
+
+#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
+
+use std::os::raw::{c_char, c_int, c_void};
+
+/// `fmi3Version` of the standard headers.
+pub const FMI3_VERSION: &str = "3.0";
+
+pub type fmi3Instance = *mut c_void;
+pub type fmi3InstanceEnvironment = *mut c_void;
+pub type fmi3FMUState = *mut c_void;
+pub type fmi3ValueReference = u32;
+pub type fmi3Float32 = f32;
+pub type fmi3Float64 = f64;
+pub type fmi3Int8 = i8;
+pub type fmi3UInt8 = u8;
+pub type fmi3Int16 = i16;
+pub type fmi3UInt16 = u16;
+pub type fmi3Int32 = i32;
+pub type fmi3UInt32 = u32;
+pub type fmi3Int64 = i64;
+pub type fmi3UInt64 = u64;
+/// C `bool`: a host hands in 0 or 1; Rust's `bool` has the same size and ABI.
+pub type fmi3Boolean = bool;
+pub type fmi3Char = c_char;
+pub type fmi3String = *const fmi3Char;
+pub type fmi3Byte = u8;
+pub type fmi3Binary = *const fmi3Byte;
+pub type fmi3Clock = bool;
+
+pub const fmi3True: fmi3Boolean = true;
+pub const fmi3False: fmi3Boolean = false;
+pub const fmi3ClockActive: fmi3Clock = true;
+pub const fmi3ClockInactive: fmi3Clock = false;
+
+/// Return status of every FMI 3.0 function (`fmi3Status`, a C enum, i.e. an `int`).
+#[repr(transparent)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct fmi3Status(pub c_int);
+
+/// The five statuses the standard defines, for matching.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum KnownStatus {
+    OK,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+impl fmi3Status {
+    pub const fmi3OK: fmi3Status = fmi3Status(0);
+    pub const fmi3Warning: fmi3Status = fmi3Status(1);
+    pub const fmi3Discard: fmi3Status = fmi3Status(2);
+    pub const fmi3Error: fmi3Status = fmi3Status(3);
+    pub const fmi3Fatal: fmi3Status = fmi3Status(4);
+
+    /// The standard's meaning of the raw value; `None` for values it does not define.
+    pub fn known(self) -> Option<KnownStatus> {
+        Some(match self.0 {
+            0 => KnownStatus::OK,
+            1 => KnownStatus::Warning,
+            2 => KnownStatus::Discard,
+            3 => KnownStatus::Error,
+            4 => KnownStatus::Fatal,
+            _ => return None,
+        })
+    }
+
+    /// The standard's name, e.g. `"fmi3Error"`, or `"undefined status"`.
+    pub fn name(self) -> &'static str {
+        match self.known() {
+            Some(KnownStatus::OK) => "fmi3OK",
+            Some(KnownStatus::Warning) => "fmi3Warning",
+            Some(KnownStatus::Discard) => "fmi3Discard",
+            Some(KnownStatus::Error) => "fmi3Error",
+            Some(KnownStatus::Fatal) => "fmi3Fatal",
+            None => "undefined status",
+        }
+    }
+
+    /// OK or Warning: the call succeeded and its output arguments are defined.
+    pub fn is_success(self) -> bool {
+        self.0 == 0 || self.0 == 1
+    }
+}
+
+/// `fmi3DependencyKind`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum fmi3DependencyKind {
+    fmi3Independent = 0,
+    fmi3Constant = 1,
+    fmi3Fixed = 2,
+    fmi3Tunable = 3,
+    fmi3Discrete = 4,
+    fmi3Dependent = 5,
+}
+
+/// `fmi3IntervalQualifier`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum fmi3IntervalQualifier {
+    fmi3IntervalNotYetKnown = 0,
+    fmi3IntervalUnchanged = 1,
+    fmi3IntervalChanged = 2,
+}
+
+// Callback types. The host may pass NULL for each, hence `Option<...>` at the use sites, which
+// has the layout of a nullable C function pointer.
+pub type fmi3LogMessageCallback = unsafe extern "C" fn(
+    instanceEnvironment: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+);
+pub type fmi3ClockUpdateCallback =
+    unsafe extern "C" fn(instanceEnvironment: fmi3InstanceEnvironment);
+pub type fmi3IntermediateUpdateCallback = unsafe extern "C" fn(
+    instanceEnvironment: fmi3InstanceEnvironment,
+    intermediateUpdateTime: fmi3Float64,
+    intermediateVariableSetRequested: fmi3Boolean,
+    intermediateVariableGetAllowed: fmi3Boolean,
+    intermediateStepFinished: fmi3Boolean,
+    canReturnEarly: fmi3Boolean,
+    earlyReturnRequested: *mut fmi3Boolean,
+    earlyReturnTime: *mut fmi3Float64,
+);
+pub type fmi3LockPreemptionCallback = unsafe extern "C" fn();
+pub type fmi3UnlockPreemptionCallback = unsafe extern "C" fn();
+
+// Function types of fmi3FunctionTypes.h: common functions.
+pub type fmi3GetVersionTYPE = unsafe extern "C" fn() -> *const c_char;
+pub type fmi3SetDebugLoggingTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    loggingOn: fmi3Boolean,
+    nCategories: usize,
+    categories: *const fmi3String,
+) -> fmi3Status;
+pub type fmi3InstantiateModelExchangeTYPE = unsafe extern "C" fn(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: Option<fmi3LogMessageCallback>,
+) -> fmi3Instance;
+pub type fmi3InstantiateCoSimulationTYPE = unsafe extern "C" fn(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    eventModeUsed: fmi3Boolean,
+    earlyReturnAllowed: fmi3Boolean,
+    requiredIntermediateVariables: *const fmi3ValueReference,
+    nRequiredIntermediateVariables: usize,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: Option<fmi3LogMessageCallback>,
+    intermediateUpdate: Option<fmi3IntermediateUpdateCallback>,
+) -> fmi3Instance;
+pub type fmi3InstantiateScheduledExecutionTYPE = unsafe extern "C" fn(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    resourcePath: fmi3String,
+    visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: Option<fmi3LogMessageCallback>,
+    clockUpdate: Option<fmi3ClockUpdateCallback>,
+    lockPreemption: Option<fmi3LockPreemptionCallback>,
+    unlockPreemption: Option<fmi3UnlockPreemptionCallback>,
+) -> fmi3Instance;
+pub type fmi3FreeInstanceTYPE = unsafe extern "C" fn(instance: fmi3Instance);
+pub type fmi3EnterInitializationModeTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    toleranceDefined: fmi3Boolean,
+    tolerance: fmi3Float64,
+    startTime: fmi3Float64,
+    stopTimeDefined: fmi3Boolean,
+    stopTime: fmi3Float64,
+) -> fmi3Status;
+pub type fmi3ExitInitializationModeTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+pub type fmi3EnterEventModeTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+pub type fmi3TerminateTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+pub type fmi3ResetTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+
+/// `fmi3Get{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
+pub type GetValuesTYPE<T> = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut T,
+    nValues: usize,
+) -> fmi3Status;
+/// `fmi3Set{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
+pub type SetValuesTYPE<T> = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const T,
+    nValues: usize,
+) -> fmi3Status;
+
+pub type fmi3GetFloat32TYPE = GetValuesTYPE<fmi3Float32>;
+pub type fmi3GetFloat64TYPE = GetValuesTYPE<fmi3Float64>;
+pub type fmi3GetInt8TYPE = GetValuesTYPE<fmi3Int8>;
+pub type fmi3GetUInt8TYPE = GetValuesTYPE<fmi3UInt8>;
+pub type fmi3GetInt16TYPE = GetValuesTYPE<fmi3Int16>;
+pub type fmi3GetUInt16TYPE = GetValuesTYPE<fmi3UInt16>;
+pub type fmi3GetInt32TYPE = GetValuesTYPE<fmi3Int32>;
+pub type fmi3GetUInt32TYPE = GetValuesTYPE<fmi3UInt32>;
+pub type fmi3GetInt64TYPE = GetValuesTYPE<fmi3Int64>;
+pub type fmi3GetUInt64TYPE = GetValuesTYPE<fmi3UInt64>;
+pub type fmi3GetBooleanTYPE = GetValuesTYPE<fmi3Boolean>;
+pub type fmi3GetStringTYPE = GetValuesTYPE<fmi3String>;
+pub type fmi3GetBinaryTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    valueSizes: *mut usize,
+    values: *mut fmi3Binary,
+    nValues: usize,
+) -> fmi3Status;
+pub type fmi3GetClockTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Clock,
+) -> fmi3Status;
+pub type fmi3SetFloat32TYPE = SetValuesTYPE<fmi3Float32>;
+pub type fmi3SetFloat64TYPE = SetValuesTYPE<fmi3Float64>;
+pub type fmi3SetInt8TYPE = SetValuesTYPE<fmi3Int8>;
+pub type fmi3SetUInt8TYPE = SetValuesTYPE<fmi3UInt8>;
+pub type fmi3SetInt16TYPE = SetValuesTYPE<fmi3Int16>;
+pub type fmi3SetUInt16TYPE = SetValuesTYPE<fmi3UInt16>;
+pub type fmi3SetInt32TYPE = SetValuesTYPE<fmi3Int32>;
+pub type fmi3SetUInt32TYPE = SetValuesTYPE<fmi3UInt32>;
+pub type fmi3SetInt64TYPE = SetValuesTYPE<fmi3Int64>;
+pub type fmi3SetUInt64TYPE = SetValuesTYPE<fmi3UInt64>;
+pub type fmi3SetBooleanTYPE = SetValuesTYPE<fmi3Boolean>;
+pub type fmi3SetStringTYPE = SetValuesTYPE<fmi3String>;
+pub type fmi3SetBinaryTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    valueSizes: *const usize,
+    values: *const fmi3Binary,
+    nValues: usize,
+) -> fmi3Status;
+pub type fmi3SetClockTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Clock,
+) -> fmi3Status;
+
+pub type fmi3GetNumberOfVariableDependenciesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReference: fmi3ValueReference,
+    nDependencies: *mut usize,
+) -> fmi3Status;
+pub type fmi3GetVariableDependenciesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    dependent: fmi3ValueReference,
+    elementIndicesOfDependent: *mut usize,
+    independents: *mut fmi3ValueReference,
+    elementIndicesOfIndependents: *mut usize,
+    dependencyKinds: *mut fmi3DependencyKind,
+    nDependencies: usize,
+) -> fmi3Status;
+
+pub type fmi3GetFMUStateTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status;
+pub type fmi3SetFMUStateTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status;
+pub type fmi3FreeFMUStateTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status;
+pub type fmi3SerializedFMUStateSizeTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status;
+pub type fmi3SerializeFMUStateTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    FMUState: fmi3FMUState,
+    serializedState: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status;
+pub type fmi3DeserializeFMUStateTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    serializedState: *const fmi3Byte,
+    size: usize,
+    FMUState: *mut fmi3FMUState,
+) -> fmi3Status;
+
+/// `fmi3GetDirectionalDerivativeTYPE` and `fmi3GetAdjointDerivativeTYPE` share this shape.
+pub type DerivativeTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    nUnknowns: usize,
+    knowns: *const fmi3ValueReference,
+    nKnowns: usize,
+    seed: *const fmi3Float64,
+    nSeed: usize,
+    sensitivity: *mut fmi3Float64,
+    nSensitivity: usize,
+) -> fmi3Status;
+pub type fmi3GetDirectionalDerivativeTYPE = DerivativeTYPE;
+pub type fmi3GetAdjointDerivativeTYPE = DerivativeTYPE;
+
+pub type fmi3EnterConfigurationModeTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+pub type fmi3ExitConfigurationModeTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+
+pub type fmi3GetIntervalDecimalTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    intervals: *mut fmi3Float64,
+    qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status;
+pub type fmi3GetIntervalFractionTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *mut fmi3UInt64,
+    resolutions: *mut fmi3UInt64,
+    qualifiers: *mut fmi3IntervalQualifier,
+) -> fmi3Status;
+pub type fmi3GetShiftDecimalTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    shifts: *mut fmi3Float64,
+) -> fmi3Status;
+pub type fmi3GetShiftFractionTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *mut fmi3UInt64,
+    resolutions: *mut fmi3UInt64,
+) -> fmi3Status;
+pub type fmi3SetIntervalDecimalTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    intervals: *const fmi3Float64,
+) -> fmi3Status;
+pub type fmi3SetIntervalFractionTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *const fmi3UInt64,
+    resolutions: *const fmi3UInt64,
+) -> fmi3Status;
+pub type fmi3SetShiftDecimalTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    shifts: *const fmi3Float64,
+) -> fmi3Status;
+pub type fmi3SetShiftFractionTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    counters: *const fmi3UInt64,
+    resolutions: *const fmi3UInt64,
+) -> fmi3Status;
+pub type fmi3EvaluateDiscreteStatesTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+pub type fmi3UpdateDiscreteStatesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    discreteStatesNeedUpdate: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+    nextEventTimeDefined: *mut fmi3Boolean,
+    nextEventTime: *mut fmi3Float64,
+) -> fmi3Status;
+
+// Model Exchange functions.
+pub type fmi3EnterContinuousTimeModeTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+pub type fmi3CompletedIntegratorStepTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    enterEventMode: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+) -> fmi3Status;
+pub type fmi3SetTimeTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status;
+pub type fmi3SetContinuousStatesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    continuousStates: *const fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status;
+pub type fmi3GetContinuousStateDerivativesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    derivatives: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status;
+pub type fmi3GetEventIndicatorsTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    eventIndicators: *mut fmi3Float64,
+    nEventIndicators: usize,
+) -> fmi3Status;
+pub type fmi3GetContinuousStatesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    continuousStates: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status;
+pub type fmi3GetNominalsOfContinuousStatesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    nominals: *mut fmi3Float64,
+    nContinuousStates: usize,
+) -> fmi3Status;
+pub type fmi3GetNumberOfEventIndicatorsTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status;
+pub type fmi3GetNumberOfContinuousStatesTYPE =
+    unsafe extern "C" fn(instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status;
+
+// Co-Simulation functions.
+pub type fmi3EnterStepModeTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+pub type fmi3GetOutputDerivativesTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    orders: *const fmi3Int32,
+    values: *mut fmi3Float64,
+    nValues: usize,
+) -> fmi3Status;
+pub type fmi3DoStepTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    currentCommunicationPoint: fmi3Float64,
+    communicationStepSize: fmi3Float64,
+    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+    eventHandlingNeeded: *mut fmi3Boolean,
+    terminateSimulation: *mut fmi3Boolean,
+    earlyReturn: *mut fmi3Boolean,
+    lastSuccessfulTime: *mut fmi3Float64,
+) -> fmi3Status;
+
+// Scheduled Execution functions.
+pub type fmi3ActivateModelPartitionTYPE = unsafe extern "C" fn(
+    instance: fmi3Instance,
+    clockReference: fmi3ValueReference,
+    activationTime: fmi3Float64,
+) -> fmi3Status;
+
+/// The 61 functions of `fmi3Functions.h` common to all interface types, in the header's order.
+pub const COMMON_FUNCTIONS: [&str; 61] = [
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+];
+
+/// The 10 functions specific to Model Exchange.
+pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = [
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+];
+
+/// The 3 functions specific to Co-Simulation.
+pub const CO_SIMULATION_FUNCTIONS: [&str; 3] = [
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+];
+
+/// The function specific to Scheduled Execution.
+pub const SCHEDULED_EXECUTION_FUNCTIONS: [&str; 1] = ["fmi3ActivateModelPartition"];
+
+/// Every function of `fmi3Functions.h`, in the header's order (75 names). A co-simulation FMU
+/// exports all of them: FMPy 0.3.32 resolves every one when it loads a binary, whatever the
+/// interface type, and an importer must never meet a missing symbol.
+pub const ALL_FUNCTIONS: [&str; 75] = {
+    let mut names = [""; 75];
+    let mut i = 0;
+    while i < 75 {
+        names[i] = if i < 61 {
+            COMMON_FUNCTIONS[i]
+        } else if i < 71 {
+            MODEL_EXCHANGE_FUNCTIONS[i - 61]
+        } else if i < 74 {
+            CO_SIMULATION_FUNCTIONS[i - 71]
+        } else {
+            SCHEDULED_EXECUTION_FUNCTIONS[i - 74]
+        };
+        i += 1;
+    }
+    names
+};
+
+pub mod state_machine;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seventy_five_distinct_function_names() {
+        let mut all = ALL_FUNCTIONS.to_vec();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), 75);
+        assert!(all.iter().all(|n| n.starts_with("fmi3")));
+        assert_eq!(ALL_FUNCTIONS[0], "fmi3GetVersion");
+        assert_eq!(ALL_FUNCTIONS[73], "fmi3DoStep");
+        assert_eq!(ALL_FUNCTIONS[74], "fmi3ActivateModelPartition");
+    }
+
+    #[test]
+    fn status_classifies_raw_values() {
+        for raw in 0..5 {
+            assert!(fmi3Status(raw).known().is_some());
+        }
+        assert_eq!(fmi3Status(5).known(), None);
+        assert_eq!(fmi3Status(-1).known(), None);
+        assert_eq!(fmi3Status::fmi3Error.name(), "fmi3Error");
+        assert!(fmi3Status::fmi3Warning.is_success());
+        assert!(!fmi3Status::fmi3Discard.is_success());
+    }
+
+    #[test]
+    fn nullable_callbacks_are_one_pointer() {
+        assert_eq!(
+            std::mem::size_of::<Option<fmi3LogMessageCallback>>(),
+            std::mem::size_of::<*const c_void>()
+        );
+    }
+}

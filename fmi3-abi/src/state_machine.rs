@@ -1,0 +1,466 @@
+//! The co-simulation state machine of FMI 3.0 (sections 2.3 "State Machine and Semantics" and
+//! 4.2 "State Machine for Co-Simulation"), as data: for every one of the 75 functions the set of
+//! states in which it may be called, and the state a successful call leads to.
+//!
+//! It describes the standard, not an implementation: the export front end consults it before
+//! every call and returns `fmi3Error` with a log line for a call in any other state; a host may
+//! consult it to check its own calling sequence. The table holds the co-simulation interface
+//! only: the Model Exchange and Scheduled Execution functions are allowed in no state.
+//!
+//! Rules of the standard that the table encodes, briefly:
+//! * `fmi3Get{T}` is allowed from Instantiated on (it returns the start values there), and in
+//!   Terminated; `fmi3Set{T}` in Instantiated, the configuration modes, Initialization Mode,
+//!   Event Mode, Step Mode and Intermediate Update Mode, never in Terminated. Which variables a
+//!   setter may touch in each state is a per-variable rule the front end applies on top.
+//! * `fmi3ExitInitializationMode` leads to Event Mode when the instance was created with
+//!   `eventModeUsed = true`, else directly to Step Mode; `fmi3EnterStepMode` is called in Event
+//!   Mode only.
+//! * `fmi3Reset`, `fmi3FreeInstance` and the FMU-state functions belong to the super state
+//!   "FMU State Settable" (every state of an instance except Intermediate Update Mode).
+//! * A call that returns `fmi3Error` moves the instance to Terminated ([`State::after_error`]);
+//!   `fmi3Fatal` leaves it unusable except for `fmi3FreeInstance`.
+
+/// The states of an FMI 3.0 co-simulation instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum State {
+    /// No instance (before instantiation, after freeing).
+    StartAndEnd,
+    Instantiated,
+    ConfigurationMode,
+    InitializationMode,
+    EventMode,
+    StepMode,
+    IntermediateUpdateMode,
+    ReconfigurationMode,
+    Terminated,
+}
+
+impl State {
+    /// Every state, in the order of the columns of the tests' table.
+    pub const ALL: [State; 9] = [
+        State::StartAndEnd,
+        State::Instantiated,
+        State::ConfigurationMode,
+        State::InitializationMode,
+        State::EventMode,
+        State::StepMode,
+        State::IntermediateUpdateMode,
+        State::ReconfigurationMode,
+        State::Terminated,
+    ];
+
+    const fn bit(self) -> u16 {
+        1 << (self as u16)
+    }
+
+    /// The state after a call that returned `fmi3Error`: the standard sends every instance of
+    /// the super state "FMU State Settable" to Terminated.
+    pub fn after_error(self) -> State {
+        match self {
+            State::StartAndEnd => State::StartAndEnd,
+            _ => State::Terminated,
+        }
+    }
+}
+
+macro_rules! functions {
+    ($($variant:ident),* $(,)?) => {
+        /// The 75 functions of `fmi3Functions.h`, in the header's order (that of
+        /// [`crate::ALL_FUNCTIONS`]).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum Func {
+            $($variant),*
+        }
+
+        impl Func {
+            /// Every function, in the header's order.
+            pub const ALL: [Func; 75] = [$(Func::$variant),*];
+        }
+    };
+}
+
+functions!(
+    GetVersion,
+    SetDebugLogging,
+    InstantiateModelExchange,
+    InstantiateCoSimulation,
+    InstantiateScheduledExecution,
+    FreeInstance,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    EnterEventMode,
+    Terminate,
+    Reset,
+    GetFloat32,
+    GetFloat64,
+    GetInt8,
+    GetUInt8,
+    GetInt16,
+    GetUInt16,
+    GetInt32,
+    GetUInt32,
+    GetInt64,
+    GetUInt64,
+    GetBoolean,
+    GetString,
+    GetBinary,
+    GetClock,
+    SetFloat32,
+    SetFloat64,
+    SetInt8,
+    SetUInt8,
+    SetInt16,
+    SetUInt16,
+    SetInt32,
+    SetUInt32,
+    SetInt64,
+    SetUInt64,
+    SetBoolean,
+    SetString,
+    SetBinary,
+    SetClock,
+    GetNumberOfVariableDependencies,
+    GetVariableDependencies,
+    GetFMUState,
+    SetFMUState,
+    FreeFMUState,
+    SerializedFMUStateSize,
+    SerializeFMUState,
+    DeserializeFMUState,
+    GetDirectionalDerivative,
+    GetAdjointDerivative,
+    EnterConfigurationMode,
+    ExitConfigurationMode,
+    GetIntervalDecimal,
+    GetIntervalFraction,
+    GetShiftDecimal,
+    GetShiftFraction,
+    SetIntervalDecimal,
+    SetIntervalFraction,
+    SetShiftDecimal,
+    SetShiftFraction,
+    EvaluateDiscreteStates,
+    UpdateDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetContinuousStateDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
+    GetNumberOfEventIndicators,
+    GetNumberOfContinuousStates,
+    EnterStepMode,
+    GetOutputDerivatives,
+    DoStep,
+    ActivateModelPartition,
+);
+
+use State::*;
+
+const fn mask(states: &[State]) -> u16 {
+    let mut m = 0;
+    let mut i = 0;
+    while i < states.len() {
+        m |= states[i].bit();
+        i += 1;
+    }
+    m
+}
+
+const NONE: u16 = 0;
+const ANY: u16 = mask(&State::ALL);
+/// Every state of an existing instance.
+const INSTANCE: u16 = ANY & !StartAndEnd.bit();
+/// Super state "FMU State Settable": Reset, FreeInstance, the FMU-state functions.
+const SETTABLE: u16 = INSTANCE & !IntermediateUpdateMode.bit();
+const GETTERS: u16 = mask(&[
+    Instantiated,
+    InitializationMode,
+    EventMode,
+    StepMode,
+    IntermediateUpdateMode,
+    Terminated,
+]);
+const SETTERS: u16 = mask(&[
+    Instantiated,
+    ConfigurationMode,
+    InitializationMode,
+    EventMode,
+    StepMode,
+    IntermediateUpdateMode,
+    ReconfigurationMode,
+]);
+const DEPENDENCIES: u16 = GETTERS;
+const DERIVATIVES: u16 = mask(&[InitializationMode, EventMode, StepMode, Terminated]);
+
+impl Func {
+    /// The set of states in which the standard allows the call, as a bit mask.
+    const fn allowed_mask(self) -> u16 {
+        use Func::*;
+        match self {
+            GetVersion => ANY,
+            SetDebugLogging => SETTABLE,
+            InstantiateCoSimulation => mask(&[StartAndEnd]),
+            // This interface type only: the others need their own XML elements.
+            InstantiateModelExchange | InstantiateScheduledExecution => NONE,
+            FreeInstance | Reset => SETTABLE,
+            EnterInitializationMode => mask(&[Instantiated]),
+            ExitInitializationMode => mask(&[InitializationMode]),
+            EnterEventMode => mask(&[StepMode]),
+            Terminate => mask(&[EventMode, StepMode]),
+            GetFloat32 | GetFloat64 | GetInt8 | GetUInt8 | GetInt16 | GetUInt16 | GetInt32
+            | GetUInt32 | GetInt64 | GetUInt64 | GetBoolean | GetString | GetBinary => GETTERS,
+            SetFloat32 | SetFloat64 | SetInt8 | SetUInt8 | SetInt16 | SetUInt16 | SetInt32
+            | SetUInt32 | SetInt64 | SetUInt64 | SetBoolean | SetString | SetBinary => SETTERS,
+            // Clocks are active in Event Mode only.
+            GetClock | SetClock => mask(&[EventMode]),
+            GetNumberOfVariableDependencies | GetVariableDependencies => DEPENDENCIES,
+            GetFMUState
+            | SetFMUState
+            | FreeFMUState
+            | SerializedFMUStateSize
+            | SerializeFMUState
+            | DeserializeFMUState => SETTABLE,
+            GetDirectionalDerivative | GetAdjointDerivative => DERIVATIVES,
+            EnterConfigurationMode => mask(&[Instantiated, EventMode, StepMode]),
+            ExitConfigurationMode => mask(&[ConfigurationMode, ReconfigurationMode]),
+            GetIntervalDecimal | GetIntervalFraction => mask(&[InitializationMode, EventMode]),
+            GetShiftDecimal | GetShiftFraction => mask(&[InitializationMode]),
+            SetIntervalDecimal | SetIntervalFraction | SetShiftDecimal | SetShiftFraction => {
+                mask(&[InitializationMode])
+            }
+            EvaluateDiscreteStates | UpdateDiscreteStates => mask(&[EventMode]),
+            EnterContinuousTimeMode
+            | CompletedIntegratorStep
+            | SetTime
+            | SetContinuousStates
+            | GetContinuousStateDerivatives
+            | GetEventIndicators
+            | GetContinuousStates
+            | GetNominalsOfContinuousStates
+            | GetNumberOfEventIndicators
+            | GetNumberOfContinuousStates => NONE,
+            EnterStepMode => mask(&[EventMode]),
+            GetOutputDerivatives => mask(&[StepMode, IntermediateUpdateMode, Terminated]),
+            DoStep => mask(&[StepMode]),
+            ActivateModelPartition => NONE,
+        }
+    }
+
+    /// Whether the standard allows calling this function in `state` (co-simulation).
+    pub const fn allowed_in(self, state: State) -> bool {
+        self.allowed_mask() & state.bit() != 0
+    }
+
+    /// The C name, e.g. `"fmi3DoStep"`.
+    pub fn c_name(self) -> &'static str {
+        crate::ALL_FUNCTIONS[self as usize]
+    }
+
+    /// The state after a successful call (`fmi3OK` or `fmi3Warning`) made in `state`, where it
+    /// is allowed; `None` where it is not. `event_mode_used` is the flag the instance was
+    /// created with.
+    pub fn after_success(self, state: State, event_mode_used: bool) -> Option<State> {
+        use Func::*;
+        if !self.allowed_in(state) {
+            return None;
+        }
+        Some(match (self, state) {
+            (InstantiateCoSimulation, _) => Instantiated,
+            (FreeInstance, _) => StartAndEnd,
+            (Reset, _) => Instantiated,
+            (EnterInitializationMode, _) => InitializationMode,
+            (ExitInitializationMode, _) if event_mode_used => EventMode,
+            (ExitInitializationMode, _) => StepMode,
+            (EnterEventMode, _) => EventMode,
+            (EnterStepMode, _) => StepMode,
+            (Terminate, _) => Terminated,
+            (EnterConfigurationMode, Instantiated) => ConfigurationMode,
+            (EnterConfigurationMode, _) => ReconfigurationMode,
+            (ExitConfigurationMode, ConfigurationMode) => Instantiated,
+            (ExitConfigurationMode, _) => StepMode,
+            // Everything else (get/set, doStep, FMU state, ...) stays in its state.
+            (_, s) => s,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_function_has_its_c_name() {
+        for f in Func::ALL {
+            assert_eq!(f.c_name(), format!("fmi3{f:?}"));
+        }
+    }
+
+    /// The standard's table written out independently of the masks above, one row per
+    /// function, one column per state in the order of [`State::ALL`]:
+    /// S = StartAndEnd, I = Instantiated, C = ConfigurationMode, N = InitializationMode,
+    /// E = EventMode, P = StepMode, U = IntermediateUpdateMode, R = ReconfigurationMode,
+    /// T = Terminated; `x` allowed, `.` not.
+    const TABLE: &str = "
+        function                          S I C N E P U R T
+        GetVersion                        x x x x x x x x x
+        SetDebugLogging                   . x x x x x . x x
+        InstantiateModelExchange          . . . . . . . . .
+        InstantiateCoSimulation           x . . . . . . . .
+        InstantiateScheduledExecution     . . . . . . . . .
+        FreeInstance                      . x x x x x . x x
+        EnterInitializationMode           . x . . . . . . .
+        ExitInitializationMode            . . . x . . . . .
+        EnterEventMode                    . . . . . x . . .
+        Terminate                         . . . . x x . . .
+        Reset                             . x x x x x . x x
+        GetFloat32                        . x . x x x x . x
+        GetFloat64                        . x . x x x x . x
+        GetInt8                           . x . x x x x . x
+        GetUInt8                          . x . x x x x . x
+        GetInt16                          . x . x x x x . x
+        GetUInt16                         . x . x x x x . x
+        GetInt32                          . x . x x x x . x
+        GetUInt32                         . x . x x x x . x
+        GetInt64                          . x . x x x x . x
+        GetUInt64                         . x . x x x x . x
+        GetBoolean                        . x . x x x x . x
+        GetString                         . x . x x x x . x
+        GetBinary                         . x . x x x x . x
+        GetClock                          . . . . x . . . .
+        SetFloat32                        . x x x x x x x .
+        SetFloat64                        . x x x x x x x .
+        SetInt8                           . x x x x x x x .
+        SetUInt8                          . x x x x x x x .
+        SetInt16                          . x x x x x x x .
+        SetUInt16                         . x x x x x x x .
+        SetInt32                          . x x x x x x x .
+        SetUInt32                         . x x x x x x x .
+        SetInt64                          . x x x x x x x .
+        SetUInt64                         . x x x x x x x .
+        SetBoolean                        . x x x x x x x .
+        SetString                         . x x x x x x x .
+        SetBinary                         . x x x x x x x .
+        SetClock                          . . . . x . . . .
+        GetNumberOfVariableDependencies   . x . x x x x . x
+        GetVariableDependencies           . x . x x x x . x
+        GetFMUState                       . x x x x x . x x
+        SetFMUState                       . x x x x x . x x
+        FreeFMUState                      . x x x x x . x x
+        SerializedFMUStateSize            . x x x x x . x x
+        SerializeFMUState                 . x x x x x . x x
+        DeserializeFMUState               . x x x x x . x x
+        GetDirectionalDerivative          . . . x x x . . x
+        GetAdjointDerivative              . . . x x x . . x
+        EnterConfigurationMode            . x . . x x . . .
+        ExitConfigurationMode             . . x . . . . x .
+        GetIntervalDecimal                . . . x x . . . .
+        GetIntervalFraction               . . . x x . . . .
+        GetShiftDecimal                   . . . x . . . . .
+        GetShiftFraction                  . . . x . . . . .
+        SetIntervalDecimal                . . . x . . . . .
+        SetIntervalFraction               . . . x . . . . .
+        SetShiftDecimal                   . . . x . . . . .
+        SetShiftFraction                  . . . x . . . . .
+        EvaluateDiscreteStates            . . . . x . . . .
+        UpdateDiscreteStates              . . . . x . . . .
+        EnterContinuousTimeMode           . . . . . . . . .
+        CompletedIntegratorStep           . . . . . . . . .
+        SetTime                           . . . . . . . . .
+        SetContinuousStates               . . . . . . . . .
+        GetContinuousStateDerivatives     . . . . . . . . .
+        GetEventIndicators                . . . . . . . . .
+        GetContinuousStates               . . . . . . . . .
+        GetNominalsOfContinuousStates     . . . . . . . . .
+        GetNumberOfEventIndicators        . . . . . . . . .
+        GetNumberOfContinuousStates       . . . . . . . . .
+        EnterStepMode                     . . . . x . . . .
+        GetOutputDerivatives              . . . . . x x . x
+        DoStep                            . . . . . x . . .
+        ActivateModelPartition            . . . . . . . . .
+    ";
+
+    #[test]
+    fn every_cell_matches_the_standards_table() {
+        let mut rows = TABLE.lines().map(str::trim).filter(|l| !l.is_empty());
+        let header: Vec<&str> = rows.next().unwrap().split_whitespace().collect();
+        assert_eq!(header[1..], ["S", "I", "C", "N", "E", "P", "U", "R", "T"]);
+        let mut seen = 0;
+        for (row, f) in rows.zip(Func::ALL) {
+            let cells: Vec<&str> = row.split_whitespace().collect();
+            assert_eq!(cells[0], format!("{f:?}"), "row order");
+            assert_eq!(cells.len(), 10, "row {}", cells[0]);
+            for (cell, state) in cells[1..].iter().zip(State::ALL) {
+                assert_eq!(
+                    f.allowed_in(state),
+                    *cell == "x",
+                    "{} in {state:?}",
+                    f.c_name()
+                );
+            }
+            seen += 1;
+        }
+        assert_eq!(seen, 75);
+    }
+
+    #[test]
+    fn transitions_of_the_co_simulation_calling_sequence() {
+        use Func::*;
+        // Without event mode: instantiate, initialize, step, terminate, reset, free.
+        let mut s = StartAndEnd;
+        for (f, expected) in [
+            (InstantiateCoSimulation, Instantiated),
+            (SetFloat64, Instantiated),
+            (EnterInitializationMode, InitializationMode),
+            (GetFloat64, InitializationMode),
+            (ExitInitializationMode, StepMode),
+            (DoStep, StepMode),
+            (GetFMUState, StepMode),
+            (Terminate, Terminated),
+            (Reset, Instantiated),
+            (FreeInstance, StartAndEnd),
+        ] {
+            s = f
+                .after_success(s, false)
+                .unwrap_or_else(|| panic!("{f:?} in {s:?}"));
+            assert_eq!(s, expected, "after {f:?}");
+        }
+        // With event mode, initialization ends in Event Mode and EnterStepMode leaves it.
+        assert_eq!(
+            ExitInitializationMode.after_success(InitializationMode, true),
+            Some(EventMode)
+        );
+        assert_eq!(EnterStepMode.after_success(EventMode, true), Some(StepMode));
+        assert_eq!(
+            EnterEventMode.after_success(StepMode, true),
+            Some(EventMode)
+        );
+        assert_eq!(Terminate.after_success(EventMode, true), Some(Terminated));
+        // Configuration modes.
+        assert_eq!(
+            EnterConfigurationMode.after_success(Instantiated, false),
+            Some(ConfigurationMode)
+        );
+        assert_eq!(
+            EnterConfigurationMode.after_success(StepMode, false),
+            Some(ReconfigurationMode)
+        );
+        assert_eq!(
+            ExitConfigurationMode.after_success(ConfigurationMode, false),
+            Some(Instantiated)
+        );
+        assert_eq!(
+            ExitConfigurationMode.after_success(ReconfigurationMode, false),
+            Some(StepMode)
+        );
+        // Calls out of order have no successor, and errors terminate.
+        assert_eq!(DoStep.after_success(InitializationMode, false), None);
+        assert_eq!(EnterStepMode.after_success(InitializationMode, false), None);
+        assert_eq!(Terminate.after_success(Instantiated, false), None);
+        assert_eq!(StepMode.after_error(), Terminated);
+        assert_eq!(Instantiated.after_error(), Terminated);
+        assert_eq!(Reset.after_success(Terminated, false), Some(Instantiated));
+    }
+}
