@@ -61,6 +61,7 @@
 //! ```
 
 mod error;
+pub mod fmi3;
 mod read;
 mod types;
 pub mod validate;

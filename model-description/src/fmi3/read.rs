@@ -1,0 +1,540 @@
+//! The FMI 3.0 reader: XML text → a small element tree (with source positions) → the typed
+//! model. Tolerant of elements and attributes it does not know (Annotations, TypeDefinitions,
+//! Aliases, vendor extensions); strict about what it reads: malformed XML, a missing required
+//! attribute, an unparsable value or a construct it cannot represent (array variables, Binary,
+//! Clock and Enumeration variables) gives a typed [`Error`] with line and column.
+
+use super::types::*;
+use crate::error::{Error, Position};
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::{Reader, XmlVersion};
+
+struct Node {
+    name: String,
+    attributes: Vec<(String, String)>,
+    children: Vec<Node>,
+    offset: usize,
+}
+
+fn xml_error(text: &str, offset: u64, message: impl std::fmt::Display) -> Error {
+    Error::Xml {
+        position: Position::of_offset(text, offset as usize),
+        message: message.to_string(),
+    }
+}
+
+fn node_of(text: &str, start: &BytesStart<'_>, offset: usize) -> Result<Node, Error> {
+    let mut attributes = Vec::new();
+    for attribute in start.attributes() {
+        let attribute = attribute.map_err(|e| xml_error(text, offset as u64, e))?;
+        let value = attribute
+            .normalized_value(XmlVersion::Explicit1_0)
+            .map_err(|e| xml_error(text, offset as u64, e))?;
+        attributes.push((
+            attribute.key.local_name().as_ref().to_string(),
+            value.into_owned(),
+        ));
+    }
+    Ok(Node {
+        name: start.local_name().as_ref().to_string(),
+        attributes,
+        children: Vec::new(),
+        offset,
+    })
+}
+
+/// Nesting deeper than this is rejected: a modelDescription needs five levels, and an
+/// unbounded depth would let a hostile file exhaust the stack of whoever walks the tree.
+const MAX_DEPTH: usize = 64;
+
+fn parse_tree(text: &str) -> Result<Node, Error> {
+    let mut reader = Reader::from_str(text);
+    let mut stack: Vec<Node> = Vec::new();
+    let mut root: Option<Node> = None;
+    loop {
+        let offset = reader.buffer_position() as usize;
+        let event = reader
+            .read_event()
+            .map_err(|e| xml_error(text, reader.error_position(), e))?;
+        let finished = match event {
+            Event::Start(start) => {
+                if stack.len() >= MAX_DEPTH {
+                    return Err(xml_error(text, offset as u64, "elements nested too deeply"));
+                }
+                stack.push(node_of(text, &start, offset)?);
+                None
+            }
+            Event::Empty(start) => Some(node_of(text, &start, offset)?),
+            Event::End(_) => stack.pop(),
+            Event::Text(t) => {
+                if stack.is_empty() && !t.trim().is_empty() {
+                    return Err(xml_error(
+                        text,
+                        offset as u64,
+                        "text outside the root element",
+                    ));
+                }
+                None
+            }
+            Event::Eof => {
+                if let Some(open) = stack.last() {
+                    return Err(xml_error(
+                        text,
+                        text.len() as u64,
+                        format!("unexpected end of document: <{}> is not closed", open.name),
+                    ));
+                }
+                return root.ok_or_else(|| {
+                    xml_error(text, text.len() as u64, "document has no root element")
+                });
+            }
+            _ => None,
+        };
+        if let Some(node) = finished {
+            match stack.last_mut() {
+                Some(parent) => parent.children.push(node),
+                None if root.is_none() => root = Some(node),
+                None => {
+                    return Err(xml_error(
+                        text,
+                        node.offset as u64,
+                        format!("a second root element <{}>", node.name),
+                    ))
+                }
+            }
+        }
+    }
+}
+
+/// A value that can be read from an attribute.
+trait AttributeValue: Sized {
+    fn expected() -> String;
+    fn parse_attribute(text: &str) -> Option<Self>;
+}
+
+impl AttributeValue for String {
+    fn expected() -> String {
+        "a string".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        Some(text.to_string())
+    }
+}
+
+impl AttributeValue for f64 {
+    fn expected() -> String {
+        "a real number (xs:double)".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        match text.trim() {
+            "INF" | "+INF" => Some(f64::INFINITY),
+            "-INF" => Some(f64::NEG_INFINITY),
+            "NaN" => Some(f64::NAN),
+            t => {
+                // Rust also accepts "inf"/"nan" spellings, which xs:double does not.
+                let lower = t.to_ascii_lowercase();
+                if lower.contains("inf") || lower.contains("nan") {
+                    None
+                } else {
+                    t.parse().ok()
+                }
+            }
+        }
+    }
+}
+
+macro_rules! integer_attribute {
+    ($($t:ty => $what:literal),+) => {$(
+        impl AttributeValue for $t {
+            fn expected() -> String {
+                $what.into()
+            }
+            fn parse_attribute(text: &str) -> Option<Self> {
+                let t = text.trim();
+                t.strip_prefix('+').unwrap_or(t).parse().ok()
+            }
+        }
+    )+};
+}
+integer_attribute!(
+    u32 => "an unsigned 32-bit integer",
+    i32 => "a signed 32-bit integer",
+    i128 => "an integer"
+);
+
+impl AttributeValue for bool {
+    fn expected() -> String {
+        "a boolean (true, false, 1 or 0)".into()
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        match text.trim() {
+            "true" | "1" => Some(true),
+            "false" | "0" => Some(false),
+            _ => None,
+        }
+    }
+}
+
+macro_rules! enum_attribute {
+    ($($t:ty),+) => {$(
+        impl AttributeValue for $t {
+            fn expected() -> String {
+                format!(
+                    "one of {}",
+                    <$t>::ALL.iter().map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
+                )
+            }
+            fn parse_attribute(text: &str) -> Option<Self> {
+                text.trim().parse().ok()
+            }
+        }
+    )+};
+}
+enum_attribute!(Causality, Variability, Initial, DependencyKind);
+
+/// A space-separated list attribute (xs:list).
+struct List<T>(Vec<T>);
+
+impl<T: AttributeValue> AttributeValue for List<T> {
+    fn expected() -> String {
+        format!("a space-separated list, each item {}", T::expected())
+    }
+    fn parse_attribute(text: &str) -> Option<Self> {
+        text.split_whitespace()
+            .map(T::parse_attribute)
+            .collect::<Option<Vec<_>>>()
+            .map(List)
+    }
+}
+
+struct Element<'d> {
+    node: &'d Node,
+    text: &'d str,
+    label: String,
+}
+
+impl<'d> Element<'d> {
+    fn position(&self) -> Position {
+        Position::of_offset(self.text, self.node.offset)
+    }
+
+    fn raw(&self, name: &str) -> Option<&'d str> {
+        self.node
+            .attributes
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
+        match self.raw(name) {
+            None => Ok(None),
+            Some(raw) => match T::parse_attribute(raw) {
+                Some(v) => Ok(Some(v)),
+                None => Err(self.invalid(name, raw, T::expected())),
+            },
+        }
+    }
+
+    fn invalid(&self, attribute: &'static str, value: &str, expected: String) -> Error {
+        Error::InvalidAttribute {
+            element: self.label.clone(),
+            attribute,
+            value: value.to_string(),
+            expected,
+            position: self.position(),
+        }
+    }
+
+    fn req<T: AttributeValue>(&self, name: &'static str) -> Result<T, Error> {
+        self.opt(name)?.ok_or_else(|| Error::MissingAttribute {
+            element: self.label.clone(),
+            attribute: name,
+            position: self.position(),
+        })
+    }
+
+    fn or<T: AttributeValue>(&self, name: &'static str, default: T) -> Result<T, Error> {
+        Ok(self.opt(name)?.unwrap_or(default))
+    }
+
+    fn child(&self, name: &'static str) -> Option<&'d Node> {
+        self.node.children.iter().find(|c| c.name == name)
+    }
+
+    fn sub(&self, node: &'d Node) -> Element<'d> {
+        Element {
+            node,
+            text: self.text,
+            label: format!("<{}> in {}", node.name, self.label),
+        }
+    }
+}
+
+impl ModelDescription {
+    /// Reads an FMI 3.0 `modelDescription.xml` from text. The version is not checked here
+    /// (see [`ModelDescription::validate`] and [`super::fmi_version_of`]).
+    pub fn from_xml(text: &str) -> Result<Self, Error> {
+        let root = parse_tree(text)?;
+        if root.name != "fmiModelDescription" {
+            return Err(Error::WrongRoot {
+                found: root.name.clone(),
+                position: Position::of_offset(text, root.offset),
+            });
+        }
+        read_root(&Element {
+            node: &root,
+            text,
+            label: "<fmiModelDescription>".into(),
+        })
+    }
+
+    /// Reads from raw bytes (as stored in an FMU archive): UTF-8, with or without a BOM.
+    pub fn from_xml_bytes(bytes: &[u8]) -> Result<Self, Error> {
+        let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        let text = std::str::from_utf8(bytes).map_err(|e| Error::Encoding {
+            message: e.to_string(),
+        })?;
+        Self::from_xml(text)
+    }
+}
+
+fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
+    let naming = match root.raw("variableNamingConvention") {
+        None | Some("flat") => NamingConvention::Flat,
+        Some("structured") => NamingConvention::Structured,
+        Some(other) => {
+            return Err(root.invalid(
+                "variableNamingConvention",
+                other,
+                "one of flat, structured".into(),
+            ))
+        }
+    };
+    let mut md = ModelDescription {
+        fmi_version: root.req("fmiVersion")?,
+        model_name: root.req("modelName")?,
+        instantiation_token: root.req("instantiationToken")?,
+        description: root.opt("description")?,
+        author: root.opt("author")?,
+        version: root.opt("version")?,
+        copyright: root.opt("copyright")?,
+        license: root.opt("license")?,
+        generation_tool: root.opt("generationTool")?,
+        generation_date_and_time: root.opt("generationDateAndTime")?,
+        variable_naming_convention: naming,
+        ..ModelDescription::new("", "")
+    };
+    if let Some(node) = root.child("ModelExchange") {
+        md.model_exchange_identifier = Some(root.sub(node).req("modelIdentifier")?);
+    }
+    if let Some(node) = root.child("ScheduledExecution") {
+        md.scheduled_execution_identifier = Some(root.sub(node).req("modelIdentifier")?);
+    }
+    if let Some(node) = root.child("CoSimulation") {
+        let e = root.sub(node);
+        md.co_simulation = Some(CoSimulation {
+            model_identifier: e.req("modelIdentifier")?,
+            needs_execution_tool: e.or("needsExecutionTool", false)?,
+            can_be_instantiated_only_once_per_process: e
+                .or("canBeInstantiatedOnlyOncePerProcess", false)?,
+            can_get_and_set_fmu_state: e.or("canGetAndSetFMUState", false)?,
+            can_serialize_fmu_state: e.or("canSerializeFMUState", false)?,
+            provides_directional_derivatives: e.or("providesDirectionalDerivatives", false)?,
+            provides_adjoint_derivatives: e.or("providesAdjointDerivatives", false)?,
+            provides_per_element_dependencies: e.or("providesPerElementDependencies", false)?,
+            can_handle_variable_communication_step_size: e
+                .or("canHandleVariableCommunicationStepSize", false)?,
+            fixed_internal_step_size: e.opt("fixedInternalStepSize")?,
+            max_output_derivative_order: e.or("maxOutputDerivativeOrder", 0)?,
+            recommended_intermediate_input_smoothness: e
+                .or("recommendedIntermediateInputSmoothness", 0)?,
+            provides_intermediate_update: e.or("providesIntermediateUpdate", false)?,
+            might_return_early_from_do_step: e.or("mightReturnEarlyFromDoStep", false)?,
+            can_return_early_after_intermediate_update: e
+                .or("canReturnEarlyAfterIntermediateUpdate", false)?,
+            has_event_mode: e.or("hasEventMode", false)?,
+            provides_evaluate_discrete_states: e.or("providesEvaluateDiscreteStates", false)?,
+        });
+    }
+    if let Some(node) = root.child("UnitDefinitions") {
+        let defs = root.sub(node);
+        for unit in node.children.iter().filter(|c| c.name == "Unit") {
+            let u = defs.sub(unit);
+            let mut out = Unit {
+                name: u.req("name")?,
+                ..Default::default()
+            };
+            if let Some(base) = u.child("BaseUnit") {
+                let b = u.sub(base);
+                out.base_unit = Some(BaseUnit {
+                    kg: b.or("kg", 0)?,
+                    m: b.or("m", 0)?,
+                    s: b.or("s", 0)?,
+                    a: b.or("A", 0)?,
+                    k: b.or("K", 0)?,
+                    mol: b.or("mol", 0)?,
+                    cd: b.or("cd", 0)?,
+                    rad: b.or("rad", 0)?,
+                    factor: b.or("factor", 1.0)?,
+                    offset: b.or("offset", 0.0)?,
+                });
+            }
+            for display in unit.children.iter().filter(|c| c.name == "DisplayUnit") {
+                let d = u.sub(display);
+                out.display_units.push(DisplayUnit {
+                    name: d.req("name")?,
+                    factor: d.or("factor", 1.0)?,
+                    offset: d.or("offset", 0.0)?,
+                    inverse: d.or("inverse", false)?,
+                });
+            }
+            md.unit_definitions.push(out);
+        }
+    }
+    if let Some(node) = root.child("LogCategories") {
+        let cats = root.sub(node);
+        for c in node.children.iter().filter(|c| c.name == "Category") {
+            let c = cats.sub(c);
+            md.log_categories.push(LogCategory {
+                name: c.req("name")?,
+                description: c.opt("description")?,
+            });
+        }
+    }
+    if let Some(node) = root.child("DefaultExperiment") {
+        let e = root.sub(node);
+        md.default_experiment = Some(DefaultExperiment {
+            start_time: e.opt("startTime")?,
+            stop_time: e.opt("stopTime")?,
+            tolerance: e.opt("tolerance")?,
+            step_size: e.opt("stepSize")?,
+        });
+    }
+    let variables = root
+        .child("ModelVariables")
+        .ok_or_else(|| Error::MissingElement {
+            element: root.label.clone(),
+            child: "ModelVariables",
+            position: root.position(),
+        })?;
+    let vars = root.sub(variables);
+    for node in &variables.children {
+        if node.name == "Annotations" {
+            continue;
+        }
+        md.model_variables.push(read_variable(&vars.sub(node))?);
+    }
+    let structure = root
+        .child("ModelStructure")
+        .ok_or_else(|| Error::MissingElement {
+            element: root.label.clone(),
+            child: "ModelStructure",
+            position: root.position(),
+        })?;
+    let s = root.sub(structure);
+    for node in &structure.children {
+        let list = match node.name.as_str() {
+            "Output" => &mut md.model_structure.outputs,
+            "ContinuousStateDerivative" => &mut md.model_structure.continuous_state_derivatives,
+            "InitialUnknown" => &mut md.model_structure.initial_unknowns,
+            "EventIndicator" => &mut md.model_structure.event_indicators,
+            _ => continue,
+        };
+        let u = s.sub(node);
+        list.push(Unknown {
+            value_reference: u.req("valueReference")?,
+            dependencies: u.opt::<List<u32>>("dependencies")?.map(|l| l.0),
+            dependencies_kind: u
+                .opt::<List<DependencyKind>>("dependenciesKind")?
+                .map(|l| l.0),
+        });
+    }
+    Ok(md)
+}
+
+fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
+    let value_type = ValueType::ALL
+        .into_iter()
+        .find(|t| t.as_str() == e.node.name)
+        .ok_or_else(|| Error::InvalidAttribute {
+            element: e.label.clone(),
+            attribute: "element name",
+            value: e.node.name.clone(),
+            expected: "a variable of a supported type (Float32, Float64, Int8 ... UInt64, \
+                       Boolean, String; Binary, Clock and Enumeration are not supported)"
+                .into(),
+            position: e.position(),
+        })?;
+    if e.child("Dimension").is_some() {
+        return Err(Error::MissingElement {
+            element: format!(
+                "{} (an array variable; only scalars are supported)",
+                e.label
+            ),
+            child: "no Dimension",
+            position: e.position(),
+        });
+    }
+    let value = match value_type {
+        ValueType::Float32 | ValueType::Float64 => VariableValue::Float(FloatVariable {
+            single: value_type == ValueType::Float32,
+            declared_type: e.opt("declaredType")?,
+            quantity: e.opt("quantity")?,
+            unit: e.opt("unit")?,
+            display_unit: e.opt("displayUnit")?,
+            relative_quantity: e.opt("relativeQuantity")?,
+            unbounded: e.opt("unbounded")?,
+            min: e.opt("min")?,
+            max: e.opt("max")?,
+            nominal: e.opt("nominal")?,
+            start: e.opt("start")?,
+            derivative: e.opt("derivative")?,
+            reinit: e.opt("reinit")?,
+        }),
+        ValueType::Boolean => VariableValue::Boolean(BooleanVariable {
+            declared_type: e.opt("declaredType")?,
+            start: e.opt("start")?,
+        }),
+        ValueType::String => VariableValue::String(StringVariable {
+            declared_type: e.opt("declaredType")?,
+            start: match e.child("Start") {
+                Some(node) => Some(e.sub(node).req("value")?),
+                None => None,
+            },
+        }),
+        integer => {
+            let (low, high) = integer.integer_range().expect("an integer type");
+            let ranged = |name: &'static str| -> Result<Option<i128>, Error> {
+                let v: Option<i128> = e.opt(name)?;
+                match v {
+                    Some(x) if x < low || x > high => Err(e.invalid(
+                        name,
+                        &x.to_string(),
+                        format!("an integer in [{low}, {high}] ({integer})"),
+                    )),
+                    v => Ok(v),
+                }
+            };
+            VariableValue::Integer(IntegerVariable {
+                value_type: integer,
+                declared_type: e.opt("declaredType")?,
+                quantity: e.opt("quantity")?,
+                min: ranged("min")?,
+                max: ranged("max")?,
+                start: ranged("start")?,
+            })
+        }
+    };
+    Ok(Variable {
+        name: e.req("name")?,
+        value_reference: e.req("valueReference")?,
+        description: e.opt("description")?,
+        causality: e.or("causality", Causality::Local)?,
+        variability: e.opt("variability")?,
+        initial: e.opt("initial")?,
+        can_handle_multiple_set_per_time_instant: e.opt("canHandleMultipleSetPerTimeInstant")?,
+        intermediate_update: e.opt("intermediateUpdate")?,
+        value,
+    })
+}

@@ -1,0 +1,553 @@
+//! The data model: one Rust type per element of the FMI 3.0 `fmiModelDescription` schema that
+//! a co-simulation FMU of this project (or a similar one) uses.
+//!
+//! Attributes with a schema default (`causality="local"`, the capability flags) are plain
+//! fields holding the default; attributes whose absence means something are `Option`s.
+//! `variability` is an `Option` because its default depends on the type and the causality
+//! ([`Variable::effective_variability`]); `initial` likewise ([`Variable::effective_initial`]).
+
+use std::fmt;
+use std::str::FromStr;
+
+/// Root element `fmiModelDescription` (FMI 3.0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    /// `fmiVersion`, e.g. `"3.0"`.
+    pub fmi_version: String,
+    pub model_name: String,
+    pub instantiation_token: String,
+    pub description: Option<String>,
+    pub author: Option<String>,
+    pub version: Option<String>,
+    pub copyright: Option<String>,
+    pub license: Option<String>,
+    pub generation_tool: Option<String>,
+    pub generation_date_and_time: Option<String>,
+    pub variable_naming_convention: NamingConvention,
+    /// Present when the file has a `<ModelExchange>` element (only its identifier is kept).
+    pub model_exchange_identifier: Option<String>,
+    pub co_simulation: Option<CoSimulation>,
+    /// Present when the file has a `<ScheduledExecution>` element (only its identifier is kept).
+    pub scheduled_execution_identifier: Option<String>,
+    pub unit_definitions: Vec<Unit>,
+    pub log_categories: Vec<LogCategory>,
+    pub default_experiment: Option<DefaultExperiment>,
+    pub model_variables: Vec<Variable>,
+    pub model_structure: ModelStructure,
+}
+
+impl ModelDescription {
+    /// An empty description with `fmiVersion="3.0"` and the given name and token.
+    pub fn new(model_name: impl Into<String>, instantiation_token: impl Into<String>) -> Self {
+        ModelDescription {
+            fmi_version: "3.0".to_string(),
+            model_name: model_name.into(),
+            instantiation_token: instantiation_token.into(),
+            description: None,
+            author: None,
+            version: None,
+            copyright: None,
+            license: None,
+            generation_tool: None,
+            generation_date_and_time: None,
+            variable_naming_convention: NamingConvention::Flat,
+            model_exchange_identifier: None,
+            co_simulation: None,
+            scheduled_execution_identifier: None,
+            unit_definitions: Vec::new(),
+            log_categories: Vec::new(),
+            default_experiment: None,
+            model_variables: Vec::new(),
+            model_structure: ModelStructure::default(),
+        }
+    }
+
+    /// The variable with this name, if any.
+    pub fn variable(&self, name: &str) -> Option<&Variable> {
+        self.model_variables.iter().find(|v| v.name == name)
+    }
+
+    /// The variable with this value reference, if any (value references are unique in 3.0).
+    pub fn variable_by_reference(&self, value_reference: u32) -> Option<&Variable> {
+        self.model_variables
+            .iter()
+            .find(|v| v.value_reference == value_reference)
+    }
+
+    /// The unit definition with this name, if any.
+    pub fn unit(&self, name: &str) -> Option<&Unit> {
+        self.unit_definitions.iter().find(|u| u.name == name)
+    }
+}
+
+/// `variableNamingConvention`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NamingConvention {
+    #[default]
+    Flat,
+    Structured,
+}
+
+/// `<CoSimulation>` with its capability flags (schema defaults: false, 0).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CoSimulation {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivatives: bool,
+    pub provides_adjoint_derivatives: bool,
+    pub provides_per_element_dependencies: bool,
+    pub can_handle_variable_communication_step_size: bool,
+    pub fixed_internal_step_size: Option<f64>,
+    pub max_output_derivative_order: u32,
+    pub recommended_intermediate_input_smoothness: i32,
+    pub provides_intermediate_update: bool,
+    pub might_return_early_from_do_step: bool,
+    pub can_return_early_after_intermediate_update: bool,
+    pub has_event_mode: bool,
+    pub provides_evaluate_discrete_states: bool,
+}
+
+impl CoSimulation {
+    /// A CoSimulation element with this modelIdentifier and every capability off.
+    pub fn new(model_identifier: impl Into<String>) -> Self {
+        CoSimulation {
+            model_identifier: model_identifier.into(),
+            ..Default::default()
+        }
+    }
+}
+
+/// `UnitDefinitions/Unit`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Unit {
+    pub name: String,
+    pub base_unit: Option<BaseUnit>,
+    pub display_units: Vec<DisplayUnit>,
+}
+
+/// `Unit/BaseUnit`: SI exponents, value in SI = factor * value + offset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseUnit {
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub a: i32,
+    pub k: i32,
+    pub mol: i32,
+    pub cd: i32,
+    pub rad: i32,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+impl Default for BaseUnit {
+    fn default() -> Self {
+        BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            k: 0,
+            mol: 0,
+            cd: 0,
+            rad: 0,
+            factor: 1.0,
+            offset: 0.0,
+        }
+    }
+}
+
+/// `Unit/DisplayUnit`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DisplayUnit {
+    pub name: String,
+    pub factor: f64,
+    pub offset: f64,
+    pub inverse: bool,
+}
+
+/// `LogCategories/Category`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogCategory {
+    pub name: String,
+    pub description: Option<String>,
+}
+
+/// `DefaultExperiment`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+/// One element of `ModelVariables` (`<Float64>`, `<Int32>`, `<Boolean>`, ...). Array variables
+/// (`<Dimension>` children) are not represented; the reader rejects them with a clear error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: Option<String>,
+    /// Default `local`.
+    pub causality: Causality,
+    /// Absent: the default of the type and causality ([`Variable::effective_variability`]).
+    pub variability: Option<Variability>,
+    /// Absent: the default of the causality/variability combination.
+    pub initial: Option<Initial>,
+    pub can_handle_multiple_set_per_time_instant: Option<bool>,
+    pub intermediate_update: Option<bool>,
+    /// The type element with its type-specific attributes.
+    pub value: VariableValue,
+}
+
+impl Variable {
+    /// A local variable with no description and default variability and initial.
+    pub fn new(name: impl Into<String>, value_reference: u32, value: VariableValue) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference,
+            description: None,
+            causality: Causality::Local,
+            variability: None,
+            initial: None,
+            can_handle_multiple_set_per_time_instant: None,
+            intermediate_update: None,
+            value,
+        }
+    }
+
+    /// The variable's type (the element name).
+    pub fn value_type(&self) -> ValueType {
+        self.value.value_type()
+    }
+
+    /// The variability in force: the attribute, or the standard's default: `fixed` for
+    /// parameters, `continuous` for floating-point variables, else `discrete`.
+    pub fn effective_variability(&self) -> Variability {
+        if let Some(v) = self.variability {
+            return v;
+        }
+        match self.causality {
+            Causality::Parameter
+            | Causality::CalculatedParameter
+            | Causality::StructuralParameter => Variability::Fixed,
+            _ if self.value_type().is_float() => Variability::Continuous,
+            _ => Variability::Discrete,
+        }
+    }
+
+    /// The `initial` in force: the attribute, or the default of the combination (FMI 3.0
+    /// "Definition of initial" table). `None` where the combination takes no `initial`
+    /// (independent) or is not allowed.
+    pub fn effective_initial(&self) -> Option<Initial> {
+        self.initial.or_else(|| {
+            crate::fmi3::validate::allowed_initials(self.causality, self.effective_variability())
+                .and_then(|allowed| allowed.first().copied())
+        })
+    }
+
+    /// Whether the type element carries a start value.
+    pub fn has_start(&self) -> bool {
+        self.value.has_start()
+    }
+}
+
+/// The variable types of FMI 3.0 that this crate represents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ValueType {
+    Float32,
+    Float64,
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Int64,
+    UInt64,
+    Boolean,
+    String,
+}
+
+impl ValueType {
+    pub const ALL: [ValueType; 12] = [
+        ValueType::Float32,
+        ValueType::Float64,
+        ValueType::Int8,
+        ValueType::UInt8,
+        ValueType::Int16,
+        ValueType::UInt16,
+        ValueType::Int32,
+        ValueType::UInt32,
+        ValueType::Int64,
+        ValueType::UInt64,
+        ValueType::Boolean,
+        ValueType::String,
+    ];
+
+    /// The element name, e.g. `"Float64"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ValueType::Float32 => "Float32",
+            ValueType::Float64 => "Float64",
+            ValueType::Int8 => "Int8",
+            ValueType::UInt8 => "UInt8",
+            ValueType::Int16 => "Int16",
+            ValueType::UInt16 => "UInt16",
+            ValueType::Int32 => "Int32",
+            ValueType::UInt32 => "UInt32",
+            ValueType::Int64 => "Int64",
+            ValueType::UInt64 => "UInt64",
+            ValueType::Boolean => "Boolean",
+            ValueType::String => "String",
+        }
+    }
+
+    pub fn is_float(self) -> bool {
+        matches!(self, ValueType::Float32 | ValueType::Float64)
+    }
+
+    /// The value range of an integer type, `None` for the others.
+    pub fn integer_range(self) -> Option<(i128, i128)> {
+        Some(match self {
+            ValueType::Int8 => (i8::MIN as i128, i8::MAX as i128),
+            ValueType::UInt8 => (0, u8::MAX as i128),
+            ValueType::Int16 => (i16::MIN as i128, i16::MAX as i128),
+            ValueType::UInt16 => (0, u16::MAX as i128),
+            ValueType::Int32 => (i32::MIN as i128, i32::MAX as i128),
+            ValueType::UInt32 => (0, u32::MAX as i128),
+            ValueType::Int64 => (i64::MIN as i128, i64::MAX as i128),
+            ValueType::UInt64 => (0, u64::MAX as i128),
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for ValueType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The type element of a variable.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VariableValue {
+    /// `<Float32>` or `<Float64>` (`single` says which; values are held as f64, exactly for
+    /// Float32).
+    Float(FloatVariable),
+    /// `<Int8>` ... `<UInt64>`; values held as i128, which contains every one of them.
+    Integer(IntegerVariable),
+    Boolean(BooleanVariable),
+    String(StringVariable),
+}
+
+impl VariableValue {
+    pub fn value_type(&self) -> ValueType {
+        match self {
+            VariableValue::Float(f) if f.single => ValueType::Float32,
+            VariableValue::Float(_) => ValueType::Float64,
+            VariableValue::Integer(i) => i.value_type,
+            VariableValue::Boolean(_) => ValueType::Boolean,
+            VariableValue::String(_) => ValueType::String,
+        }
+    }
+
+    pub fn has_start(&self) -> bool {
+        match self {
+            VariableValue::Float(v) => v.start.is_some(),
+            VariableValue::Integer(v) => v.start.is_some(),
+            VariableValue::Boolean(v) => v.start.is_some(),
+            VariableValue::String(v) => v.start.is_some(),
+        }
+    }
+
+    /// A Float64 element with this start value and nothing else.
+    pub fn float64(start: Option<f64>) -> Self {
+        VariableValue::Float(FloatVariable {
+            start,
+            ..Default::default()
+        })
+    }
+}
+
+/// `<Float32>` / `<Float64>`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FloatVariable {
+    /// `true` for `<Float32>`.
+    pub single: bool,
+    pub declared_type: Option<String>,
+    pub quantity: Option<String>,
+    pub unit: Option<String>,
+    pub display_unit: Option<String>,
+    pub relative_quantity: Option<bool>,
+    pub unbounded: Option<bool>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub nominal: Option<f64>,
+    pub start: Option<f64>,
+    /// Value reference of the variable this one is the derivative of.
+    pub derivative: Option<u32>,
+    pub reinit: Option<bool>,
+}
+
+/// `<Int8>` ... `<UInt64>`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegerVariable {
+    pub value_type: ValueType,
+    pub declared_type: Option<String>,
+    pub quantity: Option<String>,
+    pub min: Option<i128>,
+    pub max: Option<i128>,
+    pub start: Option<i128>,
+}
+
+impl IntegerVariable {
+    /// An integer element of this type with nothing but the start value.
+    pub fn new(value_type: ValueType, start: Option<i128>) -> Self {
+        IntegerVariable {
+            value_type,
+            declared_type: None,
+            quantity: None,
+            min: None,
+            max: None,
+            start,
+        }
+    }
+}
+
+/// `<Boolean>`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BooleanVariable {
+    pub declared_type: Option<String>,
+    pub start: Option<bool>,
+}
+
+/// `<String>` (its start value is a `<Start value="..."/>` child).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StringVariable {
+    pub declared_type: Option<String>,
+    pub start: Option<String>,
+}
+
+/// `<ModelStructure>`: the ordered lists of unknowns, by value reference.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ModelStructure {
+    pub outputs: Vec<Unknown>,
+    pub continuous_state_derivatives: Vec<Unknown>,
+    pub initial_unknowns: Vec<Unknown>,
+    pub event_indicators: Vec<Unknown>,
+}
+
+/// `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` or `<EventIndicator>`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unknown {
+    pub value_reference: u32,
+    /// `None`: attribute absent (may depend on every known); `Some(vec![])`: on none.
+    pub dependencies: Option<Vec<u32>>,
+    pub dependencies_kind: Option<Vec<DependencyKind>>,
+}
+
+impl Unknown {
+    /// An unknown with an explicit (possibly empty) dependency list and no kinds.
+    pub fn with_dependencies(value_reference: u32, dependencies: Vec<u32>) -> Self {
+        Unknown {
+            value_reference,
+            dependencies: Some(dependencies),
+            dependencies_kind: None,
+        }
+    }
+}
+
+macro_rules! xml_enum {
+    ($(#[$meta:meta])* $name:ident { $($variant:ident => $text:literal),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $name {
+            $($variant),+
+        }
+
+        impl $name {
+            /// Every value, in the standard's order.
+            pub const ALL: &'static [$name] = &[$($name::$variant),+];
+
+            /// The spelling used in the XML file.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($name::$variant => $text),+
+                }
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+
+        impl FromStr for $name {
+            type Err = String;
+
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                match s {
+                    $($text => Ok($name::$variant),)+
+                    _ => Err(format!("one of {}", [$($text),+].join(", "))),
+                }
+            }
+        }
+    };
+}
+
+xml_enum!(
+    /// `causality` (FMI 3.0 adds `structuralParameter`).
+    Causality {
+        StructuralParameter => "structuralParameter",
+        Parameter => "parameter",
+        CalculatedParameter => "calculatedParameter",
+        Input => "input",
+        Output => "output",
+        Local => "local",
+        Independent => "independent",
+    }
+);
+
+xml_enum!(
+    /// `variability`.
+    Variability {
+        Constant => "constant",
+        Fixed => "fixed",
+        Tunable => "tunable",
+        Discrete => "discrete",
+        Continuous => "continuous",
+    }
+);
+
+xml_enum!(
+    /// `initial`.
+    Initial {
+        Exact => "exact",
+        Approx => "approx",
+        Calculated => "calculated",
+    }
+);
+
+xml_enum!(
+    /// An entry of `dependenciesKind`.
+    DependencyKind {
+        Dependent => "dependent",
+        Constant => "constant",
+        Fixed => "fixed",
+        Tunable => "tunable",
+        Discrete => "discrete",
+    }
+);
+
+#[allow(clippy::derivable_impls)] // the enum is macro-generated
+impl Default for Causality {
+    fn default() -> Self {
+        Causality::Local
+    }
+}

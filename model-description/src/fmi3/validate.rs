@@ -1,0 +1,591 @@
+//! Static checks of the FMI 3.0 rules that the XML schema cannot express (sections 2.4.3 to
+//! 2.4.8 of the standard: causality/variability table, definition of `initial`, start values,
+//! the independent variable, units, ModelStructure). They include everything FMPy 0.3.32's
+//! validator checks for FMI 3.0, so that a description passing here passes there. Every
+//! [`Problem`] names its [`Rule`] and the variable or element concerned.
+
+use super::types::*;
+use std::collections::{HashMap, HashSet};
+use std::fmt;
+
+/// The rules of the standard checked by [`ModelDescription::validate`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Rule {
+    /// `fmiVersion` must be 3.x.
+    FmiVersion,
+    /// modelName, instantiationToken and modelIdentifier must not be empty.
+    EmptyRequiredAttribute,
+    /// At least one interface element (ModelExchange, CoSimulation, ScheduledExecution).
+    NoInterface,
+    /// Variable names are unique.
+    DuplicateName,
+    /// Value references are unique.
+    DuplicateValueReference,
+    /// Exactly one variable has causality `independent`.
+    IndependentVariable,
+    /// The combination of causality and variability is allowed (table of section 2.4.7.4).
+    CausalityVariability,
+    /// Only Float32/Float64 variables may be continuous.
+    ContinuousNonFloat,
+    /// `initial` is one the combination allows (definition-of-initial table).
+    InitialValue,
+    /// A start value is required (initial exact/approx, inputs, parameters, constants).
+    MissingStart,
+    /// A start value is not allowed (initial calculated, independent).
+    ForbiddenStart,
+    /// min ≤ max, min ≤ start ≤ max, nominal > 0 and finite bounds are respected.
+    Bounds,
+    /// A unit or display unit is used but not defined.
+    UndefinedUnit,
+    /// `derivative` references a Float variable that exists.
+    Derivative,
+    /// Output lists exactly the outputs, once each.
+    Outputs,
+    /// ContinuousStateDerivative references variables with a `derivative` attribute.
+    StateDerivatives,
+    /// InitialUnknown lists exactly the variables the standard requires, once each.
+    InitialUnknowns,
+    /// dependencies reference existing knowns, with matching dependenciesKind.
+    Dependencies,
+    /// DefaultExperiment: startTime < stopTime, stepSize and tolerance > 0.
+    DefaultExperiment,
+    /// Log category names are unique and not empty.
+    LogCategories,
+}
+
+/// One broken rule, with the variable (or element) it concerns and a readable message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub rule: Rule,
+    /// The variable's name, or the element concerned.
+    pub subject: String,
+    pub message: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?} ({}): {}", self.rule, self.subject, self.message)
+    }
+}
+
+/// The `initial` values the standard allows for a causality/variability combination, the
+/// default first; `Some(&[])` where no `initial` may be given (independent), `None` where the
+/// combination itself is not allowed.
+pub fn allowed_initials(
+    causality: Causality,
+    variability: Variability,
+) -> Option<&'static [Initial]> {
+    use Causality as C;
+    use Initial::*;
+    use Variability as V;
+    const EXACT: &[Initial] = &[Exact];
+    const CALC_APPROX: &[Initial] = &[Calculated, Approx];
+    const CALC_EXACT_APPROX: &[Initial] = &[Calculated, Exact, Approx];
+    Some(match (causality, variability) {
+        (C::Output | C::Local, V::Constant) => EXACT,
+        (C::StructuralParameter | C::Parameter, V::Fixed | V::Tunable) => EXACT,
+        (C::CalculatedParameter | C::Local, V::Fixed | V::Tunable) => CALC_APPROX,
+        (C::Input, V::Discrete | V::Continuous) => EXACT,
+        (C::Output | C::Local, V::Discrete | V::Continuous) => CALC_EXACT_APPROX,
+        (C::Independent, V::Continuous) => &[],
+        _ => return None,
+    })
+}
+
+struct Checker<'m> {
+    md: &'m ModelDescription,
+    problems: Vec<Problem>,
+}
+
+impl Checker<'_> {
+    fn report(&mut self, rule: Rule, subject: &str, message: impl Into<String>) {
+        self.problems.push(Problem {
+            rule,
+            subject: subject.to_string(),
+            message: message.into(),
+        });
+    }
+}
+
+impl ModelDescription {
+    /// Checks the standard's static rules; `Err` lists every problem found.
+    pub fn validate(&self) -> Result<(), Vec<Problem>> {
+        let mut c = Checker {
+            md: self,
+            problems: Vec::new(),
+        };
+        check_header(&mut c);
+        check_variables(&mut c);
+        check_structure(&mut c);
+        if c.problems.is_empty() {
+            Ok(())
+        } else {
+            Err(c.problems)
+        }
+    }
+}
+
+fn check_header(c: &mut Checker<'_>) {
+    let md = c.md;
+    if !md.fmi_version.starts_with("3.") {
+        c.report(
+            Rule::FmiVersion,
+            "fmiModelDescription",
+            format!("fmiVersion is \"{}\", expected 3.0", md.fmi_version),
+        );
+    }
+    for (name, value) in [
+        ("modelName", &md.model_name),
+        ("instantiationToken", &md.instantiation_token),
+    ] {
+        if value.trim().is_empty() {
+            c.report(
+                Rule::EmptyRequiredAttribute,
+                name,
+                format!("{name} is empty"),
+            );
+        }
+    }
+    match &md.co_simulation {
+        Some(cs) if cs.model_identifier.trim().is_empty() => c.report(
+            Rule::EmptyRequiredAttribute,
+            "CoSimulation",
+            "modelIdentifier is empty",
+        ),
+        None if md.model_exchange_identifier.is_none()
+            && md.scheduled_execution_identifier.is_none() =>
+        {
+            c.report(
+                Rule::NoInterface,
+                "fmiModelDescription",
+                "no ModelExchange, CoSimulation or ScheduledExecution element",
+            )
+        }
+        _ => {}
+    }
+    if let Some(de) = &md.default_experiment {
+        if let (Some(start), Some(stop)) = (de.start_time, de.stop_time) {
+            if !(start < stop) {
+                c.report(
+                    Rule::DefaultExperiment,
+                    "DefaultExperiment",
+                    format!("startTime {start} is not before stopTime {stop}"),
+                );
+            }
+        }
+        for (name, value) in [("stepSize", de.step_size), ("tolerance", de.tolerance)] {
+            if let Some(v) = value {
+                if !(v > 0.0 && v.is_finite()) {
+                    c.report(
+                        Rule::DefaultExperiment,
+                        "DefaultExperiment",
+                        format!("{name} = {v} must be positive and finite"),
+                    );
+                }
+            }
+        }
+    }
+    let mut seen = HashSet::new();
+    for cat in &md.log_categories {
+        if cat.name.trim().is_empty() || !seen.insert(cat.name.as_str()) {
+            c.report(
+                Rule::LogCategories,
+                &cat.name,
+                "log category names must be unique and not empty",
+            );
+        }
+    }
+}
+
+fn check_variables(c: &mut Checker<'_>) {
+    let md = c.md;
+    let mut names = HashSet::new();
+    let mut references: HashMap<u32, &str> = HashMap::new();
+    let mut independents = 0;
+    for v in &md.model_variables {
+        let name = v.name.as_str();
+        if !names.insert(name) {
+            c.report(
+                Rule::DuplicateName,
+                name,
+                "the name is used by another variable",
+            );
+        }
+        if let Some(other) = references.insert(v.value_reference, name) {
+            c.report(
+                Rule::DuplicateValueReference,
+                name,
+                format!(
+                    "value reference {} is also used by \"{other}\"",
+                    v.value_reference
+                ),
+            );
+        }
+        let variability = v.effective_variability();
+        if v.causality == Causality::Independent {
+            independents += 1;
+            if !v.value_type().is_float() {
+                c.report(
+                    Rule::IndependentVariable,
+                    name,
+                    "the independent variable must be Float32 or Float64",
+                );
+            }
+        }
+        if variability == Variability::Continuous && !v.value_type().is_float() {
+            c.report(
+                Rule::ContinuousNonFloat,
+                name,
+                format!("a {} variable cannot be continuous", v.value_type()),
+            );
+        }
+        let initial = match allowed_initials(v.causality, variability) {
+            None => {
+                c.report(
+                    Rule::CausalityVariability,
+                    name,
+                    format!(
+                        "causality=\"{}\" with variability=\"{variability}\" is not allowed",
+                        v.causality
+                    ),
+                );
+                None
+            }
+            Some(allowed) => match v.initial {
+                Some(i) if !allowed.contains(&i) => {
+                    c.report(
+                        Rule::InitialValue,
+                        name,
+                        format!(
+                            "initial=\"{i}\" is not allowed for causality=\"{}\", variability=\"{variability}\" (allowed: {})",
+                            v.causality,
+                            if allowed.is_empty() {
+                                "no initial attribute".to_string()
+                            } else {
+                                allowed.iter().map(|i| i.as_str()).collect::<Vec<_>>().join(", ")
+                            }
+                        ),
+                    );
+                    Some(i)
+                }
+                Some(i) => Some(i),
+                None => allowed.first().copied(),
+            },
+        };
+        let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
+            || matches!(
+                v.causality,
+                Causality::Input | Causality::Parameter | Causality::StructuralParameter
+            )
+            || variability == Variability::Constant;
+        let forbids_start =
+            initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
+        if needs_start && !forbids_start && !v.has_start() {
+            c.report(Rule::MissingStart, name, "a start value is required");
+        }
+        if forbids_start && v.has_start() {
+            c.report(
+                Rule::ForbiddenStart,
+                name,
+                if v.causality == Causality::Independent {
+                    "the independent variable must not have a start value"
+                } else {
+                    "a variable with initial=\"calculated\" must not have a start value"
+                },
+            );
+        }
+        check_bounds(c, v);
+        if let VariableValue::Float(f) = &v.value {
+            if let Some(unit) = &f.unit {
+                match md.unit(unit) {
+                    None => c.report(
+                        Rule::UndefinedUnit,
+                        name,
+                        format!("unit \"{unit}\" is not in UnitDefinitions"),
+                    ),
+                    Some(u) => {
+                        if let Some(display) = &f.display_unit {
+                            if !u.display_units.iter().any(|d| &d.name == display) {
+                                c.report(
+                                    Rule::UndefinedUnit,
+                                    name,
+                                    format!("display unit \"{display}\" is not defined under unit \"{unit}\""),
+                                );
+                            }
+                        }
+                    }
+                }
+            } else if f.display_unit.is_some() {
+                c.report(Rule::UndefinedUnit, name, "displayUnit given without unit");
+            }
+            if let Some(state) = f.derivative {
+                match md.variable_by_reference(state) {
+                    Some(s) if s.value_type().is_float() => {}
+                    _ => c.report(
+                        Rule::Derivative,
+                        name,
+                        format!("derivative=\"{state}\" does not reference a Float variable"),
+                    ),
+                }
+            }
+        }
+    }
+    if independents != 1 {
+        c.report(
+            Rule::IndependentVariable,
+            "ModelVariables",
+            format!("exactly one independent variable must be defined, found {independents}"),
+        );
+    }
+}
+
+fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
+    let name = v.name.as_str();
+    match &v.value {
+        VariableValue::Float(f) => {
+            if let (Some(min), Some(max)) = (f.min, f.max) {
+                if !(min <= max) {
+                    c.report(Rule::Bounds, name, format!("min {min} > max {max}"));
+                }
+            }
+            if let Some(start) = f.start {
+                if f.min.is_some_and(|m| start < m) || f.max.is_some_and(|m| start > m) {
+                    c.report(
+                        Rule::Bounds,
+                        name,
+                        format!("start {start} is outside [min, max]"),
+                    );
+                }
+                if f.single && start.is_finite() && (start as f32).is_infinite() {
+                    c.report(
+                        Rule::Bounds,
+                        name,
+                        format!("start {start} overflows Float32"),
+                    );
+                }
+            }
+            if let Some(nominal) = f.nominal {
+                if !(nominal > 0.0 && nominal.is_finite()) {
+                    c.report(
+                        Rule::Bounds,
+                        name,
+                        format!("nominal {nominal} must be positive"),
+                    );
+                }
+            }
+        }
+        VariableValue::Integer(i) => {
+            if let (Some(min), Some(max)) = (i.min, i.max) {
+                if min > max {
+                    c.report(Rule::Bounds, name, format!("min {min} > max {max}"));
+                }
+            }
+            if let Some(start) = i.start {
+                if i.min.is_some_and(|m| start < m) || i.max.is_some_and(|m| start > m) {
+                    c.report(
+                        Rule::Bounds,
+                        name,
+                        format!("start {start} is outside [min, max]"),
+                    );
+                }
+            }
+        }
+        VariableValue::Boolean(_) | VariableValue::String(_) => {}
+    }
+}
+
+fn check_structure(c: &mut Checker<'_>) {
+    let md = c.md;
+    let ms = &md.model_structure;
+    let by_reference: HashMap<u32, &Variable> = md
+        .model_variables
+        .iter()
+        .map(|v| (v.value_reference, v))
+        .collect();
+
+    // Outputs: exactly the variables with causality output, each once.
+    let expected: HashSet<u32> = md
+        .model_variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| v.value_reference)
+        .collect();
+    check_list(c, "Output", &ms.outputs, &expected, Rule::Outputs);
+
+    // State derivatives and the states they belong to.
+    let mut states_and_derivatives = Vec::new();
+    for u in &ms.continuous_state_derivatives {
+        match by_reference.get(&u.value_reference) {
+            Some(v) => match &v.value {
+                VariableValue::Float(FloatVariable {
+                    derivative: Some(state),
+                    ..
+                }) => {
+                    states_and_derivatives.push(*state);
+                    states_and_derivatives.push(v.value_reference);
+                }
+                _ => c.report(
+                    Rule::StateDerivatives,
+                    &v.name,
+                    "listed as ContinuousStateDerivative but has no derivative attribute",
+                ),
+            },
+            None => c.report(
+                Rule::StateDerivatives,
+                "ContinuousStateDerivative",
+                format!("value reference {} is not a variable", u.value_reference),
+            ),
+        }
+    }
+
+    // InitialUnknowns: outputs with initial approx/calculated, calculated parameters, and states
+    // and state derivatives with initial approx/calculated.
+    let unknown_initial = |v: &Variable| {
+        matches!(
+            v.effective_initial(),
+            Some(Initial::Approx | Initial::Calculated)
+        )
+    };
+    let mut expected: HashSet<u32> = md
+        .model_variables
+        .iter()
+        .filter(|v| {
+            (v.causality == Causality::Output && unknown_initial(v))
+                || v.causality == Causality::CalculatedParameter
+        })
+        .map(|v| v.value_reference)
+        .collect();
+    for vr in states_and_derivatives {
+        if by_reference.get(&vr).is_some_and(|v| unknown_initial(v)) {
+            expected.insert(vr);
+        }
+    }
+    check_list(
+        c,
+        "InitialUnknown",
+        &ms.initial_unknowns,
+        &expected,
+        Rule::InitialUnknowns,
+    );
+
+    // Dependencies: references to knowns, kinds matching in number.
+    let continuous_states: HashSet<u32> = ms
+        .continuous_state_derivatives
+        .iter()
+        .filter_map(
+            |u| match by_reference.get(&u.value_reference).map(|v| &v.value) {
+                Some(VariableValue::Float(f)) => f.derivative,
+                _ => None,
+            },
+        )
+        .collect();
+    for (list_name, list, initial) in [
+        ("Output", &ms.outputs, false),
+        (
+            "ContinuousStateDerivative",
+            &ms.continuous_state_derivatives,
+            false,
+        ),
+        ("InitialUnknown", &ms.initial_unknowns, true),
+    ] {
+        for u in list {
+            let subject = by_reference
+                .get(&u.value_reference)
+                .map_or(list_name, |v| v.name.as_str());
+            match (&u.dependencies, &u.dependencies_kind) {
+                (None, Some(_)) => c.report(
+                    Rule::Dependencies,
+                    subject,
+                    format!("{list_name}: dependenciesKind without dependencies"),
+                ),
+                (Some(d), Some(k)) if d.len() != k.len() => c.report(
+                    Rule::Dependencies,
+                    subject,
+                    format!(
+                        "{list_name}: {} dependencies but {} dependenciesKind entries",
+                        d.len(),
+                        k.len()
+                    ),
+                ),
+                _ => {}
+            }
+            for dep in u.dependencies.iter().flatten() {
+                let Some(known) = by_reference.get(dep) else {
+                    c.report(
+                        Rule::Dependencies,
+                        subject,
+                        format!("{list_name}: dependency {dep} is not a variable"),
+                    );
+                    continue;
+                };
+                let is_known = if initial {
+                    // Knowns in Initialization Mode: inputs, the independent variable and
+                    // every variable with initial = exact.
+                    known.causality == Causality::Input
+                        || known.causality == Causality::Independent
+                        || known.effective_initial() == Some(Initial::Exact)
+                } else {
+                    known.causality == Causality::Input
+                        || known.causality == Causality::Independent
+                        || continuous_states.contains(dep)
+                        || matches!(
+                            known.causality,
+                            Causality::Parameter | Causality::StructuralParameter
+                        )
+                };
+                if !is_known {
+                    c.report(
+                        Rule::Dependencies,
+                        subject,
+                        format!(
+                            "{list_name}: dependency \"{}\" is not a known {}",
+                            known.name,
+                            if initial {
+                                "in Initialization Mode"
+                            } else {
+                                "after initialization"
+                            }
+                        ),
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn check_list(
+    c: &mut Checker<'_>,
+    list_name: &str,
+    list: &[Unknown],
+    expected: &HashSet<u32>,
+    rule: Rule,
+) {
+    let md = c.md;
+    let name_of = |vr: u32| {
+        md.variable_by_reference(vr)
+            .map_or(format!("value reference {vr}"), |v| {
+                format!("\"{}\"", v.name)
+            })
+    };
+    let mut seen = HashSet::new();
+    for u in list {
+        if !seen.insert(u.value_reference) {
+            c.report(
+                rule,
+                list_name,
+                format!("{} is listed twice", name_of(u.value_reference)),
+            );
+        } else if !expected.contains(&u.value_reference) {
+            c.report(
+                rule,
+                list_name,
+                format!("{} must not be listed", name_of(u.value_reference)),
+            );
+        }
+    }
+    let mut missing: Vec<u32> = expected.difference(&seen).copied().collect();
+    missing.sort_unstable();
+    for vr in missing {
+        c.report(rule, list_name, format!("{} is missing", name_of(vr)));
+    }
+}

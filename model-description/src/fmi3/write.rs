@@ -1,0 +1,374 @@
+//! The FMI 3.0 writer: a pretty-printed UTF-8 `modelDescription.xml`, elements in schema order,
+//! every number in a form that reads back bit-exact.
+
+use super::types::*;
+use crate::{escape_attribute, format_f64};
+
+#[derive(Default)]
+struct Attrs(Vec<(&'static str, String)>);
+
+impl Attrs {
+    fn text(mut self, name: &'static str, value: &str) -> Self {
+        self.0.push((name, value.to_string()));
+        self
+    }
+    fn opt_text(self, name: &'static str, value: &Option<String>) -> Self {
+        match value {
+            Some(v) => self.text(name, v),
+            None => self,
+        }
+    }
+    fn show<T: std::fmt::Display>(mut self, name: &'static str, value: T) -> Self {
+        self.0.push((name, value.to_string()));
+        self
+    }
+    fn opt_show<T: std::fmt::Display>(self, name: &'static str, value: Option<T>) -> Self {
+        match value {
+            Some(v) => self.show(name, v),
+            None => self,
+        }
+    }
+    /// Written only when it differs from the schema default.
+    fn flag(self, name: &'static str, value: bool) -> Self {
+        if value {
+            self.show(name, true)
+        } else {
+            self
+        }
+    }
+    fn real(mut self, name: &'static str, value: f64) -> Self {
+        self.0.push((name, format_f64(value)));
+        self
+    }
+    fn opt_real(self, name: &'static str, value: Option<f64>) -> Self {
+        match value {
+            Some(v) => self.real(name, v),
+            None => self,
+        }
+    }
+}
+
+struct Out {
+    text: String,
+    depth: usize,
+}
+
+impl Out {
+    fn tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
+        for _ in 0..self.depth {
+            self.text.push_str("  ");
+        }
+        self.text.push('<');
+        self.text.push_str(name);
+        for (key, value) in attrs.0 {
+            self.text.push(' ');
+            self.text.push_str(key);
+            self.text.push_str("=\"");
+            self.text.push_str(&escape_attribute(&value));
+            self.text.push('"');
+        }
+        self.text.push_str(if empty { "/>\n" } else { ">\n" });
+        if !empty {
+            self.depth += 1;
+        }
+    }
+
+    fn empty(&mut self, name: &str, attrs: Attrs) {
+        self.tag(name, attrs, true);
+    }
+
+    fn open(&mut self, name: &str, attrs: Attrs) {
+        self.tag(name, attrs, false);
+    }
+
+    fn close(&mut self, name: &str) {
+        self.depth -= 1;
+        for _ in 0..self.depth {
+            self.text.push_str("  ");
+        }
+        self.text.push_str("</");
+        self.text.push_str(name);
+        self.text.push_str(">\n");
+    }
+}
+
+fn join<T: std::fmt::Display>(items: &[T]) -> String {
+    items
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl ModelDescription {
+    /// Serialises the description as a complete FMI 3.0 `modelDescription.xml`.
+    pub fn to_xml(&self) -> String {
+        let mut out = Out {
+            text: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
+            depth: 0,
+        };
+        let naming = match self.variable_naming_convention {
+            NamingConvention::Flat => "flat",
+            NamingConvention::Structured => "structured",
+        };
+        out.open(
+            "fmiModelDescription",
+            Attrs::default()
+                .text("fmiVersion", &self.fmi_version)
+                .text("modelName", &self.model_name)
+                .text("instantiationToken", &self.instantiation_token)
+                .opt_text("description", &self.description)
+                .opt_text("author", &self.author)
+                .opt_text("version", &self.version)
+                .opt_text("copyright", &self.copyright)
+                .opt_text("license", &self.license)
+                .opt_text("generationTool", &self.generation_tool)
+                .opt_text("generationDateAndTime", &self.generation_date_and_time)
+                .text("variableNamingConvention", naming),
+        );
+        if let Some(id) = &self.model_exchange_identifier {
+            out.empty(
+                "ModelExchange",
+                Attrs::default().text("modelIdentifier", id),
+            );
+        }
+        if let Some(cs) = &self.co_simulation {
+            out.empty("CoSimulation", co_simulation_attrs(cs));
+        }
+        if let Some(id) = &self.scheduled_execution_identifier {
+            out.empty(
+                "ScheduledExecution",
+                Attrs::default().text("modelIdentifier", id),
+            );
+        }
+        if !self.unit_definitions.is_empty() {
+            out.open("UnitDefinitions", Attrs::default());
+            for unit in &self.unit_definitions {
+                write_unit(&mut out, unit);
+            }
+            out.close("UnitDefinitions");
+        }
+        if !self.log_categories.is_empty() {
+            out.open("LogCategories", Attrs::default());
+            for c in &self.log_categories {
+                out.empty(
+                    "Category",
+                    Attrs::default()
+                        .text("name", &c.name)
+                        .opt_text("description", &c.description),
+                );
+            }
+            out.close("LogCategories");
+        }
+        if let Some(de) = &self.default_experiment {
+            out.empty(
+                "DefaultExperiment",
+                Attrs::default()
+                    .opt_real("startTime", de.start_time)
+                    .opt_real("stopTime", de.stop_time)
+                    .opt_real("tolerance", de.tolerance)
+                    .opt_real("stepSize", de.step_size),
+            );
+        }
+        out.open("ModelVariables", Attrs::default());
+        for v in &self.model_variables {
+            write_variable(&mut out, v);
+        }
+        out.close("ModelVariables");
+        let ms = &self.model_structure;
+        if ms.outputs.is_empty()
+            && ms.continuous_state_derivatives.is_empty()
+            && ms.initial_unknowns.is_empty()
+            && ms.event_indicators.is_empty()
+        {
+            out.empty("ModelStructure", Attrs::default());
+        } else {
+            out.open("ModelStructure", Attrs::default());
+            for (name, list) in [
+                ("Output", &ms.outputs),
+                (
+                    "ContinuousStateDerivative",
+                    &ms.continuous_state_derivatives,
+                ),
+                ("InitialUnknown", &ms.initial_unknowns),
+                ("EventIndicator", &ms.event_indicators),
+            ] {
+                for u in list {
+                    let mut attrs = Attrs::default().show("valueReference", u.value_reference);
+                    if let Some(deps) = &u.dependencies {
+                        attrs = attrs.text("dependencies", &join(deps));
+                    }
+                    if let Some(kinds) = &u.dependencies_kind {
+                        attrs = attrs.text("dependenciesKind", &join(kinds));
+                    }
+                    out.empty(name, attrs);
+                }
+            }
+            out.close("ModelStructure");
+        }
+        out.close("fmiModelDescription");
+        out.text
+    }
+}
+
+fn co_simulation_attrs(cs: &CoSimulation) -> Attrs {
+    let mut a = Attrs::default()
+        .text("modelIdentifier", &cs.model_identifier)
+        .flag("needsExecutionTool", cs.needs_execution_tool)
+        .flag(
+            "canBeInstantiatedOnlyOncePerProcess",
+            cs.can_be_instantiated_only_once_per_process,
+        )
+        .flag("canGetAndSetFMUState", cs.can_get_and_set_fmu_state)
+        .flag("canSerializeFMUState", cs.can_serialize_fmu_state)
+        .flag(
+            "providesDirectionalDerivatives",
+            cs.provides_directional_derivatives,
+        )
+        .flag(
+            "providesAdjointDerivatives",
+            cs.provides_adjoint_derivatives,
+        )
+        .flag(
+            "providesPerElementDependencies",
+            cs.provides_per_element_dependencies,
+        )
+        .flag(
+            "canHandleVariableCommunicationStepSize",
+            cs.can_handle_variable_communication_step_size,
+        )
+        .opt_real("fixedInternalStepSize", cs.fixed_internal_step_size);
+    if cs.max_output_derivative_order != 0 {
+        a = a.show("maxOutputDerivativeOrder", cs.max_output_derivative_order);
+    }
+    if cs.recommended_intermediate_input_smoothness != 0 {
+        a = a.show(
+            "recommendedIntermediateInputSmoothness",
+            cs.recommended_intermediate_input_smoothness,
+        );
+    }
+    a.flag(
+        "providesIntermediateUpdate",
+        cs.provides_intermediate_update,
+    )
+    .flag(
+        "mightReturnEarlyFromDoStep",
+        cs.might_return_early_from_do_step,
+    )
+    .flag(
+        "canReturnEarlyAfterIntermediateUpdate",
+        cs.can_return_early_after_intermediate_update,
+    )
+    .flag("hasEventMode", cs.has_event_mode)
+    .flag(
+        "providesEvaluateDiscreteStates",
+        cs.provides_evaluate_discrete_states,
+    )
+}
+
+fn write_unit(out: &mut Out, unit: &Unit) {
+    let attrs = Attrs::default().text("name", &unit.name);
+    if unit.base_unit.is_none() && unit.display_units.is_empty() {
+        out.empty("Unit", attrs);
+        return;
+    }
+    out.open("Unit", attrs);
+    if let Some(b) = &unit.base_unit {
+        let mut a = Attrs::default();
+        for (name, exponent) in [
+            ("kg", b.kg),
+            ("m", b.m),
+            ("s", b.s),
+            ("A", b.a),
+            ("K", b.k),
+            ("mol", b.mol),
+            ("cd", b.cd),
+            ("rad", b.rad),
+        ] {
+            if exponent != 0 {
+                a = a.show(name, exponent);
+            }
+        }
+        if b.factor != 1.0 {
+            a = a.real("factor", b.factor);
+        }
+        if b.offset != 0.0 {
+            a = a.real("offset", b.offset);
+        }
+        out.empty("BaseUnit", a);
+    }
+    for d in &unit.display_units {
+        let mut a = Attrs::default().text("name", &d.name);
+        if d.factor != 1.0 {
+            a = a.real("factor", d.factor);
+        }
+        if d.offset != 0.0 {
+            a = a.real("offset", d.offset);
+        }
+        out.empty("DisplayUnit", a.flag("inverse", d.inverse));
+    }
+    out.close("Unit");
+}
+
+fn write_variable(out: &mut Out, v: &Variable) {
+    let mut a = Attrs::default()
+        .text("name", &v.name)
+        .show("valueReference", v.value_reference)
+        .opt_text("description", &v.description)
+        .show("causality", v.causality)
+        .opt_show("variability", v.variability)
+        .opt_show(
+            "canHandleMultipleSetPerTimeInstant",
+            v.can_handle_multiple_set_per_time_instant,
+        )
+        .opt_show("intermediateUpdate", v.intermediate_update);
+    let element = v.value_type().as_str();
+    let mut string_start = None;
+    match &v.value {
+        VariableValue::Float(f) => {
+            a = a
+                .opt_text("declaredType", &f.declared_type)
+                .opt_show("initial", v.initial)
+                .opt_text("quantity", &f.quantity)
+                .opt_text("unit", &f.unit)
+                .opt_text("displayUnit", &f.display_unit)
+                .opt_show("relativeQuantity", f.relative_quantity)
+                .opt_show("unbounded", f.unbounded)
+                .opt_real("min", f.min)
+                .opt_real("max", f.max)
+                .opt_real("nominal", f.nominal)
+                .opt_real("start", f.start)
+                .opt_show("derivative", f.derivative)
+                .opt_show("reinit", f.reinit);
+        }
+        VariableValue::Integer(i) => {
+            a = a
+                .opt_text("declaredType", &i.declared_type)
+                .opt_show("initial", v.initial)
+                .opt_text("quantity", &i.quantity)
+                .opt_show("min", i.min)
+                .opt_show("max", i.max)
+                .opt_show("start", i.start);
+        }
+        VariableValue::Boolean(b) => {
+            a = a
+                .opt_text("declaredType", &b.declared_type)
+                .opt_show("initial", v.initial)
+                .opt_show("start", b.start);
+        }
+        VariableValue::String(s) => {
+            a = a
+                .opt_text("declaredType", &s.declared_type)
+                .opt_show("initial", v.initial);
+            string_start = s.start.as_ref();
+        }
+    }
+    match string_start {
+        None => out.empty(element, a),
+        Some(start) => {
+            out.open(element, a);
+            out.empty("Start", Attrs::default().text("value", start));
+            out.close(element);
+        }
+    }
+}
