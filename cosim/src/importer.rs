@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use crate::archive::extract_safely;
 use crate::temp::TempFolder;
-use crate::{fmi2, Error, LogLevel, Result, Slave};
+use crate::{fmi2, fmi3, Error, LogLevel, Result, Slave};
 
 /// Default bound on the bytes an archive may extract to (all entries together): far above any
 /// real FMU or SSP of this project (a few MB), far below what fills a disk.
@@ -116,9 +116,14 @@ pub fn load_fmu(path: &Path, instance_name: &str, options: &LoadOptions) -> Resu
             instance_name,
             options.log_level,
         )?)),
+        v if v.starts_with("3.") => Ok(Box::new(fmi3::Fmu3Slave::from_extracted(
+            extracted,
+            instance_name,
+            options.log_level,
+        )?)),
         other => Err(Error::fmu(
             path,
-            format!("modelDescription.xml: fmiVersion \"{other}\" is not supported (this master imports FMI 2.0)"),
+            format!("modelDescription.xml: fmiVersion \"{other}\" is not supported (this master imports FMI 2.0 and 3.0)"),
         )),
     }
 }

@@ -1,12 +1,13 @@
-//! `cosim`: a fixed-step FMI 2.0 co-simulation master.
+//! `cosim`: a fixed-step FMI 2.0 and FMI 3.0 co-simulation master.
 //!
 //! * [`ssp`] reads SSP 1.0/2.0 system structures (`.ssd` files, `.ssp` archives): components,
 //!   connectors, connections, parameter bindings, DefaultExperiment.
 //! * [`importer`] extracts `.fmu` archives safely (private temp folder removed on drop and on
 //!   SIGINT/SIGTERM via [`temp`], hostile entry names and symlinks rejected, size bounded) and
 //!   hands them to the importer of their FMI version: [`fmi2`] (all 34 functions resolved at
-//!   load, statuses read as raw integers), which wraps an instance as a [`Slave`] described by
-//!   the version-neutral [`model::ModelInfo`].
+//!   load, statuses read as raw integers) or [`fmi3`] (all 75 functions, statuses as checked
+//!   integers, booleans read as bytes), each of which wraps an instance as a [`Slave`] described
+//!   by the version-neutral [`model::ModelInfo`]; one system may mix both versions.
 //! * [`System`] checks the wiring once; [`simulate`] / [`simulate_with`] run the FMI
 //!   initialization and fixed-step Gauss–Seidel (components in connection order, see
 //!   [`System::step_order`]) or Jacobi stepping ([`master`] documents the exact algorithm),
@@ -33,6 +34,7 @@
 mod archive;
 pub mod error;
 pub mod fmi2;
+pub mod fmi3;
 mod fsutil;
 pub mod importer;
 pub mod log;

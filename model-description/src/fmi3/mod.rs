@@ -47,41 +47,16 @@ pub use validate::{Problem, Rule};
 /// The `fmiVersion` attribute of a modelDescription's root element, read without interpreting
 /// the rest: lets an importer choose between the FMI 2.0 and FMI 3.0 readers.
 pub fn fmi_version_of(text: &str) -> Result<String, crate::Error> {
-    let mut reader = quick_xml::Reader::from_str(text);
-    loop {
-        let offset = reader.buffer_position();
-        match reader.read_event() {
-            Err(e) => {
-                return Err(crate::Error::Xml {
-                    position: crate::Position::of_offset(text, reader.error_position() as usize),
-                    message: e.to_string(),
-                })
-            }
-            Ok(quick_xml::events::Event::Start(e)) | Ok(quick_xml::events::Event::Empty(e)) => {
-                for attribute in e.attributes().flatten() {
-                    if attribute.key.local_name().as_ref() == "fmiVersion" {
-                        let value = attribute
-                            .normalized_value(quick_xml::XmlVersion::Explicit1_0)
-                            .map_err(|e| crate::Error::Xml {
-                                position: crate::Position::of_offset(text, offset as usize),
-                                message: e.to_string(),
-                            })?;
-                        return Ok(value.trim().to_string());
-                    }
-                }
-                return Err(crate::Error::MissingAttribute {
-                    element: format!("<{}>", e.local_name().as_ref()),
-                    attribute: "fmiVersion",
-                    position: crate::Position::of_offset(text, offset as usize),
-                });
-            }
-            Ok(quick_xml::events::Event::Eof) => {
-                return Err(crate::Error::Xml {
-                    position: crate::Position::of_offset(text, text.len()),
-                    message: "document has no root element".into(),
-                })
-            }
-            Ok(_) => {}
-        }
-    }
+    let xml_error = |e: crate::xml::XmlError| crate::Error::Xml {
+        position: crate::Position::of_offset(text, e.offset()),
+        message: e.message(),
+    };
+    crate::xml::root_attribute(text.as_bytes(), "fmiVersion")
+        .map_err(xml_error)?
+        .map(|v| v.trim().to_string())
+        .ok_or_else(|| crate::Error::MissingAttribute {
+            element: "<fmiModelDescription>".into(),
+            attribute: "fmiVersion",
+            position: crate::Position::of_offset(text, 0),
+        })
 }

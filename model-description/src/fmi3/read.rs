@@ -1,108 +1,17 @@
-//! The FMI 3.0 reader: XML text → a small element tree (with source positions) → the typed
-//! model. Tolerant of elements and attributes it does not know (Annotations, TypeDefinitions,
+//! The FMI 3.0 reader: XML text → the crate's shared element tree ([`crate::xml`], bounded in
+//! size, depth and element count) → the typed model. Tolerant of elements and attributes it does not know (Annotations, TypeDefinitions,
 //! Aliases, vendor extensions); strict about what it reads: malformed XML, a missing required
 //! attribute, an unparsable value or a construct it cannot represent (array variables, Binary,
 //! Clock and Enumeration variables) gives a typed [`Error`] with line and column.
 
 use super::types::*;
 use crate::error::{Error, Position};
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::{Reader, XmlVersion};
+use crate::xml::{Document, Element as Node, XmlError};
 
-struct Node {
-    name: String,
-    attributes: Vec<(String, String)>,
-    children: Vec<Node>,
-    offset: usize,
-}
-
-fn xml_error(text: &str, offset: u64, message: impl std::fmt::Display) -> Error {
+fn xml_error(text: &str, error: XmlError) -> Error {
     Error::Xml {
-        position: Position::of_offset(text, offset as usize),
-        message: message.to_string(),
-    }
-}
-
-fn node_of(text: &str, start: &BytesStart<'_>, offset: usize) -> Result<Node, Error> {
-    let mut attributes = Vec::new();
-    for attribute in start.attributes() {
-        let attribute = attribute.map_err(|e| xml_error(text, offset as u64, e))?;
-        let value = attribute
-            .normalized_value(XmlVersion::Explicit1_0)
-            .map_err(|e| xml_error(text, offset as u64, e))?;
-        attributes.push((
-            attribute.key.local_name().as_ref().to_string(),
-            value.into_owned(),
-        ));
-    }
-    Ok(Node {
-        name: start.local_name().as_ref().to_string(),
-        attributes,
-        children: Vec::new(),
-        offset,
-    })
-}
-
-/// Nesting deeper than this is rejected: a modelDescription needs five levels, and an
-/// unbounded depth would let a hostile file exhaust the stack of whoever walks the tree.
-const MAX_DEPTH: usize = 64;
-
-fn parse_tree(text: &str) -> Result<Node, Error> {
-    let mut reader = Reader::from_str(text);
-    let mut stack: Vec<Node> = Vec::new();
-    let mut root: Option<Node> = None;
-    loop {
-        let offset = reader.buffer_position() as usize;
-        let event = reader
-            .read_event()
-            .map_err(|e| xml_error(text, reader.error_position(), e))?;
-        let finished = match event {
-            Event::Start(start) => {
-                if stack.len() >= MAX_DEPTH {
-                    return Err(xml_error(text, offset as u64, "elements nested too deeply"));
-                }
-                stack.push(node_of(text, &start, offset)?);
-                None
-            }
-            Event::Empty(start) => Some(node_of(text, &start, offset)?),
-            Event::End(_) => stack.pop(),
-            Event::Text(t) => {
-                if stack.is_empty() && !t.trim().is_empty() {
-                    return Err(xml_error(
-                        text,
-                        offset as u64,
-                        "text outside the root element",
-                    ));
-                }
-                None
-            }
-            Event::Eof => {
-                if let Some(open) = stack.last() {
-                    return Err(xml_error(
-                        text,
-                        text.len() as u64,
-                        format!("unexpected end of document: <{}> is not closed", open.name),
-                    ));
-                }
-                return root.ok_or_else(|| {
-                    xml_error(text, text.len() as u64, "document has no root element")
-                });
-            }
-            _ => None,
-        };
-        if let Some(node) = finished {
-            match stack.last_mut() {
-                Some(parent) => parent.children.push(node),
-                None if root.is_none() => root = Some(node),
-                None => {
-                    return Err(xml_error(
-                        text,
-                        node.offset as u64,
-                        format!("a second root element <{}>", node.name),
-                    ))
-                }
-            }
-        }
+        position: Position::of_offset(text, error.offset()),
+        message: error.message(),
     }
 }
 
@@ -208,22 +117,18 @@ impl<T: AttributeValue> AttributeValue for List<T> {
 }
 
 struct Element<'d> {
-    node: &'d Node,
+    node: Node<'d>,
     text: &'d str,
     label: String,
 }
 
 impl<'d> Element<'d> {
     fn position(&self) -> Position {
-        Position::of_offset(self.text, self.node.offset)
+        Position::of_offset(self.text, self.node.offset())
     }
 
     fn raw(&self, name: &str) -> Option<&'d str> {
-        self.node
-            .attributes
-            .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
+        self.node.attr(name)
     }
 
     fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
@@ -258,32 +163,38 @@ impl<'d> Element<'d> {
         Ok(self.opt(name)?.unwrap_or(default))
     }
 
-    fn child(&self, name: &'static str) -> Option<&'d Node> {
-        self.node.children.iter().find(|c| c.name == name)
+    fn child(&self, name: &'static str) -> Option<Node<'d>> {
+        self.node.child(name)
     }
 
-    fn sub(&self, node: &'d Node) -> Element<'d> {
+    fn children(&self) -> impl Iterator<Item = Node<'d>> + 'd {
+        self.node.children()
+    }
+
+    fn sub(&self, node: Node<'d>) -> Element<'d> {
         Element {
             node,
             text: self.text,
-            label: format!("<{}> in {}", node.name, self.label),
+            label: format!("<{}> in {}", node.name(), self.label),
         }
     }
 }
 
 impl ModelDescription {
-    /// Reads an FMI 3.0 `modelDescription.xml` from text. The version is not checked here
-    /// (see [`ModelDescription::validate`] and [`super::fmi_version_of`]).
+    /// Reads an FMI 3.0 `modelDescription.xml` from text (parsed into the crate's shared,
+    /// bounded element tree). The version is not checked here (see
+    /// [`ModelDescription::validate`] and [`super::fmi_version_of`]).
     pub fn from_xml(text: &str) -> Result<Self, Error> {
-        let root = parse_tree(text)?;
-        if root.name != "fmiModelDescription" {
+        let document = Document::parse(text).map_err(|e| xml_error(text, e))?;
+        let root = document.root();
+        if root.name() != "fmiModelDescription" {
             return Err(Error::WrongRoot {
-                found: root.name.clone(),
-                position: Position::of_offset(text, root.offset),
+                found: root.name().to_string(),
+                position: Position::of_offset(text, root.offset()),
             });
         }
         read_root(&Element {
-            node: &root,
+            node: root,
             text,
             label: "<fmiModelDescription>".into(),
         })
@@ -291,8 +202,7 @@ impl ModelDescription {
 
     /// Reads from raw bytes (as stored in an FMU archive): UTF-8, with or without a BOM.
     pub fn from_xml_bytes(bytes: &[u8]) -> Result<Self, Error> {
-        let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-        let text = std::str::from_utf8(bytes).map_err(|e| Error::Encoding {
+        let text = crate::xml::text_of(bytes).map_err(|e| Error::Encoding {
             message: e.to_string(),
         })?;
         Self::from_xml(text)
@@ -359,7 +269,7 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     }
     if let Some(node) = root.child("UnitDefinitions") {
         let defs = root.sub(node);
-        for unit in node.children.iter().filter(|c| c.name == "Unit") {
+        for unit in defs.children().filter(|c| c.name() == "Unit") {
             let u = defs.sub(unit);
             let mut out = Unit {
                 name: u.req("name")?,
@@ -380,7 +290,7 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
                     offset: b.or("offset", 0.0)?,
                 });
             }
-            for display in unit.children.iter().filter(|c| c.name == "DisplayUnit") {
+            for display in u.children().filter(|c| c.name() == "DisplayUnit") {
                 let d = u.sub(display);
                 out.display_units.push(DisplayUnit {
                     name: d.req("name")?,
@@ -394,7 +304,7 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     }
     if let Some(node) = root.child("LogCategories") {
         let cats = root.sub(node);
-        for c in node.children.iter().filter(|c| c.name == "Category") {
+        for c in cats.children().filter(|c| c.name() == "Category") {
             let c = cats.sub(c);
             md.log_categories.push(LogCategory {
                 name: c.req("name")?,
@@ -419,8 +329,8 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
             position: root.position(),
         })?;
     let vars = root.sub(variables);
-    for node in &variables.children {
-        if node.name == "Annotations" {
+    for node in vars.children() {
+        if node.name() == "Annotations" {
             continue;
         }
         md.model_variables.push(read_variable(&vars.sub(node))?);
@@ -433,8 +343,8 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
             position: root.position(),
         })?;
     let s = root.sub(structure);
-    for node in &structure.children {
-        let list = match node.name.as_str() {
+    for node in s.children() {
+        let list = match node.name() {
             "Output" => &mut md.model_structure.outputs,
             "ContinuousStateDerivative" => &mut md.model_structure.continuous_state_derivatives,
             "InitialUnknown" => &mut md.model_structure.initial_unknowns,
@@ -456,11 +366,11 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
 fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
     let value_type = ValueType::ALL
         .into_iter()
-        .find(|t| t.as_str() == e.node.name)
+        .find(|t| t.as_str() == e.node.name())
         .ok_or_else(|| Error::InvalidAttribute {
             element: e.label.clone(),
             attribute: "element name",
-            value: e.node.name.clone(),
+            value: e.node.name().to_string(),
             expected: "a variable of a supported type (Float32, Float64, Int8 ... UInt64, \
                        Boolean, String; Binary, Clock and Enumeration are not supported)"
                 .into(),
