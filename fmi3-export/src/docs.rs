@@ -28,7 +28,9 @@ pub fn documentation_html<M: Model>() -> String {
         "<h2>FMI versions</h2>\n<p>This model ships as an FMI 2.0 and an FMI 3.0 co-simulation FMU, built from the same model code and the same variable declarations (<code>target/fmu/{id}.fmu</code> and <code>target/fmu/fmi3/{id}.fmu</code>). Both give bit-identical results for the same calls. The FMI 3.0 FMU differs only where the standard does: typed variables (Float64, Int32, Boolean instead of Real, Integer, Boolean), the instantiationToken instead of the GUID, an independent variable <code>time</code> (value reference {}), inputs with <code>initial=\"exact\"</code>, the ModelStructure by value reference, and no <code>fmi2SetupExperiment</code> (start and stop time come with <code>fmi3EnterInitializationMode</code>).</p>",
         time_value_reference::<M>()
     );
-    let _ = writeln!(h, "<h2>Semantics</h2>\n{}", info.semantics_html);
+    // The models describe their steps with the FMI 2.0 names; the FMI 3.0 functions of the same
+    // name (fmi3DoStep, fmi3ExitInitializationMode, fmi3Error) behave the same.
+    let _ = writeln!(h, "<h2>Semantics</h2>\n{}", info.semantics_html.replace("fmi2", "fmi3"));
     let _ = writeln!(
         h,
         "<h2>Variables</h2>\n<table border=\"1\">\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>"

@@ -384,3 +384,4 @@ impl FopidController {
 }
 
 fmi2_export::export_fmi2!(FopidController);
+fmi3_export::export_fmi3!(FopidController);

@@ -2,7 +2,9 @@
 //!
 //! * [`pack_library`] writes `modelDescription.xml`, `binaries/linux64/<id>.so` and
 //!   `documentation/index.html`, taken from a built FMU library through its non-FMI symbols
-//!   (emitted by `fmi2_export::export_fmi2!`), with the binary's debug sections stripped;
+//!   (emitted by `fmi2_export::export_fmi2!`; [`pack_library_as`] with [`FmiVersion::V3`] the
+//!   FMI 3.0 archive with `binaries/x86_64-linux/<id>.so`, from `fmi3_export::export_fmi3!`),
+//!   with the binary's debug sections stripped;
 //!   [`read_fmu`] reads such an archive back.
 //! * [`workspace_fmus`] is the one list of the workspace's FMUs: `[workspace.metadata.fopid]`
 //!   `fmus` in the workspace's Cargo.toml, read through `cargo metadata`.
@@ -39,6 +41,33 @@ pub enum PackageError {
     Strip { path: PathBuf, message: String },
 }
 
+/// The FMI version of an archive: which description and documentation symbols are read from
+/// the library and which platform folder the binary goes into. One library carries both
+/// front ends (`export_fmi2!` and `export_fmi3!`), so both archives ship the same code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    V2,
+    V3,
+}
+
+impl FmiVersion {
+    /// The symbols with the modelDescription.xml and documentation/index.html texts.
+    fn symbols(self) -> (&'static str, &'static str) {
+        match self {
+            FmiVersion::V2 => ("fopid_fmu_model_description", "fopid_fmu_documentation"),
+            FmiVersion::V3 => ("fopid_fmu3_model_description", "fopid_fmu3_documentation"),
+        }
+    }
+
+    /// The binary's folder: FMI 2.0's `linux64`, FMI 3.0's platform tuple `x86_64-linux`.
+    pub fn platform_folder(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "linux64",
+            FmiVersion::V3 => "x86_64-linux",
+        }
+    }
+}
+
 /// The contents of one `.fmu`.
 #[derive(Debug, Clone)]
 pub struct FmuContents {
@@ -67,8 +96,17 @@ fn valid_identifier(id: &str) -> bool {
         && !id.starts_with(|c: char| c.is_ascii_digit())
 }
 
-/// Reads identifier, modelDescription and documentation from a built FMU library.
+/// Reads identifier, FMI 2.0 modelDescription and documentation from a built FMU library.
 pub fn read_library(library: &Path, binary: Vec<u8>) -> Result<FmuContents, PackageError> {
+    read_library_as(library, binary, FmiVersion::V2)
+}
+
+/// Reads identifier, modelDescription and documentation of the given FMI version.
+pub fn read_library_as(
+    library: &Path,
+    binary: Vec<u8>,
+    version: FmiVersion,
+) -> Result<FmuContents, PackageError> {
     // SAFETY: loading runs the library's initialisers; our FMU libraries have none beyond Rust's.
     let lib = unsafe { libloading::Library::new(library) }.map_err(|e| PackageError::Load {
         path: library.to_path_buf(),
@@ -97,10 +135,11 @@ pub fn read_library(library: &Path, binary: Vec<u8>) -> Result<FmuContents, Pack
             Ok(String::from_utf8_lossy(&buffer).into_owned())
         }
     };
+    let (description, documentation) = version.symbols();
     Ok(FmuContents {
         model_identifier: text("fopid_fmu_model_identifier")?,
-        model_description: text("fopid_fmu_model_description")?,
-        documentation_html: text("fopid_fmu_documentation")?,
+        model_description: text(description)?,
+        documentation_html: text(documentation)?,
         binary,
     })
 }
@@ -121,14 +160,23 @@ pub fn strip_debug_info(binary: &[u8]) -> Result<Vec<u8>, String> {
     Ok(stripped)
 }
 
-/// The archive's bytes.
+/// The FMI 2.0 archive's bytes.
 pub fn fmu_bytes(contents: &FmuContents) -> Result<Vec<u8>, PackageError> {
+    fmu_bytes_as(contents, FmiVersion::V2)
+}
+
+/// The archive's bytes, the binary in the platform folder of `version`.
+pub fn fmu_bytes_as(contents: &FmuContents, version: FmiVersion) -> Result<Vec<u8>, PackageError> {
     if !valid_identifier(&contents.model_identifier) {
         return Err(PackageError::BadIdentifier(
             contents.model_identifier.clone(),
         ));
     }
-    let binary_name = format!("binaries/linux64/{}.so", contents.model_identifier);
+    let binary_name = format!(
+        "binaries/{}/{}.so",
+        version.platform_folder(),
+        contents.model_identifier
+    );
     let entries: [(&str, &[u8]); 3] = [
         (
             "modelDescription.xml",
@@ -159,6 +207,15 @@ pub fn fmu_bytes(contents: &FmuContents) -> Result<Vec<u8>, PackageError> {
 /// information, see [`strip_debug_info`]), atomically (temporary file
 /// in the same directory, then rename). Returns the path written.
 pub fn pack_library(library: &Path, out_dir: &Path) -> Result<PathBuf, PackageError> {
+    pack_library_as(library, out_dir, FmiVersion::V2)
+}
+
+/// [`pack_library`] for the given FMI version.
+pub fn pack_library_as(
+    library: &Path,
+    out_dir: &Path,
+    version: FmiVersion,
+) -> Result<PathBuf, PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| PackageError::Io { path, source }
@@ -168,8 +225,8 @@ pub fn pack_library(library: &Path, out_dir: &Path) -> Result<PathBuf, PackageEr
         path: library.to_path_buf(),
         message,
     })?;
-    let contents = read_library(library, binary)?;
-    let bytes = fmu_bytes(&contents)?;
+    let contents = read_library_as(library, binary, version)?;
+    let bytes = fmu_bytes_as(&contents, version)?;
     std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
     let target = out_dir.join(format!("{}.fmu", contents.model_identifier));
     let temporary = out_dir.join(format!(

@@ -161,3 +161,4 @@ impl Model for PmsmPlant {
 }
 
 fmi2_export::export_fmi2!(PmsmPlant);
+fmi3_export::export_fmi3!(PmsmPlant);

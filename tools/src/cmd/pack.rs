@@ -1,19 +1,50 @@
 //! `fopid pack`: builds the workspace's FMU crates (the list in `[workspace.metadata.fopid]`)
 //! in release and writes one `<model>.fmu` per crate. The archive contents (modelDescription.xml,
 //! documentation) are read from the built libraries themselves (`fmu_package`), so they always
-//! match the binary.
+//! match the binary. Each library carries both FMI front ends, so `--fmi all` (the default)
+//! writes the FMI 2.0 archive to `<out>/<model>.fmu` and the FMI 3.0 one to
+//! `<out>/fmi3/<model>.fmu` from the same binary.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, Context};
-use clap::Args;
+use clap::{Args, ValueEnum};
+use fmu_package::FmiVersion;
+
+/// Which FMI versions to pack.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FmiChoice {
+    /// FMI 2.0 only: <out>/<model>.fmu
+    #[value(name = "2")]
+    Two,
+    /// FMI 3.0 only: <out>/fmi3/<model>.fmu
+    #[value(name = "3")]
+    Three,
+    /// Both
+    All,
+}
+
+impl FmiChoice {
+    fn versions(self) -> &'static [FmiVersion] {
+        match self {
+            FmiChoice::Two => &[FmiVersion::V2],
+            FmiChoice::Three => &[FmiVersion::V3],
+            FmiChoice::All => &[FmiVersion::V2, FmiVersion::V3],
+        }
+    }
+}
 
 #[derive(Args)]
 pub struct PackArgs {
-    /// Output directory (default: target/fmu under the workspace root).
+    /// Output directory (default: target/fmu under the workspace root); FMI 3.0 archives go
+    /// into its subfolder fmi3/.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// FMI version(s) to pack: 2 (target/fmu/<model>.fmu), 3 (target/fmu/fmi3/<model>.fmu) or
+    /// all. The same binary serves both.
+    #[arg(long, value_enum, default_value = "all")]
+    pub fmi: FmiChoice,
 }
 
 fn workspace_root() -> PathBuf {
@@ -56,10 +87,17 @@ pub fn run(args: PackArgs) -> anyhow::Result<()> {
     }
     let out = args.out.unwrap_or_else(|| root.join("target").join("fmu"));
     let release = target_dir(&root).join("release");
-    for fmu in &fmus {
+    for (fmu, &version) in fmus
+        .iter()
+        .flat_map(|fmu| args.fmi.versions().iter().map(move |v| (fmu, v)))
+    {
         let library = release.join(fmu.library_file_name());
-        let written = fmu_package::pack_library(&library, &out)
-            .with_context(|| format!("packing {}", fmu.package))?;
+        let dir = match version {
+            FmiVersion::V2 => out.clone(),
+            FmiVersion::V3 => out.join("fmi3"),
+        };
+        let written = fmu_package::pack_library_as(&library, &dir, version)
+            .with_context(|| format!("packing {} ({version:?})", fmu.package))?;
         if written.file_name() != Some(fmu.fmu_file_name().as_ref()) {
             bail!(
                 "{} declares modelIdentifier {:?}, but the workspace's FMU list says {}",
