@@ -20,10 +20,20 @@ section() {
     printf '\n==== %s ====\n' "$1"
 }
 
+section "system packages"
+# fmi-interop's tests build the `fmi` crate (rust-fmi), whose fmi-sys generates its bindings
+# with bindgen at build time and needs libclang. Installed with apt when missing.
+if ! ldconfig -p 2>/dev/null | grep -q 'libclang\(-[0-9.]*\)\?\.so'; then
+    echo "test.sh: installing libclang-dev (needed by bindgen for rust-fmi)"
+    if [[ "$(id -u)" == 0 ]]; then apt_get=(apt-get); else apt_get=(sudo apt-get); fi
+    DEBIAN_FRONTEND=noninteractive "${apt_get[@]}" install -y -q libclang-dev \
+        || { "${apt_get[@]}" update -q && DEBIAN_FRONTEND=noninteractive "${apt_get[@]}" install -y -q libclang-dev; }
+fi
+
 section "cargo build --release --workspace"
 cargo build --release --workspace
 
-section "pack FMUs into target/fmu/"
+section "pack FMUs into target/fmu/ (FMI 2.0) and target/fmu/fmi3/ (FMI 3.0)"
 cargo run --release -p tools -- pack
 
 # Before the Rust tests: fmi3-abi checks its types against the FMI 3.0 headers in FMPy's wheel.

@@ -18,7 +18,7 @@ pub fn documentation_html<M: Model>() -> String {
     let _ = writeln!(h, "<h1>{id}</h1>\n<p>{}</p>", escape(info.description));
     let _ = writeln!(
         h,
-        "<p>FMI 2.0 co-simulation FMU, GUID <code>{}</code>.</p>",
+        "<p>FMI 2.0 co-simulation FMU, GUID <code>{}</code>. The same model also ships as an FMI 3.0 co-simulation FMU (<code>target/fmu/fmi3/{id}.fmu</code>, same code, same variables plus the independent <code>time</code>, bit-identical results); its documentation page lists the differences the standard requires.</p>",
         crate::description::guid::<M>()
     );
     let _ = writeln!(h, "<h2>Semantics</h2>\n{}", info.semantics_html);

@@ -355,6 +355,18 @@ impl<M: Model> Instance<M> {
         }
         let time = self.core.time;
         let model = self.readable_model()?;
+        // One value (the master's usual call): no staging buffer needed, nothing allocated.
+        if let ([vr], [slot]) = (vrs, &mut *out) {
+            let value = if *vr == time_vr {
+                Some(convert(Value::Real(time)))
+            } else {
+                model.get_value(*vr, wanted).map(&convert)
+            };
+            if let Some(value) = value {
+                *slot = value;
+                return Ok(());
+            }
+        }
         let staged = vrs
             .iter()
             .map(|&vr| {

@@ -32,11 +32,13 @@ pub fn fmu_crates() -> Vec<fmu_package::FmuCrate> {
 
 /// Shared sources every FMU is built from (besides its own crate): a change in any of them
 /// triggers a re-pack.
-const SHARED_SOURCE_DIRS: [&str; 6] = [
+const SHARED_SOURCE_DIRS: [&str; 8] = [
     "fmi-export",
     "fmi-export-derive",
     "fmi2-export",
     "fmi2-abi",
+    "fmi3-export",
+    "fmi3-abi",
     "model-description/src",
     "fopid/src",
 ];
@@ -68,10 +70,13 @@ fn up_to_date(root: &Path) -> bool {
     }
     newest_mtime(&root.join("tools/src/cmd/pack.rs"), &mut newest_source);
     newest_mtime(&root.join("fmu-package/src"), &mut newest_source);
+    // `fopid pack` writes both versions: the FMI 3.0 archive must be as fresh as the FMI 2.0 one.
     fmus.iter().all(|fmu| {
-        std::fs::metadata(root.join("target/fmu").join(fmu.fmu_file_name()))
-            .and_then(|m| m.modified())
-            .is_ok_and(|built| built >= newest_source)
+        ["target/fmu", "target/fmu/fmi3"].iter().all(|dir| {
+            std::fs::metadata(root.join(dir).join(fmu.fmu_file_name()))
+                .and_then(|m| m.modified())
+                .is_ok_and(|built| built >= newest_source)
+        })
     })
 }
 
