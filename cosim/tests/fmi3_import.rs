@@ -20,7 +20,9 @@ fn fmi3_ready() -> bool {
         return false;
     }
     let dir = fmus::workspace_root().join("target/fmu/fmi3");
-    let ready = fmus::FMUS.iter().all(|f| dir.join(f).is_file());
+    let ready = fmus::fmu_crates()
+        .iter()
+        .all(|f| dir.join(f.fmu_file_name()).is_file());
     if !ready {
         let why = "target/fmu/fmi3/*.fmu are missing (fopid pack --fmi all)";
         if std::env::var("FOPID_REQUIRE_ALL").as_deref() == Ok("1") {

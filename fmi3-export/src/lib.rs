@@ -672,5 +672,6 @@ macro_rules! export_fmi3 {
                 unsafe { e::not_provided::<M>(i, Func::ActivateModelPartition, "this FMU implements the Co-Simulation interface only") }
             }
         }
+        pub use __fmi3_exports::*;
     };
 }

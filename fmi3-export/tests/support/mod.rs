@@ -94,8 +94,6 @@ impl Model for Accumulator {
 
 fmi3_export::export_fmi3!(Accumulator);
 
-pub use __fmi3_exports::*;
-
 pub mod vrs {
     #[allow(unused_imports)]
     pub use super::vr::*;
