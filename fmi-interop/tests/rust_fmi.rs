@@ -12,7 +12,7 @@ use std::process::Command;
 
 use fmi::fmi2::instance::{CoSimulation as _, Common as _};
 use fmi::fmi3::{CoSimulation as _, Common as _, Fmi3Model as _, GetSet as _};
-use fmi::traits::FmiImport as _;
+use fmi::traits::{FmiImport as _, FmiStatus as _};
 
 const STEP: f64 = 1e-4;
 const STOP: f64 = 0.3;
@@ -34,6 +34,63 @@ fn artefact(relative: &str) -> Option<PathBuf> {
     }
     eprintln!("skipped: {message}");
     None
+}
+
+/// A copy of an FMI 3.0 archive that rust-fmi 0.8's strict `fmi-schema` parser accepts. It
+/// rejects two things the standard allows and the FMUs write (FMPy's XSD check of the
+/// fmi3ModelDescription.xsd confirms them): the `<BaseUnit>` exponents `A` and `K` (it spells
+/// them `a` and `k`), and the unit attributes `unit`, `displayUnit` and `quantity` of
+/// `<Float64>` (it does not know them). So the copy renames the former and drops the latter.
+/// The binary, the instantiationToken, the variables and their value references, causalities
+/// and start values are unchanged; units play no part in stepping. The copy is deleted as soon
+/// as rust-fmi has extracted it.
+fn for_rust_fmi(path: &Path) -> PathBuf {
+    use std::io::{Read, Write};
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
+    let copy = tempfile_dir().join(path.file_name().unwrap());
+    let mut out = zip::ZipWriter::new(std::fs::File::create(&copy).unwrap());
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).unwrap();
+        let name = entry.name().unwrap().to_string();
+        let mut data = Vec::new();
+        entry.read_to_end(&mut data).unwrap();
+        if name == "modelDescription.xml" {
+            let text = String::from_utf8(data).unwrap();
+            let fixed: Vec<String> = text
+                .lines()
+                .map(|line| {
+                    let trimmed = line.trim_start();
+                    if trimmed.starts_with("<BaseUnit ") {
+                        line.replace(" A=\"", " a=\"").replace(" K=\"", " k=\"")
+                    } else if trimmed.starts_with("<Float64 ") {
+                        ["unit", "displayUnit", "quantity"]
+                            .iter()
+                            .fold(line.to_string(), |l, attr| drop_attribute(&l, attr))
+                    } else {
+                        line.to_string()
+                    }
+                })
+                .collect();
+            data = (fixed.join("\n") + "\n").into_bytes();
+        }
+        out.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
+        out.write_all(&data).unwrap();
+    }
+    out.finish().unwrap();
+    copy
+}
+
+/// `line` without the attribute ` name="..."` (values never contain a quote: they are escaped).
+fn drop_attribute(line: &str, name: &str) -> String {
+    let key = format!(" {name}=\"");
+    match line.find(&key) {
+        None => line.to_string(),
+        Some(start) => {
+            let value = start + key.len();
+            let end = value + line[value..].find('"').expect("a closing quote") + 1;
+            format!("{}{}", &line[..start], &line[end..])
+        }
+    }
 }
 
 /// One co-simulation instance, whichever FMI version.
@@ -93,9 +150,12 @@ impl Loaded {
             fmi::schema::MajorVersion::FMI2 => Loaded::V2(
                 fmi::import::from_path(path).expect("rust-fmi imports the FMI 2.0 FMU"),
             ),
-            fmi::schema::MajorVersion::FMI3 => Loaded::V3(
-                fmi::import::from_path(path).expect("rust-fmi imports the FMI 3.0 FMU"),
-            ),
+            fmi::schema::MajorVersion::FMI3 => {
+                let copy = for_rust_fmi(path);
+                let import = fmi::import::from_path(&copy);
+                std::fs::remove_dir_all(copy.parent().unwrap()).ok();
+                Loaded::V3(import.expect("rust-fmi imports the FMI 3.0 FMU"))
+            }
             other => panic!("unexpected version {other:?}"),
         }
     }

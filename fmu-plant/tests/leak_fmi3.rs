@@ -58,14 +58,15 @@ fn a_thousand_fmi3_cycles_leak_nothing() {
         }
     });
     assert_eq!(leaked, 0, "{leaked} bytes still live after 1000 FMI 3.0 cycles");
-    // The count sees a leak: an instance not freed.
+    // The count sees a leak: an instance not freed while measuring.
+    let mut instance = ptr::null_mut();
     let kept = live_bytes_after(|| unsafe {
-        let i = fmi3InstantiateCoSimulation(
+        instance = fmi3InstantiateCoSimulation(
             name.as_ptr(), token.as_ptr(), ptr::null(), false, false, false, false,
             ptr::null(), 0, ptr::null_mut(), None, None,
         );
-        assert!(!i.is_null());
-        std::mem::forget(i);
     });
+    assert!(!instance.is_null());
     assert!(kept > 0);
+    unsafe { fmi3FreeInstance(instance) };
 }
