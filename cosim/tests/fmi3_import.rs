@@ -9,7 +9,9 @@ mod fmus;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use cosim::{simulate, Algorithm, Assignment, LoadOptions, SimulationOptions, System, VariableName};
+use cosim::{
+    simulate, Algorithm, Assignment, LoadOptions, SimulationOptions, System, VariableName,
+};
 
 fn system(name: &str) -> PathBuf {
     fmus::workspace_root().join("systems").join(name)
@@ -54,7 +56,12 @@ fn run(ssd: &Path, algorithm: Algorithm, gains: [f64; 5]) -> (Vec<u64>, Vec<u64>
     let result = simulate(&mut system, &options).unwrap();
     assert_eq!(result.steps, 4000);
     let bits = |name: &str| -> Vec<u64> {
-        result.column(name).unwrap().iter().map(|v| v.to_bits()).collect()
+        result
+            .column(name)
+            .unwrap()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect()
     };
     (bits("plant.speed"), bits("controller.u"))
 }
@@ -69,9 +76,18 @@ fn fmi3_and_mixed_systems_equal_the_fmi2_run_bit_for_bit() {
             let two = run(&system("pmsm_speed_loop.ssd"), algorithm, gains);
             let three = run(&system("pmsm_speed_loop_fmi3.ssd"), algorithm, gains);
             let mixed = run(&system("pmsm_speed_loop_mixed.ssd"), algorithm, gains);
-            assert!(two.0.iter().any(|&b| f64::from_bits(b) > 900.0), "{name}: the loop runs");
-            assert!(three == two, "{algorithm:?} {name}: FMI 3.0 differs from FMI 2.0");
-            assert!(mixed == two, "{algorithm:?} {name}: mixed differs from FMI 2.0");
+            assert!(
+                two.0.iter().any(|&b| f64::from_bits(b) > 900.0),
+                "{name}: the loop runs"
+            );
+            assert!(
+                three == two,
+                "{algorithm:?} {name}: FMI 3.0 differs from FMI 2.0"
+            );
+            assert!(
+                mixed == two,
+                "{algorithm:?} {name}: mixed differs from FMI 2.0"
+            );
         }
     }
 }
@@ -137,16 +153,29 @@ fn broken_fmi3_archives_are_refused_with_a_reason() {
             .unwrap();
         text
     };
-    let token = md.split("instantiationToken=\"").nth(1).unwrap().split('"').next().unwrap();
+    let token = md
+        .split("instantiationToken=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap();
     let cases: Vec<(Option<String>, &str, &str)> = vec![
         (
             Some(md.replace(token, "{00000000-0000-0000-0000-000000000000}")),
             "modelDescription.xml",
             "does not match",
         ),
-        (None, "binaries/x86_64-linux/PmsmPlant.so", "no binary for this platform"),
         (
-            Some(md.replace("modelIdentifier=\"PmsmPlant\"", "modelIdentifier=\"../PmsmPlant\"")),
+            None,
+            "binaries/x86_64-linux/PmsmPlant.so",
+            "no binary for this platform",
+        ),
+        (
+            Some(md.replace(
+                "modelIdentifier=\"PmsmPlant\"",
+                "modelIdentifier=\"../PmsmPlant\"",
+            )),
             "modelDescription.xml",
             "is not a C identifier",
         ),
@@ -157,7 +186,12 @@ fn broken_fmi3_archives_are_refused_with_a_reason() {
         ),
     ];
     for (content, entry, needle) in cases {
-        rewrite(&source, &target, entry, content.as_ref().map(|c| c.as_bytes()));
+        rewrite(
+            &source,
+            &target,
+            entry,
+            content.as_ref().map(|c| c.as_bytes()),
+        );
         let err = match cosim::load_fmu(&target, "plant", &LoadOptions::default()) {
             Ok(_) => panic!("{needle}: loaded"),
             Err(e) => e.to_string(),

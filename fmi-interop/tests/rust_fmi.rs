@@ -73,7 +73,8 @@ fn for_rust_fmi(path: &Path) -> PathBuf {
                 .collect();
             data = (fixed.join("\n") + "\n").into_bytes();
         }
-        out.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
+        out.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
         out.write_all(&data).unwrap();
     }
     out.finish().unwrap();
@@ -129,7 +130,15 @@ impl Component for Fmi3 {
     fn step(&mut self, t: f64, h: f64) {
         let (mut event, mut terminate, mut early, mut last) = (true, true, true, f64::NAN);
         self.0
-            .do_step(t, h, true, &mut event, &mut terminate, &mut early, &mut last)
+            .do_step(
+                t,
+                h,
+                true,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
             .expect("fmi3DoStep");
         assert!(!event && !terminate && !early, "fmi3DoStep output flags");
         assert_eq!(last, t + h, "lastSuccessfulTime");
@@ -144,12 +153,13 @@ enum Loaded {
 
 impl Loaded {
     fn open(path: &Path) -> Loaded {
-        let description = fmi::import::peek_descr_path(path).expect("rust-fmi reads the description");
+        let description =
+            fmi::import::peek_descr_path(path).expect("rust-fmi reads the description");
         use fmi::schema::traits::FmiModelDescription as _;
         match description.major_version().expect("a version") {
-            fmi::schema::MajorVersion::FMI2 => Loaded::V2(
-                fmi::import::from_path(path).expect("rust-fmi imports the FMI 2.0 FMU"),
-            ),
+            fmi::schema::MajorVersion::FMI2 => {
+                Loaded::V2(fmi::import::from_path(path).expect("rust-fmi imports the FMI 2.0 FMU"))
+            }
             fmi::schema::MajorVersion::FMI3 => {
                 let copy = for_rust_fmi(path);
                 let import = fmi::import::from_path(&copy);
@@ -162,14 +172,15 @@ impl Loaded {
 
     fn vr(&self, name: &str) -> u32 {
         match self {
-            Loaded::V2(i) => i
-                .model_description()
-                .model_variables
-                .variables
-                .iter()
-                .find(|v| v.name == name)
-                .unwrap_or_else(|| panic!("no variable {name}"))
-                .value_reference,
+            Loaded::V2(i) => {
+                i.model_description()
+                    .model_variables
+                    .variables
+                    .iter()
+                    .find(|v| v.name == name)
+                    .unwrap_or_else(|| panic!("no variable {name}"))
+                    .value_reference
+            }
             Loaded::V3(i) => i
                 .model_description()
                 .model_variables
@@ -181,23 +192,33 @@ impl Loaded {
 
     /// instantiate → (setupExperiment) → parameters → initialization mode → Step Mode, as the
     /// master does; `inputs` are set in initialization mode.
-    fn start(&self, name: &str, parameters: &[(&str, f64)], inputs: &[(&str, f64)]) -> Box<dyn Component> {
+    fn start(
+        &self,
+        name: &str,
+        parameters: &[(&str, f64)],
+        inputs: &[(&str, f64)],
+    ) -> Box<dyn Component> {
         let resolve = |list: &[(&str, f64)]| -> Vec<(u32, f64)> {
             list.iter().map(|(n, v)| (self.vr(n), *v)).collect()
         };
         let (parameters, inputs) = (resolve(parameters), resolve(inputs));
         match self {
             Loaded::V2(import) => {
-                let mut inst = import.instantiate_cs(name, false, false).expect("fmi2Instantiate");
-                inst.setup_experiment(None, 0.0, Some(STOP)).expect("fmi2SetupExperiment");
+                let mut inst = import
+                    .instantiate_cs(name, false, false)
+                    .expect("fmi2Instantiate");
+                inst.setup_experiment(None, 0.0, Some(STOP))
+                    .expect("fmi2SetupExperiment");
                 for (vr, v) in parameters {
                     inst.set_real(&[vr], &[v]).expect("parameter");
                 }
-                inst.enter_initialization_mode().expect("fmi2EnterInitializationMode");
+                inst.enter_initialization_mode()
+                    .expect("fmi2EnterInitializationMode");
                 for (vr, v) in inputs {
                     inst.set_real(&[vr], &[v]).expect("input");
                 }
-                inst.exit_initialization_mode().expect("fmi2ExitInitializationMode");
+                inst.exit_initialization_mode()
+                    .expect("fmi2ExitInitializationMode");
                 Box::new(Fmi2(inst))
             }
             Loaded::V3(import) => {
@@ -212,7 +233,8 @@ impl Loaded {
                 for (vr, v) in inputs {
                     inst.set_float64(&[vr], &[v]).expect("input");
                 }
-                inst.exit_initialization_mode().expect("fmi3ExitInitializationMode");
+                inst.exit_initialization_mode()
+                    .expect("fmi3ExitInitializationMode");
                 Box::new(Fmi3(inst))
             }
         }
@@ -220,20 +242,33 @@ impl Loaded {
 }
 
 /// The shipped system's parameter bindings (C1, eq. 29).
-const CONTROLLER_PARAMETERS: [(&str, f64); 5] =
-    [("Kp", 8.032), ("Ki", 13.207), ("Kd", 0.0076), ("lambda", 0.983), ("mu", 0.983)];
+const CONTROLLER_PARAMETERS: [(&str, f64); 5] = [
+    ("Kp", 8.032),
+    ("Ki", 13.207),
+    ("Kd", 0.0076),
+    ("lambda", 0.983),
+    ("mu", 0.983),
+];
 const PLANT_PARAMETERS: [(&str, f64); 3] = [("K", 47979.257), ("tau1", 127.38), ("tau2", 9995.678)];
 
 /// The speed loop, Gauss–Seidel with the plant first: speed and u at t_k = k·h, k = 0…n.
 fn speed_loop(controller: &Loaded, plant: &Loaded) -> (Vec<f64>, Vec<f64>) {
-    let mut p = plant.start("plant", &PLANT_PARAMETERS, &[("iq_ref", 0.0), ("load_torque", 0.0)]);
+    let mut p = plant.start(
+        "plant",
+        &PLANT_PARAMETERS,
+        &[("iq_ref", 0.0), ("load_torque", 0.0)],
+    );
     let mut c = controller.start(
         "controller",
         &[&CONTROLLER_PARAMETERS[..], &[("reference", REFERENCE)]].concat(),
         &[("measurement", 0.0)],
     );
-    let (speed, iq_ref, measurement, u) =
-        (plant.vr("speed"), plant.vr("iq_ref"), controller.vr("measurement"), controller.vr("u"));
+    let (speed, iq_ref, measurement, u) = (
+        plant.vr("speed"),
+        plant.vr("iq_ref"),
+        controller.vr("measurement"),
+        controller.vr("u"),
+    );
     let steps = (STOP / STEP).round() as usize;
     let mut speeds = vec![p.get(speed)];
     let mut us = vec![c.get(u)];
@@ -265,11 +300,20 @@ fn fopid_sim(system: &str) -> std::collections::HashMap<String, Vec<f64>> {
         .arg(&csv)
         .output()
         .expect("run fopid sim");
-    assert!(out.status.success(), "fopid sim {system}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "fopid sim {system}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = std::fs::read_to_string(&csv).expect("the CSV");
     std::fs::remove_dir_all(&dir).ok();
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
     for line in lines {
         for (column, cell) in columns.iter_mut().zip(line.split(',')) {
@@ -333,8 +377,16 @@ fn rust_fmi_steps_both_versions_and_agrees_with_fopid_sim_bit_for_bit() {
         "systems/pmsm_speed_loop_mixed.ssd",
     ] {
         let sim = fopid_sim(system);
-        assert_eq!(bits(&sim["plant.speed"]), bits(&speed2), "{system}: plant.speed");
-        assert_eq!(bits(&sim["controller.u"]), bits(&u2), "{system}: controller.u");
+        assert_eq!(
+            bits(&sim["plant.speed"]),
+            bits(&speed2),
+            "{system}: plant.speed"
+        );
+        assert_eq!(
+            bits(&sim["controller.u"]),
+            bits(&u2),
+            "{system}: controller.u"
+        );
     }
 }
 
@@ -343,11 +395,14 @@ fn fmu_states_round_trip_through_rust_fmi_bit_for_bit() {
     // rust-fmi 0.8 exposes FMU states for FMI 2.0 only (its FMI 3.0 state API is compiled
     // out); FMI 3.0 state round trips are checked by fmi3-export's tests and through FMPy.
     let Some(f) = fmus() else { return };
-    let Loaded::V2(import) = &f.controller2 else { unreachable!() };
+    let Loaded::V2(import) = &f.controller2 else {
+        unreachable!()
+    };
     let (measurement, u) = (f.controller2.vr("measurement"), f.controller2.vr("u"));
     let mut c = import.instantiate_cs("c", false, false).unwrap();
     c.setup_experiment(None, 0.0, None).unwrap();
-    c.set_real(&[f.controller2.vr("reference")], &[1.0]).unwrap();
+    c.set_real(&[f.controller2.vr("reference")], &[1.0])
+        .unwrap();
     c.enter_initialization_mode().unwrap();
     c.exit_initialization_mode().unwrap();
     let run = |c: &mut fmi::fmi2::instance::InstanceCS, from: usize| -> Vec<u64> {
@@ -363,11 +418,18 @@ fn fmu_states_round_trip_through_rust_fmi_bit_for_bit() {
     };
     run(&mut c, 0);
     let state = c.get_fmu_state().expect("fmi2GetFMUstate");
-    let bytes = c.serialize_fmu_state(&state).expect("fmi2SerializeFMUstate");
+    let bytes = c
+        .serialize_fmu_state(&state)
+        .expect("fmi2SerializeFMUstate");
     let first = run(&mut c, 50);
-    let restored = c.deserialize_fmu_state(&bytes).expect("fmi2DeSerializeFMUstate");
+    let restored = c
+        .deserialize_fmu_state(&bytes)
+        .expect("fmi2DeSerializeFMUstate");
     assert!(c.set_fmu_state(&restored).ok().is_ok(), "fmi2SetFMUstate");
     let again = run(&mut c, 50);
     assert_eq!(first, again);
-    assert!(first.iter().any(|&b| f64::from_bits(b) != 0.0), "the controller responds");
+    assert!(
+        first.iter().any(|&b| f64::from_bits(b) != 0.0),
+        "the controller responds"
+    );
 }

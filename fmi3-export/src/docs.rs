@@ -30,7 +30,11 @@ pub fn documentation_html<M: Model>() -> String {
     );
     // The models describe their steps with the FMI 2.0 names; the FMI 3.0 functions of the same
     // name (fmi3DoStep, fmi3ExitInitializationMode, fmi3Error) behave the same.
-    let _ = writeln!(h, "<h2>Semantics</h2>\n{}", info.semantics_html.replace("fmi2", "fmi3"));
+    let _ = writeln!(
+        h,
+        "<h2>Semantics</h2>\n{}",
+        info.semantics_html.replace("fmi2", "fmi3")
+    );
     let _ = writeln!(
         h,
         "<h2>Variables</h2>\n<table border=\"1\">\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>"

@@ -15,7 +15,7 @@ pub use slave::{Fmu3Slave, PLATFORM};
 
 use model_description::fmi3::{Initial, ModelDescription, ValueType};
 
-use crate::model::{Causality, ModelInfo, ValueKind, VariableInfo, Variability};
+use crate::model::{Causality, ModelInfo, ValueKind, Variability, VariableInfo};
 
 /// The master's view of an FMI 3.0 model description.
 pub fn model_info(description: &ModelDescription) -> ModelInfo {
@@ -46,7 +46,10 @@ pub fn model_info(description: &ModelDescription) -> ModelInfo {
             let settable_at_start = variability != Variability::Constant
                 && causality != Causality::StructuralParameter
                 && causality != Causality::Independent
-                && matches!(v.effective_initial(), Some(Initial::Exact | Initial::Approx));
+                && matches!(
+                    v.effective_initial(),
+                    Some(Initial::Exact | Initial::Approx)
+                );
             VariableInfo {
                 name: v.name.clone(),
                 value_reference: v.value_reference,

@@ -134,7 +134,9 @@ fn categories_for(description: &ModelDescription, level: LogLevel) -> Vec<String
             match level {
                 LogLevel::Error => lower.contains("error"),
                 LogLevel::Warning => {
-                    lower.contains("error") || lower.contains("warning") || lower.contains("discard")
+                    lower.contains("error")
+                        || lower.contains("warning")
+                        || lower.contains("discard")
                 }
                 LogLevel::Info => !lower.contains("call") && !lower.contains("debug"),
                 LogLevel::Debug => true,
@@ -228,14 +230,18 @@ impl Fmu3Slave {
         let relative = format!("binaries/{PLATFORM}/{identifier}.{LIBRARY_EXTENSION}");
         let binary = folder.path().join(&relative);
         if !binary.is_file() {
-            return Err(fail(format!("no binary for this platform: {relative} is missing")));
+            return Err(fail(format!(
+                "no binary for this platform: {relative} is missing"
+            )));
         }
         let inside = match (binary.canonicalize(), folder.path().canonicalize()) {
             (Ok(b), Ok(f)) => b.starts_with(f),
             _ => false,
         };
         if !inside {
-            return Err(fail(format!("{relative} resolves outside the extracted FMU")));
+            return Err(fail(format!(
+                "{relative} resolves outside the extracted FMU"
+            )));
         }
         // SAFETY: loading a library runs its initialisers; an FMU binary is trusted code.
         let library = unsafe { libloading::Library::new(&binary) }.map_err(|e| {
@@ -264,7 +270,11 @@ impl Fmu3Slave {
             .map_err(|_| fail("the instance name contains a NUL byte".to_string()))?;
         let c_token = CString::new(description.instantiation_token.clone())
             .map_err(|_| fail("the instantiationToken contains a NUL byte".to_string()))?;
-        let mut resources = folder.path().join("resources").to_string_lossy().into_owned();
+        let mut resources = folder
+            .path()
+            .join("resources")
+            .to_string_lossy()
+            .into_owned();
         resources.push(std::path::MAIN_SEPARATOR);
         let c_resources = CString::new(resources)
             .map_err(|_| fail("the resource path contains a NUL byte".to_string()))?;
@@ -419,7 +429,13 @@ impl Slave for Fmu3Slave {
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
         let status = unsafe {
-            (self.api.set_float64)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+            (self.api.set_float64)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
         };
         self.check("fmi3SetFloat64", status)
     }
@@ -442,7 +458,13 @@ impl Slave for Fmu3Slave {
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
         let status = unsafe {
-            (self.api.set_int32)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+            (self.api.set_int32)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
         };
         self.check("fmi3SetInt32", status)
     }
@@ -465,7 +487,13 @@ impl Slave for Fmu3Slave {
         check_lengths(vrs.len(), values.len())?;
         // Rust bools are 0/1 bytes, valid C bools as they are.
         let status = unsafe {
-            (self.api.set_boolean)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+            (self.api.set_boolean)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
         };
         self.check("fmi3SetBoolean", status)
     }
@@ -526,7 +554,10 @@ impl Slave for Fmu3Slave {
         if terminate != 0 {
             return Err(Error::fmu(
                 &self.path,
-                format!("{}: the FMU requested to terminate the simulation at t = {last}", self.name),
+                format!(
+                    "{}: the FMU requested to terminate the simulation at t = {last}",
+                    self.name
+                ),
             ));
         }
         self.time = t + h;
