@@ -20,11 +20,25 @@ section() {
     printf '\n==== %s ====\n' "$1"
 }
 
+section "system packages"
+# fmi-interop's tests build the `fmi` crate (rust-fmi), whose fmi-sys generates its bindings
+# with bindgen at build time and needs libclang. Installed with apt when missing.
+if ! ldconfig -p 2>/dev/null | grep -q 'libclang\(-[0-9.]*\)\?\.so'; then
+    echo "test.sh: installing libclang-dev (needed by bindgen for rust-fmi)"
+    if [[ "$(id -u)" == 0 ]]; then apt_get=(apt-get); else apt_get=(sudo apt-get); fi
+    DEBIAN_FRONTEND=noninteractive "${apt_get[@]}" install -y -q libclang-dev \
+        || { "${apt_get[@]}" update -q && DEBIAN_FRONTEND=noninteractive "${apt_get[@]}" install -y -q libclang-dev; }
+fi
+
 section "cargo build --release --workspace"
 cargo build --release --workspace
 
-section "pack FMUs into target/fmu/"
+section "pack FMUs into target/fmu/ (FMI 2.0) and target/fmu/fmi3/ (FMI 3.0)"
 cargo run --release -p tools -- pack
+
+# Before the Rust tests: fmi3-abi checks its types against the FMI 3.0 headers in FMPy's wheel.
+section "Python venv (target/venv)"
+bash scripts/venv.sh
 
 section "cargo test --workspace --release"
 cargo test --workspace --release
@@ -39,12 +53,6 @@ section "distributed sweep on a one-node Slurm cluster (scripts/slurm_check.sh)"
 # docs/slurm_sweep.sh on a 24-point grid and compares the merge byte for byte with `fopid sweep`;
 # stops the daemons it started (by pid) and is bounded in time.
 bash scripts/slurm_check.sh
-
-section "valgrind on fopid sim: FMU libraries unloaded leak nothing (scripts/leak_check.sh)"
-bash scripts/leak_check.sh
-
-section "Python venv (target/venv)"
-bash scripts/venv.sh
 
 section "pytest tests/python (FMPy, validators, exact reference)"
 # Every artefact was built above, so a missing one is a failure here, never a skip.

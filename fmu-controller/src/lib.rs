@@ -606,3 +606,4 @@ fn ring_positions_in_range(controller: &DiscreteFopid) -> Result<(), ModelError>
 }
 
 fmi2_export::export_fmi2!(FopidController);
+fmi3_export::export_fmi3!(FopidController);

@@ -63,6 +63,7 @@
 #![forbid(unsafe_code)]
 
 mod error;
+pub mod fmi3;
 mod read;
 mod types;
 pub mod validate;
