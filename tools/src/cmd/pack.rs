@@ -74,11 +74,14 @@ pub fn run(args: PackArgs) -> anyhow::Result<()> {
     let root = workspace_root();
     let fmus = fmu_package::workspace_fmus(&root).context("reading the list of FMUs")?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    // The libraries of the whole workspace, not `-p <each FMU crate>`: cargo unifies features over
+    // the packages it builds, so a subset would rebuild shared dependencies with other features
+    // (and `cargo build/test --workspace` would rebuild them back). The FMU libraries are then the
+    // very artefacts the workspace's tests link.
     let mut build = Command::new(&cargo);
-    build.current_dir(&root).args(["build", "--release"]);
-    for fmu in &fmus {
-        build.args(["-p", &fmu.package]);
-    }
+    build
+        .current_dir(&root)
+        .args(["build", "--release", "--workspace", "--lib"]);
     let status = build
         .status()
         .with_context(|| format!("cannot run {}", Path::new(&cargo).display()))?;
