@@ -580,7 +580,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
         } else {
             // The standard lets the host pass a previous state to be overwritten.
             let saved = state_ptr::<M>(*slot)?;
-            // SAFETY: a live state of `M`, owned by this library; states are not shared
+            // SAFETY: a live state of `M`, allocated by this library; states are not shared
             // between threads during a call on them.
             unsafe { *saved = inst.core.clone() };
         }

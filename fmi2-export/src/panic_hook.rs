@@ -35,7 +35,12 @@ static PREVIOUS: std::sync::OnceLock<Box<dyn Fn(&std::panic::PanicHookInfo<'_>) 
 fn hook(info: &std::panic::PanicHookInfo<'_>) {
     if DEPTH.with(Cell::get) > 0 {
         let text = match info.location() {
-            Some(at) => format!("{} (at {}:{})", payload_text(info.payload()), at.file(), at.line()),
+            Some(at) => format!(
+                "{} (at {}:{})",
+                payload_text(info.payload()),
+                at.file(),
+                at.line()
+            ),
             None => payload_text(info.payload()),
         };
         LAST.with(|last| {

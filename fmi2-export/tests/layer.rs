@@ -155,7 +155,9 @@ impl Host {
         assert_eq!(status, fmi2Discard);
         let records = self.log.take();
         assert!(
-            records.iter().any(|r| r.status == 2 && r.message.contains(needle)),
+            records
+                .iter()
+                .any(|r| r.status == 2 && r.message.contains(needle)),
             "no fmi2Discard log line mentions {needle:?}: {records:?}"
         );
     }
@@ -315,7 +317,10 @@ fn calls_out_of_order_are_errors_and_enter_the_error_state() {
     // Nothing is pending, so there is nothing to cancel: declined (logged only with logging on,
     // as every fmi2Discard), in any state, harmlessly.
     assert_eq!(unsafe { fmi2CancelStep(h.c) }, fmi2Discard);
-    assert_eq!(unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0) },
+        fmi2OK
+    );
     let h = Host::initialized();
     h.expect_error(
         unsafe { fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0) },
@@ -497,7 +502,10 @@ fn unsupported_capabilities_and_logging_categories() {
         unsafe { fmi2GetRealOutputDerivatives(h.c, &1, 1, &1, &mut out) },
         "maxOutputDerivativeOrder",
     );
-    h.expect_declined(unsafe { fmi2CancelStep(h.c) }, "no asynchronous step is pending");
+    h.expect_declined(
+        unsafe { fmi2CancelStep(h.c) },
+        "no asynchronous step is pending",
+    );
     assert_eq!(out, 0.0, "nothing written");
     assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2OK);
     let h = Host::initialized();
@@ -708,15 +716,26 @@ fn panic_in_a_child_process() {
     assert_eq!(h.set(0, 1234.0), fmi2OK);
     assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2Error);
     let message = h.log.last_error().expect("the panic is logged");
-    assert!(message.contains("the toy model panics on purpose"), "{message}");
-    assert!(message.contains("layer.rs:"), "the location is logged: {message}");
+    assert!(
+        message.contains("the toy model panics on purpose"),
+        "{message}"
+    );
+    assert!(
+        message.contains("layer.rs:"),
+        "the location is logged: {message}"
+    );
     println!("CHILD-DONE");
 }
 
 #[test]
 fn a_panic_inside_the_fmu_reaches_the_host_only_through_the_logger() {
     let child = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "panic_in_a_child_process", "--ignored", "--nocapture"])
+        .args([
+            "--exact",
+            "panic_in_a_child_process",
+            "--ignored",
+            "--nocapture",
+        ])
         .env("RUST_BACKTRACE", "1")
         .output()
         .unwrap();
@@ -725,8 +744,14 @@ fn a_panic_inside_the_fmu_reaches_the_host_only_through_the_logger() {
     assert!(child.status.success(), "{stdout}\n{stderr}");
     assert!(stdout.contains("CHILD-DONE"), "{stdout}");
     for text in [&stdout, &stderr] {
-        assert!(!text.contains("panicked"), "panic text on the host's output: {text}");
-        assert!(!text.contains("backtrace"), "backtrace on the host's output: {text}");
+        assert!(
+            !text.contains("panicked"),
+            "panic text on the host's output: {text}"
+        );
+        assert!(
+            !text.contains("backtrace"),
+            "backtrace on the host's output: {text}"
+        );
     }
     // A panic outside any FMU call still reaches the hook installed before (the harness's).
     let outside = std::panic::catch_unwind(|| panic!("outside the FMU"));

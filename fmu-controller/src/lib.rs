@@ -501,7 +501,8 @@ impl Model for FopidController {
     #[inline]
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         let error = self.error_signal();
-        let (Some(controller), Some(clock)) = (self.controller.as_mut(), self.clock.as_mut()) else {
+        let (Some(controller), Some(clock)) = (self.controller.as_mut(), self.clock.as_mut())
+        else {
             return Err(ModelError::error("the controller is not initialized"));
         };
         let due = clock.due_until(t + h);
@@ -542,14 +543,24 @@ impl Model for FopidController {
                     );
                 }
                 ring_positions_in_range(restored)?;
-                let active = [self.active_kp, self.active_ki, self.active_kd, self.active_lambda, self.active_mu];
+                let active = [
+                    self.active_kp,
+                    self.active_ki,
+                    self.active_kd,
+                    self.active_lambda,
+                    self.active_mu,
+                ];
                 if active != [params.kp, params.ki, params.kd, params.lambda, params.mu] {
                     return refuse("active_* are not the gains the parameters give".into());
                 }
                 if self.u != restored.output() {
-                    return refuse(format!("u = {} is not the controller's last output", self.u));
+                    return refuse(format!(
+                        "u = {} is not the controller's last output",
+                        self.u
+                    ));
                 }
-                if SampleClock::restore(clock.start_time(), clock.sample_period(), clock.taken()).is_err()
+                if SampleClock::restore(clock.start_time(), clock.sample_period(), clock.taken())
+                    .is_err()
                     || clock.sample_period() != self.sample_period
                 {
                     return refuse(format!(

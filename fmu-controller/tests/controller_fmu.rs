@@ -356,7 +356,9 @@ fn design_mode_uses_the_papers_tuning() {
         .into_iter()
         .find_map(|(wc, pm_deg, a)| {
             let spec = Spec { wc, pm_deg };
-            tune_fopid(&Plant::PMSM, spec, a).err().map(|e| (spec, a, e))
+            tune_fopid(&Plant::PMSM, spec, a)
+                .err()
+                .map(|e| (spec, a, e))
         })
         .expect("one of these specifications is infeasible");
     let c = Inst::new();
@@ -404,17 +406,28 @@ fn any_step_size_is_accepted_and_bad_parameters_are_refused_when_set() {
     for (vr, value, name) in [
         (vr::GL_MEMORY, 100_001, "gl_memory = 100001"),
         (vr::OUSTALOUP_ORDER, 0, "oustaloup_order = 0"),
-        (vr::OUSTALOUP_ORDER, i32::MAX, "oustaloup_order = 2147483647"),
+        (
+            vr::OUSTALOUP_ORDER,
+            i32::MAX,
+            "oustaloup_order = 2147483647",
+        ),
         (vr::IRID_ORDER, 11, "irid_order = 11"),
         (vr::IRID_ORDER, 1, "irid_order = 1"),
     ] {
         let c = Inst::new();
-        assert_eq!(unsafe { fmi2SetInteger(c.c, &vr, 1, &value) }, fmi2Error, "{name}");
+        assert_eq!(
+            unsafe { fmi2SetInteger(c.c, &vr, 1, &value) },
+            fmi2Error,
+            "{name}"
+        );
         assert!(c.log.last_error().unwrap().contains(name), "{name}");
     }
     // Relations are checked when leaving initialization.
     let c = Inst::new();
-    assert_eq!(unsafe { fmi2SetBoolean(c.c, &vr::LIMIT_OUTPUT, 1, &1) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c.c, &vr::LIMIT_OUTPUT, 1, &1) },
+        fmi2OK
+    );
     assert_eq!(c.set(vr::U_MIN, 5.0), fmi2OK);
     assert_eq!(c.set(vr::U_MAX, 1.0), fmi2OK);
     c.enter();

@@ -49,7 +49,15 @@ impl Inst {
             componentEnvironment: ptr::null_mut(),
         };
         let f = fmu.functions;
-        let c = (f.instantiate)(c"t".as_ptr(), 1, guid.as_ptr(), ptr::null(), &callbacks, 0, 0);
+        let c = (f.instantiate)(
+            c"t".as_ptr(),
+            1,
+            guid.as_ptr(),
+            ptr::null(),
+            &callbacks,
+            0,
+            0,
+        );
         assert!(!c.is_null());
         Inst {
             f,
@@ -95,7 +103,11 @@ fn compare(steps_us: &[i64]) {
     inst.init(reference, measurement(0));
     let mut direct = DiscreteFopid::new(c1()).unwrap();
     direct.step(reference - measurement(0));
-    assert_eq!(inst.u().to_bits(), direct.output().to_bits(), "first sample at t0");
+    assert_eq!(
+        inst.u().to_bits(),
+        direct.output().to_bits(),
+        "first sample at t0"
+    );
     let ts_us = 100;
     let mut t_us = 0i64;
     let mut t = 0.0;
@@ -104,7 +116,9 @@ fn compare(steps_us: &[i64]) {
         inst.set(inst.measurement, y);
         let h = h_us as f64 * 1e-6;
         assert_eq!(inst.step(t, h), OK, "step {i}: h = {h}");
-        let samples = ((t_us + 1)..=(t_us + h_us)).filter(|x| x % ts_us == 0).count();
+        let samples = ((t_us + 1)..=(t_us + h_us))
+            .filter(|x| x % ts_us == 0)
+            .count();
         for _ in 0..samples {
             direct.step(reference - y);
         }
@@ -165,7 +179,11 @@ fn a_step_beyond_the_work_bound_is_refused_at_once_and_changes_nothing() {
     let start = std::time::Instant::now();
     let status = inst.step(1e-4, 1e300);
     assert!(status == DISCARD || status == ERROR, "status {status}");
-    assert!(start.elapsed().as_secs_f64() < 1.0, "took {:?}", start.elapsed());
+    assert!(
+        start.elapsed().as_secs_f64() < 1.0,
+        "took {:?}",
+        start.elapsed()
+    );
     assert_eq!(inst.u().to_bits(), u.to_bits());
     let mut last = f64::NAN;
     assert_eq!((inst.f.get_real_status)(inst.c, 2, &mut last), OK);

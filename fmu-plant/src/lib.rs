@@ -18,7 +18,9 @@
 #![deny(unsafe_code)]
 
 use fmi_export::units::{BaseUnit, DisplayUnitDecl, SI_ONE};
-use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Value, Variable, Variables};
+use fmi_export::{
+    DefaultExperiment, Model, ModelError, ModelInfo, UnitDecl, Value, Variable, Variables,
+};
 use fopid::plant::{Plant, PlantSim};
 use serde::{Deserialize, Serialize};
 
@@ -192,7 +194,10 @@ impl Model for PmsmPlant {
         };
         let restored_json = as_json(restored)?;
         // The cached discretisation, if any, must be the one of its step size: compute it.
-        if let Some(h) = restored_json.pointer("/cache/h").and_then(serde_json::Value::as_f64) {
+        if let Some(h) = restored_json
+            .pointer("/cache/h")
+            .and_then(serde_json::Value::as_f64)
+        {
             fresh
                 .advance(0.0, 0.0, h)
                 .map_err(|e| ModelError::error(format!("cached step size: {e}")))?;

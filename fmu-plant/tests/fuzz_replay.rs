@@ -24,7 +24,10 @@ fn api_sequence_corpus_replays_cleanly() {
     let files = replay(&repo_root(), "api_sequence_plant", DEADLINE, |data| {
         run_api_sequence(fmu(), data)
     });
-    assert!(files >= 5, "only {files} corpus files: the seeds are missing");
+    assert!(
+        files >= 5,
+        "only {files} corpus files: the seeds are missing"
+    );
 }
 
 #[test]
@@ -32,7 +35,10 @@ fn fmu_state_corpus_replays_cleanly() {
     let files = replay(&repo_root(), "fmu_state_plant", DEADLINE, |data| {
         run_fmu_state(fmu(), data)
     });
-    assert!(files >= 4, "only {files} corpus files: the seeds are missing");
+    assert!(
+        files >= 4,
+        "only {files} corpus files: the seeds are missing"
+    );
 }
 
 #[test]
@@ -45,5 +51,6 @@ fn the_harness_sees_the_outputs_and_the_guid() {
 #[test]
 #[ignore]
 fn write_seed_corpus() {
-    hostile_host::write_seed_corpus(&repo_root(), fmu(), "api_sequence_plant", "fmu_state_plant").unwrap();
+    hostile_host::write_seed_corpus(&repo_root(), fmu(), "api_sequence_plant", "fmu_state_plant")
+        .unwrap();
 }

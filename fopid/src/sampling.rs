@@ -110,7 +110,9 @@ mod tests {
     #[test]
     fn irregular_steps_take_exactly_the_samples_inside_each_step() {
         let ts_us = 100;
-        let steps_us = [250, 150, 37, 100, 63, 1, 99, 100, 1000, 7, 93, 200, 25, 25, 25, 25];
+        let steps_us = [
+            250, 150, 37, 100, 63, 1, 99, 100, 1000, 7, 93, 200, 25, 25, 25, 25,
+        ];
         let expected = brute_force(ts_us, &steps_us);
         let mut clock = SampleClock::new(0.0, ts_us as f64 * 1e-6).unwrap();
         let mut t = 0.0;

@@ -69,8 +69,7 @@ pub struct Fmi2Functions {
     pub free_fmu_state: fn(fmi2Component, *mut fmi2FMUstate) -> Status,
     pub serialized_fmu_state_size: fn(fmi2Component, fmi2FMUstate, *mut usize) -> Status,
     pub serialize_fmu_state: fn(fmi2Component, fmi2FMUstate, *mut c_char, usize) -> Status,
-    pub deserialize_fmu_state:
-        fn(fmi2Component, *const c_char, usize, *mut fmi2FMUstate) -> Status,
+    pub deserialize_fmu_state: fn(fmi2Component, *const c_char, usize, *mut fmi2FMUstate) -> Status,
     pub get_directional_derivative:
         fn(fmi2Component, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> Status,
     pub set_real_input_derivatives:
@@ -96,7 +95,12 @@ macro_rules! fmi2_functions {
             use std::ffi::{c_char, c_int};
             use $crate::__abi::{fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2String};
             use $crate::Status;
-            pub fn set_debug_logging(c: fmi2Component, on: c_int, n: usize, cats: *const fmi2String) -> Status {
+            pub fn set_debug_logging(
+                c: fmi2Component,
+                on: c_int,
+                n: usize,
+                cats: *const fmi2String,
+            ) -> Status {
                 unsafe { $fmu::fmi2SetDebugLogging(c, on, n, cats) as Status }
             }
             pub fn instantiate(
@@ -108,12 +112,21 @@ macro_rules! fmi2_functions {
                 visible: c_int,
                 logging: c_int,
             ) -> fmi2Component {
-                unsafe { $fmu::fmi2Instantiate(name, kind, guid, resources, functions, visible, logging) }
+                unsafe {
+                    $fmu::fmi2Instantiate(name, kind, guid, resources, functions, visible, logging)
+                }
             }
             pub fn free_instance(c: fmi2Component) {
                 unsafe { $fmu::fmi2FreeInstance(c) }
             }
-            pub fn setup_experiment(c: fmi2Component, td: c_int, tol: f64, start: f64, sd: c_int, stop: f64) -> Status {
+            pub fn setup_experiment(
+                c: fmi2Component,
+                td: c_int,
+                tol: f64,
+                start: f64,
+                sd: c_int,
+                stop: f64,
+            ) -> Status {
                 unsafe { $fmu::fmi2SetupExperiment(c, td, tol, start, sd, stop) as Status }
             }
             pub fn enter_initialization_mode(c: fmi2Component) -> Status {
@@ -131,25 +144,55 @@ macro_rules! fmi2_functions {
             pub fn get_real(c: fmi2Component, vr: *const u32, n: usize, v: *mut f64) -> Status {
                 unsafe { $fmu::fmi2GetReal(c, vr, n, v) as Status }
             }
-            pub fn get_integer(c: fmi2Component, vr: *const u32, n: usize, v: *mut c_int) -> Status {
+            pub fn get_integer(
+                c: fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut c_int,
+            ) -> Status {
                 unsafe { $fmu::fmi2GetInteger(c, vr, n, v) as Status }
             }
-            pub fn get_boolean(c: fmi2Component, vr: *const u32, n: usize, v: *mut c_int) -> Status {
+            pub fn get_boolean(
+                c: fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut c_int,
+            ) -> Status {
                 unsafe { $fmu::fmi2GetBoolean(c, vr, n, v) as Status }
             }
-            pub fn get_string(c: fmi2Component, vr: *const u32, n: usize, v: *mut fmi2String) -> Status {
+            pub fn get_string(
+                c: fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut fmi2String,
+            ) -> Status {
                 unsafe { $fmu::fmi2GetString(c, vr, n, v) as Status }
             }
             pub fn set_real(c: fmi2Component, vr: *const u32, n: usize, v: *const f64) -> Status {
                 unsafe { $fmu::fmi2SetReal(c, vr, n, v) as Status }
             }
-            pub fn set_integer(c: fmi2Component, vr: *const u32, n: usize, v: *const c_int) -> Status {
+            pub fn set_integer(
+                c: fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *const c_int,
+            ) -> Status {
                 unsafe { $fmu::fmi2SetInteger(c, vr, n, v) as Status }
             }
-            pub fn set_boolean(c: fmi2Component, vr: *const u32, n: usize, v: *const c_int) -> Status {
+            pub fn set_boolean(
+                c: fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *const c_int,
+            ) -> Status {
                 unsafe { $fmu::fmi2SetBoolean(c, vr, n, v) as Status }
             }
-            pub fn set_string(c: fmi2Component, vr: *const u32, n: usize, v: *const fmi2String) -> Status {
+            pub fn set_string(
+                c: fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *const fmi2String,
+            ) -> Status {
                 unsafe { $fmu::fmi2SetString(c, vr, n, v) as Status }
             }
             pub fn get_fmu_state(c: fmi2Component, s: *mut fmi2FMUstate) -> Status {
@@ -161,13 +204,27 @@ macro_rules! fmi2_functions {
             pub fn free_fmu_state(c: fmi2Component, s: *mut fmi2FMUstate) -> Status {
                 unsafe { $fmu::fmi2FreeFMUstate(c, s) as Status }
             }
-            pub fn serialized_fmu_state_size(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> Status {
+            pub fn serialized_fmu_state_size(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                size: *mut usize,
+            ) -> Status {
                 unsafe { $fmu::fmi2SerializedFMUstateSize(c, s, size) as Status }
             }
-            pub fn serialize_fmu_state(c: fmi2Component, s: fmi2FMUstate, b: *mut c_char, n: usize) -> Status {
+            pub fn serialize_fmu_state(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                b: *mut c_char,
+                n: usize,
+            ) -> Status {
                 unsafe { $fmu::fmi2SerializeFMUstate(c, s, b, n) as Status }
             }
-            pub fn deserialize_fmu_state(c: fmi2Component, b: *const c_char, n: usize, s: *mut fmi2FMUstate) -> Status {
+            pub fn deserialize_fmu_state(
+                c: fmi2Component,
+                b: *const c_char,
+                n: usize,
+                s: *mut fmi2FMUstate,
+            ) -> Status {
                 unsafe { $fmu::fmi2DeSerializeFMUstate(c, b, n, s) as Status }
             }
             pub fn get_directional_derivative(
@@ -341,7 +398,11 @@ impl LogEnv {
         })
     }
     fn count_with_status(&self, status: c_int) -> usize {
-        self.records.borrow().iter().filter(|r| r.0 == status).count()
+        self.records
+            .borrow()
+            .iter()
+            .filter(|r| r.0 == status)
+            .count()
     }
     fn clear(&self) {
         self.records.borrow_mut().clear();
@@ -581,7 +642,11 @@ impl<'f> Session<'f> {
     }
 
     /// Runs `call` on the current instance and checks its status.
-    fn call(&mut self, what: &str, call: impl FnOnce(&Fmi2Functions, fmi2Component) -> Status) -> Status {
+    fn call(
+        &mut self,
+        what: &str,
+        call: impl FnOnce(&Fmi2Functions, fmi2Component) -> Status,
+    ) -> Status {
         if let Some(log) = &self.instances[self.current].log {
             log.clear();
         }
@@ -679,17 +744,28 @@ impl<'f> Session<'f> {
                 let (tol, start, stop) = (r.real(), r.real(), r.real());
                 let start = if flags & 4 == 0 { 0.0 } else { start };
                 let status = self.call("fmi2SetupExperiment", |f, c| {
-                    (f.setup_experiment)(c, (flags & 1) as c_int, tol, start, ((flags >> 1) & 1) as c_int, stop)
+                    (f.setup_experiment)(
+                        c,
+                        (flags & 1) as c_int,
+                        tol,
+                        start,
+                        ((flags >> 1) & 1) as c_int,
+                        stop,
+                    )
                 });
                 if status == OK {
                     self.slot().now = start;
                 }
             }
             op::ENTER_INITIALIZATION => {
-                self.call("fmi2EnterInitializationMode", |f, c| (f.enter_initialization_mode)(c));
+                self.call("fmi2EnterInitializationMode", |f, c| {
+                    (f.enter_initialization_mode)(c)
+                });
             }
             op::EXIT_INITIALIZATION => {
-                self.call("fmi2ExitInitializationMode", |f, c| (f.exit_initialization_mode)(c));
+                self.call("fmi2ExitInitializationMode", |f, c| {
+                    (f.exit_initialization_mode)(c)
+                });
             }
             op::TERMINATE => {
                 self.call("fmi2Terminate", |f, c| (f.terminate)(c));
@@ -704,7 +780,9 @@ impl<'f> Session<'f> {
                 let n = (r.byte() % 4) as usize;
                 let vrs: Vec<u32> = (0..n).map(|_| r.value_reference()).collect();
                 let values: Vec<f64> = (0..n).map(|_| r.real()).collect();
-                self.call("fmi2SetReal", |f, c| (f.set_real)(c, vrs.as_ptr(), n, values.as_ptr()));
+                self.call("fmi2SetReal", |f, c| {
+                    (f.set_real)(c, vrs.as_ptr(), n, values.as_ptr())
+                });
             }
             op::GET_REAL => {
                 let n = (r.byte() % 4) as usize;
@@ -729,7 +807,9 @@ impl<'f> Session<'f> {
                 let n = (r.byte() % 3) as usize;
                 let vrs: Vec<u32> = (0..n).map(|_| r.value_reference()).collect();
                 let values: Vec<c_int> = (0..n).map(|_| r.integer()).collect();
-                self.call("fmi2SetInteger", |f, c| (f.set_integer)(c, vrs.as_ptr(), n, values.as_ptr()));
+                self.call("fmi2SetInteger", |f, c| {
+                    (f.set_integer)(c, vrs.as_ptr(), n, values.as_ptr())
+                });
             }
             op::GET_INTEGER => {
                 let n = (r.byte() % 3) as usize;
@@ -743,7 +823,9 @@ impl<'f> Session<'f> {
                 let n = (r.byte() % 3) as usize;
                 let vrs: Vec<u32> = (0..n).map(|_| r.value_reference()).collect();
                 let values: Vec<c_int> = (0..n).map(|_| r.integer()).collect();
-                self.call("fmi2SetBoolean", |f, c| (f.set_boolean)(c, vrs.as_ptr(), n, values.as_ptr()));
+                self.call("fmi2SetBoolean", |f, c| {
+                    (f.set_boolean)(c, vrs.as_ptr(), n, values.as_ptr())
+                });
             }
             op::GET_BOOLEAN => {
                 let n = (r.byte() % 3) as usize;
@@ -758,8 +840,12 @@ impl<'f> Session<'f> {
                 let text = c"text";
                 let values = [text.as_ptr()];
                 let mut out: [fmi2String; 1] = [ptr::null()];
-                self.call("fmi2SetString", |f, c| (f.set_string)(c, &vr, 1, values.as_ptr()));
-                self.call("fmi2GetString", |f, c| (f.get_string)(c, &vr, 1, out.as_mut_ptr()));
+                self.call("fmi2SetString", |f, c| {
+                    (f.set_string)(c, &vr, 1, values.as_ptr())
+                });
+                self.call("fmi2GetString", |f, c| {
+                    (f.get_string)(c, &vr, 1, out.as_mut_ptr())
+                });
             }
             op::DO_STEP => {
                 let flags = r.byte();
@@ -769,8 +855,14 @@ impl<'f> Session<'f> {
                     h if h > 0.01 && h < 1e7 => 0.01,
                     h => h,
                 };
-                let t = if flags & 1 == 0 { self.slot().now } else { r.real() };
-                let status = self.call("fmi2DoStep", |f, c| (f.do_step)(c, t, h, ((flags >> 1) & 1) as c_int));
+                let t = if flags & 1 == 0 {
+                    self.slot().now
+                } else {
+                    r.real()
+                };
+                let status = self.call("fmi2DoStep", |f, c| {
+                    (f.do_step)(c, t, h, ((flags >> 1) & 1) as c_int)
+                });
                 if status == OK {
                     let slot = self.slot();
                     slot.now = t + h;
@@ -804,7 +896,11 @@ impl<'f> Session<'f> {
                     (f.serialized_fmu_state_size)(c, s, &mut size)
                 }) == OK
                 {
-                    assert!(size < 1 << 30, "{}: serialized size {size} is absurd", self.fmu.name);
+                    assert!(
+                        size < 1 << 30,
+                        "{}: serialized size {size} is absurd",
+                        self.fmu.name
+                    );
                     let shorter = r.byte() & 1 == 1 && size > 0;
                     let mut buffer = vec![0u8; size];
                     let given = if shorter { size - 1 } else { size };
@@ -839,7 +935,12 @@ impl<'f> Session<'f> {
                     }
                 }
                 let status = self.call("fmi2DeSerializeFMUstate", |f, c| {
-                    (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), &mut s)
+                    (f.deserialize_fmu_state)(
+                        c,
+                        bytes.as_ptr() as *const c_char,
+                        bytes.len(),
+                        &mut s,
+                    )
                 });
                 self.states[i] = if status == OK { s } else { ptr::null_mut() };
             }
@@ -885,8 +986,12 @@ impl<'f> Session<'f> {
                 let mut real_out = 0.0;
                 let mut string_out: fmi2String = ptr::null();
                 match which {
-                    0 => self.call("fmi2GetStatus", |f, c| (f.get_status)(c, kind, &mut int_out)),
-                    1 => self.call("fmi2GetRealStatus", |f, c| (f.get_real_status)(c, kind, &mut real_out)),
+                    0 => self.call("fmi2GetStatus", |f, c| {
+                        (f.get_status)(c, kind, &mut int_out)
+                    }),
+                    1 => self.call("fmi2GetRealStatus", |f, c| {
+                        (f.get_real_status)(c, kind, &mut real_out)
+                    }),
                     2 => self.call("fmi2GetIntegerStatus", |f, c| {
                         (f.get_integer_status)(c, kind, &mut int_out)
                     }),
@@ -928,12 +1033,22 @@ impl<'f> Session<'f> {
                 let status = match which {
                     0 => (f.do_step)(junk, 0.0, 1e-4, 0),
                     1 => (f.exit_initialization_mode)(junk),
-                    _ => self.call("fmi2SetFMUstate(foreign)", |f, c| (f.set_fmu_state)(c, junk)),
+                    _ => self.call("fmi2SetFMUstate(foreign)", |f, c| {
+                        (f.set_fmu_state)(c, junk)
+                    }),
                 };
                 if which < 2 {
-                    assert_eq!(status, ERROR, "{}: a foreign instance pointer was accepted", self.fmu.name);
+                    assert_eq!(
+                        status, ERROR,
+                        "{}: a foreign instance pointer was accepted",
+                        self.fmu.name
+                    );
                 } else {
-                    assert_ne!(status, OK, "{}: a foreign FMU state was accepted", self.fmu.name);
+                    assert_ne!(
+                        status, OK,
+                        "{}: a foreign FMU state was accepted",
+                        self.fmu.name
+                    );
                 }
             }
             _ => {
@@ -945,7 +1060,9 @@ impl<'f> Session<'f> {
     /// After a successful fmi2SetFMUstate the time is the state's: ask the FMU.
     fn after_state_set(&mut self) {
         let mut t = f64::NAN;
-        let status = self.call("fmi2GetRealStatus", |f, c| (f.get_real_status)(c, 2, &mut t));
+        let status = self.call("fmi2GetRealStatus", |f, c| {
+            (f.get_real_status)(c, 2, &mut t)
+        });
         let slot = self.slot();
         if status == OK && t.is_finite() {
             slot.now = t;
@@ -999,10 +1116,31 @@ pub fn run_fmu_state(fmu: &Fmu, data: &[u8]) {
     let mut session = Session::new(fmu);
     let mut setup = Reader::new(&[0]);
     session.instantiate(&mut setup);
-    assert!(!session.slot().c.is_null(), "{}: fmi2Instantiate failed", fmu.name);
-    assert_eq!(session.call("fmi2SetupExperiment", |f, c| (f.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0)), OK);
-    assert_eq!(session.call("fmi2EnterInitializationMode", |f, c| (f.enter_initialization_mode)(c)), OK);
-    assert_eq!(session.call("fmi2ExitInitializationMode", |f, c| (f.exit_initialization_mode)(c)), OK);
+    assert!(
+        !session.slot().c.is_null(),
+        "{}: fmi2Instantiate failed",
+        fmu.name
+    );
+    assert_eq!(
+        session.call("fmi2SetupExperiment", |f, c| (f.setup_experiment)(
+            c, 0, 0.0, 0.0, 0, 0.0
+        )),
+        OK
+    );
+    assert_eq!(
+        session.call("fmi2EnterInitializationMode", |f, c| (f
+            .enter_initialization_mode)(
+            c
+        )),
+        OK
+    );
+    assert_eq!(
+        session.call("fmi2ExitInitializationMode", |f, c| (f
+            .exit_initialization_mode)(
+            c
+        )),
+        OK
+    );
     let mut s: fmi2FMUstate = ptr::null_mut();
     let status = session.call("fmi2DeSerializeFMUstate", |f, c| {
         (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), &mut s)
@@ -1021,7 +1159,11 @@ pub fn run_fmu_state(fmu: &Fmu, data: &[u8]) {
                 for vr in fmu.real_outputs.clone() {
                     let mut v = f64::NAN;
                     if session.call("fmi2GetReal", |f, c| (f.get_real)(c, &vr, 1, &mut v)) == OK {
-                        assert!(!v.is_nan(), "{}: output vr {vr} is NaN after a step from a deserialized state", fmu.name);
+                        assert!(
+                            !v.is_nan(),
+                            "{}: output vr {vr} is NaN after a step from a deserialized state",
+                            fmu.name
+                        );
                     }
                 }
             }
@@ -1029,7 +1171,10 @@ pub fn run_fmu_state(fmu: &Fmu, data: &[u8]) {
         // An accepted state must serialize, and its bytes must be accepted again.
         let mut size = 0;
         assert_eq!(
-            session.call("fmi2SerializedFMUstateSize", |f, c| (f.serialized_fmu_state_size)(c, s, &mut size)),
+            session.call("fmi2SerializedFMUstateSize", |f, c| (f
+                .serialized_fmu_state_size)(
+                c, s, &mut size
+            )),
             OK,
             "{}: an accepted state does not serialize",
             fmu.name
@@ -1090,12 +1235,18 @@ pub fn replay(repo_root: &Path, target: &str, deadline: Duration, run: fn(&[u8])
                     "{target}: {} failed: {}",
                     path.display(),
                     payload
-                        .and_then(|p| p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())))
+                        .and_then(|p| p
+                            .downcast_ref::<String>()
+                            .cloned()
+                            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())))
                         .unwrap_or_default()
                 );
             }
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                panic!("{target}: {} did not finish within {deadline:?} (hang)", path.display())
+                panic!(
+                    "{target}: {} did not finish within {deadline:?} (hang)",
+                    path.display()
+                )
             }
         }
     }
@@ -1126,24 +1277,53 @@ pub fn api_sequence_seeds() -> Vec<(&'static str, Vec<u8>)> {
     const H_37: u8 = 7;
     const V_1000: u8 = 12;
     let start = vec![
-        INSTANTIATE, 0,
-        SETUP_EXPERIMENT, 0, 0, 0, 0,
+        INSTANTIATE,
+        0,
+        SETUP_EXPERIMENT,
+        0,
+        0,
+        0,
+        0,
         ENTER_INITIALIZATION,
-        SET_REAL, 1, 0, V_1000,
+        SET_REAL,
+        1,
+        0,
+        V_1000,
         EXIT_INITIALIZATION,
     ];
-    let steps = |hs: &[u8]| -> Vec<u8> { hs.iter().flat_map(|&h| [DO_STEP, 0, h, GET_REAL, 1, 2]).collect() };
+    let steps = |hs: &[u8]| -> Vec<u8> {
+        hs.iter()
+            .flat_map(|&h| [DO_STEP, 0, h, GET_REAL, 1, 2])
+            .collect()
+    };
     let end = vec![TERMINATE, FREE_INSTANCE];
     let join = |parts: &[&[u8]]| parts.concat();
     vec![
-        ("normal_run", join(&[&start, &steps(&[H_TS, H_TS, H_TS, H_TS]), &end])),
-        ("irregular_steps", join(&[&start, &steps(&[H_25, H_15, H_37, H_TS, H_37, H_25]), &end])),
+        (
+            "normal_run",
+            join(&[&start, &steps(&[H_TS, H_TS, H_TS, H_TS]), &end]),
+        ),
+        (
+            "irregular_steps",
+            join(&[&start, &steps(&[H_25, H_15, H_37, H_TS, H_37, H_25]), &end]),
+        ),
         (
             "state_round_trip",
             join(&[
                 &start,
                 &steps(&[H_TS, H_TS]),
-                &[GET_FMU_STATE, 0, SERIALIZE, 0, 0, DESERIALIZE, 1, 0, SET_FMU_STATE, 1],
+                &[
+                    GET_FMU_STATE,
+                    0,
+                    SERIALIZE,
+                    0,
+                    0,
+                    DESERIALIZE,
+                    1,
+                    0,
+                    SET_FMU_STATE,
+                    1,
+                ],
                 &steps(&[H_TS]),
                 &[SET_FMU_STATE, 0, FREE_FMU_STATE, 0, FREE_FMU_STATE, 1],
                 &end,
@@ -1153,8 +1333,30 @@ pub fn api_sequence_seeds() -> Vec<(&'static str, Vec<u8>)> {
             "optional_functions",
             join(&[
                 &start,
-                &[OPTIONAL_FUNCTIONS, 0, 0, 1, 2, OPTIONAL_FUNCTIONS, 1, 2, 1, 2],
-                &[OPTIONAL_FUNCTIONS, 2, 2, 1, 2, OPTIONAL_FUNCTIONS, 3, 0, 0, 0],
+                &[
+                    OPTIONAL_FUNCTIONS,
+                    0,
+                    0,
+                    1,
+                    2,
+                    OPTIONAL_FUNCTIONS,
+                    1,
+                    2,
+                    1,
+                    2,
+                ],
+                &[
+                    OPTIONAL_FUNCTIONS,
+                    2,
+                    2,
+                    1,
+                    2,
+                    OPTIONAL_FUNCTIONS,
+                    3,
+                    0,
+                    0,
+                    0,
+                ],
                 &[STATUS, 0, 0, STATUS, 1, 2, STATUS, 3, 3, STATUS, 4, 1],
                 &steps(&[H_TS]),
                 &end,
@@ -1186,7 +1388,11 @@ pub fn fmu_state_seeds(fmu: &Fmu) -> Vec<(String, Vec<u8>)> {
         sequence.truncate(sequence.len() - 2);
         sequence.extend_from_slice(&[op::GET_FMU_STATE, 0, op::SERIALIZE, 0, 0]);
         let bytes = serialized_state_after(fmu, &sequence);
-        assert!(!bytes.is_empty(), "{}: seed {name} gives no state", fmu.name);
+        assert!(
+            !bytes.is_empty(),
+            "{}: seed {name} gives no state",
+            fmu.name
+        );
         if let Some(payload) = state_format::payload(&bytes) {
             seeds.push((format!("{name}_payload"), [&[1u8][..], payload].concat()));
         }
@@ -1197,7 +1403,12 @@ pub fn fmu_state_seeds(fmu: &Fmu) -> Vec<(String, Vec<u8>)> {
 
 /// Writes the seeds of both targets of `fmu` into `fuzz/corpus/<target>/seed_*` under
 /// `repo_root` (existing files are kept).
-pub fn write_seed_corpus(repo_root: &Path, fmu: &Fmu, api_target: &str, state_target: &str) -> std::io::Result<()> {
+pub fn write_seed_corpus(
+    repo_root: &Path,
+    fmu: &Fmu,
+    api_target: &str,
+    state_target: &str,
+) -> std::io::Result<()> {
     let write = |target: &str, name: &str, bytes: &[u8]| -> std::io::Result<()> {
         let dir = repo_root.join("fuzz").join("corpus").join(target);
         std::fs::create_dir_all(&dir)?;

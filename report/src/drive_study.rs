@@ -178,9 +178,11 @@ impl DriveLoop for CosimDriveLoop {
         let qualified = |name: &str| {
             cosim::VariableName::from_qualified(name).expect("names here are component.variable")
         };
-        let set = |name: &str, v: f64| cosim::Assignment::new(qualified(name), cosim::Value::Real(v));
-        let flag =
-            |name: &str, on: bool| cosim::Assignment::new(qualified(name), cosim::Value::Boolean(on));
+        let set =
+            |name: &str, v: f64| cosim::Assignment::new(qualified(name), cosim::Value::Real(v));
+        let flag = |name: &str, on: bool| {
+            cosim::Assignment::new(qualified(name), cosim::Value::Boolean(on))
+        };
         let mut parameters = vec![
             set("controller.Kp", params.kp),
             set("controller.Ki", params.ki),

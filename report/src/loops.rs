@@ -214,8 +214,16 @@ impl LoopRunner for CosimLoop {
                 order as i64,
             ));
         }
-        parameters.push(cosim::Assignment::boolean("controller", "design_mode", false));
-        parameters.push(cosim::Assignment::boolean("controller", "limit_output", false));
+        parameters.push(cosim::Assignment::boolean(
+            "controller",
+            "design_mode",
+            false,
+        ));
+        parameters.push(cosim::Assignment::boolean(
+            "controller",
+            "limit_output",
+            false,
+        ));
         let reference = cosim::Signal::Constant(scenario.reference);
         let load = match scenario.load_step {
             Some((time, current)) => cosim::Signal::Step {
@@ -239,7 +247,10 @@ impl LoopRunner for CosimLoop {
                 cosim::Input::new(connector("reference"), reference),
                 cosim::Input::new(connector("load_torque"), load),
             ],
-            record: Some(vec![cosim::VariableName::new(speed_component, speed_variable)]),
+            record: Some(vec![cosim::VariableName::new(
+                speed_component,
+                speed_variable,
+            )]),
             ..Default::default()
         };
         let result = cosim::simulate(&mut system, &options).map_err(cosim_err)?;

@@ -14,10 +14,20 @@ fn workspace_root() -> &'static Path {
 fn from_metadata() -> BTreeMap<String, Vec<String>> {
     let output = Command::new(env!("CARGO"))
         .current_dir(workspace_root())
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .output()
         .unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let metadata: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let mut crates = BTreeMap::new();
     for package in metadata["packages"].as_array().unwrap() {
@@ -59,7 +69,10 @@ fn from_architecture() -> BTreeMap<String, Vec<String>> {
             .map(str::to_string)
             .collect();
         deps.sort();
-        assert!(crates.insert(name.clone(), deps).is_none(), "{name} listed twice");
+        assert!(
+            crates.insert(name.clone(), deps).is_none(),
+            "{name} listed twice"
+        );
     }
     crates
 }
