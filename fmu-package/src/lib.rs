@@ -66,6 +66,23 @@ impl FmiVersion {
             FmiVersion::V3 => "x86_64-linux",
         }
     }
+
+    /// The `fmiVersion` attribute of the archive's description.
+    pub fn fmi_version(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "2.0",
+            FmiVersion::V3 => "3.0",
+        }
+    }
+
+    /// Where `fopid pack` puts this version's archives, relative to its output folder: FMI 2.0
+    /// at the top (the layout every earlier tool and script reads), FMI 3.0 in `fmi3/`.
+    pub fn packed_subfolder(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "",
+            FmiVersion::V3 => "fmi3",
+        }
+    }
 }
 
 /// The contents of one `.fmu`.

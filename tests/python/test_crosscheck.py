@@ -1,12 +1,23 @@
-"""The FMI Cross-Check tree written by `fopid crosscheck`, read by FMPy's own cross-check tools.
+"""The FMI Cross-Check trees written by `fopid crosscheck`, read by FMPy's own cross-check tools.
 
+FMI 2.0 (`fmus/2.0/cs/linux64/...`):
 * `fmpy.cross_check.validate_vendor_repo.validate_repo`: the tree's layout, the FMUs'
   modelDescription (schema-validated), the `_ref.opt` and CSV files: no problem for both FMUs;
   then again with FMPy's results beside them (the `results/` half of a vendor repository).
 * `python -m fmpy.cross_check --simulate`: FMPy simulates each FMU on its `_in.csv` and scores it
   against `_ref.csv`: every cell valid, both at 100 %.
-* Beyond the cross-check's 10 % bands: FMPy's run equals the reference to rounding, and the
-  plant's reference equals an exact zero-order-hold discretisation of G(s) built with SciPy.
+
+FMI 3.0 (`fmus/3.0/cs/x86_64-linux/...`): FMPy 0.3's walkers (`validate_repo`, `cross_check`)
+visit only the FMI 1.0 and 2.0 folders, so the same checks are called per folder: FMPy's
+`validate_test_fmu` (schema-validated FMI 3.0 description, version and type matching the folder,
+options and CSV files), its cross-check run (`simulate_fmu` with the `_ref.opt` step and the
+`_in.csv` inputs) scored by its `validate_result`, and `validate_cross_check_result` on the
+results half.
+
+Both versions, beyond the cross-check's 10 % bands: FMPy's run equals the reference to rounding,
+the plant's reference equals an exact zero-order-hold discretisation of G(s) built with SciPy, and
+the FMI 3.0 references equal the FMI 2.0 ones byte for byte (one model behind two front ends,
+each run through its own importer).
 """
 
 from __future__ import annotations
@@ -16,6 +27,7 @@ import re
 import subprocess
 import sys
 import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -23,13 +35,20 @@ import pytest
 
 from conftest import FOPID_BINARY, _existing
 
-VERSION_DIR = ("fmus", "2.0", "cs", "linux64", "fopid-fmu")
+# FMI version -> the folders below the tree's root up to the tool (platform as each version names it).
+VERSION_DIRS = {
+    "2.0": ("fmus", "2.0", "cs", "linux64", "fopid-fmu"),
+    "3.0": ("fmus", "3.0", "cs", "x86_64-linux", "fopid-fmu"),
+}
+FMI_VERSIONS = tuple(VERSION_DIRS)
 MODELS = ("FopidController", "PmsmPlant")
 
 
 @pytest.fixture(scope="module")
 def tree(controller_fmu, plant_fmu, tmp_path_factory) -> Path:
     binary = _existing(FOPID_BINARY, "run `cargo build --release -p tools`")
+    for model in MODELS:
+        _existing(controller_fmu.parent / "fmi3" / f"{model}.fmu", "run `cargo run --release -p tools -- pack`")
     out = tmp_path_factory.mktemp("crosscheck")
     run = subprocess.run(
         [str(binary), "crosscheck", "--out", str(out), "--fmus", str(controller_fmu.parent)],
@@ -41,21 +60,31 @@ def tree(controller_fmu, plant_fmu, tmp_path_factory) -> Path:
     return out
 
 
-def _model_dirs(tree: Path) -> dict[str, Path]:
-    versions = list(tree.joinpath(*VERSION_DIR).iterdir())
+def _model_dirs(tree: Path, fmi_version: str = "2.0") -> dict[str, Path]:
+    versions = list(tree.joinpath(*VERSION_DIRS[fmi_version]).iterdir())
     assert len(versions) == 1, f"one version folder expected, found {versions}"
     return {model: versions[0] / model for model in MODELS}
 
 
-def test_tree_has_the_cross_check_layout(tree):
-    for model, directory in _model_dirs(tree).items():
+@pytest.mark.parametrize("fmi_version", FMI_VERSIONS)
+def test_tree_has_the_cross_check_layout(tree, fmi_version):
+    for model, directory in _model_dirs(tree, fmi_version).items():
         names = sorted(p.name for p in directory.iterdir())
         assert names == sorted(
             [f"{model}.fmu", f"{model}_in.csv", f"{model}_ref.csv", f"{model}_ref.opt", "ReadMe.txt"]
         ), names
+        assert f"FMI {fmi_version} co-simulation" in (directory / "ReadMe.txt").read_text()
     # Nothing left over from the run (staging or scratch folders).
-    (version,) = tree.joinpath(*VERSION_DIR).iterdir()
+    (version,) = tree.joinpath(*VERSION_DIRS[fmi_version]).iterdir()
     assert sorted(p.name for p in version.iterdir()) == sorted(MODELS)
+    # The archive in the folder is the version the folder names, its binary in that platform folder.
+    for model, directory in _model_dirs(tree, fmi_version).items():
+        from fmpy import read_model_description
+
+        with zipfile.ZipFile(directory / f"{model}.fmu") as archive:
+            platform = VERSION_DIRS[fmi_version][3]
+            assert f"binaries/{platform}/{model}.so" in archive.namelist()
+        assert read_model_description(str(directory / f"{model}.fmu")).fmiVersion == fmi_version
 
 
 def test_validate_repo_finds_no_problem(tree):
@@ -63,7 +92,36 @@ def test_validate_repo_finds_no_problem(tree):
 
     fmu_count, result_count, problems = validate_repo(str(tree))
     assert problems == []
-    assert (fmu_count, result_count) == (2, 0)
+    # It counts every model folder of both trees but checks only those of FMI 1.0/2.0.
+    assert (fmu_count, result_count) == (2 * len(FMI_VERSIONS), 0)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_finds_no_problem_in_the_fmi3_folders(tree, model):
+    """`validate_test_fmu` is what validate_repo runs per FMI 2.0 folder; nothing in it depends on
+    the version except the check that the description's fmiVersion is the folder's."""
+    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
+
+    directory = _model_dirs(tree, "3.0")[model]
+    assert validate_test_fmu(str(directory)) == []
+    # And it does check: the FMI 2.0 archive in an FMI 3.0 folder is refused.
+    archive = directory / f"{model}.fmu"
+    fmi3_bytes = archive.read_bytes()
+    archive.write_bytes((_model_dirs(tree, "2.0")[model] / f"{model}.fmu").read_bytes())
+    try:
+        problems = validate_test_fmu(str(directory))
+    finally:
+        archive.write_bytes(fmi3_bytes)
+    assert any("is not an FMI 3.0 FMU" in p for p in problems), problems
+    assert validate_test_fmu(str(directory)) == []
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmi3_references_equal_the_fmi2_references_byte_for_byte(tree, model):
+    for suffix in ("_in.csv", "_ref.csv", "_ref.opt"):
+        fmi2 = (_model_dirs(tree, "2.0")[model] / f"{model}{suffix}").read_bytes()
+        fmi3 = (_model_dirs(tree, "3.0")[model] / f"{model}{suffix}").read_bytes()
+        assert fmi2 == fmi3, f"{model}{suffix} differs between the FMI 2.0 and 3.0 trees"
 
 
 def _report_rows(report: str) -> dict[str, list[str]]:
@@ -117,10 +175,28 @@ def _simulate_like_the_cross_check(directory: Path, model: str):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_fmpy_cross_check_run_reproduces_the_reference_to_rounding(tree, model):
+def test_fmpy_cross_check_scores_the_fmi3_fmus_at_100_percent(tree, model):
+    """What `python -m fmpy.cross_check --simulate` does per FMI 2.0 folder, on the FMI 3.0 one:
+    its run scored by the `validate_result` it calls (`fmpy.util`'s: the largest share of samples
+    outside the bands, 0 = "100 %")."""
+    from fmpy.util import validate_result
+
+    directory = _model_dirs(tree, "3.0")[model]
+    options, reference, result = _simulate_like_the_cross_check(directory, model)
+    assert validate_result(result=result, reference=reference, stop_time=options["StopTime"]) == 0
+    # The score can fail: a reference off by 20 % at the end is out of the bands.
+    shifted = reference.copy()
+    name = reference.dtype.names[1]
+    shifted[name][len(shifted) // 2:] *= 1.2
+    assert validate_result(result=result, reference=shifted) > 0
+
+
+@pytest.mark.parametrize("fmi_version", FMI_VERSIONS)
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_cross_check_run_reproduces_the_reference_to_rounding(tree, model, fmi_version):
     """The reference's step is the one FMPy picks for these FMUs, and its inputs switch between
     communication points, so FMPy's cross-check run does our master's arithmetic."""
-    directory = _model_dirs(tree)[model]
+    directory = _model_dirs(tree, fmi_version)[model]
     options, reference, result = _simulate_like_the_cross_check(directory, model)
     assert len(result) == len(reference) == round(options["StopTime"] / options["StepSize"]) + 1
     assert np.max(np.abs(result["time"] - reference["time"])) < 1e-12
@@ -134,26 +210,45 @@ def test_fmpy_cross_check_run_reproduces_the_reference_to_rounding(tree, model):
 
 def test_validate_repo_accepts_fmpy_results_beside_the_tree(tree):
     """The results half of a vendor repository, as `fmpy.cross_check --result_dir` writes it
-    (`<Model>_out.csv` and a `passed` file), minus its plot: validate_repo re-scores each result
-    against our reference."""
+    (`<Model>_out.csv` and a `passed` file), minus its plot: validate_repo re-scores each FMI 2.0
+    result against our reference, and its per-folder check `validate_cross_check_result` each FMI
+    3.0 one."""
     import fmpy
-    from fmpy.cross_check.validate_vendor_repo import validate_repo
+    from fmpy.cross_check.validate_vendor_repo import validate_cross_check_result, validate_repo
 
-    for model, directory in _model_dirs(tree).items():
-        _, _, result = _simulate_like_the_cross_check(directory, model)
-        version = directory.parent.name
-        out = tree.joinpath("results", "2.0", "cs", "linux64", "FMPy", fmpy.__version__, "fopid-fmu",
-                            version, model)
-        out.mkdir(parents=True)
-        header = ",".join(result.dtype.names)
-        np.savetxt(out / f"{model}_out.csv", result, delimiter=",", header=header, comments="", fmt="%.17g")
-        (out / "passed").touch()
+    results = {}
+    for fmi_version in FMI_VERSIONS:
+        for model, directory in _model_dirs(tree, fmi_version).items():
+            _, _, result = _simulate_like_the_cross_check(directory, model)
+            version = directory.parent.name
+            platform = VERSION_DIRS[fmi_version][3]
+            out = tree.joinpath("results", fmi_version, "cs", platform, "FMPy", fmpy.__version__,
+                                "fopid-fmu", version, model)
+            out.mkdir(parents=True)
+            header = ",".join(result.dtype.names)
+            np.savetxt(out / f"{model}_out.csv", result, delimiter=",", header=header, comments="", fmt="%.17g")
+            (out / "passed").touch()
+            results[(fmi_version, model)] = out
     fmu_count, result_count, problems = validate_repo(str(tree))
     assert problems == []
-    assert (fmu_count, result_count) == (2, 2)
+    assert (fmu_count, result_count) == (2 * len(FMI_VERSIONS), 2 * len(FMI_VERSIONS))
+    for model in MODELS:
+        out = results[("3.0", model)]
+        assert validate_cross_check_result(str(out)) == []
+        # A result that does not match the reference is a problem there.
+        csv = out / f"{model}_out.csv"
+        good = csv.read_text()
+        rows = good.splitlines()
+        bad = [rows[0]] + [",".join([r.split(",")[0]] + ["1e6"] * (len(r.split(",")) - 1)) for r in rows[1:]]
+        csv.write_text("\n".join(bad) + "\n")
+        try:
+            assert validate_cross_check_result(str(out)) != []
+        finally:
+            csv.write_text(good)
 
 
-def test_plant_reference_is_the_exact_zero_order_hold_response(tree):
+@pytest.mark.parametrize("fmi_version", FMI_VERSIONS)
+def test_plant_reference_is_the_exact_zero_order_hold_response(tree, fmi_version):
     """Independent truth: G(s) = K/(s^3 + tau1 s^2 + tau2 s) (eq. 29, the FMU's defaults)
     discretised exactly for inputs held over each step (SciPy's matrix exponential), driven by
     iq_ref - load_torque / C_m with C_m = 1 N.m/A, the input table read at each step's start."""
@@ -161,7 +256,7 @@ def test_plant_reference_is_the_exact_zero_order_hold_response(tree):
     from fmpy.util import read_csv
     from scipy import signal
 
-    directory = _model_dirs(tree)["PmsmPlant"]
+    directory = _model_dirs(tree, fmi_version)["PmsmPlant"]
     md = read_model_description(str(directory / "PmsmPlant.fmu"))
     start = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
     reference = read_csv(str(directory / "PmsmPlant_ref.csv"))
@@ -208,3 +303,27 @@ def test_missing_fmus_fail_with_a_clear_message_and_leave_nothing(tmp_path):
     assert "FopidController.fmu is missing" in run.stderr, run.stderr
     leftovers = [p for p in out.rglob("*") if p.is_file() or p.name.startswith(".staging")]
     assert leftovers == [], leftovers
+
+
+def test_missing_fmi3_fmus_are_named_and_fmi_2_alone_needs_none(controller_fmu, plant_fmu, tmp_path):
+    binary = _existing(FOPID_BINARY, "run `cargo build --release -p tools`")
+    fmus = tmp_path / "fmu"
+    fmus.mkdir()
+    for fmu in (controller_fmu, plant_fmu):
+        (fmus / fmu.name).write_bytes(fmu.read_bytes())
+    out = tmp_path / "tree"
+    run = subprocess.run(
+        [str(binary), "crosscheck", "--out", str(out), "--fmus", str(fmus)],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert run.returncode == 1
+    assert "fmi3/FopidController.fmu is missing (FMI 3.0)" in run.stderr, run.stderr
+    assert "--fmi" in run.stderr, run.stderr
+    # Nothing written, not even the FMI 2.0 tree whose FMUs are there.
+    assert not out.exists() or [p for p in out.rglob("*") if p.is_file()] == []
+    run = subprocess.run(
+        [str(binary), "crosscheck", "--out", str(out), "--fmus", str(fmus), "--fmi", "2"],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert run.returncode == 0, run.stderr
+    assert [p.name for p in (out / "fmus").iterdir()] == ["2.0"]

@@ -1,9 +1,13 @@
-//! `fopid crosscheck`: the FMI Cross-Check tree of both FMUs,
-//! `DIR/fmus/2.0/cs/linux64/fopid-fmu/<version>/<Model>/` with `<Model>.fmu`, `<Model>_in.csv`
+//! `fopid crosscheck`: the FMI Cross-Check tree of both FMUs, for FMI 2.0
+//! `DIR/fmus/2.0/cs/linux64/fopid-fmu/<version>/<Model>/` and for FMI 3.0
+//! `DIR/fmus/3.0/cs/x86_64-linux/fopid-fmu/<version>/<Model>/` (the platform folder each version's
+//! archives use for their binaries), each with `<Model>.fmu`, `<Model>_in.csv`
 //! (inputs that exercise the model: a speed step and a load step), `<Model>_ref.csv` (the outputs,
 //! computed by this project's master `cosim` running the FMU alone on those inputs),
 //! `<Model>_ref.opt` (start, stop, step) and `ReadMe.txt`. This is the layout FMPy's
-//! `fmpy.cross_check.validate_vendor_repo.validate_repo` and `python -m fmpy.cross_check` read.
+//! `fmpy.cross_check.validate_vendor_repo.validate_repo` and `python -m fmpy.cross_check` read
+//! (FMPy 0.3's walkers visit the FMI 1.0 and 2.0 folders only; its per-FMU checks,
+//! `validate_test_fmu` and `validate_result`, read the FMI 3.0 folders as they are).
 //!
 //! The inputs are steps that switch between two communication points: the table ramps from the
 //! old value at the point before to the new one at the point after, so every importer, whether it
@@ -17,22 +21,30 @@ use anyhow::{bail, Context};
 use clap::Args;
 use cosim::signal::Interpolation;
 use cosim::{Algorithm, InputTarget, Signal, SimulationOptions, System, VariableName};
+use fmu_package::FmiVersion;
+
+use super::FmiChoice;
 
 #[derive(Args)]
 pub struct CrosscheckArgs {
     /// Root of the tree (the "vendor repository"); the files go to
-    /// DIR/fmus/2.0/cs/linux64/fopid-fmu/VERSION/MODEL/ [default: target/crosscheck under the
-    /// workspace root]
+    /// DIR/fmus/2.0/cs/linux64/fopid-fmu/VERSION/MODEL/ and
+    /// DIR/fmus/3.0/cs/x86_64-linux/fopid-fmu/VERSION/MODEL/ [default: target/crosscheck under
+    /// the workspace root]
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Folder with the packed FMUs (`fopid pack`) [default: target/fmu under the workspace root]
+    /// Folder with the packed FMUs as `fopid pack` lays them out: FMI 2.0 archives in it, FMI
+    /// 3.0 archives in its subfolder fmi3/ [default: target/fmu under the workspace root]
     #[arg(long, value_name = "DIR")]
     pub fmus: Option<PathBuf>,
+    /// FMI version(s) whose tree is written: 2, 3 or all. Every chosen version's FMUs must be
+    /// packed; the trees of other versions already in DIR are left as they are.
+    #[arg(long, value_enum, default_value = "all")]
+    pub fmi: FmiChoice,
 }
 
 /// Name of the exporting tool in the tree.
 const TOOL: &str = "fopid-fmu";
-const PLATFORM: &str = "linux64";
 const START: f64 = 0.0;
 const STOP: f64 = 1.0;
 /// Communication step (s), 16 controller samples of 1e-4 s, 626 result rows. FMPy's
@@ -130,12 +142,6 @@ const CASES: [Case; 2] = [
                   from the q-axis current (A) minus the load torque over the torque constant",
     },
 ];
-
-/// The FMI versions the tree is written for, with the folder of their FMUs relative to the FMU
-/// folder. FMI 3.0 FMUs (`target/fmu/fmi3/`, from a later `fopid pack`) get their tree
-/// `fmus/3.0/cs/linux64/...` here once the reference master, `cosim`, can run them: add
-/// `("3.0", "fmi3")` and a loader for them in `reference_outputs`.
-const FMI_VERSIONS: [(&str, &str); 1] = [("2.0", "")];
 
 fn workspace_root() -> PathBuf {
     let tools = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -316,9 +322,9 @@ fn ref_opt() -> String {
     )
 }
 
-fn readme(case: &Case, fmi_version: &str) -> String {
+fn readme(case: &Case, version: FmiVersion) -> String {
     let mut text = format!(
-        "{model} (FMI {fmi_version} co-simulation, {PLATFORM}), exported by {TOOL} {version}\n\
+        "{model} (FMI {fmi_version} co-simulation, {platform}), exported by {TOOL} {tool_version}\n\
          \n\
          {summary}.\n\
          \n\
@@ -326,7 +332,9 @@ fn readme(case: &Case, fmi_version: &str) -> String {
          point before the switching time to the new value at the point after it, so holding or\n\
          linearly interpolating the table gives the same value at every communication point:\n",
         model = case.model,
-        version = env!("CARGO_PKG_VERSION"),
+        fmi_version = version.fmi_version(),
+        platform = version.platform_folder(),
+        tool_version = env!("CARGO_PKG_VERSION"),
         summary = case.summary,
     );
     for input in case.inputs {
@@ -341,14 +349,18 @@ fn readme(case: &Case, fmi_version: &str) -> String {
          step from the table, outputs recorded after it (the first row after initialization).\n\
          \n\
          Regenerate with: cargo run --release -p tools -- pack && \\\n\
-         \x20   cargo run --release -p tools -- crosscheck --out DIR\n",
+         \x20   cargo run --release -p tools -- crosscheck --out DIR --fmi {fmi}\n",
         model = case.model,
+        fmi = match version {
+            FmiVersion::V2 => "2",
+            FmiVersion::V3 => "3",
+        },
     );
     text
 }
 
 /// Writes one model's folder into `staging`, complete, or fails.
-fn write_model(case: &Case, fmu: &Path, staging: &Path, fmi_version: &str) -> anyhow::Result<()> {
+fn write_model(case: &Case, fmu: &Path, staging: &Path, version: FmiVersion) -> anyhow::Result<()> {
     std::fs::create_dir_all(staging)?;
     let model_dir = staging.join(case.model);
     std::fs::create_dir_all(&model_dir)?;
@@ -359,7 +371,7 @@ fn write_model(case: &Case, fmu: &Path, staging: &Path, fmi_version: &str) -> an
         (format!("{}_in.csv", case.model), input_csv(case)),
         (format!("{}_ref.csv", case.model), reference),
         (format!("{}_ref.opt", case.model), ref_opt()),
-        ("ReadMe.txt".to_string(), readme(case, fmi_version)),
+        ("ReadMe.txt".to_string(), readme(case, version)),
     ];
     for (name, text) in files {
         let path = model_dir.join(&name);
@@ -375,46 +387,68 @@ pub fn run(args: CrosscheckArgs) -> anyhow::Result<()> {
         .out
         .unwrap_or_else(|| root.join("target").join("crosscheck"));
     let fmus = args.fmus.unwrap_or_else(|| root.join("target").join("fmu"));
-    for (fmi_version, subdir) in FMI_VERSIONS {
-        let fmu_dir = fmus.join(subdir);
-        let tree = out
-            .join("fmus")
-            .join(fmi_version)
-            .join("cs")
-            .join(PLATFORM)
-            .join(TOOL)
-            .join(env!("CARGO_PKG_VERSION"));
-        std::fs::create_dir_all(&tree)
-            .with_context(|| format!("cannot create {}", tree.display()))?;
-        // Everything is written beside the tree first and moved in only when complete.
-        let staging = tree.join(format!(".staging-{}", std::process::id()));
-        let _staging_guard = Scratch(Some(staging.clone()));
+    let versions = args.fmi.versions();
+    // Every chosen version's FMUs are looked for before anything is written.
+    for &version in versions {
         for case in &CASES {
-            let fmu = fmu_dir.join(format!("{}.fmu", case.model));
+            let fmu = packed_fmu(&fmus, version, case);
             if !fmu.is_file() {
-                bail!("{} is missing: run `fopid pack` first", fmu.display());
+                bail!(
+                    "{} is missing (FMI {}): run `fopid pack` first{}",
+                    fmu.display(),
+                    version.fmi_version(),
+                    match args.fmi {
+                        FmiChoice::All => ", or choose one version with --fmi",
+                        _ => "",
+                    }
+                );
             }
-            write_model(case, &fmu, &staging, fmi_version)
-                .with_context(|| format!("cross-check files of {}", case.model))?;
-        }
-        for case in &CASES {
-            let target = tree.join(case.model);
-            if target.exists() {
-                std::fs::remove_dir_all(&target)
-                    .with_context(|| format!("cannot replace {}", target.display()))?;
-            }
-            std::fs::rename(staging.join(case.model), &target)
-                .with_context(|| format!("cannot move {} into place", target.display()))?;
-            println!("wrote {}", target.display());
         }
     }
-    let fmi3 = fmus.join("fmi3");
-    if fmi3.is_dir() {
-        eprintln!(
-            "note: {} holds FMI 3.0 FMUs; their cross-check tree is not written yet (the reference \
-             master runs FMI 2.0 only)",
-            fmi3.display()
-        );
+    for &version in versions {
+        write_tree(&out, &fmus, version)?;
+    }
+    Ok(())
+}
+
+/// The packed archive of one model in `fopid pack`'s layout.
+fn packed_fmu(fmus: &Path, version: FmiVersion, case: &Case) -> PathBuf {
+    fmus.join(version.packed_subfolder())
+        .join(format!("{}.fmu", case.model))
+}
+
+/// One version's tree, `out/fmus/<fmiVersion>/cs/<platform>/fopid-fmu/<version>/`.
+fn write_tree(out: &Path, fmus: &Path, version: FmiVersion) -> anyhow::Result<()> {
+    let tree = out
+        .join("fmus")
+        .join(version.fmi_version())
+        .join("cs")
+        .join(version.platform_folder())
+        .join(TOOL)
+        .join(env!("CARGO_PKG_VERSION"));
+    std::fs::create_dir_all(&tree).with_context(|| format!("cannot create {}", tree.display()))?;
+    // Everything is written beside the tree first and moved in only when complete.
+    let staging = tree.join(format!(".staging-{}", std::process::id()));
+    let _staging_guard = Scratch(Some(staging.clone()));
+    for case in &CASES {
+        let fmu = packed_fmu(fmus, version, case);
+        write_model(case, &fmu, &staging, version).with_context(|| {
+            format!(
+                "cross-check files of {} (FMI {})",
+                case.model,
+                version.fmi_version()
+            )
+        })?;
+    }
+    for case in &CASES {
+        let target = tree.join(case.model);
+        if target.exists() {
+            std::fs::remove_dir_all(&target)
+                .with_context(|| format!("cannot replace {}", target.display()))?;
+        }
+        std::fs::rename(staging.join(case.model), &target)
+            .with_context(|| format!("cannot move {} into place", target.display()))?;
+        println!("wrote {}", target.display());
     }
     Ok(())
 }

@@ -9,31 +9,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, Context};
-use clap::{Args, ValueEnum};
-use fmu_package::FmiVersion;
+use clap::Args;
 
-/// Which FMI versions to pack.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum FmiChoice {
-    /// FMI 2.0 only: <out>/<model>.fmu
-    #[value(name = "2")]
-    Two,
-    /// FMI 3.0 only: <out>/fmi3/<model>.fmu
-    #[value(name = "3")]
-    Three,
-    /// Both
-    All,
-}
-
-impl FmiChoice {
-    fn versions(self) -> &'static [FmiVersion] {
-        match self {
-            FmiChoice::Two => &[FmiVersion::V2],
-            FmiChoice::Three => &[FmiVersion::V3],
-            FmiChoice::All => &[FmiVersion::V2, FmiVersion::V3],
-        }
-    }
-}
+use super::FmiChoice;
 
 #[derive(Args)]
 pub struct PackArgs {
@@ -95,10 +73,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<()> {
         .flat_map(|fmu| args.fmi.versions().iter().map(move |v| (fmu, v)))
     {
         let library = release.join(fmu.library_file_name());
-        let dir = match version {
-            FmiVersion::V2 => out.clone(),
-            FmiVersion::V3 => out.join("fmi3"),
-        };
+        let dir = out.join(version.packed_subfolder());
         let written = fmu_package::pack_library_as(&library, &dir, version)
             .with_context(|| format!("packing {} ({version:?})", fmu.package))?;
         if written.file_name() != Some(fmu.fmu_file_name().as_ref()) {
