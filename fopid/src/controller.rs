@@ -140,7 +140,7 @@ impl DiscreteFopid {
             config,
             integrator_input: 0.0,
             integrator: 0.0,
-            output: 0.0,
+            output: rest_output(&config),
         })
     }
 
@@ -185,18 +185,18 @@ impl DiscreteFopid {
         self.output
     }
 
-    /// Last output.
+    /// Last output (before the first sample, the output at rest: 0 clamped into the limits).
     pub fn output(&self) -> f64 {
         self.output
     }
 
-    /// Back to rest: all past errors zero, output zero.
+    /// Back to rest: all past errors zero, output zero (clamped into the limits, if any).
     pub fn reset(&mut self) {
         self.integral_fraction.reset();
         self.derivative.reset();
         self.integrator_input = 0.0;
         self.integrator = 0.0;
-        self.output = 0.0;
+        self.output = rest_output(&self.config);
     }
 
     /// The configuration this controller was built from.
@@ -208,4 +208,12 @@ impl DiscreteFopid {
     pub fn integral_state(&self) -> f64 {
         self.integrator
     }
+}
+
+/// The output before any sample: zero, or the limit nearest to it when the limits exclude zero
+/// (a non-finite first error holds this output, and it must respect the limits too).
+fn rest_output(config: &ControllerConfig) -> f64 {
+    config
+        .limits
+        .map_or(0.0, |OutputLimits { min, max }| 0.0f64.clamp(min, max))
 }

@@ -181,6 +181,24 @@ fn non_finite_error_holds_the_output() {
 }
 
 #[test]
+fn before_any_sample_the_output_lies_within_limits_that_exclude_zero() {
+    // Found by numerics_props (controller_never_panics): a first error of NaN held the output
+    // at rest, 0, outside the limits [1, 2].
+    for (min, max, rest) in [(1.0, 2.0, 1.0), (-3.0, -1.0, -1.0), (-1.0, 1.0, 0.0)] {
+        let mut c = DiscreteFopid::new(ControllerConfig {
+            limits: Some(OutputLimits { min, max }),
+            ..config(C1, 1e-4, Approximation::default())
+        })
+        .unwrap();
+        assert_eq!(c.output(), rest);
+        assert_eq!(c.step(f64::NAN), rest);
+        assert!((min..=max).contains(&c.step(0.5)));
+        c.reset();
+        assert_eq!(c.output(), rest);
+    }
+}
+
+#[test]
 fn bad_configurations_are_typed_errors() {
     let bad = |p: FopidParams| DiscreteFopid::new(config(p, 1e-4, Approximation::default()));
     assert!(matches!(
