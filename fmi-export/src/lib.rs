@@ -75,6 +75,7 @@
 #![forbid(unsafe_code)]
 
 pub mod model;
+pub mod registry;
 pub mod snapshot;
 pub mod units;
 pub mod variable;
