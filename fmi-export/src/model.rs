@@ -106,8 +106,11 @@ pub trait Model: Variables + Clone + Serialize + DeserializeOwned + Send + 'stat
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
 
     /// Called on a model restored from serialized bytes (checksum and format already checked):
-    /// reject any field a set or initialization would not have produced.
-    fn check_restored(&self) -> Result<(), ModelError> {
+    /// reject any field a set or initialization would not have produced. `current` is the
+    /// receiving instance's model as it is (built by this library from checked values): a model
+    /// whose derived data is costly to recompute may compare against it when the parameters are
+    /// the same, instead of recomputing.
+    fn check_restored(&self, _current: &Self) -> Result<(), ModelError> {
         Ok(())
     }
 }

@@ -686,7 +686,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         fmi_export::model::check_values(&core.model)
             .map_err(|e| ModelError::new(e.status, format!("serialized FMU state: {e}")))?;
         core.model
-            .check_restored()
+            .check_restored(&inst.core.model)
             .map_err(|e| ModelError::new(e.status, format!("serialized FMU state: {e}")))?;
         // SAFETY: non-NULL output pointer (calling contract).
         unsafe { *state = new_state(core) };

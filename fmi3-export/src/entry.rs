@@ -76,8 +76,7 @@ impl From<String> for Failure {
 }
 
 fn instance_ptr<M: Model>(instance: fmi3Instance) -> Option<*mut Instance<M>> {
-    INSTANCES
-        .contains::<M>(instance as usize)
+    crate::identity::is_live_instance::<M>(instance as usize)
         .then_some(instance as *mut Instance<M>)
 }
 
@@ -634,7 +633,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         let bytes = unsafe { slice(serialized_state, size, "serializedState") }?;
         let saved: SavedCore<M> = snapshot::deserialize(&inst.token, bytes)?;
         let core = Core::from_saved(saved)?;
-        core.model.check_restored().map_err(|e| {
+        core.model.check_restored(&inst.core.model).map_err(|e| {
             ModelError::new(e.status, format!("the restored state is invalid: {e}"))
         })?;
         // SAFETY: forwarded contract for the output pointer.

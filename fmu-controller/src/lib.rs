@@ -430,31 +430,38 @@ impl Model for FopidController {
     }
 
     fn check_set(&self, var: &'static Variable, value: Value) -> Result<(), ModelError> {
+        // Matched on the value reference: the inputs set before every step fall through after
+        // integer compares.
         let refuse = |expected: &str| {
             Err(ModelError::error(format!(
                 "{} = {value} is out of range: it must be {expected}",
                 var.name
             )))
         };
-        match (var.name, value) {
-            ("sample_period", Value::Real(ts)) if !(ts >= MIN_SAMPLE_PERIOD) => refuse(&format!(
+        match (var.value_reference, value) {
+            (vr::SAMPLE_PERIOD, Value::Real(ts)) if !(ts >= MIN_SAMPLE_PERIOD) => refuse(&format!(
                 "at least {MIN_SAMPLE_PERIOD:e} s (a doStep runs at most {MAX_SAMPLES_PER_STEP} samples)"
             )),
-            ("Kp" | "oustaloup_wb" | "oustaloup_wh" | "wc" | "a" | "plant_K" | "plant_tau1"
-            | "plant_tau2", Value::Real(x))
-                if !(x > 0.0) =>
-            {
-                refuse("> 0")
-            }
-            ("Ki" | "Kd", Value::Real(x)) if !(x >= 0.0) => refuse(">= 0"),
-            ("lambda" | "mu", Value::Real(x)) if !(x > 0.0 && x < 2.0) => refuse("in (0, 2)"),
-            ("pm", Value::Real(x)) if !(x > 0.0 && x < 180.0) => refuse("in (0, 180) degrees"),
-            ("approximation", Value::Integer(n))
+            (
+                vr::KP
+                | vr::OUSTALOUP_WB
+                | vr::OUSTALOUP_WH
+                | vr::WC
+                | vr::A
+                | vr::PLANT_K
+                | vr::PLANT_TAU1
+                | vr::PLANT_TAU2,
+                Value::Real(x),
+            ) if !(x > 0.0) => refuse("> 0"),
+            (vr::KI | vr::KD, Value::Real(x)) if !(x >= 0.0) => refuse(">= 0"),
+            (vr::LAMBDA | vr::MU, Value::Real(x)) if !(x > 0.0 && x < 2.0) => refuse("in (0, 2)"),
+            (vr::PM, Value::Real(x)) if !(x > 0.0 && x < 180.0) => refuse("in (0, 180) degrees"),
+            (vr::APPROXIMATION, Value::Integer(n))
                 if !(APPROXIMATION_OUSTALOUP..=APPROXIMATION_REFINED_OUSTALOUP).contains(&n) =>
             {
                 refuse("1 (Oustaloup), 2 (Gruenwald-Letnikov), 3 (IRID) or 4 (refined Oustaloup)")
             }
-            ("irid_order", Value::Integer(n))
+            (vr::IRID_ORDER, Value::Integer(n))
                 if !(fopid::irid::MIN_IRID_ORDER as i32..=fopid::irid::MAX_IRID_ORDER as i32)
                     .contains(&n) =>
             {
@@ -464,15 +471,15 @@ impl Model for FopidController {
                     fopid::irid::MAX_IRID_ORDER
                 ))
             }
-            ("refined_b" | "refined_d", Value::Real(x)) if !(x > 0.0 && x.is_finite()) => {
+            (vr::REFINED_B | vr::REFINED_D, Value::Real(x)) if !(x > 0.0 && x.is_finite()) => {
                 refuse("> 0 and finite")
             }
-            ("oustaloup_order", Value::Integer(n))
+            (vr::OUSTALOUP_ORDER, Value::Integer(n))
                 if !(1..=MAX_OUSTALOUP_ORDER as i32).contains(&n) =>
             {
                 refuse(&format!("an integer in 1..={MAX_OUSTALOUP_ORDER}"))
             }
-            ("gl_memory", Value::Integer(n)) if !(1..=MAX_GL_MEMORY).contains(&n) => {
+            (vr::GL_MEMORY, Value::Integer(n)) if !(1..=MAX_GL_MEMORY).contains(&n) => {
                 refuse(&format!("an integer in 1..={MAX_GL_MEMORY}"))
             }
             _ => Ok(()),
@@ -524,16 +531,27 @@ impl Model for FopidController {
             .map_err(|e| ModelError::error(e.to_string()))
     }
 
-    fn check_restored(&self) -> Result<(), ModelError> {
+    fn check_restored(&self, current: &Self) -> Result<(), ModelError> {
         let refuse = |what: String| Err(ModelError::error(what));
         match (&self.controller, &self.clock) {
             (None, None) => Ok(()),
             (Some(restored), Some(clock)) => {
                 // Everything but the filters' memory must be what initialization builds from
-                // these (already checked) parameters: rebuild it and compare at rest.
+                // these (already checked) parameters: rebuild it and compare at rest. The
+                // receiving instance's controller, if built from the same configuration, is
+                // that rebuild already (an IRID fit costs about 0.1 s per operator).
                 let params = self.gains()?;
-                let fresh = DiscreteFopid::new(self.config(params)?)
-                    .map_err(|e| ModelError::error(e.to_string()))?;
+                let config = self.config(params)?;
+                let fresh = match &current.controller {
+                    Some(built) if built.config() == config => {
+                        let mut built = built.clone();
+                        built.reset();
+                        built
+                    }
+                    _ => {
+                        DiscreteFopid::new(config).map_err(|e| ModelError::error(e.to_string()))?
+                    }
+                };
                 let mut at_rest = restored.clone();
                 at_rest.reset();
                 if at_rest != fresh {

@@ -496,6 +496,33 @@ fn restored_state_case(approximation: i32) {
     );
     assert_eq!(unsafe { fmi2SetFMUstate(d.c, restored) }, fmi2OK);
     assert_eq!(run_segment(&d, 50e-4), first);
+    // Into an initialized instance of the same configuration, whose controller the check
+    // compares with instead of rebuilding one (an IRID refit): accepted and continued alike,
+    // and a changed filter gain is still refused.
+    let mut again: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(c.c, bytes.as_ptr(), size, &mut again) },
+        fmi2OK
+    );
+    assert_eq!(unsafe { fmi2SetFMUstate(c.c, again) }, fmi2OK);
+    assert_eq!(run_segment(&c, 50e-4), first);
+    unsafe { fmi2FreeFMUstate(c.c, &mut again) };
+    let guid = fmi2_export::description::guid::<FopidController>();
+    // fmi2Byte is a C char: the envelope's bytes as u8.
+    let raw: Vec<u8> = bytes.iter().map(|&b| b as u8).collect();
+    let mut payload: serde_json::Value = fmi_export::snapshot::deserialize(&guid, &raw).unwrap();
+    assert!(
+        nudge_first_gain(&mut payload),
+        "no filter gain in the state"
+    );
+    let tampered = fmi_export::snapshot::serialize(&guid, &payload).unwrap();
+    let mut bad: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(c.c, tampered.as_ptr().cast(), tampered.len(), &mut bad) },
+        fmi2Error
+    );
+    let error = c.log.last_error().unwrap();
+    assert!(error.contains("coefficients"), "{error}");
     bytes[size - 1] ^= 1;
     let mut bad: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
@@ -505,6 +532,21 @@ fn restored_state_case(approximation: i32) {
     assert!(d.log.last_error().unwrap().contains("checksum"));
     unsafe { fmi2FreeFMUstate(c.c, &mut state) };
     unsafe { fmi2FreeFMUstate(d.c, &mut restored) };
+}
+
+/// Multiplies the first `gain` in a serialized state by 1 + 2^-40; false if there is none.
+fn nudge_first_gain(node: &mut serde_json::Value) -> bool {
+    match node {
+        serde_json::Value::Object(map) => {
+            if let Some(gain) = map.get_mut("gain").and_then(|g| g.as_f64()) {
+                map["gain"] = serde_json::json!(gain * (1.0 + f64::EPSILON * 4096.0));
+                return true;
+            }
+            map.values_mut().any(nudge_first_gain)
+        }
+        serde_json::Value::Array(items) => items.iter_mut().any(nudge_first_gain),
+        _ => false,
+    }
 }
 
 fn trajectory(reference: f64) -> Vec<u64> {

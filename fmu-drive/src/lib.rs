@@ -276,7 +276,7 @@ impl Model for PmsmDrive {
         }
     }
 
-    fn check_restored(&self) -> Result<(), ModelError> {
+    fn check_restored(&self, _current: &Self) -> Result<(), ModelError> {
         if let Some(sim) = &self.sim {
             if *sim.drive() != self.configured()? {
                 return Err(ModelError::error(

@@ -169,8 +169,8 @@ impl Model for PmsmPlant {
     }
 
     fn check_set(&self, var: &'static Variable, value: Value) -> Result<(), ModelError> {
-        match (var.name, value) {
-            ("K" | "tau1" | "tau2" | "torque_constant", Value::Real(x)) if !(x > 0.0) => {
+        match (var.value_reference, value) {
+            (vr::K | vr::TAU1 | vr::TAU2 | vr::TORQUE_CONSTANT, Value::Real(x)) if !(x > 0.0) => {
                 Err(ModelError::error(format!(
                     "{} = {value} is out of range: it must be > 0",
                     var.name
@@ -180,7 +180,7 @@ impl Model for PmsmPlant {
         }
     }
 
-    fn check_restored(&self) -> Result<(), ModelError> {
+    fn check_restored(&self, _current: &Self) -> Result<(), ModelError> {
         let Some(restored) = &self.sim else {
             return Ok(());
         };
