@@ -25,7 +25,8 @@
 //! * the modelDescription is built as a typed `model_description::ModelDescription` and written
 //!   by that crate ([`description`]); the GUID is a hash of it.
 //!
-//! With the feature `test-host`, [`test_host`] offers a log recorder for in-process tests.
+//! [`test_host`] offers a log recorder, a counting allocator and one instance's whole life for
+//! in-process tests (generic or unused by an FMU, so none of it ends up in an FMU's binary).
 
 pub mod description;
 pub mod docs;
@@ -34,7 +35,6 @@ pub mod identity;
 pub mod instance;
 pub mod panic_hook;
 pub mod state_machine;
-#[cfg(feature = "test-host")]
 pub mod test_host;
 
 pub use fmi2_abi as abi;

@@ -1,12 +1,17 @@
 //! A minimal in-process host for tests of FMUs built with this layer: a log recorder usable as
 //! `componentEnvironment` with `fmi2_abi::host::host_logger`, so that every message an FMU
-//! logs can be asserted on.
+//! logs can be asserted on; a counting allocator for leak tests; and [`life_cycle`], one
+//! instance's whole life, which every model's leak test runs.
 
 use std::ffi::{c_char, c_int, c_void};
+use std::ptr;
 use std::sync::Mutex;
 
-use fmi2_abi::fmi2CallbackFunctions;
 use fmi2_abi::host::{host_logger, lossy_string, LogSink};
+use fmi2_abi::{fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2FMUstate};
+use fmi_export::{Model, Value};
+
+use crate::entry;
 
 /// One message received from an FMU.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,44 +89,122 @@ impl LogRecorder {
 /// A counting global allocator for leak tests of FMUs linked into a test binary.
 ///
 /// Install it with `#[global_allocator] static A: CountingAllocator = CountingAllocator;` and
-/// measure with [`live_bytes_after`]. Only allocations made on the measuring thread count: the
-/// test harness's own threads may allocate (their output) at any time.
+/// measure with [`live_bytes_after`]. Each thread counts its own allocations, and only while it
+/// measures: the test harness's threads may allocate (their output) at any time, and tests of
+/// one binary measure in parallel.
 pub struct CountingAllocator;
 
-static LIVE_BYTES: std::sync::atomic::AtomicIsize = std::sync::atomic::AtomicIsize::new(0);
+use std::cell::Cell;
 
 thread_local! {
-    /// Set on the measuring thread only (const-initialised: no allocation inside the allocator).
-    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// Whether this thread is measuring, and its bytes allocated minus freed meanwhile
+    /// (const-initialised, no destructor: nothing is allocated inside the allocator).
+    static COUNT: Cell<(bool, isize)> = const { Cell::new((false, 0)) };
 }
 
-fn counted() -> bool {
-    COUNTED.try_with(std::cell::Cell::get).unwrap_or(false)
+fn count(delta: isize) {
+    let _ = COUNT.try_with(|c| {
+        let (on, live) = c.get();
+        if on {
+            c.set((on, live + delta));
+        }
+    });
 }
 
 unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        if counted() {
-            LIVE_BYTES.fetch_add(layout.size() as isize, std::sync::atomic::Ordering::SeqCst);
-        }
-        std::alloc::System.alloc(layout)
+        count(layout.size() as isize);
+        // SAFETY: the caller's contract, passed on.
+        unsafe { std::alloc::System.alloc(layout) }
     }
     unsafe fn dealloc(&self, p: *mut u8, layout: std::alloc::Layout) {
-        if counted() {
-            LIVE_BYTES.fetch_sub(layout.size() as isize, std::sync::atomic::Ordering::SeqCst);
-        }
-        std::alloc::System.dealloc(p, layout)
+        count(-(layout.size() as isize));
+        // SAFETY: the caller's contract, passed on.
+        unsafe { std::alloc::System.dealloc(p, layout) }
     }
+}
+
+/// Serialises the tests of one binary that measure: hold the guard for the whole test (warm-up
+/// included). An allocation shared by all threads, such as a registry's table, may be grown by
+/// one thread and freed by another, which would move bytes between two threads' counts.
+pub fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static SERIAL: Mutex<()> = Mutex::new(());
+    // A failed test only poisons the lock; the next one may still measure.
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Bytes allocated and not freed on this thread while `work` ran (0 for leak-free work), as
 /// counted by a [`CountingAllocator`] installed as the test binary's global allocator.
 pub fn live_bytes_after(work: impl FnOnce()) -> isize {
-    use std::sync::atomic::Ordering;
-    COUNTED.with(|c| c.set(true));
-    let before = LIVE_BYTES.load(Ordering::SeqCst);
+    COUNT.with(|c| c.set((true, 0)));
     work();
-    let after = LIVE_BYTES.load(Ordering::SeqCst);
-    COUNTED.with(|c| c.set(false));
-    after - before
+    COUNT.with(|c| c.replace((false, 0)).1)
+}
+
+/// One instance's whole life through this front end's entry functions (what the exported
+/// symbols call), every call asserted: instantiate, set `settings` (value reference, value),
+/// initialize at t = 0, five steps of `step` s, get, serialize, deserialize, set and free FMU
+/// states, one refused step (an error path that logs), free. Leak tests of every model run it
+/// many times under [`live_bytes_after`]; the log is emptied at the end.
+pub fn life_cycle<M: Model>(log: &LogRecorder, settings: &[(u32, Value)], step: f64) {
+    use fmi2_abi::fmi2Status::fmi2OK;
+    let name = c"life cycle";
+    let guid = std::ffi::CString::new(crate::description::guid::<M>()).expect("no NUL in a GUID");
+    let callbacks = log.callbacks();
+    // SAFETY (every call below): live NUL-terminated strings, callbacks and a recorder that
+    // outlive the instance, arrays of one element, output pointers to locals.
+    unsafe {
+        let c = entry::instantiate::<M>(
+            name.as_ptr(),
+            1,
+            guid.as_ptr(),
+            ptr::null(),
+            &callbacks,
+            0,
+            1,
+        );
+        assert!(!c.is_null(), "fmi2Instantiate: {:?}", log.last_error());
+        for &(vr, value) in settings {
+            let status = match value {
+                Value::Real(x) => entry::set_real::<M>(c, &vr, 1, &x),
+                Value::Integer(n) => entry::set_integer::<M>(c, &vr, 1, &n),
+                Value::Boolean(b) => entry::set_boolean::<M>(c, &vr, 1, &fmi2Boolean::from(b)),
+            };
+            assert_eq!(status, fmi2OK, "set {vr} = {value}: {:?}", log.last_error());
+        }
+        assert_eq!(entry::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(entry::enter_initialization_mode::<M>(c), fmi2OK);
+        assert_eq!(
+            entry::exit_initialization_mode::<M>(c),
+            fmi2OK,
+            "{:?}",
+            log.last_error()
+        );
+        for n in 0..5 {
+            let status = entry::do_step::<M>(c, f64::from(n) * step, step, 1);
+            assert_eq!(status, fmi2OK, "step {n}: {:?}", log.last_error());
+        }
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        assert_eq!(entry::get_fmu_state::<M>(c, &mut state), fmi2OK);
+        let mut size = 0;
+        assert_eq!(
+            entry::serialized_fmu_state_size::<M>(c, state, &mut size),
+            fmi2OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            entry::serialize_fmu_state::<M>(c, state, bytes.as_mut_ptr(), size),
+            fmi2OK
+        );
+        let mut restored: fmi2FMUstate = ptr::null_mut();
+        let status = entry::deserialize_fmu_state::<M>(c, bytes.as_ptr(), size, &mut restored);
+        assert_eq!(status, fmi2OK, "{:?}", log.last_error());
+        assert_eq!(entry::set_fmu_state::<M>(c, restored), fmi2OK);
+        assert_eq!(entry::free_fmu_state::<M>(c, &mut state), fmi2OK);
+        assert_eq!(entry::free_fmu_state::<M>(c, &mut restored), fmi2OK);
+        // An error path too (its message is logged and then dropped).
+        assert_ne!(entry::do_step::<M>(c, 5.0 * step, -1.0, 1), fmi2OK);
+        entry::free_instance::<M>(c);
+    }
+    log.take();
 }

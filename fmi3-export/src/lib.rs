@@ -35,6 +35,7 @@ pub mod docs;
 pub mod entry;
 mod identity;
 pub mod instance;
+pub mod test_host;
 
 pub use fmi3_abi as abi;
 pub use fmi_export;

@@ -1,59 +1,63 @@
-//! 1,000 instantiate/initialize/step/free cycles leave no memory behind, measured with a
-//! counting global allocator in this test binary (which calls the rlib's exported functions
-//! in-process). Only the test's own thread is counted: the test harness's main thread may
-//! still be allocating (its output) when the test starts, which made the count flaky.
+//! Leak tests of both front ends: 1,000 whole instance lives (instantiate, set, initialize,
+//! step, save, serialize, restore, an error, free; the layers' `life_cycle`) leave no memory
+//! behind, measured with a counting global allocator in this test binary. Only the test's own
+//! thread is counted (the test harness's main thread may still be allocating its output), and
+//! the tests run one at a time (the registries' tables are shared by all threads).
 
-use std::ffi::CString;
-use std::ptr;
-
-use fmi2_abi::fmi2FMUstate;
-use fmi2_abi::fmi2Status::fmi2OK;
-use fmi2_export::test_host::{live_bytes_after, CountingAllocator, LogRecorder};
+use fmi2_export::test_host::{
+    life_cycle, live_bytes_after, one_at_a_time, CountingAllocator, LogRecorder,
+};
+use fmi_export::Value;
 use fmu_plant::*;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
-fn cycle(log: &LogRecorder, name: &CString, guid: &CString) {
-    let cb = log.callbacks();
-    let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), ptr::null(), &cb, 0, 1) };
-    assert!(!c.is_null());
-    let iq = 1.5;
-    assert_eq!(unsafe { fmi2SetReal(c, &vr::IQ_REF, 1, &iq) }, fmi2OK);
+/// A current step, so the speed moves.
+const SETTINGS: &[(u32, Value)] = &[(vr::IQ_REF, Value::Real(1.5))];
+/// Communication step (s).
+const STEP: f64 = 1e-4;
+
+#[test]
+fn a_thousand_fmi2_lives_leak_nothing() {
+    let _serial = one_at_a_time();
+    let log = LogRecorder::new();
+    // Warm-up: lazily built immutable tables are allocated once and kept.
+    life_cycle::<PmsmPlant>(&log, SETTINGS, STEP);
+    let leaked = live_bytes_after(|| {
+        for _ in 0..1000 {
+            life_cycle::<PmsmPlant>(&log, SETTINGS, STEP);
+        }
+    });
     assert_eq!(
-        unsafe { fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) },
-        fmi2OK
+        leaked, 0,
+        "{leaked} bytes still live after 1000 FMI 2.0 lives"
     );
-    assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, fmi2OK);
-    assert_eq!(unsafe { fmi2ExitInitializationMode(c) }, fmi2OK);
-    for n in 0..5 {
-        assert_eq!(unsafe { fmi2DoStep(c, n as f64 * 1e-4, 1e-4, 1) }, fmi2OK);
-    }
-    let mut state: fmi2FMUstate = ptr::null_mut();
-    assert_eq!(unsafe { fmi2GetFMUstate(c, &mut state) }, fmi2OK);
-    let mut size = 0;
-    assert_eq!(
-        unsafe { fmi2SerializedFMUstateSize(c, state, &mut size) },
-        fmi2OK
-    );
-    assert_eq!(unsafe { fmi2FreeFMUstate(c, &mut state) }, fmi2OK);
-    // An error path too (its message is logged and then dropped).
-    assert_ne!(unsafe { fmi2DoStep(c, 0.0, -1.0, 1) }, fmi2OK);
-    unsafe { fmi2FreeInstance(c) };
-    log.take();
 }
 
 #[test]
-fn a_thousand_cycles_leak_nothing() {
-    let log = LogRecorder::new();
-    let name = CString::new("plant").unwrap();
-    let guid = CString::new(fmi2_export::description::guid::<PmsmPlant>()).unwrap();
-    // Warm-up: lazily built immutable tables are allocated once and kept.
-    cycle(&log, &name, &guid);
+fn a_thousand_fmi3_lives_leak_nothing() {
+    let _serial = one_at_a_time();
+    fmi3_export::test_host::life_cycle::<PmsmPlant>(SETTINGS, STEP);
     let leaked = live_bytes_after(|| {
         for _ in 0..1000 {
-            cycle(&log, &name, &guid);
+            fmi3_export::test_host::life_cycle::<PmsmPlant>(SETTINGS, STEP);
         }
     });
-    assert_eq!(leaked, 0, "{leaked} bytes still live after 1000 cycles");
+    assert_eq!(
+        leaked, 0,
+        "{leaked} bytes still live after 1000 FMI 3.0 lives"
+    );
+}
+
+#[test]
+fn the_count_sees_a_leak() {
+    let _serial = one_at_a_time();
+    let log = LogRecorder::new();
+    life_cycle::<PmsmPlant>(&log, SETTINGS, STEP);
+    let kept = live_bytes_after(|| {
+        std::mem::forget(vec![0u8; 64]);
+        life_cycle::<PmsmPlant>(&log, SETTINGS, STEP);
+    });
+    assert_eq!(kept, 64);
 }
