@@ -34,14 +34,21 @@ section "cargo build --release --workspace"
 cargo build --release --workspace
 
 section "pack FMUs into target/fmu/ (FMI 2.0) and target/fmu/fmi3/ (FMI 3.0)"
-cargo run --release -p tools -- pack
+# The binary just built: `cargo run -p tools` would resolve features for tools alone and
+# recompile shared crates (pack's own `cargo build --workspace --lib` finds everything fresh).
+target/release/fopid pack
 
 # Before the Rust tests: fmi3-abi checks its types against the FMI 3.0 headers in FMPy's wheel.
 section "Python venv (target/venv)"
 bash scripts/venv.sh
 
 section "cargo test --workspace --release"
+# The libraries and binaries are those of the build above: the test build resolves the same
+# dependency features (feature-union), so only test targets compile here.
 cargo test --workspace --release
+
+section "rust-fmi imports the FMUs (fmi-interop, a workspace of its own)"
+FOPID_REQUIRE_ALL=1 cargo test --release --manifest-path fmi-interop/Cargo.toml --target-dir target/interop
 
 section "benchmarks, smoke run (each criterion benchmark once, no timing)"
 # Speed is measured by `cargo bench` and bench/, never asserted; this only keeps the benches
