@@ -1,6 +1,11 @@
-//! Log levels for the FMUs' messages (error, warning, info, debug).
+//! Log levels for the FMUs' messages (error, warning, info, debug), and what both importers'
+//! log callbacks do with a message ([`FmuLog`]).
 
+use std::collections::VecDeque;
+use std::io::Write;
 use std::str::FromStr;
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::Mutex;
 
 use crate::Error;
 
@@ -56,4 +61,83 @@ impl LogLevel {
             LogLevel::Debug => "debug",
         }
     }
+}
+
+/// How many of an FMU's latest log lines are kept for the next error message.
+const KEPT_LOG_LINES: usize = 4;
+
+/// One instance's log, as its importer's callback fills it: messages at or above the chosen
+/// level go to stderr prefixed with the component's name, and the last few are kept so that an
+/// error can quote what the FMU said.
+pub(crate) struct FmuLog {
+    component: String,
+    level: AtomicU8,
+    recent: Mutex<VecDeque<String>>,
+}
+
+impl FmuLog {
+    pub(crate) fn new(component: &str, level: LogLevel) -> FmuLog {
+        FmuLog {
+            component: component.to_string(),
+            level: AtomicU8::new(level as u8),
+            recent: Mutex::new(VecDeque::new()),
+        }
+    }
+
+    pub(crate) fn set_level(&self, level: LogLevel) {
+        self.level.store(level as u8, Ordering::Relaxed);
+    }
+
+    /// One message with its FMI status (raw value, the same in FMI 2.0 and 3.0).
+    pub(crate) fn record(&self, status: i32, category: &str, message: &str) {
+        let level = LogLevel::of_message(status, category);
+        if level as u8 <= self.level.load(Ordering::Relaxed) {
+            let _ = writeln!(
+                std::io::stderr(),
+                "[{}] {}: {}: {}",
+                self.component,
+                level.as_str(),
+                category,
+                message
+            );
+        }
+        if let Ok(mut recent) = self.recent.lock() {
+            if recent.len() == KEPT_LOG_LINES {
+                recent.pop_front();
+            }
+            recent.push_back(format!("{category}: {message}"));
+        }
+    }
+
+    /// The kept lines, oldest first; the log keeps none after this.
+    pub(crate) fn take(&self) -> Vec<String> {
+        self.recent
+            .lock()
+            .map(|mut r| r.drain(..).collect())
+            .unwrap_or_default()
+    }
+}
+
+/// Which of an FMU's declared log categories a level enables, chosen by their names.
+pub(crate) fn categories_for<'a>(
+    declared: impl IntoIterator<Item = &'a str>,
+    level: LogLevel,
+) -> Vec<String> {
+    declared
+        .into_iter()
+        .filter(|name| {
+            let lower = name.to_ascii_lowercase();
+            match level {
+                LogLevel::Error => lower.contains("error"),
+                LogLevel::Warning => {
+                    lower.contains("error")
+                        || lower.contains("warning")
+                        || lower.contains("discard")
+                }
+                LogLevel::Info => !lower.contains("call") && !lower.contains("debug"),
+                LogLevel::Debug => true,
+            }
+        })
+        .map(str::to_string)
+        .collect()
 }

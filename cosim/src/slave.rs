@@ -5,7 +5,7 @@
 //! with in-process fakes so the master's algorithm can be checked without any FMU.
 
 use crate::model::ModelInfo;
-use crate::{LogLevel, Result};
+use crate::{Error, LogLevel, Result};
 
 /// One co-simulation instance, already instantiated. Calls follow the FMI co-simulation state
 /// machine (instantiated → initialization → stepping → terminated); an implementation returns
@@ -34,4 +34,21 @@ pub trait Slave {
     fn set_log_level(&mut self, _level: LogLevel) -> Result<()> {
         Ok(())
     }
+}
+
+/// The importers' check of a get/set call: one value per value reference.
+#[inline]
+pub(crate) fn check_lengths(vrs: usize, values: usize) -> Result<()> {
+    if vrs != values {
+        return Err(length_mismatch(vrs, values));
+    }
+    Ok(())
+}
+
+#[cold]
+fn length_mismatch(vrs: usize, values: usize) -> Error {
+    Error::option(
+        "value buffer",
+        format!("{vrs} value references but {values} values"),
+    )
 }

@@ -14,13 +14,9 @@
 //! Dropping an [`Fmu2Slave`] terminates an initialized instance (unless it failed), frees it,
 //! unloads the library and deletes the extracted files, in that order.
 
-use std::collections::VecDeque;
 use std::ffi::{CStr, CString};
-use std::io::Write;
 use std::os::raw::{c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::Mutex;
 
 use fmi2_abi::host::{host_logger, lossy_string, LogSink};
 use fmi2_abi::{
@@ -31,12 +27,11 @@ use model_description::{ModelDescription, Rule};
 
 use super::api::{Api, RawStatus, Status};
 use crate::importer::{ExtractedFmu, LoadOptions};
+use crate::log::{categories_for, FmuLog};
 use crate::model::ModelInfo;
+use crate::slave::check_lengths;
 use crate::temp::TempFolder;
 use crate::{Error, LogLevel, Result, Slave};
-
-/// How many of an FMU's last log messages an error carries.
-const KEPT_LOG_LINES: usize = 4;
 
 /// The FMI 2.0 platform folder of this build.
 pub const PLATFORM: &str = if cfg!(target_os = "linux") {
@@ -54,13 +49,7 @@ const LIBRARY_EXTENSION: &str = std::env::consts::DLL_EXTENSION;
 #[repr(C)]
 struct LogEnvironment {
     sink: LogSink,
-    component: String,
-    level: AtomicU8,
-    recent: Mutex<VecDeque<String>>,
-}
-
-fn level_code(level: LogLevel) -> u8 {
-    level as u8
+    log: FmuLog,
 }
 
 unsafe extern "C" fn receive_log(
@@ -75,26 +64,11 @@ unsafe extern "C" fn receive_log(
         if env.is_null() {
             return;
         }
-        let env = &*(env as *const LogEnvironment);
-        let category = lossy_string(category);
-        let message = lossy_string(message);
-        let level = LogLevel::of_message(status, &category);
-        if level_code(level) <= env.level.load(Ordering::Relaxed) {
-            let _ = writeln!(
-                std::io::stderr(),
-                "[{}] {}: {}: {}",
-                env.component,
-                level.as_str(),
-                category,
-                message
-            );
-        }
-        if let Ok(mut recent) = env.recent.lock() {
-            if recent.len() == KEPT_LOG_LINES {
-                recent.pop_front();
-            }
-            recent.push_back(format!("{category}: {message}"));
-        }
+        // SAFETY: `env` is the boxed LogEnvironment handed over at instantiation, alive as
+        // long as the instance; the strings are NUL-terminated or NULL (FMI contract).
+        let env = unsafe { &*(env as *const LogEnvironment) };
+        let (category, message) = unsafe { (lossy_string(category), lossy_string(message)) };
+        env.log.record(status, &category, &message);
     });
 }
 
@@ -200,28 +174,6 @@ fn file_uri(path: &Path) -> String {
     uri
 }
 
-/// Which categories to enable for a level: the FMU's declared categories filtered by name.
-fn categories_for(description: &ModelDescription, level: LogLevel) -> Vec<String> {
-    description
-        .log_categories
-        .iter()
-        .map(|c| c.name.clone())
-        .filter(|name| {
-            let lower = name.to_ascii_lowercase();
-            match level {
-                LogLevel::Error => lower.contains("error"),
-                LogLevel::Warning => {
-                    lower.contains("error")
-                        || lower.contains("warning")
-                        || lower.contains("discard")
-                }
-                LogLevel::Info => !lower.contains("call") && !lower.contains("debug"),
-                LogLevel::Debug => true,
-            }
-        })
-        .collect()
-}
-
 impl Fmu2Slave {
     /// Loads the FMI 2.0 FMU at `path` and instantiates it as `instance_name` for
     /// co-simulation (default [`LoadOptions`] but for the log level).
@@ -321,9 +273,7 @@ impl Fmu2Slave {
             sink: LogSink {
                 sink: Some(receive_log),
             },
-            component: instance_name.to_string(),
-            level: AtomicU8::new(level_code(level)),
-            recent: Mutex::new(VecDeque::new()),
+            log: FmuLog::new(instance_name, level),
         });
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(host_logger()),
@@ -356,7 +306,7 @@ impl Fmu2Slave {
             )
         };
         if instance.is_null() {
-            let log = take_log(&environment);
+            let log = environment.log.take();
             return Err(fail(format!(
                 "fmi2Instantiate returned NULL (GUID {} rejected, or instantiation refused){}",
                 description.guid,
@@ -428,7 +378,7 @@ impl Fmu2Slave {
             function,
             status: status.name(),
             time: self.time,
-            last_log: take_log(&self.environment),
+            last_log: self.environment.log.take(),
         })
     }
 }
@@ -439,30 +389,6 @@ unsafe fn c_str_or_empty(ptr: *const c_char) -> String {
     } else {
         CStr::from_ptr(ptr).to_string_lossy().into_owned()
     }
-}
-
-fn take_log(environment: &LogEnvironment) -> Vec<String> {
-    environment
-        .recent
-        .lock()
-        .map(|mut r| r.drain(..).collect())
-        .unwrap_or_default()
-}
-
-#[inline]
-fn check_lengths(vrs: usize, values: usize) -> Result<()> {
-    if vrs != values {
-        return Err(length_mismatch(vrs, values));
-    }
-    Ok(())
-}
-
-#[cold]
-fn length_mismatch(vrs: usize, values: usize) -> Error {
-    Error::option(
-        "value buffer",
-        format!("{vrs} value references but {values} values"),
-    )
 }
 
 impl Slave for Fmu2Slave {
@@ -596,9 +522,7 @@ impl Slave for Fmu2Slave {
     }
 
     fn set_log_level(&mut self, level: LogLevel) -> Result<()> {
-        self.environment
-            .level
-            .store(level_code(level), Ordering::Relaxed);
+        self.environment.log.set_level(level);
         if self.description.log_categories.is_empty() {
             // No declared categories: all or nothing.
             let on = if level >= LogLevel::Info {
@@ -614,10 +538,16 @@ impl Slave for Fmu2Slave {
         let status =
             unsafe { (self.api.set_debug_logging)(self.instance, fmi2False, 0, std::ptr::null()) };
         self.check("fmi2SetDebugLogging", status)?;
-        let names: Vec<CString> = categories_for(&self.description, level)
-            .into_iter()
-            .filter_map(|n| CString::new(n).ok())
-            .collect();
+        let names: Vec<CString> = categories_for(
+            self.description
+                .log_categories
+                .iter()
+                .map(|c| c.name.as_str()),
+            level,
+        )
+        .into_iter()
+        .filter_map(|n| CString::new(n).ok())
+        .collect();
         if names.is_empty() {
             return Ok(());
         }

@@ -15,25 +15,20 @@
 //! `fmi3EnterInitializationMode`. Dropping an [`Fmu3Slave`] terminates an initialized instance
 //! (unless it failed), frees it, unloads the library and deletes the extracted files.
 
-use std::collections::VecDeque;
 use std::ffi::{CStr, CString};
-use std::io::Write;
 use std::os::raw::{c_char, c_void};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::Mutex;
 
 use fmi3_abi::{fmi3Instance, fmi3Status, fmi3String, FMI3_VERSION};
 use model_description::fmi3::{ModelDescription, Rule};
 
 use super::api::Api;
 use crate::importer::{ExtractedFmu, LoadOptions};
+use crate::log::{categories_for, FmuLog};
 use crate::model::ModelInfo;
+use crate::slave::check_lengths;
 use crate::temp::TempFolder;
 use crate::{Error, LogLevel, Result, Slave};
-
-/// How many of an FMU's last log messages an error carries.
-const KEPT_LOG_LINES: usize = 4;
 
 /// The FMI 3.0 platform tuple of this build (`<arch>-<os>`, section 2.5.1.4 of the standard).
 pub const PLATFORM: &str = if cfg!(all(target_arch = "x86_64", target_os = "linux")) {
@@ -58,13 +53,6 @@ const LOAD_RULES: [Rule; 4] = [
     Rule::DuplicateName,
 ];
 
-/// What the FMU's log callback receives as `instanceEnvironment`.
-struct LogEnvironment {
-    component: String,
-    level: AtomicU8,
-    recent: Mutex<VecDeque<String>>,
-}
-
 unsafe fn lossy(p: *const c_char) -> String {
     if p.is_null() {
         String::new()
@@ -74,6 +62,7 @@ unsafe fn lossy(p: *const c_char) -> String {
     }
 }
 
+/// The FMU's log callback; its `instanceEnvironment` is the instance's boxed [`FmuLog`].
 unsafe extern "C" fn receive_log(
     env: *mut c_void,
     status: fmi3Status,
@@ -85,64 +74,18 @@ unsafe extern "C" fn receive_log(
         if env.is_null() {
             return;
         }
-        // SAFETY: `env` is the boxed LogEnvironment handed over at instantiation, alive as
-        // long as the instance.
-        let env = unsafe { &*(env as *const LogEnvironment) };
+        // SAFETY: `env` is the boxed FmuLog handed over at instantiation, alive as long as
+        // the instance.
+        let log = unsafe { &*(env as *const FmuLog) };
         let (category, message) = unsafe { (lossy(category), lossy(message)) };
-        let level = LogLevel::of_message(status.0, &category);
-        if level as u8 <= env.level.load(Ordering::Relaxed) {
-            let _ = writeln!(
-                std::io::stderr(),
-                "[{}] {}: {}: {}",
-                env.component,
-                level.as_str(),
-                category,
-                message
-            );
-        }
-        if let Ok(mut recent) = env.recent.lock() {
-            if recent.len() == KEPT_LOG_LINES {
-                recent.pop_front();
-            }
-            recent.push_back(format!("{category}: {message}"));
-        }
+        log.record(status.0, &category, &message);
     });
-}
-
-fn take_log(environment: &LogEnvironment) -> Vec<String> {
-    environment
-        .recent
-        .lock()
-        .map(|mut r| r.drain(..).collect())
-        .unwrap_or_default()
 }
 
 fn is_c_identifier(name: &str) -> bool {
     let mut chars = name.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-/// Which categories to enable for a level: the FMU's declared categories filtered by name.
-fn categories_for(description: &ModelDescription, level: LogLevel) -> Vec<String> {
-    description
-        .log_categories
-        .iter()
-        .map(|c| c.name.clone())
-        .filter(|name| {
-            let lower = name.to_ascii_lowercase();
-            match level {
-                LogLevel::Error => lower.contains("error"),
-                LogLevel::Warning => {
-                    lower.contains("error")
-                        || lower.contains("warning")
-                        || lower.contains("discard")
-                }
-                LogLevel::Info => !lower.contains("call") && !lower.contains("debug"),
-                LogLevel::Debug => true,
-            }
-        })
-        .collect()
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -170,7 +113,7 @@ pub struct Fmu3Slave {
     /// Booleans cross the C boundary as bytes.
     bytes: Vec<u8>,
     // Kept alive while the instance exists; dropped in this order after `Drop::drop`.
-    environment: Box<LogEnvironment>,
+    environment: Box<FmuLog>,
     _library: libloading::Library,
     _folder: TempFolder,
 }
@@ -261,11 +204,7 @@ impl Fmu3Slave {
                 "{relative}: fmi3GetVersion is \"{version}\", expected \"{FMI3_VERSION}\""
             )));
         }
-        let mut environment = Box::new(LogEnvironment {
-            component: instance_name.to_string(),
-            level: AtomicU8::new(level as u8),
-            recent: Mutex::new(VecDeque::new()),
-        });
+        let mut environment = Box::new(FmuLog::new(instance_name, level));
         let c_name = CString::new(instance_name)
             .map_err(|_| fail("the instance name contains a NUL byte".to_string()))?;
         let c_token = CString::new(description.instantiation_token.clone())
@@ -290,13 +229,13 @@ impl Fmu3Slave {
                 false,
                 std::ptr::null(),
                 0,
-                environment.as_mut() as *mut LogEnvironment as *mut c_void,
+                environment.as_mut() as *mut FmuLog as *mut c_void,
                 Some(receive_log),
                 None,
             )
         };
         if instance.is_null() {
-            let log = take_log(&environment);
+            let log = environment.take();
             return Err(fail(format!(
                 "fmi3InstantiateCoSimulation returned NULL (instantiationToken {} rejected, or instantiation refused){}",
                 description.instantiation_token,
@@ -367,19 +306,9 @@ impl Fmu3Slave {
             function,
             status: status.name(),
             time: self.time,
-            last_log: take_log(&self.environment),
+            last_log: self.environment.take(),
         })
     }
-}
-
-fn check_lengths(vrs: usize, values: usize) -> Result<()> {
-    if vrs != values {
-        return Err(Error::option(
-            "value buffer",
-            format!("{vrs} value references but {values} values"),
-        ));
-    }
-    Ok(())
 }
 
 impl Slave for Fmu3Slave {
@@ -579,7 +508,7 @@ impl Slave for Fmu3Slave {
     }
 
     fn set_log_level(&mut self, level: LogLevel) -> Result<()> {
-        self.environment.level.store(level as u8, Ordering::Relaxed);
+        self.environment.set_level(level);
         if self.description.log_categories.is_empty() {
             let on = level >= LogLevel::Info;
             let status =
@@ -589,10 +518,16 @@ impl Slave for Fmu3Slave {
         let status =
             unsafe { (self.api.set_debug_logging)(self.instance, false, 0, std::ptr::null()) };
         self.check("fmi3SetDebugLogging", status)?;
-        let names: Vec<CString> = categories_for(&self.description, level)
-            .into_iter()
-            .filter_map(|n| CString::new(n).ok())
-            .collect();
+        let names: Vec<CString> = categories_for(
+            self.description
+                .log_categories
+                .iter()
+                .map(|c| c.name.as_str()),
+            level,
+        )
+        .into_iter()
+        .filter_map(|n| CString::new(n).ok())
+        .collect();
         if names.is_empty() {
             return Ok(());
         }
