@@ -1,6 +1,6 @@
 //! Shared by the end-to-end tests of `cosim` and `tools`: makes sure `target/fmu/*.fmu` exist
-//! and are newer than their sources, running `fopid pack` (through cargo) at most once per test
-//! process and under a file lock across processes.
+//! and are newer than their sources, running `cargo build --workspace` and `fopid pack` at most
+//! once per test process and under a file lock across processes.
 //!
 //! While the FMUs cannot be built (their crates still being written), the callers skip with a
 //! message; with `FOPID_REQUIRE_ALL=1` they fail instead.
@@ -89,24 +89,41 @@ fn pack() -> Result<(), String> {
     if up_to_date(&root) {
         return Ok(());
     }
-    let mut cmd = Command::new(env!("CARGO"));
-    cmd.current_dir(&root)
-        .args(["run", "--quiet", "-p", "tools"]);
-    if !cfg!(debug_assertions) {
-        cmd.arg("--release");
+    // `cargo build --workspace`, then the built `fopid pack`: `cargo run -p tools` would
+    // resolve dependency features for `tools` alone and recompile the shared crates.
+    let release = !cfg!(debug_assertions);
+    let mut build = Command::new(env!("CARGO"));
+    build
+        .current_dir(&root)
+        .args(["build", "--quiet", "--workspace"]);
+    if release {
+        build.arg("--release");
     }
-    let output = cmd
-        .args(["--", "pack"])
-        .output()
-        .map_err(|e| e.to_string())?;
-    if !output.status.success() {
-        return Err(format!(
-            "`fopid pack` failed: {}",
-            String::from_utf8_lossy(&output.stderr).trim()
-        ));
-    }
+    run_to_success(&mut build, "cargo build --workspace")?;
+    let target = match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) => root.join(dir),
+        None => root.join("target"),
+    };
+    let fopid = target
+        .join(if release { "release" } else { "debug" })
+        .join("fopid");
+    run_to_success(
+        Command::new(fopid).current_dir(&root).arg("pack"),
+        "fopid pack",
+    )?;
     if !up_to_date(&root) {
         return Err("`fopid pack` ran but target/fmu/*.fmu are still missing or stale".into());
+    }
+    Ok(())
+}
+
+fn run_to_success(command: &mut Command, what: &str) -> Result<(), String> {
+    let output = command.output().map_err(|e| format!("{what}: {e}"))?;
+    if !output.status.success() {
+        return Err(format!(
+            "`{what}` failed: {}",
+            String::from_utf8_lossy(&output.stderr).trim()
+        ));
     }
     Ok(())
 }
