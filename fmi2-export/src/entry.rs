@@ -26,6 +26,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 use fmi2_abi::*;
+use fmi_export::log_categories::LogSwitches;
 use fmi_export::{snapshot, Model, ModelError, Value, VarType};
 
 use crate::description;
@@ -234,7 +235,7 @@ pub unsafe fn instantiate<M: Model>(
             logger: callbacks.logger,
             environment: callbacks.componentEnvironment,
             logging_on: on,
-            categories: [on; LOG_CATEGORIES.len()],
+            categories: LogSwitches::all(on),
             guid: expected_guid,
             core,
             preview: None,

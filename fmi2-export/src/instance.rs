@@ -6,6 +6,7 @@ use std::ffi::{c_void, CString};
 use fmi2_abi::{fmi2CallbackLogger, fmi2Status};
 use serde::{Deserialize, Serialize};
 
+use fmi_export::log_categories::{self, LogSwitches};
 use fmi_export::{Model, ModelError, Status, Value, VarType, Variable};
 
 use crate::state_machine::Mode;
@@ -13,18 +14,21 @@ use crate::state_machine::Mode;
 /// The log categories declared in every modelDescription (`<LogCategories>`).
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
     (
-        "logStatusError",
+        log_categories::NAMES[log_categories::ERROR],
         "Calls that return fmi2Error, with the reason (always logged)",
     ),
     (
-        "logStatusWarning",
+        log_categories::NAMES[log_categories::WARNING],
         "Calls that return fmi2Warning or fmi2Discard, with the reason",
     ),
-    ("logCalls", "Every FMI function call with its arguments"),
+    (
+        log_categories::NAMES[log_categories::CALLS],
+        "Every FMI function call with its arguments",
+    ),
 ];
-pub(crate) const CAT_ERROR: usize = 0;
-pub(crate) const CAT_WARNING: usize = 1;
-pub(crate) const CAT_CALLS: usize = 2;
+pub(crate) const CAT_ERROR: usize = log_categories::ERROR;
+pub(crate) const CAT_WARNING: usize = log_categories::WARNING;
+pub(crate) const CAT_CALLS: usize = log_categories::CALLS;
 
 /// Relative tolerance for `currentCommunicationPoint` against the end of the previous step:
 /// |t − t_end| ≤ 1e-9 · max(|t_end|, h).
@@ -50,7 +54,7 @@ pub struct Instance<M: Model> {
     pub(crate) logger: Option<fmi2CallbackLogger>,
     pub(crate) environment: *mut c_void,
     pub(crate) logging_on: bool,
-    pub(crate) categories: [bool; LOG_CATEGORIES.len()],
+    pub(crate) categories: LogSwitches,
     pub(crate) guid: String,
     pub(crate) core: Core<M>,
     /// In initialization mode: the model as it would be after exit, for fmi2Get* of calculated
@@ -168,7 +172,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn log(&self, status: fmi2Status, category: usize, message: &str) {
-        let enabled = category == CAT_ERROR || (self.logging_on && self.categories[category]);
+        let enabled = category == CAT_ERROR || (self.logging_on && self.categories.is_on(category));
         if enabled {
             // SAFETY: the logger was handed in by the host at instantiation for this instance.
             unsafe {
@@ -189,7 +193,7 @@ impl<M: Model> Instance<M> {
     pub(crate) fn log_call(&self, describe: impl FnOnce() -> String) {
         // `logging_on` is true whenever any category is (instantiation and
         // `set_debug_logging` keep it so), so the category alone decides: one load per call.
-        if self.categories[CAT_CALLS] {
+        if self.categories.is_on(CAT_CALLS) {
             self.log_call_now(describe);
         }
     }
@@ -553,28 +557,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Result<(), String> {
-        let mut indices = Vec::with_capacity(names.len());
-        for name in names {
-            let index = LOG_CATEGORIES
-                .iter()
-                .position(|(n, _)| n == name)
-                .ok_or_else(|| {
-                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    format!(
-                        "unknown log category `{name}` (known: {})",
-                        known.join(", ")
-                    )
-                })?;
-            indices.push(index);
-        }
-        if indices.is_empty() {
-            self.categories = [on; LOG_CATEGORIES.len()];
-        } else {
-            for i in indices {
-                self.categories[i] = on;
-            }
-        }
-        self.logging_on = self.categories.iter().any(|&c| c);
+        self.categories.set(on, names)?;
+        self.logging_on = self.categories.any();
         Ok(())
     }
 }

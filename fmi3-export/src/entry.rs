@@ -33,6 +33,7 @@ use std::ptr;
 
 use fmi3_abi::state_machine::{Func, State};
 use fmi3_abi::*;
+use fmi_export::log_categories::LogSwitches;
 use fmi_export::{snapshot, Model, ModelError, Status, Value, VarType};
 
 use crate::description;
@@ -343,7 +344,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         let inst = Box::new(Instance {
             logger: log,
             environment,
-            categories: [logging_on; LOG_CATEGORIES.len()],
+            categories: LogSwitches::all(logging_on),
             token: expected,
             core,
             preview: None,

@@ -6,23 +6,27 @@ use std::ffi::{c_void, CString};
 
 use fmi3_abi::state_machine::State;
 use fmi3_abi::{fmi3LogMessageCallback, fmi3Status};
+use fmi_export::log_categories::{self, LogSwitches};
 use fmi_export::{Model, ModelError, Phase, Status, Value, VarType, Variable};
 
 /// The log categories of every FMI 3.0 description (`<LogCategories>`).
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
     (
-        "logStatusError",
+        log_categories::NAMES[log_categories::ERROR],
         "Calls that return fmi3Error or fmi3Fatal, with the reason (always logged)",
     ),
     (
-        "logStatusWarning",
+        log_categories::NAMES[log_categories::WARNING],
         "Calls that return fmi3Warning or fmi3Discard, with the reason",
     ),
-    ("logCalls", "Every FMI function call with its arguments"),
+    (
+        log_categories::NAMES[log_categories::CALLS],
+        "Every FMI function call with its arguments",
+    ),
 ];
-pub(crate) const CAT_ERROR: usize = 0;
-pub(crate) const CAT_WARNING: usize = 1;
-pub(crate) const CAT_CALLS: usize = 2;
+pub(crate) const CAT_ERROR: usize = log_categories::ERROR;
+pub(crate) const CAT_WARNING: usize = log_categories::WARNING;
+pub(crate) const CAT_CALLS: usize = log_categories::CALLS;
 
 /// Relative tolerance for `currentCommunicationPoint` against the end of the previous step:
 /// |t − t_end| ≤ 1e-9 · max(|t_end|, h) (the same rule as the FMI 2.0 front end).
@@ -90,7 +94,7 @@ impl<M: Model> Core<M> {
 pub struct Instance<M: Model> {
     pub(crate) logger: Option<fmi3LogMessageCallback>,
     pub(crate) environment: *mut c_void,
-    pub(crate) categories: [bool; LOG_CATEGORIES.len()],
+    pub(crate) categories: LogSwitches,
     pub(crate) token: String,
     pub(crate) core: Core<M>,
     /// In Initialization Mode: the model as it would be after exit, for gets of calculated
@@ -194,7 +198,7 @@ impl<M: Model> Instance<M> {
 
     pub(crate) fn log(&self, status: fmi3Status, category: usize, message: &str) {
         // Errors are always reported (the standard asks for it whenever a logger exists).
-        if category == CAT_ERROR || self.categories[category] {
+        if category == CAT_ERROR || self.categories.is_on(category) {
             // SAFETY: the logger was handed in by the host at instantiation for this instance.
             unsafe {
                 call_logger(
@@ -211,7 +215,7 @@ impl<M: Model> Instance<M> {
     /// Logs a call if `logCalls` is on; `describe` runs only then.
     #[inline(always)]
     pub(crate) fn log_call(&self, describe: impl FnOnce() -> String) {
-        if self.categories[CAT_CALLS] {
+        if self.categories.is_on(CAT_CALLS) {
             self.log(fmi3Status::fmi3OK, CAT_CALLS, &describe());
         }
     }
@@ -473,27 +477,6 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Result<(), String> {
-        let mut indices = Vec::with_capacity(names.len());
-        for name in names {
-            let index = LOG_CATEGORIES
-                .iter()
-                .position(|(n, _)| n == name)
-                .ok_or_else(|| {
-                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    format!(
-                        "unknown log category `{name}` (known: {})",
-                        known.join(", ")
-                    )
-                })?;
-            indices.push(index);
-        }
-        if indices.is_empty() {
-            self.categories = [on; LOG_CATEGORIES.len()];
-        } else {
-            for i in indices {
-                self.categories[i] = on;
-            }
-        }
-        Ok(())
+        self.categories.set(on, names)
     }
 }
