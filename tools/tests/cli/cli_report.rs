@@ -1,7 +1,7 @@
 //! `fopid report` end to end: the study regenerated from the FMUs by the Rust master, with the
 //! paper's printed values beside ours, checked against the exact continuous responses.
 
-mod support;
+use crate::support;
 use support::scratch;
 
 use std::path::{Path, PathBuf};

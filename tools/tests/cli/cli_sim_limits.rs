@@ -2,11 +2,10 @@
 //! or a panic, memory does not grow with the run when rows are streamed, and Ctrl-C or SIGTERM
 //! remove the extracted FMU folders (exit 130 / 143).
 
-mod support;
+use crate::support;
 use support::scratch;
 
-#[path = "../../cosim/tests/support/fmus.rs"]
-mod fmus;
+use crate::fmus;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

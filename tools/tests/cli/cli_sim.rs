@@ -1,11 +1,10 @@
 //! `fopid sim` end to end: the paper's controllers against the exact loop, partial CSV output on
 //! failure, and one-line errors with a non-zero exit for bad input.
 
-mod support;
+use crate::support;
 use support::scratch;
 
-#[path = "../../cosim/tests/support/fmus.rs"]
-mod fmus;
+use crate::fmus;
 
 use std::path::Path;
 use std::process::{Command, Output};

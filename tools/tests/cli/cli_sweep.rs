@@ -1,7 +1,7 @@
 //! `fopid sweep`, `fopid sweep merge` and `fopid fit` end to end: byte-identical output for any
 //! thread count or sharding, clear errors on bad input, and a fit report.
 
-mod support;
+use crate::support;
 use support::scratch;
 
 use std::path::Path;

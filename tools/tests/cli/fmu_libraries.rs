@@ -5,8 +5,7 @@
 //! * the controller's design mode refuses at fmi2ExitInitializationMode what `fopid tune`
 //!   refuses, with the same message.
 
-#[path = "../../cosim/tests/support/fmus.rs"]
-mod fmus;
+use crate::fmus;
 
 use std::ffi::{c_char, CString};
 use std::ptr;

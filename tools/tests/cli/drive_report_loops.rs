@@ -1,8 +1,7 @@
 //! The report's drive section from the co-simulated FMUs (systems/pmsm_drive_loop.ssd) equals
 //! the in-process loop, and its conclusion holds there too.
 
-#[path = "../../cosim/tests/support/fmus.rs"]
-mod fmus;
+use crate::fmus;
 
 use report::drive_study::{
     run_drive_study, CosimDriveLoop, DriveStudySettings, InProcessDriveLoop,

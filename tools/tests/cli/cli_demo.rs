@@ -1,7 +1,7 @@
 //! `fopid demo` end to end: tune, pack, co-simulate with the Rust master, table and out/.
 //! Checked against the paper's C1 (eq. 30) and the exact continuous response.
 
-mod support;
+use crate::support;
 use support::scratch;
 
 use std::path::{Path, PathBuf};
