@@ -4,8 +4,7 @@
 //! the master runs it bit-identically to the shipped `.ssd`, and an `.ssp` cannot reach files
 //! outside itself.
 
-#[path = "support/fmus.rs"]
-mod fmus;
+use crate::fmus;
 
 use std::io::Write;
 use std::path::Path;

@@ -3,8 +3,7 @@
 //! every paper controller and both algorithms; the importer reads the version from the
 //! description and rejects a broken FMI 3.0 archive with a message naming the problem.
 
-#[path = "support/fmus.rs"]
-mod fmus;
+use crate::fmus;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -5,8 +5,7 @@
 //! Tolerances are the issue's: |speed − exact| ≤ 0.5 % of the unit step (Gauss–Seidel, plant
 //! first: textbook sampled-data control) and ≤ 1 % (Jacobi: one extra sample of delay).
 
-#[path = "support/fmus.rs"]
-mod fmus;
+use crate::fmus;
 
 use cosim::{simulate, Algorithm, Assignment, SimulationOptions, System, VariableName};
 use fopid::{FopidParams, Plant};
