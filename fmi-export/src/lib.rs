@@ -74,6 +74,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod docs;
 pub mod log_categories;
 pub mod model;
 pub mod registry;

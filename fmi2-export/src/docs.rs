@@ -22,24 +22,7 @@ pub fn documentation_html<M: Model>() -> String {
         crate::description::guid::<M>()
     );
     let _ = writeln!(h, "<h2>Semantics</h2>\n{}", info.semantics_html);
-    let _ = writeln!(
-        h,
-        "<h2>Variables</h2>\n<table border=\"1\">\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>"
-    );
-    for v in M::VARIABLES {
-        let start = v.start_value().map_or("–".into(), |x| x.to_string());
-        let _ = writeln!(
-            h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td></tr>",
-            escape(v.name),
-            v.value_reference,
-            v.var_type.name(),
-            v.causality,
-            v.variability,
-            escape(v.unit.unwrap_or("–")),
-            escape(v.description)
-        );
-    }
+    fmi_export::docs::open_variable_table(&mut h, M::VARIABLES, fmi_export::VarType::name);
     let _ = writeln!(h, "</table>");
     let _ = writeln!(
         h,

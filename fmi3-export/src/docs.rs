@@ -35,24 +35,7 @@ pub fn documentation_html<M: Model>() -> String {
         "<h2>Semantics</h2>\n{}",
         info.semantics_html.replace("fmi2", "fmi3")
     );
-    let _ = writeln!(
-        h,
-        "<h2>Variables</h2>\n<table border=\"1\">\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>"
-    );
-    for v in M::VARIABLES {
-        let start = v.start_value().map_or("–".into(), |x| x.to_string());
-        let _ = writeln!(
-            h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td></tr>",
-            escape(v.name),
-            v.value_reference,
-            type_name(v.var_type),
-            v.causality,
-            v.variability,
-            escape(v.unit.unwrap_or("–")),
-            escape(v.description)
-        );
-    }
+    fmi_export::docs::open_variable_table(&mut h, M::VARIABLES, type_name);
     let _ = writeln!(
         h,
         "<tr><td>time</td><td>{}</td><td>Float64</td><td>independent</td><td>continuous</td><td>–</td><td>s</td><td>Simulation time</td></tr>\n</table>",
