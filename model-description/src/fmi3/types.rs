@@ -128,37 +128,8 @@ pub struct Unit {
     pub display_units: Vec<DisplayUnit>,
 }
 
-/// `Unit/BaseUnit`: SI exponents, value in SI = factor * value + offset.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BaseUnit {
-    pub kg: i32,
-    pub m: i32,
-    pub s: i32,
-    pub a: i32,
-    pub k: i32,
-    pub mol: i32,
-    pub cd: i32,
-    pub rad: i32,
-    pub factor: f64,
-    pub offset: f64,
-}
-
-impl Default for BaseUnit {
-    fn default() -> Self {
-        BaseUnit {
-            kg: 0,
-            m: 0,
-            s: 0,
-            a: 0,
-            k: 0,
-            mol: 0,
-            cd: 0,
-            rad: 0,
-            factor: 1.0,
-            offset: 0.0,
-        }
-    }
-}
+/// `Unit/BaseUnit` is the same element as in FMI 2.0, so both versions share one type.
+pub use crate::types::BaseUnit;
 
 /// `Unit/DisplayUnit`.
 #[derive(Debug, Clone, PartialEq)]
