@@ -62,6 +62,7 @@
 
 #![forbid(unsafe_code)]
 
+mod emit;
 mod error;
 pub mod fmi3;
 mod read;
@@ -70,7 +71,7 @@ pub mod validate;
 mod write;
 pub mod xml;
 
+pub use emit::{escape_attribute, format_f64};
 pub use error::{Error, Position};
 pub use types::*;
 pub use validate::{Problem, Rule};
-pub use write::{escape_attribute, format_f64};

@@ -1,139 +1,13 @@
 //! The writer: a pretty-printed, UTF-8 `modelDescription.xml` whose numbers read back bit-exact.
 
+use crate::emit::{join, Attrs, Out, SameAs};
 use crate::types::*;
-
-/// Formats an f64 as an `xs:double` that parses back to the same bits: Rust's shortest
-/// round-trip digits, in exponent form for very large or very small magnitudes, and
-/// `INF`/`-INF`/`NaN` for the non-finite values.
-pub fn format_f64(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".to_string()
-    } else if x.is_infinite() {
-        if x > 0.0 { "INF" } else { "-INF" }.to_string()
-    } else if x != 0.0 && (x.abs() >= 1e16 || x.abs() < 1e-5) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
-
-/// Escapes text for a double-quoted attribute value; tab, newline and carriage return become
-/// character references so that attribute-value normalisation keeps them.
-pub fn escape_attribute(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\t' => out.push_str("&#9;"),
-            '\n' => out.push_str("&#10;"),
-            '\r' => out.push_str("&#13;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Attributes of one element, in the order they will be written.
-#[derive(Default)]
-struct Attrs(Vec<(&'static str, String)>);
-
-impl Attrs {
-    fn text(mut self, name: &'static str, value: &str) -> Self {
-        self.0.push((name, value.to_string()));
-        self
-    }
-    fn opt_text(self, name: &'static str, value: &Option<String>) -> Self {
-        match value {
-            Some(v) => self.text(name, v),
-            None => self,
-        }
-    }
-    fn show<T: std::fmt::Display>(mut self, name: &'static str, value: T) -> Self {
-        self.0.push((name, value.to_string()));
-        self
-    }
-    fn opt_show<T: std::fmt::Display>(self, name: &'static str, value: Option<T>) -> Self {
-        match value {
-            Some(v) => self.show(name, v),
-            None => self,
-        }
-    }
-    fn real(mut self, name: &'static str, value: f64) -> Self {
-        self.0.push((name, format_f64(value)));
-        self
-    }
-    fn opt_real(self, name: &'static str, value: Option<f64>) -> Self {
-        match value {
-            Some(v) => self.real(name, v),
-            None => self,
-        }
-    }
-}
-
-/// Builds indented XML text.
-struct Out {
-    text: String,
-    depth: usize,
-}
-
-impl Out {
-    fn start_tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
-        for _ in 0..self.depth {
-            self.text.push_str("  ");
-        }
-        self.text.push('<');
-        self.text.push_str(name);
-        for (key, value) in attrs.0 {
-            self.text.push(' ');
-            self.text.push_str(key);
-            self.text.push_str("=\"");
-            self.text.push_str(&escape_attribute(&value));
-            self.text.push('"');
-        }
-        self.text.push_str(if empty { "/>\n" } else { ">\n" });
-        if !empty {
-            self.depth += 1;
-        }
-    }
-
-    fn empty(&mut self, name: &str, attrs: Attrs) {
-        self.start_tag(name, attrs, true);
-    }
-
-    fn open(&mut self, name: &str, attrs: Attrs) {
-        self.start_tag(name, attrs, false);
-    }
-
-    fn close(&mut self, name: &str) {
-        self.depth -= 1;
-        for _ in 0..self.depth {
-            self.text.push_str("  ");
-        }
-        self.text.push_str("</");
-        self.text.push_str(name);
-        self.text.push_str(">\n");
-    }
-}
-
-fn join<T: std::fmt::Display>(items: &[T]) -> String {
-    items
-        .iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
-}
 
 impl ModelDescription {
     /// Serialises the description as a complete `modelDescription.xml` (UTF-8, with the XML
     /// declaration, two-space indentation, elements in schema order).
     pub fn to_xml(&self) -> String {
-        let mut out = Out {
-            text: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
-            depth: 0,
-        };
+        let mut out = Out::document();
         let root = Attrs::default()
             .text("fmiVersion", &self.fmi_version)
             .text("modelName", &self.model_name)
@@ -205,7 +79,7 @@ impl ModelDescription {
         }
         write_model_structure(&mut out, &self.model_structure);
         out.close("fmiModelDescription");
-        out.text
+        out.into_text()
     }
 }
 
@@ -274,42 +148,45 @@ fn write_unit(out: &mut Out, unit: &Unit) {
     }
     out.open("Unit", attrs);
     if let Some(b) = &unit.base_unit {
-        // Exponents of 0, factor 1 and offset 0 are the defaults; omit them like other tools do.
-        let exponent = |name: &'static str, value: i32, attrs: Attrs| {
-            if value != 0 {
-                attrs.show(name, value)
-            } else {
-                attrs
-            }
-        };
-        let mut attrs = Attrs::default();
-        attrs = exponent("kg", b.kg, attrs);
-        attrs = exponent("m", b.m, attrs);
-        attrs = exponent("s", b.s, attrs);
-        attrs = exponent("A", b.a, attrs);
-        attrs = exponent("K", b.k, attrs);
-        attrs = exponent("mol", b.mol, attrs);
-        attrs = exponent("cd", b.cd, attrs);
-        attrs = exponent("rad", b.rad, attrs);
-        if b.factor.to_bits() != 1.0f64.to_bits() {
-            attrs = attrs.real("factor", b.factor);
-        }
-        if b.offset.to_bits() != 0.0f64.to_bits() {
-            attrs = attrs.real("offset", b.offset);
-        }
-        out.empty("BaseUnit", attrs);
+        write_base_unit(out, b, SameAs::Bits);
     }
     for d in &unit.display_units {
-        let mut attrs = Attrs::default().text("name", &d.name);
-        if d.factor.to_bits() != 1.0f64.to_bits() {
-            attrs = attrs.real("factor", d.factor);
-        }
-        if d.offset.to_bits() != 0.0f64.to_bits() {
-            attrs = attrs.real("offset", d.offset);
-        }
-        out.empty("DisplayUnit", attrs);
+        out.empty(
+            "DisplayUnit",
+            Attrs::default()
+                .text("name", &d.name)
+                .real_unless("factor", d.factor, 1.0, SameAs::Bits)
+                .real_unless("offset", d.offset, 0.0, SameAs::Bits),
+        );
     }
     out.close("Unit");
+}
+
+/// `<BaseUnit>`, the same element in FMI 2.0 and 3.0 (the FMI 3.0 writer calls this too). The
+/// defaults (exponents 0, factor 1, offset 0) are left out, as other tools do; `same` says how
+/// factor and offset are compared with them.
+pub(crate) fn write_base_unit(out: &mut Out, b: &BaseUnit, same: SameAs) {
+    let mut attrs = Attrs::default();
+    for (name, exponent) in [
+        ("kg", b.kg),
+        ("m", b.m),
+        ("s", b.s),
+        ("A", b.a),
+        ("K", b.k),
+        ("mol", b.mol),
+        ("cd", b.cd),
+        ("rad", b.rad),
+    ] {
+        if exponent != 0 {
+            attrs = attrs.show(name, exponent);
+        }
+    }
+    out.empty(
+        "BaseUnit",
+        attrs
+            .real_unless("factor", b.factor, 1.0, same)
+            .real_unless("offset", b.offset, 0.0, same),
+    );
 }
 
 fn real_type_attrs(t: &RealType) -> Attrs {

@@ -2,111 +2,13 @@
 //! every number in a form that reads back bit-exact.
 
 use super::types::*;
-use crate::{escape_attribute, format_f64};
-
-#[derive(Default)]
-struct Attrs(Vec<(&'static str, String)>);
-
-impl Attrs {
-    fn text(mut self, name: &'static str, value: &str) -> Self {
-        self.0.push((name, value.to_string()));
-        self
-    }
-    fn opt_text(self, name: &'static str, value: &Option<String>) -> Self {
-        match value {
-            Some(v) => self.text(name, v),
-            None => self,
-        }
-    }
-    fn show<T: std::fmt::Display>(mut self, name: &'static str, value: T) -> Self {
-        self.0.push((name, value.to_string()));
-        self
-    }
-    fn opt_show<T: std::fmt::Display>(self, name: &'static str, value: Option<T>) -> Self {
-        match value {
-            Some(v) => self.show(name, v),
-            None => self,
-        }
-    }
-    /// Written only when it differs from the schema default.
-    fn flag(self, name: &'static str, value: bool) -> Self {
-        if value {
-            self.show(name, true)
-        } else {
-            self
-        }
-    }
-    fn real(mut self, name: &'static str, value: f64) -> Self {
-        self.0.push((name, format_f64(value)));
-        self
-    }
-    fn opt_real(self, name: &'static str, value: Option<f64>) -> Self {
-        match value {
-            Some(v) => self.real(name, v),
-            None => self,
-        }
-    }
-}
-
-struct Out {
-    text: String,
-    depth: usize,
-}
-
-impl Out {
-    fn tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
-        for _ in 0..self.depth {
-            self.text.push_str("  ");
-        }
-        self.text.push('<');
-        self.text.push_str(name);
-        for (key, value) in attrs.0 {
-            self.text.push(' ');
-            self.text.push_str(key);
-            self.text.push_str("=\"");
-            self.text.push_str(&escape_attribute(&value));
-            self.text.push('"');
-        }
-        self.text.push_str(if empty { "/>\n" } else { ">\n" });
-        if !empty {
-            self.depth += 1;
-        }
-    }
-
-    fn empty(&mut self, name: &str, attrs: Attrs) {
-        self.tag(name, attrs, true);
-    }
-
-    fn open(&mut self, name: &str, attrs: Attrs) {
-        self.tag(name, attrs, false);
-    }
-
-    fn close(&mut self, name: &str) {
-        self.depth -= 1;
-        for _ in 0..self.depth {
-            self.text.push_str("  ");
-        }
-        self.text.push_str("</");
-        self.text.push_str(name);
-        self.text.push_str(">\n");
-    }
-}
-
-fn join<T: std::fmt::Display>(items: &[T]) -> String {
-    items
-        .iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
-}
+use crate::emit::{join, Attrs, Out, SameAs};
+use crate::write::write_base_unit;
 
 impl ModelDescription {
     /// Serialises the description as a complete FMI 3.0 `modelDescription.xml`.
     pub fn to_xml(&self) -> String {
-        let mut out = Out {
-            text: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
-            depth: 0,
-        };
+        let mut out = Out::document();
         let naming = match self.variable_naming_convention {
             NamingConvention::Flat => "flat",
             NamingConvention::Structured => "structured",
@@ -207,7 +109,7 @@ impl ModelDescription {
             out.close("ModelStructure");
         }
         out.close("fmiModelDescription");
-        out.text
+        out.into_text()
     }
 }
 
@@ -274,38 +176,17 @@ fn write_unit(out: &mut Out, unit: &Unit) {
     }
     out.open("Unit", attrs);
     if let Some(b) = &unit.base_unit {
-        let mut a = Attrs::default();
-        for (name, exponent) in [
-            ("kg", b.kg),
-            ("m", b.m),
-            ("s", b.s),
-            ("A", b.a),
-            ("K", b.k),
-            ("mol", b.mol),
-            ("cd", b.cd),
-            ("rad", b.rad),
-        ] {
-            if exponent != 0 {
-                a = a.show(name, exponent);
-            }
-        }
-        if b.factor != 1.0 {
-            a = a.real("factor", b.factor);
-        }
-        if b.offset != 0.0 {
-            a = a.real("offset", b.offset);
-        }
-        out.empty("BaseUnit", a);
+        write_base_unit(out, b, SameAs::Value);
     }
     for d in &unit.display_units {
-        let mut a = Attrs::default().text("name", &d.name);
-        if d.factor != 1.0 {
-            a = a.real("factor", d.factor);
-        }
-        if d.offset != 0.0 {
-            a = a.real("offset", d.offset);
-        }
-        out.empty("DisplayUnit", a.flag("inverse", d.inverse));
+        out.empty(
+            "DisplayUnit",
+            Attrs::default()
+                .text("name", &d.name)
+                .real_unless("factor", d.factor, 1.0, SameAs::Value)
+                .real_unless("offset", d.offset, 0.0, SameAs::Value)
+                .flag("inverse", d.inverse),
+        );
     }
     out.close("Unit");
 }

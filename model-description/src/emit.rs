@@ -1,0 +1,180 @@
+//! Building blocks of both writers (FMI 2.0 and 3.0): attribute lists, indented XML text, and
+//! the text forms of numbers and attribute values.
+
+/// Formats an f64 as an `xs:double` that parses back to the same bits: Rust's shortest
+/// round-trip digits, in exponent form for very large or very small magnitudes, and
+/// `INF`/`-INF`/`NaN` for the non-finite values.
+pub fn format_f64(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".to_string()
+    } else if x.is_infinite() {
+        if x > 0.0 { "INF" } else { "-INF" }.to_string()
+    } else if x != 0.0 && (x.abs() >= 1e16 || x.abs() < 1e-5) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Escapes text for a double-quoted attribute value; tab, newline and carriage return become
+/// character references so that attribute-value normalisation keeps them.
+pub fn escape_attribute(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\t' => out.push_str("&#9;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// How [`Attrs::real_unless`] recognises the default it leaves out.
+#[derive(Clone, Copy)]
+pub(crate) enum SameAs {
+    /// The same bits: `-0.0` differs from a default of `0.0` and is written, so it reads back
+    /// bit-exact (the FMI 2.0 writer).
+    Bits,
+    /// Equal as numbers: `-0.0` counts as `0.0` and is left out (the FMI 3.0 writer).
+    Value,
+}
+
+/// Attributes of one element, in the order they will be written.
+#[derive(Default)]
+pub(crate) struct Attrs(Vec<(&'static str, String)>);
+
+impl Attrs {
+    pub(crate) fn text(mut self, name: &'static str, value: &str) -> Self {
+        self.0.push((name, value.to_string()));
+        self
+    }
+    pub(crate) fn opt_text(self, name: &'static str, value: &Option<String>) -> Self {
+        match value {
+            Some(v) => self.text(name, v),
+            None => self,
+        }
+    }
+    pub(crate) fn show<T: std::fmt::Display>(mut self, name: &'static str, value: T) -> Self {
+        self.0.push((name, value.to_string()));
+        self
+    }
+    pub(crate) fn opt_show<T: std::fmt::Display>(
+        self,
+        name: &'static str,
+        value: Option<T>,
+    ) -> Self {
+        match value {
+            Some(v) => self.show(name, v),
+            None => self,
+        }
+    }
+    /// A boolean written only when true, its schema default being false.
+    pub(crate) fn flag(self, name: &'static str, value: bool) -> Self {
+        if value {
+            self.show(name, true)
+        } else {
+            self
+        }
+    }
+    pub(crate) fn real(mut self, name: &'static str, value: f64) -> Self {
+        self.0.push((name, format_f64(value)));
+        self
+    }
+    pub(crate) fn opt_real(self, name: &'static str, value: Option<f64>) -> Self {
+        match value {
+            Some(v) => self.real(name, v),
+            None => self,
+        }
+    }
+    /// A real written only when it is not the schema default (compared as `same` says).
+    pub(crate) fn real_unless(
+        self,
+        name: &'static str,
+        value: f64,
+        default: f64,
+        same: SameAs,
+    ) -> Self {
+        let is_default = match same {
+            SameAs::Bits => value.to_bits() == default.to_bits(),
+            SameAs::Value => value == default,
+        };
+        if is_default {
+            self
+        } else {
+            self.real(name, value)
+        }
+    }
+}
+
+/// Builds indented XML text: two spaces per level, one element per line.
+pub(crate) struct Out {
+    text: String,
+    depth: usize,
+}
+
+impl Out {
+    /// An empty document: just the XML declaration.
+    pub(crate) fn document() -> Self {
+        Out {
+            text: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
+            depth: 0,
+        }
+    }
+
+    /// The text written so far.
+    pub(crate) fn into_text(self) -> String {
+        self.text
+    }
+
+    fn start_tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
+        for _ in 0..self.depth {
+            self.text.push_str("  ");
+        }
+        self.text.push('<');
+        self.text.push_str(name);
+        for (key, value) in attrs.0 {
+            self.text.push(' ');
+            self.text.push_str(key);
+            self.text.push_str("=\"");
+            self.text.push_str(&escape_attribute(&value));
+            self.text.push('"');
+        }
+        self.text.push_str(if empty { "/>\n" } else { ">\n" });
+        if !empty {
+            self.depth += 1;
+        }
+    }
+
+    pub(crate) fn empty(&mut self, name: &str, attrs: Attrs) {
+        self.start_tag(name, attrs, true);
+    }
+
+    pub(crate) fn open(&mut self, name: &str, attrs: Attrs) {
+        self.start_tag(name, attrs, false);
+    }
+
+    pub(crate) fn close(&mut self, name: &str) {
+        self.depth -= 1;
+        for _ in 0..self.depth {
+            self.text.push_str("  ");
+        }
+        self.text.push_str("</");
+        self.text.push_str(name);
+        self.text.push_str(">\n");
+    }
+}
+
+/// An `xs:list` attribute value: the items separated by single spaces.
+pub(crate) fn join<T: std::fmt::Display>(items: &[T]) -> String {
+    items
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
