@@ -62,6 +62,7 @@
 
 #![forbid(unsafe_code)]
 
+mod attributes;
 mod emit;
 mod error;
 pub mod fmi3;

@@ -2,103 +2,18 @@
 //! → the typed model.
 //!
 //! It ignores elements and attributes it does not know (Annotations, VendorAnnotations,
-//! SourceFiles, namespaced schema hints...), so files written by other tools load.
+//! SourceFiles, namespaced schema hints...), so files written by other tools load. Attribute
+//! parsing and the error-reporting element wrapper are shared with the FMI 3.0 reader
+//! ([`crate::attributes`]).
 
+use crate::attributes::{enum_attribute, xml_error, Element, IntegerSigns, List};
 use crate::error::{Error, Position};
 use crate::types::*;
-use crate::xml::{Document, Element as Node, XmlError};
+use crate::xml::{Document, Element as Node};
 
-fn xml_error(text: &str, error: XmlError) -> Error {
-    Error::Xml {
-        position: Position::of_offset(text, error.offset()),
-        message: error.message(),
-    }
-}
+/// Integers take one optional sign, as this reader always has.
+const SIGNS: IntegerSigns = IntegerSigns::One;
 
-/// A value that can be read from an attribute.
-trait AttributeValue: Sized {
-    /// What a valid value looks like, for the error message.
-    fn expected() -> String;
-    fn parse_attribute(text: &str) -> Option<Self>;
-}
-
-impl AttributeValue for String {
-    fn expected() -> String {
-        "a string".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        Some(text.to_string())
-    }
-}
-
-impl AttributeValue for f64 {
-    fn expected() -> String {
-        "a real number (xs:double)".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        match text.trim() {
-            "INF" | "+INF" => Some(f64::INFINITY),
-            "-INF" => Some(f64::NEG_INFINITY),
-            "NaN" => Some(f64::NAN),
-            t => {
-                // Rust also accepts "inf"/"nan" spellings, which xs:double does not.
-                let lower = t.to_ascii_lowercase();
-                if lower.contains("inf") || lower.contains("nan") {
-                    None
-                } else {
-                    t.parse().ok()
-                }
-            }
-        }
-    }
-}
-
-impl AttributeValue for u32 {
-    fn expected() -> String {
-        "an unsigned 32-bit integer".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        text.trim().parse().ok()
-    }
-}
-
-impl AttributeValue for i32 {
-    fn expected() -> String {
-        "a signed 32-bit integer".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        text.trim().parse().ok()
-    }
-}
-
-impl AttributeValue for bool {
-    fn expected() -> String {
-        "a boolean (true, false, 1 or 0)".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        match text.trim() {
-            "true" | "1" => Some(true),
-            "false" | "0" => Some(false),
-            _ => None,
-        }
-    }
-}
-
-macro_rules! enum_attribute {
-    ($($t:ty),+) => {$(
-        impl AttributeValue for $t {
-            fn expected() -> String {
-                format!(
-                    "one of {}",
-                    <$t>::ALL.iter().map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
-                )
-            }
-            fn parse_attribute(text: &str) -> Option<Self> {
-                text.trim().parse().ok()
-            }
-        }
-    )+};
-}
 enum_attribute!(
     Causality,
     Variability,
@@ -106,94 +21,6 @@ enum_attribute!(
     DependencyKind,
     NamingConventionText
 );
-
-/// A space-separated list attribute (xs:list).
-struct List<T>(Vec<T>);
-
-impl<T: AttributeValue> AttributeValue for List<T> {
-    fn expected() -> String {
-        format!("a space-separated list, each item {}", T::expected())
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        text.split_whitespace()
-            .map(T::parse_attribute)
-            .collect::<Option<Vec<_>>>()
-            .map(List)
-    }
-}
-
-/// An element being read, with a human-readable description for error messages.
-struct Element<'d> {
-    node: Node<'d>,
-    text: &'d str,
-    label: String,
-}
-
-impl<'d> Element<'d> {
-    fn new(node: Node<'d>, text: &'d str) -> Self {
-        Element {
-            node,
-            text,
-            label: format!("<{}>", node.name()),
-        }
-    }
-
-    fn labelled(node: Node<'d>, text: &'d str, label: String) -> Self {
-        Element { node, text, label }
-    }
-
-    fn position(&self) -> Position {
-        Position::of_offset(self.text, self.node.offset())
-    }
-
-    fn raw(&self, name: &str) -> Option<&'d str> {
-        self.node.attr(name)
-    }
-
-    fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
-        match self.raw(name) {
-            None => Ok(None),
-            Some(raw) => match T::parse_attribute(raw) {
-                Some(v) => Ok(Some(v)),
-                None => Err(Error::InvalidAttribute {
-                    element: self.label.clone(),
-                    attribute: name,
-                    value: raw.to_string(),
-                    expected: T::expected(),
-                    position: self.position(),
-                }),
-            },
-        }
-    }
-
-    fn req<T: AttributeValue>(&self, name: &'static str) -> Result<T, Error> {
-        self.opt(name)?.ok_or_else(|| Error::MissingAttribute {
-            element: self.label.clone(),
-            attribute: name,
-            position: self.position(),
-        })
-    }
-
-    fn or<T: AttributeValue>(&self, name: &'static str, default: T) -> Result<T, Error> {
-        Ok(self.opt(name)?.unwrap_or(default))
-    }
-
-    fn children(&self, name: &'static str) -> impl Iterator<Item = Node<'d>> + 'd {
-        self.node.children_named(name)
-    }
-
-    fn child(&self, name: &'static str) -> Option<Node<'d>> {
-        self.node.child(name)
-    }
-
-    fn sub(&self, node: Node<'d>) -> Element<'d> {
-        Element::labelled(
-            node,
-            self.text,
-            format!("<{}> in {}", node.name(), self.label),
-        )
-    }
-}
 
 impl ModelDescription {
     /// Reads a `modelDescription.xml` from text.
@@ -206,7 +33,7 @@ impl ModelDescription {
                 position: Position::of_offset(text, root.offset()),
             });
         }
-        read_root(&Element::new(root, text))
+        read_root(&Element::new(root, text, SIGNS))
     }
 
     /// Reads a `modelDescription.xml` from raw bytes (as stored in an FMU archive): UTF-8,
@@ -274,20 +101,20 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     }
     if let Some(node) = root.child("UnitDefinitions") {
         let list = root.sub(node);
-        for unit in list.children("Unit") {
+        for unit in list.children_named("Unit") {
             md.unit_definitions.push(read_unit(&list.sub(unit))?);
         }
     }
     if let Some(node) = root.child("TypeDefinitions") {
         let list = root.sub(node);
-        for simple_type in list.children("SimpleType") {
+        for simple_type in list.children_named("SimpleType") {
             md.type_definitions
                 .push(read_simple_type(&list.sub(simple_type))?);
         }
     }
     if let Some(node) = root.child("LogCategories") {
         let list = root.sub(node);
-        for category in list.children("Category") {
+        for category in list.children_named("Category") {
             let e = list.sub(category);
             md.log_categories.push(LogCategory {
                 name: e.req("name")?,
@@ -309,9 +136,10 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
         child: "ModelVariables",
         position: root.position(),
     })?;
-    for (i, node) in root.sub(variables).children("ScalarVariable").enumerate() {
+    let variables = root.sub(variables);
+    for (i, node) in variables.children_named("ScalarVariable").enumerate() {
         md.model_variables
-            .push(read_variable(node, root.text, i + 1)?);
+            .push(read_variable(&variables, node, i + 1)?);
     }
     let structure = root.child("ModelStructure").ok_or(Error::MissingElement {
         element: root.label.clone(),
@@ -327,29 +155,33 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     Ok(md)
 }
 
+/// `<BaseUnit>`, the same element in FMI 2.0 and 3.0 (the FMI 3.0 reader calls this too).
+pub(crate) fn read_base_unit(b: &Element<'_>) -> Result<BaseUnit, Error> {
+    Ok(BaseUnit {
+        kg: b.or("kg", 0)?,
+        m: b.or("m", 0)?,
+        s: b.or("s", 0)?,
+        a: b.or("A", 0)?,
+        k: b.or("K", 0)?,
+        mol: b.or("mol", 0)?,
+        cd: b.or("cd", 0)?,
+        rad: b.or("rad", 0)?,
+        factor: b.or("factor", 1.0)?,
+        offset: b.or("offset", 0.0)?,
+    })
+}
+
 fn read_unit(e: &Element<'_>) -> Result<Unit, Error> {
     let mut unit = Unit {
         name: e.req("name")?,
         base_unit: None,
         display_units: Vec::new(),
     };
-    let e = Element::labelled(e.node, e.text, format!("<Unit> \"{}\"", unit.name));
+    let e = e.labelled(e.node, format!("<Unit> \"{}\"", unit.name));
     if let Some(node) = e.child("BaseUnit") {
-        let b = e.sub(node);
-        unit.base_unit = Some(BaseUnit {
-            kg: b.or("kg", 0)?,
-            m: b.or("m", 0)?,
-            s: b.or("s", 0)?,
-            a: b.or("A", 0)?,
-            k: b.or("K", 0)?,
-            mol: b.or("mol", 0)?,
-            cd: b.or("cd", 0)?,
-            rad: b.or("rad", 0)?,
-            factor: b.or("factor", 1.0)?,
-            offset: b.or("offset", 0.0)?,
-        });
+        unit.base_unit = Some(read_base_unit(&e.sub(node))?);
     }
-    for node in e.children("DisplayUnit") {
+    for node in e.children_named("DisplayUnit") {
         let d = e.sub(node);
         unit.display_units.push(DisplayUnit {
             name: d.req("name")?,
@@ -375,7 +207,7 @@ fn type_element<'d>(e: &Element<'d>) -> Result<Node<'d>, Error> {
 
 fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
     let name: String = e.req("name")?;
-    let e = Element::labelled(e.node, e.text, format!("<SimpleType> \"{name}\""));
+    let e = e.labelled(e.node, format!("<SimpleType> \"{name}\""));
     let node = type_element(&e)?;
     let t = e.sub(node);
     let kind = match node.name() {
@@ -398,7 +230,7 @@ fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
         "String" => SimpleTypeKind::String,
         _ => {
             let mut items = Vec::new();
-            for item in t.children("Item") {
+            for item in t.children_named("Item") {
                 let i = t.sub(item);
                 items.push(EnumerationItem {
                     name: i.req("name")?,
@@ -419,10 +251,14 @@ fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
     })
 }
 
-fn read_variable(node: Node<'_>, text: &str, index: usize) -> Result<ScalarVariable, Error> {
-    let e = Element::labelled(node, text, format!("<ScalarVariable> number {index}"));
+fn read_variable(
+    list: &Element<'_>,
+    node: Node<'_>,
+    index: usize,
+) -> Result<ScalarVariable, Error> {
+    let e = list.labelled(node, format!("<ScalarVariable> number {index}"));
     let name: String = e.req("name")?;
-    let e = Element::labelled(node, text, format!("<ScalarVariable> \"{name}\""));
+    let e = list.labelled(node, format!("<ScalarVariable> \"{name}\""));
     let t = e.sub(type_element(&e)?);
     let value = match t.node.name() {
         "Real" => VariableValue::Real(RealVariable {
@@ -478,7 +314,7 @@ fn read_unknowns(structure: &Element<'_>, list: &'static str) -> Result<Vec<Unkn
     let mut unknowns = Vec::new();
     if let Some(node) = structure.child(list) {
         let list = structure.sub(node);
-        for node in list.children("Unknown") {
+        for node in list.children_named("Unknown") {
             let u = list.sub(node);
             let dependencies: Option<List<u32>> = u.opt("dependencies")?;
             let kinds: Option<List<DependencyKind>> = u.opt("dependenciesKind")?;

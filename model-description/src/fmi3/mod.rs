@@ -47,12 +47,8 @@ pub use validate::{Problem, Rule};
 /// The `fmiVersion` attribute of a modelDescription's root element, read without interpreting
 /// the rest: lets an importer choose between the FMI 2.0 and FMI 3.0 readers.
 pub fn fmi_version_of(text: &str) -> Result<String, crate::Error> {
-    let xml_error = |e: crate::xml::XmlError| crate::Error::Xml {
-        position: crate::Position::of_offset(text, e.offset()),
-        message: e.message(),
-    };
     crate::xml::root_attribute(text.as_bytes(), "fmiVersion")
-        .map_err(xml_error)?
+        .map_err(|e| crate::attributes::xml_error(text, e))?
         .map(|v| v.trim().to_string())
         .ok_or_else(|| crate::Error::MissingAttribute {
             element: "<fmiModelDescription>".into(),

@@ -1,184 +1,21 @@
 //! The FMI 3.0 reader: XML text → the crate's shared element tree ([`crate::xml`], bounded in
-//! size, depth and element count) → the typed model. Tolerant of elements and attributes it does not know (Annotations, TypeDefinitions,
-//! Aliases, vendor extensions); strict about what it reads: malformed XML, a missing required
-//! attribute, an unparsable value or a construct it cannot represent (array variables, Binary,
-//! Clock and Enumeration variables) gives a typed [`Error`] with line and column.
+//! size, depth and element count) → the typed model. Tolerant of elements and attributes it does
+//! not know (Annotations, TypeDefinitions, Aliases, vendor extensions); strict about what it
+//! reads: malformed XML, a missing required attribute, an unparsable value or a construct it
+//! cannot represent (array variables, Binary, Clock and Enumeration variables) gives a typed
+//! [`Error`] with line and column. Attribute parsing, the error-reporting element wrapper and the
+//! `<BaseUnit>` reader are shared with the FMI 2.0 reader.
 
 use super::types::*;
+use crate::attributes::{enum_attribute, xml_error, Element, IntegerSigns, List};
 use crate::error::{Error, Position};
-use crate::xml::{Document, Element as Node, XmlError};
+use crate::read::read_base_unit;
+use crate::xml::Document;
 
-fn xml_error(text: &str, error: XmlError) -> Error {
-    Error::Xml {
-        position: Position::of_offset(text, error.offset()),
-        message: error.message(),
-    }
-}
+/// Integers may carry a `+` before the sign, as this reader has always accepted.
+const SIGNS: IntegerSigns = IntegerSigns::PlusStripped;
 
-/// A value that can be read from an attribute.
-trait AttributeValue: Sized {
-    fn expected() -> String;
-    fn parse_attribute(text: &str) -> Option<Self>;
-}
-
-impl AttributeValue for String {
-    fn expected() -> String {
-        "a string".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        Some(text.to_string())
-    }
-}
-
-impl AttributeValue for f64 {
-    fn expected() -> String {
-        "a real number (xs:double)".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        match text.trim() {
-            "INF" | "+INF" => Some(f64::INFINITY),
-            "-INF" => Some(f64::NEG_INFINITY),
-            "NaN" => Some(f64::NAN),
-            t => {
-                // Rust also accepts "inf"/"nan" spellings, which xs:double does not.
-                let lower = t.to_ascii_lowercase();
-                if lower.contains("inf") || lower.contains("nan") {
-                    None
-                } else {
-                    t.parse().ok()
-                }
-            }
-        }
-    }
-}
-
-macro_rules! integer_attribute {
-    ($($t:ty => $what:literal),+) => {$(
-        impl AttributeValue for $t {
-            fn expected() -> String {
-                $what.into()
-            }
-            fn parse_attribute(text: &str) -> Option<Self> {
-                let t = text.trim();
-                t.strip_prefix('+').unwrap_or(t).parse().ok()
-            }
-        }
-    )+};
-}
-integer_attribute!(
-    u32 => "an unsigned 32-bit integer",
-    i32 => "a signed 32-bit integer",
-    i128 => "an integer"
-);
-
-impl AttributeValue for bool {
-    fn expected() -> String {
-        "a boolean (true, false, 1 or 0)".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        match text.trim() {
-            "true" | "1" => Some(true),
-            "false" | "0" => Some(false),
-            _ => None,
-        }
-    }
-}
-
-macro_rules! enum_attribute {
-    ($($t:ty),+) => {$(
-        impl AttributeValue for $t {
-            fn expected() -> String {
-                format!(
-                    "one of {}",
-                    <$t>::ALL.iter().map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
-                )
-            }
-            fn parse_attribute(text: &str) -> Option<Self> {
-                text.trim().parse().ok()
-            }
-        }
-    )+};
-}
 enum_attribute!(Causality, Variability, Initial, DependencyKind);
-
-/// A space-separated list attribute (xs:list).
-struct List<T>(Vec<T>);
-
-impl<T: AttributeValue> AttributeValue for List<T> {
-    fn expected() -> String {
-        format!("a space-separated list, each item {}", T::expected())
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        text.split_whitespace()
-            .map(T::parse_attribute)
-            .collect::<Option<Vec<_>>>()
-            .map(List)
-    }
-}
-
-struct Element<'d> {
-    node: Node<'d>,
-    text: &'d str,
-    label: String,
-}
-
-impl<'d> Element<'d> {
-    fn position(&self) -> Position {
-        Position::of_offset(self.text, self.node.offset())
-    }
-
-    fn raw(&self, name: &str) -> Option<&'d str> {
-        self.node.attr(name)
-    }
-
-    fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
-        match self.raw(name) {
-            None => Ok(None),
-            Some(raw) => match T::parse_attribute(raw) {
-                Some(v) => Ok(Some(v)),
-                None => Err(self.invalid(name, raw, T::expected())),
-            },
-        }
-    }
-
-    fn invalid(&self, attribute: &'static str, value: &str, expected: String) -> Error {
-        Error::InvalidAttribute {
-            element: self.label.clone(),
-            attribute,
-            value: value.to_string(),
-            expected,
-            position: self.position(),
-        }
-    }
-
-    fn req<T: AttributeValue>(&self, name: &'static str) -> Result<T, Error> {
-        self.opt(name)?.ok_or_else(|| Error::MissingAttribute {
-            element: self.label.clone(),
-            attribute: name,
-            position: self.position(),
-        })
-    }
-
-    fn or<T: AttributeValue>(&self, name: &'static str, default: T) -> Result<T, Error> {
-        Ok(self.opt(name)?.unwrap_or(default))
-    }
-
-    fn child(&self, name: &'static str) -> Option<Node<'d>> {
-        self.node.child(name)
-    }
-
-    fn children(&self) -> impl Iterator<Item = Node<'d>> + 'd {
-        self.node.children()
-    }
-
-    fn sub(&self, node: Node<'d>) -> Element<'d> {
-        Element {
-            node,
-            text: self.text,
-            label: format!("<{}> in {}", node.name(), self.label),
-        }
-    }
-}
 
 impl ModelDescription {
     /// Reads an FMI 3.0 `modelDescription.xml` from text (parsed into the crate's shared,
@@ -193,11 +30,7 @@ impl ModelDescription {
                 position: Position::of_offset(text, root.offset()),
             });
         }
-        read_root(&Element {
-            node: root,
-            text,
-            label: "<fmiModelDescription>".into(),
-        })
+        read_root(&Element::new(root, text, SIGNS))
     }
 
     /// Reads from raw bytes (as stored in an FMU archive): UTF-8, with or without a BOM.
@@ -276,19 +109,7 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
                 ..Default::default()
             };
             if let Some(base) = u.child("BaseUnit") {
-                let b = u.sub(base);
-                out.base_unit = Some(BaseUnit {
-                    kg: b.or("kg", 0)?,
-                    m: b.or("m", 0)?,
-                    s: b.or("s", 0)?,
-                    a: b.or("A", 0)?,
-                    k: b.or("K", 0)?,
-                    mol: b.or("mol", 0)?,
-                    cd: b.or("cd", 0)?,
-                    rad: b.or("rad", 0)?,
-                    factor: b.or("factor", 1.0)?,
-                    offset: b.or("offset", 0.0)?,
-                });
+                out.base_unit = Some(read_base_unit(&u.sub(base))?);
             }
             for display in u.children().filter(|c| c.name() == "DisplayUnit") {
                 let d = u.sub(display);

@@ -1,0 +1,221 @@
+//! Building blocks of both readers (FMI 2.0 and 3.0): typed attribute values and an element
+//! wrapper that turns a missing or unparsable attribute into an [`Error`] naming the element,
+//! the attribute and the position.
+
+use crate::error::{Error, Position};
+use crate::xml::{Element as Node, XmlError};
+
+/// An XML syntax error of `text` as this crate's [`Error`], with line and column.
+pub(crate) fn xml_error(text: &str, error: XmlError) -> Error {
+    Error::Xml {
+        position: Position::of_offset(text, error.offset()),
+        message: error.message(),
+    }
+}
+
+/// Which integer spellings a reader accepts. Rust's parser takes one optional sign; the FMI 3.0
+/// reader strips a leading `+` before it, so it also takes `++1` (and `+-1` for signed types).
+#[derive(Clone, Copy)]
+pub(crate) enum IntegerSigns {
+    /// One optional sign (the FMI 2.0 reader).
+    One,
+    /// A leading `+` stripped, then one optional sign (the FMI 3.0 reader).
+    PlusStripped,
+}
+
+/// A value that can be read from an attribute.
+pub(crate) trait AttributeValue: Sized {
+    /// What a valid value looks like, for the error message.
+    fn expected() -> String;
+    fn parse_attribute(text: &str, signs: IntegerSigns) -> Option<Self>;
+}
+
+impl AttributeValue for String {
+    fn expected() -> String {
+        "a string".into()
+    }
+    fn parse_attribute(text: &str, _: IntegerSigns) -> Option<Self> {
+        Some(text.to_string())
+    }
+}
+
+impl AttributeValue for f64 {
+    fn expected() -> String {
+        "a real number (xs:double)".into()
+    }
+    fn parse_attribute(text: &str, _: IntegerSigns) -> Option<Self> {
+        match text.trim() {
+            "INF" | "+INF" => Some(f64::INFINITY),
+            "-INF" => Some(f64::NEG_INFINITY),
+            "NaN" => Some(f64::NAN),
+            t => {
+                // Rust also accepts "inf"/"nan" spellings, which xs:double does not.
+                let lower = t.to_ascii_lowercase();
+                if lower.contains("inf") || lower.contains("nan") {
+                    None
+                } else {
+                    t.parse().ok()
+                }
+            }
+        }
+    }
+}
+
+macro_rules! integer_attribute {
+    ($($t:ty => $what:literal),+) => {$(
+        impl AttributeValue for $t {
+            fn expected() -> String {
+                $what.into()
+            }
+            fn parse_attribute(text: &str, signs: IntegerSigns) -> Option<Self> {
+                let t = text.trim();
+                match signs {
+                    IntegerSigns::One => t.parse().ok(),
+                    IntegerSigns::PlusStripped => t.strip_prefix('+').unwrap_or(t).parse().ok(),
+                }
+            }
+        }
+    )+};
+}
+integer_attribute!(
+    u32 => "an unsigned 32-bit integer",
+    i32 => "a signed 32-bit integer",
+    i128 => "an integer"
+);
+
+impl AttributeValue for bool {
+    fn expected() -> String {
+        "a boolean (true, false, 1 or 0)".into()
+    }
+    fn parse_attribute(text: &str, _: IntegerSigns) -> Option<Self> {
+        match text.trim() {
+            "true" | "1" => Some(true),
+            "false" | "0" => Some(false),
+            _ => None,
+        }
+    }
+}
+
+/// Implements [`AttributeValue`] for enums with `ALL`, `as_str` and `FromStr`; the error
+/// message lists every spelling.
+macro_rules! enum_attribute {
+    ($($t:ty),+) => {$(
+        impl $crate::attributes::AttributeValue for $t {
+            fn expected() -> String {
+                format!(
+                    "one of {}",
+                    <$t>::ALL.iter().map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
+                )
+            }
+            fn parse_attribute(text: &str, _: $crate::attributes::IntegerSigns) -> Option<Self> {
+                text.trim().parse().ok()
+            }
+        }
+    )+};
+}
+pub(crate) use enum_attribute;
+
+/// A space-separated list attribute (xs:list).
+pub(crate) struct List<T>(pub(crate) Vec<T>);
+
+impl<T: AttributeValue> AttributeValue for List<T> {
+    fn expected() -> String {
+        format!("a space-separated list, each item {}", T::expected())
+    }
+    fn parse_attribute(text: &str, signs: IntegerSigns) -> Option<Self> {
+        text.split_whitespace()
+            .map(|item| T::parse_attribute(item, signs))
+            .collect::<Option<Vec<_>>>()
+            .map(List)
+    }
+}
+
+/// An element being read, with a human-readable description for error messages.
+pub(crate) struct Element<'d> {
+    pub(crate) node: Node<'d>,
+    pub(crate) text: &'d str,
+    pub(crate) label: String,
+    signs: IntegerSigns,
+}
+
+impl<'d> Element<'d> {
+    /// The element labelled by its name, as `<fmiModelDescription>`.
+    pub(crate) fn new(node: Node<'d>, text: &'d str, signs: IntegerSigns) -> Self {
+        Element {
+            node,
+            text,
+            label: format!("<{}>", node.name()),
+            signs,
+        }
+    }
+
+    /// The element `node` of the same document and reader, with its own label.
+    pub(crate) fn labelled(&self, node: Node<'d>, label: String) -> Element<'d> {
+        Element {
+            node,
+            text: self.text,
+            label,
+            signs: self.signs,
+        }
+    }
+
+    /// A child element, labelled as `<name> in <parent label>`.
+    pub(crate) fn sub(&self, node: Node<'d>) -> Element<'d> {
+        self.labelled(node, format!("<{}> in {}", node.name(), self.label))
+    }
+
+    pub(crate) fn position(&self) -> Position {
+        Position::of_offset(self.text, self.node.offset())
+    }
+
+    pub(crate) fn raw(&self, name: &str) -> Option<&'d str> {
+        self.node.attr(name)
+    }
+
+    pub(crate) fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
+        match self.raw(name) {
+            None => Ok(None),
+            Some(raw) => match T::parse_attribute(raw, self.signs) {
+                Some(v) => Ok(Some(v)),
+                None => Err(self.invalid(name, raw, T::expected())),
+            },
+        }
+    }
+
+    /// The error for an attribute whose `value` is not `expected`.
+    pub(crate) fn invalid(&self, attribute: &'static str, value: &str, expected: String) -> Error {
+        Error::InvalidAttribute {
+            element: self.label.clone(),
+            attribute,
+            value: value.to_string(),
+            expected,
+            position: self.position(),
+        }
+    }
+
+    pub(crate) fn req<T: AttributeValue>(&self, name: &'static str) -> Result<T, Error> {
+        self.opt(name)?.ok_or_else(|| Error::MissingAttribute {
+            element: self.label.clone(),
+            attribute: name,
+            position: self.position(),
+        })
+    }
+
+    pub(crate) fn or<T: AttributeValue>(&self, name: &'static str, default: T) -> Result<T, Error> {
+        Ok(self.opt(name)?.unwrap_or(default))
+    }
+
+    pub(crate) fn child(&self, name: &'static str) -> Option<Node<'d>> {
+        self.node.child(name)
+    }
+
+    /// All child elements, in document order.
+    pub(crate) fn children(&self) -> impl Iterator<Item = Node<'d>> + 'd {
+        self.node.children()
+    }
+
+    /// The child elements called `name`, in document order.
+    pub(crate) fn children_named(&self, name: &'static str) -> impl Iterator<Item = Node<'d>> + 'd {
+        self.node.children_named(name)
+    }
+}
