@@ -3,7 +3,7 @@
 //! the attribute and the position.
 
 use crate::error::{Error, Position};
-use crate::xml::{Element as Node, XmlError};
+use crate::xml::{Document, Element as Node, XmlError};
 
 /// An XML syntax error of `text` as this crate's [`Error`], with line and column.
 pub(crate) fn xml_error(text: &str, error: XmlError) -> Error {
@@ -11,6 +11,32 @@ pub(crate) fn xml_error(text: &str, error: XmlError) -> Error {
         position: Position::of_offset(text, error.offset()),
         message: error.message(),
     }
+}
+
+/// Parses `text` into the crate's bounded element tree and hands its root, which must be
+/// `<fmiModelDescription>`, to `read`.
+pub(crate) fn read_document<T>(
+    text: &str,
+    signs: IntegerSigns,
+    read: impl FnOnce(&Element<'_>) -> Result<T, Error>,
+) -> Result<T, Error> {
+    let document = Document::parse(text).map_err(|e| xml_error(text, e))?;
+    let root = document.root();
+    if root.name() != "fmiModelDescription" {
+        return Err(Error::WrongRoot {
+            found: root.name().to_string(),
+            position: Position::of_offset(text, root.offset()),
+        });
+    }
+    read(&Element::new(root, text, signs))
+}
+
+/// The text of a `modelDescription.xml` as stored in an FMU archive: UTF-8, with or without a
+/// byte-order mark.
+pub(crate) fn document_text(bytes: &[u8]) -> Result<&str, Error> {
+    crate::xml::text_of(bytes).map_err(|e| Error::Encoding {
+        message: e.to_string(),
+    })
 }
 
 /// Which integer spellings a reader accepts. Rust's parser takes one optional sign; the FMI 3.0

@@ -6,10 +6,12 @@
 //! parsing and the error-reporting element wrapper are shared with the FMI 3.0 reader
 //! ([`crate::attributes`]).
 
-use crate::attributes::{enum_attribute, xml_error, Element, IntegerSigns, List};
-use crate::error::{Error, Position};
+use crate::attributes::{
+    document_text, enum_attribute, read_document, Element, IntegerSigns, List,
+};
+use crate::error::Error;
 use crate::types::*;
-use crate::xml::{Document, Element as Node};
+use crate::xml::Element as Node;
 
 /// Integers take one optional sign, as this reader always has.
 const SIGNS: IntegerSigns = IntegerSigns::One;
@@ -25,24 +27,13 @@ enum_attribute!(
 impl ModelDescription {
     /// Reads a `modelDescription.xml` from text.
     pub fn from_xml(text: &str) -> Result<Self, Error> {
-        let document = Document::parse(text).map_err(|e| xml_error(text, e))?;
-        let root = document.root();
-        if root.name() != "fmiModelDescription" {
-            return Err(Error::WrongRoot {
-                found: root.name().to_string(),
-                position: Position::of_offset(text, root.offset()),
-            });
-        }
-        read_root(&Element::new(root, text, SIGNS))
+        read_document(text, SIGNS, read_root)
     }
 
     /// Reads a `modelDescription.xml` from raw bytes (as stored in an FMU archive): UTF-8,
     /// with or without a byte-order mark.
     pub fn from_xml_bytes(bytes: &[u8]) -> Result<Self, Error> {
-        let text = crate::xml::text_of(bytes).map_err(|e| Error::Encoding {
-            message: e.to_string(),
-        })?;
-        Self::from_xml(text)
+        Self::from_xml(document_text(bytes)?)
     }
 }
 

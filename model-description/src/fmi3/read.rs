@@ -7,10 +7,11 @@
 //! `<BaseUnit>` reader are shared with the FMI 2.0 reader.
 
 use super::types::*;
-use crate::attributes::{enum_attribute, xml_error, Element, IntegerSigns, List};
-use crate::error::{Error, Position};
+use crate::attributes::{
+    document_text, enum_attribute, read_document, Element, IntegerSigns, List,
+};
+use crate::error::Error;
 use crate::read::read_base_unit;
-use crate::xml::Document;
 
 /// Integers may carry a `+` before the sign, as this reader has always accepted.
 const SIGNS: IntegerSigns = IntegerSigns::PlusStripped;
@@ -22,23 +23,12 @@ impl ModelDescription {
     /// bounded element tree). The version is not checked here (see
     /// [`ModelDescription::validate`] and [`super::fmi_version_of`]).
     pub fn from_xml(text: &str) -> Result<Self, Error> {
-        let document = Document::parse(text).map_err(|e| xml_error(text, e))?;
-        let root = document.root();
-        if root.name() != "fmiModelDescription" {
-            return Err(Error::WrongRoot {
-                found: root.name().to_string(),
-                position: Position::of_offset(text, root.offset()),
-            });
-        }
-        read_root(&Element::new(root, text, SIGNS))
+        read_document(text, SIGNS, read_root)
     }
 
     /// Reads from raw bytes (as stored in an FMU archive): UTF-8, with or without a BOM.
     pub fn from_xml_bytes(bytes: &[u8]) -> Result<Self, Error> {
-        let text = crate::xml::text_of(bytes).map_err(|e| Error::Encoding {
-            message: e.to_string(),
-        })?;
-        Self::from_xml(text)
+        Self::from_xml(document_text(bytes)?)
     }
 }
 
