@@ -172,7 +172,7 @@ pub fn description<M: Model>(token: &str) -> ModelDescription {
             match (declared, *name) {
                 (Some(u), _) => Some(Unit {
                     name: u.name.to_string(),
-                    base_unit: Some(base_unit(&u.base_unit)),
+                    base_unit: Some(u.base_unit.clone()),
                     display_units: u
                         .display_units
                         .iter()
@@ -239,21 +239,6 @@ pub fn description<M: Model>(token: &str) -> ModelDescription {
         }
     }
     md
-}
-
-fn base_unit(b: &model_description::BaseUnit) -> model_description::fmi3::BaseUnit {
-    model_description::fmi3::BaseUnit {
-        kg: b.kg,
-        m: b.m,
-        s: b.s,
-        a: b.a,
-        k: b.k,
-        mol: b.mol,
-        cd: b.cd,
-        rad: b.rad,
-        factor: b.factor,
-        offset: b.offset,
-    }
 }
 
 /// The instantiationToken: the first 128 bits of SHA-256 over the FMI 3.0 modelDescription

@@ -17,7 +17,6 @@ pub(crate) fn xml_error(text: &str, error: XmlError) -> Error {
 /// `<fmiModelDescription>`, to `read`.
 pub(crate) fn read_document<T>(
     text: &str,
-    signs: IntegerSigns,
     read: impl FnOnce(&Element<'_>) -> Result<T, Error>,
 ) -> Result<T, Error> {
     let document = Document::parse(text).map_err(|e| xml_error(text, e))?;
@@ -28,7 +27,7 @@ pub(crate) fn read_document<T>(
             position: Position::of_offset(text, root.offset()),
         });
     }
-    read(&Element::new(root, text, signs))
+    read(&Element::new(root, text))
 }
 
 /// The text of a `modelDescription.xml` as stored in an FMU archive: UTF-8, with or without a
@@ -39,28 +38,18 @@ pub(crate) fn document_text(bytes: &[u8]) -> Result<&str, Error> {
     })
 }
 
-/// Which integer spellings a reader accepts. Rust's parser takes one optional sign; the FMI 3.0
-/// reader strips a leading `+` before it, so it also takes `++1` (and `+-1` for signed types).
-#[derive(Clone, Copy)]
-pub(crate) enum IntegerSigns {
-    /// One optional sign (the FMI 2.0 reader).
-    One,
-    /// A leading `+` stripped, then one optional sign (the FMI 3.0 reader).
-    PlusStripped,
-}
-
 /// A value that can be read from an attribute.
 pub(crate) trait AttributeValue: Sized {
     /// What a valid value looks like, for the error message.
     fn expected() -> String;
-    fn parse_attribute(text: &str, signs: IntegerSigns) -> Option<Self>;
+    fn parse_attribute(text: &str) -> Option<Self>;
 }
 
 impl AttributeValue for String {
     fn expected() -> String {
         "a string".into()
     }
-    fn parse_attribute(text: &str, _: IntegerSigns) -> Option<Self> {
+    fn parse_attribute(text: &str) -> Option<Self> {
         Some(text.to_string())
     }
 }
@@ -69,7 +58,7 @@ impl AttributeValue for f64 {
     fn expected() -> String {
         "a real number (xs:double)".into()
     }
-    fn parse_attribute(text: &str, _: IntegerSigns) -> Option<Self> {
+    fn parse_attribute(text: &str) -> Option<Self> {
         match text.trim() {
             "INF" | "+INF" => Some(f64::INFINITY),
             "-INF" => Some(f64::NEG_INFINITY),
@@ -93,12 +82,9 @@ macro_rules! integer_attribute {
             fn expected() -> String {
                 $what.into()
             }
-            fn parse_attribute(text: &str, signs: IntegerSigns) -> Option<Self> {
-                let t = text.trim();
-                match signs {
-                    IntegerSigns::One => t.parse().ok(),
-                    IntegerSigns::PlusStripped => t.strip_prefix('+').unwrap_or(t).parse().ok(),
-                }
+            /// xs:int and friends: one optional sign, then digits.
+            fn parse_attribute(text: &str) -> Option<Self> {
+                text.trim().parse().ok()
             }
         }
     )+};
@@ -113,7 +99,7 @@ impl AttributeValue for bool {
     fn expected() -> String {
         "a boolean (true, false, 1 or 0)".into()
     }
-    fn parse_attribute(text: &str, _: IntegerSigns) -> Option<Self> {
+    fn parse_attribute(text: &str) -> Option<Self> {
         match text.trim() {
             "true" | "1" => Some(true),
             "false" | "0" => Some(false),
@@ -133,7 +119,7 @@ macro_rules! enum_attribute {
                     <$t>::ALL.iter().map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
                 )
             }
-            fn parse_attribute(text: &str, _: $crate::attributes::IntegerSigns) -> Option<Self> {
+            fn parse_attribute(text: &str) -> Option<Self> {
                 text.trim().parse().ok()
             }
         }
@@ -148,9 +134,9 @@ impl<T: AttributeValue> AttributeValue for List<T> {
     fn expected() -> String {
         format!("a space-separated list, each item {}", T::expected())
     }
-    fn parse_attribute(text: &str, signs: IntegerSigns) -> Option<Self> {
+    fn parse_attribute(text: &str) -> Option<Self> {
         text.split_whitespace()
-            .map(|item| T::parse_attribute(item, signs))
+            .map(|item| T::parse_attribute(item))
             .collect::<Option<Vec<_>>>()
             .map(List)
     }
@@ -161,17 +147,15 @@ pub(crate) struct Element<'d> {
     pub(crate) node: Node<'d>,
     pub(crate) text: &'d str,
     pub(crate) label: String,
-    signs: IntegerSigns,
 }
 
 impl<'d> Element<'d> {
     /// The element labelled by its name, as `<fmiModelDescription>`.
-    pub(crate) fn new(node: Node<'d>, text: &'d str, signs: IntegerSigns) -> Self {
+    pub(crate) fn new(node: Node<'d>, text: &'d str) -> Self {
         Element {
             node,
             text,
             label: format!("<{}>", node.name()),
-            signs,
         }
     }
 
@@ -181,7 +165,6 @@ impl<'d> Element<'d> {
             node,
             text: self.text,
             label,
-            signs: self.signs,
         }
     }
 
@@ -201,7 +184,7 @@ impl<'d> Element<'d> {
     pub(crate) fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
         match self.raw(name) {
             None => Ok(None),
-            Some(raw) => match T::parse_attribute(raw, self.signs) {
+            Some(raw) => match T::parse_attribute(raw) {
                 Some(v) => Ok(Some(v)),
                 None => Err(self.invalid(name, raw, T::expected())),
             },

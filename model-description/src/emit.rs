@@ -35,16 +35,6 @@ pub fn escape_attribute(text: &str) -> String {
     out
 }
 
-/// How [`Attrs::real_unless`] recognises the default it leaves out.
-#[derive(Clone, Copy)]
-pub(crate) enum SameAs {
-    /// The same bits: `-0.0` differs from a default of `0.0` and is written, so it reads back
-    /// bit-exact (the FMI 2.0 writer).
-    Bits,
-    /// Equal as numbers: `-0.0` counts as `0.0` and is left out (the FMI 3.0 writer).
-    Value,
-}
-
 /// Attributes of one element, in the order they will be written.
 #[derive(Default)]
 pub(crate) struct Attrs(Vec<(&'static str, String)>);
@@ -92,19 +82,10 @@ impl Attrs {
             None => self,
         }
     }
-    /// A real written only when it is not the schema default (compared as `same` says).
-    pub(crate) fn real_unless(
-        self,
-        name: &'static str,
-        value: f64,
-        default: f64,
-        same: SameAs,
-    ) -> Self {
-        let is_default = match same {
-            SameAs::Bits => value.to_bits() == default.to_bits(),
-            SameAs::Value => value == default,
-        };
-        if is_default {
+    /// A real written only when it is not the schema default, compared bit for bit: `-0.0`
+    /// differs from a default of `0.0` and is written, so it reads back bit-exact.
+    pub(crate) fn real_unless(self, name: &'static str, value: f64, default: f64) -> Self {
+        if value.to_bits() == default.to_bits() {
             self
         } else {
             self.real(name, value)

@@ -6,15 +6,10 @@
 //! parsing and the error-reporting element wrapper are shared with the FMI 3.0 reader
 //! ([`crate::attributes`]).
 
-use crate::attributes::{
-    document_text, enum_attribute, read_document, Element, IntegerSigns, List,
-};
+use crate::attributes::{document_text, enum_attribute, read_document, Element, List};
 use crate::error::Error;
 use crate::types::*;
 use crate::xml::Element as Node;
-
-/// Integers take one optional sign, as this reader always has.
-const SIGNS: IntegerSigns = IntegerSigns::One;
 
 enum_attribute!(
     Causality,
@@ -27,7 +22,7 @@ enum_attribute!(
 impl ModelDescription {
     /// Reads a `modelDescription.xml` from text.
     pub fn from_xml(text: &str) -> Result<Self, Error> {
-        read_document(text, SIGNS, read_root)
+        read_document(text, read_root)
     }
 
     /// Reads a `modelDescription.xml` from raw bytes (as stored in an FMU archive): UTF-8,

@@ -1,6 +1,6 @@
 //! The writer: a pretty-printed, UTF-8 `modelDescription.xml` whose numbers read back bit-exact.
 
-use crate::emit::{join, Attrs, Out, SameAs};
+use crate::emit::{join, Attrs, Out};
 use crate::types::*;
 
 impl ModelDescription {
@@ -148,24 +148,23 @@ fn write_unit(out: &mut Out, unit: &Unit) {
     }
     out.open("Unit", attrs);
     if let Some(b) = &unit.base_unit {
-        write_base_unit(out, b, SameAs::Bits);
+        write_base_unit(out, b);
     }
     for d in &unit.display_units {
         out.empty(
             "DisplayUnit",
             Attrs::default()
                 .text("name", &d.name)
-                .real_unless("factor", d.factor, 1.0, SameAs::Bits)
-                .real_unless("offset", d.offset, 0.0, SameAs::Bits),
+                .real_unless("factor", d.factor, 1.0)
+                .real_unless("offset", d.offset, 0.0),
         );
     }
     out.close("Unit");
 }
 
 /// `<BaseUnit>`, the same element in FMI 2.0 and 3.0 (the FMI 3.0 writer calls this too). The
-/// defaults (exponents 0, factor 1, offset 0) are left out, as other tools do; `same` says how
-/// factor and offset are compared with them.
-pub(crate) fn write_base_unit(out: &mut Out, b: &BaseUnit, same: SameAs) {
+/// defaults (exponents 0, factor 1, offset 0) are left out, as other tools do.
+pub(crate) fn write_base_unit(out: &mut Out, b: &BaseUnit) {
     let mut attrs = Attrs::default();
     for (name, exponent) in [
         ("kg", b.kg),
@@ -184,8 +183,8 @@ pub(crate) fn write_base_unit(out: &mut Out, b: &BaseUnit, same: SameAs) {
     out.empty(
         "BaseUnit",
         attrs
-            .real_unless("factor", b.factor, 1.0, same)
-            .real_unless("offset", b.offset, 0.0, same),
+            .real_unless("factor", b.factor, 1.0)
+            .real_unless("offset", b.offset, 0.0),
     );
 }
 

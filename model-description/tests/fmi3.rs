@@ -237,6 +237,27 @@ fn the_sample_is_valid_and_round_trips_exactly() {
 }
 
 #[test]
+fn a_negative_zero_factor_or_offset_of_a_unit_reads_back_with_its_sign() {
+    let mut md = sample();
+    md.unit_definitions[1].base_unit.as_mut().unwrap().offset = -0.0;
+    md.unit_definitions[0].display_units[0].offset = -0.0;
+    let xml = md.to_xml();
+    let back = ModelDescription::from_xml(&xml).expect("reads back");
+    assert!(back.unit_definitions[1]
+        .base_unit
+        .as_ref()
+        .unwrap()
+        .offset
+        .is_sign_negative());
+    assert!(back.unit_definitions[0].display_units[0]
+        .offset
+        .is_sign_negative());
+    assert_eq!(back.to_xml(), xml);
+    // The default itself, +0.0, is left out.
+    assert!(!sample().to_xml().contains("offset="));
+}
+
+#[test]
 fn defaults_of_variability_and_initial_follow_the_standard() {
     let mut md = sample();
     for v in &mut md.model_variables {
@@ -382,6 +403,15 @@ fn reader_errors_name_the_problem_and_place() {
         (xml.replace("causality=\"output\"", "causality=\"outlet\""), "causality"),
         (xml.replace("</ModelVariables>", ""), "malformed XML"),
         (xml.replace("<Boolean ", "<Binary "), "not supported"),
+        // xs:unsignedInt and xs:int take one optional sign.
+        (
+            xml.replace(
+                "name=\"u\" valueReference=\"3\"",
+                "name=\"u\" valueReference=\"++3\"",
+            ),
+            "valueReference",
+        ),
+        (xml.replace("start=\"5\"", "start=\"+-5\""), "start"),
     ];
     for (text, expected) in cases {
         assert_ne!(

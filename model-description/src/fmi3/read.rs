@@ -7,14 +7,9 @@
 //! `<BaseUnit>` reader are shared with the FMI 2.0 reader.
 
 use super::types::*;
-use crate::attributes::{
-    document_text, enum_attribute, read_document, Element, IntegerSigns, List,
-};
+use crate::attributes::{document_text, enum_attribute, read_document, Element, List};
 use crate::error::Error;
 use crate::read::read_base_unit;
-
-/// Integers may carry a `+` before the sign, as this reader has always accepted.
-const SIGNS: IntegerSigns = IntegerSigns::PlusStripped;
 
 enum_attribute!(Causality, Variability, Initial, DependencyKind);
 
@@ -23,7 +18,7 @@ impl ModelDescription {
     /// bounded element tree). The version is not checked here (see
     /// [`ModelDescription::validate`] and [`super::fmi_version_of`]).
     pub fn from_xml(text: &str) -> Result<Self, Error> {
-        read_document(text, SIGNS, read_root)
+        read_document(text, read_root)
     }
 
     /// Reads from raw bytes (as stored in an FMU archive): UTF-8, with or without a BOM.

@@ -2,7 +2,7 @@
 //! every number in a form that reads back bit-exact.
 
 use super::types::*;
-use crate::emit::{join, Attrs, Out, SameAs};
+use crate::emit::{join, Attrs, Out};
 use crate::write::write_base_unit;
 
 impl ModelDescription {
@@ -176,15 +176,15 @@ fn write_unit(out: &mut Out, unit: &Unit) {
     }
     out.open("Unit", attrs);
     if let Some(b) = &unit.base_unit {
-        write_base_unit(out, b, SameAs::Value);
+        write_base_unit(out, b);
     }
     for d in &unit.display_units {
         out.empty(
             "DisplayUnit",
             Attrs::default()
                 .text("name", &d.name)
-                .real_unless("factor", d.factor, 1.0, SameAs::Value)
-                .real_unless("offset", d.offset, 0.0, SameAs::Value)
+                .real_unless("factor", d.factor, 1.0)
+                .real_unless("offset", d.offset, 0.0)
                 .flag("inverse", d.inverse),
         );
     }
