@@ -133,6 +133,20 @@ pub fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The leak test of every model and front end: `life` once (lazily built immutable tables are
+/// allocated then and kept), then 1,000 times counted, which must leave 0 bytes; `what` names
+/// the lives in the failure message. Holds [`one_at_a_time`].
+pub fn assert_lives_leak_nothing(what: &str, life: impl Fn()) {
+    let _serial = one_at_a_time();
+    life();
+    let leaked = live_bytes_after(|| {
+        for _ in 0..1000 {
+            life();
+        }
+    });
+    assert_eq!(leaked, 0, "{leaked} bytes still live after 1000 {what}");
+}
+
 /// Bytes allocated and not freed on this thread while `work` ran (0 for leak-free work), as
 /// counted by a [`CountingAllocator`] installed as the test binary's global allocator.
 pub fn live_bytes_after(work: impl FnOnce()) -> isize {

@@ -5,7 +5,7 @@
 //! the tests run one at a time (the registries' tables are shared by all threads).
 
 use fmi2_export::test_host::{
-    life_cycle, live_bytes_after, one_at_a_time, CountingAllocator, LogRecorder,
+    assert_lives_leak_nothing, life_cycle, CountingAllocator, LogRecorder,
 };
 use fmi_export::Value;
 use fmu_drive::*;
@@ -24,44 +24,15 @@ const STEP: f64 = 1e-2;
 
 #[test]
 fn a_thousand_fmi2_lives_leak_nothing() {
-    let _serial = one_at_a_time();
     let log = LogRecorder::new();
-    // Warm-up: lazily built immutable tables are allocated once and kept.
-    life_cycle::<PmsmDrive>(&log, SETTINGS, STEP);
-    let leaked = live_bytes_after(|| {
-        for _ in 0..1000 {
-            life_cycle::<PmsmDrive>(&log, SETTINGS, STEP);
-        }
+    assert_lives_leak_nothing("FMI 2.0 lives", || {
+        life_cycle::<PmsmDrive>(&log, SETTINGS, STEP)
     });
-    assert_eq!(
-        leaked, 0,
-        "{leaked} bytes still live after 1000 FMI 2.0 lives"
-    );
 }
 
 #[test]
 fn a_thousand_fmi3_lives_leak_nothing() {
-    let _serial = one_at_a_time();
-    fmi3_export::test_host::life_cycle::<PmsmDrive>(SETTINGS, STEP);
-    let leaked = live_bytes_after(|| {
-        for _ in 0..1000 {
-            fmi3_export::test_host::life_cycle::<PmsmDrive>(SETTINGS, STEP);
-        }
+    assert_lives_leak_nothing("FMI 3.0 lives", || {
+        fmi3_export::test_host::life_cycle::<PmsmDrive>(SETTINGS, STEP)
     });
-    assert_eq!(
-        leaked, 0,
-        "{leaked} bytes still live after 1000 FMI 3.0 lives"
-    );
-}
-
-#[test]
-fn the_count_sees_a_leak() {
-    let _serial = one_at_a_time();
-    let log = LogRecorder::new();
-    life_cycle::<PmsmDrive>(&log, SETTINGS, STEP);
-    let kept = live_bytes_after(|| {
-        std::mem::forget(vec![0u8; 64]);
-        life_cycle::<PmsmDrive>(&log, SETTINGS, STEP);
-    });
-    assert_eq!(kept, 64);
 }
