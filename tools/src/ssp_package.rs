@@ -92,20 +92,9 @@ const CONNECTIONS: [(&str, &str, &str, &str); 2] = [
     ("controller", "u", "plant", "iq_ref"),
 ];
 
-/// Escapes text for an XML attribute value.
+/// Escapes text for a double-quoted XML attribute value (the FMUs' descriptions use the same).
 fn attr(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c => out.push(c),
-        }
-    }
-    out
+    model_description::escape_attribute(text)
 }
 
 /// The unit of a Real variable, checked to exist with the causality the layout needs.
