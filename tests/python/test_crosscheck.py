@@ -41,14 +41,15 @@ VERSION_DIRS = {
     "3.0": ("fmus", "3.0", "cs", "x86_64-linux", "fopid-fmu"),
 }
 FMI_VERSIONS = tuple(VERSION_DIRS)
-MODELS = ("FopidController", "PmsmPlant")
+MODELS = ("FopidController", "PmsmPlant", "PmsmDrive")
 
 
 @pytest.fixture(scope="module")
 def tree(controller_fmu, plant_fmu, tmp_path_factory) -> Path:
     binary = _existing(FOPID_BINARY, "run `cargo build --release -p tools`")
     for model in MODELS:
-        _existing(controller_fmu.parent / "fmi3" / f"{model}.fmu", "run `cargo run --release -p tools -- pack`")
+        for folder in (controller_fmu.parent, controller_fmu.parent / "fmi3"):
+            _existing(folder / f"{model}.fmu", "run `cargo run --release -p tools -- pack`")
     out = tmp_path_factory.mktemp("crosscheck")
     run = subprocess.run(
         [str(binary), "crosscheck", "--out", str(out), "--fmus", str(controller_fmu.parent)],
@@ -93,7 +94,7 @@ def test_validate_repo_finds_no_problem(tree):
     fmu_count, result_count, problems = validate_repo(str(tree))
     assert problems == []
     # It counts every model folder of both trees but checks only those of FMI 1.0/2.0.
-    assert (fmu_count, result_count) == (2 * len(FMI_VERSIONS), 0)
+    assert (fmu_count, result_count) == (len(MODELS) * len(FMI_VERSIONS), 0)
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -231,7 +232,7 @@ def test_validate_repo_accepts_fmpy_results_beside_the_tree(tree):
             results[(fmi_version, model)] = out
     fmu_count, result_count, problems = validate_repo(str(tree))
     assert problems == []
-    assert (fmu_count, result_count) == (2 * len(FMI_VERSIONS), 2 * len(FMI_VERSIONS))
+    assert (fmu_count, result_count) == (len(MODELS) * len(FMI_VERSIONS),) * 2
     for model in MODELS:
         out = results[("3.0", model)]
         assert validate_cross_check_result(str(out)) == []
@@ -305,11 +306,11 @@ def test_missing_fmus_fail_with_a_clear_message_and_leave_nothing(tmp_path):
     assert leftovers == [], leftovers
 
 
-def test_missing_fmi3_fmus_are_named_and_fmi_2_alone_needs_none(controller_fmu, plant_fmu, tmp_path):
+def test_missing_fmi3_fmus_are_named_and_fmi_2_alone_needs_none(controller_fmu, tmp_path):
     binary = _existing(FOPID_BINARY, "run `cargo build --release -p tools`")
     fmus = tmp_path / "fmu"
     fmus.mkdir()
-    for fmu in (controller_fmu, plant_fmu):
+    for fmu in (controller_fmu.parent / f"{model}.fmu" for model in MODELS):
         (fmus / fmu.name).write_bytes(fmu.read_bytes())
     out = tmp_path / "tree"
     run = subprocess.run(
@@ -327,3 +328,43 @@ def test_missing_fmi3_fmus_are_named_and_fmi_2_alone_needs_none(controller_fmu, 
     )
     assert run.returncode == 0, run.stderr
     assert [p.name for p in (out / "fmus").iterdir()] == ["2.0"]
+
+
+@pytest.mark.parametrize("fmi_version", FMI_VERSIONS)
+def test_drive_reference_is_the_exact_zero_order_hold_response(tree, fmi_version):
+    """Independent truth for the drive: eqs. 24-27 without limits (no inverter lag, the PI zero
+    cancelling it) discretised exactly for inputs held over each step (SciPy's matrix
+    exponential, `drive_reference.exact_linear`), the motor built from the FMU's start values."""
+    import drive_reference as dr
+    from fmpy import read_model_description
+    from fmpy.util import read_csv
+
+    directory = _model_dirs(tree, fmi_version)["PmsmDrive"]
+    md = read_model_description(str(directory / "PmsmDrive.fmu"))
+    start = {v.name: v.start for v in md.modelVariables if v.causality == "parameter"}
+    assert float(start["inverter_lag"]) == 0.0
+    assert start["limit_current"] in (False, "false") and start["limit_voltage"] in (False, "false")
+    motor = dr.Motor(r=float(start["R"]), l=float(start["L"]), ce=float(start["Ce"]),
+                     cm=float(start["Cm"]), gd2=float(start["GD2"]), ks=float(start["Ks"]),
+                     ts=float(start["Ts"]))
+    reference = read_csv(str(directory / "PmsmDrive_ref.csv"))
+    inputs = read_csv(str(directory / "PmsmDrive_in.csv"))
+    times = reference["time"]
+    step = times[1] - times[0]
+
+    def held(name):
+        # The table value at the start of each step (the switches lie between the points).
+        t_in, values = inputs["time"], inputs[name]
+        return np.array([values[np.searchsorted(t_in, t, side="right") - 1] for t in times[:-1]])
+
+    speed, current = dr.exact_linear(motor, held("iq_ref"), held("load_torque"), step)
+    for name, exact in (("speed", speed), ("iq", current)):
+        scale = np.max(np.abs(exact))
+        assert scale > 100.0, f"{name} must move by hundreds"
+        assert reference[name][0] == 0.0
+        error = np.max(np.abs(reference[name][1:] - exact)) / scale
+        print(f"PmsmDrive.{name} reference vs exact ZOH: {error:.3e} of its range")
+        assert error <= 1e-9
+    # The torque output is C_m i_q.
+    assert np.max(np.abs(reference["torque"] - motor.cm * reference["iq"])) <= 1e-9 * np.max(
+        np.abs(reference["torque"]))

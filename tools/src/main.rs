@@ -32,11 +32,11 @@ enum Command {
     #[command(about = "Tune the simplified FOPID (Kd = 1/(a·Ki), λ = μ) from ωc, φm and a")]
     Tune(cmd::tune::TuneArgs),
     #[command(
-        about = "Build both FMUs and write target/fmu/FopidController.fmu and target/fmu/PmsmPlant.fmu"
+        about = "Build the FMUs (FopidController, PmsmPlant, PmsmDrive) and write target/fmu/<model>.fmu (FMI 2.0), target/fmu/fmi3/<model>.fmu (FMI 3.0) and target/fmu/pmsm_speed_loop.ssp"
     )]
     Pack(cmd::pack::PackArgs),
     #[command(
-        about = "Write the FMI Cross-Check tree (FMUs, inputs, reference results) of both FMUs"
+        about = "Write the FMI Cross-Check trees (FMUs, inputs, reference results) of the controller, plant and drive FMUs, FMI 2.0 and 3.0"
     )]
     Crosscheck(cmd::crosscheck::CrosscheckArgs),
     #[command(about = "Co-simulate an SSP system (.ssd or .ssp) of FMUs with a fixed-step master")]

@@ -1,4 +1,4 @@
-//! `fopid crosscheck`: the FMI Cross-Check tree of both FMUs, for FMI 2.0
+//! `fopid crosscheck`: the FMI Cross-Check tree of the FMUs (controller, plant, drive), for FMI 2.0
 //! `DIR/fmus/2.0/cs/linux64/fopid-fmu/<version>/<Model>/` and for FMI 3.0
 //! `DIR/fmus/3.0/cs/x86_64-linux/fopid-fmu/<version>/<Model>/` (the platform folder each version's
 //! archives use for their binaries), each with `<Model>.fmu`, `<Model>_in.csv`
@@ -98,7 +98,7 @@ struct Case {
 }
 
 /// Switching times lie half-way between communication points (0.1 s = 62.5 steps, ...).
-const CASES: [Case; 2] = [
+const CASES: [Case; 3] = [
     Case {
         model: "FopidController",
         inputs: &[
@@ -140,6 +140,29 @@ const CASES: [Case; 2] = [
         outputs: &["speed"],
         summary: "PMSM speed servo G(s) = K/(s^3 + tau1 s^2 + tau2 s) of eq. 29, speed (rpm) \
                   from the q-axis current (A) minus the load torque over the torque constant",
+    },
+    Case {
+        model: "PmsmDrive",
+        inputs: &[
+            StepInput {
+                variable: "iq_ref",
+                initial: 0.0,
+                switches: &[(0.1, 400.0)],
+                what: "q-axis current reference step 0 -> 400 A at 0.1 s (the current loop \
+                       follows, the speed ramps up)",
+            },
+            StepInput {
+                variable: "load_torque",
+                initial: 0.0,
+                switches: &[(0.5, 200.0)],
+                what: "load torque step 0 -> 200 N.m at the shaft at 0.5 s (the ramp slows)",
+            },
+        ],
+        // Every output: FMPy's cross-check reads the reference's columns by the FMU's outputs.
+        outputs: &["speed", "iq", "uq", "torque"],
+        summary: "the physical PMSM drive of eqs. 24-27 (default motor: reduces to eq. 29), \
+                  limits off: speed (rpm), q-axis current (A), applied voltage (V) and torque \
+                  (N.m) from the current reference (A) and the load torque at the shaft (N.m)",
     },
 ];
 
