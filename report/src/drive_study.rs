@@ -1,11 +1,13 @@
 //! Beyond the paper: "current limit and anti-windup". The paper's C1 drives the physical PMSM
 //! drive (`fopid::drive`, eqs. 24–27, default motor = eq. 29) through a 1000 rpm step and a load
-//! step in N·m with a current limit that the step reaches, in three configurations:
+//! step in N·m with a current limit that the step reaches, in four configurations:
 //!
 //! * limits disabled everywhere (the linear loop; overlaid with the exact continuous response);
 //! * the current limit in the drive and the controller's clamping anti-windup on
 //!   (`limit_output` with `u_min`/`u_max` = ∓iq_max, `fopid::OutputLimits`);
-//! * the current limit in the drive only (the controller's integrator winds up).
+//! * the current limit in the drive only (the controller's integrator winds up);
+//! * the current limit with anti-windup plus the drive's voltage limit |u_q| ≤ uq_max, which
+//!   the controller does not see.
 //!
 //! With the limits disabled both limited configurations reduce to the linear one, so it is run
 //! once. The traces come from a [`DriveLoop`]: in process ([`InProcessDriveLoop`]) or, in
@@ -35,6 +37,8 @@ pub struct DriveStudySettings {
     pub stop_time: f64,
     /// Current limit |i_q,ref| ≤ iq_max (A) in the limited configurations.
     pub iq_max: f64,
+    /// Voltage limit |u_q| ≤ uq_max (V) of the last configuration.
+    pub uq_max: f64,
     /// Controller sample period = communication step (s).
     pub ts: f64,
     /// The exact reference is evaluated at every `exact_stride`-th sample.
@@ -43,7 +47,9 @@ pub struct DriveStudySettings {
 
 impl Default for DriveStudySettings {
     /// 1000 rpm, 600 N·m at 1 s, 2 s in all; iq_max = 1500 A (the linear loop's current
-    /// reference peaks near 8000 A on the step, far beyond it, and near 800 A after the load).
+    /// reference peaks near 8000 A on the step, far beyond it, and near 800 A after the load);
+    /// uq_max = 450 V (R·iq_max alone is 750 V, so the voltage, not the current, caps the
+    /// acceleration; the 405 V that 600 N·m at 1000 rpm needs stay within it).
     fn default() -> Self {
         DriveStudySettings {
             reference_rpm: 1000.0,
@@ -51,6 +57,7 @@ impl Default for DriveStudySettings {
             load_time: 1.0,
             stop_time: 2.0,
             iq_max: 1500.0,
+            uq_max: 450.0,
             ts: REPORT_TS,
             exact_stride: 10,
         }
@@ -64,6 +71,8 @@ pub struct Configuration {
     pub controller_limit: Option<f64>,
     /// The drive's current limit, if any.
     pub drive_iq_max: Option<f64>,
+    /// The drive's voltage limit, if any.
+    pub drive_uq_max: Option<f64>,
 }
 
 /// One run, sampled at the controller's samples t_k.
@@ -76,6 +85,8 @@ pub struct DriveTrace {
     pub iq: Vec<f64>,
     /// Current reference from the controller, held over [t_k, t_k+1) (A).
     pub iq_ref: Vec<f64>,
+    /// Applied q-axis voltage u_q(t_k) (V).
+    pub uq: Vec<f64>,
 }
 
 /// Runs the closed loop of C1 and the drive for one configuration.
@@ -120,7 +131,7 @@ impl DriveLoop for InProcessDriveLoop {
             inverter_lag: None,
             limits: Limits {
                 iq_max: configuration.drive_iq_max,
-                uq_max: None,
+                uq_max: configuration.drive_uq_max,
             },
         };
         let mut sim = DriveSim::new(drive, 0.0).map_err(core("drive study drive"))?;
@@ -134,6 +145,7 @@ impl DriveLoop for InProcessDriveLoop {
             trace.speed.push(y);
             trace.iq.push(sim.iq());
             trace.iq_ref.push(u);
+            trace.uq.push(sim.uq());
             if k == steps {
                 break;
             }
@@ -196,7 +208,7 @@ impl DriveLoop for CosimDriveLoop {
                 configuration.controller_limit.is_some(),
             ),
             flag("drive.limit_current", configuration.drive_iq_max.is_some()),
-            flag("drive.limit_voltage", false),
+            flag("drive.limit_voltage", configuration.drive_uq_max.is_some()),
         ];
         if let Some(m) = configuration.controller_limit {
             parameters.push(set("controller.u_min", -m));
@@ -204,6 +216,9 @@ impl DriveLoop for CosimDriveLoop {
         }
         if let Some(m) = configuration.drive_iq_max {
             parameters.push(set("drive.iq_max", m));
+        }
+        if let Some(m) = configuration.drive_uq_max {
+            parameters.push(set("drive.uq_max", m));
         }
         if let fopid::Approximation::Oustaloup { wb, wh, order } = REPORT_APPROXIMATION {
             parameters.push(set("controller.oustaloup_wb", wb));
@@ -222,7 +237,7 @@ impl DriveLoop for CosimDriveLoop {
             after: settings.load_torque,
         };
         let connector = |name: &str| cosim::InputTarget::Connector(name.to_string());
-        let columns = ["drive.speed", "drive.iq", "controller.u"];
+        let columns = ["drive.speed", "drive.iq", "controller.u", "drive.uq"];
         let options = cosim::SimulationOptions {
             start: Some(0.0),
             stop: Some(settings.stop_time),
@@ -247,6 +262,7 @@ impl DriveLoop for CosimDriveLoop {
             speed: column(columns[0])?,
             iq: column(columns[1])?,
             iq_ref: column(columns[2])?,
+            uq: column(columns[3])?,
             t: result.times,
         })
     }
@@ -277,6 +293,8 @@ pub struct DriveCase {
     pub peak_iq: f64,
     /// Largest |i_q,ref| from the controller (A).
     pub peak_iq_ref: f64,
+    /// Largest |u_q| (V).
+    pub peak_uq: f64,
 }
 
 /// The exact continuous response of the linear loop (no limits).
@@ -295,12 +313,26 @@ pub struct DriveStudy {
     pub linear: DriveCase,
     pub anti_windup: DriveCase,
     pub drive_only: DriveCase,
+    /// Current limit and anti-windup as in `anti_windup`, plus the drive's voltage limit.
+    pub voltage_limited: DriveCase,
     pub exact: ExactLinear,
     /// max |n − n_exact| (rpm) and |i_q − i_q,exact| (A) of the linear run.
     pub linear_speed_deviation: f64,
     pub linear_current_deviation: f64,
     /// The anti-windup case run on without load: (t, n − r) at [`TAIL_TIMES`].
     pub anti_windup_tail: Vec<(f64, f64)>,
+}
+
+impl DriveStudy {
+    /// The four configurations in the order of the tables and figures.
+    pub fn cases(&self) -> [&DriveCase; 4] {
+        [
+            &self.linear,
+            &self.anti_windup,
+            &self.drive_only,
+            &self.voltage_limited,
+        ]
+    }
 }
 
 /// Times (s) at which the slow return of the anti-windup case is reported.
@@ -341,6 +373,7 @@ fn metrics(
         configuration,
         peak_iq: peak(&trace.iq),
         peak_iq_ref: peak(&trace.iq_ref),
+        peak_uq: peak(&trace.uq),
         trace,
         step,
         load,
@@ -408,7 +441,7 @@ pub fn exact_linear(
     })
 }
 
-/// Runs the three configurations and the exact reference.
+/// Runs the four configurations and the exact reference.
 pub fn run_drive_study(runner: &dyn DriveLoop, settings: DriveStudySettings) -> Result<DriveStudy> {
     let params = paper::C1.params;
     let m = settings.iq_max;
@@ -418,6 +451,7 @@ pub fn run_drive_study(runner: &dyn DriveLoop, settings: DriveStudySettings) -> 
             Configuration {
                 controller_limit: None,
                 drive_iq_max: None,
+                drive_uq_max: None,
             },
         ),
         (
@@ -425,6 +459,7 @@ pub fn run_drive_study(runner: &dyn DriveLoop, settings: DriveStudySettings) -> 
             Configuration {
                 controller_limit: Some(m),
                 drive_iq_max: Some(m),
+                drive_uq_max: None,
             },
         ),
         (
@@ -432,10 +467,19 @@ pub fn run_drive_study(runner: &dyn DriveLoop, settings: DriveStudySettings) -> 
             Configuration {
                 controller_limit: None,
                 drive_iq_max: Some(m),
+                drive_uq_max: None,
+            },
+        ),
+        (
+            "current + voltage limit, anti-windup",
+            Configuration {
+                controller_limit: Some(m),
+                drive_iq_max: Some(m),
+                drive_uq_max: Some(settings.uq_max),
             },
         ),
     ];
-    let mut cases = Vec::with_capacity(3);
+    let mut cases = Vec::with_capacity(configs.len());
     for (label, c) in configs {
         let trace = runner.run(&params, &c, &settings)?;
         if trace.t.len() < 3 || trace.t.len() != trace.speed.len() {
@@ -446,9 +490,10 @@ pub fn run_drive_study(runner: &dyn DriveLoop, settings: DriveStudySettings) -> 
         }
         cases.push(metrics(label, c, trace, &settings)?);
     }
-    let drive_only = cases.pop().expect("three cases");
-    let anti_windup = cases.pop().expect("three cases");
-    let linear = cases.pop().expect("three cases");
+    let voltage_limited = cases.pop().expect("four cases");
+    let drive_only = cases.pop().expect("four cases");
+    let anti_windup = cases.pop().expect("four cases");
+    let linear = cases.pop().expect("four cases");
     let stride = settings.exact_stride.max(1);
     let idx: Vec<usize> = (1..linear.trace.t.len()).step_by(stride).collect();
     let times: Vec<f64> = idx.iter().map(|&i| linear.trace.t[i]).collect();
@@ -487,6 +532,7 @@ pub fn run_drive_study(runner: &dyn DriveLoop, settings: DriveStudySettings) -> 
         linear,
         anti_windup,
         drive_only,
+        voltage_limited,
         exact,
     })
 }
@@ -504,7 +550,7 @@ fn chart(
     title: &str,
     y_label: &str,
     pick: fn(&DriveTrace) -> &Vec<f64>,
-    exact: &[f64],
+    exact: Option<&[f64]>,
     span: (f64, f64),
     hlines: Vec<f64>,
 ) -> LineChart {
@@ -512,23 +558,31 @@ fn chart(
     c.x_range = Some(span);
     c.hlines = hlines;
     c.legend = LegendPosition::UpperRight;
-    for (i, case) in [&study.linear, &study.anti_windup, &study.drive_only]
-        .iter()
-        .enumerate()
-    {
+    for (i, case) in study.cases().iter().enumerate() {
         let (x, y) = decimated(&case.trace.t, pick(&case.trace), span, 2000);
         c.series
             .push(Series::new(case.label.clone(), x, y, Stroke::Solid, i));
     }
-    let (x, y) = decimated(&study.exact.t, exact, span, 2000);
-    c.series.push(Series::new(
-        "exact linear (inverse Laplace)",
-        x,
-        y,
-        Stroke::Dashed,
-        5,
-    ));
+    if let Some(exact) = exact {
+        let (x, y) = decimated(&study.exact.t, exact, span, 2000);
+        c.series.push(Series::new(
+            "exact linear (inverse Laplace)",
+            x,
+            y,
+            Stroke::Dashed,
+            5,
+        ));
+    }
     c
+}
+
+/// A recovery time, or that it exceeds the `window` (s) the run leaves after the load.
+fn fmt_recovery(t: f64, window: f64) -> String {
+    if t.is_finite() {
+        format!("{t:.4}")
+    } else {
+        format!("more than {window}")
+    }
 }
 
 fn fmt_time(t: f64) -> String {
@@ -552,7 +606,7 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
             "speed: reference step and load step",
             "speed n (rpm)",
             |t| &t.speed,
-            &study.exact.speed,
+            Some(&study.exact.speed),
             full,
             vec![s.reference_rpm],
         )),
@@ -561,7 +615,7 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
             "speed after the load step",
             "speed n (rpm)",
             |t| &t.speed,
-            &study.exact.speed,
+            Some(&study.exact.speed),
             after_load,
             vec![s.reference_rpm],
         )),
@@ -572,7 +626,7 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
             "q-axis current i_q during the step",
             "current i_q (A)",
             |t| &t.iq,
-            &study.exact.iq,
+            Some(&study.exact.iq),
             start,
             limits.clone(),
         )),
@@ -581,14 +635,24 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
             "q-axis current i_q after the load step",
             "current i_q (A)",
             |t| &t.iq,
-            &study.exact.iq,
+            Some(&study.exact.iq),
             after_load,
             limits,
         )),
     ]);
+    let voltage = Figure::stacked(vec![Panel::Lines(chart(
+        study,
+        "q-axis voltage u_q during the step",
+        "voltage u_q (V)",
+        |t| &t.uq,
+        None,
+        start,
+        vec![s.uq_max, -s.uq_max],
+    ))]);
     let figures = vec![
         ("drive_speed.svg".to_string(), speed),
         ("drive_current.svg".to_string(), current),
+        ("drive_voltage.svg".to_string(), voltage),
     ];
     let mut doc = Document::new("current limit and anti-windup");
     doc.heading(1, "Beyond the paper: current limit and anti-windup");
@@ -612,11 +676,15 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
     doc.bullets(vec![
         format!("A {} rpm step at t = 0 and a load of {} N·m at t = {} s; runs end at {} s.", s.reference_rpm, s.load_torque, s.load_time, s.stop_time),
         format!(
-            "Current limit iq_max = {} A on the drive's current reference (the current loop itself may overshoot it by a few %). The linear loop's current peaks at {:.0} A on the step, so the limit is reached; the voltage limit is off in this section.",
+            "Current limit iq_max = {} A on the drive's current reference (the current loop itself may overshoot it by a few %). The linear loop's current peaks at {:.0} A on the step, so the limit is reached; the voltage limit is off in the first three configurations.",
             s.iq_max, study.linear.peak_iq
         ),
         "Limit + anti-windup: the controller's output is limited to ±iq_max too (FopidController's limit_output, u_min, u_max), and its integrator stops while the output is beyond a limit and would be pushed further (clamping).".into(),
         "Limit in the drive only: the controller does not know about the limit, its integral keeps growing while the drive cuts the current (windup).".into(),
+        format!(
+            "Current + voltage limit, anti-windup: as limit + anti-windup, and the drive's current loop holds |u_q| ≤ uq_max = {} V (PmsmDrive's limit_voltage, clamping its integrator). The linear loop's voltage peaks at {:.0} V, and R·iq_max alone is {:.0} V, so on the step the voltage, not the current, caps the acceleration. The controller's anti-windup knows only its own output limit ±iq_max.",
+            s.uq_max, study.linear.peak_uq, m.r * s.iq_max
+        ),
         format!(
             "With the limits disabled both configurations are the linear loop, drawn once and overlaid with the exact continuous response (dashed): max deviation {:.3} rpm in speed and {:.2} A in current (the sampling at Ts, as for eq. 29's plant).",
             study.linear_speed_deviation, study.linear_current_deviation
@@ -630,17 +698,23 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
         "drive_current.svg",
         "q-axis current of the same runs (dotted: ±iq_max)",
     );
+    doc.figure(
+        "drive_voltage.svg",
+        "q-axis voltage of the same runs (dotted: ±uq_max, active in the last one only)",
+    );
     let mut t = Table::new(
         "C1 on the drive: step and load responses with and without the current limit and anti-windup",
-        &["configuration", "overshoot (%)", "settling 2 % (s)", "n − r at the load time (rpm)", "peak |i_q| (A)", "speed drop (%)", "recovery 2 % of drop (s)"],
+        &["configuration", "overshoot (%)", "rise 10–90 % (s)", "settling 2 % (s)", "n − r at the load time (rpm)", "peak |i_q| (A)", "peak |u_q| (V)", "speed drop (%)", "recovery 2 % of drop (s)"],
     );
-    for c in [&study.linear, &study.anti_windup, &study.drive_only] {
+    for c in study.cases() {
         t.push_row([
             c.label.clone(),
             format!("{:.2}", c.step.overshoot_pct),
+            fmt_time(c.step.rise_time),
             fmt_time(c.step.settling_time),
             format!("{:.3}", error_before_load(c, s)),
             format!("{:.0}", c.peak_iq),
+            format!("{:.0}", c.peak_uq),
             format!("{:.3}", c.load.speed_drop_pct),
             fmt_time(c.load.recovery_time),
         ]);
@@ -688,6 +762,31 @@ pub fn drive_section(study: &DriveStudy) -> Result<(Vec<(String, Figure)>, Docum
             "After the load step the current reference stays within the limit, so the recovery \
              is essentially that of the linear loop in all three."
         }
+    ));
+    let vl = &study.voltage_limited;
+    let aw = &study.anti_windup;
+    doc.para(format!(
+        "The voltage limit slows the rise further: 10–90 % in {} s against {} s with the \
+         current limit alone (linear: {} s), the voltage peaking at {:.0} V (limit {} V) and the \
+         current at {:.0} A, below iq_max: the controller's output stays within ±iq_max while \
+         the drive delivers less, so its anti-windup does not see this limit (overshoot {:.1} % \
+         against {:.1} %, settling in {} s against {} s). After the load the speed drops by \
+         {:.3} % (current limit alone: {:.3} %); holding the speed needs less than uq_max, but \
+         accelerating back needs more, so the recovery to 2 % of the drop takes {} s against {} s.",
+        fmt_time(vl.step.rise_time),
+        fmt_time(aw.step.rise_time),
+        fmt_time(study.linear.step.rise_time),
+        vl.peak_uq,
+        s.uq_max,
+        vl.peak_iq,
+        vl.step.overshoot_pct,
+        aw.step.overshoot_pct,
+        fmt_time(vl.step.settling_time),
+        fmt_time(aw.step.settling_time),
+        vl.load.speed_drop_pct,
+        aw.load.speed_drop_pct,
+        fmt_recovery(vl.load.recovery_time, s.stop_time - s.load_time),
+        fmt_time(aw.load.recovery_time),
     ));
     Ok((figures, doc))
 }

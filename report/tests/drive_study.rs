@@ -1,5 +1,6 @@
 //! The "current limit and anti-windup" section: the scenario does what it claims, the linear
-//! loop matches the exact reference, and anti-windup settles faster than windup.
+//! loop matches the exact reference, anti-windup settles faster than windup, and the voltage
+//! limit holds and slows the rise.
 
 use report::drive_study::{drive_section, run_drive_study, DriveStudySettings, InProcessDriveLoop};
 
@@ -7,11 +8,11 @@ use report::drive_study::{drive_section, run_drive_study, DriveStudySettings, In
 fn anti_windup_settles_faster_than_windup_and_the_linear_loop_is_exact() {
     let s = DriveStudySettings::default();
     let study = run_drive_study(&InProcessDriveLoop, s).unwrap();
-    for c in [&study.linear, &study.anti_windup, &study.drive_only] {
+    for c in study.cases() {
         eprintln!(
-            "{}: overshoot {:.3} %, settling {:.4} s, peak iq {:.1} A, peak iq_ref {:.1} A, drop {:.4} %, recovery {:.4} s",
-            c.label, c.step.overshoot_pct, c.step.settling_time, c.peak_iq, c.peak_iq_ref,
-            c.load.speed_drop_pct, c.load.recovery_time
+            "{}: overshoot {:.3} %, rise {:.4} s, settling {:.4} s, peak iq {:.1} A, peak iq_ref {:.1} A, peak uq {:.1} V, drop {:.4} %, recovery {:.4} s",
+            c.label, c.step.overshoot_pct, c.step.rise_time, c.step.settling_time, c.peak_iq,
+            c.peak_iq_ref, c.peak_uq, c.load.speed_drop_pct, c.load.recovery_time
         );
     }
     eprintln!(
@@ -36,8 +37,37 @@ fn anti_windup_settles_faster_than_windup_and_the_linear_loop_is_exact() {
     );
     assert!(aw.overshoot_pct < wu.overshoot_pct);
     let (figures, doc) = drive_section(&study).unwrap();
-    assert_eq!(figures.len(), 2);
+    assert_eq!(figures.len(), 3);
     assert!(doc.to_markdown().contains("anti-windup"));
+}
+
+#[test]
+fn the_voltage_limit_holds_and_caps_the_acceleration() {
+    let s = DriveStudySettings::default();
+    let study = run_drive_study(&InProcessDriveLoop, s).unwrap();
+    let vl = &study.voltage_limited;
+    // The other runs need more voltage than the limit: it is reached.
+    assert!(study.linear.peak_uq > 2.0 * s.uq_max);
+    assert!(study.anti_windup.peak_uq > s.uq_max);
+    // The drive holds it (the limit clamps the state that carries u_q: exactly, up to rounding).
+    assert!(vl.peak_uq <= s.uq_max * (1.0 + 1e-12), "{} V", vl.peak_uq);
+    // With at most uq_max the current cannot exceed uq_max / R at standstill, below iq_max.
+    let r = fopid::drive::Motor::eq29().r;
+    assert!(
+        vl.peak_iq <= s.uq_max / r * (1.0 + 1e-9),
+        "{} A",
+        vl.peak_iq
+    );
+    assert!(vl.peak_iq < s.iq_max);
+    // Less current, slower rise than with the current limit alone.
+    assert!(vl.step.rise_time > study.anti_windup.step.rise_time);
+    // 600 N·m at 1000 rpm needs R·600 + C_e·1000 ≈ 405 V < uq_max: the speed is held after the load.
+    assert!(report::drive_study::error_before_load(vl, &s).abs() < 0.02 * s.reference_rpm);
+    let last = *vl.trace.speed.last().unwrap();
+    assert!(
+        (last - s.reference_rpm).abs() < 0.02 * s.reference_rpm,
+        "{last} rpm"
+    );
 }
 
 #[test]

@@ -20,6 +20,7 @@ fn cosimulated_drive_study_equals_the_in_process_one() {
         (&cosim.linear, &local.linear),
         (&cosim.anti_windup, &local.anti_windup),
         (&cosim.drive_only, &local.drive_only),
+        (&cosim.voltage_limited, &local.voltage_limited),
     ] {
         assert_eq!(a.trace.t.len(), b.trace.t.len(), "{}", a.label);
         let worst = a
@@ -46,6 +47,19 @@ fn cosimulated_drive_study_equals_the_in_process_one() {
             "{}: {worst_iq:e} A",
             a.label
         );
+        let worst_uq = a
+            .trace
+            .uq
+            .iter()
+            .zip(&b.trace.uq)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst_uq <= 1e-9 * settings.uq_max,
+            "{}: {worst_uq:e} V",
+            a.label
+        );
     }
+    assert!(cosim.voltage_limited.peak_uq <= settings.uq_max * (1.0 + 1e-12));
     assert!(cosim.anti_windup.step.settling_time < cosim.drive_only.step.settling_time);
 }
