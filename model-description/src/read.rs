@@ -98,25 +98,8 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
                 .push(read_simple_type(&list.sub(simple_type))?);
         }
     }
-    if let Some(node) = root.child("LogCategories") {
-        let list = root.sub(node);
-        for category in list.children_named("Category") {
-            let e = list.sub(category);
-            md.log_categories.push(LogCategory {
-                name: e.req("name")?,
-                description: e.opt("description")?,
-            });
-        }
-    }
-    if let Some(node) = root.child("DefaultExperiment") {
-        let e = root.sub(node);
-        md.default_experiment = Some(DefaultExperiment {
-            start_time: e.opt("startTime")?,
-            stop_time: e.opt("stopTime")?,
-            tolerance: e.opt("tolerance")?,
-            step_size: e.opt("stepSize")?,
-        });
-    }
+    md.log_categories = read_log_categories(root)?;
+    md.default_experiment = read_default_experiment(root)?;
     let variables = root.child("ModelVariables").ok_or(Error::MissingElement {
         element: root.label.clone(),
         child: "ModelVariables",
@@ -139,6 +122,39 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
         initial_unknowns: read_unknowns(&structure, "InitialUnknowns")?,
     };
     Ok(md)
+}
+
+/// `<LogCategories>` of the root (empty when absent), the same element in FMI 2.0 and 3.0.
+pub(crate) fn read_log_categories(root: &Element<'_>) -> Result<Vec<LogCategory>, Error> {
+    let Some(node) = root.child("LogCategories") else {
+        return Ok(Vec::new());
+    };
+    let list = root.sub(node);
+    list.children_named("Category")
+        .map(|category| {
+            let e = list.sub(category);
+            Ok(LogCategory {
+                name: e.req("name")?,
+                description: e.opt("description")?,
+            })
+        })
+        .collect()
+}
+
+/// `<DefaultExperiment>` of the root, the same element in FMI 2.0 and 3.0.
+pub(crate) fn read_default_experiment(
+    root: &Element<'_>,
+) -> Result<Option<DefaultExperiment>, Error> {
+    let Some(node) = root.child("DefaultExperiment") else {
+        return Ok(None);
+    };
+    let e = root.sub(node);
+    Ok(Some(DefaultExperiment {
+        start_time: e.opt("startTime")?,
+        stop_time: e.opt("stopTime")?,
+        tolerance: e.opt("tolerance")?,
+        step_size: e.opt("stepSize")?,
+    }))
 }
 
 /// `<BaseUnit>`, the same element in FMI 2.0 and 3.0 (the FMI 3.0 reader calls this too).

@@ -46,28 +46,8 @@ impl ModelDescription {
             }
             out.close("TypeDefinitions");
         }
-        if !self.log_categories.is_empty() {
-            out.open("LogCategories", Attrs::default());
-            for category in &self.log_categories {
-                out.empty(
-                    "Category",
-                    Attrs::default()
-                        .text("name", &category.name)
-                        .opt_text("description", &category.description),
-                );
-            }
-            out.close("LogCategories");
-        }
-        if let Some(de) = &self.default_experiment {
-            out.empty(
-                "DefaultExperiment",
-                Attrs::default()
-                    .opt_real("startTime", de.start_time)
-                    .opt_real("stopTime", de.stop_time)
-                    .opt_real("tolerance", de.tolerance)
-                    .opt_real("stepSize", de.step_size),
-            );
-        }
+        write_log_categories(&mut out, &self.log_categories);
+        write_default_experiment(&mut out, &self.default_experiment);
         if self.model_variables.is_empty() {
             out.empty("ModelVariables", Attrs::default());
         } else {
@@ -160,6 +140,37 @@ fn write_unit(out: &mut Out, unit: &Unit) {
         );
     }
     out.close("Unit");
+}
+
+/// `<LogCategories>` (nothing when empty), the same element in FMI 2.0 and 3.0.
+pub(crate) fn write_log_categories(out: &mut Out, categories: &[LogCategory]) {
+    if categories.is_empty() {
+        return;
+    }
+    out.open("LogCategories", Attrs::default());
+    for category in categories {
+        out.empty(
+            "Category",
+            Attrs::default()
+                .text("name", &category.name)
+                .opt_text("description", &category.description),
+        );
+    }
+    out.close("LogCategories");
+}
+
+/// `<DefaultExperiment>` (nothing when absent), the same element in FMI 2.0 and 3.0.
+pub(crate) fn write_default_experiment(out: &mut Out, experiment: &Option<DefaultExperiment>) {
+    if let Some(de) = experiment {
+        out.empty(
+            "DefaultExperiment",
+            Attrs::default()
+                .opt_real("startTime", de.start_time)
+                .opt_real("stopTime", de.stop_time)
+                .opt_real("tolerance", de.tolerance)
+                .opt_real("stepSize", de.step_size),
+        );
+    }
 }
 
 /// `<BaseUnit>`, the same element in FMI 2.0 and 3.0 (the FMI 3.0 writer calls this too). The

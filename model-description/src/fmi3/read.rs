@@ -9,7 +9,7 @@
 use super::types::*;
 use crate::attributes::{document_text, enum_attribute, read_document, Element, List};
 use crate::error::Error;
-use crate::read::read_base_unit;
+use crate::read::{read_base_unit, read_default_experiment, read_log_categories};
 
 enum_attribute!(Causality, Variability, Initial, DependencyKind);
 
@@ -108,25 +108,8 @@ fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
             md.unit_definitions.push(out);
         }
     }
-    if let Some(node) = root.child("LogCategories") {
-        let cats = root.sub(node);
-        for c in cats.children().filter(|c| c.name() == "Category") {
-            let c = cats.sub(c);
-            md.log_categories.push(LogCategory {
-                name: c.req("name")?,
-                description: c.opt("description")?,
-            });
-        }
-    }
-    if let Some(node) = root.child("DefaultExperiment") {
-        let e = root.sub(node);
-        md.default_experiment = Some(DefaultExperiment {
-            start_time: e.opt("startTime")?,
-            stop_time: e.opt("stopTime")?,
-            tolerance: e.opt("tolerance")?,
-            step_size: e.opt("stepSize")?,
-        });
-    }
+    md.log_categories = read_log_categories(root)?;
+    md.default_experiment = read_default_experiment(root)?;
     let variables = root
         .child("ModelVariables")
         .ok_or_else(|| Error::MissingElement {

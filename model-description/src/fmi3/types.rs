@@ -140,21 +140,8 @@ pub struct DisplayUnit {
     pub inverse: bool,
 }
 
-/// `LogCategories/Category`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LogCategory {
-    pub name: String,
-    pub description: Option<String>,
-}
-
-/// `DefaultExperiment`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct DefaultExperiment {
-    pub start_time: Option<f64>,
-    pub stop_time: Option<f64>,
-    pub tolerance: Option<f64>,
-    pub step_size: Option<f64>,
-}
+// `LogCategory` and `DefaultExperiment` are the same elements in FMI 2.0 and 3.0.
+pub use crate::types::{DefaultExperiment, LogCategory};
 
 /// One element of `ModelVariables` (`<Float64>`, `<Int32>`, `<Boolean>`, ...). Array variables
 /// (`<Dimension>` children) are not represented; the reader rejects them with a clear error.

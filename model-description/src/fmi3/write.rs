@@ -3,7 +3,7 @@
 
 use super::types::*;
 use crate::emit::{join, Attrs, Out};
-use crate::write::write_base_unit;
+use crate::write::{write_base_unit, write_default_experiment, write_log_categories};
 
 impl ModelDescription {
     /// Serialises the description as a complete FMI 3.0 `modelDescription.xml`.
@@ -50,28 +50,8 @@ impl ModelDescription {
             }
             out.close("UnitDefinitions");
         }
-        if !self.log_categories.is_empty() {
-            out.open("LogCategories", Attrs::default());
-            for c in &self.log_categories {
-                out.empty(
-                    "Category",
-                    Attrs::default()
-                        .text("name", &c.name)
-                        .opt_text("description", &c.description),
-                );
-            }
-            out.close("LogCategories");
-        }
-        if let Some(de) = &self.default_experiment {
-            out.empty(
-                "DefaultExperiment",
-                Attrs::default()
-                    .opt_real("startTime", de.start_time)
-                    .opt_real("stopTime", de.stop_time)
-                    .opt_real("tolerance", de.tolerance)
-                    .opt_real("stepSize", de.step_size),
-            );
-        }
+        write_log_categories(&mut out, &self.log_categories);
+        write_default_experiment(&mut out, &self.default_experiment);
         out.open("ModelVariables", Attrs::default());
         for v in &self.model_variables {
             write_variable(&mut out, v);
