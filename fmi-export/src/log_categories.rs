@@ -25,10 +25,6 @@ impl LogSwitches {
         self.0.get(category).copied().unwrap_or(false)
     }
 
-    pub fn any(self) -> bool {
-        self.0.iter().any(|&on| on)
-    }
-
     /// The standard's SetDebugLogging: no names switches every category, otherwise only the
     /// named ones. An unknown name changes nothing and is an error naming the known ones.
     pub fn set(&mut self, on: bool, names: &[String]) -> Result<(), String> {
@@ -60,7 +56,7 @@ mod tests {
     #[test]
     fn names_switch_their_categories_and_unknown_names_change_nothing() {
         let mut switches = LogSwitches::all(false);
-        assert!(!switches.any());
+        assert!((0..NAMES.len()).all(|c| !switches.is_on(c)));
         switches.set(true, &["logCalls".into()]).unwrap();
         assert!(switches.is_on(CALLS) && !switches.is_on(WARNING) && !switches.is_on(ERROR));
         let before = switches;

@@ -234,7 +234,6 @@ pub unsafe fn instantiate<M: Model>(
             name,
             logger: callbacks.logger,
             environment: callbacks.componentEnvironment,
-            logging_on: on,
             categories: LogSwitches::all(on),
             guid: expected_guid,
             core,

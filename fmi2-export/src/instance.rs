@@ -53,7 +53,7 @@ pub struct Instance<M: Model> {
     pub(crate) name: CString,
     pub(crate) logger: Option<fmi2CallbackLogger>,
     pub(crate) environment: *mut c_void,
-    pub(crate) logging_on: bool,
+    /// The log categories on (loggingOn at instantiation, then fmi2SetDebugLogging).
     pub(crate) categories: LogSwitches,
     pub(crate) guid: String,
     pub(crate) core: Core<M>,
@@ -172,7 +172,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn log(&self, status: fmi2Status, category: usize, message: &str) {
-        let enabled = category == CAT_ERROR || (self.logging_on && self.categories.is_on(category));
+        let enabled = category == CAT_ERROR || self.categories.is_on(category);
         if enabled {
             // SAFETY: the logger was handed in by the host at instantiation for this instance.
             unsafe {
@@ -191,8 +191,7 @@ impl<M: Model> Instance<M> {
     /// Logs a call if `logCalls` is on; `describe` runs only then.
     #[inline(always)]
     pub(crate) fn log_call(&self, describe: impl FnOnce() -> String) {
-        // `logging_on` is true whenever any category is (instantiation and
-        // `set_debug_logging` keep it so), so the category alone decides: one load per call.
+        // One load per call.
         if self.categories.is_on(CAT_CALLS) {
             self.log_call_now(describe);
         }
@@ -557,9 +556,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Result<(), String> {
-        self.categories.set(on, names)?;
-        self.logging_on = self.categories.any();
-        Ok(())
+        self.categories.set(on, names)
     }
 }
 
