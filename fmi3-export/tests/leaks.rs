@@ -1,44 +1,19 @@
-//! 1,000 instantiate/initialize/step/save/serialize/restore/free cycles leave no memory
-//! behind: a counting global allocator measures the bytes this thread has live before and after
-//! (counted per thread, so tests running beside it do not disturb the count).
+//! 1,000 instantiate/initialize/step/save/serialize/restore/free cycles with a logger leave no
+//! memory behind, counted by the layer's counting allocator (`fmi2_export::test_host`, which
+//! knows no FMI version).
 
 mod support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ptr;
 
+use fmi2_export::test_host::{
+    assert_lives_leak_nothing, live_bytes_after, one_at_a_time, CountingAllocator,
+};
 use fmi3_export::abi::*;
 use support::*;
 
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-}
-
-fn live() -> isize {
-    LIVE.with(Cell::get)
-}
-
-fn count(delta: isize) {
-    // `try_with`: the thread-local may already be gone while a thread shuts down.
-    let _ = LIVE.try_with(|c| c.set(c.get() + delta));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count(layout.size() as isize);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
-        count(-(layout.size() as isize));
-        unsafe { System.dealloc(p, layout) }
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn cycle(log: &Log) {
     unsafe {
@@ -69,22 +44,17 @@ fn cycle(log: &Log) {
 #[test]
 fn a_thousand_cycles_leak_nothing() {
     let log = Log::default();
-    // Warm up once: lazily initialised statics (the token, the registries) are not leaks.
-    cycle(&log);
-    let before = live();
-    for _ in 0..1000 {
-        cycle(&log);
-    }
-    let after = live();
-    assert_eq!(
-        after - before,
-        0,
-        "bytes still allocated after 1,000 cycles"
-    );
-    // The measurement can see a leak: one leaked instance shows up.
-    let leaked = stepping(&log);
-    assert!(live() - after > 0);
-    unsafe { fmi3FreeInstance(leaked) };
-    log.take();
-    assert_eq!(live(), after);
+    // Warm-up, serialisation and the 1,000 counted cycles: the layer's leak check.
+    assert_lives_leak_nothing("FMI 3.0 cycles with a logger", || cycle(&log));
+    // The measurement can see a leak: one leaked instance shows up, and freeing it gives the
+    // bytes back.
+    let _serial = one_at_a_time();
+    let mut leaked = ptr::null_mut();
+    let kept = live_bytes_after(|| leaked = stepping(&log));
+    assert!(kept > 0);
+    let returned = live_bytes_after(|| {
+        unsafe { fmi3FreeInstance(leaked) };
+        log.take();
+    });
+    assert_eq!(kept + returned, 0);
 }
