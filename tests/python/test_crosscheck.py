@@ -284,7 +284,7 @@ def test_plant_reference_is_the_exact_zero_order_hold_response(tree, fmi_version
     assert scale > 100.0, "the speed must move by hundreds of rpm"
     error = np.max(np.abs(reference["speed"] - exact)) / scale
     print(f"PmsmPlant reference vs exact ZOH: {error:.3e} of its range")
-    assert error <= 1e-9
+    assert error <= 1e-11  # two exact discretisations: rounding only (2.9e-13 measured)
     # The load step really acted: the ramp's slope halves after it.
     slope_before = np.polyfit(times[(times > 0.3) & (times < 0.5)], reference["speed"][(times > 0.3) & (times < 0.5)], 1)[0]
     slope_after = np.polyfit(times[times > 0.7], reference["speed"][times > 0.7], 1)[0]
@@ -364,7 +364,7 @@ def test_drive_reference_is_the_exact_zero_order_hold_response(tree, fmi_version
         assert reference[name][0] == 0.0
         error = np.max(np.abs(reference[name][1:] - exact)) / scale
         print(f"PmsmDrive.{name} reference vs exact ZOH: {error:.3e} of its range")
-        assert error <= 1e-9
+        assert error <= 1e-12  # two matrix exponentials: rounding only (1.5e-14 measured)
     # The torque output is C_m i_q.
-    assert np.max(np.abs(reference["torque"] - motor.cm * reference["iq"])) <= 1e-9 * np.max(
+    assert np.max(np.abs(reference["torque"] - motor.cm * reference["iq"])) <= 1e-14 * np.max(
         np.abs(reference["torque"]))
