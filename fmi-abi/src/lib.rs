@@ -42,6 +42,32 @@ impl KnownStatus {
     ];
 }
 
+/// The bit masks of a state table's states (`$state`, a fieldless enum of at most 16 states):
+/// `$state::bit` and the `const fn mask` of a list of states, written once for both versions'
+/// tables.
+macro_rules! state_masks {
+    ($state:ident) => {
+        impl $state {
+            /// This state's bit in the state masks.
+            pub const fn bit(self) -> u16 {
+                1 << (self as u16)
+            }
+        }
+
+        /// The mask of every state in `states`.
+        const fn mask(states: &[$state]) -> u16 {
+            let mut m = 0;
+            let mut i = 0;
+            while i < states.len() {
+                m |= states[i].bit();
+                i += 1;
+            }
+            m
+        }
+    };
+}
+pub(crate) use state_masks;
+
 /// A C enum as a transparent `c_int` (see the crate docs) whose values are 0, 1, ... in the
 /// order of the standard's names given, each a constant of that name; `name()` gives it back.
 macro_rules! c_enum {

@@ -95,6 +95,40 @@ pub unsafe fn get<M: Model, V: FmiVersion, T: Copy + Default>(
     n_values: usize,
     convert: impl Fn(Value) -> T,
 ) -> V::Status {
+    if n_vr == n_values && !vr.is_null() && !values.is_null() {
+        if let Some(mut call) = barrier::fast::<M, V>(c, func) {
+            // SAFETY: non-NULL arrays of the announced lengths (calling contract).
+            let (vrs, out) = unsafe {
+                (
+                    std::slice::from_raw_parts(vr, n_vr),
+                    std::slice::from_raw_parts_mut(values, n_values),
+                )
+            };
+            let done = call
+                .instance()
+                .get_fast(vrs, out, wanted, &convert)
+                .is_some();
+            if let Some(status) = call.finish(done) {
+                return status;
+            }
+        }
+    }
+    // SAFETY: forwarded.
+    unsafe { get_checked::<M, V, T>(c, func, wanted, vr, n_vr, values, n_values, convert) }
+}
+
+/// [`get`] through the whole barrier: every check, logging, failures.
+#[inline(never)]
+unsafe fn get_checked<M: Model, V: FmiVersion, T: Copy + Default>(
+    c: *mut c_void,
+    func: V::Func,
+    wanted: VarType,
+    vr: *const u32,
+    n_vr: usize,
+    values: *mut T,
+    n_values: usize,
+    convert: impl Fn(Value) -> T,
+) -> V::Status {
     run::<M, V>(c, func, |inst| {
         // SAFETY: arrays of the announced lengths or NULL (calling contract).
         let vrs = unsafe { slice(vr, n_vr, V::ARRAY_NAMES.0) }?;
@@ -110,6 +144,32 @@ pub unsafe fn get<M: Model, V: FmiVersion, T: Copy + Default>(
 /// Set{T}: checks every value, then stores them all (or none).
 #[inline(always)]
 pub unsafe fn set<M: Model, V: FmiVersion, T: Copy + std::fmt::Debug>(
+    c: *mut c_void,
+    func: V::Func,
+    wanted: VarType,
+    vr: *const u32,
+    n_vr: usize,
+    values: *const T,
+    n_values: usize,
+    convert: impl Fn(T) -> Value,
+) -> V::Status {
+    if n_vr == 1 && n_values == 1 && !vr.is_null() && !values.is_null() {
+        if let Some(mut call) = barrier::fast::<M, V>(c, func) {
+            // SAFETY: non-NULL arrays of one element (calling contract).
+            let (vr, raw) = unsafe { (*vr, *values) };
+            let done = call.instance().set_fast(vr, convert(raw), wanted).is_some();
+            if let Some(status) = call.finish(done) {
+                return status;
+            }
+        }
+    }
+    // SAFETY: forwarded.
+    unsafe { set_checked::<M, V, T>(c, func, wanted, vr, n_vr, values, n_values, convert) }
+}
+
+/// [`set`] through the whole barrier: every check, logging, failures.
+#[inline(never)]
+unsafe fn set_checked<M: Model, V: FmiVersion, T: Copy + std::fmt::Debug>(
     c: *mut c_void,
     func: V::Func,
     wanted: VarType,

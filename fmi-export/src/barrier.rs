@@ -3,16 +3,22 @@
 //! and hook, and the failure path that logs and enters the state a status asks for.
 //!
 //! Re-entry: a host's logger runs inside the FMU's call, and a careless one calls the FMU
-//! back. A nested call on the instance already in a call on this thread is refused (Error,
-//! nothing read or written: the outer call holds the instance), except FreeInstance, which
-//! unregisters the instance at once and leaves freeing its memory to the outer call when it
-//! returns; so no call ever touches freed memory. Calls on other instances go through.
+//! back. Each instance records the thread inside a call on it, so a nested call on that
+//! instance is refused (Error, nothing read or written: the outer call holds the instance),
+//! except FreeInstance, which is deferred: the outer call frees the instance when it returns,
+//! so no call ever touches freed memory. Calls on other instances go through. The record is
+//! a word in the instance, not a per-thread stack: in a dynamically loaded library every
+//! thread-local access is a call into the loader (`__tls_get_addr`), and a get or set is only
+//! a few dozen instructions. Thread-locals are left to the slow paths (instantiation, frees)
+//! and the panic hook. The master's usual get and set take `fast`, which enters the call
+//! and leaves everything else to the barrier proper.
 //!
 //! Panics: Rust's panic hook runs before unwinding reaches `catch_unwind` and would print
 //! "thread '…' panicked at …" on the host's stderr. The first instantiation (of either
-//! version) installs a hook that, while the thread is inside one of the FMU's functions,
-//! keeps the message with its location for that call's log line instead; a panic anywhere
-//! else goes on to the hook installed before. An FMU built as a cdylib links its own std, so
+//! version) installs a hook that, while the thread is inside one of the FMU's functions (an
+//! instance records the thread, or a slow path marks it), keeps the message with its location
+//! for that call's log line instead; a panic anywhere else goes on to the hook installed
+//! before. An FMU built as a cdylib links its own std, so
 //! the hook governs that library's panics only; linked into a Rust program (tests) it is
 //! chained, never replaced or restored. Fuzz builds (`cfg(fuzzing)`) install nothing, so the
 //! fuzzer's own hook sees every panic as the bug it is.
@@ -20,185 +26,192 @@
 // The C boundary: raw pointers from the host, checked before use.
 #![allow(unsafe_code)]
 
-use std::any::Any;
-use std::cell::{Cell, RefCell};
+use std::any::{Any, TypeId};
+use std::cell::{Cell, RefCell, UnsafeCell};
 use std::ffi::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
 use fmi_abi::KnownStatus;
 
 use crate::instance::Instance;
-use crate::registry::{Registry, Remembered};
+use crate::registry::Registry;
 use crate::version::FmiVersion;
 use crate::{Model, ModelError};
 
 /// Every live instance of this library, keyed by (model, version): a pointer of another
-/// model, another version's front end, another FMU or a freed one is not found.
+/// model, another version's front end, another FMU or a freed one is not found. Each is a
+/// [`Slot`].
 pub(crate) static INSTANCES: Registry = Registry::new();
 /// Every live FMU state of this library, keyed the same way.
 pub(crate) static STATES: Registry = Registry::new();
 
-/// How many calls one thread may be inside at once (a logger calling another instance,
-/// which logs, ...); deeper calls are refused.
+/// How many slow-path calls (instantiations, frees) one thread may be inside at once when it
+/// instantiates (a logger that instantiates from inside an instantiation's log call, ...);
+/// deeper instantiations are refused. Calls on instances need no bound: each instance holds
+/// at most one.
 const MAX_DEPTH: usize = 8;
 
-/// What a thread knows about the FMU calls it is inside. One thread-local for all of it: in a
-/// dynamically loaded library every thread-local access is a call into the loader
-/// (`__tls_get_addr`), and a get or set is only a few dozen instructions.
-struct PerThread {
-    /// The last instance this thread found in [`INSTANCES`] (no heap, no destructor).
-    last_instance: Remembered,
-    /// How many FMU functions the thread is inside.
-    depth: Cell<usize>,
-    /// The instance address of each of those calls (0: none, e.g. an instantiation).
-    active: [Cell<usize>; MAX_DEPTH],
-    /// Bit i: the instance of call i was freed from inside it.
-    free_pending: Cell<u8>,
+/// The low bit of [`Header::call`]: FreeInstance came during the call.
+const FREE_PENDING: usize = 1;
+
+/// What the handle of every instance, of any model and version, begins with: its type and
+/// its call, readable knowing only that the address is live.
+#[repr(C)]
+struct Header {
+    /// `TypeId::of::<(M, V)>()`.
+    kind: TypeId,
+    /// 0 when no call is on the instance, else the [`thread_token`] of the thread inside
+    /// one, with [`FREE_PENDING`]. Atomic only so that a panic hook on another thread may
+    /// read it; the standards forbid concurrent calls on one instance, so plain loads and
+    /// stores suffice.
+    call: AtomicUsize,
 }
 
-impl PerThread {
-    /// The index of the call on `address` this thread is inside, if any.
-    #[inline(always)]
-    fn active_at(&self, address: usize) -> Option<usize> {
-        (0..self.depth.get()).find(|&i| self.active[i].get() == address)
-    }
-
-    /// Enters a call on `address` (see [`Call::enter`]).
-    #[inline(always)]
-    fn enter(&self, address: usize, free: unsafe fn(usize)) -> Option<Call> {
-        let index = self.depth.get();
-        if index >= MAX_DEPTH || (address != 0 && self.active_at(address).is_some()) {
-            return None;
-        }
-        self.active[index].set(address);
-        self.depth.set(index + 1);
-        Some(Call {
-            index,
-            free,
-            thread: self,
-        })
-    }
+/// An instance as the host holds it: its address is the `fmi2Component` or `fmi3Instance`.
+#[repr(C)]
+pub(crate) struct Slot<M: Model, V: FmiVersion> {
+    header: Header,
+    /// Borrowed mutably by the call on it only, apart from the header.
+    instance: UnsafeCell<Instance<M, V>>,
 }
 
 thread_local! {
-    static THREAD: PerThread = const {
-        PerThread {
-            last_instance: Cell::new(None),
-            depth: Cell::new(0),
-            active: [const { Cell::new(0) }; MAX_DEPTH],
-            free_pending: Cell::new(0),
-        }
-    };
+    /// How many slow-path calls (instantiations, frees) the thread is inside.
+    static SLOW_DEPTH: Cell<usize> = const { Cell::new(0) };
     /// The last panic caught inside an FMU function on this thread, with its location.
     static LAST_PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
-/// Whether `address` is a live instance of `M` under version `V` (the per-call check,
-/// lock-free while the thread asks for the same instance and nothing was freed).
+/// A non-zero, even number unique to the running thread, without a thread-local access.
 #[inline(always)]
-pub(crate) fn live_instance<M: Model, V: FmiVersion>(
-    address: *mut c_void,
-) -> Option<*mut Instance<M, V>> {
-    let found = THREAD
-        .try_with(|t| INSTANCES.contains_remembered::<(M, V)>(address as usize, &t.last_instance))
-        .unwrap_or_else(|_| INSTANCES.contains::<(M, V)>(address as usize));
-    found.then_some(address as *mut Instance<M, V>)
+fn thread_token() -> usize {
+    #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
+    {
+        let token: usize;
+        // SAFETY: the x86-64 ELF TLS ABI keeps the thread control block's address in its own
+        // first word, %fs:0 (what the local-exec TLS model reads); reading it has no effect.
+        unsafe {
+            std::arch::asm!(
+                "mov {}, qword ptr fs:[0]",
+                out(reg) token,
+                options(nostack, readonly, preserves_flags, pure)
+            )
+        };
+        token
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_os = "linux")))]
+    {
+        thread_local! {
+            static TOKEN: u64 = const { 0 };
+        }
+        TOKEN.with(|t| t as *const u64 as usize)
+    }
 }
 
-/// The live instance behind `address` and the call entered on it, with one thread-local
-/// access: the path of every get, set and step. Err(()) for an unknown pointer, Ok(None) for a
-/// call the re-entrancy rules refuse.
+/// The slot of the live instance of `M` under `V` behind `c`, if it is one: the lock-free
+/// table and the type in the header, else the list under its lock.
 #[inline(always)]
-fn enter_live<M: Model, V: FmiVersion>(
-    address: *mut c_void,
-) -> Result<Option<(*mut Instance<M, V>, Call)>, ()> {
-    match THREAD.try_with(|t| {
-        if !INSTANCES.contains_remembered::<(M, V)>(address as usize, &t.last_instance) {
-            return Err(());
-        }
-        Ok(t.enter(address as usize, free_memory::<M, V>)
-            .map(|call| (address as *mut Instance<M, V>, call)))
-    }) {
-        Ok(result) => result,
-        // The thread is being torn down: no call can be tracked, so none is entered.
-        Err(_) => match live_instance::<M, V>(address) {
-            Some(_) => Ok(None),
-            None => Err(()),
-        },
-    }
+fn find<M: Model, V: FmiVersion>(c: *mut c_void) -> Option<*const Slot<M, V>> {
+    let address = c as usize;
+    let live = if INSTANCES.is_hot(address) {
+        // SAFETY: a live object of INSTANCES, so a `Slot` of some model and version, all of
+        // which begin with a `Header`.
+        unsafe { (*(address as *const Header)).kind == TypeId::of::<(M, V)>() }
+    } else {
+        listed::<M, V>(address)
+    };
+    live.then_some(address as *const Slot<M, V>)
 }
 
-/// The thread is inside one FMU call while this lives; dropping it frees the instance if it
-/// was freed from inside the call.
-pub(crate) struct Call {
-    index: usize,
-    /// Frees the instance at `address` (the call's `M` and `V`).
-    free: unsafe fn(usize),
-    /// This thread's [`PerThread`]: a call ends on the thread it began on, before the thread
-    /// does, so the pointer is valid in `drop` and spares a second thread-local access.
-    thread: *const PerThread,
-}
-
-impl Call {
-    /// Enters a call on the instance at `address` (0 for a call without one). None when the
-    /// thread is already inside a call on that instance, or [`MAX_DEPTH`] calls deep.
-    #[inline(always)]
-    pub(crate) fn enter(address: usize, free: unsafe fn(usize)) -> Option<Call> {
-        THREAD.try_with(|t| t.enter(address, free)).ok().flatten()
-    }
-
-    /// The index of the call on `address` this thread is inside, if any.
-    fn active_at(address: usize) -> Option<usize> {
-        THREAD.with(|t| t.active_at(address))
-    }
-
-    /// Asks for the instance of this call to be freed when the call ends.
-    pub(crate) fn free_on_exit(&self) {
-        // SAFETY: see `thread`.
-        let t = unsafe { &*self.thread };
-        t.free_pending.set(t.free_pending.get() | 1 << self.index);
-    }
-}
-
-impl Drop for Call {
-    #[inline(always)]
-    fn drop(&mut self) {
-        let bit = 1u8 << self.index;
-        // SAFETY: see `thread`.
-        let t = unsafe { &*self.thread };
-        let was = t.free_pending.get();
-        let address = t.active[self.index].replace(0);
-        t.depth.set(self.index);
-        if was & bit != 0 {
-            t.free_pending.set(was & !bit);
-            free_deferred(self.free, address);
-        }
-    }
-}
-
-/// Frees an instance whose free was asked for inside the call that just ended.
 #[cold]
 #[inline(never)]
-fn free_deferred(free: unsafe fn(usize), address: usize) {
-    // SAFETY: the instance was unregistered when its free was asked for, so nothing else
-    // reaches it, and the call that held it has ended.
-    let _ = catch_unwind(AssertUnwindSafe(|| unsafe { free(address) }));
+fn listed<M: Model, V: FmiVersion>(address: usize) -> bool {
+    INSTANCES.contains::<(M, V)>(address)
 }
 
-/// Frees an instance allocated by [`register_instance`].
+/// A call on one live instance, entered by [`Entered::enter`] or [`fast`]; dropping it ends the
+/// call and frees the instance if FreeInstance came meanwhile.
+pub(crate) struct Entered<M: Model, V: FmiVersion> {
+    slot: *const Slot<M, V>,
+}
+
+impl<M: Model, V: FmiVersion> Entered<M, V> {
+    /// None when a call on the instance is already in progress (a nested call from its
+    /// logger).
+    #[inline(always)]
+    fn enter(slot: *const Slot<M, V>) -> Option<Self> {
+        // SAFETY: a live slot (found by `find`).
+        let call = unsafe { &(*slot).header.call };
+        if call.load(Relaxed) != 0 {
+            return None;
+        }
+        call.store(thread_token(), Relaxed);
+        Some(Entered { slot })
+    }
+}
+
+impl<M: Model, V: FmiVersion> Drop for Entered<M, V> {
+    #[inline(always)]
+    fn drop(&mut self) {
+        // SAFETY: still live: a FreeInstance during the call only marks it.
+        let call = unsafe { &(*self.slot).header.call };
+        let was = call.load(Relaxed);
+        call.store(0, Relaxed);
+        if was & FREE_PENDING != 0 {
+            free_deferred(self.slot);
+        }
+    }
+}
+
+/// Frees an instance whose FreeInstance came inside the call that just ended.
+#[cold]
+#[inline(never)]
+fn free_deferred<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) {
+    slow(|| {
+        if INSTANCES.remove::<(M, V)>(slot as usize) {
+            // SAFETY: unregistered just now, so nothing else reaches it, and the call that
+            // held it has ended.
+            let _ = catch_unwind(AssertUnwindSafe(|| unsafe { free_slot(slot) }));
+        }
+    })
+}
+
+/// Frees an instance allocated by [`register_instance`], with the FMU states it owns.
 ///
 /// # Safety
-/// `address` came from `register_instance::<M, V>` and was unregistered, once.
-unsafe fn free_memory<M: Model, V: FmiVersion>(address: usize) {
+/// `slot` came from `register_instance::<M, V>` and was unregistered, once.
+unsafe fn free_slot<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) {
     // SAFETY: the caller's contract: allocated with Box::into_raw, freed exactly once.
-    let instance = unsafe { Box::from_raw(address as *mut Instance<M, V>) };
-    instance.free_owned_states();
-    drop(instance);
+    let slot = unsafe { Box::from_raw(slot as *mut Slot<M, V>) };
+    // In place: a state knows its owner by the instance's address.
+    // SAFETY: the box is the only reference.
+    unsafe { &*slot.instance.get() }.free_owned_states();
 }
 
-/// Allocates and registers an instance; its address is the C handle.
+/// Runs a slow-path call (an instantiation, a free) marked on the thread for the panic hook.
+fn slow<T>(body: impl FnOnce() -> T) -> T {
+    struct Marked(bool);
+    impl Drop for Marked {
+        fn drop(&mut self) {
+            if self.0 {
+                let _ = SLOW_DEPTH.try_with(|d| d.set(d.get() - 1));
+            }
+        }
+    }
+    let _marked = Marked(SLOW_DEPTH.try_with(|d| d.set(d.get() + 1)).is_ok());
+    body()
+}
+
+/// Allocates and registers an instance; its slot's address is the C handle.
 pub(crate) fn register_instance<M: Model, V: FmiVersion>(inst: Instance<M, V>) -> *mut c_void {
-    let raw = Box::into_raw(Box::new(inst));
+    let raw = Box::into_raw(Box::new(Slot {
+        header: Header {
+            kind: TypeId::of::<(M, V)>(),
+            call: AtomicUsize::new(0),
+        },
+        instance: UnsafeCell::new(inst),
+    }));
     INSTANCES.insert::<(M, V)>(raw as usize);
     raw as *mut c_void
 }
@@ -206,42 +219,42 @@ pub(crate) fn register_instance<M: Model, V: FmiVersion>(inst: Instance<M, V>) -
 /// FreeInstance of both versions: unknown pointers are ignored; freed after its last log line,
 /// or, when called from inside a call on the same instance (a logger), when that call ends.
 pub(crate) fn free_instance<M: Model, V: FmiVersion>(c: *mut c_void) {
-    let Some(ptr) = live_instance::<M, V>(c) else {
+    let Some(slot) = find::<M, V>(c) else {
         return;
     };
-    let address = ptr as usize;
-    if let Some(index) = Call::active_at(address) {
-        if INSTANCES.remove::<(M, V)>(address) {
-            THREAD.with(|t| t.free_pending.set(t.free_pending.get() | 1 << index));
-        }
+    // SAFETY: a live slot.
+    let call = unsafe { &(*slot).header.call };
+    if call.load(Relaxed) != 0 {
+        call.fetch_or(FREE_PENDING, Relaxed);
         return;
     }
-    let Some(call) = Call::enter(address, free_memory::<M, V>) else {
-        return;
-    };
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: a live instance (registered), and this thread's only call on it.
-        let inst = unsafe { &*ptr };
-        inst.log_call(|| V::c_name(V::FREE_INSTANCE).to_string());
-        if !inst.fatal && !V::allowed(V::FREE_INSTANCE, inst.core.state) {
-            // Freed anyway: refusing would only leak the instance.
-            inst.log(
-                KnownStatus::Warning,
-                crate::log_categories::WARNING,
-                &format!(
-                    "{} called in state {:?}",
-                    V::c_name(V::FREE_INSTANCE),
-                    inst.core.state
-                ),
-            );
+    slow(|| {
+        call.store(thread_token(), Relaxed);
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            // SAFETY: a live instance, and this thread's only call on it.
+            let inst = unsafe { &*(*slot).instance.get() };
+            inst.log_call(|| V::c_name(V::FREE_INSTANCE).to_string());
+            if !inst.fatal && !V::allowed(V::FREE_INSTANCE, inst.core.state) {
+                // Freed anyway: refusing would only leak the instance.
+                inst.log(
+                    KnownStatus::Warning,
+                    crate::log_categories::WARNING,
+                    &format!(
+                        "{} called in state {:?}",
+                        V::c_name(V::FREE_INSTANCE),
+                        inst.core.state
+                    ),
+                );
+            }
+        }));
+        // Unregistered after the last log line, and freed once, whether or not the logger
+        // freed it meanwhile.
+        call.store(0, Relaxed);
+        if INSTANCES.remove::<(M, V)>(slot as usize) {
+            // SAFETY: unregistered just now; no call holds it.
+            let _ = catch_unwind(AssertUnwindSafe(|| unsafe { free_slot(slot) }));
         }
-    }));
-    // Unregistered after the last log line: a logger that freed it meanwhile already did.
-    if INSTANCES.remove::<(M, V)>(address)
-        || THREAD.with(|t| t.free_pending.get() & 1 << call.index != 0)
-    {
-        call.free_on_exit();
-    }
+    });
 }
 
 /// Why a call failed, turned into its log message only on the failure path.
@@ -265,13 +278,16 @@ pub(crate) fn barrier<M: Model, V: FmiVersion>(
     check_state: bool,
     body: impl FnOnce(&mut Instance<M, V>) -> Result<KnownStatus, ModelError>,
 ) -> V::Status {
-    let (ptr, _call) = match enter_live::<M, V>(c) {
-        Ok(Some(entered)) => entered,
+    let Some(slot) = find::<M, V>(c) else {
         // No instance, hence no logger to tell: the status is all the host gets.
-        Err(()) => return V::status(KnownStatus::Error),
-        // A callback calling back into the instance it was called from: refused untouched.
-        Ok(None) => return V::status(KnownStatus::Error),
+        return V::status(KnownStatus::Error);
     };
+    let Some(_call) = Entered::enter(slot) else {
+        // A callback calling back into the instance it was called from: refused untouched.
+        return V::status(KnownStatus::Error);
+    };
+    // SAFETY: a live slot; only this call borrows its instance.
+    let ptr = unsafe { (*slot).instance.get() };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `ptr` is a live instance of `M` under `V` (registered, so allocated by
         // `register_instance` and not yet freed); this is the thread's only call on it, and
@@ -290,6 +306,93 @@ pub(crate) fn barrier<M: Model, V: FmiVersion>(
         Ok(Err(failure)) => failed(ptr, func, failure),
         Err(payload) => failed(ptr, func, Failure::Panic(payload)),
     })
+}
+
+/// The barrier's fast path for the calls a master makes every step: the instance behind `c`,
+/// entered, when the call needs nothing but the guard (a live instance, no call in progress
+/// on it, not after Fatal, `func` allowed in its state, logCalls off). The caller completes
+/// the call, or changes nothing, and ends it with [`Entered::finish`]: OK, or None to go through
+/// [`run`], which does it all again with logging and failure handling. It runs model code only
+/// through [`caught`]. No closure and nothing cold on the way, so that a step's get or set
+/// inlines into a straight line.
+#[inline(always)]
+pub(crate) fn fast<M: Model, V: FmiVersion>(
+    c: *mut c_void,
+    func: V::Func,
+) -> Option<Entered<M, V>> {
+    // Only an instance in the lock-free table, and every check before the call is entered: a
+    // miss then calls nothing before the barrier, so it keeps nothing in saved registers.
+    let address = c as usize;
+    if !INSTANCES.is_hot(address) {
+        return None;
+    }
+    // SAFETY: a live object of INSTANCES, so a `Slot` of some model and version, all of which
+    // begin with a `Header`.
+    let header = unsafe { &*(address as *const Header) };
+    if header.kind != TypeId::of::<(M, V)>() || header.call.load(Relaxed) != 0 {
+        return None;
+    }
+    let slot = address as *const Slot<M, V>;
+    // SAFETY: a live slot of `M` under `V` with no call on it; read only.
+    let inst = unsafe { &*(*slot).instance.get() };
+    if inst.fatal
+        || !V::allowed(func, inst.core.state)
+        || inst.categories.is_on(crate::log_categories::CALLS)
+    {
+        return None;
+    }
+    header.call.store(thread_token(), Relaxed);
+    Some(Entered { slot })
+}
+
+impl<M: Model, V: FmiVersion> Entered<M, V> {
+    #[inline(always)]
+    pub(crate) fn instance(&mut self) -> &mut Instance<M, V> {
+        // SAFETY: a live slot; only this call borrows its instance, and the borrow ends with
+        // the call.
+        unsafe { &mut *(*self.slot).instance.get() }
+    }
+
+    /// Ends the call: OK when `done`, else None (the barrier's turn). A FreeInstance that came
+    /// meanwhile (only another thread's can, against the standards) is done here, and the
+    /// call then returns its status without going on: an instance that is gone is Error.
+    #[inline(always)]
+    pub(crate) fn finish(self, done: bool) -> Option<V::Status> {
+        let slot = self.slot;
+        std::mem::forget(self);
+        // SAFETY: a live slot, entered by this call.
+        let call = unsafe { &(*slot).header.call };
+        let was = call.load(Relaxed);
+        call.store(0, Relaxed);
+        if was & FREE_PENDING != 0 {
+            free_deferred(slot);
+            return Some(V::status(if done {
+                KnownStatus::OK
+            } else {
+                KnownStatus::Error
+            }));
+        }
+        done.then(|| V::status(KnownStatus::OK))
+    }
+}
+
+/// Model code on [`fast`]'s path: None if it panics, its message dropped, since the barrier
+/// then repeats the call. A small closure, so that the unwinding machinery inlines away.
+#[inline(always)]
+pub(crate) fn caught<R>(body: impl FnOnce() -> R) -> Option<R> {
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(result) => Some(result),
+        Err(payload) => forget_panic(payload),
+    }
+}
+
+/// A panic of [`fast`]'s body, which the barrier is about to repeat: nothing to keep.
+#[cold]
+#[inline(never)]
+fn forget_panic<T>(payload: Box<dyn Any + Send>) -> Option<T> {
+    let _ = take_panic_message();
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(payload)));
+    None
 }
 
 /// [`barrier`] with the state-table check: every function the FMU provides.
@@ -357,10 +460,13 @@ fn failed<M: Model, V: FmiVersion>(
 /// Runs an instantiation (no instance yet) inside the panic barrier, with the hook installed.
 pub(crate) fn instantiating(body: impl FnOnce() -> *mut c_void) -> *mut c_void {
     install_panic_hook();
-    let Some(_call) = Call::enter(0, |_| {}) else {
+    if SLOW_DEPTH
+        .try_with(Cell::get)
+        .map_or(true, |depth| depth >= MAX_DEPTH)
+    {
         return std::ptr::null_mut();
-    };
-    catch_unwind(AssertUnwindSafe(body)).unwrap_or(std::ptr::null_mut())
+    }
+    slow(|| catch_unwind(AssertUnwindSafe(body)).unwrap_or(std::ptr::null_mut()))
 }
 
 /// The hook that was installed before ours (the default one unless the FMU is linked into a
@@ -373,7 +479,7 @@ static PREVIOUS: std::sync::OnceLock<Box<dyn Fn(&std::panic::PanicHookInfo<'_>) 
 
 #[cfg(not(fuzzing))]
 fn hook(info: &std::panic::PanicHookInfo<'_>) {
-    if THREAD.try_with(|t| t.depth.get()).unwrap_or(0) > 0 {
+    if in_fmu_call() {
         let text = match info.location() {
             Some(at) => format!(
                 "{} (at {}:{})",
@@ -391,6 +497,30 @@ fn hook(info: &std::panic::PanicHookInfo<'_>) {
     } else if let Some(previous) = PREVIOUS.get() {
         previous(info);
     }
+}
+
+/// Whether the thread is inside one of the FMU's functions: a slow path it marked, or an
+/// instance whose call records this thread.
+#[cfg(not(fuzzing))]
+fn in_fmu_call() -> bool {
+    if SLOW_DEPTH.try_with(Cell::get).unwrap_or(0) > 0 {
+        return true;
+    }
+    let token = thread_token();
+    // The list is write-locked only while an object is added or removed, which does not
+    // panic: wait for that rather than block in a hook.
+    for _ in 0..1000 {
+        // SAFETY (the closure): every listed address is a live `Slot`, all of which begin with
+        // a `Header`; the read lock keeps them from being freed meanwhile.
+        let found = INSTANCES.any(|address| unsafe {
+            (*(address as *const Header)).call.load(Relaxed) & !FREE_PENDING == token
+        });
+        if let Some(found) = found {
+            return found;
+        }
+        std::thread::yield_now();
+    }
+    false
 }
 
 /// Installs the hook (once per library, whichever version instantiates first).

@@ -185,20 +185,7 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
 
     /// A fresh model with every start value of the table applied.
     fn fresh_core() -> Result<Core<M, V>, ModelError> {
-        let mut model = M::new();
-        for var in M::VARIABLES {
-            if !settable::<V>(var, V::INSTANTIATED) {
-                continue;
-            }
-            if let Some(start) = var.start_value() {
-                if !model.set_value(var.value_reference, start) {
-                    return Err(ModelError::fatal(format!(
-                        "internal error: the start value of `{}` cannot be set",
-                        var.name
-                    )));
-                }
-            }
-        }
+        let model = crate::model::with_start_values::<M>()?;
         Ok(Core {
             model,
             state: V::INSTANTIATED,
@@ -304,40 +291,32 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         })
     }
 
-    /// Sets values after checking every one (so a rejected call changes nothing; a model's
-    /// warning from [`Model::check_set`] is returned after all values are stored). `convert`
-    /// turns the C values into [`Value`]s; nothing is allocated.
+    /// One value set when every check passes without a word to say (known, of the wanted
+    /// type, settable in this state, finite, and the model's `check_set` content): stored, and
+    /// Some. None, with nothing changed, for anything else: [`Instance::set`] then does the
+    /// set with its messages.
     #[inline(always)]
-    pub(crate) fn set<T: Copy>(
-        &mut self,
-        vrs: &[u32],
-        given: &[T],
-        wanted: VarType,
-        convert: impl Fn(T) -> Value,
-    ) -> Result<(), ModelError> {
-        // One value (the master's usual call): known, of the wanted type, settable in this
-        // state and finite means every check of `set_many` passes, so apply it directly.
-        if let ([vr], [raw]) = (vrs, given) {
-            if let Some(access) = self.access.get(*vr as usize) {
-                let value = convert(*raw);
-                if access.var_type == wanted
-                    && access.settable_in & V::bit(self.core.state) != 0
-                    && value.is_finite()
-                {
-                    let var = &M::VARIABLES[*vr as usize];
-                    let checked = self.core.model.check_set(var, value);
-                    if let Err(e) = &checked {
-                        if e.status != Status::Warning {
-                            return checked;
-                        }
-                    }
-                    self.apply(var, value)?;
-                    self.preview = None;
-                    return checked;
-                }
-            }
+    pub(crate) fn set_fast(&mut self, vr: u32, value: Value, wanted: VarType) -> Option<()> {
+        let access = self.access.get(vr as usize)?;
+        if access.var_type != wanted
+            || access.settable_in & V::bit(self.core.state) == 0
+            || !value.is_finite()
+        {
+            return None;
         }
-        self.set_many(vrs, given, wanted, convert)
+        let var = &M::VARIABLES[vr as usize];
+        // The model's own check may panic; the derive's setter only stores a field, and
+        // refuses before it stores anything.
+        let model = &mut self.core.model;
+        if !crate::barrier::caught(|| model.check_set(var, value).is_ok())?
+            || !model.set_value(vr, value)
+        {
+            return None;
+        }
+        if self.preview.is_some() {
+            self.preview = None;
+        }
+        Some(())
     }
 
     #[inline]
@@ -353,8 +332,12 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         }
     }
 
+    /// Sets values after checking every one (so a rejected call changes nothing; a model's
+    /// warning from [`Model::check_set`] is returned after all values are stored). `convert`
+    /// turns the C values into [`Value`]s; nothing is allocated. (The master's usual calls
+    /// take [`Instance::set_fast`] first.)
     #[inline(never)]
-    fn set_many<T: Copy>(
+    pub(crate) fn set<T: Copy>(
         &mut self,
         vrs: &[u32],
         given: &[T],
@@ -433,46 +416,46 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         }
     }
 
-    /// Reads values into `out` (as long as `vrs`); on an error `out` is left untouched.
-    /// Nothing is allocated for up to [`GET_BATCH`] values.
+    /// Up to [`GET_BATCH`] values outside initialization mode, every one known and of the
+    /// wanted type (the master's usual call): read straight from the model, and Some. None,
+    /// with `out` untouched, for anything else ([`Instance::get`] says why). The derive's
+    /// getters only read a field, so nothing here can unwind.
     #[inline(always)]
-    pub(crate) fn get<T: Copy + Default>(
-        &mut self,
+    pub(crate) fn get_fast<T: Copy + Default>(
+        &self,
         vrs: &[u32],
         out: &mut [T],
         wanted: VarType,
         convert: impl Fn(Value) -> T,
-    ) -> Result<(), ModelError> {
-        // One value outside initialization mode (the master's usual call): inline.
+    ) -> Option<()> {
+        if self.core.state == V::INITIALIZATION {
+            return None;
+        }
         if let ([vr], [slot]) = (vrs, &mut *out) {
-            if self.core.state != V::INITIALIZATION {
-                if let Some(access) = self.access.get(*vr as usize) {
-                    if access.var_type == wanted {
-                        *slot = convert(Self::read(&self.core.model, *vr, wanted)?);
-                        return Ok(());
-                    }
-                }
-            }
+            *slot = convert(self.read_fast(*vr, wanted)?);
+            return Some(());
         }
-        // A few values outside initialization mode, every one of the wanted type: read
-        // straight from the model (staged, so that a failing getter leaves the buffer as it was).
-        if self.core.state != V::INITIALIZATION
-            && vrs.len() == out.len()
-            && vrs.len() <= GET_BATCH
-            && vrs.iter().all(|&vr| {
-                self.access
-                    .get(vr as usize)
-                    .is_some_and(|a| a.var_type == wanted)
-            })
-        {
-            let mut staged = [T::default(); GET_BATCH];
-            for (slot, &vr) in staged.iter_mut().zip(vrs) {
-                *slot = convert(Self::read(&self.core.model, vr, wanted)?);
-            }
-            out.copy_from_slice(&staged[..vrs.len()]);
-            return Ok(());
+        if vrs.len() > GET_BATCH || vrs.len() != out.len() {
+            return None;
         }
-        self.get_many(vrs, out, wanted, convert)
+        // Staged, so that a value that cannot be read leaves the buffer as it was.
+        let mut staged = [T::default(); GET_BATCH];
+        for (slot, &vr) in staged.iter_mut().zip(vrs) {
+            *slot = convert(self.read_fast(vr, wanted)?);
+        }
+        for (slot, value) in out.iter_mut().zip(staged) {
+            *slot = value;
+        }
+        Some(())
+    }
+
+    /// The value of `vr` if it is known and of type `wanted`.
+    #[inline(always)]
+    fn read_fast(&self, vr: u32, wanted: VarType) -> Option<Value> {
+        match self.access.get(vr as usize) {
+            Some(access) if access.var_type == wanted => self.core.model.get_value(vr, wanted),
+            _ => None,
+        }
     }
 
     #[inline(always)]
@@ -491,8 +474,11 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         ))
     }
 
+    /// Reads values into `out` (as long as `vrs`); on an error `out` is left untouched.
+    /// Nothing is allocated for up to [`GET_BATCH`] values. (The master's usual calls take
+    /// [`Instance::get_fast`] first.)
     #[inline(never)]
-    fn get_many<T: Copy + Default>(
+    pub(crate) fn get<T: Copy + Default>(
         &mut self,
         vrs: &[u32],
         out: &mut [T],
@@ -541,12 +527,14 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         Ok(())
     }
 
-    /// The start and stop time of the experiment (FMI 2.0's SetupExperiment, FMI 3.0's
-    /// EnterInitializationMode).
+    /// The start and stop time and the tolerance of the experiment (FMI 2.0's SetupExperiment,
+    /// FMI 3.0's EnterInitializationMode); the tolerance goes to the model
+    /// ([`Model::set_experiment_tolerance`]).
     pub(crate) fn set_experiment(
         &mut self,
         start_time: f64,
         stop_time: Option<f64>,
+        tolerance: Option<f64>,
     ) -> Result<(), ModelError> {
         if !start_time.is_finite() {
             return Err(ModelError::error(format!(
@@ -559,6 +547,9 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
                     "stopTime {stop} must be a finite number not before startTime {start_time}"
                 )));
             }
+        }
+        if let Some(tolerance) = tolerance {
+            self.core.model.set_experiment_tolerance(tolerance)?;
         }
         self.core.start_time = start_time;
         self.core.stop_time = stop_time;
@@ -606,19 +597,26 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         if !(step_ok & within_stop) {
             return Err(ModelError::error(self.step_rejected(t, h)));
         }
-        let outcome = self.core.model.do_step(t, h);
-        if let Err(e) = &outcome {
-            match e.status {
-                Status::Warning => {}
-                Status::Discard => {
-                    self.core.state = V::after_discarded_step(self.core.state);
-                    return outcome;
-                }
-                Status::Error | Status::Fatal => return outcome,
+        match self.core.model.do_step(t, h) {
+            Ok(()) => {
+                self.core.time = t + h;
+                Ok(())
             }
+            Err(e) => self.step_not_ok(e, t + h),
         }
-        self.core.time = t + h;
-        outcome
+    }
+
+    /// A step the model answered with `e`: a warning's step is taken (the time advances to
+    /// `end`), a discarded one enters the version's state for it.
+    #[cold]
+    #[inline(never)]
+    fn step_not_ok(&mut self, e: ModelError, end: f64) -> Result<(), ModelError> {
+        match e.status {
+            Status::Warning => self.core.time = end,
+            Status::Discard => self.core.state = V::after_discarded_step(self.core.state),
+            Status::Error | Status::Fatal => {}
+        }
+        Err(e)
     }
 
     /// The message for a rejected doStep, in the order the checks are documented.

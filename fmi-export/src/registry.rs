@@ -9,28 +9,42 @@
 //! memory back when it becomes empty: nothing is left allocated when the host unloads the
 //! library after freeing everything.
 //!
-//! Every call of a host passes its instance, so instance look-ups have a fast path
-//! ([`Registry::contains_remembered`]): each thread remembers the last instance it found, with
-//! the registry's removal count at that time; while no object was removed since, the same
-//! address is still live and no lock is taken.
+//! Every call of a host passes its instance, so the look-up of a live address has a lock-free
+//! fast path ([`Registry::is_hot`]): a small open-addressing table of the live addresses beside
+//! the sorted list, written only under the list's write lock and read with plain atomic loads,
+//! so a call touches neither the lock nor a thread-local. An address the table has no room for
+//! is still in the list, which is asked under the lock.
 
 use std::any::TypeId;
-use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::RwLock;
+
+/// log2 of the number of slots of the lock-free table.
+const HOT_BITS: u32 = 6;
+const HOT_SLOTS: usize = 1 << HOT_BITS;
+/// How many slots from its home an address may sit (insertion and look-up stop there).
+const HOT_PROBES: usize = 8;
+/// A slot never used since the table was last empty: a look-up stops here.
+const EMPTY: usize = 0;
+/// A slot whose address was removed: a look-up goes on past it, an insertion reuses it.
+const REMOVED: usize = 1;
 
 /// Live objects of one kind: (address, model type), sorted by address.
 #[derive(Debug)]
 pub struct Registry {
     live: RwLock<Vec<(usize, TypeId)>>,
-    /// How many objects were removed so far (invalidates the threads' remembered look-ups).
-    removals: AtomicU64,
+    /// Up to [`HOT_SLOTS`] of the live addresses (no types), for [`Registry::is_hot`]. Static
+    /// memory: nothing is allocated for it, nothing outlives an unloaded library.
+    hot: [AtomicUsize; HOT_SLOTS],
 }
 
-/// A remembered successful look-up: (address, model type, removal count when found). A front
-/// end keeps one per thread in a `const` thread-local (no heap, no destructor, so nothing keeps
-/// the library loaded or allocated after the host unloads it).
-pub type Remembered = Cell<Option<(usize, TypeId, u64)>>;
+/// The slot where the table starts looking for `address` (Fibonacci hashing of the address
+/// without its alignment bits).
+#[inline(always)]
+fn home(address: usize) -> usize {
+    const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
+    ((address as u64 >> 4).wrapping_mul(GOLDEN) >> (64 - HOT_BITS)) as usize
+}
 
 impl Default for Registry {
     fn default() -> Self {
@@ -42,7 +56,7 @@ impl Registry {
     pub const fn new() -> Self {
         Registry {
             live: RwLock::new(Vec::new()),
-            removals: AtomicU64::new(0),
+            hot: [const { AtomicUsize::new(EMPTY) }; HOT_SLOTS],
         }
     }
 
@@ -61,6 +75,50 @@ impl Registry {
         let mut live = self.write();
         let at = live.partition_point(|&(a, _)| a < address);
         live.insert(at, (address, TypeId::of::<M>()));
+        // Published after the object was written (Release): a thread that finds the address
+        // sees the object. No free slot near its home: the list alone holds it.
+        if address > REMOVED {
+            let mut i = home(address);
+            for _ in 0..HOT_PROBES {
+                let slot = &self.hot[i];
+                if matches!(slot.load(Ordering::Relaxed), EMPTY | REMOVED) {
+                    slot.store(address, Ordering::Release);
+                    break;
+                }
+                i = (i + 1) % HOT_SLOTS;
+            }
+        }
+    }
+
+    /// Whether `address` is a live object of *some* model type, from the lock-free table
+    /// alone: true means live (its memory may be read), false means not in the table (ask
+    /// [`Registry::contains`]). The caller tells the type from the object itself.
+    #[inline(always)]
+    pub fn is_hot(&self, address: usize) -> bool {
+        let mut i = home(address);
+        for _ in 0..HOT_PROBES {
+            let found = self.hot[i].load(Ordering::Acquire);
+            if found == address {
+                // EMPTY and REMOVED are never objects.
+                return address > REMOVED;
+            }
+            if found == EMPTY {
+                return false;
+            }
+            i = (i + 1) % HOT_SLOTS;
+        }
+        false
+    }
+
+    /// Every live address, while `visit` returns false (then true); None if the list is locked
+    /// for writing at the moment (for a panic hook, which must not wait).
+    pub fn any(&self, mut visit: impl FnMut(usize) -> bool) -> Option<bool> {
+        let live = match self.live.try_read() {
+            Ok(live) => live,
+            Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => return None,
+        };
+        Some(live.iter().any(|&(address, _)| visit(address)))
     }
 
     /// Whether `address` is a live object of model type `M`.
@@ -73,33 +131,27 @@ impl Registry {
         }
     }
 
-    /// [`Registry::contains`] with the thread's remembered look-up in `last`: no lock while
-    /// the same address is asked again and nothing was removed in between.
-    #[inline]
-    pub fn contains_remembered<M: 'static>(&self, address: usize, last: &Remembered) -> bool {
-        let removals = self.removals.load(Ordering::Acquire);
-        let key = (address, TypeId::of::<M>(), removals);
-        if last.get() == Some(key) {
-            return true;
-        }
-        // Counted before the look-up: a removal in between makes the next call look again.
-        let found = self.contains::<M>(address);
-        if found {
-            last.set(Some(key));
-        }
-        found
-    }
-
     /// Forgets `address` if it is a live object of model type `M`; false if it was not (then
     /// the caller must not free it).
     pub fn remove<M: 'static>(&self, address: usize) -> bool {
         let mut live = self.write();
         match live.binary_search_by_key(&address, |&(a, _)| a) {
             Ok(i) if live[i].1 == TypeId::of::<M>() => {
-                self.removals.fetch_add(1, Ordering::Release);
+                let mut slot = home(address);
+                for _ in 0..HOT_PROBES {
+                    if self.hot[slot].load(Ordering::Relaxed) == address {
+                        self.hot[slot].store(REMOVED, Ordering::Release);
+                        break;
+                    }
+                    slot = (slot + 1) % HOT_SLOTS;
+                }
                 live.remove(i);
                 if live.is_empty() {
                     *live = Vec::new();
+                    // No live address: every chain may start afresh.
+                    for slot in &self.hot {
+                        slot.store(EMPTY, Ordering::Relaxed);
+                    }
                 }
                 true
             }
@@ -141,32 +193,38 @@ mod tests {
     }
 
     #[test]
-    fn a_remembered_look_up_ends_with_any_removal() {
+    fn the_lock_free_table_holds_exactly_the_live_addresses() {
         let registry = Registry::new();
-        let last: Remembered = Cell::new(None);
-        registry.insert::<A>(0x1000);
-        registry.insert::<A>(0x3000);
-        assert!(registry.contains_remembered::<A>(0x1000, &last));
-        assert!(last.get().is_some(), "remembered");
-        assert!(
-            registry.contains_remembered::<A>(0x1000, &last),
-            "from memory"
-        );
-        assert!(
-            !registry.contains_remembered::<B>(0x1000, &last),
-            "not for another type"
-        );
-        assert!(registry.remove::<A>(0x1000));
-        assert!(
-            !registry.contains_remembered::<A>(0x1000, &last),
-            "freed: looked up again"
-        );
-        // Freeing another object also ends the remembered look-up (it is simply redone).
-        assert!(registry.contains_remembered::<A>(0x3000, &last));
-        registry.insert::<A>(0x5000);
-        assert!(registry.remove::<A>(0x5000));
-        assert!(registry.contains_remembered::<A>(0x3000, &last));
-        assert!(registry.remove::<A>(0x3000));
-        assert!(!registry.contains_remembered::<A>(0x3000, &last));
+        assert!(!registry.is_hot(0), "NULL");
+        assert!(!registry.is_hot(REMOVED));
+        // More objects than slots, many sharing a home: the table keeps what it has room
+        // for, and whatever it holds is live.
+        let addresses: Vec<usize> = (1..=200).map(|k| k * 0x40).collect();
+        for &a in &addresses {
+            registry.insert::<A>(a);
+        }
+        let hot = addresses.iter().filter(|&&a| registry.is_hot(a)).count();
+        assert!(hot >= HOT_SLOTS / 2, "only {hot} of 200 in the table");
+        assert!(!registry.is_hot(0x40 * 201), "never inserted");
+        for &a in addresses.iter().step_by(2) {
+            assert!(registry.remove::<A>(a));
+            assert!(!registry.is_hot(a), "removed {a:#x}");
+        }
+        for &a in addresses.iter().skip(1).step_by(2) {
+            assert!(registry.contains::<A>(a));
+        }
+        // Removed slots are reused; an address next to removed ones is still found.
+        registry.insert::<B>(0x40);
+        assert!(registry.is_hot(0x40) && registry.contains::<B>(0x40));
+        assert!(!registry.contains::<A>(0x40), "now another type's object");
+        for &a in addresses.iter().skip(1).step_by(2) {
+            assert!(registry.remove::<A>(a));
+        }
+        assert!(registry.remove::<B>(0x40));
+        assert!(registry
+            .hot
+            .iter()
+            .all(|s| s.load(Ordering::Relaxed) == EMPTY));
+        assert_eq!(registry.capacity(), 0);
     }
 }

@@ -8,7 +8,10 @@
 //! * [`run_api_sequence`] and [`run_fmu_state`], the hostile host (module [`session`]): bytes
 //!   decoded into FMI calls with hostile arguments, or into a serialized FMU state (raw, wrapped
 //!   in a valid envelope, or a real state of the FMU mutated and re-signed, [`state`]);
-//! * [`replay`], which runs every committed fuzz corpus file and crash input as a test.
+//! * [`replay`], which runs every committed fuzz corpus file and crash input as a test, and
+//!   [`fuzz_replay_tests!`], every test of an FMU's fuzz targets over it ([`corpora`]).
+//!
+//! [`Host`] drives one instance as an ordinary host does, for a model crate's own tests.
 //!
 //! [`LogRecorder`] records what an FMU logs, through `fmi_abi::fmi2::host::host_logger` (FMI 2.0)
 //! or the plain FMI 3.0 callback. What differs between the versions (argument decoding of the
@@ -21,6 +24,8 @@ use std::sync::OnceLock;
 pub use fmi_abi;
 
 mod alloc;
+pub mod corpora;
+mod host;
 mod life;
 mod log;
 pub mod reader;
@@ -31,6 +36,7 @@ mod table;
 mod version;
 
 pub use alloc::{assert_lives_leak_nothing, live_bytes_after, one_at_a_time, CountingAllocator};
+pub use host::Host;
 pub use life::life_cycle;
 pub use log::{LogRecord, LogRecorder};
 pub use seeds::write_seed_corpus;

@@ -586,7 +586,12 @@ pub fn serialized_state_after<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) -> Vec<u8> {
 /// Runs `run` on every file of `fuzz/corpus/<target>` and `fuzz/artifacts/<target>` under
 /// `repo_root` (the committed corpus and every crash/hang input found), each within
 /// `deadline` (a hang fails the test instead of blocking it). Returns how many files ran.
-pub fn replay(repo_root: &Path, target: &str, deadline: Duration, run: fn(&[u8])) -> usize {
+pub fn replay(
+    repo_root: &Path,
+    target: &str,
+    deadline: Duration,
+    run: impl Fn(&[u8]) + Copy + Send + 'static,
+) -> usize {
     let mut files = Vec::new();
     for dir in ["corpus", "artifacts"] {
         let dir = repo_root.join("fuzz").join(dir).join(target);

@@ -79,6 +79,11 @@ pub trait Fmi: Sized + 'static {
     /// then reads one byte more per call.
     const N_VALUES: bool;
     type Functions: Copy + Send + Sync + 'static;
+    /// The status type the version's C functions return.
+    type CStatus: Copy + PartialEq + std::fmt::Debug;
+
+    /// A raw status as the version's type.
+    fn c_status(raw: Status) -> Self::CStatus;
 
     /// Instantiates a co-simulation instance with the recorder as environment. `flags` 0 is
     /// the ordinary instantiation; bits of [`flag`] and the version's own (which may read
@@ -233,6 +238,11 @@ impl Fmi for Fmi2 {
     const SETUP_EXPERIMENT: bool = true;
     const N_VALUES: bool = false;
     type Functions = Fmi2Functions;
+    type CStatus = fmi_abi::fmi2::fmi2Status;
+
+    fn c_status(raw: Status) -> Self::CStatus {
+        fmi_abi::fmi2::fmi2Status(raw)
+    }
 
     /// Own flags: 8 = fmuType read from `r`, 16 = callbacks NULL.
     fn instantiate(
@@ -327,6 +337,11 @@ impl Fmi for Fmi3 {
     const SETUP_EXPERIMENT: bool = false;
     const N_VALUES: bool = true;
     type Functions = Fmi3Functions;
+    type CStatus = fmi_abi::fmi3::fmi3Status;
+
+    fn c_status(raw: Status) -> Self::CStatus {
+        fmi_abi::fmi3::fmi3Status(raw)
+    }
 
     /// Own flags: 8 = read a kind from `r` (0: eventModeUsed, 1: Model Exchange, 2: Scheduled
     /// Execution, 3: a required intermediate variable), 16 = environment NULL (the logger then

@@ -7,22 +7,14 @@
 
 use crate::fmus;
 
-use cosim::{simulate, Algorithm, Assignment, SimulationOptions, System, VariableName};
+use cosim::{simulate, Algorithm, SimulationOptions, System};
 use fopid::{FopidParams, Plant};
 
 fn max_error(algorithm: Algorithm, gains: [f64; 5]) -> f64 {
     let mut system = System::load(&fmus::pmsm_ssd()).unwrap();
     assert_eq!(system.step_order(), vec!["plant", "controller"]);
-    let mut parameters = fmus::gain_assignments(gains);
-    parameters.push(Assignment::real("controller", "reference", 1.0));
-    let options = SimulationOptions {
-        stop: Some(1.0),
-        step: Some(1e-4),
-        algorithm,
-        parameters,
-        record: Some(vec![VariableName::new("plant", "speed")]),
-        ..Default::default()
-    };
+    let options =
+        fmus::speed_loop_options(algorithm, gains, 1.0, vec![], 1.0, &[("plant", "speed")]);
     let result = simulate(&mut system, &options).unwrap();
     assert_eq!(result.steps, 10_000);
     let speed = result.column("plant.speed").unwrap();

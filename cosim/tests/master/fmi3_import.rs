@@ -8,9 +8,7 @@ use crate::fmus;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use cosim::{
-    simulate, Algorithm, Assignment, LoadOptions, SimulationOptions, System, VariableName,
-};
+use cosim::{simulate, Algorithm, Assignment, LoadOptions, System};
 
 fn system(name: &str) -> PathBuf {
     fmus::workspace_root().join("systems").join(name)
@@ -38,20 +36,14 @@ fn fmi3_ready() -> bool {
 fn run(ssd: &Path, algorithm: Algorithm, gains: [f64; 5]) -> (Vec<u64>, Vec<u64>) {
     let mut system = System::load(ssd).unwrap_or_else(|e| panic!("{}: {e}", ssd.display()));
     assert_eq!(system.step_order(), vec!["plant", "controller"]);
-    let mut parameters = fmus::gain_assignments(gains);
-    parameters.push(Assignment::real("controller", "reference", 1000.0));
-    parameters.push(Assignment::real("plant", "load_torque", 0.0));
-    let options = SimulationOptions {
-        stop: Some(0.4),
-        step: Some(1e-4),
+    let options = fmus::speed_loop_options(
         algorithm,
-        parameters,
-        record: Some(vec![
-            VariableName::new("plant", "speed"),
-            VariableName::new("controller", "u"),
-        ]),
-        ..Default::default()
-    };
+        gains,
+        1000.0,
+        vec![Assignment::real("plant", "load_torque", 0.0)],
+        0.4,
+        &[("plant", "speed"), ("controller", "u")],
+    );
     let result = simulate(&mut system, &options).unwrap();
     assert_eq!(result.steps, 4000);
     let bits = |name: &str| -> Vec<u64> {

@@ -169,3 +169,35 @@ pub fn gain_assignments(gains: [f64; 5]) -> Vec<cosim::Assignment> {
         .map(|(name, v)| cosim::Assignment::real("controller", name, v))
         .collect()
 }
+
+/// Options of a speed-loop run at h = 1e-4 s: the five gains, the controller's `reference`, then
+/// `extra` assignments; `record` as `(component, variable)` pairs.
+pub fn speed_loop_options(
+    algorithm: cosim::Algorithm,
+    gains: [f64; 5],
+    reference: f64,
+    extra: Vec<cosim::Assignment>,
+    stop: f64,
+    record: &[(&str, &str)],
+) -> cosim::SimulationOptions {
+    let mut parameters = gain_assignments(gains);
+    parameters.push(cosim::Assignment::real(
+        "controller",
+        "reference",
+        reference,
+    ));
+    parameters.extend(extra);
+    cosim::SimulationOptions {
+        stop: Some(stop),
+        step: Some(1e-4),
+        algorithm,
+        parameters,
+        record: Some(
+            record
+                .iter()
+                .map(|&(component, variable)| cosim::VariableName::new(component, variable))
+                .collect(),
+        ),
+        ..Default::default()
+    }
+}

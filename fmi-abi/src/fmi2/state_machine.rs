@@ -33,11 +33,6 @@ impl Mode {
         Mode::Fatal,
     ];
 
-    /// This mode's bit in the state masks.
-    pub const fn bit(self) -> u16 {
-        1 << (self as u16)
-    }
-
     /// The mode after a call that returned `fmi2Error`: the Error state, whatever the mode.
     pub const fn after_error(self) -> Mode {
         Mode::Error
@@ -85,15 +80,7 @@ pub enum Func {
 
 use Mode::*;
 
-const fn mask(modes: &[Mode]) -> u16 {
-    let mut m = 0;
-    let mut i = 0;
-    while i < modes.len() {
-        m |= modes[i].bit();
-        i += 1;
-    }
-    m
-}
+crate::state_masks!(Mode);
 
 const ALL: u16 = mask(&[
     StartAndEnd,

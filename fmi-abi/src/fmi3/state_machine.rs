@@ -49,11 +49,6 @@ impl State {
         State::Terminated,
     ];
 
-    /// This state's bit in the state masks.
-    pub const fn bit(self) -> u16 {
-        1 << (self as u16)
-    }
-
     /// The state after a call that returned `fmi3Error`: the standard sends every instance of
     /// the super state "FMU State Settable" to Terminated.
     pub fn after_error(self) -> State {
@@ -160,15 +155,7 @@ functions!(
 
 use State::*;
 
-const fn mask(states: &[State]) -> u16 {
-    let mut m = 0;
-    let mut i = 0;
-    while i < states.len() {
-        m |= states[i].bit();
-        i += 1;
-    }
-    m
-}
+crate::state_masks!(State);
 
 const NONE: u16 = 0;
 const ANY: u16 = mask(&State::ALL);

@@ -337,6 +337,29 @@ fn model_errors_and_panics_become_logged_errors() {
     assert_eq!(unsafe { fmi2ExitInitializationMode(h.c) }, fmi2OK);
     assert_eq!(unsafe { fmi2DoStep(h.c, 0.0, 0.1, 0) }, fmi2OK);
     assert_eq!(h.get(0), 1.0, "reset restored the start value of x");
+    // A panic in the model's check of a set, with logCalls off (the one-value set of every
+    // step, on the fast path): an error with the message, nothing stored.
+    let h = stepping_quietly();
+    assert_eq!(h.set(0, 2.0), fmi2OK);
+    h.expect_error(
+        h.set(0, 4321.0),
+        "caught panic): the toy model's check panics on purpose",
+    );
+    assert_eq!(unsafe { fmi2Reset(h.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(h.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(h.c) }, fmi2OK);
+    assert_eq!(h.get(0), 1.0);
+}
+
+/// An initialized Toy with logCalls off, so that gets and sets take the barrier's fast path.
+fn stepping_quietly() -> Host {
+    let h = Host::new(false);
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(h.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(h.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(h.c), fmi2OK);
+    }
+    h
 }
 
 #[test]
@@ -582,6 +605,11 @@ fn panic_in_a_child_process() {
         message.contains("fmi2_support.rs:"),
         "the location is logged: {message}"
     );
+    // The same for a panic in the model's check of a one-value set.
+    let h = stepping_quietly();
+    assert_eq!(h.set(0, 4321.0), fmi2Error);
+    let message = h.log.last_error().expect("the panic is logged");
+    assert!(message.contains("check panics on purpose"), "{message}");
     println!("CHILD-DONE");
 }
 

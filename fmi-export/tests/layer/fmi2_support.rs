@@ -94,6 +94,9 @@ impl Model for Toy {
             ("gain", fmi_export::Value::Real(g)) if g < 0.0 => Err(ModelError::error(format!(
                 "gain = {g} must not be negative"
             ))),
+            ("x", fmi_export::Value::Real(4321.0)) => {
+                panic!("the toy model's check panics on purpose")
+            }
             ("y0", fmi_export::Value::Real(y)) if y > 1e6 => {
                 Err(ModelError::warning(format!("y0 = {y} is unusually large")))
             }

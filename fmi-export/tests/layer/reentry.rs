@@ -206,6 +206,9 @@ fn a_logger_that_frees_its_instance_during_an_error_frees_it_once_after_the_call
 
 #[test]
 fn a_nested_call_from_the_logger_is_refused_and_the_failure_stands() {
+    // Creates instances: not while the other test of this binary counts bytes (the registry's
+    // table is shared by every thread).
+    let _serial = fmi_test_kit::one_at_a_time();
     let env2 = Reentrant2 {
         sink: LogSink {
             sink: Some(reentrant2),

@@ -2,12 +2,11 @@
 //! README describe it, exact agreement with `fopid::DiscreteFopid`, design mode against
 //! `fopid::tuning`, misuse, FMU states and threads.
 
-use std::ffi::CString;
 use std::ptr;
+use std::sync::OnceLock;
 
-use fmi_abi::fmi2::{fmi2Component, fmi2FMUstate};
-use fmi_abi::fmi2::{fmi2Status, fmi2Type};
-use fmi_test_kit::LogRecorder;
+use fmi_abi::fmi2::{fmi2FMUstate, fmi2Status};
+use fmi_test_kit::{fmu2, Fmi2, Fmu, Host};
 use fmu_controller::*;
 use fopid::plant::Plant;
 use fopid::tuning::{tune_fopid, Spec};
@@ -21,70 +20,11 @@ mod statuses {
 }
 use statuses::*;
 
-struct Inst {
-    c: fmi2Component,
-    log: Box<LogRecorder>,
-}
+type Inst = Host<'static, Fmi2>;
 
-impl Inst {
-    fn new() -> Inst {
-        let log = LogRecorder::new();
-        let name = CString::new("ctl").unwrap();
-        let guid = CString::new(fmi_export::description::token::<
-            FopidController,
-            fmi_export::fmi2::Fmi2,
-        >())
-        .unwrap();
-        let cb = log.callbacks();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
-        Inst { c, log }
-    }
-    fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
-    }
-    fn get(&self, vr: u32) -> f64 {
-        let mut v = f64::NAN;
-        assert_eq!(
-            unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) },
-            fmi2OK,
-            "{:?}",
-            self.log.take()
-        );
-        v
-    }
-    fn enter(&self) {
-        assert_eq!(
-            unsafe { fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0) },
-            fmi2OK
-        );
-        assert_eq!(unsafe { fmi2EnterInitializationMode(self.c) }, fmi2OK);
-    }
-    fn init(&self) {
-        self.enter();
-        assert_eq!(
-            unsafe { fmi2ExitInitializationMode(self.c) },
-            fmi2OK,
-            "{:?}",
-            self.log.take()
-        );
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
+fn inst() -> Inst {
+    static FMU: OnceLock<Fmu<Fmi2>> = OnceLock::new();
+    Host::new(FMU.get_or_init(|| fmu2!(fmu_controller)))
 }
 
 /// C1 of eq. 30 and the interface's defaults, written out independently of the FMU's table.
@@ -237,7 +177,7 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
             }),
         ),
     ] {
-        let c = Inst::new();
+        let c = inst();
         assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
         assert_eq!(c.set(vr::MEASUREMENT, 400.0), fmi2OK);
         let set_int =
@@ -279,7 +219,7 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
             assert_eq!(c.set(vr::U_MIN, l.min), fmi2OK);
             assert_eq!(c.set(vr::U_MAX, l.max), fmi2OK);
         }
-        c.init();
+        c.init(0.0);
         let mut core = DiscreteFopid::new(ControllerConfig {
             approximation,
             limits,
@@ -322,12 +262,12 @@ fn constant_error_response_equals_the_core_controller_bit_for_bit() {
 
 #[test]
 fn design_mode_uses_the_papers_tuning() {
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(
         unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
         fmi2OK
     );
-    c.enter();
+    c.enter(0.0);
     // Calculated parameters are available in initialization mode already.
     let in_init = c.get(vr::ACTIVE_KP);
     assert_eq!(
@@ -364,7 +304,7 @@ fn design_mode_uses_the_papers_tuning() {
     assert!((active[0] - 8.032).abs() < 5e-3 && (active[1] - 13.207).abs() < 5e-2);
     assert!((active[3] - 0.983).abs() < 5e-3 && (active[2] - 0.0076).abs() < 1e-4);
     // A value no design can use is refused when it is set, naming the variable.
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(
         unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
         fmi2OK
@@ -386,7 +326,7 @@ fn design_mode_uses_the_papers_tuning() {
                 .map(|e| (spec, a, e))
         })
         .expect("one of these specifications is infeasible");
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(
         unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
         fmi2OK
@@ -394,7 +334,7 @@ fn design_mode_uses_the_papers_tuning() {
     assert_eq!(c.set(vr::WC, spec.wc), fmi2OK);
     assert_eq!(c.set(vr::PM, spec.pm_deg), fmi2OK);
     assert_eq!(c.set(vr::A, a), fmi2OK);
-    c.enter();
+    c.enter(0.0);
     assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     let message = c.log.last_error().unwrap();
     assert!(message.contains(&core_error.to_string()), "{message}");
@@ -419,7 +359,7 @@ fn reference_itae(a: f64) -> f64 {
 #[test]
 fn design_mode_with_a_zero_tunes_with_the_itae_optimal_a() {
     let design = |a: f64| {
-        let c = Inst::new();
+        let c = inst();
         assert_eq!(
             unsafe { fmi2SetBoolean(c.c, &vr::DESIGN_MODE, 1, &1) },
             fmi2OK
@@ -428,7 +368,7 @@ fn design_mode_with_a_zero_tunes_with_the_itae_optimal_a() {
         c
     };
     let c = design(0.0);
-    c.init();
+    c.init(0.0);
     let active_a = c.get(vr::ACTIVE_A);
     // The a is the exact search's (`fopid tune --a auto`), bit for bit, and the gains are its.
     let spec = Spec {
@@ -460,10 +400,10 @@ fn design_mode_with_a_zero_tunes_with_the_itae_optimal_a() {
     assert!(j < reference_itae(9.968) / 1.003, "{j}");
     // A given a is the a in use; manual gains have none.
     let given = design(9.968);
-    given.init();
+    given.init(0.0);
     assert_eq!(given.get(vr::ACTIVE_A), 9.968);
-    let manual = Inst::new();
-    manual.init();
+    let manual = inst();
+    manual.init(0.0);
     assert_eq!(manual.get(vr::ACTIVE_A), 0.0);
     // An FMU state of the searched design is restored by another instance (which searches
     // again to check it) and by the same one (which reuses its result), and runs on alike.
@@ -498,14 +438,14 @@ fn design_mode_with_a_zero_tunes_with_the_itae_optimal_a() {
     let c = design(0.0);
     assert_eq!(c.set(vr::WC, 400.0), fmi2OK);
     assert_eq!(c.set(vr::PM, 85.0), fmi2OK);
-    c.enter();
+    c.enter(0.0);
     assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     let message = c.log.last_error().unwrap();
     assert!(
         message.contains("ITAE-optimal a") && message.contains("no optimal a for wc = 400"),
         "{message}"
     );
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(c.set(vr::A, -0.5), fmi2Error);
     assert!(c
         .log
@@ -519,11 +459,11 @@ fn any_step_size_is_accepted_and_bad_parameters_are_refused_when_set() {
     // Steps that are not multiples of Ts, shorter than Ts, or long (variable_step.rs checks
     // the values against the controller stepped directly).
     for h in [1.5e-4, 0.4e-4, 0.3] {
-        let c = Inst::new();
-        c.init();
+        let c = inst();
+        c.init(0.0);
         assert_eq!(unsafe { fmi2DoStep(c.c, 0.0, h, 1) }, fmi2OK, "h = {h}");
     }
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(
         unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &5) },
         fmi2Error
@@ -537,7 +477,7 @@ fn any_step_size_is_accepted_and_bad_parameters_are_refused_when_set() {
         (vr::REFINED_B, -1.0, "refined_b = -1"),
         (vr::REFINED_D, 0.0, "refined_d = 0"),
     ] {
-        let c = Inst::new();
+        let c = inst();
         assert_eq!(c.set(vr, value), fmi2Error, "{name}");
         assert!(c.log.last_error().unwrap().contains(name), "{name}");
     }
@@ -552,7 +492,7 @@ fn any_step_size_is_accepted_and_bad_parameters_are_refused_when_set() {
         (vr::IRID_ORDER, 11, "irid_order = 11"),
         (vr::IRID_ORDER, 1, "irid_order = 1"),
     ] {
-        let c = Inst::new();
+        let c = inst();
         assert_eq!(
             unsafe { fmi2SetInteger(c.c, &vr, 1, &value) },
             fmi2Error,
@@ -561,22 +501,22 @@ fn any_step_size_is_accepted_and_bad_parameters_are_refused_when_set() {
         assert!(c.log.last_error().unwrap().contains(name), "{name}");
     }
     // Relations are checked when leaving initialization.
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(
         unsafe { fmi2SetBoolean(c.c, &vr::LIMIT_OUTPUT, 1, &1) },
         fmi2OK
     );
     assert_eq!(c.set(vr::U_MIN, 5.0), fmi2OK);
     assert_eq!(c.set(vr::U_MAX, 1.0), fmi2OK);
-    c.enter();
+    c.enter(0.0);
     assert_eq!(unsafe { fmi2ExitInitializationMode(c.c) }, fmi2Error);
     assert!(c.log.last_error().unwrap().contains("min < max"));
-    let c = Inst::new();
-    c.init();
+    let c = inst();
+    c.init(0.0);
     assert_eq!(c.set(vr::KP, 2.0), fmi2Error);
     assert!(c.log.last_error().unwrap().contains("`Kp`"));
-    let c = Inst::new();
-    c.init();
+    let c = inst();
+    c.init(0.0);
     assert_eq!(c.set(vr::MEASUREMENT, f64::NAN), fmi2Error);
     assert!(c.log.last_error().unwrap().contains("`measurement`"));
 }
@@ -603,13 +543,13 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
 
 /// One approximation (1 Oustaloup, 3 IRID, 4 refined): the state holds every section.
 fn restored_state_case(approximation: i32) {
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(c.set(vr::REFERENCE, 1000.0), fmi2OK);
     assert_eq!(
         unsafe { fmi2SetInteger(c.c, &vr::APPROXIMATION, 1, &approximation) },
         fmi2OK
     );
-    c.init();
+    c.init(0.0);
     let _ = run_segment(&c, 0.0);
     let mut state: fmi2FMUstate = ptr::null_mut();
     assert_eq!(unsafe { fmi2GetFMUstate(c.c, &mut state) }, fmi2OK);
@@ -626,7 +566,7 @@ fn restored_state_case(approximation: i32) {
         unsafe { fmi2SerializeFMUstate(c.c, state, bytes.as_mut_ptr(), size) },
         fmi2OK
     );
-    let d = Inst::new();
+    let d = inst();
     let mut restored: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
         unsafe { fmi2DeSerializeFMUstate(d.c, bytes.as_ptr(), size, &mut restored) },
@@ -688,9 +628,9 @@ fn nudge_first_gain(node: &mut serde_json::Value) -> bool {
 }
 
 fn trajectory(reference: f64) -> Vec<u64> {
-    let c = Inst::new();
+    let c = inst();
     assert_eq!(c.set(vr::REFERENCE, reference), fmi2OK);
-    c.init();
+    c.init(0.0);
     (0..2000)
         .map(|k| {
             assert_eq!(

@@ -3,11 +3,12 @@
 //! holding the last finite output for good; the instance's state stays serializable, a state
 //! saved before the overflow is the way back, and a saved poisoned state stays poisoned.
 
-use std::ffi::CString;
+use std::cell::Cell;
 use std::ptr;
+use std::sync::OnceLock;
 
-use fmi_abi::fmi2::{fmi2Component, fmi2FMUstate, fmi2Status, fmi2Type};
-use fmi_test_kit::LogRecorder;
+use fmi_abi::fmi2::{fmi2FMUstate, fmi2Status};
+use fmi_test_kit::{fmu2, Fmi2, Fmu, Host};
 use fmu_controller::*;
 
 #[allow(non_upper_case_globals)]
@@ -21,67 +22,43 @@ use statuses::*;
 
 const TS: f64 = 1e-4;
 
+/// An initialized controller and the time of its next step.
 struct Inst {
-    c: fmi2Component,
-    log: Box<LogRecorder>,
-    t: std::cell::Cell<f64>,
+    host: Host<'static, Fmi2>,
+    t: Cell<f64>,
+}
+
+impl std::ops::Deref for Inst {
+    type Target = Host<'static, Fmi2>;
+    fn deref(&self) -> &Self::Target {
+        &self.host
+    }
 }
 
 impl Inst {
     /// Initialized at t = 0 with `approximation` and reference 0.
     fn new(approximation: i32) -> Inst {
-        let log = LogRecorder::new();
-        let name = CString::new("ctl").unwrap();
-        let guid = CString::new(fmi_export::description::token::<
-            FopidController,
-            fmi_export::fmi2::Fmi2,
-        >())
-        .unwrap();
-        let cb = log.callbacks();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
-        assert_eq!(
-            unsafe { fmi2SetInteger(c, &vr::APPROXIMATION, 1, &approximation) },
-            fmi2OK
-        );
-        assert_eq!(
-            unsafe { fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) },
-            fmi2OK
-        );
-        assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, fmi2OK);
-        assert_eq!(unsafe { fmi2ExitInitializationMode(c) }, fmi2OK);
+        static FMU: OnceLock<Fmu<Fmi2>> = OnceLock::new();
+        let host = Host::new(FMU.get_or_init(|| fmu2!(fmu_controller)));
+        assert_eq!(host.set_integer(vr::APPROXIMATION, approximation), fmi2OK);
+        host.init(0.0);
         Inst {
-            c,
-            log,
-            t: std::cell::Cell::new(0.0),
+            host,
+            t: Cell::new(0.0),
         }
     }
     /// One sample with `reference`: the status and u after it.
     /// (In the error state the set is refused already; then that is the status.)
     fn sample(&self, reference: f64) -> (fmi2Status, f64) {
-        let set = unsafe { fmi2SetReal(self.c, &vr::REFERENCE, 1, &reference) };
         let t = self.t.get();
-        let status = if set == fmi2OK {
-            unsafe { fmi2DoStep(self.c, t, TS, 1) }
-        } else {
-            set
-        };
+        let mut status = self.set(vr::REFERENCE, reference);
+        if status == fmi2OK {
+            status = self.step(t, TS);
+        }
         if status == fmi2OK {
             self.t.set(t + TS);
         }
-        let mut u = f64::NAN;
-        assert_eq!(unsafe { fmi2GetReal(self.c, &vr::U, 1, &mut u) }, fmi2OK);
-        (status, u)
+        (status, self.get(vr::U))
     }
     fn get_state(&self) -> fmi2FMUstate {
         let mut state: fmi2FMUstate = ptr::null_mut();
@@ -100,12 +77,6 @@ impl Inst {
             fmi2OK
         );
         bytes.into_iter().map(|b| b as i8).collect()
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
     }
 }
 

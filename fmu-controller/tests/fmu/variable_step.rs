@@ -4,10 +4,9 @@
 //! arithmetic on a microsecond grid, independently of the FMU's clock.
 
 use std::ffi::c_int;
-use std::ptr;
 
-use fmi_abi::fmi2::{fmi2CallbackFunctions, fmi2Component, fmi2StatusKind, fmi2Type};
-use fmi_test_kit::{fmu2, Fmi2, Fmi2Functions, Fmu, DISCARD, ERROR, OK};
+use fmi_abi::fmi2::fmi2StatusKind;
+use fmi_test_kit::{fmu2, Fmi2, Fmu, Host, DISCARD, ERROR, OK};
 use fopid::{Approximation, ControllerConfig, DiscreteFopid, FopidParams};
 
 fn fmu() -> Fmu<Fmi2> {
@@ -30,77 +29,36 @@ fn c1() -> ControllerConfig {
     }
 }
 
-struct Inst {
-    f: Fmi2Functions,
-    c: fmi2Component,
-    reference: u32,
-    measurement: u32,
+/// Value references of the inputs (the table's order, not the FMU's).
+const REFERENCE: u32 = 0;
+const MEASUREMENT: u32 = 1;
+
+struct Inst<'a> {
+    host: Host<'a, Fmi2>,
     u: u32,
 }
 
-impl Inst {
-    fn new(fmu: &Fmu<Fmi2>) -> Inst {
-        let guid = std::ffi::CString::new(fmu.token.clone()).unwrap();
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: ptr::null_mut(),
-        };
-        let f = fmu.functions;
-        // SAFETY (every call of this file): live strings and callbacks, one-element arrays and
-        // output locals, an instance from fmi2Instantiate.
-        let c = unsafe {
-            (f.fmi2Instantiate)(
-                c"t".as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
+impl<'a> Inst<'a> {
+    fn new(fmu: &'a Fmu<Fmi2>) -> Self {
         Inst {
-            f,
-            c,
-            reference: 0,
-            measurement: 1,
+            host: Host::new(fmu),
             u: fmu.real_outputs()[0],
         }
     }
     fn set(&self, vr: u32, v: f64) {
-        assert_eq!(unsafe { (self.f.fmi2SetReal)(self.c, &vr, 1, &v) }.0, OK);
+        assert_eq!(self.host.set(vr, v).0, OK);
     }
     fn u(&self) -> f64 {
-        let mut v = f64::NAN;
-        assert_eq!(
-            unsafe { (self.f.fmi2GetReal)(self.c, &self.u, 1, &mut v) }.0,
-            OK
-        );
-        v
+        self.host.get(self.u)
     }
     fn init(&self, reference: f64, measurement: f64) {
-        let status = unsafe { (self.f.fmi2SetupExperiment)(self.c, 0, 0.0, 0.0, 0, 0.0) };
-        assert_eq!(status.0, OK);
-        assert_eq!(
-            unsafe { (self.f.fmi2EnterInitializationMode)(self.c) }.0,
-            OK
-        );
-        self.set(self.reference, reference);
-        self.set(self.measurement, measurement);
-        assert_eq!(unsafe { (self.f.fmi2ExitInitializationMode)(self.c) }.0, OK);
+        self.host.enter(0.0);
+        self.set(REFERENCE, reference);
+        self.set(MEASUREMENT, measurement);
+        self.host.exit();
     }
     fn step(&self, t: f64, h: f64) -> c_int {
-        unsafe { (self.f.fmi2DoStep)(self.c, t, h, 1) }.0
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        unsafe { (self.f.fmi2FreeInstance)(self.c) };
+        self.host.step(t, h).0
     }
 }
 
@@ -124,7 +82,7 @@ fn compare(steps_us: &[i64]) {
     let mut t = 0.0;
     for (i, &h_us) in steps_us.iter().enumerate() {
         let y = measurement(t_us);
-        inst.set(inst.measurement, y);
+        inst.set(MEASUREMENT, y);
         let h = h_us as f64 * 1e-6;
         assert_eq!(inst.step(t, h), OK, "step {i}: h = {h}");
         let samples = ((t_us + 1)..=(t_us + h_us))
@@ -199,7 +157,8 @@ fn a_step_beyond_the_work_bound_is_refused_at_once_and_changes_nothing() {
     let mut last = f64::NAN;
     let kind = fmi2StatusKind::fmi2LastSuccessfulTime;
     assert_eq!(
-        unsafe { (inst.f.fmi2GetRealStatus)(inst.c, kind, &mut last) }.0,
+        // SAFETY: a live instance and an output local.
+        unsafe { (fmu.functions.fmi2GetRealStatus)(inst.host.c, kind, &mut last) }.0,
         OK
     );
     assert_eq!(last, 1e-4, "last successful time");

@@ -1,12 +1,11 @@
 //! PmsmDrive through its exported C functions: the interface, the limit-free response against
 //! the reduced plant (eq. 29), the limits, misuse, FMU states and threads.
 
-use std::ffi::CString;
 use std::ptr;
+use std::sync::OnceLock;
 
-use fmi_abi::fmi2::{fmi2Boolean, fmi2Component, fmi2FMUstate};
-use fmi_abi::fmi2::{fmi2Status, fmi2Type};
-use fmi_test_kit::LogRecorder;
+use fmi_abi::fmi2::{fmi2FMUstate, fmi2Status};
+use fmi_test_kit::{fmu2, Fmi2, Fmu, Host};
 use fmu_drive::*;
 use fopid::plant::{Plant, PlantSim};
 
@@ -19,64 +18,11 @@ mod statuses {
 }
 use statuses::*;
 
-struct Inst {
-    c: fmi2Component,
-    log: Box<LogRecorder>,
-}
+type Inst = Host<'static, Fmi2>;
 
-impl Inst {
-    fn new() -> Inst {
-        let log = LogRecorder::new();
-        let name = CString::new("drive").unwrap();
-        let guid = CString::new(fmi_export::description::token::<
-            PmsmDrive,
-            fmi_export::fmi2::Fmi2,
-        >())
-        .unwrap();
-        let cb = log.callbacks();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
-        Inst { c, log }
-    }
-    fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
-    }
-    fn set_bool(&self, vr: u32, v: bool) -> fmi2Status {
-        let b: fmi2Boolean = v as fmi2Boolean;
-        unsafe { fmi2SetBoolean(self.c, &vr, 1, &b) }
-    }
-    fn get(&self, vr: u32) -> f64 {
-        let mut v = f64::NAN;
-        assert_eq!(unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) }, fmi2OK);
-        v
-    }
-    fn init(&self) {
-        assert_eq!(
-            unsafe { fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0) },
-            fmi2OK
-        );
-        assert_eq!(unsafe { fmi2EnterInitializationMode(self.c) }, fmi2OK);
-        assert_eq!(unsafe { fmi2ExitInitializationMode(self.c) }, fmi2OK);
-    }
-    fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { fmi2DoStep(self.c, t, h, 1) }
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
+fn inst() -> Inst {
+    static FMU: OnceLock<Fmu<Fmi2>> = OnceLock::new();
+    Host::new(FMU.get_or_init(|| fmu2!(fmu_drive)))
 }
 
 #[test]
@@ -117,9 +63,9 @@ fn model_description_lists_the_interface_and_validates() {
 #[test]
 fn defaults_without_limits_give_the_eq29_plant_for_a_current_step() {
     for h in [1e-4f64, 2.5e-3, 0.1] {
-        let d = Inst::new();
+        let d = inst();
         assert_eq!(d.set(vr::IQ_REF, 10.0), fmi2OK);
-        d.init();
+        d.init(0.0);
         let mut p = PlantSim::new(Plant::PMSM, 0.0).unwrap();
         let steps = (1.0 / h).round() as usize;
         let mut worst: f64 = 0.0;
@@ -137,13 +83,13 @@ fn defaults_without_limits_give_the_eq29_plant_for_a_current_step() {
 
 #[test]
 fn the_limits_act_when_switched_on() {
-    let d = Inst::new();
+    let d = inst();
     assert_eq!(d.set_bool(vr::LIMIT_CURRENT, true), fmi2OK);
     assert_eq!(d.set(vr::IQ_MAX, 200.0), fmi2OK);
     assert_eq!(d.set_bool(vr::LIMIT_VOLTAGE, true), fmi2OK);
     assert_eq!(d.set(vr::UQ_MAX, 50.0), fmi2OK);
     assert_eq!(d.set(vr::IQ_REF, 5000.0), fmi2OK);
-    d.init();
+    d.init(0.0);
     let mut max_iq: f64 = 0.0;
     for n in 0..3000 {
         assert_eq!(d.step(n as f64 * 1e-4, 1e-4), fmi2OK);
@@ -158,7 +104,7 @@ fn the_limits_act_when_switched_on() {
 
 #[test]
 fn misuse_is_reported_with_a_message() {
-    let d = Inst::new();
+    let d = inst();
     assert_eq!(d.set(vr::IQ_REF, f64::NAN), fmi2Error);
     assert!(d.log.last_error().unwrap().contains("iq_ref"));
     assert_eq!(unsafe { fmi2Reset(d.c) }, fmi2OK);
@@ -178,27 +124,27 @@ fn misuse_is_reported_with_a_message() {
     assert_eq!(unsafe { fmi2EnterInitializationMode(d.c) }, fmi2OK);
     assert_eq!(unsafe { fmi2ExitInitializationMode(d.c) }, fmi2Error);
     assert!(d.log.last_error().unwrap().contains("uq_max"));
-    let d = Inst::new();
-    d.init();
+    let d = inst();
+    d.init(0.0);
     assert_eq!(d.step(0.0, -1e-4), fmi2Error);
-    let d = Inst::new();
-    d.init();
+    let d = inst();
+    d.init(0.0);
     assert_eq!(d.set(vr::R, 1.0), fmi2Error, "fixed parameter after init");
     let message = d.log.last_error().unwrap();
     assert!(message.contains("`R`"), "{message}");
-    let d = Inst::new();
-    d.init();
+    let d = inst();
+    d.init(0.0);
     assert_eq!(d.step(1e-3, 1e-4), fmi2Error);
     let message = d.log.last_error().unwrap();
     assert!(message.contains("does not continue"), "{message}");
     // A step too long for a finite state is discarded, with the reason, and leaves the
     // outputs as they were.
-    let d = Inst::new();
+    let d = inst();
     assert_eq!(
         unsafe { fmi2SetDebugLogging(d.c, 1, 0, ptr::null()) },
         fmi2OK
     );
-    d.init();
+    d.init(0.0);
     assert_eq!(d.set(vr::IQ_REF, 1e308), fmi2OK);
     assert_eq!(d.step(0.0, 1e5), fmi2Discard);
     let records = d.log.take();
@@ -222,11 +168,11 @@ fn limited_run(d: &Inst, t0: f64) -> Vec<u64> {
 
 #[test]
 fn restored_fmu_state_reproduces_outputs_bit_for_bit_across_switches() {
-    let d = Inst::new();
+    let d = inst();
     assert_eq!(d.set_bool(vr::LIMIT_VOLTAGE, true), fmi2OK);
     assert_eq!(d.set(vr::UQ_MAX, 200.0), fmi2OK);
     assert_eq!(d.set(vr::INVERTER_LAG, 2e-3), fmi2OK);
-    d.init();
+    d.init(0.0);
     for n in 0..10 {
         assert_eq!(d.set(vr::IQ_REF, 800.0), fmi2OK);
         assert_eq!(d.step(n as f64 * 1e-3, 1e-3), fmi2OK);
@@ -246,7 +192,7 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit_across_switches() {
         unsafe { fmi2SerializeFMUstate(d.c, state, bytes.as_mut_ptr(), size) },
         fmi2OK
     );
-    let q = Inst::new();
+    let q = inst();
     let mut restored: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
         unsafe { fmi2DeSerializeFMUstate(q.c, bytes.as_ptr(), size, &mut restored) },
@@ -266,10 +212,10 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit_across_switches() {
 }
 
 fn trajectory(h: f64) -> Vec<u64> {
-    let d = Inst::new();
+    let d = inst();
     assert_eq!(d.set_bool(vr::LIMIT_VOLTAGE, true), fmi2OK);
     assert_eq!(d.set(vr::UQ_MAX, 150.0), fmi2OK);
-    d.init();
+    d.init(0.0);
     (0..1000)
         .map(|n| {
             assert_eq!(

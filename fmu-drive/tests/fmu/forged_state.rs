@@ -3,112 +3,27 @@
 //! state or continues exactly as from the state it was made from, within a deadline (the
 //! derived data, mode tables and grid exponentials, is not taken from the payload).
 
-use std::ffi::CString;
-use std::ptr;
 use std::sync::mpsc;
+use std::sync::OnceLock;
 use std::time::Duration;
 
-use fmi_abi::fmi2::{fmi2Boolean, fmi2Component, fmi2FMUstate, fmi2Status, fmi2Type};
-use fmi_test_kit::LogRecorder;
+use fmi_abi::fmi2::fmi2Status;
+use fmi_test_kit::{fmu2, Fmi2, Fmu, Host};
 
 #[allow(non_upper_case_globals)]
 mod statuses {
     use super::fmi2Status;
     pub const fmi2OK: fmi2Status = fmi2Status::fmi2OK;
-    pub const fmi2Error: fmi2Status = fmi2Status::fmi2Error;
 }
 use fmu_drive::*;
 use serde_json::Value;
 use statuses::*;
 
-struct Inst {
-    c: fmi2Component,
-    log: Box<LogRecorder>,
-}
+type Inst = Host<'static, Fmi2>;
 
-impl Inst {
-    fn new() -> Inst {
-        let log = LogRecorder::new();
-        let name = CString::new("drive").unwrap();
-        let guid = CString::new(fmi_export::description::token::<
-            PmsmDrive,
-            fmi_export::fmi2::Fmi2,
-        >())
-        .unwrap();
-        let cb = log.callbacks();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
-        Inst { c, log }
-    }
-    fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
-    }
-    fn set_bool(&self, vr: u32, v: bool) -> fmi2Status {
-        let b: fmi2Boolean = v as fmi2Boolean;
-        unsafe { fmi2SetBoolean(self.c, &vr, 1, &b) }
-    }
-    fn get(&self, vr: u32) -> f64 {
-        let mut v = f64::NAN;
-        assert_eq!(unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) }, fmi2OK);
-        v
-    }
-    fn init(&self) {
-        assert_eq!(
-            unsafe { fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0) },
-            fmi2OK
-        );
-        assert_eq!(unsafe { fmi2EnterInitializationMode(self.c) }, fmi2OK);
-        assert_eq!(unsafe { fmi2ExitInitializationMode(self.c) }, fmi2OK);
-    }
-    fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { fmi2DoStep(self.c, t, h, 1) }
-    }
-    fn serialized(&self) -> Vec<u8> {
-        let mut state: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut state) }, fmi2OK);
-        let mut size = 0;
-        assert_eq!(
-            unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) },
-            fmi2OK
-        );
-        let mut bytes = vec![0; size];
-        assert_eq!(
-            unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr(), size) },
-            fmi2OK
-        );
-        unsafe { fmi2FreeFMUstate(self.c, &mut state) };
-        bytes.iter().map(|&b| b as u8).collect()
-    }
-    /// Deserializes and sets `bytes`; the logged message if the FMU refuses them.
-    fn restore(&self, bytes: &[u8]) -> Result<(), String> {
-        let mut state: fmi2FMUstate = ptr::null_mut();
-        let status = unsafe {
-            fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state)
-        };
-        if status != fmi2OK {
-            assert_eq!(status, fmi2Error);
-            return Err(self.log.last_error().expect("a refusal without a message"));
-        }
-        assert_eq!(unsafe { fmi2SetFMUstate(self.c, state) }, fmi2OK);
-        unsafe { fmi2FreeFMUstate(self.c, &mut state) };
-        Ok(())
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
+fn inst() -> Inst {
+    static FMU: OnceLock<Fmu<Fmi2>> = OnceLock::new();
+    Host::new(FMU.get_or_init(|| fmu2!(fmu_drive)))
 }
 
 /// Outputs of 40 steps of 2 ms from t0 with a current reference switching between +900 and
@@ -130,10 +45,10 @@ fn continuation(d: &Inst, t0: f64) -> Vec<(fmi2Status, [u64; 3])> {
 /// A drive with the voltage limit on (so its modes have guards and a watching grid), run for
 /// 10 ms: its serialized state and the continuation from it.
 fn saved_limited_drive(limit_voltage: bool) -> (Vec<u8>, Vec<(fmi2Status, [u64; 3])>) {
-    let d = Inst::new();
+    let d = inst();
     assert_eq!(d.set_bool(vr::LIMIT_VOLTAGE, limit_voltage), fmi2OK);
     assert_eq!(d.set(vr::UQ_MAX, 200.0), fmi2OK);
-    d.init();
+    d.init(0.0);
     for n in 0..5 {
         assert_eq!(d.set(vr::IQ_REF, 800.0), fmi2OK);
         assert_eq!(d.step(n as f64 * 2e-3, 2e-3), fmi2OK);
@@ -192,7 +107,7 @@ fn replace_all(node: &mut Value, key: &str, with: &dyn Fn(&Value) -> Value) -> u
 fn run_forged(forged: Vec<u8>) -> Option<Vec<(fmi2Status, [u64; 3])>> {
     let (tx, rx) = mpsc::channel();
     std::thread::spawn(move || {
-        let q = Inst::new();
+        let q = inst();
         let outcome = q.restore(&forged).ok().map(|()| continuation(&q, 0.01));
         let _ = tx.send(outcome);
     });
@@ -252,7 +167,7 @@ fn a_clamped_mode_without_a_voltage_limit_is_refused() {
     });
     // Accepted, the integrator would stay frozen for good: the outputs would go wrong.
     assert_refused_or_faithful(forged.clone(), &expected, "mode Clamped, no voltage limit");
-    let message = Inst::new()
+    let message = inst()
         .restore(&forged)
         .expect_err("a clamped mode without a voltage limit accepted");
     assert!(message.contains("voltage limit"), "{message}");
@@ -267,7 +182,7 @@ fn outputs_that_are_not_the_simulator_s_are_refused() {
             let v = m[output].as_f64().unwrap();
             m[output] = Value::from(v + 1.0);
         });
-        let message = Inst::new()
+        let message = inst()
             .restore(&forged)
             .expect_err(&format!("{output} + 1 accepted"));
         assert!(message.contains(output), "{message}");
@@ -283,7 +198,7 @@ fn a_state_with_fields_the_format_does_not_have_is_refused() {
             .unwrap()
             .insert("extra".into(), Value::from(1.0));
     });
-    let message = Inst::new()
+    let message = inst()
         .restore(&forged)
         .expect_err("an unknown field accepted");
     assert!(message.contains("extra"), "{message}");

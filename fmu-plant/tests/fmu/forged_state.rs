@@ -2,116 +2,41 @@
 //! The plant either refuses the state or continues exactly as from the state it was made from
 //! (its scaling and discretisation are derived from the plant, never read from the payload).
 
-use std::ffi::CString;
-use std::ptr;
+use std::sync::OnceLock;
 
-use fmi_abi::fmi2::{fmi2Component, fmi2FMUstate, fmi2Status, fmi2Type};
-use fmi_test_kit::LogRecorder;
+use fmi_abi::fmi2::fmi2Status;
+use fmi_test_kit::{fmu2, Fmi2, Fmu, Host};
 
 #[allow(non_upper_case_globals)]
 mod statuses {
     use super::fmi2Status;
     pub const fmi2OK: fmi2Status = fmi2Status::fmi2OK;
-    pub const fmi2Error: fmi2Status = fmi2Status::fmi2Error;
 }
 use fmu_plant::*;
 use serde_json::Value;
 use statuses::*;
 
-struct Inst {
-    c: fmi2Component,
-    log: Box<LogRecorder>,
+type Inst = Host<'static, Fmi2>;
+
+fn inst() -> Inst {
+    static FMU: OnceLock<Fmu<Fmi2>> = OnceLock::new();
+    Host::new(FMU.get_or_init(|| fmu2!(fmu_plant)))
 }
 
-impl Inst {
-    fn new() -> Inst {
-        let log = LogRecorder::new();
-        let name = CString::new("plant").unwrap();
-        let guid = CString::new(fmi_export::description::token::<
-            PmsmPlant,
-            fmi_export::fmi2::Fmi2,
-        >())
-        .unwrap();
-        let cb = log.callbacks();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
-        Inst { c, log }
-    }
-    fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
-    }
-    fn speed(&self) -> f64 {
-        let mut v = f64::NAN;
-        assert_eq!(
-            unsafe { fmi2GetReal(self.c, &vr::SPEED, 1, &mut v) },
-            fmi2OK
-        );
-        v
-    }
-    fn serialized(&self) -> Vec<u8> {
-        let mut state: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut state) }, fmi2OK);
-        let mut size = 0;
-        assert_eq!(
-            unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) },
-            fmi2OK
-        );
-        let mut bytes = vec![0; size];
-        assert_eq!(
-            unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr(), size) },
-            fmi2OK
-        );
-        unsafe { fmi2FreeFMUstate(self.c, &mut state) };
-        bytes.iter().map(|&b| b as u8).collect()
-    }
-    /// Deserializes and sets `bytes`; the logged message if the FMU refuses them.
-    fn restore(&self, bytes: &[u8]) -> Result<(), String> {
-        let mut state: fmi2FMUstate = ptr::null_mut();
-        let status = unsafe {
-            fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state)
-        };
-        if status != fmi2OK {
-            assert_eq!(status, fmi2Error);
-            return Err(self.log.last_error().expect("a refusal without a message"));
-        }
-        assert_eq!(unsafe { fmi2SetFMUstate(self.c, state) }, fmi2OK);
-        unsafe { fmi2FreeFMUstate(self.c, &mut state) };
-        Ok(())
-    }
-    /// 20 steps of 1 ms from t0 (the step size of the saved run, so a cached discretisation
-    /// would be used): the speeds.
-    fn continuation(&self, t0: f64) -> Vec<u64> {
-        (0..20)
-            .map(|n| {
-                assert_eq!(self.set(vr::IQ_REF, 5.0), fmi2OK);
-                assert_eq!(
-                    unsafe { fmi2DoStep(self.c, t0 + n as f64 * 1e-3, 1e-3, 1) },
-                    fmi2OK
-                );
-                self.speed().to_bits()
-            })
-            .collect()
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
+/// 20 steps of 1 ms from t0 (the step size of the saved run, so a cached discretisation would
+/// be used): the speeds.
+fn continuation(p: &Inst, t0: f64) -> Vec<u64> {
+    (0..20)
+        .map(|n| {
+            assert_eq!(p.set(vr::IQ_REF, 5.0), fmi2OK);
+            assert_eq!(p.step(t0 + n as f64 * 1e-3, 1e-3), fmi2OK);
+            p.get(vr::SPEED).to_bits()
+        })
+        .collect()
 }
 
 fn saved_plant() -> (Vec<u8>, Vec<u64>) {
-    let p = Inst::new();
+    let p = inst();
     assert_eq!(p.set(vr::IQ_REF, 1.0), fmi2OK);
     assert_eq!(
         unsafe { fmi2SetupExperiment(p.c, 0, 0.0, 0.0, 0, 0.0) },
@@ -123,7 +48,7 @@ fn saved_plant() -> (Vec<u8>, Vec<u64>) {
         assert_eq!(unsafe { fmi2DoStep(p.c, n as f64 * 1e-3, 1e-3, 1) }, fmi2OK);
     }
     let bytes = p.serialized();
-    let expected = p.continuation(0.01);
+    let expected = continuation(&p, 0.01);
     (bytes, expected)
 }
 
@@ -174,9 +99,9 @@ fn a_cached_discretisation_in_a_resigned_state_is_not_used() {
             }),
         );
     });
-    let q = Inst::new();
+    let q = inst();
     match q.restore(&forged) {
-        Ok(()) => assert_eq!(q.continuation(0.01), expected),
+        Ok(()) => assert_eq!(continuation(&q, 0.01), expected),
         Err(message) => assert!(message.contains("cache"), "{message}"),
     }
 }
@@ -184,9 +109,9 @@ fn a_cached_discretisation_in_a_resigned_state_is_not_used() {
 #[test]
 fn a_restored_plant_or_speed_that_the_parameters_do_not_give_is_refused() {
     let (bytes, expected) = saved_plant();
-    let q = Inst::new();
+    let q = inst();
     q.restore(&bytes).unwrap();
-    assert_eq!(q.continuation(0.01), expected);
+    assert_eq!(continuation(&q, 0.01), expected);
     for (what, forge) in [
         (
             "plant",
@@ -197,9 +122,7 @@ fn a_restored_plant_or_speed_that_the_parameters_do_not_give_is_refused() {
             sim(p)["z"][0] = Value::from(z0 + 1.0);
         }),
     ] {
-        let message = Inst::new()
-            .restore(&resigned(&bytes, forge))
-            .expect_err(what);
+        let message = inst().restore(&resigned(&bytes, forge)).expect_err(what);
         assert!(message.contains(what), "{what}: {message}");
     }
 }

@@ -1,12 +1,11 @@
 //! PmsmPlant through its exported C functions: the interface as its crate docs and the README
 //! describe it, the step response against the analytic solution, misuse, FMU states and threads.
 
-use std::ffi::CString;
 use std::ptr;
+use std::sync::OnceLock;
 
-use fmi_abi::fmi2::{fmi2Component, fmi2FMUstate};
-use fmi_abi::fmi2::{fmi2Status, fmi2Type};
-use fmi_test_kit::LogRecorder;
+use fmi_abi::fmi2::{fmi2FMUstate, fmi2Status};
+use fmi_test_kit::{fmu2, Fmi2, Fmu, Host};
 use fmu_plant::*;
 
 #[allow(non_upper_case_globals)]
@@ -17,60 +16,11 @@ mod statuses {
 }
 use statuses::*;
 
-struct Inst {
-    c: fmi2Component,
-    log: Box<LogRecorder>,
-}
+type Inst = Host<'static, Fmi2>;
 
-impl Inst {
-    fn new() -> Inst {
-        let log = LogRecorder::new();
-        let name = CString::new("plant").unwrap();
-        let guid = CString::new(fmi_export::description::token::<
-            PmsmPlant,
-            fmi_export::fmi2::Fmi2,
-        >())
-        .unwrap();
-        let cb = log.callbacks();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
-        Inst { c, log }
-    }
-    fn set(&self, vr: u32, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
-    }
-    fn speed(&self) -> f64 {
-        let mut v = f64::NAN;
-        assert_eq!(
-            unsafe { fmi2GetReal(self.c, &vr::SPEED, 1, &mut v) },
-            fmi2OK
-        );
-        v
-    }
-    fn init(&self, t0: f64) {
-        assert_eq!(
-            unsafe { fmi2SetupExperiment(self.c, 0, 0.0, t0, 0, 0.0) },
-            fmi2OK
-        );
-        assert_eq!(unsafe { fmi2EnterInitializationMode(self.c) }, fmi2OK);
-        assert_eq!(unsafe { fmi2ExitInitializationMode(self.c) }, fmi2OK);
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
+fn inst() -> Inst {
+    static FMU: OnceLock<Fmu<Fmi2>> = OnceLock::new();
+    Host::new(FMU.get_or_init(|| fmu2!(fmu_plant)))
 }
 
 #[test]
@@ -162,20 +112,20 @@ fn constant_input_response_matches_the_analytic_solution_for_several_step_sizes(
         "complex poles assumed by the formula"
     );
     for h in [1e-4f64, 1e-3, 0.0137, 0.1] {
-        let p = Inst::new();
+        let p = inst();
         assert_eq!(p.set(vr::TORQUE_CONSTANT, cm), fmi2OK);
         assert_eq!(p.set(vr::INITIAL_SPEED, y0), fmi2OK);
         assert_eq!(p.set(vr::IQ_REF, iq), fmi2OK);
         assert_eq!(p.set(vr::LOAD_TORQUE, load), fmi2OK);
         p.init(0.0);
-        assert_eq!(p.speed(), y0);
+        assert_eq!(p.get(vr::SPEED), y0);
         let steps = (1.0 / h).round() as usize;
         let mut worst: f64 = 0.0;
         for n in 1..=steps {
             let t = (n - 1) as f64 * h;
             assert_eq!(unsafe { fmi2DoStep(p.c, t, h, 1) }, fmi2OK);
             let exact = analytic_speed(k, tau1, tau2, u, y0, n as f64 * h);
-            worst = worst.max((p.speed() - exact).abs() / (1.0 + exact.abs()));
+            worst = worst.max((p.get(vr::SPEED) - exact).abs() / (1.0 + exact.abs()));
         }
         println!("h = {h}: worst relative error {worst:e}");
         assert!(worst < 1e-10, "h = {h}: worst relative error {worst:e}");
@@ -184,7 +134,7 @@ fn constant_input_response_matches_the_analytic_solution_for_several_step_sizes(
 
 #[test]
 fn misuse_is_reported_with_a_message() {
-    let p = Inst::new();
+    let p = inst();
     assert_eq!(p.set(vr::IQ_REF, f64::NAN), fmi2Error);
     assert!(p
         .log
@@ -203,15 +153,15 @@ fn misuse_is_reported_with_a_message() {
     assert_eq!(p.set(vr::TAU1, -3.0), fmi2Error);
     assert!(p.log.last_error().unwrap().contains("tau1 = -3"));
     assert_eq!(unsafe { fmi2Reset(p.c) }, fmi2OK);
-    let p = Inst::new();
+    let p = inst();
     p.init(0.0);
     assert_eq!(unsafe { fmi2DoStep(p.c, 0.0, -1e-4, 1) }, fmi2Error);
     assert!(p.log.last_error().unwrap().contains("h = -0.0001"));
-    let p = Inst::new();
+    let p = inst();
     p.init(0.0);
     assert_eq!(p.set(vr::K, 1.0), fmi2Error, "fixed parameter after init");
     assert!(p.log.last_error().unwrap().contains("`K`"));
-    let p = Inst::new();
+    let p = inst();
     p.init(0.0);
     assert_eq!(unsafe { fmi2DoStep(p.c, 1e-3, 1e-4, 1) }, fmi2Error);
     assert!(p.log.last_error().unwrap().contains("does not continue"));
@@ -219,7 +169,7 @@ fn misuse_is_reported_with_a_message() {
 
 #[test]
 fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
-    let p = Inst::new();
+    let p = inst();
     assert_eq!(p.set(vr::IQ_REF, 1.0), fmi2OK);
     p.init(0.0);
     for n in 0..10 {
@@ -235,7 +185,7 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
                     unsafe { fmi2DoStep(p.c, 0.01 + n as f64 * 2e-3, 2e-3, 0) },
                     fmi2OK
                 );
-                p.speed().to_bits()
+                p.get(vr::SPEED).to_bits()
             })
             .collect()
     };
@@ -253,7 +203,7 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
         fmi2OK
     );
     // Deserialized into a fresh instance: same outputs.
-    let q = Inst::new();
+    let q = inst();
     let mut restored: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
         unsafe { fmi2DeSerializeFMUstate(q.c, bytes.as_ptr(), size, &mut restored) },
@@ -267,7 +217,7 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
                 unsafe { fmi2DoStep(q.c, 0.01 + n as f64 * 2e-3, 2e-3, 0) },
                 fmi2OK
             );
-            q.speed().to_bits()
+            q.get(vr::SPEED).to_bits()
         })
         .collect();
     assert_eq!(second, first);
@@ -276,13 +226,13 @@ fn restored_fmu_state_reproduces_outputs_bit_for_bit() {
 }
 
 fn trajectory(h: f64, steps: usize) -> Vec<u64> {
-    let p = Inst::new();
+    let p = inst();
     p.init(0.0);
     (0..steps)
         .map(|n| {
             assert_eq!(p.set(vr::IQ_REF, 1.0 + (n % 7) as f64), fmi2OK);
             assert_eq!(unsafe { fmi2DoStep(p.c, n as f64 * h, h, 1) }, fmi2OK);
-            p.speed().to_bits()
+            p.get(vr::SPEED).to_bits()
         })
         .collect()
 }
