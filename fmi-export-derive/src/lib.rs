@@ -23,7 +23,13 @@
 //! `exact` for parameters, `calculated` for outputs, calculated parameters and locals, none for
 //! inputs), `start`, `min`, `max` (expressions), `unit`, `display_unit`, `quantity` (strings),
 //! `depends_on` and `initial_depends_on` (a list of variable names, or the name of a
-//! `dependency_set` declared on the struct; absent means "may depend on every known").
+//! `dependency_set` declared on the struct; absent means "may depend on every known"),
+//! `derivative` (the name of the continuous state this variable is the derivative of, as in
+//! `#[variable(name = "der(x)", causality = local, derivative = "x")]`).
+//!
+//! A field `#[tolerances] tolerances: fmi_export::ode::Tolerances` (no `#[variable]`) of a
+//! continuous model stands for two tunable parameters, `rtol` and `atol`, the tolerances of the
+//! solver that integrates the model (`fmi_export::ode`).
 //!
 //! Checked at compile time, each with an error pointing at the declaration: the
 //! causality/variability combination and `initial` against the standard's table, start values
@@ -32,8 +38,10 @@
 //! ModelStructure) are checked by the test that the FMI front end's export macro emits.
 //!
 //! Generated: `impl fmi_export::Variables` (the static table and get/set by value reference;
-//! setters exist only for inputs and parameters) and a module `vr` with one `u32` constant per
-//! variable, named after it in upper case (`plant_K` → `vr::PLANT_K`).
+//! setters exist for inputs, parameters and variables with initial exact or approx, and
+//! `set_state` for continuous states) and a
+//! module `vr` with one `u32` constant per variable, named after it in upper case, characters
+//! no identifier can hold as `_` (`plant_K` → `vr::PLANT_K`, `der(x)` → `vr::DER_X`).
 
 #![forbid(unsafe_code)]
 
@@ -47,7 +55,7 @@ use proc_macro2::{Span, TokenStream as Tokens};
 use quote::{format_ident, quote};
 use syn::{parse_macro_input, Data, DeriveInput, Expr, Fields, Ident, LitStr, Type};
 
-#[proc_macro_derive(Variables, attributes(variable, fmi))]
+#[proc_macro_derive(Variables, attributes(variable, fmi, tolerances))]
 pub fn derive_variables(input: TokenStream) -> TokenStream {
     let input = parse_macro_input!(input as DeriveInput);
     match expand(&input) {
@@ -70,7 +78,8 @@ enum DepsSpec {
 }
 
 struct Decl {
-    field: Ident,
+    /// How the generated code reaches the value: `self.<access>`.
+    access: Tokens,
     name: String,
     span: Span,
     var_type: VarType,
@@ -86,6 +95,8 @@ struct Decl {
     description: String,
     depends_on: Option<DepsSpec>,
     initial_depends_on: Option<DepsSpec>,
+    /// The name of the state this variable is the derivative of.
+    derivative: Option<LitStr>,
 }
 
 fn err<T>(span: Span, message: impl std::fmt::Display) -> syn::Result<T> {
@@ -185,6 +196,7 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
     let mut quantity = None;
     let mut depends_on = None;
     let mut initial_depends_on = None;
+    let mut derivative = None;
     attr.parse_nested_meta(|meta| {
         let key = meta
             .path
@@ -204,6 +216,7 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
             "quantity" => quantity = Some(meta.value()?.parse::<LitStr>()?),
             "depends_on" => depends_on = Some(parse_deps(&meta)?),
             "initial_depends_on" => initial_depends_on = Some(parse_deps(&meta)?),
+            "derivative" => derivative = Some(meta.value()?.parse::<LitStr>()?),
             _ => return Err(meta.error(format!("unknown variable key `{key}`"))),
         }
         Ok(())
@@ -229,7 +242,7 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
         None => (ident.to_string(), span),
     };
     let decl = Decl {
-        field: ident,
+        access: quote!(#ident),
         name,
         span: name_span,
         var_type,
@@ -245,9 +258,64 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
         description: doc_text(&field.attrs),
         depends_on,
         initial_depends_on,
+        derivative,
     };
     check_rules(&decl)?;
     Ok(Some(decl))
+}
+
+/// The two tunable parameters `rtol` and `atol` that a field `#[tolerances] name: Tolerances`
+/// (`fmi_export::ode::Tolerances`) stands for: the solver tolerances of a continuous model.
+fn tolerance_decls(field: &syn::Field) -> syn::Result<Option<[Decl; 2]>> {
+    let Some(attr) = field.attrs.iter().find(|a| a.path().is_ident("tolerances")) else {
+        return Ok(None);
+    };
+    if !matches!(attr.meta, syn::Meta::Path(_)) {
+        return err(
+            syn::spanned::Spanned::span(attr),
+            "`#[tolerances]` takes no arguments",
+        );
+    }
+    let ident = field.ident.clone().expect("named field");
+    let span = ident.span();
+    let decl = |name: &str, part: &str, min: Expr, max: Option<Expr>, description: &str| {
+        let part = Ident::new(part, span);
+        Decl {
+            access: quote!(#ident.#part),
+            name: name.to_string(),
+            span,
+            var_type: VarType::Real,
+            causality: Causality::Parameter,
+            variability: Variability::Tunable,
+            initial: Some(Initial::Exact),
+            start: Some(syn::parse_quote!(::fmi_export::ode::Tolerances::DEFAULT.#part)),
+            min: Some(min),
+            max,
+            unit: None,
+            display_unit: None,
+            quantity: None,
+            description: description.to_string(),
+            depends_on: None,
+            initial_depends_on: None,
+            derivative: None,
+        }
+    };
+    Ok(Some([
+        decl(
+            "rtol",
+            "relative",
+            syn::parse_quote!(::fmi_export::ode::Tolerances::MIN_RELATIVE),
+            Some(syn::parse_quote!(::fmi_export::ode::Tolerances::MAX_RELATIVE)),
+            "Relative tolerance of the error-controlled solver that integrates the model within each step",
+        ),
+        decl(
+            "atol",
+            "absolute",
+            syn::parse_quote!(0.0),
+            None,
+            "Absolute tolerance (> 0) of the error-controlled solver that integrates the model within each step",
+        ),
+    ]))
 }
 
 /// The rules of the causality/variability/initial table (FMI 2.0 section 2.2.7, the same in
@@ -389,6 +457,70 @@ fn resolve_deps(
     Ok(quote!(::fmi_export::Dependencies::On(&[#(#list),*])))
 }
 
+/// The `vr` constant of a variable name: upper case, each run of characters that cannot be in
+/// an identifier one `_` (`der(x)` → `DER_X`, `plant.K` → `PLANT_K`).
+fn const_name(name: &str) -> String {
+    let mut out = String::new();
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() || c == '_' {
+            out.push(c.to_ascii_uppercase());
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    let out = out.trim_end_matches('_');
+    match out.chars().next() {
+        Some(c) if c.is_ascii_digit() => format!("_{out}"),
+        None => "_".to_string(),
+        _ => out.to_string(),
+    }
+}
+
+/// Checks every `derivative = "x"`: the derivative and its state are continuous Reals, the
+/// state is declared and has one derivative. Returns the states' value references in the
+/// order of their derivatives.
+fn check_derivatives(decls: &[Decl], names: &[String]) -> syn::Result<Vec<u32>> {
+    let continuous_real =
+        |d: &Decl| d.var_type == VarType::Real && d.variability == Variability::Continuous;
+    let mut states: Vec<u32> = Vec::new();
+    for d in decls {
+        let Some(state) = &d.derivative else { continue };
+        let Some(position) = names.iter().position(|n| *n == state.value()) else {
+            return err(
+                state.span(),
+                format!("derivative `{}` is not a declared variable", state.value()),
+            );
+        };
+        if !continuous_real(d) || !continuous_real(&decls[position]) {
+            return err(
+                state.span(),
+                format!(
+                    "`{}` and its state `{}` must both be continuous Reals",
+                    d.name,
+                    state.value()
+                ),
+            );
+        }
+        if decls[position].derivative.is_some() || names[position] == d.name {
+            return err(
+                state.span(),
+                format!(
+                    "`{}` is a derivative itself; only first-order states are supported",
+                    state.value()
+                ),
+            );
+        }
+        if states.contains(&(position as u32)) {
+            return err(
+                state.span(),
+                format!("state `{}` has two derivatives", state.value()),
+            );
+        }
+        states.push(position as u32);
+    }
+    Ok(states)
+}
+
 fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
     let Data::Struct(data) = &input.data else {
         return err(
@@ -404,9 +536,20 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
     };
     let model_attrs = parse_model_attrs(&input.attrs)?;
     let mut decls = Vec::new();
+    let mut tolerances = None;
     for field in &fields.named {
         if let Some(decl) = parse_field(field)? {
             decls.push(decl);
+        }
+        if let Some(pair) = tolerance_decls(field)? {
+            if tolerances.is_some() {
+                return err(
+                    field.ident.as_ref().map_or(Span::call_site(), Ident::span),
+                    "only one field can be `#[tolerances]`",
+                );
+            }
+            tolerances = Some(decls.len() as u32);
+            decls.extend(pair);
         }
     }
     let names: Vec<String> = decls.iter().map(|d| d.name.clone()).collect();
@@ -418,6 +561,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             );
         }
     }
+    let states = check_derivatives(&decls, &names)?;
     for list in model_attrs.dependency_sets.values() {
         resolve_deps(
             &Some(DepsSpec::Names(list.clone())),
@@ -473,6 +617,13 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let dependencies = resolve_deps(&d.depends_on, &names, &model_attrs.dependency_sets)?;
         let initial_dependencies =
             resolve_deps(&d.initial_depends_on, &names, &model_attrs.dependency_sets)?;
+        let derivative = match &d.derivative {
+            Some(state) => {
+                let state = names.iter().position(|n| *n == state.value()).unwrap_or(0) as u32;
+                quote!(::core::option::Option::Some(#state))
+            }
+            None => quote!(::core::option::Option::None),
+        };
         entries.push(quote! {
             ::fmi_export::Variable {
                 name: #name,
@@ -490,9 +641,10 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
                 description: #description,
                 dependencies: #dependencies,
                 initial_dependencies: #initial_dependencies,
+                derivative: #derivative,
             }
         });
-        let const_name = d.name.to_ascii_uppercase();
+        let const_name = const_name(&d.name);
         if vr_names.contains(&const_name) {
             return err(
                 d.span,
@@ -508,8 +660,11 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         vr_names.push(const_name);
     }
 
+    // Inputs, parameters, and what the standard lets a host set before initialization (an
+    // output or local with initial exact or approx, such as a state's start value).
     let settable = |d: &&Decl| {
-        matches!(d.causality, Causality::Input | Causality::Parameter)
+        (matches!(d.causality, Causality::Input | Causality::Parameter)
+            || matches!(d.initial, Some(Initial::Exact | Initial::Approx)))
             && d.variability != Variability::Constant
     };
     let accessors = |t: VarType, rust: Tokens, get: Ident, set: Ident| {
@@ -519,8 +674,8 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             .filter(|(_, d)| d.var_type == t)
             .map(|(vr, d)| {
                 let vr = vr as u32;
-                let field = &d.field;
-                quote!(#vr => ::core::option::Option::Some(self.#field),)
+                let access = &d.access;
+                quote!(#vr => ::core::option::Option::Some(self.#access),)
             });
         let set_arms = decls
             .iter()
@@ -528,8 +683,8 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             .filter(|(_, d)| d.var_type == t && settable(d))
             .map(|(vr, d)| {
                 let vr = vr as u32;
-                let field = &d.field;
-                quote!(#vr => { self.#field = value; true })
+                let access = &d.access;
+                quote!(#vr => { self.#access = value; true })
             });
         quote! {
             #[inline]
@@ -568,6 +723,18 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         format_ident!("set_boolean"),
     );
 
+    let state_arms = states.iter().map(|&vr| {
+        let access = &decls[vr as usize].access;
+        quote!(#vr => { self.#access = value; true })
+    });
+    let tolerances = match tolerances {
+        Some(rtol) => {
+            let atol = rtol + 1;
+            quote!(::core::option::Option::Some([#rtol, #atol]))
+        }
+        None => quote!(::core::option::Option::None),
+    };
+
     let ident = &input.ident;
     let vis = &input.vis;
     let (impl_generics, ty_generics, where_clause) = input.generics.split_for_impl();
@@ -576,6 +743,15 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
     Ok(quote! {
         impl #impl_generics ::fmi_export::Variables for #ident #ty_generics #where_clause {
             const VARIABLES: &'static [::fmi_export::Variable] = &[#(#entries),*];
+            const TOLERANCES: ::core::option::Option<[u32; 2]> = #tolerances;
+            #[inline]
+            #[allow(unreachable_code, unused_variables)]
+            fn set_state(&mut self, vr: u32, value: f64) -> bool {
+                match vr {
+                    #(#state_arms)*
+                    _ => false,
+                }
+            }
             #real
             #integer
             #boolean

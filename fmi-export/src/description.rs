@@ -61,9 +61,12 @@ pub struct Parts<'a> {
     pub units: Vec<UnitParts>,
     pub log_categories: Vec<LogCategory>,
     pub default_experiment: DefaultExperiment,
-    /// Each variable with its `initial` attribute.
-    pub variables: Vec<(Variable, Option<Initial>)>,
+    /// Each variable with its `initial` attribute and, for a state derivative, the key of its
+    /// state.
+    pub variables: Vec<(Variable, Option<Initial>, Option<u32>)>,
     pub outputs: Vec<UnknownParts>,
+    /// The state derivatives (FMI 2.0 Derivatives, FMI 3.0 ContinuousStateDerivative).
+    pub derivatives: Vec<UnknownParts>,
     pub initial_unknowns: Vec<UnknownParts>,
 }
 
@@ -181,14 +184,21 @@ fn description<M: Model, V: Describe>(token: &str) -> V::Description {
         variables: variables
             .iter()
             .chain(&time)
-            .map(|v| (*v, V::initial(v)))
+            .map(|v| {
+                let state = v.derivative.map(|s| V::unknown_key(variables, s as usize));
+                (*v, V::initial(v), state)
+            })
             .collect(),
         outputs: (variables.iter().enumerate())
             .filter(|(_, v)| v.causality == Causality::Output)
             .map(|(i, v)| unknown(i, v.dependencies))
             .collect(),
+        derivatives: (variables.iter().enumerate())
+            .filter(|(_, v)| v.derivative.is_some())
+            .map(|(i, v)| unknown(i, v.dependencies))
+            .collect(),
         initial_unknowns: (variables.iter().enumerate())
-            .filter(|(_, v)| is_initial_unknown(v))
+            .filter(|(i, v)| is_initial_unknown(variables, *i, v))
             .map(|(i, v)| unknown(i, v.initial_dependencies))
             .collect(),
     });
@@ -227,6 +237,7 @@ pub(crate) fn time_variable<M: Model, V: FmiVersion>() -> Option<Variable> {
         description: "Simulation time",
         dependencies: Dependencies::AllKnowns,
         initial_dependencies: Dependencies::AllKnowns,
+        derivative: None,
     })
 }
 
@@ -253,15 +264,19 @@ fn used_units<M: Model>(extra: Option<&'static str>) -> Vec<UnitParts> {
         .collect()
 }
 
-/// Whether the variable is an initial unknown of the ModelStructure (both versions: outputs
-/// with initial approx or calculated, and calculated parameters; no continuous states).
-fn is_initial_unknown(var: &Variable) -> bool {
+/// Whether the variable at `position` is an initial unknown of the ModelStructure (both
+/// versions: outputs, continuous states and state derivatives with initial approx or
+/// calculated, and calculated parameters).
+fn is_initial_unknown(variables: &[Variable], position: usize, var: &Variable) -> bool {
+    let calculated = matches!(
+        var.effective_initial(),
+        Some(Initial::Approx | Initial::Calculated)
+    );
+    let state = (variables.iter()).any(|v| v.derivative == Some(position as u32));
     match var.causality {
-        Causality::Output => matches!(
-            var.effective_initial(),
-            Some(Initial::Approx | Initial::Calculated)
-        ),
         Causality::CalculatedParameter => true,
+        _ if var.derivative.is_some() || state => calculated,
+        Causality::Output => calculated,
         _ => false,
     }
 }
@@ -317,14 +332,15 @@ pub(crate) fn boolean(value: Option<Value>) -> Option<bool> {
 /// Implements [`Typed`] for the `model-description` types of the module `$m`. The two
 /// versions' elements have the same names and fields but for what is given: the variable
 /// element, the Real type element, the Integer element's other fields, the DisplayUnit's other
-/// fields and the field an Unknown names its variable by.
+/// fields, the field an Unknown names its variable by and the list of state derivatives.
 macro_rules! typed {
     ($($m:ident)::+ {
         variable: $var:ident,
         real: $real:ident($real_ty:ident),
         integer: $integer:expr,
         display_unit: { $($display:tt)* },
-        unknown: $key:ident $(,)?
+        unknown: $key:ident,
+        derivatives: $derivatives:ident $(,)?
     }) => {
         const _: () = {
             use $($m::)+{
@@ -336,7 +352,9 @@ macro_rules! typed {
 
             // FMI 2.0's fields take the declared types as they are.
             #[allow(clippy::useless_conversion)]
-            fn variable((v, initial): &(Variable, Option<$crate::Initial>)) -> $($m::)+$var {
+            fn variable(
+                (v, initial, derivative): &(Variable, Option<$crate::Initial>, Option<u32>),
+            ) -> $($m::)+$var {
                 let text = |s: Option<&str>| s.map(str::to_string);
                 let value = match v.var_type {
                     VarType::Real => VariableValue::$real($($m::)+$real_ty {
@@ -346,6 +364,7 @@ macro_rules! typed {
                         min: real(v.min),
                         max: real(v.max),
                         start: real(v.start_value()),
+                        derivative: *derivative,
                         ..Default::default()
                     }),
                     VarType::Integer => VariableValue::Integer(IntegerVariable {
@@ -405,6 +424,8 @@ macro_rules! typed {
                     md.default_experiment = Some(p.default_experiment);
                     md.model_variables = p.variables.iter().map(variable).collect();
                     md.model_structure.outputs = p.outputs.into_iter().map(unknown).collect();
+                    md.model_structure.$derivatives =
+                        p.derivatives.into_iter().map(unknown).collect();
                     md.model_structure.initial_unknowns =
                         p.initial_unknowns.into_iter().map(unknown).collect();
                     md

@@ -112,6 +112,7 @@ pub mod fmi3;
 pub mod instance;
 pub mod log_categories;
 pub mod model;
+pub mod ode;
 pub mod registry;
 pub mod snapshot;
 mod states;
@@ -128,9 +129,14 @@ pub use variable::{Dependencies, Phase, Value, VarType, Variable, Variables};
 pub use version::FmiVersion;
 
 /// Emits both versions' C functions for a model type: [`export_fmi2!`] and [`export_fmi3!`].
-/// Use once per cdylib, at the crate root: `fmi_export::export_fmu!(MyModel);`
+/// Use once per cdylib, at the crate root: `fmi_export::export_fmu!(MyModel);` for a
+/// [`Model`], `fmi_export::export_fmu!(ode: MyModel);` for a continuous model ([`ode::OdeModel`],
+/// served as [`ode::Ode`]).
 #[macro_export]
 macro_rules! export_fmu {
+    (ode: $model:ty) => {
+        $crate::export_fmu!($crate::ode::Ode<$model>);
+    };
     ($model:ty) => {
         $crate::export_fmi2!($model);
         $crate::export_fmi3!($model);

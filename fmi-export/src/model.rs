@@ -102,6 +102,13 @@ pub trait Model: Variables + Clone + Serialize + DeserializeOwned + Send + 'stat
     /// and outputs. Also run on a clone to answer gets in initialization mode.
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
 
+    /// The relative tolerance an importer gives with the experiment (FMI 2.0's
+    /// SetupExperiment, FMI 3.0's EnterInitializationMode, when toleranceDefined): a model
+    /// with a solver uses it ([`crate::ode`]), the others ignore it.
+    fn set_experiment_tolerance(&mut self, _relative: f64) -> Result<(), ModelError> {
+        Ok(())
+    }
+
     /// Advances from `t` over the communication step `(t, t + h]`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
 
@@ -146,4 +153,25 @@ impl From<&str> for ModelError {
     fn from(message: &str) -> Self {
         ModelError::error(message)
     }
+}
+
+/// `M::new()` with every start value a host may set after instantiation applied: the model a new
+/// instance holds, and so the one a model's own tests start from when they call
+/// [`Model::exit_initialization`] and [`Model::do_step`] directly.
+pub fn with_start_values<M: Model>() -> Result<M, ModelError> {
+    let mut model = M::new();
+    for var in M::VARIABLES {
+        if !var.settable_in(crate::Phase::Instantiated) {
+            continue;
+        }
+        if let Some(start) = var.start_value() {
+            if !model.set_value(var.value_reference, start) {
+                return Err(ModelError::fatal(format!(
+                    "internal error: the start value of `{}` cannot be set",
+                    var.name
+                )));
+            }
+        }
+    }
+    Ok(model)
 }

@@ -103,6 +103,8 @@ pub struct Variable {
     pub dependencies: Dependencies,
     /// For initial unknowns: what they depend on in initialization mode.
     pub initial_dependencies: Dependencies,
+    /// For a state derivative: the value reference of its continuous state.
+    pub derivative: Option<u32>,
 }
 
 impl Variable {
@@ -145,8 +147,9 @@ impl Variable {
 
 /// What `#[derive(Variables)]` implements: the table and typed access by value reference.
 /// Getters return `None` for a value reference of another type or none at all; setters exist
-/// for inputs and parameters only and return `false` for anything else. The front end has
-/// checked type and phase before it calls a setter.
+/// for inputs, parameters and variables with initial exact or approx (which a host may set
+/// before initialization) and return `false` for anything else. The front end has checked
+/// type and phase before it calls a setter.
 pub trait Variables {
     /// Every variable, in declaration order; the value reference is the position.
     const VARIABLES: &'static [Variable];
@@ -157,6 +160,17 @@ pub trait Variables {
     fn set_integer(&mut self, vr: u32, value: i32) -> bool;
     fn get_boolean(&self, vr: u32) -> Option<bool>;
     fn set_boolean(&mut self, vr: u32, value: bool) -> bool;
+
+    /// The value references of the solver tolerances `rtol` and `atol` when the model has a
+    /// `#[tolerances]` field (continuous models, [`crate::ode`]).
+    const TOLERANCES: Option<[u32; 2]> = None;
+
+    /// Writes a continuous state (a variable another is the derivative of), whatever its
+    /// causality: how the solver of [`crate::ode`] moves the model; `false` for any other value
+    /// reference.
+    fn set_state(&mut self, _vr: u32, _value: f64) -> bool {
+        false
+    }
 
     /// The variable with value reference `vr`.
     #[inline]

@@ -75,19 +75,19 @@ pub unsafe fn instantiate<M: Model>(
 
 pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
-    _tolerance_defined: fmi2Boolean,
-    _tolerance: fmi2Real,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
     start_time: fmi2Real,
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
     run::<M, Fmi2>(c, Func::SetupExperiment, |inst| {
         inst.log_call(|| {
-            format!("fmi2SetupExperiment(startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})")
+            format!("fmi2SetupExperiment(toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})")
         });
-        // The tolerance is ignored: the models are exact or fixed-step.
         let stop = (stop_time_defined != fmi2False).then_some(stop_time);
-        inst.set_experiment(start_time, stop)?;
+        let tolerance = (tolerance_defined != fmi2False).then_some(tolerance);
+        inst.set_experiment(start_time, stop, tolerance)?;
         Ok(KnownStatus::OK)
     })
 }

@@ -94,4 +94,5 @@ crate::description::typed!(model_description {
     integer: IntegerVariable::default(),
     display_unit: {},
     unknown: index,
+    derivatives: derivatives,
 });

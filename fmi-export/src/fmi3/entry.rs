@@ -117,8 +117,11 @@ pub unsafe fn enter_initialization_mode<M: Model>(
         inst.log_call(|| {
             format!("fmi3EnterInitializationMode(toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})")
         });
-        // The tolerance is ignored: the models are exact or fixed-step.
-        inst.set_experiment(start_time, stop_time_defined.then_some(stop_time))?;
+        inst.set_experiment(
+            start_time,
+            stop_time_defined.then_some(stop_time),
+            tolerance_defined.then_some(tolerance),
+        )?;
         inst.enter_initialization();
         Ok(KnownStatus::OK)
     })

@@ -128,4 +128,5 @@ crate::description::typed!(model_description::fmi3 {
     integer: IntegerVariable::new(model_description::fmi3::ValueType::Int32, None),
     display_unit: { inverse: false },
     unknown: value_reference,
+    derivatives: continuous_state_derivatives,
 });
