@@ -2,9 +2,11 @@
 //! independently of this project: its own unzip, XML schema and bindgen-generated C bindings),
 //! stepped in the speed loop exactly as `fopid sim` steps the shipped systems (Gauss–Seidel,
 //! plant first), and compared with `fopid sim`'s CSV bit for bit. FMU states are saved,
-//! serialized, restored and continued through rust-fmi as well.
+//! serialized, restored and continued through rust-fmi as well. The export layer's example
+//! models (examples/) run as `fopid sim` runs their one-component systems, bit for bit too.
 //!
-//! Needs `target/fmu/*.fmu`, `target/fmu/fmi3/*.fmu` (`fopid pack`) and `target/release/fopid`;
+//! Needs `target/fmu/*.fmu`, `target/fmu/fmi3/*.fmu` (`fopid pack`), the examples in
+//! `target/fmu/examples/` (`fopid pack --manifest-path`) and `target/release/fopid`;
 //! without them the tests skip with a message, unless `FOPID_REQUIRE_ALL=1`.
 
 use std::path::{Path, PathBuf};
@@ -197,6 +199,7 @@ impl Loaded {
         name: &str,
         parameters: &[(&str, f64)],
         inputs: &[(&str, f64)],
+        stop: f64,
     ) -> Box<dyn Component> {
         let resolve = |list: &[(&str, f64)]| -> Vec<(u32, f64)> {
             list.iter().map(|(n, v)| (self.vr(n), *v)).collect()
@@ -207,7 +210,7 @@ impl Loaded {
                 let mut inst = import
                     .instantiate_cs(name, false, false)
                     .expect("fmi2Instantiate");
-                inst.setup_experiment(None, 0.0, Some(STOP))
+                inst.setup_experiment(None, 0.0, Some(stop))
                     .expect("fmi2SetupExperiment");
                 for (vr, v) in parameters {
                     inst.set_real(&[vr], &[v]).expect("parameter");
@@ -228,7 +231,7 @@ impl Loaded {
                 for (vr, v) in parameters {
                     inst.set_float64(&[vr], &[v]).expect("parameter");
                 }
-                inst.enter_initialization_mode(None, 0.0, Some(STOP))
+                inst.enter_initialization_mode(None, 0.0, Some(stop))
                     .expect("fmi3EnterInitializationMode");
                 for (vr, v) in inputs {
                     inst.set_float64(&[vr], &[v]).expect("input");
@@ -257,11 +260,13 @@ fn speed_loop(controller: &Loaded, plant: &Loaded) -> (Vec<f64>, Vec<f64>) {
         "plant",
         &PLANT_PARAMETERS,
         &[("iq_ref", 0.0), ("load_torque", 0.0)],
+        STOP,
     );
     let mut c = controller.start(
         "controller",
         &[&CONTROLLER_PARAMETERS[..], &[("reference", REFERENCE)]].concat(),
         &[("measurement", 0.0)],
+        STOP,
     );
     let (speed, iq_ref, measurement, u) = (
         plant.vr("speed"),
@@ -285,17 +290,33 @@ fn speed_loop(controller: &Loaded, plant: &Loaded) -> (Vec<f64>, Vec<f64>) {
     (speeds, us)
 }
 
-/// `fopid sim` on a shipped system: the recorded columns of its CSV, by name.
+/// `fopid sim` on the speed loop: the recorded columns of its CSV, by name.
 fn fopid_sim(system: &str) -> std::collections::HashMap<String, Vec<f64>> {
+    fopid_sim_with(
+        system,
+        &[
+            "--stop",
+            &STOP.to_string(),
+            "--step",
+            &STEP.to_string(),
+            &format!("--set=controller.reference={REFERENCE}"),
+            "--record",
+            "plant.speed",
+            "--record",
+            "controller.u",
+        ],
+    )
+}
+
+/// `fopid sim` on a shipped system with `args`: the recorded columns of its CSV, by name.
+fn fopid_sim_with(system: &str, args: &[&str]) -> std::collections::HashMap<String, Vec<f64>> {
     let fopid = root().join("target/release/fopid");
     let dir = tempfile_dir();
     let csv = dir.join("run.csv");
     let out = Command::new(&fopid)
         .arg("sim")
         .arg(root().join(system))
-        .args(["--stop", &STOP.to_string(), "--step", &STEP.to_string()])
-        .arg(format!("--set=controller.reference={REFERENCE}"))
-        .args(["--record", "plant.speed", "--record", "controller.u"])
+        .args(args)
         .arg("--out")
         .arg(&csv)
         .output()
@@ -432,4 +453,62 @@ fn fmu_states_round_trip_through_rust_fmi_bit_for_bit() {
         first.iter().any(|&b| f64::from_bits(b) != 0.0),
         "the controller responds"
     );
+}
+
+/// The export layer's example models (examples/: continuous models, integrated within each
+/// step by the layer's solver, with a state event for the ball), stepped by rust-fmi as
+/// `fopid sim` steps their one-component systems (t_k = k·h, fixed h), equal to its CSV bit
+/// for bit in both versions.
+#[test]
+fn example_models_run_in_rust_fmi_with_fopid_sims_numbers() {
+    const EXAMPLE_STEP: f64 = 0.01;
+    let examples: [(&str, &str, &[&str], f64); 3] = [
+        ("Dahlquist", "example_dahlquist", &["x"], 10.0),
+        ("VanDerPol", "example_van_der_pol", &["x0", "x1"], 20.0),
+        ("BouncingBall", "example_bouncing_ball", &["h", "v"], 3.0),
+    ];
+    for (model, system, outputs, stop) in examples {
+        for (folder, suffix) in [
+            ("target/fmu/examples", ""),
+            ("target/fmu/examples/fmi3", "_fmi3"),
+        ] {
+            let Some(path) = artefact(&format!("{folder}/{model}.fmu")) else {
+                return;
+            };
+            artefact("target/release/fopid").expect("fopid");
+            let fmu = Loaded::open(&path);
+            let vrs: Vec<u32> = outputs.iter().map(|name| fmu.vr(name)).collect();
+            let mut instance = fmu.start("model", &[], &[], stop);
+            let mut columns: Vec<Vec<f64>> = vrs.iter().map(|&vr| vec![instance.get(vr)]).collect();
+            let steps = (stop / EXAMPLE_STEP).round() as usize;
+            for k in 0..steps {
+                instance.step(k as f64 * EXAMPLE_STEP, EXAMPLE_STEP);
+                for (column, &vr) in columns.iter_mut().zip(&vrs) {
+                    column.push(instance.get(vr));
+                }
+            }
+            let sim = fopid_sim_with(
+                &format!("systems/{system}{suffix}.ssd"),
+                &["--step", &EXAMPLE_STEP.to_string()],
+            );
+            for (name, column) in outputs.iter().zip(&columns) {
+                assert_eq!(
+                    bits(&sim[&format!("model.{name}")]),
+                    bits(column),
+                    "{model}{suffix}: {name}"
+                );
+            }
+            // The runs are the models' own, not a constant: Dahlquist decays, the oscillator
+            // swings, the ball bounces back up.
+            let first = &columns[0];
+            let (lowest, highest) = first
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            assert!(
+                highest - lowest > 0.5,
+                "{model}{suffix}: {name} hardly moves",
+                name = outputs[0]
+            );
+        }
+    }
 }

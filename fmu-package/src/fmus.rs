@@ -98,30 +98,38 @@ pub fn fmus_from_metadata(metadata: &serde_json::Value) -> Result<Vec<FmuCrate>,
 
 /// The FMUs of the workspace containing `dir`, asking `cargo` (`$CARGO`, else `cargo`).
 pub fn workspace_fmus(dir: &Path) -> Result<Vec<FmuCrate>, FmuListError> {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let output = Command::new(cargo)
-        .current_dir(dir)
-        .args([
-            "metadata",
-            "--format-version",
-            "1",
-            "--no-deps",
-            "--offline",
-        ])
-        .output()
-        .map_err(|e| FmuListError::Cargo {
-            dir: dir.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    if !output.status.success() {
-        return Err(FmuListError::Cargo {
-            dir: dir.to_path_buf(),
-            message: String::from_utf8_lossy(&output.stderr).trim().to_string(),
-        });
-    }
-    let metadata: serde_json::Value = serde_json::from_slice(&output.stdout)
-        .map_err(|e| FmuListError::Metadata(e.to_string()))?;
+    let stdout = cargo_metadata(|c| {
+        c.current_dir(dir);
+    })
+    .map_err(|message| FmuListError::Cargo {
+        dir: dir.to_path_buf(),
+        message,
+    })?;
+    let metadata: serde_json::Value =
+        serde_json::from_slice(&stdout).map_err(|e| FmuListError::Metadata(e.to_string()))?;
     fmus_from_metadata(&metadata)
+}
+
+/// The output of `cargo metadata --format-version 1 --no-deps --offline` (`$CARGO`, else
+/// `cargo`; `where_` says where: a folder or a `--manifest-path`), or what went wrong.
+/// `--offline`: listing the packages without their dependencies needs no network.
+pub(crate) fn cargo_metadata(where_: impl FnOnce(&mut Command)) -> Result<Vec<u8>, String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut command = Command::new(cargo);
+    command.args([
+        "metadata",
+        "--format-version",
+        "1",
+        "--no-deps",
+        "--offline",
+    ]);
+    where_(&mut command);
+    let output = command.output().map_err(|e| e.to_string())?;
+    if output.status.success() {
+        Ok(output.stdout)
+    } else {
+        Err(String::from_utf8_lossy(&output.stderr).trim().to_string())
+    }
 }
 
 #[cfg(test)]

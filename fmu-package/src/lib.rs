@@ -8,10 +8,15 @@
 //!   [`read_fmu`] reads such an archive back.
 //! * [`workspace_fmus`] is the one list of the workspace's FMUs: `[workspace.metadata.fopid]`
 //!   `fmus` in the workspace's Cargo.toml, read through `cargo metadata`.
+//! * [`manifest_crate`] finds one FMU crate by its manifest, anywhere (`fopid pack
+//!   --manifest-path`): its package, `cdylib` target and target directory; [`built_library`]
+//!   picks its shared library out of `cargo build`'s JSON messages.
 
 pub mod fmus;
+pub mod manifest;
 
 pub use fmus::{workspace_fmus, FmuCrate};
+pub use manifest::{built_library, manifest_crate, ManifestCrate, ManifestError};
 
 use std::ffi::c_char;
 use std::io::Write;

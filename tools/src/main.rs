@@ -32,7 +32,8 @@ enum Command {
     #[command(about = "Tune the simplified FOPID (Kd = 1/(a·Ki), λ = μ) from ωc, φm and a")]
     Tune(cmd::tune::TuneArgs),
     #[command(
-        about = "Build the FMUs (FopidController, PmsmPlant, PmsmDrive) and write target/fmu/<model>.fmu (FMI 2.0), target/fmu/fmi3/<model>.fmu (FMI 3.0) and target/fmu/pmsm_speed_loop.ssp"
+        about = "Build the FMUs (FopidController, PmsmPlant, PmsmDrive) and write target/fmu/<model>.fmu (FMI 2.0), target/fmu/fmi3/<model>.fmu (FMI 3.0) and target/fmu/pmsm_speed_loop.ssp; or, with --manifest-path, build and pack one FMU crate from anywhere",
+        long_about = cmd::pack::LONG_ABOUT
     )]
     Pack(cmd::pack::PackArgs),
     #[command(
