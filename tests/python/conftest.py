@@ -39,6 +39,36 @@ FOPID_BINARY = ROOT / "target" / "release" / "fopid"
 SYSTEM_SSD = ROOT / "systems" / "pmsm_speed_loop.ssd"
 
 
+def simulate_cs(fmu: Path, start_values: dict, stop: float, step: float, **kwargs):
+    """FMPy's simulate_fmu of a co-simulation FMU with communication step `step` (recorded at
+    every step)."""
+    from fmpy import simulate_fmu
+
+    return simulate_fmu(
+        str(fmu),
+        fmi_type="CoSimulation",
+        start_values=start_values,
+        stop_time=stop,
+        output_interval=step,
+        step_size=step,
+        **kwargs,
+    )
+
+
+def assert_fmutool_check_passes(fmu: Path, version: str) -> None:
+    """fmu-manipulation-toolbox's `fmutool -check` on `fmu` (FMI `version`, "2" or "3"): it
+    exits 0, logs no error, and finds the archive compliant and semantically sound."""
+    fmutool = Path(sys.executable).parent / "fmutool"
+    result = subprocess.run(
+        [str(fmutool), "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120
+    )
+    log = result.stdout + result.stderr
+    assert result.returncode == 0, log
+    assert "ERROR" not in log.upper().replace("NO SEMANTIC ERROR", ""), log
+    assert f"compliant with FMI-{version}.0" in log, log
+    assert f"No semantic error against the FMI-{version} standard" in log, log
+
+
 def require_all() -> bool:
     return os.environ.get("FOPID_REQUIRE_ALL", "") not in ("", "0")
 

@@ -31,18 +31,24 @@ def _parameters(name):
     return fmpy_loop.gains(c.kp, c.ki, c.lam, c.kd, c.mu)
 
 
-@pytest.mark.parametrize("name", ["C1", "C3", "C4", "C5", "C6"])
-def test_fmpy_closed_loop_follows_the_exact_reference(loops, name):
+def assert_loop_follows_the_exact_reference(loops, name, label="FMI 2.0"):
+    """A unit step through the driver `loops` (either version's FMUs) against the exact
+    closed-loop response of controller `name`."""
     result = loops.run(_parameters(name), stop=1.0, step=1e-4, reference=1.0)
     exact = ref.step_response(ref.CONTROLLERS[name], result.time)
     error = np.abs(result.speed - exact)
     worst = int(np.argmax(error))
-    print(f"{name}: max |y − y_exact| = {error[worst]:.3e} of the step at t = {result.time[worst]:.4f}")
+    print(f"{name} ({label}): max |y − y_exact| = {error[worst]:.3e} of the step at t = {result.time[worst]:.4f}")
     assert error[worst] <= STEP_TOLERANCE, (
         f"{name}: |y − exact| = {error[worst]:.4e} at t = {result.time[worst]:.4f} s"
     )
     # The loop really ran: it rose to and settled at the reference.
     assert abs(result.speed[-1] - 1.0) < 0.01
+
+
+@pytest.mark.parametrize("name", ["C1", "C3", "C4", "C5", "C6"])
+def test_fmpy_closed_loop_follows_the_exact_reference(loops, name):
+    assert_loop_follows_the_exact_reference(loops, name)
 
 
 def _load_scenario_exact(name, time):

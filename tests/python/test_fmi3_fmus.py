@@ -10,16 +10,16 @@ import shutil
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
+from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 import fmpy_loop
 import reference as ref
-from conftest import ROOT, missing
+from conftest import ROOT, assert_fmutool_check_passes, missing, simulate_cs as _simulate
+from test_closed_loop import _parameters, assert_loop_follows_the_exact_reference
 
 FMI3_DIR = ROOT / "target" / "fmu" / "fmi3"
-STEP_TOLERANCE = 0.005  # 0.5 % of the step, as for the FMI 2.0 loop
 
 
 def _fmi3(name: str):
@@ -49,6 +49,10 @@ def test_fmpy_validator_reports_no_problem(any_fmu3):
     assert problems == [], "\n".join(problems)
 
 
+def test_fmu_manipulation_toolbox_check_reports_no_error(any_fmu3):
+    assert_fmutool_check_passes(any_fmu3, "3")
+
+
 def _start(variable):
     if variable.type == "Boolean":
         return str(variable.start).lower() in ("true", "1")
@@ -76,17 +80,6 @@ def test_description_is_fmi3_with_the_fmi2_variables(any_fmu3):
             assert _start(v3) == _start(v2), v2.name
     assert md3.coSimulation.canGetAndSetFMUstate and md3.coSimulation.canSerializeFMUstate
     assert md3.instantiationToken != md2.guid
-
-
-def _simulate(fmu, start_values, stop, step):
-    return simulate_fmu(
-        str(fmu),
-        fmi_type="CoSimulation",
-        start_values=start_values,
-        stop_time=stop,
-        output_interval=step,
-        step_size=step,
-    )
 
 
 def test_simulate_fmu_runs_the_plant_exactly(plant3):
@@ -159,22 +152,9 @@ def loops3(controller3, plant3):
     driver.close()
 
 
-def _parameters(name):
-    c = ref.CONTROLLERS[name]
-    return fmpy_loop.gains(c.kp, c.ki, c.lam, c.kd, c.mu)
-
-
 @pytest.mark.parametrize("name", ["C1", "C3", "C4", "C5", "C6"])
 def test_fmu3slave_closed_loop_follows_the_exact_reference(loops3, name):
-    result = loops3.run(_parameters(name), stop=1.0, step=1e-4, reference=1.0)
-    exact = ref.step_response(ref.CONTROLLERS[name], result.time)
-    error = np.abs(result.speed - exact)
-    worst = int(np.argmax(error))
-    print(f"{name} (FMI 3.0): max |y − y_exact| = {error[worst]:.3e} at t = {result.time[worst]:.4f}")
-    assert error[worst] <= STEP_TOLERANCE, (
-        f"{name}: |y − exact| = {error[worst]:.4e} at t = {result.time[worst]:.4f} s"
-    )
-    assert abs(result.speed[-1] - 1.0) < 0.01
+    assert_loop_follows_the_exact_reference(loops3, name, "FMI 3.0")
 
 
 def test_fmi3_loop_equals_the_fmi2_loop_bit_for_bit(loops3, loops):

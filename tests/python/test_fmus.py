@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description, simulate_fmu
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import reference as ref
+from conftest import assert_fmutool_check_passes, simulate_cs as _simulate
 
-FMUTOOL = Path(sys.executable).parent / "fmutool"
 
 
 @pytest.fixture(params=["controller", "plant"])
@@ -29,16 +29,7 @@ def test_fmpy_validator_reports_no_problem(any_fmu):
 
 
 def test_fmu_manipulation_toolbox_check_reports_no_error(any_fmu):
-    result = subprocess.run(
-        [str(FMUTOOL), "-input", str(any_fmu), "-check"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    log = result.stdout + result.stderr
-    assert result.returncode == 0, log
-    assert "ERROR" not in log.upper().replace("NO SEMANTIC ERROR", ""), log
-    assert "compliant with FMI-2.0" in log, log
+    assert_fmutool_check_passes(any_fmu, "2")
 
 
 def test_interface_matches_the_contract(controller_fmu, plant_fmu):
@@ -61,17 +52,6 @@ def test_interface_matches_the_contract(controller_fmu, plant_fmu):
         assert (plant[name].causality, plant[name].unit) == (causality, unit), name
     assert float(controller["Kp"].start) == 8.032
     assert float(plant["K"].start) == ref.PLANT_K
-
-
-def _simulate(fmu, start_values, stop, step):
-    return simulate_fmu(
-        str(fmu),
-        fmi_type="CoSimulation",
-        start_values=start_values,
-        stop_time=stop,
-        output_interval=step,
-        step_size=step,
-    )
 
 
 def test_plant_constant_current_matches_partial_fractions(plant_fmu):
