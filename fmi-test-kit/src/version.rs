@@ -11,6 +11,7 @@ use std::ptr;
 
 use fmi_abi::fmi2::host::host_logger;
 use fmi_abi::fmi2::{fmi2CallbackFunctions, fmi2StatusKind, fmi2Type};
+use fmi_abi::fmi3::fmi3LogMessageCallback;
 
 use crate::reader::Reader;
 use crate::session::Session;
@@ -330,6 +331,70 @@ fn bytes_of(v: &[c_int]) -> Vec<u8> {
     v.iter().map(|&x| x as u8).collect()
 }
 
+/// An output argument, or NULL when `null`.
+fn out<T>(p: &mut T, null: bool) -> *mut T {
+    if null {
+        ptr::null_mut()
+    } else {
+        p
+    }
+}
+
+/// `fmi3Instantiate…` of interface `kind`: 1 Model Exchange, 2 Scheduled Execution, any other
+/// Co-Simulation (eventModeUsed when 0, `required` the one required intermediate variable when
+/// 3). `[visible, loggingOn, earlyReturnAllowed]` (the last for Co-Simulation only).
+#[allow(clippy::too_many_arguments)]
+fn instantiate3(
+    f: &Fmi3Functions,
+    kind: c_int,
+    name: *const c_char,
+    token: *const c_char,
+    [visible, logging_on, early_return]: [bool; 3],
+    required: [u32; 1],
+    env: *mut c_void,
+    logger: Option<fmi3LogMessageCallback>,
+) -> Instance {
+    unsafe {
+        match kind {
+            1 => (f.fmi3InstantiateModelExchange)(
+                name,
+                token,
+                ptr::null(),
+                visible,
+                logging_on,
+                env,
+                logger,
+            ),
+            2 => (f.fmi3InstantiateScheduledExecution)(
+                name,
+                token,
+                ptr::null(),
+                visible,
+                logging_on,
+                env,
+                logger,
+                None,
+                None,
+                None,
+            ),
+            _ => (f.fmi3InstantiateCoSimulation)(
+                name,
+                token,
+                ptr::null(),
+                visible,
+                logging_on,
+                kind == 0,
+                early_return,
+                required.as_ptr(),
+                usize::from(kind == 3),
+                env,
+                logger,
+                None,
+            ),
+        }
+    }
+}
+
 impl Fmi for Fmi3 {
     const NAME: &'static str = "FMI 3.0";
     const PREFIX: &'static str = "fmi3";
@@ -362,46 +427,12 @@ impl Fmi for Fmi3 {
         let kind = if flags & 8 == 0 { -1 } else { r.integer() & 3 };
         let required = [if kind == 3 { r.value_reference() } else { 0 }];
         let (name, token) = (name(flags), token(flags, instantiation_token));
-        let (visible, logging_on) = (flags & 64 != 0, flags & flag::LOGGING_ON != 0);
-        let c = unsafe {
-            match kind {
-                1 => (f.fmi3InstantiateModelExchange)(
-                    name,
-                    token,
-                    ptr::null(),
-                    visible,
-                    logging_on,
-                    env,
-                    logger,
-                ),
-                2 => (f.fmi3InstantiateScheduledExecution)(
-                    name,
-                    token,
-                    ptr::null(),
-                    visible,
-                    logging_on,
-                    env,
-                    logger,
-                    None,
-                    None,
-                    None,
-                ),
-                _ => (f.fmi3InstantiateCoSimulation)(
-                    name,
-                    token,
-                    ptr::null(),
-                    visible,
-                    logging_on,
-                    kind == 0,
-                    flags & 128 != 0,
-                    required.as_ptr(),
-                    usize::from(kind == 3),
-                    env,
-                    logger,
-                    None,
-                ),
-            }
-        };
+        let bools = [
+            flags & 64 != 0,
+            flags & flag::LOGGING_ON != 0,
+            flags & 128 != 0,
+        ];
+        let c = instantiate3(f, kind, name, token, bools, required, env, logger);
         (c, flags & (flag::NO_LOGGER | 16) == 0)
     }
     same_shape! {
@@ -467,13 +498,6 @@ impl Fmi for Fmi3 {
     }
     fn do_step(f: &Fmi3Functions, c: Instance, t: f64, h: f64, no_prior: bool, null: u8) -> Status {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
-        fn out<T>(p: &mut T, null: bool) -> *mut T {
-            if null {
-                ptr::null_mut()
-            } else {
-                p
-            }
-        }
         unsafe {
             (f.fmi3DoStep)(
                 c,

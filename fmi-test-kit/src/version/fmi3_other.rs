@@ -12,6 +12,7 @@ use std::sync::OnceLock;
 
 use fmi_abi::fmi3::{GetValuesTYPE, SetValuesTYPE, ALL_FUNCTIONS};
 
+use super::{instantiate3, out};
 use crate::reader::Reader;
 use crate::session::Session;
 use crate::{Fmi3, LogRecorder, Status};
@@ -82,6 +83,9 @@ impl Args {
     }
 }
 
+// SAFETY (every `unsafe` block of this module): arrays are buffers of `Args::len()` (or the
+// stated count of) elements, outputs are locals or NULL, strings are literals; the instance
+// is checked by the FMU.
 fn get<T: Copy + Default>(s: &mut Session<Fmi3>, what: &str, fp: GetValuesTYPE<T>, a: &Args) {
     let mut v = vec![T::default(); a.len()];
     s.call(what, |_, c| unsafe {
@@ -100,19 +104,31 @@ fn cast<S: Copy, T>(values: &[S], convert: impl Fn(S) -> T) -> Vec<T> {
     values.iter().map(|&x| convert(x)).collect()
 }
 
-/// An output argument, or NULL when `null`.
-fn out<T>(p: &mut T, null: bool) -> *mut T {
-    if null {
-        ptr::null_mut()
-    } else {
-        p
-    }
+/// Checks that fmi3GetVersion gives "3.0".
+fn check_version(s: &Session<Fmi3>) {
+    let version = unsafe { (s.fmu.functions.fmi3GetVersion)() };
+    assert!(
+        !version.is_null(),
+        "{}: fmi3GetVersion gave NULL",
+        s.fmu.name
+    );
+    let version = unsafe { CStr::from_ptr(version) };
+    assert_eq!(version, c"3.0", "{}: fmi3GetVersion", s.fmu.name);
+}
+
+/// Instantiates interface `kind` (of [`instantiate3`]) and frees the instance at once: an
+/// interface the FMU does offer gives one, not this session's to use.
+fn other_instance(s: &Session<Fmi3>, kind: c_int, logging_on: bool) {
+    let f = &s.fmu.functions;
+    let log = LogRecorder::new();
+    let (name, token) = (c"other".as_ptr(), s.fmu.token_c.as_ptr());
+    let (env, logger) = (log.environment(), Some(LogRecorder::fmi3_logger()));
+    let bools = [false, logging_on, false];
+    let c = instantiate3(f, kind, name, token, bools, [0], env, logger);
+    unsafe { (f.fmi3FreeInstance)(c) };
 }
 
 /// Calls function `which` of [`names`] with arguments read from `r`.
-// SAFETY (every `unsafe` block): arrays are this function's buffers of `Args::len()` (or the
-// stated count of) elements, outputs are its locals or NULL, strings are literals; the instance
-// is checked by the FMU.
 pub fn call(s: &mut Session<Fmi3>, which: usize, r: &mut Reader) {
     let what = &names()[which][4..];
     let f = s.fmu.functions;
@@ -122,53 +138,39 @@ pub fn call(s: &mut Session<Fmi3>, which: usize, r: &mut Reader) {
     let reals: Vec<f64> = (0..len).map(|_| r.real()).collect();
     let ints: Vec<c_int> = (0..len).map(|_| r.integer()).collect();
     let flags = r.byte();
+    let bit = |k: u8| flags & (1 << k) != 0;
+    let vr = a.vrs.first().copied().unwrap_or(0);
+    // Inputs made from the input's values, and zeroed outputs, each `len` long.
+    let (counts, bytes) = (cast(&ints, |x| x as u64), cast(&ints, |x| x as u8));
+    let blob = [0u8, 1, 2, 3, 4, 5, 6, 7];
+    let (blob_sizes, blobs) = (cast(&ints, |x| x as usize % 9), vec![blob.as_ptr(); len]);
+    let (sizes_in, blobs_in) = (blob_sizes.as_ptr(), blobs.as_ptr());
+    let (x_in, k_in) = (reals.as_ptr(), counts.as_ptr());
+    let (mut x, mut counters, mut resolutions) = (vec![0.0; len], vec![0u64; len], vec![0u64; len]);
+    let (mut sizes, mut elements) = (vec![0usize; len], vec![0usize; len]);
+    let (mut independents, mut kinds) = (vec![0u32; len], vec![0 as c_int; len]);
+    let (mut binaries, mut clocks) = (vec![ptr::null::<u8>(); len], vec![0u8; len]);
+    let (xs, q) = (x.as_mut_ptr(), kinds.as_mut_ptr());
+    let (ks, rs) = (counters.as_mut_ptr(), resolutions.as_mut_ptr());
+    let (sz, bin, clk) = (
+        sizes.as_mut_ptr(),
+        binaries.as_mut_ptr(),
+        clocks.as_mut_ptr(),
+    );
+    let (mut n, mut b, mut next, mut event, mut terminate) =
+        (0usize, [false; 5], 0.0, false, false);
+    let n_out = out(&mut n, bit(0));
+    // `$fp` on the current instance with the arguments after the instance, its status checked.
+    macro_rules! c {
+        ($fp:expr $(, $arg:expr)*) => {
+            s.call(what, |_, c| unsafe { ($fp)(c $(, $arg)*).0 })
+        };
+    }
     let _: Status = match what {
-        "GetVersion" => {
-            let version = unsafe { (f.fmi3GetVersion)() };
-            assert!(
-                !version.is_null(),
-                "{}: fmi3GetVersion gave NULL",
-                s.fmu.name
-            );
-            let version = unsafe { CStr::from_ptr(version) };
-            assert_eq!(version, c"3.0", "{}: fmi3GetVersion", s.fmu.name);
-            return;
-        }
-        "InstantiateModelExchange" | "InstantiateScheduledExecution" => {
-            let log = LogRecorder::new();
-            let (name, token) = (c"other".as_ptr(), s.fmu.token_c.as_ptr());
-            let (env, logger) = (log.environment(), Some(LogRecorder::fmi3_logger()));
-            let c = unsafe {
-                if what == "InstantiateModelExchange" {
-                    (f.fmi3InstantiateModelExchange)(
-                        name,
-                        token,
-                        ptr::null(),
-                        false,
-                        flags & 1 != 0,
-                        env,
-                        logger,
-                    )
-                } else {
-                    (f.fmi3InstantiateScheduledExecution)(
-                        name,
-                        token,
-                        ptr::null(),
-                        false,
-                        flags & 1 != 0,
-                        env,
-                        logger,
-                        None,
-                        None,
-                        None,
-                    )
-                }
-            };
-            // An interface the FMU does offer gives an instance: not this session's to use.
-            unsafe { (f.fmi3FreeInstance)(c) };
-            return;
-        }
-        "EnterEventMode" => s.call(what, |f, c| unsafe { (f.fmi3EnterEventMode)(c).0 }),
+        "GetVersion" => return check_version(s),
+        "InstantiateModelExchange" => return other_instance(s, 1, bit(0)),
+        "InstantiateScheduledExecution" => return other_instance(s, 2, bit(0)),
+        "EnterEventMode" => c!(f.fmi3EnterEventMode),
         "GetFloat32" => return get::<f32>(s, what, f.fmi3GetFloat32, &a),
         "GetInt8" => return get::<i8>(s, what, f.fmi3GetInt8, &a),
         "GetUInt8" => return get::<u8>(s, what, f.fmi3GetUInt8, &a),
@@ -177,19 +179,8 @@ pub fn call(s: &mut Session<Fmi3>, which: usize, r: &mut Reader) {
         "GetUInt32" => return get::<u32>(s, what, f.fmi3GetUInt32, &a),
         "GetInt64" => return get::<i64>(s, what, f.fmi3GetInt64, &a),
         "GetUInt64" => return get::<u64>(s, what, f.fmi3GetUInt64, &a),
-        "GetBinary" => {
-            let mut sizes = vec![0usize; len];
-            let mut values = vec![ptr::null::<u8>(); len];
-            s.call(what, |f, c| unsafe {
-                (f.fmi3GetBinary)(c, vrs, nvr, sizes.as_mut_ptr(), values.as_mut_ptr(), nv).0
-            })
-        }
-        "GetClock" => {
-            let mut clocks = vec![0u8; len];
-            s.call(what, |f, c| unsafe {
-                (f.fmi3GetClock)(c, vrs, nvr, clocks.as_mut_ptr() as *mut bool).0
-            })
-        }
+        "GetBinary" => c!(f.fmi3GetBinary, vrs, nvr, sz, bin, nv),
+        "GetClock" => c!(f.fmi3GetClock, vrs, nvr, clk.cast()),
         "SetFloat32" => return set(s, what, f.fmi3SetFloat32, &a, cast(&reals, |x| x as f32)),
         "SetInt8" => return set(s, what, f.fmi3SetInt8, &a, cast(&ints, |x| x as i8)),
         "SetUInt8" => return set(s, what, f.fmi3SetUInt8, &a, cast(&ints, |x| x as u8)),
@@ -198,195 +189,57 @@ pub fn call(s: &mut Session<Fmi3>, which: usize, r: &mut Reader) {
         "SetUInt32" => return set(s, what, f.fmi3SetUInt32, &a, cast(&ints, |x| x as u32)),
         "SetInt64" => return set(s, what, f.fmi3SetInt64, &a, cast(&ints, |x| x as i64)),
         "SetUInt64" => return set(s, what, f.fmi3SetUInt64, &a, cast(&ints, |x| x as u64)),
-        "SetBinary" => {
-            let blob = [0u8, 1, 2, 3, 4, 5, 6, 7];
-            let sizes: Vec<usize> = ints.iter().map(|&x| x as usize % 9).collect();
-            let values = vec![blob.as_ptr(); len];
-            s.call(what, |f, c| unsafe {
-                (f.fmi3SetBinary)(c, vrs, nvr, sizes.as_ptr(), values.as_ptr(), nv).0
-            })
-        }
-        "SetClock" => {
-            let clocks: Vec<u8> = ints.iter().map(|&x| x as u8).collect();
-            s.call(what, |f, c| unsafe {
-                (f.fmi3SetClock)(c, vrs, nvr, clocks.as_ptr() as *const bool).0
-            })
-        }
-        "GetNumberOfVariableDependencies" => {
-            let mut n = 0usize;
-            let vr = a.vrs.first().copied().unwrap_or(0);
-            s.call(what, |f, c| unsafe {
-                (f.fmi3GetNumberOfVariableDependencies)(c, vr, out(&mut n, flags & 1 != 0)).0
-            })
-        }
+        "SetBinary" => c!(f.fmi3SetBinary, vrs, nvr, sizes_in, blobs_in, nv),
+        "SetClock" => c!(f.fmi3SetClock, vrs, nvr, bytes.as_ptr().cast()),
+        "GetNumberOfVariableDependencies" => c!(f.fmi3GetNumberOfVariableDependencies, vr, n_out),
         "GetVariableDependencies" => {
-            let vr = a.vrs.first().copied().unwrap_or(0);
-            let (mut dependent, mut independents) = (vec![0usize; len], vec![0u32; len]);
-            let (mut elements, mut kinds) = (vec![0usize; len], vec![0 as c_int; len]);
-            s.call(what, |f, c| unsafe {
-                (f.fmi3GetVariableDependencies)(
-                    c,
-                    vr,
-                    dependent.as_mut_ptr(),
-                    independents.as_mut_ptr(),
-                    elements.as_mut_ptr(),
-                    kinds.as_mut_ptr() as *mut _,
-                    nv,
-                )
-                .0
-            })
+            let (deps, e) = (independents.as_mut_ptr(), elements.as_mut_ptr());
+            c!(f.fmi3GetVariableDependencies, vr, sz, deps, e, q.cast(), nv)
         }
         "GetDirectionalDerivative" | "GetAdjointDerivative" => {
             let knowns = r.value_references((flags % 3) as usize);
-            let mut sensitivity = vec![0.0; len];
+            let n_seed = if bit(2) { nv.min(len) } else { knowns.len() };
             let fp = if what == "GetDirectionalDerivative" {
                 f.fmi3GetDirectionalDerivative
             } else {
                 f.fmi3GetAdjointDerivative
             };
-            let n_seed = if flags & 4 == 0 {
-                knowns.len()
-            } else {
-                nv.min(len)
-            };
-            s.call(what, |_, c| unsafe {
-                fp(
-                    c,
-                    vrs,
-                    nvr,
-                    knowns.as_ptr(),
-                    knowns.len(),
-                    reals.as_ptr(),
-                    n_seed.min(len),
-                    sensitivity.as_mut_ptr(),
-                    nv,
-                )
-                .0
-            })
+            let (k, nk) = (knowns.as_ptr(), knowns.len());
+            c!(fp, vrs, nvr, k, nk, x_in, n_seed.min(len), xs, nv)
         }
-        "EnterConfigurationMode" => {
-            s.call(what, |f, c| unsafe { (f.fmi3EnterConfigurationMode)(c).0 })
-        }
-        "ExitConfigurationMode" => {
-            s.call(what, |f, c| unsafe { (f.fmi3ExitConfigurationMode)(c).0 })
-        }
-        "GetIntervalDecimal" | "GetIntervalFraction" | "GetShiftDecimal" | "GetShiftFraction" => {
-            let (mut x, mut counters, mut resolutions) =
-                (vec![0.0; len], vec![0u64; len], vec![0u64; len]);
-            let mut qualifiers = vec![0 as c_int; len];
-            let q = qualifiers.as_mut_ptr() as *mut _;
-            s.call(what, |f, c| unsafe {
-                match what {
-                    "GetIntervalDecimal" => {
-                        (f.fmi3GetIntervalDecimal)(c, vrs, nvr, x.as_mut_ptr(), q)
-                    }
-                    "GetIntervalFraction" => (f.fmi3GetIntervalFraction)(
-                        c,
-                        vrs,
-                        nvr,
-                        counters.as_mut_ptr(),
-                        resolutions.as_mut_ptr(),
-                        q,
-                    ),
-                    "GetShiftDecimal" => (f.fmi3GetShiftDecimal)(c, vrs, nvr, x.as_mut_ptr()),
-                    _ => (f.fmi3GetShiftFraction)(
-                        c,
-                        vrs,
-                        nvr,
-                        counters.as_mut_ptr(),
-                        resolutions.as_mut_ptr(),
-                    ),
-                }
-                .0
-            })
-        }
-        "SetIntervalDecimal" | "SetIntervalFraction" | "SetShiftDecimal" | "SetShiftFraction" => {
-            let counts: Vec<u64> = ints.iter().map(|&x| x as u64).collect();
-            let (x, k) = (reals.as_ptr(), counts.as_ptr());
-            s.call(what, |f, c| unsafe {
-                match what {
-                    "SetIntervalDecimal" => (f.fmi3SetIntervalDecimal)(c, vrs, nvr, x),
-                    "SetIntervalFraction" => (f.fmi3SetIntervalFraction)(c, vrs, nvr, k, k),
-                    "SetShiftDecimal" => (f.fmi3SetShiftDecimal)(c, vrs, nvr, x),
-                    _ => (f.fmi3SetShiftFraction)(c, vrs, nvr, k, k),
-                }
-                .0
-            })
-        }
-        "EvaluateDiscreteStates" => {
-            s.call(what, |f, c| unsafe { (f.fmi3EvaluateDiscreteStates)(c).0 })
-        }
+        "EnterConfigurationMode" => c!(f.fmi3EnterConfigurationMode),
+        "ExitConfigurationMode" => c!(f.fmi3ExitConfigurationMode),
+        "GetIntervalDecimal" => c!(f.fmi3GetIntervalDecimal, vrs, nvr, xs, q.cast()),
+        "GetIntervalFraction" => c!(f.fmi3GetIntervalFraction, vrs, nvr, ks, rs, q.cast()),
+        "GetShiftDecimal" => c!(f.fmi3GetShiftDecimal, vrs, nvr, xs),
+        "GetShiftFraction" => c!(f.fmi3GetShiftFraction, vrs, nvr, ks, rs),
+        "SetIntervalDecimal" => c!(f.fmi3SetIntervalDecimal, vrs, nvr, x_in),
+        "SetIntervalFraction" => c!(f.fmi3SetIntervalFraction, vrs, nvr, k_in, k_in),
+        "SetShiftDecimal" => c!(f.fmi3SetShiftDecimal, vrs, nvr, x_in),
+        "SetShiftFraction" => c!(f.fmi3SetShiftFraction, vrs, nvr, k_in, k_in),
+        "EvaluateDiscreteStates" => c!(f.fmi3EvaluateDiscreteStates),
         "UpdateDiscreteStates" => {
-            let mut b = [false; 5];
-            let mut next = 0.0;
-            let [b0, b1, b2, b3, b4] = &mut b;
-            s.call(what, |f, c| unsafe {
-                (f.fmi3UpdateDiscreteStates)(
-                    c,
-                    out(b0, flags & 1 != 0),
-                    out(b1, flags & 2 != 0),
-                    out(b2, flags & 4 != 0),
-                    out(b3, flags & 8 != 0),
-                    out(b4, flags & 16 != 0),
-                    out(&mut next, flags & 32 != 0),
-                )
-                .0
-            })
+            let [b0, b1, b2, b3, b4]: [*mut bool; 5] =
+                std::array::from_fn(|k| out(&mut b[k], bit(k as u8)));
+            let next = out(&mut next, bit(5));
+            c!(f.fmi3UpdateDiscreteStates, b0, b1, b2, b3, b4, next)
         }
-        "EnterContinuousTimeMode" => {
-            s.call(what, |f, c| unsafe { (f.fmi3EnterContinuousTimeMode)(c).0 })
-        }
+        "EnterContinuousTimeMode" => c!(f.fmi3EnterContinuousTimeMode),
         "CompletedIntegratorStep" => {
-            let (mut event, mut terminate) = (false, false);
-            s.call(what, |f, c| unsafe {
-                (f.fmi3CompletedIntegratorStep)(
-                    c,
-                    flags & 1 != 0,
-                    out(&mut event, flags & 2 != 0),
-                    out(&mut terminate, flags & 4 != 0),
-                )
-                .0
-            })
+            let (e, t) = (out(&mut event, bit(1)), out(&mut terminate, bit(2)));
+            c!(f.fmi3CompletedIntegratorStep, bit(0), e, t)
         }
-        "SetTime" => s.call(what, |f, c| unsafe { (f.fmi3SetTime)(c, reals[0]).0 }),
-        "SetContinuousStates" => s.call(what, |f, c| unsafe {
-            (f.fmi3SetContinuousStates)(c, reals.as_ptr(), nv.min(len)).0
-        }),
-        "GetContinuousStateDerivatives"
-        | "GetEventIndicators"
-        | "GetContinuousStates"
-        | "GetNominalsOfContinuousStates" => {
-            let mut x = vec![0.0; len];
-            let fp = match what {
-                "GetContinuousStateDerivatives" => f.fmi3GetContinuousStateDerivatives,
-                "GetEventIndicators" => f.fmi3GetEventIndicators,
-                "GetContinuousStates" => f.fmi3GetContinuousStates,
-                _ => f.fmi3GetNominalsOfContinuousStates,
-            };
-            s.call(what, |_, c| unsafe { fp(c, x.as_mut_ptr(), nv.min(len)).0 })
-        }
-        "GetNumberOfEventIndicators" | "GetNumberOfContinuousStates" => {
-            let mut n = 0usize;
-            let fp = if what == "GetNumberOfEventIndicators" {
-                f.fmi3GetNumberOfEventIndicators
-            } else {
-                f.fmi3GetNumberOfContinuousStates
-            };
-            s.call(what, |_, c| unsafe { fp(c, out(&mut n, flags & 1 != 0)).0 })
-        }
-        "EnterStepMode" => s.call(what, |f, c| unsafe { (f.fmi3EnterStepMode)(c).0 }),
-        "GetOutputDerivatives" => {
-            let mut values = vec![0.0; len];
-            s.call(what, |f, c| unsafe {
-                (f.fmi3GetOutputDerivatives)(c, vrs, nvr, ints.as_ptr(), values.as_mut_ptr(), nv).0
-            })
-        }
-        "ActivateModelPartition" => {
-            let clock = a.vrs.first().copied().unwrap_or(0);
-            s.call(what, |f, c| unsafe {
-                (f.fmi3ActivateModelPartition)(c, clock, reals[0]).0
-            })
-        }
+        "SetTime" => c!(f.fmi3SetTime, reals[0]),
+        "SetContinuousStates" => c!(f.fmi3SetContinuousStates, x_in, nv.min(len)),
+        "GetContinuousStateDerivatives" => c!(f.fmi3GetContinuousStateDerivatives, xs, nv.min(len)),
+        "GetEventIndicators" => c!(f.fmi3GetEventIndicators, xs, nv.min(len)),
+        "GetContinuousStates" => c!(f.fmi3GetContinuousStates, xs, nv.min(len)),
+        "GetNominalsOfContinuousStates" => c!(f.fmi3GetNominalsOfContinuousStates, xs, nv.min(len)),
+        "GetNumberOfEventIndicators" => c!(f.fmi3GetNumberOfEventIndicators, n_out),
+        "GetNumberOfContinuousStates" => c!(f.fmi3GetNumberOfContinuousStates, n_out),
+        "EnterStepMode" => c!(f.fmi3EnterStepMode),
+        "GetOutputDerivatives" => c!(f.fmi3GetOutputDerivatives, vrs, nvr, ints.as_ptr(), xs, nv),
+        "ActivateModelPartition" => c!(f.fmi3ActivateModelPartition, vr, reals[0]),
         other => unreachable!("fmi3{other} has no arm"),
     };
 }
