@@ -64,14 +64,14 @@ pub fn check_descriptions(fmu2: &Fmu<Fmi2>, fmu3: &Fmu<Fmi3>, model: &str) {
 /// is accepted ([`run_fmu_state`] asserts it); one with a byte of its payload changed gets past
 /// the checksum to the payload's own checks.
 pub fn check_resigned_states(fmu2: &Fmu<Fmi2>, fmu3: &Fmu<Fmi3>) {
-    for t in 0..fmu2.templates().len() as u8 {
-        run_fmu_state(fmu2, &[2, t]);
-        run_fmu_state(fmu2, &[3, t]);
+    fn unchanged<V: Fmi>(fmu: &Fmu<V>) {
+        for t in 0..fmu.templates().len() as u8 {
+            run_fmu_state(fmu, &[2, t]);
+            run_fmu_state(fmu, &[3, t]);
+        }
     }
-    for t in 0..fmu3.templates().len() as u8 {
-        run_fmu_state(fmu3, &[2, t]);
-        run_fmu_state(fmu3, &[3, t]);
-    }
+    unchanged(fmu2);
+    unchanged(fmu3);
     for template in fmu2.templates() {
         let (header, payload) = state::split(template).unwrap();
         let mut edited = payload.to_vec();
@@ -98,6 +98,17 @@ pub fn check_resigned_states(fmu2: &Fmu<Fmi2>, fmu3: &Fmu<Fmi3>) {
 /// --ignored`). Use in a test module of the FMU crate.
 #[macro_export]
 macro_rules! fuzz_replay_tests {
+    // One test per target: (test: FMU, target's prefix, decoder).
+    (@replay $short:literal; $($test:ident: $fmu:ident, $prefix:literal, $decoder:ident;)*) => {
+        $(
+            #[test]
+            fn $test() {
+                let target = concat!($prefix, $short);
+                let decoder = $crate::corpora::Decoder::$decoder;
+                $crate::corpora::replay_target($fmu(), &repo_root(), target, decoder);
+            }
+        )*
+    };
     ($fmu:ident, $short:literal, $model:literal) => {
         fn fmu2() -> &'static $crate::Fmu<$crate::Fmi2> {
             static FMU: ::std::sync::OnceLock<$crate::Fmu<$crate::Fmi2>> =
@@ -115,33 +126,12 @@ macro_rules! fuzz_replay_tests {
             ::std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
         }
 
-        #[test]
-        fn fmi2_api_sequence_corpus_replays_cleanly() {
-            let target = concat!("api_sequence_", $short);
-            let decoder = $crate::corpora::Decoder::ApiSequence;
-            $crate::corpora::replay_target(fmu2(), &repo_root(), target, decoder);
-        }
-
-        #[test]
-        fn fmi2_fmu_state_corpus_replays_cleanly() {
-            let target = concat!("fmu_state_", $short);
-            let decoder = $crate::corpora::Decoder::FmuState;
-            $crate::corpora::replay_target(fmu2(), &repo_root(), target, decoder);
-        }
-
-        #[test]
-        fn fmi3_api_sequence_corpus_replays_cleanly() {
-            let target = concat!("api_sequence3_", $short);
-            let decoder = $crate::corpora::Decoder::ApiSequence;
-            $crate::corpora::replay_target(fmu3(), &repo_root(), target, decoder);
-        }
-
-        #[test]
-        fn fmi3_fmu_state_corpus_replays_cleanly() {
-            let target = concat!("fmu_state3_", $short);
-            let decoder = $crate::corpora::Decoder::FmuState;
-            $crate::corpora::replay_target(fmu3(), &repo_root(), target, decoder);
-        }
+        $crate::fuzz_replay_tests!(@replay $short;
+            fmi2_api_sequence_corpus_replays_cleanly: fmu2, "api_sequence_", ApiSequence;
+            fmi2_fmu_state_corpus_replays_cleanly: fmu2, "fmu_state_", FmuState;
+            fmi3_api_sequence_corpus_replays_cleanly: fmu3, "api_sequence3_", ApiSequence;
+            fmi3_fmu_state_corpus_replays_cleanly: fmu3, "fmu_state3_", FmuState;
+        );
 
         #[test]
         fn the_harness_sees_the_description_of_both_versions() {

@@ -6,7 +6,7 @@ use std::ffi::c_int;
 use std::ptr;
 
 use crate::reader::Reader;
-use crate::version::{Experiment, Instance};
+use crate::version::{Experiment, Instance, Set};
 use crate::{Fmi, Fmu, LogRecorder, OK};
 
 /// A co-simulation instance of `fmu` (loggingOn = false, the recorder as logger), freed on drop.
@@ -29,28 +29,26 @@ impl<'a, V: Fmi> Host<'a, V> {
         &self.fmu.functions
     }
 
+    fn set_one<T>(&self, set: Set<V, T>, vr: u32, v: T) -> V::CStatus {
+        V::c_status(set(self.f(), self.c, &[vr], &[v], 1))
+    }
+
     pub fn set(&self, vr: u32, v: f64) -> V::CStatus {
-        V::c_status(V::set_real(self.f(), self.c, &[vr], &[v], 1))
+        self.set_one(V::SET_REAL, vr, v)
     }
 
     pub fn set_integer(&self, vr: u32, v: i32) -> V::CStatus {
-        V::c_status(V::set_integer(self.f(), self.c, &[vr], &[v], 1))
+        self.set_one(V::SET_INTEGER, vr, v)
     }
 
     pub fn set_bool(&self, vr: u32, v: bool) -> V::CStatus {
-        V::c_status(V::set_boolean(
-            self.f(),
-            self.c,
-            &[vr],
-            &[c_int::from(v)],
-            1,
-        ))
+        self.set_one(V::SET_BOOLEAN, vr, c_int::from(v))
     }
 
     /// The value of a Real (Float64) variable; the get must succeed.
     pub fn get(&self, vr: u32) -> f64 {
         let mut v = [f64::NAN];
-        let status = V::get_real(self.f(), self.c, &[vr], &mut v, 1);
+        let status = (V::GET_REAL)(self.f(), self.c, &[vr], &mut v, 1);
         assert_eq!(status, OK, "get {vr}: {:?}", self.log.take());
         v[0]
     }
@@ -61,10 +59,7 @@ impl<'a, V: Fmi> Host<'a, V> {
             start: t0,
             ..Experiment::default()
         };
-        if V::SETUP_EXPERIMENT {
-            assert_eq!(V::setup_experiment(self.f(), self.c, &e), OK);
-        }
-        assert_eq!(V::enter_initialization_mode(self.f(), self.c, &e), OK);
+        V::enter(self.f(), self.c, &e);
     }
 
     /// Out of initialization mode; must succeed.

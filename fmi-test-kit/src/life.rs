@@ -24,17 +24,13 @@ pub fn life_cycle<V: Fmi>(fmu: &Fmu<V>, settings: &[(u32, Value)], step: f64) {
     );
     for &(vr, value) in settings {
         let status = match value {
-            Value::Real(x) => V::set_real(f, c, &[vr], &[x], 1),
-            Value::Integer(n) => V::set_integer(f, c, &[vr], &[n], 1),
-            Value::Boolean(b) => V::set_boolean(f, c, &[vr], &[c_int::from(b)], 1),
+            Value::Real(x) => (V::SET_REAL)(f, c, &[vr], &[x], 1),
+            Value::Integer(n) => (V::SET_INTEGER)(f, c, &[vr], &[n], 1),
+            Value::Boolean(b) => (V::SET_BOOLEAN)(f, c, &[vr], &[c_int::from(b)], 1),
         };
         assert_eq!(status, OK, "set {vr} = {value:?}: {:?}", log.last_error());
     }
-    let e = Experiment::default();
-    if V::SETUP_EXPERIMENT {
-        assert_eq!(V::setup_experiment(f, c, &e), OK);
-    }
-    assert_eq!(V::enter_initialization_mode(f, c, &e), OK);
+    V::enter(f, c, &Experiment::default());
     assert_eq!(
         V::exit_initialization_mode(f, c),
         OK,

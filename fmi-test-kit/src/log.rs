@@ -27,15 +27,18 @@ pub struct LogRecorder {
     records: Mutex<Vec<LogRecord>>,
 }
 
+/// Records one message: FMI 2.0's sink behind the trampoline, and what [`record3`] passes on.
+///
 /// # Safety
 /// `env` is NULL or a live [`LogRecorder`]; the strings are NULL or NUL-terminated.
-unsafe fn push(
+unsafe extern "C" fn record2(
     env: *mut c_void,
     instance: *const c_char,
     status: c_int,
     category: *const c_char,
     message: *const c_char,
 ) {
+    // SAFETY: the environment this recorder handed out, and the FMU's strings.
     let Some(recorder) = (unsafe { (env as *const LogRecorder).as_ref() }) else {
         return;
     };
@@ -52,17 +55,6 @@ unsafe fn push(
     }
 }
 
-unsafe extern "C" fn record2(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    // SAFETY: the environment this recorder handed out, and the FMU's strings.
-    unsafe { push(env, instance, status, category, message) }
-}
-
 unsafe extern "C" fn record3(
     env: *mut c_void,
     status: fmi3Status,
@@ -70,7 +62,7 @@ unsafe extern "C" fn record3(
     message: fmi3String,
 ) {
     // SAFETY: as `record2`.
-    unsafe { push(env, std::ptr::null(), status.0, category, message) }
+    unsafe { record2(env, std::ptr::null(), status.0, category, message) }
 }
 
 impl LogRecorder {

@@ -82,7 +82,7 @@ impl<'a> Reader<'a> {
         self.bytes(usize::MAX)
     }
     /// `N` raw bytes, zero-padded past the end.
-    fn raw<const N: usize>(&mut self) -> [u8; N] {
+    pub(crate) fn raw<const N: usize>(&mut self) -> [u8; N] {
         let mut raw = [0u8; N];
         let got = self.bytes(N);
         raw[..got.len()].copy_from_slice(got);

@@ -18,13 +18,13 @@
 //! meaning; FMI 3.0 reads one `nValues` byte more per get/set, its own instantiation flags, and
 //! its own two version operations (one, or all, of the 53 functions no other operation calls).
 
-use std::ffi::{c_char, c_int, c_void};
+use std::ffi::{c_char, c_void};
 use std::path::Path;
 use std::ptr;
 use std::time::Duration;
 
 use crate::reader::Reader;
-use crate::version::{Experiment, Instance, State};
+use crate::version::{Experiment, Get, Instance, Set, State};
 use crate::{state, Fmi, Fmu, LogRecorder, Status, ERROR, FATAL, OK};
 
 /// Opcodes of [`run_api_sequence`] (the first byte of each call, modulo their number).
@@ -191,12 +191,15 @@ impl<'f, V: Fmi> Session<'f, V> {
         }
     }
 
-    /// `nValues` of a get/set of `n` value references: `n`, or for FMI 3.0 sometimes another.
-    fn n_values(&self, r: &mut Reader, n: usize) -> usize {
-        match V::N_VALUES.then(|| r.byte()) {
+    /// The value references of a get/set (`r.byte() % max` of them) and its `nValues`: as
+    /// many, or for FMI 3.0 sometimes another number.
+    fn references(&self, r: &mut Reader, max: u8) -> (Vec<u32>, usize) {
+        let n = (r.byte() % max) as usize;
+        let n_values = match V::N_VALUES.then(|| r.byte()) {
             Some(b) if b >= 224 => (b % 8) as usize,
             _ => n,
-        }
+        };
+        (r.value_references(n), n_values)
     }
 
     /// An accepted get/set of FMI 3.0 with `nValues` other than the number of (scalar) value
@@ -208,6 +211,37 @@ impl<'f, V: Fmi> Session<'f, V> {
             self.fmu.name,
             V::PREFIX
         );
+    }
+
+    /// A set of `r.byte() % max` value references to values `read` from `r`, `nValues` checked.
+    fn set<'a, T>(
+        &mut self,
+        r: &mut Reader<'a>,
+        what: &str,
+        max: u8,
+        read: fn(&mut Reader<'a>) -> T,
+        set: Set<V, T>,
+    ) {
+        let (vrs, nv) = self.references(r, max);
+        let values: Vec<T> = (0..vrs.len().max(nv)).map(|_| read(r)).collect();
+        let status = self.call(what, |f, c| set(f, c, &vrs, &values, nv));
+        self.check_sizes(what, status, vrs.len(), nv);
+    }
+
+    /// A get of `r.byte() % max` value references into zeroed values, `nValues` checked:
+    /// returns the status, the references and the values.
+    fn get<T: Copy + Default>(
+        &mut self,
+        r: &mut Reader,
+        what: &str,
+        max: u8,
+        get: Get<V, T>,
+    ) -> (Status, Vec<u32>, Vec<T>) {
+        let (vrs, nv) = self.references(r, max);
+        let mut values = vec![T::default(); vrs.len().max(nv)];
+        let status = self.call(what, |f, c| get(f, c, &vrs, &mut values, nv));
+        self.check_sizes(what, status, vrs.len(), nv);
+        (status, vrs, values)
     }
 
     /// Decodes and runs one call.
@@ -258,21 +292,9 @@ impl<'f, V: Fmi> Session<'f, V> {
                     self.slot().stepped_ok = false;
                 }
             }
-            op::SET_REAL => {
-                let n = (r.byte() % 4) as usize;
-                let nv = self.n_values(r, n);
-                let vrs = r.value_references(n);
-                let values: Vec<f64> = (0..n.max(nv)).map(|_| r.real()).collect();
-                let status = self.call("SetReal", |f, c| V::set_real(f, c, &vrs, &values, nv));
-                self.check_sizes("SetReal", status, n, nv);
-            }
+            op::SET_REAL => self.set(r, "SetReal", 4, Reader::real, V::SET_REAL),
             op::GET_REAL => {
-                let n = (r.byte() % 4) as usize;
-                let nv = self.n_values(r, n);
-                let vrs = r.value_references(n);
-                let mut values = vec![0.0; n.max(nv)];
-                let status = self.call("GetReal", |f, c| V::get_real(f, c, &vrs, &mut values, nv));
-                self.check_sizes("GetReal", status, n, nv);
+                let (status, vrs, values) = self.get(r, "GetReal", 4, V::GET_REAL);
                 if status == OK && self.slot().stepped_ok {
                     let outputs = self.fmu.real_outputs();
                     for (vr, v) in vrs.iter().zip(&values) {
@@ -284,54 +306,20 @@ impl<'f, V: Fmi> Session<'f, V> {
                     }
                 }
             }
-            op::SET_INTEGER | op::SET_BOOLEAN => {
-                let boolean = code == op::SET_BOOLEAN;
-                let n = (r.byte() % 3) as usize;
-                let nv = self.n_values(r, n);
-                let vrs = r.value_references(n);
-                let values: Vec<c_int> = (0..n.max(nv)).map(|_| r.integer()).collect();
-                let (what, status) = if boolean {
-                    (
-                        "SetBoolean",
-                        self.call("SetBoolean", |f, c| V::set_boolean(f, c, &vrs, &values, nv)),
-                    )
-                } else {
-                    (
-                        "SetInteger",
-                        self.call("SetInteger", |f, c| V::set_integer(f, c, &vrs, &values, nv)),
-                    )
-                };
-                self.check_sizes(what, status, n, nv);
+            op::SET_INTEGER => self.set(r, "SetInteger", 3, Reader::integer, V::SET_INTEGER),
+            op::GET_INTEGER => {
+                self.get(r, "GetInteger", 3, V::GET_INTEGER);
             }
-            op::GET_INTEGER | op::GET_BOOLEAN => {
-                let boolean = code == op::GET_BOOLEAN;
-                let n = (r.byte() % 3) as usize;
-                let nv = self.n_values(r, n);
-                let vrs = r.value_references(n);
-                let mut values = vec![0; n.max(nv)];
-                let (what, status) = if boolean {
-                    (
-                        "GetBoolean",
-                        self.call("GetBoolean", |f, c| {
-                            V::get_boolean(f, c, &vrs, &mut values, nv)
-                        }),
-                    )
-                } else {
-                    (
-                        "GetInteger",
-                        self.call("GetInteger", |f, c| {
-                            V::get_integer(f, c, &vrs, &mut values, nv)
-                        }),
-                    )
-                };
-                self.check_sizes(what, status, n, nv);
+            op::SET_BOOLEAN => self.set(r, "SetBoolean", 3, Reader::integer, V::SET_BOOLEAN),
+            op::GET_BOOLEAN => {
+                self.get(r, "GetBoolean", 3, V::GET_BOOLEAN);
             }
             op::STRINGS => {
                 let vr = [r.value_reference()];
                 let values = [c"text".as_ptr()];
                 let mut out: [*const c_char; 1] = [ptr::null()];
-                self.call("SetString", |f, c| V::set_string(f, c, &vr, &values, 1));
-                self.call("GetString", |f, c| V::get_string(f, c, &vr, &mut out, 1));
+                self.call("SetString", |f, c| (V::SET_STRING)(f, c, &vr, &values, 1));
+                self.call("GetString", |f, c| (V::GET_STRING)(f, c, &vr, &mut out, 1));
             }
             op::DO_STEP => {
                 let flags = r.byte();
@@ -454,13 +442,9 @@ impl<'f, V: Fmi> Session<'f, V> {
             op::FOREIGN_OBJECT => {
                 // A pointer to the host's own memory (zeroed, or filled from the input) passed
                 // where an instance or a state is expected: must be rejected, never used.
-                let fill = r.bytes(64);
-                for (i, word) in self.junk.iter_mut().enumerate() {
-                    let mut raw = [0u8; 8];
-                    for (j, b) in raw.iter_mut().enumerate() {
-                        *b = fill.get(i * 8 + j).copied().unwrap_or(0);
-                    }
-                    *word = u64::from_le_bytes(raw);
+                let mut fill = Reader::new(r.bytes(64));
+                for word in &mut self.junk {
+                    *word = u64::from_le_bytes(fill.raw());
                 }
                 let junk = self.junk.as_mut_ptr() as *mut c_void;
                 let name = self.fmu.name.clone();
@@ -557,30 +541,31 @@ impl<'f, V: Fmi> Session<'f, V> {
     }
 }
 
-/// Decodes `data` into at most [`MAX_CALLS`] calls on `fmu` and runs them, then frees every
-/// instance and state it holds. Panics when the FMU breaks a guarantee (module docs).
-pub fn run_api_sequence<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
+/// Decodes `data` into at most `limit` calls on `fmu` and runs them, then frees every instance
+/// and state it holds; returns the last serialized state, or empty.
+fn run<V: Fmi>(fmu: &Fmu<V>, data: &[u8], limit: usize) -> Vec<u8> {
     let mut session = Session::new(fmu);
     let mut r = Reader::new(data);
     let mut calls = 0;
-    while !r.is_empty() && calls < MAX_CALLS {
+    while !r.is_empty() && calls < limit {
         session.run_one(&mut r);
         calls += 1;
     }
+    let bytes = std::mem::take(&mut session.buffer);
     session.finish();
+    bytes
+}
+
+/// Decodes `data` into at most [`MAX_CALLS`] calls on `fmu` and runs them, then frees every
+/// instance and state it holds. Panics when the FMU breaks a guarantee (module docs).
+pub fn run_api_sequence<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
+    run(fmu, data, MAX_CALLS);
 }
 
 /// The last serialized FMU state `data` produced (run as [`run_api_sequence`] runs it, without
 /// its call limit), or empty.
 pub fn serialized_state_after<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) -> Vec<u8> {
-    let mut session = Session::new(fmu);
-    let mut r = Reader::new(data);
-    while !r.is_empty() {
-        session.run_one(&mut r);
-    }
-    let bytes = std::mem::take(&mut session.buffer);
-    session.finish();
-    bytes
+    run(fmu, data, usize::MAX)
 }
 
 /// Runs `run` on every file of `fuzz/corpus/<target>` and `fuzz/artifacts/<target>` under
@@ -612,11 +597,7 @@ pub fn replay(
             let _ = done.send(());
         });
         match finished.recv_timeout(deadline) {
-            Ok(()) => {
-                if let Err(payload) = worker.join() {
-                    std::panic::resume_unwind(payload);
-                }
-            }
+            Ok(()) => worker.join().expect("nothing after the send panics"),
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
                 let payload = worker.join().err();
                 let message = payload

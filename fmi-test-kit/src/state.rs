@@ -237,11 +237,7 @@ pub fn offer_state<V: Fmi>(fmu: &Fmu<V>, bytes: &[u8]) -> (Status, Vec<LogRecord
     let log = LogRecorder::new();
     let (c, _) = V::instantiate(f, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
     assert!(!c.is_null(), "{}: {:?}", fmu.name, log.take());
-    let e = Experiment::default();
-    if V::SETUP_EXPERIMENT {
-        assert_eq!(V::setup_experiment(f, c, &e), OK);
-    }
-    assert_eq!(V::enter_initialization_mode(f, c, &e), OK);
+    V::enter(f, c, &Experiment::default());
     assert_eq!(V::exit_initialization_mode(f, c), OK);
     log.take();
     let mut s = std::ptr::null_mut();
@@ -283,7 +279,7 @@ pub fn run_fmu_state<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
                 session.stepped_to(t + 1e-4);
                 for vr in fmu.real_outputs() {
                     let mut v = [f64::NAN];
-                    if session.call("GetReal", |f, c| V::get_real(f, c, &[vr], &mut v, 1)) == OK {
+                    if session.call("GetReal", |f, c| (V::GET_REAL)(f, c, &[vr], &mut v, 1)) == OK {
                         assert!(
                             !v[0].is_nan(),
                             "{name}: output vr {vr} is NaN after a step from a deserialized state"

@@ -15,7 +15,7 @@ use fmi_abi::fmi3::fmi3LogMessageCallback;
 
 use crate::reader::Reader;
 use crate::session::Session;
-use crate::{Fmi2Functions, Fmi3Functions, Fmu, Kind, LogRecorder, Status};
+use crate::{Fmi2Functions, Fmi3Functions, Fmu, Kind, LogRecorder, Status, OK};
 
 mod fmi2_extra;
 mod fmi3_other;
@@ -66,6 +66,11 @@ fn token(flags: u8, token: &CStr) -> *const c_char {
     }
 }
 
+/// A get of [`Fmi`]: value references, values, `nValues`.
+pub type Get<V, T> = fn(&<V as Fmi>::Functions, Instance, &[u32], &mut [T], usize) -> Status;
+/// A set of [`Fmi`]: value references, values, `nValues`.
+pub type Set<V, T> = fn(&<V as Fmi>::Functions, Instance, &[u32], &[T], usize) -> Status;
+
 /// One FMI version as a host sees it.
 pub trait Fmi: Sized + 'static {
     /// "FMI 2.0" or "FMI 3.0".
@@ -106,44 +111,27 @@ pub trait Fmi: Sized + 'static {
     /// `fmi2SetupExperiment` (FMI 3.0: never called, see [`Fmi::SETUP_EXPERIMENT`]).
     fn setup_experiment(f: &Self::Functions, c: Instance, e: &Experiment) -> Status;
     fn enter_initialization_mode(f: &Self::Functions, c: Instance, e: &Experiment) -> Status;
+    /// The experiment set up (FMI 2.0) and initialization mode entered; both must succeed.
+    fn enter(f: &Self::Functions, c: Instance, e: &Experiment) {
+        if Self::SETUP_EXPERIMENT {
+            assert_eq!(Self::setup_experiment(f, c, e), OK);
+        }
+        assert_eq!(Self::enter_initialization_mode(f, c, e), OK);
+    }
     fn exit_initialization_mode(f: &Self::Functions, c: Instance) -> Status;
     fn terminate(f: &Self::Functions, c: Instance) -> Status;
     fn reset(f: &Self::Functions, c: Instance) -> Status;
     /// Get/set with `vrs.len()` value references and `n` values (FMI 2.0 passes no `n`);
     /// `values` has at least as many elements as both.
-    fn get_real(f: &Self::Functions, c: Instance, vrs: &[u32], v: &mut [f64], n: usize) -> Status;
-    fn set_real(f: &Self::Functions, c: Instance, vrs: &[u32], v: &[f64], n: usize) -> Status;
-    fn get_integer(
-        f: &Self::Functions,
-        c: Instance,
-        vrs: &[u32],
-        v: &mut [c_int],
-        n: usize,
-    ) -> Status;
-    fn set_integer(f: &Self::Functions, c: Instance, vrs: &[u32], v: &[c_int], n: usize) -> Status;
+    const GET_REAL: Get<Self, f64>;
+    const SET_REAL: Set<Self, f64>;
+    const GET_INTEGER: Get<Self, c_int>;
+    const SET_INTEGER: Set<Self, c_int>;
     /// Booleans as `int`s: FMI 3.0 passes each as one byte (`v as u8`, so 2..=255 arrive too).
-    fn get_boolean(
-        f: &Self::Functions,
-        c: Instance,
-        vrs: &[u32],
-        v: &mut [c_int],
-        n: usize,
-    ) -> Status;
-    fn set_boolean(f: &Self::Functions, c: Instance, vrs: &[u32], v: &[c_int], n: usize) -> Status;
-    fn get_string(
-        f: &Self::Functions,
-        c: Instance,
-        vrs: &[u32],
-        v: &mut [*const c_char],
-        n: usize,
-    ) -> Status;
-    fn set_string(
-        f: &Self::Functions,
-        c: Instance,
-        vrs: &[u32],
-        v: &[*const c_char],
-        n: usize,
-    ) -> Status;
+    const GET_BOOLEAN: Get<Self, c_int>;
+    const SET_BOOLEAN: Set<Self, c_int>;
+    const GET_STRING: Get<Self, *const c_char>;
+    const SET_STRING: Set<Self, *const c_char>;
     /// A step; FMI 3.0 passes NULL for its output argument `k` when bit `k` of `null_outputs`
     /// is set.
     fn do_step(
@@ -213,25 +201,25 @@ macro_rules! same_shape {
     };
 }
 
-/// Get/set methods passing the value references and the values, and for FMI 3.0 their number.
+/// Get/set constants passing the value references and the values, and for FMI 3.0 their number.
 macro_rules! values {
-    (fmi2 $($m:ident: $call:ident, $t:ty, $ptr:ident;)*) => {
-        $(fn $m(f: &Self::Functions, c: Instance, vrs: &[u32], v: $t, _: usize) -> Status {
-            unsafe { (f.$call)(c, vrs.as_ptr(), vrs.len(), v.$ptr()).0 }
-        })*
+    (fmi2 $($m:ident: $t:ty = $call:ident, $ptr:ident;)*) => {
+        $(const $m: $t = |f, c, vrs, v, _| unsafe {
+            (f.$call)(c, vrs.as_ptr(), vrs.len(), v.$ptr()).0
+        };)*
     };
-    (fmi3 $($m:ident: $call:ident, $t:ty, $ptr:ident;)*) => {
-        $(fn $m(f: &Self::Functions, c: Instance, vrs: &[u32], v: $t, n: usize) -> Status {
-            unsafe { (f.$call)(c, vrs.as_ptr(), vrs.len(), v.$ptr(), n).0 }
-        })*
+    (fmi3 $($m:ident: $t:ty = $call:ident, $ptr:ident;)*) => {
+        $(const $m: $t = |f, c, vrs, v, n| unsafe {
+            (f.$call)(c, vrs.as_ptr(), vrs.len(), v.$ptr(), n).0
+        };)*
     };
 }
 
 /// FMI 2.0.
 pub struct Fmi2;
 
-// SAFETY (every `unsafe` block of both implementations and their macros): the module's pointer
-// contract.
+// SAFETY (every `unsafe` block of both implementations, their constants and their macros): the
+// module's pointer contract.
 impl Fmi for Fmi2 {
     const NAME: &'static str = "FMI 2.0";
     const PREFIX: &'static str = "fmi2";
@@ -292,14 +280,14 @@ impl Fmi for Fmi2 {
         ]
     }
     values! { fmi2
-        get_real: fmi2GetReal, &mut [f64], as_mut_ptr;
-        set_real: fmi2SetReal, &[f64], as_ptr;
-        get_integer: fmi2GetInteger, &mut [c_int], as_mut_ptr;
-        set_integer: fmi2SetInteger, &[c_int], as_ptr;
-        get_boolean: fmi2GetBoolean, &mut [c_int], as_mut_ptr;
-        set_boolean: fmi2SetBoolean, &[c_int], as_ptr;
-        get_string: fmi2GetString, &mut [*const c_char], as_mut_ptr;
-        set_string: fmi2SetString, &[*const c_char], as_ptr;
+        GET_REAL: Get<Self, f64> = fmi2GetReal, as_mut_ptr;
+        SET_REAL: Set<Self, f64> = fmi2SetReal, as_ptr;
+        GET_INTEGER: Get<Self, c_int> = fmi2GetInteger, as_mut_ptr;
+        SET_INTEGER: Set<Self, c_int> = fmi2SetInteger, as_ptr;
+        GET_BOOLEAN: Get<Self, c_int> = fmi2GetBoolean, as_mut_ptr;
+        SET_BOOLEAN: Set<Self, c_int> = fmi2SetBoolean, as_ptr;
+        GET_STRING: Get<Self, *const c_char> = fmi2GetString, as_mut_ptr;
+        SET_STRING: Set<Self, *const c_char> = fmi2SetString, as_ptr;
     }
     fn setup_experiment(f: &Fmi2Functions, c: Instance, e: &Experiment) -> Status {
         let (tolerance, stop) = (e.tolerance_defined.into(), e.stop_defined.into());
@@ -453,12 +441,12 @@ impl Fmi for Fmi3 {
         ]
     }
     values! { fmi3
-        get_real: fmi3GetFloat64, &mut [f64], as_mut_ptr;
-        set_real: fmi3SetFloat64, &[f64], as_ptr;
-        get_integer: fmi3GetInt32, &mut [c_int], as_mut_ptr;
-        set_integer: fmi3SetInt32, &[c_int], as_ptr;
-        get_string: fmi3GetString, &mut [*const c_char], as_mut_ptr;
-        set_string: fmi3SetString, &[*const c_char], as_ptr;
+        GET_REAL: Get<Self, f64> = fmi3GetFloat64, as_mut_ptr;
+        SET_REAL: Set<Self, f64> = fmi3SetFloat64, as_ptr;
+        GET_INTEGER: Get<Self, c_int> = fmi3GetInt32, as_mut_ptr;
+        SET_INTEGER: Set<Self, c_int> = fmi3SetInt32, as_ptr;
+        GET_STRING: Get<Self, *const c_char> = fmi3GetString, as_mut_ptr;
+        SET_STRING: Set<Self, *const c_char> = fmi3SetString, as_ptr;
     }
     fn setup_experiment(_: &Fmi3Functions, _: Instance, _: &Experiment) -> Status {
         unreachable!("FMI 3.0 has no fmi2SetupExperiment")
@@ -476,13 +464,7 @@ impl Fmi for Fmi3 {
             .0
         }
     }
-    fn get_boolean(
-        f: &Fmi3Functions,
-        c: Instance,
-        vrs: &[u32],
-        v: &mut [c_int],
-        n: usize,
-    ) -> Status {
+    const GET_BOOLEAN: Get<Self, c_int> = |f, c, vrs, v, n| {
         let mut bytes = bytes_of(v);
         let p = bytes.as_mut_ptr() as *mut bool;
         let status = unsafe { (f.fmi3GetBoolean)(c, vrs.as_ptr(), vrs.len(), p, n).0 };
@@ -490,12 +472,12 @@ impl Fmi for Fmi3 {
             *x = c_int::from(b);
         }
         status
-    }
-    fn set_boolean(f: &Fmi3Functions, c: Instance, vrs: &[u32], v: &[c_int], n: usize) -> Status {
+    };
+    const SET_BOOLEAN: Set<Self, c_int> = |f, c, vrs, v, n| {
         let bytes = bytes_of(v);
         let p = bytes.as_ptr() as *const bool;
         unsafe { (f.fmi3SetBoolean)(c, vrs.as_ptr(), vrs.len(), p, n).0 }
-    }
+    };
     fn do_step(f: &Fmi3Functions, c: Instance, t: f64, h: f64, no_prior: bool, null: u8) -> Status {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
         unsafe {
@@ -514,8 +496,8 @@ impl Fmi for Fmi3 {
     }
     fn time(fmu: &Fmu<Fmi3>, c: Instance, t: &mut f64) -> Status {
         match fmu.references(Kind::Real, "independent").first() {
-            Some(vr) => Self::get_real(&fmu.functions, c, &[*vr], std::slice::from_mut(t), 1),
-            None => crate::OK,
+            Some(vr) => (Self::GET_REAL)(&fmu.functions, c, &[*vr], std::slice::from_mut(t), 1),
+            None => OK,
         }
     }
     fn optional_functions(s: &mut Session<Fmi3>, r: &mut Reader) {

@@ -10,6 +10,14 @@ use crate::reader::Reader;
 use crate::session::Session;
 use crate::Fmi2;
 
+/// [`Session::call`] of `$fp` (named without its prefix) on the current instance, with the
+/// arguments after the instance.
+macro_rules! c {
+    ($s:ident, $fp:ident $(, $arg:expr)*) => {
+        $s.call(&stringify!($fp)[4..], |f, c| unsafe { (f.$fp)(c $(, $arg)*).0 })
+    };
+}
+
 // SAFETY (every `unsafe` block): one-element arrays and output locals of this function; the
 // instance is checked by the FMU.
 pub(super) fn optional_functions(s: &mut Session<Fmi2>, r: &mut Reader) {
@@ -19,16 +27,13 @@ pub(super) fn optional_functions(s: &mut Session<Fmi2>, r: &mut Reader) {
     let value = r.real();
     let mut out = 0.0;
     match which {
-        0 => s.call("SetRealInputDerivatives", |f, c| unsafe {
-            (f.fmi2SetRealInputDerivatives)(c, &vr, 1, &order, &value).0
-        }),
-        1 => s.call("GetRealOutputDerivatives", |f, c| unsafe {
-            (f.fmi2GetRealOutputDerivatives)(c, &vr, 1, &order, &mut out).0
-        }),
-        2 => s.call("GetDirectionalDerivative", |f, c| unsafe {
-            (f.fmi2GetDirectionalDerivative)(c, &vr, 1, &vr, 1, &value, &mut out).0
-        }),
-        _ => s.call("CancelStep", |f, c| unsafe { (f.fmi2CancelStep)(c).0 }),
+        0 => c!(s, fmi2SetRealInputDerivatives, &vr, 1, &order, &value),
+        1 => c!(s, fmi2GetRealOutputDerivatives, &vr, 1, &order, &mut out),
+        2 => {
+            let (v, x) = (&vr, &value);
+            c!(s, fmi2GetDirectionalDerivative, v, 1, v, 1, x, &mut out)
+        }
+        _ => c!(s, fmi2CancelStep),
     };
 }
 
@@ -40,20 +45,10 @@ pub(super) fn status(s: &mut Session<Fmi2>, r: &mut Reader) {
     let mut real_out = 0.0;
     let mut string_out: *const c_char = ptr::null();
     match which {
-        0 => s.call("GetStatus", |f, c| unsafe {
-            (f.fmi2GetStatus)(c, kind, &mut status_out).0
-        }),
-        1 => s.call("GetRealStatus", |f, c| unsafe {
-            (f.fmi2GetRealStatus)(c, kind, &mut real_out).0
-        }),
-        2 => s.call("GetIntegerStatus", |f, c| unsafe {
-            (f.fmi2GetIntegerStatus)(c, kind, &mut int_out).0
-        }),
-        3 => s.call("GetBooleanStatus", |f, c| unsafe {
-            (f.fmi2GetBooleanStatus)(c, kind, &mut int_out).0
-        }),
-        _ => s.call("GetStringStatus", |f, c| unsafe {
-            (f.fmi2GetStringStatus)(c, kind, &mut string_out).0
-        }),
+        0 => c!(s, fmi2GetStatus, kind, &mut status_out),
+        1 => c!(s, fmi2GetRealStatus, kind, &mut real_out),
+        2 => c!(s, fmi2GetIntegerStatus, kind, &mut int_out),
+        3 => c!(s, fmi2GetBooleanStatus, kind, &mut int_out),
+        _ => c!(s, fmi2GetStringStatus, kind, &mut string_out),
     };
 }
