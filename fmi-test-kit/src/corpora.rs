@@ -29,18 +29,11 @@ pub fn replay_target<V: Fmi>(
     target: &str,
     decoder: Decoder,
 ) {
-    let (seeds, files) = match decoder {
-        Decoder::ApiSequence => (
-            api_sequence_seeds(fmu).len(),
-            replay(repo_root, target, DEADLINE, move |d| {
-                run_api_sequence(fmu, d)
-            }),
-        ),
-        Decoder::FmuState => (
-            fmu_state_seeds(fmu).len(),
-            replay(repo_root, target, DEADLINE, move |d| run_fmu_state(fmu, d)),
-        ),
+    let (seeds, run): (usize, fn(&Fmu<V>, &[u8])) = match decoder {
+        Decoder::ApiSequence => (api_sequence_seeds(fmu).len(), run_api_sequence),
+        Decoder::FmuState => (fmu_state_seeds(fmu).len(), run_fmu_state),
     };
+    let files = replay(repo_root, target, DEADLINE, move |d| run(fmu, d));
     assert!(
         files >= seeds,
         "{target}: only {files} corpus files, the {seeds} seeds are missing"

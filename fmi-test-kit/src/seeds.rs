@@ -67,24 +67,18 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
     type E<V> = Encoder<V>;
     let start = E::<V>::start(&[]);
     let join = |parts: &[&[u8]]| parts.concat();
+    // The start, `calls` and the end.
+    let run = |calls: &[&[u8]]| join(&[&start, &calls.concat(), &END]);
     let ts = E::<V>::steps(&[H_TS]);
     let mut seeds = vec![
-        (
-            "normal_run",
-            join(&[&start, &E::<V>::steps(&[H_TS, H_TS, H_TS, H_TS]), &END]),
-        ),
+        ("normal_run", run(&[&E::<V>::steps(&[H_TS; 4])])),
         (
             "irregular_steps",
-            join(&[
-                &start,
-                &E::<V>::steps(&[H_25, H_15, H_37, H_TS, H_37, H_25]),
-                &END,
-            ]),
+            run(&[&E::<V>::steps(&[H_25, H_15, H_37, H_TS, H_37, H_25])]),
         ),
         (
             "state_round_trip",
-            join(&[
-                &start,
+            run(&[
                 &E::<V>::steps(&[H_TS, H_TS]),
                 &[GET_FMU_STATE, 0],
                 &[SERIALIZE, 0, 0],
@@ -92,13 +86,11 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
                 &[SET_FMU_STATE, 1],
                 &ts,
                 &[SET_FMU_STATE, 0, FREE_FMU_STATE, 0, FREE_FMU_STATE, 1],
-                &END,
             ]),
         ),
         (
             "optional_functions",
-            join(&[
-                &start,
+            run(&[
                 &[OPTIONAL_FUNCTIONS, 0, 0, 1, 2],
                 &[OPTIONAL_FUNCTIONS, 1, 2, 1, 2],
                 &[OPTIONAL_FUNCTIONS, 2, 2, 1, 2],
@@ -108,13 +100,11 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
                 &[VERSION_EXTRA, 3, 3],
                 &[VERSION_EXTRA, 4, 1],
                 &ts,
-                &END,
             ]),
         ),
         (
             "two_instances_and_reset",
-            join(&[
-                &start,
+            run(&[
                 &[SELECT_INSTANCE, 1],
                 &start,
                 &ts,
@@ -122,7 +112,6 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
                 &start[2..],
                 &ts,
                 &[FOREIGN_OBJECT, 0, 0, FOREIGN_OBJECT, 0, 2],
-                &END,
             ]),
         ),
     ];

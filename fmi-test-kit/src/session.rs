@@ -153,6 +153,15 @@ impl<'f, V: Fmi> Session<'f, V> {
         status
     }
 
+    /// [`Session::call`], which must return OK.
+    pub(crate) fn call_ok(
+        &mut self,
+        what: &str,
+        call: impl FnOnce(&V::Functions, Instance) -> Status,
+    ) {
+        assert_eq!(self.call(what, call), OK);
+    }
+
     pub(crate) fn instantiate(&mut self, r: &mut Reader) {
         if !self.slot().c.is_null() {
             self.free_instance();
@@ -448,23 +457,20 @@ impl<'f, V: Fmi> Session<'f, V> {
                 }
                 let junk = self.junk.as_mut_ptr() as *mut c_void;
                 let name = self.fmu.name.clone();
-                match r.byte() % 3 {
-                    0 => assert_eq!(
-                        V::do_step(&f, junk, 0.0, 1e-4, false, 0),
-                        ERROR,
-                        "{name}: a foreign instance pointer was accepted"
-                    ),
-                    1 => assert_eq!(
-                        V::exit_initialization_mode(&f, junk),
-                        ERROR,
-                        "{name}: a foreign instance pointer was accepted"
-                    ),
-                    _ => assert_ne!(
-                        self.call("SetFMUState(foreign)", |f, c| V::set_state(f, c, junk)),
-                        OK,
-                        "{name}: a foreign FMU state was accepted"
-                    ),
-                }
+                let status = match r.byte() % 3 {
+                    0 => V::do_step(&f, junk, 0.0, 1e-4, false, 0),
+                    1 => V::exit_initialization_mode(&f, junk),
+                    _ => {
+                        let status =
+                            self.call("SetFMUState(foreign)", |f, c| V::set_state(f, c, junk));
+                        assert_ne!(status, OK, "{name}: a foreign FMU state was accepted");
+                        return;
+                    }
+                };
+                assert_eq!(
+                    status, ERROR,
+                    "{name}: a foreign instance pointer was accepted"
+                );
             }
             _ => {
                 self.current = (r.byte() & 1) as usize;
@@ -511,21 +517,12 @@ impl<'f, V: Fmi> Session<'f, V> {
         );
         let e = Experiment::default();
         if V::SETUP_EXPERIMENT {
-            assert_eq!(
-                self.call("SetupExperiment", |f, c| V::setup_experiment(f, c, &e)),
-                OK
-            );
+            self.call_ok("SetupExperiment", |f, c| V::setup_experiment(f, c, &e));
         }
-        assert_eq!(
-            self.call("EnterInitializationMode", |f, c| {
-                V::enter_initialization_mode(f, c, &e)
-            }),
-            OK
-        );
-        assert_eq!(
-            self.call("ExitInitializationMode", V::exit_initialization_mode),
-            OK
-        );
+        self.call_ok("EnterInitializationMode", |f, c| {
+            V::enter_initialization_mode(f, c, &e)
+        });
+        self.call_ok("ExitInitializationMode", V::exit_initialization_mode);
     }
 
     /// The current instance's time of the last successful step (or start).
@@ -577,17 +574,14 @@ pub fn replay(
     deadline: Duration,
     run: impl Fn(&[u8]) + Copy + Send + 'static,
 ) -> usize {
-    let mut files = Vec::new();
-    for dir in ["corpus", "artifacts"] {
-        let dir = repo_root.join("fuzz").join(dir).join(target);
-        if let Ok(entries) = std::fs::read_dir(&dir) {
-            for entry in entries.flatten() {
-                if entry.path().is_file() {
-                    files.push(entry.path());
-                }
-            }
-        }
-    }
+    let mut files: Vec<_> = ["corpus", "artifacts"]
+        .iter()
+        .filter_map(|dir| std::fs::read_dir(repo_root.join("fuzz").join(dir).join(target)).ok())
+        .flatten()
+        .flatten()
+        .map(|entry| entry.path())
+        .filter(|path| path.is_file())
+        .collect();
     files.sort();
     for path in &files {
         let data = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

@@ -290,28 +290,20 @@ pub fn run_fmu_state<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
         }
         // An accepted state must serialize, and its bytes must be accepted again.
         let mut size = 0;
-        assert_eq!(
-            session.call("SerializedFMUStateSize", |f, c| V::state_size(
-                f, c, s, &mut size
-            )),
-            OK,
-            "{name}: an accepted state does not serialize"
-        );
+        let sized = session.call("SerializedFMUStateSize", |f, c| {
+            V::state_size(f, c, s, &mut size)
+        });
+        assert_eq!(sized, OK, "{name}: an accepted state does not serialize");
         let mut again = vec![0u8; size];
-        assert_eq!(
-            session.call("SerializeFMUState", |f, c| V::serialize(
-                f, c, s, &mut again, size
-            )),
-            OK
-        );
+        session.call_ok("SerializeFMUState", |f, c| {
+            V::serialize(f, c, s, &mut again, size)
+        });
         let mut s2 = std::ptr::null_mut();
-        assert_eq!(
-            session.call("DeserializeFMUState", |f, c| V::deserialize(
-                f, c, &again, &mut s2
-            )),
-            OK,
-            "{name}: the bytes of an accepted state are refused when read back"
-        );
+        let read = session.call("DeserializeFMUState", |f, c| {
+            V::deserialize(f, c, &again, &mut s2)
+        });
+        let refused = "the bytes of an accepted state are refused when read back";
+        assert_eq!(read, OK, "{name}: {refused}");
         session.states[1] = s2;
     }
     session.finish();

@@ -10,14 +10,13 @@ use std::ffi::{c_char, c_int, c_void, CStr};
 use std::ptr;
 
 use fmi_abi::fmi2::host::host_logger;
-use fmi_abi::fmi2::{fmi2CallbackFunctions, fmi2StatusKind, fmi2Type};
+use fmi_abi::fmi2::{fmi2CallbackFunctions, fmi2Status, fmi2StatusKind, fmi2Type};
 use fmi_abi::fmi3::fmi3LogMessageCallback;
 
 use crate::reader::Reader;
 use crate::session::Session;
 use crate::{Fmi2Functions, Fmi3Functions, Fmu, Kind, LogRecorder, Status, OK};
 
-mod fmi2_extra;
 mod fmi3_other;
 
 /// An instance handle (`fmi2Component`, `fmi3Instance`).
@@ -218,6 +217,14 @@ macro_rules! values {
 /// FMI 2.0.
 pub struct Fmi2;
 
+/// [`Session::call`] of `$fp` (named without its prefix) on the current instance, with the
+/// arguments after the instance.
+macro_rules! c2 {
+    ($s:ident, $fp:ident $(, $arg:expr)*) => {
+        $s.call(&stringify!($fp)[4..], |f, c| unsafe { (f.$fp)(c $(, $arg)*).0 })
+    };
+}
+
 // SAFETY (every `unsafe` block of both implementations, their constants and their macros): the
 // module's pointer contract.
 impl Fmi for Fmi2 {
@@ -303,11 +310,38 @@ impl Fmi for Fmi2 {
         let kind = fmi2StatusKind::fmi2LastSuccessfulTime;
         unsafe { (fmu.functions.fmi2GetRealStatus)(c, kind, t).0 }
     }
+    /// The optional functions: derivatives and cancel step.
     fn optional_functions(s: &mut Session<Fmi2>, r: &mut Reader) {
-        fmi2_extra::optional_functions(s, r)
+        let which = r.byte() % 4;
+        let vr = r.value_reference();
+        let order: c_int = r.integer();
+        let value = r.real();
+        let mut out = 0.0;
+        match which {
+            0 => c2!(s, fmi2SetRealInputDerivatives, &vr, 1, &order, &value),
+            1 => c2!(s, fmi2GetRealOutputDerivatives, &vr, 1, &order, &mut out),
+            2 => {
+                let (v, x) = (&vr, &value);
+                c2!(s, fmi2GetDirectionalDerivative, v, 1, v, 1, x, &mut out)
+            }
+            _ => c2!(s, fmi2CancelStep),
+        };
     }
+    /// The status getters.
     fn extra(s: &mut Session<Fmi2>, r: &mut Reader) {
-        fmi2_extra::status(s, r)
+        let which = r.byte() % 5;
+        let kind = fmi2StatusKind(r.integer() & 7);
+        let mut status_out = fmi2Status(0);
+        let mut int_out: c_int = 0;
+        let mut real_out = 0.0;
+        let mut string_out: *const c_char = ptr::null();
+        match which {
+            0 => c2!(s, fmi2GetStatus, kind, &mut status_out),
+            1 => c2!(s, fmi2GetRealStatus, kind, &mut real_out),
+            2 => c2!(s, fmi2GetIntegerStatus, kind, &mut int_out),
+            3 => c2!(s, fmi2GetBooleanStatus, kind, &mut int_out),
+            _ => c2!(s, fmi2GetStringStatus, kind, &mut string_out),
+        };
     }
 }
 
