@@ -200,16 +200,23 @@ macro_rules! same_shape {
     };
 }
 
-/// Get/set constants passing the value references and the values, and for FMI 3.0 their number.
+/// Get/set constants passing the value references and the values, and for FMI 3.0 their number:
+/// per type the get's and the set's name, the type, and the version's get and set.
 macro_rules! values {
-    (fmi2 $($m:ident: $t:ty = $call:ident, $ptr:ident;)*) => {
-        $(const $m: $t = |f, c, vrs, v, _| unsafe {
-            (f.$call)(c, vrs.as_ptr(), vrs.len(), v.$ptr()).0
+    (fmi2 $($get:ident, $set:ident: $t:ty = $g:ident, $s:ident;)*) => {
+        $(const $get: Get<Self, $t> = |f, c, vrs, v, _| unsafe {
+            (f.$g)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()).0
+        };
+        const $set: Set<Self, $t> = |f, c, vrs, v, _| unsafe {
+            (f.$s)(c, vrs.as_ptr(), vrs.len(), v.as_ptr()).0
         };)*
     };
-    (fmi3 $($m:ident: $t:ty = $call:ident, $ptr:ident;)*) => {
-        $(const $m: $t = |f, c, vrs, v, n| unsafe {
-            (f.$call)(c, vrs.as_ptr(), vrs.len(), v.$ptr(), n).0
+    (fmi3 $($get:ident, $set:ident: $t:ty = $g:ident, $s:ident;)*) => {
+        $(const $get: Get<Self, $t> = |f, c, vrs, v, n| unsafe {
+            (f.$g)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), n).0
+        };
+        const $set: Set<Self, $t> = |f, c, vrs, v, n| unsafe {
+            (f.$s)(c, vrs.as_ptr(), vrs.len(), v.as_ptr(), n).0
         };)*
     };
 }
@@ -287,14 +294,10 @@ impl Fmi for Fmi2 {
         ]
     }
     values! { fmi2
-        GET_REAL: Get<Self, f64> = fmi2GetReal, as_mut_ptr;
-        SET_REAL: Set<Self, f64> = fmi2SetReal, as_ptr;
-        GET_INTEGER: Get<Self, c_int> = fmi2GetInteger, as_mut_ptr;
-        SET_INTEGER: Set<Self, c_int> = fmi2SetInteger, as_ptr;
-        GET_BOOLEAN: Get<Self, c_int> = fmi2GetBoolean, as_mut_ptr;
-        SET_BOOLEAN: Set<Self, c_int> = fmi2SetBoolean, as_ptr;
-        GET_STRING: Get<Self, *const c_char> = fmi2GetString, as_mut_ptr;
-        SET_STRING: Set<Self, *const c_char> = fmi2SetString, as_ptr;
+        GET_REAL, SET_REAL: f64 = fmi2GetReal, fmi2SetReal;
+        GET_INTEGER, SET_INTEGER: c_int = fmi2GetInteger, fmi2SetInteger;
+        GET_BOOLEAN, SET_BOOLEAN: c_int = fmi2GetBoolean, fmi2SetBoolean;
+        GET_STRING, SET_STRING: *const c_char = fmi2GetString, fmi2SetString;
     }
     fn setup_experiment(f: &Fmi2Functions, c: Instance, e: &Experiment) -> Status {
         let (tolerance, stop) = (e.tolerance_defined.into(), e.stop_defined.into());
@@ -376,43 +379,36 @@ fn instantiate3(
     env: *mut c_void,
     logger: Option<fmi3LogMessageCallback>,
 ) -> Instance {
-    unsafe {
-        match kind {
-            1 => (f.fmi3InstantiateModelExchange)(
-                name,
-                token,
-                ptr::null(),
-                visible,
-                logging_on,
+    // `$fp` with the arguments every interface begins with, then `$arg`s.
+    macro_rules! instantiate {
+        ($fp:expr $(, $arg:expr)*) => {
+            unsafe { ($fp)(name, token, ptr::null(), visible, logging_on $(, $arg)*) }
+        };
+    }
+    match kind {
+        1 => instantiate!(f.fmi3InstantiateModelExchange, env, logger),
+        // No clockUpdate, lockPreemption, unlockPreemption.
+        2 => instantiate!(
+            f.fmi3InstantiateScheduledExecution,
+            env,
+            logger,
+            None,
+            None,
+            None
+        ),
+        _ => {
+            let (required, n_required) = (required.as_ptr(), usize::from(kind == 3));
+            let cs = [kind == 0, early_return];
+            instantiate!(
+                f.fmi3InstantiateCoSimulation,
+                cs[0],
+                cs[1],
+                required,
+                n_required,
                 env,
                 logger,
-            ),
-            2 => (f.fmi3InstantiateScheduledExecution)(
-                name,
-                token,
-                ptr::null(),
-                visible,
-                logging_on,
-                env,
-                logger,
-                None,
-                None,
-                None,
-            ),
-            _ => (f.fmi3InstantiateCoSimulation)(
-                name,
-                token,
-                ptr::null(),
-                visible,
-                logging_on,
-                kind == 0,
-                early_return,
-                required.as_ptr(),
-                usize::from(kind == 3),
-                env,
-                logger,
-                None,
-            ),
+                None
+            )
         }
     }
 }
@@ -475,12 +471,9 @@ impl Fmi for Fmi3 {
         ]
     }
     values! { fmi3
-        GET_REAL: Get<Self, f64> = fmi3GetFloat64, as_mut_ptr;
-        SET_REAL: Set<Self, f64> = fmi3SetFloat64, as_ptr;
-        GET_INTEGER: Get<Self, c_int> = fmi3GetInt32, as_mut_ptr;
-        SET_INTEGER: Set<Self, c_int> = fmi3SetInt32, as_ptr;
-        GET_STRING: Get<Self, *const c_char> = fmi3GetString, as_mut_ptr;
-        SET_STRING: Set<Self, *const c_char> = fmi3SetString, as_ptr;
+        GET_REAL, SET_REAL: f64 = fmi3GetFloat64, fmi3SetFloat64;
+        GET_INTEGER, SET_INTEGER: c_int = fmi3GetInt32, fmi3SetInt32;
+        GET_STRING, SET_STRING: *const c_char = fmi3GetString, fmi3SetString;
     }
     fn setup_experiment(_: &Fmi3Functions, _: Instance, _: &Experiment) -> Status {
         unreachable!("FMI 3.0 has no fmi2SetupExperiment")
