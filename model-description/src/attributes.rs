@@ -44,6 +44,8 @@ pub(crate) trait AttributeValue: Sized {
     /// What a valid value looks like, for the error message.
     fn expected() -> String;
     fn parse_attribute(text: &str) -> Option<Self>;
+    /// The attribute's text, as the writer spells it.
+    fn text(&self) -> String;
 }
 
 impl AttributeValue for String {
@@ -52,6 +54,9 @@ impl AttributeValue for String {
     }
     fn parse_attribute(text: &str) -> Option<Self> {
         Some(text.to_string())
+    }
+    fn text(&self) -> String {
+        self.clone()
     }
 }
 
@@ -75,6 +80,9 @@ impl AttributeValue for f64 {
             }
         }
     }
+    fn text(&self) -> String {
+        crate::emit::format_f64(*self)
+    }
 }
 
 macro_rules! integer_attribute {
@@ -86,6 +94,9 @@ macro_rules! integer_attribute {
             /// xs:int and friends: one optional sign, then digits.
             fn parse_attribute(text: &str) -> Option<Self> {
                 text.trim().parse().ok()
+            }
+            fn text(&self) -> String {
+                self.to_string()
             }
         }
     )+};
@@ -106,6 +117,9 @@ impl AttributeValue for bool {
             "false" | "0" => Some(false),
             _ => None,
         }
+    }
+    fn text(&self) -> String {
+        self.to_string()
     }
 }
 
@@ -132,6 +146,10 @@ impl<T: AttributeValue> AttributeValue for List<T> {
             .map(|item| T::parse_attribute(item))
             .collect::<Option<Vec<_>>>()
             .map(List)
+    }
+    fn text(&self) -> String {
+        let items: Vec<String> = self.0.iter().map(T::text).collect();
+        items.join(" ")
     }
 }
 

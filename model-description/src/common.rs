@@ -122,13 +122,13 @@ macro_rules! model_description {
                     .text("fmiVersion", &self.fmi_version)
                     .text("modelName", &self.model_name)
                     .text($token_attribute, &self.$token)
-                    .opt_text("description", &self.description)
-                    .opt_text("author", &self.author)
-                    .opt_text("version", &self.version)
-                    .opt_text("copyright", &self.copyright)
-                    .opt_text("license", &self.license)
-                    .opt_text("generationTool", &self.generation_tool)
-                    .opt_text("generationDateAndTime", &self.generation_date_and_time)
+                    .opt("description", &self.description)
+                    .opt("author", &self.author)
+                    .opt("version", &self.version)
+                    .opt("copyright", &self.copyright)
+                    .opt("license", &self.license)
+                    .opt("generationTool", &self.generation_tool)
+                    .opt("generationDateAndTime", &self.generation_date_and_time)
                     .text(
                         "variableNamingConvention",
                         self.variable_naming_convention.as_str(),
@@ -201,12 +201,12 @@ pub(crate) trait Capability: Default + PartialEq {
 }
 
 /// The flags and counts.
-impl<T: AttributeValue + Default + PartialEq + std::fmt::Display> Capability for T {
+impl<T: AttributeValue + Default + PartialEq> Capability for T {
     fn read(e: &Element<'_>, name: &'static str) -> Result<Self, Error> {
         e.or(name, T::default())
     }
     fn text(&self) -> Option<String> {
-        Some(self.to_string())
+        Some(AttributeValue::text(self))
     }
 }
 
@@ -217,6 +217,96 @@ impl Capability for Option<f64> {
     }
     fn text(&self) -> Option<String> {
         self.map(format_f64)
+    }
+}
+
+/// Declares an element whose fields are its attributes, each with its spelling, and reads and
+/// writes them in field order ([`Attributes`]). A field `= "name"` of type `Option<T>` is
+/// optional, of another type required; `= "name" or default` takes `default` when absent and
+/// is written only when it differs from it; a field without a spelling is no attribute (read
+/// as its default, not written). The `Default` is every field's default.
+macro_rules! element {
+    (
+        $(#[$meta:meta])*
+        $name:ident {
+            $(
+                $(#[$field_meta:meta])*
+                $field:ident: $type:ty $(= $attribute:literal $(or $default:expr)?)?,
+            )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct $name {
+            $($(#[$field_meta])* pub $field: $type,)*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                $name {
+                    $($field: crate::common::element!(@default $($($default)?)?),)*
+                }
+            }
+        }
+
+        impl crate::common::Attributes for $name {
+            fn read(e: &crate::attributes::Element<'_>) -> Result<Self, crate::Error> {
+                Ok($name {
+                    $($field: crate::common::element!(@read e $(, $attribute $(, $default)?)?),)*
+                })
+            }
+
+            fn write(&self, attrs: crate::emit::Attrs) -> crate::emit::Attrs {
+                $(let attrs = crate::common::element!(
+                    @write attrs, &self.$field $(, $attribute $(, $default)?)?
+                );)*
+                attrs
+            }
+        }
+    };
+    (@default) => { Default::default() };
+    (@default $default:expr) => { $default };
+    (@read $e:ident) => { Default::default() };
+    (@read $e:ident, $attribute:literal) => { crate::common::Field::read($e, $attribute)? };
+    (@read $e:ident, $attribute:literal, $default:expr) => { $e.or($attribute, $default)? };
+    (@write $attrs:ident, $value:expr) => { $attrs };
+    (@write $attrs:ident, $value:expr, $attribute:literal) => {
+        crate::common::Field::write($value, $attrs, $attribute)
+    };
+    (@write $attrs:ident, $value:expr, $attribute:literal, $default:expr) => {
+        $attrs.unless($attribute, $value, &$default)
+    };
+}
+pub(crate) use element;
+
+/// An element read from and written to its attributes ([`element!`]).
+pub(crate) trait Attributes: Sized {
+    fn read(e: &Element<'_>) -> Result<Self, Error>;
+    /// Appends the element's attributes to `attrs`.
+    fn write(&self, attrs: Attrs) -> Attrs;
+}
+
+/// A field of an [`element!`]: required, or optional as an `Option`.
+pub(crate) trait Field: Sized {
+    fn read(e: &Element<'_>, name: &'static str) -> Result<Self, Error>;
+    fn write(&self, attrs: Attrs, name: &'static str) -> Attrs;
+}
+
+impl<T: AttributeValue> Field for T {
+    fn read(e: &Element<'_>, name: &'static str) -> Result<Self, Error> {
+        e.req(name)
+    }
+    fn write(&self, attrs: Attrs, name: &'static str) -> Attrs {
+        attrs.attr(name, self)
+    }
+}
+
+impl<T: AttributeValue> Field for Option<T> {
+    fn read(e: &Element<'_>, name: &'static str) -> Result<Self, Error> {
+        e.opt(name)
+    }
+    fn write(&self, attrs: Attrs, name: &'static str) -> Attrs {
+        attrs.opt(name, self)
     }
 }
 
@@ -239,287 +329,154 @@ impl<D> Default for UnitDefinition<D> {
     }
 }
 
-/// A version's `<DisplayUnit>`.
-pub(crate) trait DisplayUnitElement: Sized {
-    fn read(e: &Element<'_>) -> Result<Self, Error>;
-    fn attrs(&self) -> Attrs;
-}
-
-/// `Unit/DisplayUnit` with the attributes both versions have (FMI 3.0's adds `inverse`):
-/// display value = factor * unit value + offset.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DisplayUnit {
-    pub name: String,
-    pub factor: f64,
-    pub offset: f64,
-}
-
-impl DisplayUnitElement for DisplayUnit {
-    fn read(e: &Element<'_>) -> Result<Self, Error> {
-        Ok(DisplayUnit {
-            name: e.req("name")?,
-            factor: e.or("factor", 1.0)?,
-            offset: e.or("offset", 0.0)?,
-        })
-    }
-    fn attrs(&self) -> Attrs {
-        display_unit_attrs(&self.name, self.factor, self.offset)
+element! {
+    /// `Unit/DisplayUnit` with the attributes both versions have (FMI 3.0's adds `inverse`):
+    /// display value = factor * unit value + offset.
+    DisplayUnit {
+        name: String = "name",
+        factor: f64 = "factor" or 1.0,
+        offset: f64 = "offset" or 0.0,
     }
 }
 
-/// The attributes both versions give a `<DisplayUnit>`.
-pub(crate) fn display_unit_attrs(name: &str, factor: f64, offset: f64) -> Attrs {
-    Attrs::default()
-        .text("name", name)
-        .real_unless("factor", factor, 1.0)
-        .real_unless("offset", offset, 0.0)
-}
-
-/// `Unit/BaseUnit`: SI exponents plus `factor` (default 1) and `offset` (default 0):
-/// value in SI = factor * value + offset.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BaseUnit {
-    pub kg: i32,
-    pub m: i32,
-    pub s: i32,
-    pub a: i32,
-    pub k: i32,
-    pub mol: i32,
-    pub cd: i32,
-    pub rad: i32,
-    pub factor: f64,
-    pub offset: f64,
-}
-
-impl Default for BaseUnit {
-    fn default() -> Self {
-        BaseUnit {
-            kg: 0,
-            m: 0,
-            s: 0,
-            a: 0,
-            k: 0,
-            mol: 0,
-            cd: 0,
-            rad: 0,
-            factor: 1.0,
-            offset: 0.0,
-        }
+element! {
+    /// `Unit/BaseUnit`: SI exponents plus `factor` (default 1) and `offset` (default 0):
+    /// value in SI = factor * value + offset. Written without its defaults, as other tools do.
+    BaseUnit {
+        kg: i32 = "kg" or 0,
+        m: i32 = "m" or 0,
+        s: i32 = "s" or 0,
+        a: i32 = "A" or 0,
+        k: i32 = "K" or 0,
+        mol: i32 = "mol" or 0,
+        cd: i32 = "cd" or 0,
+        rad: i32 = "rad" or 0,
+        factor: f64 = "factor" or 1.0,
+        offset: f64 = "offset" or 0.0,
     }
 }
 
-/// `LogCategories/Category`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LogCategory {
-    pub name: String,
-    pub description: Option<String>,
+element! {
+    /// `LogCategories/Category`.
+    LogCategory {
+        name: String = "name",
+        description: Option<String> = "description",
+    }
 }
 
-/// `DefaultExperiment`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct DefaultExperiment {
-    pub start_time: Option<f64>,
-    pub stop_time: Option<f64>,
-    pub tolerance: Option<f64>,
-    pub step_size: Option<f64>,
+element! {
+    /// `DefaultExperiment`.
+    DefaultExperiment {
+        start_time: Option<f64> = "startTime",
+        stop_time: Option<f64> = "stopTime",
+        tolerance: Option<f64> = "tolerance",
+        step_size: Option<f64> = "stepSize",
+    }
 }
 
-/// A Boolean variable's type element (`ScalarVariable/Boolean`, FMI 3.0 `<Boolean>`).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct BooleanVariable {
-    pub declared_type: Option<String>,
-    pub start: Option<bool>,
+element! {
+    /// A Boolean variable's type element (`ScalarVariable/Boolean`, FMI 3.0 `<Boolean>`).
+    BooleanVariable {
+        declared_type: Option<String> = "declaredType",
+        start: Option<bool> = "start",
+    }
 }
 
-/// A String variable's type element (`ScalarVariable/String`, FMI 3.0 `<String>`, whose start
-/// value is a `<Start value="..."/>` child).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct StringVariable {
-    pub declared_type: Option<String>,
-    pub start: Option<String>,
+element! {
+    /// A String variable's type element (`ScalarVariable/String`, FMI 3.0 `<String>`, whose
+    /// start value is a `<Start value="..."/>` child, read and written by the FMI 3.0 code).
+    StringVariable {
+        declared_type: Option<String> = "declaredType",
+        start: Option<String> = "start",
+    }
 }
 
-/// `<UnitDefinitions>` of the root (empty when absent).
-pub(crate) fn read_unit_definitions<D: DisplayUnitElement>(
+/// The elements `item` of the root's child `list` (none when it is absent), read by `read`.
+pub(crate) fn read_list<T>(
     root: &Element<'_>,
-) -> Result<Vec<UnitDefinition<D>>, Error> {
-    let Some(node) = root.child("UnitDefinitions") else {
+    list: &'static str,
+    item: &'static str,
+    read: impl Fn(&Element<'_>) -> Result<T, Error>,
+) -> Result<Vec<T>, Error> {
+    let Some(node) = root.child(list) else {
         return Ok(Vec::new());
     };
     let list = root.sub(node);
-    list.children_named("Unit")
-        .map(|unit| read_unit(&list.sub(unit)))
+    list.children_named(item)
+        .map(|node| read(&list.sub(node)))
         .collect()
 }
 
-fn read_unit<D: DisplayUnitElement>(e: &Element<'_>) -> Result<UnitDefinition<D>, Error> {
-    let mut unit = UnitDefinition {
-        name: e.req("name")?,
-        ..Default::default()
-    };
-    let e = e.labelled(e.node, format!("<Unit> \"{}\"", unit.name));
-    if let Some(node) = e.child("BaseUnit") {
-        unit.base_unit = Some(read_base_unit(&e.sub(node))?);
-    }
-    for node in e.children_named("DisplayUnit") {
-        unit.display_units.push(D::read(&e.sub(node))?);
-    }
-    Ok(unit)
-}
-
-fn read_base_unit(b: &Element<'_>) -> Result<BaseUnit, Error> {
-    Ok(BaseUnit {
-        kg: b.or("kg", 0)?,
-        m: b.or("m", 0)?,
-        s: b.or("s", 0)?,
-        a: b.or("A", 0)?,
-        k: b.or("K", 0)?,
-        mol: b.or("mol", 0)?,
-        cd: b.or("cd", 0)?,
-        rad: b.or("rad", 0)?,
-        factor: b.or("factor", 1.0)?,
-        offset: b.or("offset", 0.0)?,
+/// `<UnitDefinitions>` of the root (empty when absent).
+pub(crate) fn read_unit_definitions<D: Attributes>(
+    root: &Element<'_>,
+) -> Result<Vec<UnitDefinition<D>>, Error> {
+    read_list(root, "UnitDefinitions", "Unit", |e| {
+        let mut unit = UnitDefinition {
+            name: e.req("name")?,
+            ..Default::default()
+        };
+        let e = e.labelled(e.node, format!("<Unit> \"{}\"", unit.name));
+        if let Some(node) = e.child("BaseUnit") {
+            unit.base_unit = Some(BaseUnit::read(&e.sub(node))?);
+        }
+        for node in e.children_named("DisplayUnit") {
+            unit.display_units.push(D::read(&e.sub(node))?);
+        }
+        Ok(unit)
     })
 }
 
 /// `<LogCategories>` of the root (empty when absent).
 pub(crate) fn read_log_categories(root: &Element<'_>) -> Result<Vec<LogCategory>, Error> {
-    let Some(node) = root.child("LogCategories") else {
-        return Ok(Vec::new());
-    };
-    let list = root.sub(node);
-    list.children_named("Category")
-        .map(|category| {
-            let e = list.sub(category);
-            Ok(LogCategory {
-                name: e.req("name")?,
-                description: e.opt("description")?,
-            })
-        })
-        .collect()
+    read_list(root, "LogCategories", "Category", LogCategory::read)
 }
 
 /// `<DefaultExperiment>` of the root.
 pub(crate) fn read_default_experiment(
     root: &Element<'_>,
 ) -> Result<Option<DefaultExperiment>, Error> {
-    let Some(node) = root.child("DefaultExperiment") else {
-        return Ok(None);
-    };
-    let e = root.sub(node);
-    Ok(Some(DefaultExperiment {
-        start_time: e.opt("startTime")?,
-        stop_time: e.opt("stopTime")?,
-        tolerance: e.opt("tolerance")?,
-        step_size: e.opt("stepSize")?,
-    }))
+    root.child("DefaultExperiment")
+        .map(|node| DefaultExperiment::read(&root.sub(node)))
+        .transpose()
 }
 
 /// `<UnitDefinitions>` (nothing when there are none).
-pub(crate) fn write_unit_definitions<D: DisplayUnitElement>(
-    out: &mut Out,
-    units: &[UnitDefinition<D>],
-) {
-    if units.is_empty() {
-        return;
-    }
-    out.open("UnitDefinitions", Attrs::default());
-    for unit in units {
-        let attrs = Attrs::default().text("name", &unit.name);
-        out.parent("Unit", attrs, |out| {
+pub(crate) fn write_unit_definitions<D: Attributes>(out: &mut Out, units: &[UnitDefinition<D>]) {
+    write_list(out, "UnitDefinitions", units, |out, unit| {
+        out.parent("Unit", Attrs::default().text("name", &unit.name), |out| {
             if let Some(b) = &unit.base_unit {
-                write_base_unit(out, b);
+                out.empty("BaseUnit", b.write(Attrs::default()));
             }
             for d in &unit.display_units {
-                out.empty("DisplayUnit", d.attrs());
+                out.empty("DisplayUnit", d.write(Attrs::default()));
             }
         });
-    }
-    out.close("UnitDefinitions");
-}
-
-/// `<BaseUnit>`. The defaults (exponents 0, factor 1, offset 0) are left out, as other tools do.
-fn write_base_unit(out: &mut Out, b: &BaseUnit) {
-    let mut attrs = Attrs::default();
-    for (name, exponent) in [
-        ("kg", b.kg),
-        ("m", b.m),
-        ("s", b.s),
-        ("A", b.a),
-        ("K", b.k),
-        ("mol", b.mol),
-        ("cd", b.cd),
-        ("rad", b.rad),
-    ] {
-        if exponent != 0 {
-            attrs = attrs.show(name, exponent);
-        }
-    }
-    out.empty(
-        "BaseUnit",
-        attrs
-            .real_unless("factor", b.factor, 1.0)
-            .real_unless("offset", b.offset, 0.0),
-    );
+    });
 }
 
 /// `<LogCategories>` (nothing when empty).
 pub(crate) fn write_log_categories(out: &mut Out, categories: &[LogCategory]) {
-    if categories.is_empty() {
+    write_list(out, "LogCategories", categories, |out, category| {
+        out.empty("Category", category.write(Attrs::default()))
+    });
+}
+
+/// The element `list` with an element for each of `items` (nothing when there are none).
+pub(crate) fn write_list<T>(out: &mut Out, list: &str, items: &[T], write: impl Fn(&mut Out, &T)) {
+    if items.is_empty() {
         return;
     }
-    out.open("LogCategories", Attrs::default());
-    for category in categories {
-        out.empty(
-            "Category",
-            Attrs::default()
-                .text("name", &category.name)
-                .opt_text("description", &category.description),
-        );
+    out.open(list, Attrs::default());
+    for item in items {
+        write(out, item);
     }
-    out.close("LogCategories");
+    out.close(list);
 }
 
 /// `<DefaultExperiment>` (nothing when absent).
 pub(crate) fn write_default_experiment(out: &mut Out, experiment: &Option<DefaultExperiment>) {
     if let Some(de) = experiment {
-        out.empty(
-            "DefaultExperiment",
-            Attrs::default()
-                .opt_real("startTime", de.start_time)
-                .opt_real("stopTime", de.stop_time)
-                .opt_real("tolerance", de.tolerance)
-                .opt_real("stepSize", de.step_size),
-        );
-    }
-}
-
-impl Attrs {
-    /// `quantity`, `unit`, `displayUnit` and `relativeQuantity` of a real type or variable, in
-    /// this order in both versions.
-    pub(crate) fn real_unit(
-        self,
-        quantity: &Option<String>,
-        unit: &Option<String>,
-        display_unit: &Option<String>,
-        relative_quantity: Option<bool>,
-    ) -> Self {
-        self.opt_text("quantity", quantity)
-            .opt_text("unit", unit)
-            .opt_text("displayUnit", display_unit)
-            .opt_show("relativeQuantity", relative_quantity)
-    }
-
-    /// `min`, `max` and `nominal` of a real type or variable, in this order in both versions
-    /// (which place `unbounded` differently).
-    pub(crate) fn real_range(
-        self,
-        min: Option<f64>,
-        max: Option<f64>,
-        nominal: Option<f64>,
-    ) -> Self {
-        self.opt_real("min", min)
-            .opt_real("max", max)
-            .opt_real("nominal", nominal)
+        out.empty("DefaultExperiment", de.write(Attrs::default()));
     }
 }

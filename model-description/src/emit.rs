@@ -1,6 +1,8 @@
 //! Building blocks of both writers (FMI 2.0 and 3.0): attribute lists, indented XML text, and
 //! the text forms of numbers and attribute values.
 
+use crate::attributes::{AttributeValue, List};
+
 /// Formats an f64 as an `xs:double` that parses back to the same bits: Rust's shortest
 /// round-trip digits, in exponent form for very large or very small magnitudes, and
 /// `INF`/`-INF`/`NaN` for the non-finite values.
@@ -44,42 +46,28 @@ impl Attrs {
         self.0.push((name, value.to_string()));
         self
     }
-    pub(crate) fn opt_text(self, name: &'static str, value: &Option<String>) -> Self {
+    pub(crate) fn attr<T: AttributeValue>(mut self, name: &'static str, value: &T) -> Self {
+        self.0.push((name, value.text()));
+        self
+    }
+    pub(crate) fn opt<T: AttributeValue>(self, name: &'static str, value: &Option<T>) -> Self {
         match value {
-            Some(v) => self.text(name, v),
+            Some(v) => self.attr(name, v),
             None => self,
         }
     }
-    pub(crate) fn show<T: std::fmt::Display>(mut self, name: &'static str, value: T) -> Self {
-        self.0.push((name, value.to_string()));
-        self
-    }
-    pub(crate) fn opt_show<T: std::fmt::Display>(
+    /// An attribute written only when its text differs from the schema default's: `-0.0`
+    /// differs from a default of `0.0` and is written, so it reads back bit-exact.
+    pub(crate) fn unless<T: AttributeValue>(
         self,
         name: &'static str,
-        value: Option<T>,
+        value: &T,
+        default: &T,
     ) -> Self {
-        match value {
-            Some(v) => self.show(name, v),
-            None => self,
-        }
-    }
-    /// A boolean written only when true, its schema default being false.
-    pub(crate) fn flag(self, name: &'static str, value: bool) -> Self {
-        if value {
-            self.show(name, true)
-        } else {
+        if value.text() == default.text() {
             self
-        }
-    }
-    pub(crate) fn real(mut self, name: &'static str, value: f64) -> Self {
-        self.0.push((name, format_f64(value)));
-        self
-    }
-    pub(crate) fn opt_real(self, name: &'static str, value: Option<f64>) -> Self {
-        match value {
-            Some(v) => self.real(name, v),
-            None => self,
+        } else {
+            self.attr(name, value)
         }
     }
     /// An unknown's `dependencies` and `dependenciesKind`, each only when present.
@@ -88,17 +76,26 @@ impl Attrs {
         dependencies: &Option<Vec<u32>>,
         kinds: &Option<Vec<crate::DependencyKind>>,
     ) -> Self {
-        self.opt_text("dependencies", &dependencies.as_deref().map(join))
-            .opt_text("dependenciesKind", &kinds.as_deref().map(join))
+        self.opt("dependencies", &dependencies.clone().map(List))
+            .opt("dependenciesKind", &kinds.clone().map(List))
     }
-    /// A real written only when it is not the schema default, compared bit for bit: `-0.0`
-    /// differs from a default of `0.0` and is written, so it reads back bit-exact.
-    pub(crate) fn real_unless(self, name: &'static str, value: f64, default: f64) -> Self {
-        if value.to_bits() == default.to_bits() {
-            self
-        } else {
-            self.real(name, value)
-        }
+    /// The type element's attributes after the variable's, with `initial` between the
+    /// `declaredType` (if any) and the rest, where FMI 3.0 writes it.
+    pub(crate) fn then_initial(
+        mut self,
+        mut element: Attrs,
+        initial: &Option<crate::Initial>,
+    ) -> Self {
+        let rest = element.0.split_off(usize::from(
+            element
+                .0
+                .first()
+                .is_some_and(|(name, _)| *name == "declaredType"),
+        ));
+        self.0.append(&mut element.0);
+        let mut attrs = self.opt("initial", initial);
+        attrs.0.extend(rest);
+        attrs
     }
 }
 
@@ -173,13 +170,4 @@ impl Out {
         self.text.push_str(name);
         self.text.push_str(">\n");
     }
-}
-
-/// An `xs:list` attribute value: the items separated by single spaces.
-fn join<T: std::fmt::Display>(items: &[T]) -> String {
-    items
-        .iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
 }

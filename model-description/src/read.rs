@@ -8,7 +8,9 @@
 //! reader.
 
 use crate::attributes::{one_of, AttributeValue, Element};
-use crate::common::{read_default_experiment, read_log_categories, read_unit_definitions};
+use crate::common::{
+    read_default_experiment, read_list, read_log_categories, read_unit_definitions, Attributes,
+};
 use crate::error::Error;
 use crate::types::*;
 use crate::xml::Element as Node;
@@ -26,6 +28,9 @@ impl AttributeValue for Fmi2Causality {
             .filter(|c| Causality::FMI2.contains(c))
             .map(Fmi2Causality)
     }
+    fn text(&self) -> String {
+        self.0.text()
+    }
 }
 
 pub(crate) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
@@ -41,13 +46,7 @@ pub(crate) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
         md.co_simulation = Some(CoSimulation::read(&root.sub(node))?);
     }
     md.unit_definitions = read_unit_definitions(root)?;
-    if let Some(node) = root.child("TypeDefinitions") {
-        let list = root.sub(node);
-        for simple_type in list.children_named("SimpleType") {
-            md.type_definitions
-                .push(read_simple_type(&list.sub(simple_type))?);
-        }
-    }
+    md.type_definitions = read_list(root, "TypeDefinitions", "SimpleType", read_simple_type)?;
     md.log_categories = read_log_categories(root)?;
     md.default_experiment = read_default_experiment(root)?;
     let variables = root.required("ModelVariables")?;
@@ -79,36 +78,16 @@ fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
     let node = type_element(&e)?;
     let t = e.sub(node);
     let kind = match node.name() {
-        "Real" => SimpleTypeKind::Real(RealType {
-            quantity: t.opt("quantity")?,
-            unit: t.opt("unit")?,
-            display_unit: t.opt("displayUnit")?,
-            relative_quantity: t.opt("relativeQuantity")?,
-            min: t.opt("min")?,
-            max: t.opt("max")?,
-            nominal: t.opt("nominal")?,
-            unbounded: t.opt("unbounded")?,
-        }),
-        "Integer" => SimpleTypeKind::Integer(IntegerType {
-            quantity: t.opt("quantity")?,
-            min: t.opt("min")?,
-            max: t.opt("max")?,
-        }),
+        "Real" => SimpleTypeKind::Real(RealType::read(&t)?),
+        "Integer" => SimpleTypeKind::Integer(IntegerType::read(&t)?),
         "Boolean" => SimpleTypeKind::Boolean,
         "String" => SimpleTypeKind::String,
         _ => {
-            let mut items = Vec::new();
-            for item in t.children_named("Item") {
-                let i = t.sub(item);
-                items.push(EnumerationItem {
-                    name: i.req("name")?,
-                    value: i.req("value")?,
-                    description: i.opt("description")?,
-                });
-            }
+            let items = t.children_named("Item");
+            let items = items.map(|item| EnumerationItem::read(&t.sub(item)));
             SimpleTypeKind::Enumeration(EnumerationType {
-                quantity: t.opt("quantity")?,
-                items,
+                items: items.collect::<Result<_, _>>()?,
+                ..EnumerationType::read(&t)?
             })
         }
     };
@@ -129,42 +108,11 @@ fn read_variable(
     let e = list.labelled(node, format!("<ScalarVariable> \"{name}\""));
     let t = e.sub(type_element(&e)?);
     let value = match t.node.name() {
-        "Real" => VariableValue::Real(RealVariable {
-            declared_type: t.opt("declaredType")?,
-            quantity: t.opt("quantity")?,
-            unit: t.opt("unit")?,
-            display_unit: t.opt("displayUnit")?,
-            relative_quantity: t.opt("relativeQuantity")?,
-            min: t.opt("min")?,
-            max: t.opt("max")?,
-            nominal: t.opt("nominal")?,
-            unbounded: t.opt("unbounded")?,
-            start: t.opt("start")?,
-            derivative: t.opt("derivative")?,
-            reinit: t.opt("reinit")?,
-        }),
-        "Integer" => VariableValue::Integer(IntegerVariable {
-            declared_type: t.opt("declaredType")?,
-            quantity: t.opt("quantity")?,
-            min: t.opt("min")?,
-            max: t.opt("max")?,
-            start: t.opt("start")?,
-        }),
-        "Boolean" => VariableValue::Boolean(BooleanVariable {
-            declared_type: t.opt("declaredType")?,
-            start: t.opt("start")?,
-        }),
-        "String" => VariableValue::String(StringVariable {
-            declared_type: t.opt("declaredType")?,
-            start: t.opt("start")?,
-        }),
-        _ => VariableValue::Enumeration(EnumerationVariable {
-            declared_type: t.req("declaredType")?,
-            quantity: t.opt("quantity")?,
-            min: t.opt("min")?,
-            max: t.opt("max")?,
-            start: t.opt("start")?,
-        }),
+        "Real" => VariableValue::Real(RealVariable::read(&t)?),
+        "Integer" => VariableValue::Integer(IntegerVariable::read(&t)?),
+        "Boolean" => VariableValue::Boolean(BooleanVariable::read(&t)?),
+        "String" => VariableValue::String(StringVariable::read(&t)?),
+        _ => VariableValue::Enumeration(EnumerationVariable::read(&t)?),
     };
     Ok(ScalarVariable {
         name,

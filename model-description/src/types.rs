@@ -121,40 +121,44 @@ impl SimpleTypeKind {
     }
 }
 
-/// `SimpleType/Real` attributes.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RealType {
-    pub quantity: Option<String>,
-    pub unit: Option<String>,
-    pub display_unit: Option<String>,
-    pub relative_quantity: Option<bool>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub nominal: Option<f64>,
-    pub unbounded: Option<bool>,
+crate::common::element! {
+    /// `SimpleType/Real` attributes.
+    RealType {
+        quantity: Option<String> = "quantity",
+        unit: Option<String> = "unit",
+        display_unit: Option<String> = "displayUnit",
+        relative_quantity: Option<bool> = "relativeQuantity",
+        min: Option<f64> = "min",
+        max: Option<f64> = "max",
+        nominal: Option<f64> = "nominal",
+        unbounded: Option<bool> = "unbounded",
+    }
 }
 
-/// `SimpleType/Integer` attributes.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct IntegerType {
-    pub quantity: Option<String>,
-    pub min: Option<i32>,
-    pub max: Option<i32>,
+crate::common::element! {
+    /// `SimpleType/Integer` attributes.
+    IntegerType {
+        quantity: Option<String> = "quantity",
+        min: Option<i32> = "min",
+        max: Option<i32> = "max",
+    }
 }
 
-/// `SimpleType/Enumeration`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct EnumerationType {
-    pub quantity: Option<String>,
-    pub items: Vec<EnumerationItem>,
+crate::common::element! {
+    /// `SimpleType/Enumeration`.
+    EnumerationType {
+        quantity: Option<String> = "quantity",
+        items: Vec<EnumerationItem>,
+    }
 }
 
-/// `Enumeration/Item`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EnumerationItem {
-    pub name: String,
-    pub value: i32,
-    pub description: Option<String>,
+crate::common::element! {
+    /// `Enumeration/Item`.
+    EnumerationItem {
+        name: String = "name",
+        value: i32 = "value",
+        description: Option<String> = "description",
+    }
 }
 
 /// `ModelVariables/ScalarVariable`.
@@ -258,42 +262,45 @@ impl VariableValue {
     }
 }
 
-/// `ScalarVariable/Real`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RealVariable {
-    pub declared_type: Option<String>,
-    pub quantity: Option<String>,
-    pub unit: Option<String>,
-    pub display_unit: Option<String>,
-    pub relative_quantity: Option<bool>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub nominal: Option<f64>,
-    pub unbounded: Option<bool>,
-    pub start: Option<f64>,
-    /// 1-based ModelVariables index of the state this variable is the derivative of.
-    pub derivative: Option<u32>,
-    pub reinit: Option<bool>,
+crate::common::element! {
+    /// `ScalarVariable/Real`.
+    RealVariable {
+        declared_type: Option<String> = "declaredType",
+        quantity: Option<String> = "quantity",
+        unit: Option<String> = "unit",
+        display_unit: Option<String> = "displayUnit",
+        relative_quantity: Option<bool> = "relativeQuantity",
+        min: Option<f64> = "min",
+        max: Option<f64> = "max",
+        nominal: Option<f64> = "nominal",
+        unbounded: Option<bool> = "unbounded",
+        start: Option<f64> = "start",
+        /// 1-based ModelVariables index of the state this variable is the derivative of.
+        derivative: Option<u32> = "derivative",
+        reinit: Option<bool> = "reinit",
+    }
 }
 
-/// `ScalarVariable/Integer`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct IntegerVariable {
-    pub declared_type: Option<String>,
-    pub quantity: Option<String>,
-    pub min: Option<i32>,
-    pub max: Option<i32>,
-    pub start: Option<i32>,
+crate::common::element! {
+    /// `ScalarVariable/Integer`.
+    IntegerVariable {
+        declared_type: Option<String> = "declaredType",
+        quantity: Option<String> = "quantity",
+        min: Option<i32> = "min",
+        max: Option<i32> = "max",
+        start: Option<i32> = "start",
+    }
 }
 
-/// `ScalarVariable/Enumeration` (`declaredType` is required by the standard).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct EnumerationVariable {
-    pub declared_type: String,
-    pub quantity: Option<String>,
-    pub min: Option<i32>,
-    pub max: Option<i32>,
-    pub start: Option<i32>,
+crate::common::element! {
+    /// `ScalarVariable/Enumeration` (`declaredType` is required by the standard).
+    EnumerationVariable {
+        declared_type: String = "declaredType",
+        quantity: Option<String> = "quantity",
+        min: Option<i32> = "min",
+        max: Option<i32> = "max",
+        start: Option<i32> = "start",
+    }
 }
 
 /// `ModelStructure`: the three ordered lists of unknowns.

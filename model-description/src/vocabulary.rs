@@ -63,6 +63,9 @@ macro_rules! xml_enum {
             fn parse_attribute(text: &str) -> Option<Self> {
                 text.trim().parse().ok()
             }
+            fn text(&self) -> String {
+                self.as_str().to_string()
+            }
         }
     };
 }

@@ -1,6 +1,8 @@
 //! The writer: a pretty-printed, UTF-8 `modelDescription.xml` whose numbers read back bit-exact.
 
-use crate::common::{write_default_experiment, write_log_categories, write_unit_definitions};
+use crate::common::{
+    write_default_experiment, write_list, write_log_categories, write_unit_definitions, Attributes,
+};
 use crate::emit::{Attrs, Out};
 use crate::types::*;
 
@@ -15,7 +17,7 @@ impl ModelDescription {
         let mut out = Out::document();
         let root = self
             .header_attrs()
-            .opt_show("numberOfEventIndicators", self.number_of_event_indicators);
+            .opt("numberOfEventIndicators", &self.number_of_event_indicators);
         out.open("fmiModelDescription", root);
 
         if let Some(me) = &self.model_exchange {
@@ -25,13 +27,12 @@ impl ModelDescription {
             out.empty("CoSimulation", cs.attrs());
         }
         write_unit_definitions(&mut out, &self.unit_definitions);
-        if !self.type_definitions.is_empty() {
-            out.open("TypeDefinitions", Attrs::default());
-            for simple_type in &self.type_definitions {
-                write_simple_type(&mut out, simple_type);
-            }
-            out.close("TypeDefinitions");
-        }
+        write_list(
+            &mut out,
+            "TypeDefinitions",
+            &self.type_definitions,
+            write_simple_type,
+        );
         write_log_categories(&mut out, &self.log_categories);
         write_default_experiment(&mut out, &self.default_experiment);
         out.parent("ModelVariables", Attrs::default(), |out| {
@@ -50,38 +51,17 @@ fn write_simple_type(out: &mut Out, t: &SimpleType) {
         "SimpleType",
         Attrs::default()
             .text("name", &t.name)
-            .opt_text("description", &t.description),
+            .opt("description", &t.description),
     );
     match &t.kind {
-        SimpleTypeKind::Real(r) => out.empty(
-            "Real",
-            Attrs::default()
-                .real_unit(&r.quantity, &r.unit, &r.display_unit, r.relative_quantity)
-                .real_range(r.min, r.max, r.nominal)
-                .opt_show("unbounded", r.unbounded),
-        ),
-        SimpleTypeKind::Integer(i) => out.empty(
-            "Integer",
-            Attrs::default()
-                .opt_text("quantity", &i.quantity)
-                .opt_show("min", i.min)
-                .opt_show("max", i.max),
-        ),
+        SimpleTypeKind::Real(r) => out.empty("Real", r.write(Attrs::default())),
+        SimpleTypeKind::Integer(i) => out.empty("Integer", i.write(Attrs::default())),
         SimpleTypeKind::Boolean => out.empty("Boolean", Attrs::default()),
         SimpleTypeKind::String => out.empty("String", Attrs::default()),
         SimpleTypeKind::Enumeration(e) => {
-            out.open(
-                "Enumeration",
-                Attrs::default().opt_text("quantity", &e.quantity),
-            );
+            out.open("Enumeration", e.write(Attrs::default()));
             for item in &e.items {
-                out.empty(
-                    "Item",
-                    Attrs::default()
-                        .text("name", &item.name)
-                        .show("value", item.value)
-                        .opt_text("description", &item.description),
-                );
+                out.empty("Item", item.write(Attrs::default()));
             }
             out.close("Enumeration");
         }
@@ -94,59 +74,24 @@ fn write_variable(out: &mut Out, v: &ScalarVariable) {
         "ScalarVariable",
         Attrs::default()
             .text("name", &v.name)
-            .show("valueReference", v.value_reference)
-            .opt_text("description", &v.description)
+            .attr("valueReference", &v.value_reference)
+            .opt("description", &v.description)
             .text("causality", v.causality.as_str())
             .text("variability", v.variability.as_str())
-            .opt_show("initial", v.initial)
-            .opt_show(
+            .opt("initial", &v.initial)
+            .opt(
                 "canHandleMultipleSetPerTimeInstant",
-                v.can_handle_multiple_set_per_time_instant,
+                &v.can_handle_multiple_set_per_time_instant,
             ),
     );
-    match &v.value {
-        VariableValue::Real(r) => out.empty(
-            "Real",
-            Attrs::default()
-                .opt_text("declaredType", &r.declared_type)
-                .real_unit(&r.quantity, &r.unit, &r.display_unit, r.relative_quantity)
-                .real_range(r.min, r.max, r.nominal)
-                .opt_show("unbounded", r.unbounded)
-                .opt_real("start", r.start)
-                .opt_show("derivative", r.derivative)
-                .opt_show("reinit", r.reinit),
-        ),
-        VariableValue::Integer(i) => out.empty(
-            "Integer",
-            Attrs::default()
-                .opt_text("declaredType", &i.declared_type)
-                .opt_text("quantity", &i.quantity)
-                .opt_show("min", i.min)
-                .opt_show("max", i.max)
-                .opt_show("start", i.start),
-        ),
-        VariableValue::Boolean(b) => out.empty(
-            "Boolean",
-            Attrs::default()
-                .opt_text("declaredType", &b.declared_type)
-                .opt_show("start", b.start),
-        ),
-        VariableValue::String(s) => out.empty(
-            "String",
-            Attrs::default()
-                .opt_text("declaredType", &s.declared_type)
-                .opt_text("start", &s.start),
-        ),
-        VariableValue::Enumeration(e) => out.empty(
-            "Enumeration",
-            Attrs::default()
-                .text("declaredType", &e.declared_type)
-                .opt_text("quantity", &e.quantity)
-                .opt_show("min", e.min)
-                .opt_show("max", e.max)
-                .opt_show("start", e.start),
-        ),
-    }
+    let (element, attrs) = match &v.value {
+        VariableValue::Real(r) => ("Real", r.write(Attrs::default())),
+        VariableValue::Integer(i) => ("Integer", i.write(Attrs::default())),
+        VariableValue::Boolean(b) => ("Boolean", b.write(Attrs::default())),
+        VariableValue::String(s) => ("String", s.write(Attrs::default())),
+        VariableValue::Enumeration(e) => ("Enumeration", e.write(Attrs::default())),
+    };
+    out.empty(element, attrs);
     out.close("ScalarVariable");
 }
 
@@ -159,7 +104,7 @@ fn write_unknowns(out: &mut Out, list_name: &str, unknowns: &[Unknown]) {
         out.empty(
             "Unknown",
             Attrs::default()
-                .show("index", u.index)
+                .attr("index", &u.index)
                 .dependencies(&u.dependencies, &u.dependencies_kind),
         );
     }

@@ -9,6 +9,7 @@
 
 use super::types::*;
 use crate::attributes::{AttributeValue, Element};
+use crate::common::Attributes;
 use crate::common::{read_default_experiment, read_log_categories, read_unit_definitions};
 use crate::error::Error;
 
@@ -89,23 +90,9 @@ fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
     let value = match value_type {
         ValueType::Float32 | ValueType::Float64 => VariableValue::Float(FloatVariable {
             single: value_type == ValueType::Float32,
-            declared_type: e.opt("declaredType")?,
-            quantity: e.opt("quantity")?,
-            unit: e.opt("unit")?,
-            display_unit: e.opt("displayUnit")?,
-            relative_quantity: e.opt("relativeQuantity")?,
-            unbounded: e.opt("unbounded")?,
-            min: e.opt("min")?,
-            max: e.opt("max")?,
-            nominal: e.opt("nominal")?,
-            start: e.opt("start")?,
-            derivative: e.opt("derivative")?,
-            reinit: e.opt("reinit")?,
+            ..FloatVariable::read(e)?
         }),
-        ValueType::Boolean => VariableValue::Boolean(BooleanVariable {
-            declared_type: e.opt("declaredType")?,
-            start: e.opt("start")?,
-        }),
+        ValueType::Boolean => VariableValue::Boolean(BooleanVariable::read(e)?),
         ValueType::String => VariableValue::String(StringVariable {
             declared_type: e.opt("declaredType")?,
             start: match e.child("Start") {

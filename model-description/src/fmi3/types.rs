@@ -15,11 +15,6 @@ pub use crate::common::{
     BaseUnit, BooleanVariable, DefaultExperiment, LogCategory, StringVariable, UnitDefinition,
 };
 
-use crate::attributes::Element;
-use crate::common::{display_unit_attrs, DisplayUnitElement};
-use crate::emit::Attrs;
-use crate::error::Error;
-
 crate::common::model_description! {
     /// Root element `fmiModelDescription` (FMI 3.0).
     fmi_version: "3.0",
@@ -71,27 +66,13 @@ crate::common::interface_element! {
 /// `UnitDefinitions/Unit`.
 pub type Unit = UnitDefinition<DisplayUnit>;
 
-/// `Unit/DisplayUnit`: FMI 2.0's attributes and `inverse`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DisplayUnit {
-    pub name: String,
-    pub factor: f64,
-    pub offset: f64,
-    pub inverse: bool,
-}
-
-impl DisplayUnitElement for DisplayUnit {
-    fn read(e: &Element<'_>) -> Result<Self, Error> {
-        let shared: crate::common::DisplayUnit = DisplayUnitElement::read(e)?;
-        Ok(DisplayUnit {
-            name: shared.name,
-            factor: shared.factor,
-            offset: shared.offset,
-            inverse: e.or("inverse", false)?,
-        })
-    }
-    fn attrs(&self) -> Attrs {
-        display_unit_attrs(&self.name, self.factor, self.offset).flag("inverse", self.inverse)
+crate::common::element! {
+    /// `Unit/DisplayUnit`: FMI 2.0's attributes and `inverse`.
+    DisplayUnit {
+        name: String = "name",
+        factor: f64 = "factor" or 1.0,
+        offset: f64 = "offset" or 0.0,
+        inverse: bool = "inverse" or false,
     }
 }
 
@@ -207,24 +188,25 @@ impl VariableValue {
     }
 }
 
-/// `<Float32>` / `<Float64>`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct FloatVariable {
-    /// `true` for `<Float32>`.
-    pub single: bool,
-    pub declared_type: Option<String>,
-    pub quantity: Option<String>,
-    pub unit: Option<String>,
-    pub display_unit: Option<String>,
-    pub relative_quantity: Option<bool>,
-    pub unbounded: Option<bool>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub nominal: Option<f64>,
-    pub start: Option<f64>,
-    /// Value reference of the variable this one is the derivative of.
-    pub derivative: Option<u32>,
-    pub reinit: Option<bool>,
+crate::common::element! {
+    /// `<Float32>` / `<Float64>`.
+    FloatVariable {
+        /// `true` for `<Float32>`.
+        single: bool,
+        declared_type: Option<String> = "declaredType",
+        quantity: Option<String> = "quantity",
+        unit: Option<String> = "unit",
+        display_unit: Option<String> = "displayUnit",
+        relative_quantity: Option<bool> = "relativeQuantity",
+        unbounded: Option<bool> = "unbounded",
+        min: Option<f64> = "min",
+        max: Option<f64> = "max",
+        nominal: Option<f64> = "nominal",
+        start: Option<f64> = "start",
+        /// Value reference of the variable this one is the derivative of.
+        derivative: Option<u32> = "derivative",
+        reinit: Option<bool> = "reinit",
+    }
 }
 
 /// `<Int8>` ... `<UInt64>`.

@@ -2,7 +2,9 @@
 //! every number in a form that reads back bit-exact.
 
 use super::types::*;
-use crate::common::{write_default_experiment, write_log_categories, write_unit_definitions};
+use crate::common::{
+    write_default_experiment, write_log_categories, write_unit_definitions, Attributes,
+};
 use crate::emit::{Attrs, Out};
 
 impl ModelDescription {
@@ -48,7 +50,7 @@ impl ModelDescription {
                     out.empty(
                         name,
                         Attrs::default()
-                            .show("valueReference", u.value_reference)
+                            .attr("valueReference", &u.value_reference)
                             .dependencies(&u.dependencies, &u.dependencies_kind),
                     );
                 }
@@ -60,55 +62,35 @@ impl ModelDescription {
 }
 
 fn write_variable(out: &mut Out, v: &Variable) {
-    let mut a = Attrs::default()
+    let attrs = Attrs::default()
         .text("name", &v.name)
-        .show("valueReference", v.value_reference)
-        .opt_text("description", &v.description)
-        .show("causality", v.causality)
-        .opt_show("variability", v.variability)
-        .opt_show(
+        .attr("valueReference", &v.value_reference)
+        .opt("description", &v.description)
+        .attr("causality", &v.causality)
+        .opt("variability", &v.variability)
+        .opt(
             "canHandleMultipleSetPerTimeInstant",
-            v.can_handle_multiple_set_per_time_instant,
+            &v.can_handle_multiple_set_per_time_instant,
         )
-        .opt_show("intermediateUpdate", v.intermediate_update);
-    let element = v.value_type().as_str();
-    let mut string_start = None;
-    match &v.value {
-        VariableValue::Float(f) => {
-            a = a
-                .opt_text("declaredType", &f.declared_type)
-                .opt_show("initial", v.initial)
-                .real_unit(&f.quantity, &f.unit, &f.display_unit, f.relative_quantity)
-                .opt_show("unbounded", f.unbounded)
-                .real_range(f.min, f.max, f.nominal)
-                .opt_real("start", f.start)
-                .opt_show("derivative", f.derivative)
-                .opt_show("reinit", f.reinit);
-        }
-        VariableValue::Integer(i) => {
-            a = a
-                .opt_text("declaredType", &i.declared_type)
-                .opt_show("initial", v.initial)
-                .opt_text("quantity", &i.quantity)
-                .opt_show("min", i.min)
-                .opt_show("max", i.max)
-                .opt_show("start", i.start);
-        }
-        VariableValue::Boolean(b) => {
-            a = a
-                .opt_text("declaredType", &b.declared_type)
-                .opt_show("initial", v.initial)
-                .opt_show("start", b.start);
-        }
-        VariableValue::String(s) => {
-            a = a
-                .opt_text("declaredType", &s.declared_type)
-                .opt_show("initial", v.initial);
-            string_start = s.start.as_ref();
-        }
-    }
-    out.parent(element, a, |out| {
-        if let Some(start) = string_start {
+        .opt("intermediateUpdate", &v.intermediate_update);
+    let element = match &v.value {
+        VariableValue::Float(f) => f.write(Attrs::default()),
+        VariableValue::Integer(i) => Attrs::default()
+            .opt("declaredType", &i.declared_type)
+            .opt("quantity", &i.quantity)
+            .opt("min", &i.min)
+            .opt("max", &i.max)
+            .opt("start", &i.start),
+        VariableValue::Boolean(b) => b.write(Attrs::default()),
+        // The start value is a child element.
+        VariableValue::String(s) => Attrs::default().opt("declaredType", &s.declared_type),
+    };
+    let attrs = attrs.then_initial(element, &v.initial);
+    out.parent(v.value_type().as_str(), attrs, |out| {
+        if let VariableValue::String(StringVariable {
+            start: Some(start), ..
+        }) = &v.value
+        {
             out.empty("Start", Attrs::default().text("value", start));
         }
     });
