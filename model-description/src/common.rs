@@ -4,7 +4,7 @@
 //! Boolean and String variable elements, with their reading and writing.
 
 use crate::attributes::{AttributeValue, Element};
-use crate::emit::{format_f64, Attrs, Out};
+use crate::emit::{Attrs, Out};
 use crate::error::Error;
 
 /// Declares a version's root element `ModelDescription`: the attributes and elements both
@@ -140,21 +140,25 @@ macro_rules! model_description {
 pub(crate) use model_description;
 
 /// Declares an interface element (`<ModelExchange>`, `<CoSimulation>`): `modelIdentifier` and
-/// the capability attributes, each listed once with its spelling, which make the struct, its
-/// reader and its writer. `write_defaults`: FMI 2.0 writes every capability, FMI 3.0 only those
-/// that differ from the schema default.
+/// the capability attributes, each listed once with its spelling and default, as an
+/// [`element!`], and its constructor. FMI 2.0 writes every capability (`default`), FMI 3.0
+/// only those that differ from the schema default (`or`).
 macro_rules! interface_element {
     (
         $(#[$meta:meta])*
-        $name:ident, write_defaults: $write_defaults:literal {
-            $($(#[$field_meta:meta])* $field:ident: $type:ty = $attribute:literal,)*
+        $name:ident {
+            $(
+                $(#[$field_meta:meta])*
+                $field:ident: $type:ty = $attribute:literal $($kind:ident $default:expr)?,
+            )*
         }
     ) => {
-        $(#[$meta])*
-        #[derive(Debug, Clone, PartialEq, Default)]
-        pub struct $name {
-            pub model_identifier: String,
-            $($(#[$field_meta])* pub $field: $type,)*
+        crate::common::element! {
+            $(#[$meta])*
+            $name {
+                model_identifier: String = "modelIdentifier",
+                $($(#[$field_meta])* $field: $type = $attribute $($kind $default)?,)*
+            }
         }
 
         impl $name {
@@ -165,73 +169,24 @@ macro_rules! interface_element {
                     ..Default::default()
                 }
             }
-
-            pub(crate) fn read(e: &crate::attributes::Element<'_>) -> Result<Self, crate::Error> {
-                Ok($name {
-                    model_identifier: e.req("modelIdentifier")?,
-                    $($field: crate::common::Capability::read(e, $attribute)?,)*
-                })
-            }
-
-            pub(crate) fn attrs(&self) -> crate::emit::Attrs {
-                let attrs =
-                    crate::emit::Attrs::default().text("modelIdentifier", &self.model_identifier);
-                $(let attrs = crate::common::Capability::write(
-                    &self.$field, attrs, $attribute, $write_defaults,
-                );)*
-                attrs
-            }
         }
     };
 }
 pub(crate) use interface_element;
 
-/// The value of a capability attribute; an absent attribute means the default.
-pub(crate) trait Capability: Default + PartialEq {
-    fn read(e: &Element<'_>, name: &'static str) -> Result<Self, Error>;
-    /// The attribute's text, `None` for none.
-    fn text(&self) -> Option<String>;
-    /// Appends the attribute to `attrs`; the default only when `write_default`.
-    fn write(&self, attrs: Attrs, name: &'static str, write_default: bool) -> Attrs {
-        match self.text() {
-            Some(text) if write_default || *self != Self::default() => attrs.text(name, &text),
-            _ => attrs,
-        }
-    }
-}
-
-/// The flags and counts.
-impl<T: AttributeValue + Default + PartialEq> Capability for T {
-    fn read(e: &Element<'_>, name: &'static str) -> Result<Self, Error> {
-        e.or(name, T::default())
-    }
-    fn text(&self) -> Option<String> {
-        Some(AttributeValue::text(self))
-    }
-}
-
-/// A real without default (`fixedInternalStepSize`).
-impl Capability for Option<f64> {
-    fn read(e: &Element<'_>, name: &'static str) -> Result<Self, Error> {
-        e.opt(name)
-    }
-    fn text(&self) -> Option<String> {
-        self.map(format_f64)
-    }
-}
-
 /// Declares an element whose fields are its attributes, each with its spelling, and reads and
 /// writes them in field order ([`Attributes`]). A field `= "name"` of type `Option<T>` is
-/// optional, of another type required; `= "name" or default` takes `default` when absent and
-/// is written only when it differs from it; a field without a spelling is no attribute (read
-/// as its default, not written). The `Default` is every field's default.
+/// optional, of another type required; `= "name" or value` takes `value` when absent and is
+/// written only when it differs from it, `= "name" default value` likewise but is always
+/// written; a field without a spelling is no attribute (read as its default, not written).
+/// The `Default` is every field's default.
 macro_rules! element {
     (
         $(#[$meta:meta])*
         $name:ident {
             $(
                 $(#[$field_meta:meta])*
-                $field:ident: $type:ty $(= $attribute:literal $(or $default:expr)?)?,
+                $field:ident: $type:ty $(= $attribute:literal $($kind:ident $default:expr)?)?,
             )*
         }
     ) => {
@@ -252,13 +207,13 @@ macro_rules! element {
         impl crate::common::Attributes for $name {
             fn read(e: &crate::attributes::Element<'_>) -> Result<Self, crate::Error> {
                 Ok($name {
-                    $($field: crate::common::element!(@read e $(, $attribute $(, $default)?)?),)*
+                    $($field: crate::common::element!(@read e $(, $attribute $(, $kind $default)?)?),)*
                 })
             }
 
             fn write(&self, attrs: crate::emit::Attrs) -> crate::emit::Attrs {
                 $(let attrs = crate::common::element!(
-                    @write attrs, &self.$field $(, $attribute $(, $default)?)?
+                    @write attrs, &self.$field $(, $attribute $(, $kind $default)?)?
                 );)*
                 attrs
             }
@@ -268,13 +223,18 @@ macro_rules! element {
     (@default $default:expr) => { $default };
     (@read $e:ident) => { Default::default() };
     (@read $e:ident, $attribute:literal) => { crate::common::Field::read($e, $attribute)? };
-    (@read $e:ident, $attribute:literal, $default:expr) => { $e.or($attribute, $default)? };
+    (@read $e:ident, $attribute:literal, $kind:ident $default:expr) => {
+        $e.or($attribute, $default)?
+    };
     (@write $attrs:ident, $value:expr) => { $attrs };
     (@write $attrs:ident, $value:expr, $attribute:literal) => {
         crate::common::Field::write($value, $attrs, $attribute)
     };
-    (@write $attrs:ident, $value:expr, $attribute:literal, $default:expr) => {
+    (@write $attrs:ident, $value:expr, $attribute:literal, or $default:expr) => {
         $attrs.unless($attribute, $value, &$default)
+    };
+    (@write $attrs:ident, $value:expr, $attribute:literal, default $default:expr) => {
+        $attrs.attr($attribute, $value)
     };
 }
 pub(crate) use element;

@@ -58,32 +58,37 @@ impl ModelDescription {
 crate::common::interface_element! {
     /// `ModelExchange` element (read and written so that files describing both interfaces
     /// survive). All flags default to `false`.
-    ModelExchange, write_defaults: true {
-        needs_execution_tool: bool = "needsExecutionTool",
-        completed_integrator_step_not_needed: bool = "completedIntegratorStepNotNeeded",
-        can_be_instantiated_only_once_per_process: bool = "canBeInstantiatedOnlyOncePerProcess",
-        can_not_use_memory_management_functions: bool = "canNotUseMemoryManagementFunctions",
-        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate",
-        can_serialize_fmu_state: bool = "canSerializeFMUstate",
-        provides_directional_derivative: bool = "providesDirectionalDerivative",
+    ModelExchange {
+        needs_execution_tool: bool = "needsExecutionTool" default false,
+        completed_integrator_step_not_needed: bool =
+            "completedIntegratorStepNotNeeded" default false,
+        can_be_instantiated_only_once_per_process: bool =
+            "canBeInstantiatedOnlyOncePerProcess" default false,
+        can_not_use_memory_management_functions: bool =
+            "canNotUseMemoryManagementFunctions" default false,
+        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate" default false,
+        can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
+        provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
 }
 
 crate::common::interface_element! {
     /// `CoSimulation` element. All flags default to `false`, `maxOutputDerivativeOrder` to 0.
-    CoSimulation, write_defaults: true {
-        needs_execution_tool: bool = "needsExecutionTool",
+    CoSimulation {
+        needs_execution_tool: bool = "needsExecutionTool" default false,
         can_handle_variable_communication_step_size: bool =
-            "canHandleVariableCommunicationStepSize",
-        can_interpolate_inputs: bool = "canInterpolateInputs",
-        max_output_derivative_order: u32 = "maxOutputDerivativeOrder",
+            "canHandleVariableCommunicationStepSize" default false,
+        can_interpolate_inputs: bool = "canInterpolateInputs" default false,
+        max_output_derivative_order: u32 = "maxOutputDerivativeOrder" default 0,
         /// Spelled `canRunAsynchronuously` in the standard (sic).
-        can_run_asynchronuously: bool = "canRunAsynchronuously",
-        can_be_instantiated_only_once_per_process: bool = "canBeInstantiatedOnlyOncePerProcess",
-        can_not_use_memory_management_functions: bool = "canNotUseMemoryManagementFunctions",
-        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate",
-        can_serialize_fmu_state: bool = "canSerializeFMUstate",
-        provides_directional_derivative: bool = "providesDirectionalDerivative",
+        can_run_asynchronuously: bool = "canRunAsynchronuously" default false,
+        can_be_instantiated_only_once_per_process: bool =
+            "canBeInstantiatedOnlyOncePerProcess" default false,
+        can_not_use_memory_management_functions: bool =
+            "canNotUseMemoryManagementFunctions" default false,
+        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate" default false,
+        can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
+        provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
 }
 

@@ -21,10 +21,10 @@ impl ModelDescription {
         out.open("fmiModelDescription", root);
 
         if let Some(me) = &self.model_exchange {
-            out.empty("ModelExchange", me.attrs());
+            out.empty("ModelExchange", me.write(Attrs::default()));
         }
         if let Some(cs) = &self.co_simulation {
-            out.empty("CoSimulation", cs.attrs());
+            out.empty("CoSimulation", cs.write(Attrs::default()));
         }
         write_unit_definitions(&mut out, &self.unit_definitions);
         write_list(

@@ -41,25 +41,27 @@ impl ModelDescription {
 
 crate::common::interface_element! {
     /// `<CoSimulation>` with its capabilities (schema defaults: false, 0, absent).
-    CoSimulation, write_defaults: false {
-        needs_execution_tool: bool = "needsExecutionTool",
-        can_be_instantiated_only_once_per_process: bool = "canBeInstantiatedOnlyOncePerProcess",
-        can_get_and_set_fmu_state: bool = "canGetAndSetFMUState",
-        can_serialize_fmu_state: bool = "canSerializeFMUState",
-        provides_directional_derivatives: bool = "providesDirectionalDerivatives",
-        provides_adjoint_derivatives: bool = "providesAdjointDerivatives",
-        provides_per_element_dependencies: bool = "providesPerElementDependencies",
+    CoSimulation {
+        needs_execution_tool: bool = "needsExecutionTool" or false,
+        can_be_instantiated_only_once_per_process: bool =
+            "canBeInstantiatedOnlyOncePerProcess" or false,
+        can_get_and_set_fmu_state: bool = "canGetAndSetFMUState" or false,
+        can_serialize_fmu_state: bool = "canSerializeFMUState" or false,
+        provides_directional_derivatives: bool = "providesDirectionalDerivatives" or false,
+        provides_adjoint_derivatives: bool = "providesAdjointDerivatives" or false,
+        provides_per_element_dependencies: bool = "providesPerElementDependencies" or false,
         can_handle_variable_communication_step_size: bool =
-            "canHandleVariableCommunicationStepSize",
+            "canHandleVariableCommunicationStepSize" or false,
         fixed_internal_step_size: Option<f64> = "fixedInternalStepSize",
-        max_output_derivative_order: u32 = "maxOutputDerivativeOrder",
-        recommended_intermediate_input_smoothness: i32 = "recommendedIntermediateInputSmoothness",
-        provides_intermediate_update: bool = "providesIntermediateUpdate",
-        might_return_early_from_do_step: bool = "mightReturnEarlyFromDoStep",
+        max_output_derivative_order: u32 = "maxOutputDerivativeOrder" or 0,
+        recommended_intermediate_input_smoothness: i32 =
+            "recommendedIntermediateInputSmoothness" or 0,
+        provides_intermediate_update: bool = "providesIntermediateUpdate" or false,
+        might_return_early_from_do_step: bool = "mightReturnEarlyFromDoStep" or false,
         can_return_early_after_intermediate_update: bool =
-            "canReturnEarlyAfterIntermediateUpdate",
-        has_event_mode: bool = "hasEventMode",
-        provides_evaluate_discrete_states: bool = "providesEvaluateDiscreteStates",
+            "canReturnEarlyAfterIntermediateUpdate" or false,
+        has_event_mode: bool = "hasEventMode" or false,
+        provides_evaluate_discrete_states: bool = "providesEvaluateDiscreteStates" or false,
     }
 }
 

@@ -19,7 +19,7 @@ impl ModelDescription {
             );
         }
         if let Some(cs) = &self.co_simulation {
-            out.empty("CoSimulation", cs.attrs());
+            out.empty("CoSimulation", cs.write(Attrs::default()));
         }
         if let Some(id) = &self.scheduled_execution_identifier {
             out.empty(
