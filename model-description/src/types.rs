@@ -4,8 +4,8 @@
 //! values holding that default; attributes whose absence carries meaning are `Option`s.
 
 pub use crate::vocabulary::{
-    BaseType, Causality, DependencyKind, Initial, NamingConventionText, UnknownEnumValue,
-    Variability, VariableNamingConvention,
+    BaseType, Causality, DependencyKind, Initial, UnknownEnumValue, Variability,
+    VariableNamingConvention,
 };
 // These elements are the same in both versions.
 pub use crate::common::{

@@ -86,15 +86,9 @@ xml_enum!(
 );
 
 impl Causality {
-    /// The causalities of FMI 2.0, in its standard's order: all but `structuralParameter`.
-    pub const FMI2: &'static [Causality] = &[
-        Causality::Parameter,
-        Causality::CalculatedParameter,
-        Causality::Input,
-        Causality::Output,
-        Causality::Local,
-        Causality::Independent,
-    ];
+    /// The causalities of FMI 2.0, in its standard's order: all but `structuralParameter`,
+    /// which comes first.
+    pub const FMI2: &'static [Causality] = Causality::ALL.split_at(1).1;
 }
 
 xml_enum!(
@@ -137,9 +131,6 @@ xml_enum!(
         Structured => "structured",
     }
 );
-
-/// [`VariableNamingConvention`] under the name of the spelling type it replaces.
-pub type NamingConventionText = VariableNamingConvention;
 
 xml_enum!(
     /// The base types of FMI 2.0 variables (the type element's name).

@@ -142,14 +142,6 @@ impl<'d> Element<'d> {
             .map(|(_, v)| v.as_str())
     }
 
-    /// Every attribute as (local name, value), in document order.
-    pub fn attributes(&self) -> impl Iterator<Item = (&'d str, &'d str)> + 'd {
-        self.data()
-            .attributes
-            .iter()
-            .map(|(k, v)| (k.as_str(), v.as_str()))
-    }
-
     /// The child elements, in document order.
     pub fn children(&self) -> impl Iterator<Item = Element<'d>> + 'd {
         let document = self.document;

@@ -271,19 +271,8 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
     let name = v.name.as_str();
     match &v.value {
         VariableValue::Float(f) => {
-            if let (Some(min), Some(max)) = (f.min, f.max) {
-                if !(min <= max) {
-                    c.report(Rule::MinMax, name, format!("min {min} > max {max}"));
-                }
-            }
+            check_range(c, name, f.min, f.max, f.start);
             if let Some(start) = f.start {
-                if f.min.is_some_and(|m| start < m) || f.max.is_some_and(|m| start > m) {
-                    c.report(
-                        Rule::StartOutOfRange,
-                        name,
-                        format!("start {start} is outside [min, max]"),
-                    );
-                }
                 if f.single && start.is_finite() && (start as f32).is_infinite() {
                     c.report(
                         Rule::StartOutOfRange,
@@ -302,23 +291,32 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
                 }
             }
         }
-        VariableValue::Integer(i) => {
-            if let (Some(min), Some(max)) = (i.min, i.max) {
-                if min > max {
-                    c.report(Rule::MinMax, name, format!("min {min} > max {max}"));
-                }
-            }
-            if let Some(start) = i.start {
-                if i.min.is_some_and(|m| start < m) || i.max.is_some_and(|m| start > m) {
-                    c.report(
-                        Rule::StartOutOfRange,
-                        name,
-                        format!("start {start} is outside [min, max]"),
-                    );
-                }
-            }
-        }
+        VariableValue::Integer(i) => check_range(c, name, i.min, i.max, i.start),
         VariableValue::Boolean(_) | VariableValue::String(_) => {}
+    }
+}
+
+/// `min <= max` (false for a NaN bound) and `min <= start <= max` (a NaN start passes).
+fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
+    c: &mut Checker<'_>,
+    name: &str,
+    min: Option<T>,
+    max: Option<T>,
+    start: Option<T>,
+) {
+    if let (Some(min), Some(max)) = (min, max) {
+        if !(min <= max) {
+            c.report(Rule::MinMax, name, format!("min {min} > max {max}"));
+        }
+    }
+    if let Some(start) = start {
+        if min.is_some_and(|m| start < m) || max.is_some_and(|m| start > m) {
+            c.report(
+                Rule::StartOutOfRange,
+                name,
+                format!("start {start} is outside [min, max]"),
+            );
+        }
     }
 }
 
@@ -341,7 +339,8 @@ fn check_structure(c: &mut Checker<'_>) {
     check_list(c, "Output", &ms.outputs, &expected, Rule::Outputs);
 
     // State derivatives and the states they belong to.
-    let mut states_and_derivatives = Vec::new();
+    let mut derivatives = Vec::new();
+    let mut continuous_states = HashSet::new();
     for u in &ms.continuous_state_derivatives {
         match by_reference.get(&u.value_reference) {
             Some(v) => match &v.value {
@@ -349,8 +348,8 @@ fn check_structure(c: &mut Checker<'_>) {
                     derivative: Some(state),
                     ..
                 }) => {
-                    states_and_derivatives.push(*state);
-                    states_and_derivatives.push(v.value_reference);
+                    continuous_states.insert(*state);
+                    derivatives.push(v.value_reference);
                 }
                 _ => c.report(
                     Rule::StateDerivatives,
@@ -368,20 +367,15 @@ fn check_structure(c: &mut Checker<'_>) {
 
     // InitialUnknowns: outputs with initial approx/calculated, calculated parameters, and states
     // and state derivatives with initial approx/calculated.
-    let unknown_initial = |v: &Variable| {
-        matches!(
-            v.effective_initial(),
-            Some(Initial::Approx | Initial::Calculated)
-        )
-    };
     let mut expected: HashSet<u32> = md
         .model_variables
         .iter()
         .filter(|v| is_initial_unknown(v.causality, v.effective_initial()))
         .map(|v| v.value_reference)
         .collect();
-    for vr in states_and_derivatives {
-        if by_reference.get(&vr).is_some_and(|v| unknown_initial(v)) {
+    for &vr in continuous_states.iter().chain(&derivatives) {
+        let initial = by_reference.get(&vr).and_then(|v| v.effective_initial());
+        if matches!(initial, Some(Initial::Approx | Initial::Calculated)) {
             expected.insert(vr);
         }
     }
@@ -394,16 +388,6 @@ fn check_structure(c: &mut Checker<'_>) {
     );
 
     // Dependencies: references to knowns, kinds matching in number.
-    let continuous_states: HashSet<u32> = ms
-        .continuous_state_derivatives
-        .iter()
-        .filter_map(
-            |u| match by_reference.get(&u.value_reference).map(|v| &v.value) {
-                Some(VariableValue::Float(f)) => f.derivative,
-                _ => None,
-            },
-        )
-        .collect();
     for (list_name, list, initial) in [
         ("Output", &ms.outputs, false),
         (
