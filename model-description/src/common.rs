@@ -20,21 +20,35 @@ macro_rules! model_description {
         read: $read:path,
         own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty,)* }
     ) => {
+        crate::common::model_description! {
+            @root $(#[$meta])* $fmi_version, $token = $token_attribute, $variable, $read,
+            attributes: {
+                #[doc = concat!("`fmiVersion`, `\"", $fmi_version, "\"` for this standard.")]
+                fmi_version: String = "fmiVersion",
+                model_name: String = "modelName",
+                #[doc = concat!("`", $token_attribute, "`.")]
+                $token: String = $token_attribute,
+                description: Option<String> = "description",
+                author: Option<String> = "author",
+                version: Option<String> = "version",
+                copyright: Option<String> = "copyright",
+                license: Option<String> = "license",
+                generation_tool: Option<String> = "generationTool",
+                generation_date_and_time: Option<String> = "generationDateAndTime",
+            },
+            own: { $($(#[$own_meta])* $own: $own_type,)* }
+        }
+    };
+    (
+        @root $(#[$meta:meta])*
+        $fmi_version:literal, $token:ident = $token_attribute:literal, $variable:ty, $read:path,
+        attributes: { $($(#[$attr_meta:meta])* $attr:ident: $attr_type:ty = $spelling:literal,)* },
+        own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty,)* }
+    ) => {
         $(#[$meta])*
-        #[derive(Debug, Clone, PartialEq)]
+        #[derive(Debug, Clone, PartialEq, Default)]
         pub struct ModelDescription {
-            #[doc = concat!("`fmiVersion`, `\"", $fmi_version, "\"` for this standard.")]
-            pub fmi_version: String,
-            pub model_name: String,
-            #[doc = concat!("`", $token_attribute, "`.")]
-            pub $token: String,
-            pub description: Option<String>,
-            pub author: Option<String>,
-            pub version: Option<String>,
-            pub copyright: Option<String>,
-            pub license: Option<String>,
-            pub generation_tool: Option<String>,
-            pub generation_date_and_time: Option<String>,
+            $($(#[$attr_meta])* pub $attr: $attr_type,)*
             pub variable_naming_convention: crate::vocabulary::VariableNamingConvention,
             pub co_simulation: Option<CoSimulation>,
             $($(#[$own_meta])* pub $own: $own_type,)*
@@ -55,21 +69,7 @@ macro_rules! model_description {
                     fmi_version: $fmi_version.to_string(),
                     model_name: model_name.into(),
                     $token: $token.into(),
-                    description: None,
-                    author: None,
-                    version: None,
-                    copyright: None,
-                    license: None,
-                    generation_tool: None,
-                    generation_date_and_time: None,
-                    variable_naming_convention: Default::default(),
-                    co_simulation: None,
-                    $($own: Default::default(),)*
-                    unit_definitions: Vec::new(),
-                    log_categories: Vec::new(),
-                    default_experiment: None,
-                    model_variables: Vec::new(),
-                    model_structure: ModelStructure::default(),
+                    ..Default::default()
                 }
             }
 
@@ -102,37 +102,16 @@ macro_rules! model_description {
                 root: &crate::attributes::Element<'_>,
             ) -> Result<Self, crate::Error> {
                 Ok(ModelDescription {
-                    fmi_version: root.req("fmiVersion")?,
-                    model_name: root.req("modelName")?,
-                    $token: root.req($token_attribute)?,
-                    description: root.opt("description")?,
-                    author: root.opt("author")?,
-                    version: root.opt("version")?,
-                    copyright: root.opt("copyright")?,
-                    license: root.opt("license")?,
-                    generation_tool: root.opt("generationTool")?,
-                    generation_date_and_time: root.opt("generationDateAndTime")?,
-                    ..Self::new("", "")
+                    $($attr: crate::common::Field::read(root, $spelling)?,)*
+                    ..Default::default()
                 })
             }
 
             /// The root's attributes both versions have, in schema order.
             pub(crate) fn header_attrs(&self) -> crate::emit::Attrs {
-                crate::emit::Attrs::default()
-                    .text("fmiVersion", &self.fmi_version)
-                    .text("modelName", &self.model_name)
-                    .text($token_attribute, &self.$token)
-                    .opt("description", &self.description)
-                    .opt("author", &self.author)
-                    .opt("version", &self.version)
-                    .opt("copyright", &self.copyright)
-                    .opt("license", &self.license)
-                    .opt("generationTool", &self.generation_tool)
-                    .opt("generationDateAndTime", &self.generation_date_and_time)
-                    .text(
-                        "variableNamingConvention",
-                        self.variable_naming_convention.as_str(),
-                    )
+                let attrs = crate::emit::Attrs::default();
+                $(let attrs = crate::common::Field::write(&self.$attr, attrs, $spelling);)*
+                attrs.attr("variableNamingConvention", &self.variable_naming_convention)
             }
         }
     };
