@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::vocabulary::{Causality, Initial, Variability};
+use crate::vocabulary::{Causality, DependencyKind, Initial, Variability};
 
 /// Which `initial` values a causality/variability combination allows, named by the cases A to
 /// E of FMI 2.0's table (section 2.2.7). FMI 3.0 has the same combinations and cases and
@@ -92,6 +92,23 @@ pub(crate) fn is_initial_unknown(causality: Causality, initial: Option<Initial>)
 pub(crate) fn known_at_initialization(causality: Causality, initial: Option<Initial>) -> bool {
     matches!(causality, Causality::Input | Causality::Independent)
         || initial == Some(Initial::Exact)
+}
+
+/// What is wrong with an unknown's `dependenciesKind` (both versions), if anything: it is given
+/// without `dependencies`, or with another number of entries.
+pub(crate) fn dependencies_kind_problem(
+    dependencies: Option<&[u32]>,
+    kinds: &Option<Vec<DependencyKind>>,
+) -> Option<String> {
+    match (dependencies, kinds) {
+        (None, Some(_)) => Some("dependenciesKind without dependencies".to_string()),
+        (Some(d), Some(k)) if d.len() != k.len() => Some(format!(
+            "{} dependencies but {} dependenciesKind entries",
+            d.len(),
+            k.len()
+        )),
+        _ => None,
+    }
 }
 
 /// `initial` values as a readable list, e.g. `exact, approx`.

@@ -5,7 +5,9 @@
 //! there. Every [`Problem`] carries the [`Rule`] it breaks and names the variable (or element)
 //! concerned.
 
-use crate::rules::{is_initial_unknown, known_at_initialization, spellings, Problems};
+use crate::rules::{
+    dependencies_kind_problem, is_initial_unknown, known_at_initialization, spellings, Problems,
+};
 use crate::types::*;
 use std::collections::{HashMap, HashSet};
 
@@ -469,26 +471,17 @@ impl<'m> Checker<'m> {
                     }
                 }
             }
-            match (&u.dependencies, &u.dependencies_kind) {
-                (None, Some(_)) => self.report(
+            if let Some(problem) =
+                dependencies_kind_problem(u.dependencies.as_deref(), &u.dependencies_kind)
+            {
+                self.report(
                     Rule::DependenciesKind,
                     &self.subject_of(u.index),
                     format!(
-                        "ModelStructure/{list}: unknown {} has dependenciesKind without dependencies",
+                        "ModelStructure/{list}: unknown {} has {problem}",
                         self.name_at(u.index)
                     ),
-                ),
-                (Some(d), Some(k)) if d.len() != k.len() => self.report(
-                    Rule::DependenciesKind,
-                    &self.subject_of(u.index),
-                    format!(
-                        "ModelStructure/{list}: unknown {} has {} dependencies but {} dependenciesKind entries",
-                        self.name_at(u.index),
-                        d.len(),
-                        k.len()
-                    ),
-                ),
-                _ => {}
+                );
             }
         }
         ok

@@ -6,7 +6,8 @@
 
 use super::types::*;
 use crate::rules::{
-    case_of, is_initial_unknown, known_at_initialization, spellings, InitialCase, Problems,
+    case_of, dependencies_kind_problem, is_initial_unknown, known_at_initialization, spellings,
+    InitialCase, Problems,
 };
 use std::collections::{HashMap, HashSet};
 
@@ -401,22 +402,14 @@ fn check_structure(c: &mut Checker<'_>) {
             let subject = by_reference
                 .get(&u.value_reference)
                 .map_or(list_name, |v| v.name.as_str());
-            match (&u.dependencies, &u.dependencies_kind) {
-                (None, Some(_)) => c.report(
+            if let Some(problem) =
+                dependencies_kind_problem(u.dependencies.as_deref(), &u.dependencies_kind)
+            {
+                c.report(
                     Rule::DependenciesKind,
                     subject,
-                    format!("{list_name}: dependenciesKind without dependencies"),
-                ),
-                (Some(d), Some(k)) if d.len() != k.len() => c.report(
-                    Rule::DependenciesKind,
-                    subject,
-                    format!(
-                        "{list_name}: {} dependencies but {} dependenciesKind entries",
-                        d.len(),
-                        k.len()
-                    ),
-                ),
-                _ => {}
+                    format!("{list_name}: {problem}"),
+                );
             }
             for dep in u.dependencies.iter().flatten() {
                 let Some(known) = by_reference.get(dep) else {
