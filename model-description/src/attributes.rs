@@ -3,7 +3,6 @@
 //! the attribute and the position.
 
 use crate::error::{Error, Position};
-use crate::vocabulary::DependencyKind;
 use crate::xml::{Document, Element as Node, XmlError};
 
 /// An XML syntax error of `text` as this crate's [`Error`], with line and column.
@@ -131,24 +130,18 @@ pub(crate) fn one_of<'a>(spellings: impl IntoIterator<Item = &'a str>) -> String
     )
 }
 
-/// An unknown's `dependencies` and `dependenciesKind`, each `None` when absent.
-pub(crate) type Dependencies = (Option<Vec<u32>>, Option<Vec<DependencyKind>>);
-
 /// A space-separated list attribute (xs:list).
-pub(crate) struct List<T>(pub(crate) Vec<T>);
-
-impl<T: AttributeValue> AttributeValue for List<T> {
+impl<T: AttributeValue> AttributeValue for Vec<T> {
     fn expected() -> String {
         format!("a space-separated list, each item {}", T::expected())
     }
     fn parse_attribute(text: &str) -> Option<Self> {
         text.split_whitespace()
             .map(|item| T::parse_attribute(item))
-            .collect::<Option<Vec<_>>>()
-            .map(List)
+            .collect()
     }
     fn text(&self) -> String {
-        let items: Vec<String> = self.0.iter().map(T::text).collect();
+        let items: Vec<String> = self.iter().map(T::text).collect();
         items.join(" ")
     }
 }
@@ -242,15 +235,6 @@ impl<'d> Element<'d> {
     pub(crate) fn required(&self, name: &'static str) -> Result<Element<'d>, Error> {
         let node = self.child(name).ok_or_else(|| self.missing(name))?;
         Ok(self.sub(node))
-    }
-
-    /// The `dependencies` and `dependenciesKind` lists of an unknown in ModelStructure.
-    pub(crate) fn dependencies(&self) -> Result<Dependencies, Error> {
-        Ok((
-            self.opt::<List<u32>>("dependencies")?.map(|l| l.0),
-            self.opt::<List<DependencyKind>>("dependenciesKind")?
-                .map(|l| l.0),
-        ))
     }
 
     /// All child elements, in document order.

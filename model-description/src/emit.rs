@@ -1,7 +1,7 @@
 //! Building blocks of both writers (FMI 2.0 and 3.0): attribute lists, indented XML text, and
 //! the text forms of numbers and attribute values.
 
-use crate::attributes::{AttributeValue, List};
+use crate::attributes::AttributeValue;
 
 /// Formats an f64 as an `xs:double` that parses back to the same bits: Rust's shortest
 /// round-trip digits, in exponent form for very large or very small magnitudes, and
@@ -69,15 +69,6 @@ impl Attrs {
         } else {
             self.attr(name, value)
         }
-    }
-    /// An unknown's `dependencies` and `dependenciesKind`, each only when present.
-    pub(crate) fn dependencies(
-        self,
-        dependencies: &Option<Vec<u32>>,
-        kinds: &Option<Vec<crate::DependencyKind>>,
-    ) -> Self {
-        self.opt("dependencies", &dependencies.clone().map(List))
-            .opt("dependenciesKind", &kinds.clone().map(List))
     }
     /// The type element's attributes after the variable's, with `initial` between the
     /// `declaredType` (if any) and the rest, where FMI 3.0 writes it.

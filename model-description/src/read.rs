@@ -127,18 +127,13 @@ fn read_variable(
 }
 
 fn read_unknowns(structure: &Element<'_>, list: &'static str) -> Result<Vec<Unknown>, Error> {
-    let mut unknowns = Vec::new();
-    if let Some(node) = structure.child(list) {
-        let list = structure.sub(node);
-        for node in list.children_named("Unknown") {
-            let u = list.sub(node);
-            let (dependencies, dependencies_kind) = u.dependencies()?;
-            unknowns.push(Unknown {
-                index: u.req("index")?,
-                dependencies,
-                dependencies_kind,
-            });
-        }
-    }
-    Ok(unknowns)
+    read_list(structure, list, "Unknown", |u| {
+        let (dependencies, dependencies_kind) =
+            (u.opt("dependencies")?, u.opt("dependenciesKind")?);
+        Ok(Unknown {
+            index: u.req("index")?,
+            dependencies,
+            dependencies_kind,
+        })
+    })
 }

@@ -316,14 +316,15 @@ pub struct ModelStructure {
     pub initial_unknowns: Vec<Unknown>,
 }
 
-/// `Unknown` in a ModelStructure list.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Unknown {
-    /// 1-based index into ModelVariables.
-    pub index: u32,
-    /// `None`: attribute absent (may depend on all knowns); `Some(vec![])`: depends on none.
-    pub dependencies: Option<Vec<u32>>,
-    pub dependencies_kind: Option<Vec<DependencyKind>>,
+crate::common::element! {
+    /// `Unknown` in a ModelStructure list.
+    Unknown {
+        /// 1-based index into ModelVariables.
+        index: u32 = "index",
+        /// `None`: attribute absent (may depend on all knowns); `Some(vec![])`: depends on none.
+        dependencies: Option<Vec<u32>> = "dependencies",
+        dependencies_kind: Option<Vec<DependencyKind>> = "dependenciesKind",
+    }
 }
 
 impl Unknown {

@@ -96,19 +96,9 @@ fn write_variable(out: &mut Out, v: &ScalarVariable) {
 }
 
 fn write_unknowns(out: &mut Out, list_name: &str, unknowns: &[Unknown]) {
-    if unknowns.is_empty() {
-        return;
-    }
-    out.open(list_name, Attrs::default());
-    for u in unknowns {
-        out.empty(
-            "Unknown",
-            Attrs::default()
-                .attr("index", &u.index)
-                .dependencies(&u.dependencies, &u.dependencies_kind),
-        );
-    }
-    out.close(list_name);
+    write_list(out, list_name, unknowns, |out, u| {
+        out.empty("Unknown", u.write(Attrs::default()))
+    });
 }
 
 fn write_model_structure(out: &mut Out, ms: &ModelStructure) {

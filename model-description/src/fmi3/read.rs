@@ -55,14 +55,7 @@ pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
             "EventIndicator" => &mut md.model_structure.event_indicators,
             _ => continue,
         };
-        let u = s.sub(node);
-        let value_reference = u.req("valueReference")?;
-        let (dependencies, dependencies_kind) = u.dependencies()?;
-        list.push(Unknown {
-            value_reference,
-            dependencies,
-            dependencies_kind,
-        });
+        list.push(Unknown::read(&s.sub(node))?);
     }
     Ok(md)
 }

@@ -245,13 +245,14 @@ pub struct ModelStructure {
     pub event_indicators: Vec<Unknown>,
 }
 
-/// `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` or `<EventIndicator>`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Unknown {
-    pub value_reference: u32,
-    /// `None`: attribute absent (may depend on every known); `Some(vec![])`: on none.
-    pub dependencies: Option<Vec<u32>>,
-    pub dependencies_kind: Option<Vec<DependencyKind>>,
+crate::common::element! {
+    /// `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` or `<EventIndicator>`.
+    Unknown {
+        value_reference: u32 = "valueReference",
+        /// `None`: attribute absent (may depend on every known); `Some(vec![])`: on none.
+        dependencies: Option<Vec<u32>> = "dependencies",
+        dependencies_kind: Option<Vec<DependencyKind>> = "dependenciesKind",
+    }
 }
 
 impl Unknown {

@@ -47,12 +47,7 @@ impl ModelDescription {
                 ("EventIndicator", &ms.event_indicators),
             ] {
                 for u in list {
-                    out.empty(
-                        name,
-                        Attrs::default()
-                            .attr("valueReference", &u.value_reference)
-                            .dependencies(&u.dependencies, &u.dependencies_kind),
-                    );
+                    out.empty(name, u.write(Attrs::default()));
                 }
             }
         });
