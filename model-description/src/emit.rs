@@ -70,23 +70,19 @@ impl Attrs {
             self.attr(name, value)
         }
     }
-    /// The type element's attributes after the variable's, with `initial` between the
-    /// `declaredType` (if any) and the rest, where FMI 3.0 writes it.
-    pub(crate) fn then_initial(
-        mut self,
-        mut element: Attrs,
-        initial: &Option<crate::Initial>,
-    ) -> Self {
-        let rest = element.0.split_off(usize::from(
-            element
-                .0
-                .first()
-                .is_some_and(|(name, _)| *name == "declaredType"),
-        ));
-        self.0.append(&mut element.0);
-        let mut attrs = self.opt("initial", initial);
-        attrs.0.extend(rest);
-        attrs
+    /// The type element's attributes after the variable's, as FMI 3.0 orders them: the
+    /// variable's `initial` moves after the type's `declaredType` (if any), before the rest.
+    pub(crate) fn then_type(mut self, mut element: Attrs) -> Self {
+        let initial = self.0.iter().position(|(name, _)| *name == "initial");
+        let initial = initial.map(|i| self.0.remove(i));
+        let declared = element
+            .0
+            .first()
+            .is_some_and(|(name, _)| *name == "declaredType");
+        let rest = element.0.split_off(usize::from(declared));
+        self.0
+            .extend(element.0.into_iter().chain(initial).chain(rest));
+        self
     }
 }
 

@@ -166,22 +166,24 @@ crate::common::element! {
     }
 }
 
-/// `ModelVariables/ScalarVariable`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScalarVariable {
-    pub name: String,
-    pub value_reference: u32,
-    pub description: Option<String>,
-    /// Default `local`.
-    pub causality: Causality,
-    /// Default `continuous`.
-    pub variability: Variability,
-    /// Absent means "the default of the causality/variability combination"; see
-    /// [`ScalarVariable::effective_initial`].
-    pub initial: Option<Initial>,
-    pub can_handle_multiple_set_per_time_instant: Option<bool>,
-    /// The type element (`Real`, `Integer`, ...) with its attributes.
-    pub value: VariableValue,
+crate::common::element! {
+    /// `ModelVariables/ScalarVariable`.
+    ScalarVariable {
+        name: String = "name",
+        value_reference: u32 = "valueReference",
+        description: Option<String> = "description",
+        /// Default `local`.
+        causality: Causality = "causality" default Causality::Local,
+        /// Default `continuous`.
+        variability: Variability = "variability" default Variability::Continuous,
+        /// Absent means "the default of the causality/variability combination"; see
+        /// [`ScalarVariable::effective_initial`].
+        initial: Option<Initial> = "initial",
+        can_handle_multiple_set_per_time_instant: Option<bool> =
+            "canHandleMultipleSetPerTimeInstant",
+        /// The type element (`Real`, `Integer`, ...) with its attributes.
+        value: VariableValue,
+    }
 }
 
 impl ScalarVariable {
@@ -190,12 +192,8 @@ impl ScalarVariable {
         ScalarVariable {
             name: name.into(),
             value_reference,
-            description: None,
-            causality: Causality::Local,
-            variability: Variability::Continuous,
-            initial: None,
-            can_handle_multiple_set_per_time_instant: None,
             value,
+            ..Default::default()
         }
     }
 
@@ -230,6 +228,13 @@ pub enum VariableValue {
     Boolean(BooleanVariable),
     String(StringVariable),
     Enumeration(EnumerationVariable),
+}
+
+/// An empty Real element.
+impl Default for VariableValue {
+    fn default() -> Self {
+        VariableValue::Real(RealVariable::default())
+    }
 }
 
 impl VariableValue {

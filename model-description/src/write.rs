@@ -70,20 +70,7 @@ fn write_simple_type(out: &mut Out, t: &SimpleType) {
 }
 
 fn write_variable(out: &mut Out, v: &ScalarVariable) {
-    out.open(
-        "ScalarVariable",
-        Attrs::default()
-            .text("name", &v.name)
-            .attr("valueReference", &v.value_reference)
-            .opt("description", &v.description)
-            .text("causality", v.causality.as_str())
-            .text("variability", v.variability.as_str())
-            .opt("initial", &v.initial)
-            .opt(
-                "canHandleMultipleSetPerTimeInstant",
-                &v.can_handle_multiple_set_per_time_instant,
-            ),
-    );
+    out.open("ScalarVariable", v.write(Attrs::default()));
     let (element, attrs) = match &v.value {
         VariableValue::Real(r) => ("Real", r.write(Attrs::default())),
         VariableValue::Integer(i) => ("Integer", i.write(Attrs::default())),

@@ -117,14 +117,7 @@ fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
         }
     };
     Ok(Variable {
-        name: e.req("name")?,
-        value_reference: e.req("valueReference")?,
-        description: e.opt("description")?,
-        causality: e.or("causality", Causality::Local)?,
-        variability: e.opt("variability")?,
-        initial: e.opt("initial")?,
-        can_handle_multiple_set_per_time_instant: e.opt("canHandleMultipleSetPerTimeInstant")?,
-        intermediate_update: e.opt("intermediateUpdate")?,
         value,
+        ..Variable::read(e)?
     })
 }

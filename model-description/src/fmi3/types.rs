@@ -78,23 +78,27 @@ crate::common::element! {
     }
 }
 
-/// One element of `ModelVariables` (`<Float64>`, `<Int32>`, `<Boolean>`, ...). Array variables
-/// (`<Dimension>` children) are not represented; the reader rejects them with a clear error.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Variable {
-    pub name: String,
-    pub value_reference: u32,
-    pub description: Option<String>,
-    /// Default `local`.
-    pub causality: Causality,
-    /// Absent: the default of the type and causality ([`Variable::effective_variability`]).
-    pub variability: Option<Variability>,
-    /// Absent: the default of the causality/variability combination.
-    pub initial: Option<Initial>,
-    pub can_handle_multiple_set_per_time_instant: Option<bool>,
-    pub intermediate_update: Option<bool>,
-    /// The type element with its type-specific attributes.
-    pub value: VariableValue,
+crate::common::element! {
+    /// One element of `ModelVariables` (`<Float64>`, `<Int32>`, `<Boolean>`, ...). Array
+    /// variables (`<Dimension>` children) are not represented; the reader rejects them with a
+    /// clear error.
+    Variable {
+        name: String = "name",
+        value_reference: u32 = "valueReference",
+        description: Option<String> = "description",
+        /// Default `local`.
+        causality: Causality = "causality" default Causality::Local,
+        /// Absent: the default of the type and causality ([`Variable::effective_variability`]).
+        variability: Option<Variability> = "variability",
+        /// Absent: the default of the causality/variability combination. Written after the
+        /// type's `declaredType`.
+        initial: Option<Initial> = "initial",
+        can_handle_multiple_set_per_time_instant: Option<bool> =
+            "canHandleMultipleSetPerTimeInstant",
+        intermediate_update: Option<bool> = "intermediateUpdate",
+        /// The type element with its type-specific attributes.
+        value: VariableValue,
+    }
 }
 
 impl Variable {
@@ -103,13 +107,8 @@ impl Variable {
         Variable {
             name: name.into(),
             value_reference,
-            description: None,
-            causality: Causality::Local,
-            variability: None,
-            initial: None,
-            can_handle_multiple_set_per_time_instant: None,
-            intermediate_update: None,
             value,
+            ..Default::default()
         }
     }
 
@@ -159,6 +158,13 @@ pub enum VariableValue {
     Integer(IntegerVariable),
     Boolean(BooleanVariable),
     String(StringVariable),
+}
+
+/// An empty Float64 element.
+impl Default for VariableValue {
+    fn default() -> Self {
+        VariableValue::float64(None)
+    }
 }
 
 impl VariableValue {

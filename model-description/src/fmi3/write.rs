@@ -57,17 +57,6 @@ impl ModelDescription {
 }
 
 fn write_variable(out: &mut Out, v: &Variable) {
-    let attrs = Attrs::default()
-        .text("name", &v.name)
-        .attr("valueReference", &v.value_reference)
-        .opt("description", &v.description)
-        .attr("causality", &v.causality)
-        .opt("variability", &v.variability)
-        .opt(
-            "canHandleMultipleSetPerTimeInstant",
-            &v.can_handle_multiple_set_per_time_instant,
-        )
-        .opt("intermediateUpdate", &v.intermediate_update);
     let element = match &v.value {
         VariableValue::Float(f) => f.write(Attrs::default()),
         VariableValue::Integer(i) => Attrs::default()
@@ -80,7 +69,7 @@ fn write_variable(out: &mut Out, v: &Variable) {
         // The start value is a child element.
         VariableValue::String(s) => Attrs::default().opt("declaredType", &s.declared_type),
     };
-    let attrs = attrs.then_initial(element, &v.initial);
+    let attrs = v.write(Attrs::default()).then_type(element);
     out.parent(v.value_type().as_str(), attrs, |out| {
         if let VariableValue::String(StringVariable {
             start: Some(start), ..
