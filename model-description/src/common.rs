@@ -251,21 +251,11 @@ impl<T: AttributeValue> Field for Option<T> {
 
 /// `UnitDefinitions/Unit`, generic over the display unit, the one part the versions differ in
 /// (FMI 3.0 adds `inverse`); each version names its own as `Unit`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct UnitDefinition<D> {
     pub name: String,
     pub base_unit: Option<BaseUnit>,
     pub display_units: Vec<D>,
-}
-
-impl<D> Default for UnitDefinition<D> {
-    fn default() -> Self {
-        UnitDefinition {
-            name: String::new(),
-            base_unit: None,
-            display_units: Vec::new(),
-        }
-    }
 }
 
 element! {
@@ -347,7 +337,7 @@ pub(crate) fn read_list<T>(
 }
 
 /// `<UnitDefinitions>` of the root (empty when absent).
-pub(crate) fn read_unit_definitions<D: Attributes>(
+pub(crate) fn read_unit_definitions<D: Attributes + Default>(
     root: &Element<'_>,
 ) -> Result<Vec<UnitDefinition<D>>, Error> {
     read_list(root, "UnitDefinitions", "Unit", |e| {

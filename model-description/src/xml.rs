@@ -36,15 +36,19 @@ impl Default for Limits {
 }
 
 /// Why a text is not an acceptable XML document. `offset` is a byte offset into the text.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum XmlError {
     /// The text is larger than [`Limits::max_bytes`].
+    #[error("the document has {bytes} bytes, more than the limit of {limit}")]
     TooLarge { bytes: usize, limit: usize },
     /// An element nests deeper than [`Limits::max_depth`].
+    #[error("elements nest deeper than the limit of {limit} levels (byte {offset})")]
     TooDeep { offset: usize, limit: usize },
     /// More elements than [`Limits::max_elements`].
+    #[error("the document has more than the limit of {limit} elements (byte {offset})")]
     TooManyElements { offset: usize, limit: usize },
     /// Not well-formed (or a construct the tree does not accept).
+    #[error("{message} (byte {offset})")]
     Malformed { offset: usize, message: String },
 }
 
@@ -59,33 +63,16 @@ impl XmlError {
         }
     }
 
-    /// The message without the position.
+    /// The message without the position (which every error but [`XmlError::TooLarge`] ends
+    /// with).
     pub fn message(&self) -> String {
+        let text = self.to_string();
         match self {
-            XmlError::TooLarge { bytes, limit } => {
-                format!("the document has {bytes} bytes, more than the limit of {limit}")
-            }
-            XmlError::TooDeep { limit, .. } => {
-                format!("elements nest deeper than the limit of {limit} levels")
-            }
-            XmlError::TooManyElements { limit, .. } => {
-                format!("the document has more than the limit of {limit} elements")
-            }
-            XmlError::Malformed { message, .. } => message.clone(),
+            XmlError::TooLarge { .. } => text,
+            _ => text[..text.rfind(" (byte ").expect("a position")].to_string(),
         }
     }
 }
-
-impl std::fmt::Display for XmlError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            XmlError::TooLarge { .. } => f.write_str(&self.message()),
-            _ => write!(f, "{} (byte {})", self.message(), self.offset()),
-        }
-    }
-}
-
-impl std::error::Error for XmlError {}
 
 struct ElementData {
     name: String,
