@@ -474,14 +474,9 @@ impl<'m> Checker<'m> {
             if let Some(problem) =
                 dependencies_kind_problem(u.dependencies.as_deref(), &u.dependencies_kind)
             {
-                self.report(
-                    Rule::DependenciesKind,
-                    &self.subject_of(u.index),
-                    format!(
-                        "ModelStructure/{list}: unknown {} has {problem}",
-                        self.name_at(u.index)
-                    ),
-                );
+                self.report_at(Rule::DependenciesKind, u.index, |v| {
+                    format!("ModelStructure/{list}: unknown {v} has {problem}")
+                });
             }
         }
         ok
@@ -492,6 +487,13 @@ impl<'m> Checker<'m> {
             .variable_at(index)
             .map(|v| v.name.clone())
             .unwrap_or_else(|| format!("index {index}"))
+    }
+
+    /// Reports a problem of the variable at `index`: its name is the subject, and `message`
+    /// gets it as by [`Checker::name_at`].
+    fn report_at(&mut self, rule: Rule, index: u32, message: impl FnOnce(String) -> String) {
+        let message = message(self.name_at(index));
+        self.report(rule, &self.subject_of(index), message);
     }
 
     /// Compares a list with the expected indices (in ModelVariables order).
@@ -508,33 +510,21 @@ impl<'m> Checker<'m> {
         let expected_set: HashSet<u32> = expected.iter().copied().collect();
         for &i in expected {
             if !listed_set.contains(&i) {
-                self.report(
-                    rule,
-                    &self.subject_of(i),
-                    format!(
-                        "variable {} {why} but is not listed in ModelStructure/{list}",
-                        self.name_at(i)
-                    ),
-                );
+                self.report_at(rule, i, |v| {
+                    format!("variable {v} {why} but is not listed in ModelStructure/{list}")
+                });
             }
         }
         let mut seen = HashSet::new();
         for &i in &listed {
             if !expected_set.contains(&i) {
-                self.report(
-                    rule,
-                    &self.subject_of(i),
-                    format!("ModelStructure/{list} lists variable {}, which does not belong there (only variables that {why})", self.name_at(i)),
-                );
+                self.report_at(rule, i, |v| {
+                    format!("ModelStructure/{list} lists variable {v}, which does not belong there (only variables that {why})")
+                });
             } else if !seen.insert(i) {
-                self.report(
-                    rule,
-                    &self.subject_of(i),
-                    format!(
-                        "ModelStructure/{list} lists variable {} more than once",
-                        self.name_at(i)
-                    ),
-                );
+                self.report_at(rule, i, |v| {
+                    format!("ModelStructure/{list} lists variable {v} more than once")
+                });
             }
         }
         if listed_set == expected_set && listed.len() == expected.len() && listed != expected {
@@ -544,14 +534,9 @@ impl<'m> Checker<'m> {
                 .find(|(a, b)| a != b)
                 .map(|(a, _)| *a)
                 .unwrap_or(0);
-            self.report(
-                rule,
-                &self.subject_of(first),
-                format!(
-                    "ModelStructure/{list} is not in ModelVariables order: variable {} is out of place",
-                    self.name_at(first)
-                ),
-            );
+            self.report_at(rule, first, |v| {
+                format!("ModelStructure/{list} is not in ModelVariables order: variable {v} is out of place")
+            });
         }
     }
 
@@ -589,24 +574,14 @@ impl<'m> Checker<'m> {
                 VariableValue::Real(RealVariable { derivative: Some(state), .. }) => {
                     states.push(*state);
                 }
-                _ => self.report(
-                    Rule::StateDerivatives,
-                    &v.name,
-                    format!(
-                        "ModelStructure/Derivatives lists variable {}, which has no derivative attribute",
-                        self.name_at(u.index)
-                    ),
-                ),
+                _ => self.report_at(Rule::StateDerivatives, u.index, |v| {
+                    format!("ModelStructure/Derivatives lists variable {v}, which has no derivative attribute")
+                }),
             }
             if !seen.insert(u.index) {
-                self.report(
-                    Rule::StateDerivatives,
-                    &v.name,
-                    format!(
-                        "ModelStructure/Derivatives lists variable {} more than once",
-                        self.name_at(u.index)
-                    ),
-                );
+                self.report_at(Rule::StateDerivatives, u.index, |v| {
+                    format!("ModelStructure/Derivatives lists variable {v} more than once")
+                });
             }
         }
 
@@ -682,15 +657,10 @@ impl<'m> Checker<'m> {
             for u in unknowns {
                 for &d in u.dependencies.iter().flatten() {
                     if !is_known(d) {
-                        self.report(
-                            Rule::Dependencies,
-                            &self.subject_of(u.index),
-                            format!(
-                                "ModelStructure/{list}: variable {} depends on {}, which is not {knowns}",
-                                self.name_at(u.index),
-                                self.name_at(d)
-                            ),
-                        );
+                        let known = self.name_at(d);
+                        self.report_at(Rule::Dependencies, u.index, |v| {
+                            format!("ModelStructure/{list}: variable {v} depends on {known}, which is not {knowns}")
+                        });
                     }
                 }
             }
