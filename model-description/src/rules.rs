@@ -1,6 +1,7 @@
 //! What both validators share: the one list of rules ([`Rule`]), the [`Problem`] they report,
 //! and the table of `initial` by causality and variability ([`initial_case`]).
 
+use std::collections::BTreeSet;
 use std::fmt;
 
 use crate::vocabulary::{Causality, DependencyKind, Initial, Variability};
@@ -79,12 +80,35 @@ pub(crate) fn case_of(causality: Causality, variability: Variability) -> Option<
 
 /// Whether a variable is an InitialUnknown in both versions' sense, states and state
 /// derivatives aside: an output with initial approx or calculated, or a calculated parameter.
-pub(crate) fn is_initial_unknown(causality: Causality, initial: Option<Initial>) -> bool {
+fn is_initial_unknown(causality: Causality, initial: Option<Initial>) -> bool {
     match causality {
         Causality::Output => matches!(initial, Some(Initial::Approx | Initial::Calculated)),
         Causality::CalculatedParameter => true,
         _ => false,
     }
+}
+
+/// The InitialUnknowns both versions prescribe, in the order of their keys (FMI 2.0: indices,
+/// FMI 3.0: value references): of `variables` (key, causality, `initial` in force) the outputs
+/// with initial approx or calculated and the calculated parameters, and those of the states and
+/// state derivatives (`states`) whose `initial` (`initial_of`) is approx or calculated.
+pub(crate) fn initial_unknowns(
+    variables: impl Iterator<Item = (u32, Causality, Option<Initial>)>,
+    states: impl Iterator<Item = u32>,
+    initial_of: impl Fn(u32) -> Option<Initial>,
+) -> BTreeSet<u32> {
+    let mut expected: BTreeSet<u32> = variables
+        .filter(|&(_, causality, initial)| is_initial_unknown(causality, initial))
+        .map(|(key, ..)| key)
+        .collect();
+    let unknown_initial = |key: &u32| {
+        matches!(
+            initial_of(*key),
+            Some(Initial::Approx | Initial::Calculated)
+        )
+    };
+    expected.extend(states.filter(unknown_initial));
+    expected
 }
 
 /// Whether a variable is a known in Initialization Mode (both versions): an input, the

@@ -6,7 +6,7 @@
 //! concerned.
 
 use crate::rules::{
-    dependencies_kind_problem, is_initial_unknown, known_at_initialization, spellings, Problems,
+    dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings, Problems,
 };
 use crate::types::*;
 use std::collections::{HashMap, HashSet};
@@ -587,30 +587,17 @@ impl<'m> Checker<'m> {
 
         // InitialUnknowns (section 2.2.8): outputs with initial approx/calculated, calculated
         // parameters, and the states and state derivatives with initial approx/calculated.
-        let approx_or_calculated = |v: &ScalarVariable| {
-            matches!(
-                v.effective_initial(),
-                Some(Initial::Approx | Initial::Calculated)
-            )
-        };
-        let mut expected: HashSet<u32> = HashSet::new();
-        for (i, v) in md.model_variables.iter().enumerate() {
-            if is_initial_unknown(v.causality, v.effective_initial()) {
-                expected.insert(index_of(i));
-            }
-        }
-        for index in ms
-            .derivatives
-            .iter()
-            .map(|u| u.index)
-            .chain(states.iter().copied())
-        {
-            if md.variable_at(index).is_some_and(approx_or_calculated) {
-                expected.insert(index);
-            }
-        }
-        let mut expected: Vec<u32> = expected.into_iter().collect();
-        expected.sort_unstable();
+        let variables = md.model_variables.iter().enumerate();
+        let expected: Vec<u32> = initial_unknowns(
+            variables.map(|(i, v)| (index_of(i), v.causality, v.effective_initial())),
+            ms.derivatives
+                .iter()
+                .map(|u| u.index)
+                .chain(states.iter().copied()),
+            |index| md.variable_at(index).and_then(|v| v.effective_initial()),
+        )
+        .into_iter()
+        .collect();
         self.check_exact_list(
             Rule::InitialUnknowns,
             "InitialUnknowns",

@@ -6,10 +6,10 @@
 
 use super::types::*;
 use crate::rules::{
-    case_of, dependencies_kind_problem, is_initial_unknown, known_at_initialization, spellings,
+    case_of, dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings,
     InitialCase, Problems,
 };
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeSet, HashMap, HashSet};
 
 pub use crate::rules::{Problem, Rule};
 
@@ -331,7 +331,7 @@ fn check_structure(c: &mut Checker<'_>) {
         .collect();
 
     // Outputs: exactly the variables with causality output, each once.
-    let expected: HashSet<u32> = md
+    let expected: BTreeSet<u32> = md
         .model_variables
         .iter()
         .filter(|v| v.causality == Causality::Output)
@@ -368,18 +368,13 @@ fn check_structure(c: &mut Checker<'_>) {
 
     // InitialUnknowns: outputs with initial approx/calculated, calculated parameters, and states
     // and state derivatives with initial approx/calculated.
-    let mut expected: HashSet<u32> = md
-        .model_variables
-        .iter()
-        .filter(|v| is_initial_unknown(v.causality, v.effective_initial()))
-        .map(|v| v.value_reference)
-        .collect();
-    for &vr in continuous_states.iter().chain(&derivatives) {
-        let initial = by_reference.get(&vr).and_then(|v| v.effective_initial());
-        if matches!(initial, Some(Initial::Approx | Initial::Calculated)) {
-            expected.insert(vr);
-        }
-    }
+    let expected = initial_unknowns(
+        md.model_variables
+            .iter()
+            .map(|v| (v.value_reference, v.causality, v.effective_initial())),
+        continuous_states.iter().chain(&derivatives).copied(),
+        |vr| by_reference.get(&vr).and_then(|v| v.effective_initial()),
+    );
     check_list(
         c,
         "InitialUnknown",
@@ -455,7 +450,7 @@ fn check_list(
     c: &mut Checker<'_>,
     list_name: &str,
     list: &[Unknown],
-    expected: &HashSet<u32>,
+    expected: &BTreeSet<u32>,
     rule: Rule,
 ) {
     let md = c.md;
@@ -481,9 +476,7 @@ fn check_list(
             );
         }
     }
-    let mut missing: Vec<u32> = expected.difference(&seen).copied().collect();
-    missing.sort_unstable();
-    for vr in missing {
+    for &vr in expected.iter().filter(|vr| !seen.contains(*vr)) {
         c.report(rule, list_name, format!("{} is missing", name_of(vr)));
     }
 }
