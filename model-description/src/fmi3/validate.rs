@@ -176,8 +176,8 @@ fn check_variables(c: &mut Checker<'_>) {
                 );
                 None
             }
-            Some(allowed) => match v.initial {
-                Some(i) if !allowed.contains(&i) => {
+            Some(allowed) => {
+                if let Some(i) = v.initial.filter(|i| !allowed.contains(i)) {
                     c.report(
                         Rule::Initial,
                         name,
@@ -191,11 +191,9 @@ fn check_variables(c: &mut Checker<'_>) {
                             }
                         ),
                     );
-                    Some(i)
                 }
-                Some(i) => Some(i),
-                None => allowed.first().copied(),
-            },
+                v.initial.or(allowed.first().copied())
+            }
         };
         let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
             || matches!(
