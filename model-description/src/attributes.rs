@@ -236,14 +236,4 @@ impl<'d> Element<'d> {
         let node = self.child(name).ok_or_else(|| self.missing(name))?;
         Ok(self.sub(node))
     }
-
-    /// All child elements, in document order.
-    pub(crate) fn children(&self) -> impl Iterator<Item = Node<'d>> + 'd {
-        self.node.children()
-    }
-
-    /// The child elements called `name`, in document order.
-    pub(crate) fn children_named(&self, name: &'static str) -> impl Iterator<Item = Node<'d>> + 'd {
-        self.node.children_named(name)
-    }
 }

@@ -331,7 +331,8 @@ pub(crate) fn read_list<T>(
         return Ok(Vec::new());
     };
     let list = root.sub(node);
-    list.children_named(item)
+    list.node
+        .children_named(item)
         .map(|node| read(&list.sub(node)))
         .collect()
 }
@@ -349,7 +350,7 @@ pub(crate) fn read_unit_definitions<D: Attributes + Default>(
         if let Some(node) = e.child("BaseUnit") {
             unit.base_unit = Some(BaseUnit::read(&e.sub(node))?);
         }
-        for node in e.children_named("DisplayUnit") {
+        for node in e.node.children_named("DisplayUnit") {
             unit.display_units.push(D::read(&e.sub(node))?);
         }
         Ok(unit)

@@ -50,7 +50,7 @@ pub(crate) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     md.log_categories = read_log_categories(root)?;
     md.default_experiment = read_default_experiment(root)?;
     let variables = root.required("ModelVariables")?;
-    for (i, node) in variables.children_named("ScalarVariable").enumerate() {
+    for (i, node) in variables.node.children_named("ScalarVariable").enumerate() {
         md.model_variables
             .push(read_variable(&variables, node, i + 1)?);
     }
@@ -83,7 +83,7 @@ fn read_simple_type(e: &Element<'_>) -> Result<SimpleType, Error> {
         "Boolean" => SimpleTypeKind::Boolean,
         "String" => SimpleTypeKind::String,
         _ => {
-            let items = t.children_named("Item");
+            let items = t.node.children_named("Item");
             let items = items.map(|item| EnumerationItem::read(&t.sub(item)));
             SimpleTypeKind::Enumeration(EnumerationType {
                 items: items.collect::<Result<_, _>>()?,

@@ -40,14 +40,14 @@ pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     md.log_categories = read_log_categories(root)?;
     md.default_experiment = read_default_experiment(root)?;
     let vars = root.required("ModelVariables")?;
-    for node in vars.children() {
+    for node in vars.node.children() {
         if node.name() == "Annotations" {
             continue;
         }
         md.model_variables.push(read_variable(&vars.sub(node))?);
     }
     let s = root.required("ModelStructure")?;
-    for node in s.children() {
+    for node in s.node.children() {
         let list = match node.name() {
             "Output" => &mut md.model_structure.outputs,
             "ContinuousStateDerivative" => &mut md.model_structure.continuous_state_derivatives,
