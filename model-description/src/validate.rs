@@ -298,22 +298,15 @@ impl<'m> Checker<'m> {
 
         match &v.value {
             VariableValue::Real(r) => {
-                let inherited = match declared {
-                    Some(SimpleTypeKind::Real(t)) => Some(t),
-                    _ => None,
+                let none = RealType::default();
+                let t = match declared {
+                    Some(SimpleTypeKind::Real(t)) => t,
+                    _ => &none,
                 };
-                let unit = r
-                    .unit
-                    .as_deref()
-                    .or(inherited.and_then(|t| t.unit.as_deref()));
-                let display_unit = r
-                    .display_unit
-                    .as_deref()
-                    .or(inherited.and_then(|t| t.display_unit.as_deref()));
+                let unit = r.unit.as_deref().or(t.unit.as_deref());
+                let display_unit = r.display_unit.as_deref().or(t.display_unit.as_deref());
                 self.check_units(name, unit, display_unit);
-                let min = r.min.or(inherited.and_then(|t| t.min));
-                let max = r.max.or(inherited.and_then(|t| t.max));
-                self.check_range(name, min, max, r.start);
+                self.check_range(name, r.min.or(t.min), r.max.or(t.max), r.start);
                 if let Some(state) = r.derivative {
                     match md.variable_at(state) {
                         None => self.report(
@@ -334,13 +327,12 @@ impl<'m> Checker<'m> {
                 }
             }
             VariableValue::Integer(i) => {
-                let inherited = match declared {
-                    Some(SimpleTypeKind::Integer(t)) => Some(t),
-                    _ => None,
+                let none = IntegerType::default();
+                let t = match declared {
+                    Some(SimpleTypeKind::Integer(t)) => t,
+                    _ => &none,
                 };
-                let min = i.min.or(inherited.and_then(|t| t.min));
-                let max = i.max.or(inherited.and_then(|t| t.max));
-                self.check_range(name, min, max, i.start);
+                self.check_range(name, i.min.or(t.min), i.max.or(t.max), i.start);
             }
             VariableValue::Enumeration(e) => {
                 let items = match declared {
