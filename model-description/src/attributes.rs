@@ -3,7 +3,6 @@
 //! the attribute and the position.
 
 use crate::error::{Error, Position};
-use crate::vocabulary::DependencyKind;
 use crate::xml::{Document, Element as Node, XmlError};
 
 /// An XML syntax error of `text` as this crate's [`Error`], with line and column.
@@ -44,6 +43,8 @@ pub(crate) trait AttributeValue: Sized {
     /// What a valid value looks like, for the error message.
     fn expected() -> String;
     fn parse_attribute(text: &str) -> Option<Self>;
+    /// The attribute's text, as the writer spells it.
+    fn text(&self) -> String;
 }
 
 impl AttributeValue for String {
@@ -52,6 +53,9 @@ impl AttributeValue for String {
     }
     fn parse_attribute(text: &str) -> Option<Self> {
         Some(text.to_string())
+    }
+    fn text(&self) -> String {
+        self.clone()
     }
 }
 
@@ -75,6 +79,9 @@ impl AttributeValue for f64 {
             }
         }
     }
+    fn text(&self) -> String {
+        crate::emit::format_f64(*self)
+    }
 }
 
 macro_rules! integer_attribute {
@@ -86,6 +93,9 @@ macro_rules! integer_attribute {
             /// xs:int and friends: one optional sign, then digits.
             fn parse_attribute(text: &str) -> Option<Self> {
                 text.trim().parse().ok()
+            }
+            fn text(&self) -> String {
+                self.to_string()
             }
         }
     )+};
@@ -107,6 +117,9 @@ impl AttributeValue for bool {
             _ => None,
         }
     }
+    fn text(&self) -> String {
+        self.to_string()
+    }
 }
 
 /// The expected value of an enumeration attribute, listing its spellings.
@@ -117,21 +130,19 @@ pub(crate) fn one_of<'a>(spellings: impl IntoIterator<Item = &'a str>) -> String
     )
 }
 
-/// An unknown's `dependencies` and `dependenciesKind`, each `None` when absent.
-pub(crate) type Dependencies = (Option<Vec<u32>>, Option<Vec<DependencyKind>>);
-
 /// A space-separated list attribute (xs:list).
-pub(crate) struct List<T>(pub(crate) Vec<T>);
-
-impl<T: AttributeValue> AttributeValue for List<T> {
+impl<T: AttributeValue> AttributeValue for Vec<T> {
     fn expected() -> String {
         format!("a space-separated list, each item {}", T::expected())
     }
     fn parse_attribute(text: &str) -> Option<Self> {
         text.split_whitespace()
             .map(|item| T::parse_attribute(item))
-            .collect::<Option<Vec<_>>>()
-            .map(List)
+            .collect()
+    }
+    fn text(&self) -> String {
+        let items: Vec<String> = self.iter().map(T::text).collect();
+        items.join(" ")
     }
 }
 
@@ -224,24 +235,5 @@ impl<'d> Element<'d> {
     pub(crate) fn required(&self, name: &'static str) -> Result<Element<'d>, Error> {
         let node = self.child(name).ok_or_else(|| self.missing(name))?;
         Ok(self.sub(node))
-    }
-
-    /// The `dependencies` and `dependenciesKind` lists of an unknown in ModelStructure.
-    pub(crate) fn dependencies(&self) -> Result<Dependencies, Error> {
-        Ok((
-            self.opt::<List<u32>>("dependencies")?.map(|l| l.0),
-            self.opt::<List<DependencyKind>>("dependenciesKind")?
-                .map(|l| l.0),
-        ))
-    }
-
-    /// All child elements, in document order.
-    pub(crate) fn children(&self) -> impl Iterator<Item = Node<'d>> + 'd {
-        self.node.children()
-    }
-
-    /// The child elements called `name`, in document order.
-    pub(crate) fn children_named(&self, name: &'static str) -> impl Iterator<Item = Node<'d>> + 'd {
-        self.node.children_named(name)
     }
 }

@@ -4,8 +4,8 @@
 //! values holding that default; attributes whose absence carries meaning are `Option`s.
 
 pub use crate::vocabulary::{
-    BaseType, Causality, DependencyKind, Initial, NamingConventionText, UnknownEnumValue,
-    Variability, VariableNamingConvention,
+    BaseType, Causality, DependencyKind, Initial, UnknownEnumValue, Variability,
+    VariableNamingConvention,
 };
 // These elements are the same in both versions.
 pub use crate::common::{
@@ -58,32 +58,37 @@ impl ModelDescription {
 crate::common::interface_element! {
     /// `ModelExchange` element (read and written so that files describing both interfaces
     /// survive). All flags default to `false`.
-    ModelExchange, write_defaults: true {
-        needs_execution_tool: bool = "needsExecutionTool",
-        completed_integrator_step_not_needed: bool = "completedIntegratorStepNotNeeded",
-        can_be_instantiated_only_once_per_process: bool = "canBeInstantiatedOnlyOncePerProcess",
-        can_not_use_memory_management_functions: bool = "canNotUseMemoryManagementFunctions",
-        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate",
-        can_serialize_fmu_state: bool = "canSerializeFMUstate",
-        provides_directional_derivative: bool = "providesDirectionalDerivative",
+    ModelExchange {
+        needs_execution_tool: bool = "needsExecutionTool" default false,
+        completed_integrator_step_not_needed: bool =
+            "completedIntegratorStepNotNeeded" default false,
+        can_be_instantiated_only_once_per_process: bool =
+            "canBeInstantiatedOnlyOncePerProcess" default false,
+        can_not_use_memory_management_functions: bool =
+            "canNotUseMemoryManagementFunctions" default false,
+        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate" default false,
+        can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
+        provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
 }
 
 crate::common::interface_element! {
     /// `CoSimulation` element. All flags default to `false`, `maxOutputDerivativeOrder` to 0.
-    CoSimulation, write_defaults: true {
-        needs_execution_tool: bool = "needsExecutionTool",
+    CoSimulation {
+        needs_execution_tool: bool = "needsExecutionTool" default false,
         can_handle_variable_communication_step_size: bool =
-            "canHandleVariableCommunicationStepSize",
-        can_interpolate_inputs: bool = "canInterpolateInputs",
-        max_output_derivative_order: u32 = "maxOutputDerivativeOrder",
+            "canHandleVariableCommunicationStepSize" default false,
+        can_interpolate_inputs: bool = "canInterpolateInputs" default false,
+        max_output_derivative_order: u32 = "maxOutputDerivativeOrder" default 0,
         /// Spelled `canRunAsynchronuously` in the standard (sic).
-        can_run_asynchronuously: bool = "canRunAsynchronuously",
-        can_be_instantiated_only_once_per_process: bool = "canBeInstantiatedOnlyOncePerProcess",
-        can_not_use_memory_management_functions: bool = "canNotUseMemoryManagementFunctions",
-        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate",
-        can_serialize_fmu_state: bool = "canSerializeFMUstate",
-        provides_directional_derivative: bool = "providesDirectionalDerivative",
+        can_run_asynchronuously: bool = "canRunAsynchronuously" default false,
+        can_be_instantiated_only_once_per_process: bool =
+            "canBeInstantiatedOnlyOncePerProcess" default false,
+        can_not_use_memory_management_functions: bool =
+            "canNotUseMemoryManagementFunctions" default false,
+        can_get_and_set_fmu_state: bool = "canGetAndSetFMUstate" default false,
+        can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
+        provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
 }
 
@@ -121,58 +126,64 @@ impl SimpleTypeKind {
     }
 }
 
-/// `SimpleType/Real` attributes.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RealType {
-    pub quantity: Option<String>,
-    pub unit: Option<String>,
-    pub display_unit: Option<String>,
-    pub relative_quantity: Option<bool>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub nominal: Option<f64>,
-    pub unbounded: Option<bool>,
+crate::common::element! {
+    /// `SimpleType/Real` attributes.
+    RealType {
+        quantity: Option<String> = "quantity",
+        unit: Option<String> = "unit",
+        display_unit: Option<String> = "displayUnit",
+        relative_quantity: Option<bool> = "relativeQuantity",
+        min: Option<f64> = "min",
+        max: Option<f64> = "max",
+        nominal: Option<f64> = "nominal",
+        unbounded: Option<bool> = "unbounded",
+    }
 }
 
-/// `SimpleType/Integer` attributes.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct IntegerType {
-    pub quantity: Option<String>,
-    pub min: Option<i32>,
-    pub max: Option<i32>,
+crate::common::element! {
+    /// `SimpleType/Integer` attributes.
+    IntegerType {
+        quantity: Option<String> = "quantity",
+        min: Option<i32> = "min",
+        max: Option<i32> = "max",
+    }
 }
 
-/// `SimpleType/Enumeration`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct EnumerationType {
-    pub quantity: Option<String>,
-    pub items: Vec<EnumerationItem>,
+crate::common::element! {
+    /// `SimpleType/Enumeration`.
+    EnumerationType {
+        quantity: Option<String> = "quantity",
+        items: Vec<EnumerationItem>,
+    }
 }
 
-/// `Enumeration/Item`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EnumerationItem {
-    pub name: String,
-    pub value: i32,
-    pub description: Option<String>,
+crate::common::element! {
+    /// `Enumeration/Item`.
+    EnumerationItem {
+        name: String = "name",
+        value: i32 = "value",
+        description: Option<String> = "description",
+    }
 }
 
-/// `ModelVariables/ScalarVariable`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScalarVariable {
-    pub name: String,
-    pub value_reference: u32,
-    pub description: Option<String>,
-    /// Default `local`.
-    pub causality: Causality,
-    /// Default `continuous`.
-    pub variability: Variability,
-    /// Absent means "the default of the causality/variability combination"; see
-    /// [`ScalarVariable::effective_initial`].
-    pub initial: Option<Initial>,
-    pub can_handle_multiple_set_per_time_instant: Option<bool>,
-    /// The type element (`Real`, `Integer`, ...) with its attributes.
-    pub value: VariableValue,
+crate::common::element! {
+    /// `ModelVariables/ScalarVariable`.
+    ScalarVariable {
+        name: String = "name",
+        value_reference: u32 = "valueReference",
+        description: Option<String> = "description",
+        /// Default `local`.
+        causality: Causality = "causality" default Causality::Local,
+        /// Default `continuous`.
+        variability: Variability = "variability" default Variability::Continuous,
+        /// Absent means "the default of the causality/variability combination"; see
+        /// [`ScalarVariable::effective_initial`].
+        initial: Option<Initial> = "initial",
+        can_handle_multiple_set_per_time_instant: Option<bool> =
+            "canHandleMultipleSetPerTimeInstant",
+        /// The type element (`Real`, `Integer`, ...) with its attributes.
+        value: VariableValue,
+    }
 }
 
 impl ScalarVariable {
@@ -181,12 +192,8 @@ impl ScalarVariable {
         ScalarVariable {
             name: name.into(),
             value_reference,
-            description: None,
-            causality: Causality::Local,
-            variability: Variability::Continuous,
-            initial: None,
-            can_handle_multiple_set_per_time_instant: None,
             value,
+            ..Default::default()
         }
     }
 
@@ -221,6 +228,13 @@ pub enum VariableValue {
     Boolean(BooleanVariable),
     String(StringVariable),
     Enumeration(EnumerationVariable),
+}
+
+/// An empty Real element.
+impl Default for VariableValue {
+    fn default() -> Self {
+        VariableValue::Real(RealVariable::default())
+    }
 }
 
 impl VariableValue {
@@ -258,42 +272,45 @@ impl VariableValue {
     }
 }
 
-/// `ScalarVariable/Real`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RealVariable {
-    pub declared_type: Option<String>,
-    pub quantity: Option<String>,
-    pub unit: Option<String>,
-    pub display_unit: Option<String>,
-    pub relative_quantity: Option<bool>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub nominal: Option<f64>,
-    pub unbounded: Option<bool>,
-    pub start: Option<f64>,
-    /// 1-based ModelVariables index of the state this variable is the derivative of.
-    pub derivative: Option<u32>,
-    pub reinit: Option<bool>,
+crate::common::element! {
+    /// `ScalarVariable/Real`.
+    RealVariable {
+        declared_type: Option<String> = "declaredType",
+        quantity: Option<String> = "quantity",
+        unit: Option<String> = "unit",
+        display_unit: Option<String> = "displayUnit",
+        relative_quantity: Option<bool> = "relativeQuantity",
+        min: Option<f64> = "min",
+        max: Option<f64> = "max",
+        nominal: Option<f64> = "nominal",
+        unbounded: Option<bool> = "unbounded",
+        start: Option<f64> = "start",
+        /// 1-based ModelVariables index of the state this variable is the derivative of.
+        derivative: Option<u32> = "derivative",
+        reinit: Option<bool> = "reinit",
+    }
 }
 
-/// `ScalarVariable/Integer`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct IntegerVariable {
-    pub declared_type: Option<String>,
-    pub quantity: Option<String>,
-    pub min: Option<i32>,
-    pub max: Option<i32>,
-    pub start: Option<i32>,
+crate::common::element! {
+    /// `ScalarVariable/Integer`.
+    IntegerVariable {
+        declared_type: Option<String> = "declaredType",
+        quantity: Option<String> = "quantity",
+        min: Option<i32> = "min",
+        max: Option<i32> = "max",
+        start: Option<i32> = "start",
+    }
 }
 
-/// `ScalarVariable/Enumeration` (`declaredType` is required by the standard).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct EnumerationVariable {
-    pub declared_type: String,
-    pub quantity: Option<String>,
-    pub min: Option<i32>,
-    pub max: Option<i32>,
-    pub start: Option<i32>,
+crate::common::element! {
+    /// `ScalarVariable/Enumeration` (`declaredType` is required by the standard).
+    EnumerationVariable {
+        declared_type: String = "declaredType",
+        quantity: Option<String> = "quantity",
+        min: Option<i32> = "min",
+        max: Option<i32> = "max",
+        start: Option<i32> = "start",
+    }
 }
 
 /// `ModelStructure`: the three ordered lists of unknowns.
@@ -304,14 +321,15 @@ pub struct ModelStructure {
     pub initial_unknowns: Vec<Unknown>,
 }
 
-/// `Unknown` in a ModelStructure list.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Unknown {
-    /// 1-based index into ModelVariables.
-    pub index: u32,
-    /// `None`: attribute absent (may depend on all knowns); `Some(vec![])`: depends on none.
-    pub dependencies: Option<Vec<u32>>,
-    pub dependencies_kind: Option<Vec<DependencyKind>>,
+crate::common::element! {
+    /// `Unknown` in a ModelStructure list.
+    Unknown {
+        /// 1-based index into ModelVariables.
+        index: u32 = "index",
+        /// `None`: attribute absent (may depend on all knowns); `Some(vec![])`: depends on none.
+        dependencies: Option<Vec<u32>> = "dependencies",
+        dependencies_kind: Option<Vec<DependencyKind>> = "dependenciesKind",
+    }
 }
 
 impl Unknown {

@@ -5,7 +5,9 @@
 //! there. Every [`Problem`] carries the [`Rule`] it breaks and names the variable (or element)
 //! concerned.
 
-use crate::rules::{is_initial_unknown, known_at_initialization, spellings, Problems};
+use crate::rules::{
+    dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings, Problems,
+};
 use crate::types::*;
 use std::collections::{HashMap, HashSet};
 
@@ -296,22 +298,15 @@ impl<'m> Checker<'m> {
 
         match &v.value {
             VariableValue::Real(r) => {
-                let inherited = match declared {
-                    Some(SimpleTypeKind::Real(t)) => Some(t),
-                    _ => None,
+                let none = RealType::default();
+                let t = match declared {
+                    Some(SimpleTypeKind::Real(t)) => t,
+                    _ => &none,
                 };
-                let unit = r
-                    .unit
-                    .as_deref()
-                    .or(inherited.and_then(|t| t.unit.as_deref()));
-                let display_unit = r
-                    .display_unit
-                    .as_deref()
-                    .or(inherited.and_then(|t| t.display_unit.as_deref()));
+                let unit = r.unit.as_deref().or(t.unit.as_deref());
+                let display_unit = r.display_unit.as_deref().or(t.display_unit.as_deref());
                 self.check_units(name, unit, display_unit);
-                let min = r.min.or(inherited.and_then(|t| t.min));
-                let max = r.max.or(inherited.and_then(|t| t.max));
-                self.check_range(name, min, max, r.start);
+                self.check_range(name, r.min.or(t.min), r.max.or(t.max), r.start);
                 if let Some(state) = r.derivative {
                     match md.variable_at(state) {
                         None => self.report(
@@ -332,13 +327,12 @@ impl<'m> Checker<'m> {
                 }
             }
             VariableValue::Integer(i) => {
-                let inherited = match declared {
-                    Some(SimpleTypeKind::Integer(t)) => Some(t),
-                    _ => None,
+                let none = IntegerType::default();
+                let t = match declared {
+                    Some(SimpleTypeKind::Integer(t)) => t,
+                    _ => &none,
                 };
-                let min = i.min.or(inherited.and_then(|t| t.min));
-                let max = i.max.or(inherited.and_then(|t| t.max));
-                self.check_range(name, min, max, i.start);
+                self.check_range(name, i.min.or(t.min), i.max.or(t.max), i.start);
             }
             VariableValue::Enumeration(e) => {
                 let items = match declared {
@@ -469,26 +463,12 @@ impl<'m> Checker<'m> {
                     }
                 }
             }
-            match (&u.dependencies, &u.dependencies_kind) {
-                (None, Some(_)) => self.report(
-                    Rule::DependenciesKind,
-                    &self.subject_of(u.index),
-                    format!(
-                        "ModelStructure/{list}: unknown {} has dependenciesKind without dependencies",
-                        self.name_at(u.index)
-                    ),
-                ),
-                (Some(d), Some(k)) if d.len() != k.len() => self.report(
-                    Rule::DependenciesKind,
-                    &self.subject_of(u.index),
-                    format!(
-                        "ModelStructure/{list}: unknown {} has {} dependencies but {} dependenciesKind entries",
-                        self.name_at(u.index),
-                        d.len(),
-                        k.len()
-                    ),
-                ),
-                _ => {}
+            if let Some(problem) =
+                dependencies_kind_problem(u.dependencies.as_deref(), &u.dependencies_kind)
+            {
+                self.report_at(Rule::DependenciesKind, u.index, |v| {
+                    format!("ModelStructure/{list}: unknown {v} has {problem}")
+                });
             }
         }
         ok
@@ -499,6 +479,13 @@ impl<'m> Checker<'m> {
             .variable_at(index)
             .map(|v| v.name.clone())
             .unwrap_or_else(|| format!("index {index}"))
+    }
+
+    /// Reports a problem of the variable at `index`: its name is the subject, and `message`
+    /// gets it as by [`Checker::name_at`].
+    fn report_at(&mut self, rule: Rule, index: u32, message: impl FnOnce(String) -> String) {
+        let message = message(self.name_at(index));
+        self.report(rule, &self.subject_of(index), message);
     }
 
     /// Compares a list with the expected indices (in ModelVariables order).
@@ -515,33 +502,21 @@ impl<'m> Checker<'m> {
         let expected_set: HashSet<u32> = expected.iter().copied().collect();
         for &i in expected {
             if !listed_set.contains(&i) {
-                self.report(
-                    rule,
-                    &self.subject_of(i),
-                    format!(
-                        "variable {} {why} but is not listed in ModelStructure/{list}",
-                        self.name_at(i)
-                    ),
-                );
+                self.report_at(rule, i, |v| {
+                    format!("variable {v} {why} but is not listed in ModelStructure/{list}")
+                });
             }
         }
         let mut seen = HashSet::new();
         for &i in &listed {
             if !expected_set.contains(&i) {
-                self.report(
-                    rule,
-                    &self.subject_of(i),
-                    format!("ModelStructure/{list} lists variable {}, which does not belong there (only variables that {why})", self.name_at(i)),
-                );
+                self.report_at(rule, i, |v| {
+                    format!("ModelStructure/{list} lists variable {v}, which does not belong there (only variables that {why})")
+                });
             } else if !seen.insert(i) {
-                self.report(
-                    rule,
-                    &self.subject_of(i),
-                    format!(
-                        "ModelStructure/{list} lists variable {} more than once",
-                        self.name_at(i)
-                    ),
-                );
+                self.report_at(rule, i, |v| {
+                    format!("ModelStructure/{list} lists variable {v} more than once")
+                });
             }
         }
         if listed_set == expected_set && listed.len() == expected.len() && listed != expected {
@@ -551,14 +526,9 @@ impl<'m> Checker<'m> {
                 .find(|(a, b)| a != b)
                 .map(|(a, _)| *a)
                 .unwrap_or(0);
-            self.report(
-                rule,
-                &self.subject_of(first),
-                format!(
-                    "ModelStructure/{list} is not in ModelVariables order: variable {} is out of place",
-                    self.name_at(first)
-                ),
-            );
+            self.report_at(rule, first, |v| {
+                format!("ModelStructure/{list} is not in ModelVariables order: variable {v} is out of place")
+            });
         }
     }
 
@@ -596,53 +566,30 @@ impl<'m> Checker<'m> {
                 VariableValue::Real(RealVariable { derivative: Some(state), .. }) => {
                     states.push(*state);
                 }
-                _ => self.report(
-                    Rule::StateDerivatives,
-                    &v.name,
-                    format!(
-                        "ModelStructure/Derivatives lists variable {}, which has no derivative attribute",
-                        self.name_at(u.index)
-                    ),
-                ),
+                _ => self.report_at(Rule::StateDerivatives, u.index, |v| {
+                    format!("ModelStructure/Derivatives lists variable {v}, which has no derivative attribute")
+                }),
             }
             if !seen.insert(u.index) {
-                self.report(
-                    Rule::StateDerivatives,
-                    &v.name,
-                    format!(
-                        "ModelStructure/Derivatives lists variable {} more than once",
-                        self.name_at(u.index)
-                    ),
-                );
+                self.report_at(Rule::StateDerivatives, u.index, |v| {
+                    format!("ModelStructure/Derivatives lists variable {v} more than once")
+                });
             }
         }
 
         // InitialUnknowns (section 2.2.8): outputs with initial approx/calculated, calculated
         // parameters, and the states and state derivatives with initial approx/calculated.
-        let approx_or_calculated = |v: &ScalarVariable| {
-            matches!(
-                v.effective_initial(),
-                Some(Initial::Approx | Initial::Calculated)
-            )
-        };
-        let mut expected: HashSet<u32> = HashSet::new();
-        for (i, v) in md.model_variables.iter().enumerate() {
-            if is_initial_unknown(v.causality, v.effective_initial()) {
-                expected.insert(index_of(i));
-            }
-        }
-        for index in ms
-            .derivatives
-            .iter()
-            .map(|u| u.index)
-            .chain(states.iter().copied())
-        {
-            if md.variable_at(index).is_some_and(approx_or_calculated) {
-                expected.insert(index);
-            }
-        }
-        let mut expected: Vec<u32> = expected.into_iter().collect();
-        expected.sort_unstable();
+        let variables = md.model_variables.iter().enumerate();
+        let expected: Vec<u32> = initial_unknowns(
+            variables.map(|(i, v)| (index_of(i), v.causality, v.effective_initial())),
+            ms.derivatives
+                .iter()
+                .map(|u| u.index)
+                .chain(states.iter().copied()),
+            |index| md.variable_at(index).and_then(|v| v.effective_initial()),
+        )
+        .into_iter()
+        .collect();
         self.check_exact_list(
             Rule::InitialUnknowns,
             "InitialUnknowns",
@@ -689,15 +636,10 @@ impl<'m> Checker<'m> {
             for u in unknowns {
                 for &d in u.dependencies.iter().flatten() {
                     if !is_known(d) {
-                        self.report(
-                            Rule::Dependencies,
-                            &self.subject_of(u.index),
-                            format!(
-                                "ModelStructure/{list}: variable {} depends on {}, which is not {knowns}",
-                                self.name_at(u.index),
-                                self.name_at(d)
-                            ),
-                        );
+                        let known = self.name_at(d);
+                        self.report_at(Rule::Dependencies, u.index, |v| {
+                            format!("ModelStructure/{list}: variable {v} depends on {known}, which is not {knowns}")
+                        });
                     }
                 }
             }

@@ -9,6 +9,7 @@
 
 use super::types::*;
 use crate::attributes::{AttributeValue, Element};
+use crate::common::Attributes;
 use crate::common::{read_default_experiment, read_log_categories, read_unit_definitions};
 use crate::error::Error;
 
@@ -39,14 +40,14 @@ pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     md.log_categories = read_log_categories(root)?;
     md.default_experiment = read_default_experiment(root)?;
     let vars = root.required("ModelVariables")?;
-    for node in vars.children() {
+    for node in vars.node.children() {
         if node.name() == "Annotations" {
             continue;
         }
         md.model_variables.push(read_variable(&vars.sub(node))?);
     }
     let s = root.required("ModelStructure")?;
-    for node in s.children() {
+    for node in s.node.children() {
         let list = match node.name() {
             "Output" => &mut md.model_structure.outputs,
             "ContinuousStateDerivative" => &mut md.model_structure.continuous_state_derivatives,
@@ -54,14 +55,7 @@ pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
             "EventIndicator" => &mut md.model_structure.event_indicators,
             _ => continue,
         };
-        let u = s.sub(node);
-        let value_reference = u.req("valueReference")?;
-        let (dependencies, dependencies_kind) = u.dependencies()?;
-        list.push(Unknown {
-            value_reference,
-            dependencies,
-            dependencies_kind,
-        });
+        list.push(Unknown::read(&s.sub(node))?);
     }
     Ok(md)
 }
@@ -89,23 +83,9 @@ fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
     let value = match value_type {
         ValueType::Float32 | ValueType::Float64 => VariableValue::Float(FloatVariable {
             single: value_type == ValueType::Float32,
-            declared_type: e.opt("declaredType")?,
-            quantity: e.opt("quantity")?,
-            unit: e.opt("unit")?,
-            display_unit: e.opt("displayUnit")?,
-            relative_quantity: e.opt("relativeQuantity")?,
-            unbounded: e.opt("unbounded")?,
-            min: e.opt("min")?,
-            max: e.opt("max")?,
-            nominal: e.opt("nominal")?,
-            start: e.opt("start")?,
-            derivative: e.opt("derivative")?,
-            reinit: e.opt("reinit")?,
+            ..FloatVariable::read(e)?
         }),
-        ValueType::Boolean => VariableValue::Boolean(BooleanVariable {
-            declared_type: e.opt("declaredType")?,
-            start: e.opt("start")?,
-        }),
+        ValueType::Boolean => VariableValue::Boolean(BooleanVariable::read(e)?),
         ValueType::String => VariableValue::String(StringVariable {
             declared_type: e.opt("declaredType")?,
             start: match e.child("Start") {
@@ -137,14 +117,7 @@ fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
         }
     };
     Ok(Variable {
-        name: e.req("name")?,
-        value_reference: e.req("valueReference")?,
-        description: e.opt("description")?,
-        causality: e.or("causality", Causality::Local)?,
-        variability: e.opt("variability")?,
-        initial: e.opt("initial")?,
-        can_handle_multiple_set_per_time_instant: e.opt("canHandleMultipleSetPerTimeInstant")?,
-        intermediate_update: e.opt("intermediateUpdate")?,
         value,
+        ..Variable::read(e)?
     })
 }

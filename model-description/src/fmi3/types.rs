@@ -15,11 +15,6 @@ pub use crate::common::{
     BaseUnit, BooleanVariable, DefaultExperiment, LogCategory, StringVariable, UnitDefinition,
 };
 
-use crate::attributes::Element;
-use crate::common::{display_unit_attrs, DisplayUnitElement};
-use crate::emit::Attrs;
-use crate::error::Error;
-
 crate::common::model_description! {
     /// Root element `fmiModelDescription` (FMI 3.0).
     fmi_version: "3.0",
@@ -46,72 +41,64 @@ impl ModelDescription {
 
 crate::common::interface_element! {
     /// `<CoSimulation>` with its capabilities (schema defaults: false, 0, absent).
-    CoSimulation, write_defaults: false {
-        needs_execution_tool: bool = "needsExecutionTool",
-        can_be_instantiated_only_once_per_process: bool = "canBeInstantiatedOnlyOncePerProcess",
-        can_get_and_set_fmu_state: bool = "canGetAndSetFMUState",
-        can_serialize_fmu_state: bool = "canSerializeFMUState",
-        provides_directional_derivatives: bool = "providesDirectionalDerivatives",
-        provides_adjoint_derivatives: bool = "providesAdjointDerivatives",
-        provides_per_element_dependencies: bool = "providesPerElementDependencies",
+    CoSimulation {
+        needs_execution_tool: bool = "needsExecutionTool" or false,
+        can_be_instantiated_only_once_per_process: bool =
+            "canBeInstantiatedOnlyOncePerProcess" or false,
+        can_get_and_set_fmu_state: bool = "canGetAndSetFMUState" or false,
+        can_serialize_fmu_state: bool = "canSerializeFMUState" or false,
+        provides_directional_derivatives: bool = "providesDirectionalDerivatives" or false,
+        provides_adjoint_derivatives: bool = "providesAdjointDerivatives" or false,
+        provides_per_element_dependencies: bool = "providesPerElementDependencies" or false,
         can_handle_variable_communication_step_size: bool =
-            "canHandleVariableCommunicationStepSize",
+            "canHandleVariableCommunicationStepSize" or false,
         fixed_internal_step_size: Option<f64> = "fixedInternalStepSize",
-        max_output_derivative_order: u32 = "maxOutputDerivativeOrder",
-        recommended_intermediate_input_smoothness: i32 = "recommendedIntermediateInputSmoothness",
-        provides_intermediate_update: bool = "providesIntermediateUpdate",
-        might_return_early_from_do_step: bool = "mightReturnEarlyFromDoStep",
+        max_output_derivative_order: u32 = "maxOutputDerivativeOrder" or 0,
+        recommended_intermediate_input_smoothness: i32 =
+            "recommendedIntermediateInputSmoothness" or 0,
+        provides_intermediate_update: bool = "providesIntermediateUpdate" or false,
+        might_return_early_from_do_step: bool = "mightReturnEarlyFromDoStep" or false,
         can_return_early_after_intermediate_update: bool =
-            "canReturnEarlyAfterIntermediateUpdate",
-        has_event_mode: bool = "hasEventMode",
-        provides_evaluate_discrete_states: bool = "providesEvaluateDiscreteStates",
+            "canReturnEarlyAfterIntermediateUpdate" or false,
+        has_event_mode: bool = "hasEventMode" or false,
+        provides_evaluate_discrete_states: bool = "providesEvaluateDiscreteStates" or false,
     }
 }
 
 /// `UnitDefinitions/Unit`.
 pub type Unit = UnitDefinition<DisplayUnit>;
 
-/// `Unit/DisplayUnit`: FMI 2.0's attributes and `inverse`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DisplayUnit {
-    pub name: String,
-    pub factor: f64,
-    pub offset: f64,
-    pub inverse: bool,
-}
-
-impl DisplayUnitElement for DisplayUnit {
-    fn read(e: &Element<'_>) -> Result<Self, Error> {
-        let shared: crate::common::DisplayUnit = DisplayUnitElement::read(e)?;
-        Ok(DisplayUnit {
-            name: shared.name,
-            factor: shared.factor,
-            offset: shared.offset,
-            inverse: e.or("inverse", false)?,
-        })
-    }
-    fn attrs(&self) -> Attrs {
-        display_unit_attrs(&self.name, self.factor, self.offset).flag("inverse", self.inverse)
+crate::common::element! {
+    /// `Unit/DisplayUnit`: FMI 2.0's attributes and `inverse`.
+    DisplayUnit {
+        name: String = "name",
+        factor: f64 = "factor" or 1.0,
+        offset: f64 = "offset" or 0.0,
+        inverse: bool = "inverse" or false,
     }
 }
 
-/// One element of `ModelVariables` (`<Float64>`, `<Int32>`, `<Boolean>`, ...). Array variables
-/// (`<Dimension>` children) are not represented; the reader rejects them with a clear error.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Variable {
-    pub name: String,
-    pub value_reference: u32,
-    pub description: Option<String>,
-    /// Default `local`.
-    pub causality: Causality,
-    /// Absent: the default of the type and causality ([`Variable::effective_variability`]).
-    pub variability: Option<Variability>,
-    /// Absent: the default of the causality/variability combination.
-    pub initial: Option<Initial>,
-    pub can_handle_multiple_set_per_time_instant: Option<bool>,
-    pub intermediate_update: Option<bool>,
-    /// The type element with its type-specific attributes.
-    pub value: VariableValue,
+crate::common::element! {
+    /// One element of `ModelVariables` (`<Float64>`, `<Int32>`, `<Boolean>`, ...). Array
+    /// variables (`<Dimension>` children) are not represented; the reader rejects them with a
+    /// clear error.
+    Variable {
+        name: String = "name",
+        value_reference: u32 = "valueReference",
+        description: Option<String> = "description",
+        /// Default `local`.
+        causality: Causality = "causality" default Causality::Local,
+        /// Absent: the default of the type and causality ([`Variable::effective_variability`]).
+        variability: Option<Variability> = "variability",
+        /// Absent: the default of the causality/variability combination. Written after the
+        /// type's `declaredType`.
+        initial: Option<Initial> = "initial",
+        can_handle_multiple_set_per_time_instant: Option<bool> =
+            "canHandleMultipleSetPerTimeInstant",
+        intermediate_update: Option<bool> = "intermediateUpdate",
+        /// The type element with its type-specific attributes.
+        value: VariableValue,
+    }
 }
 
 impl Variable {
@@ -120,13 +107,8 @@ impl Variable {
         Variable {
             name: name.into(),
             value_reference,
-            description: None,
-            causality: Causality::Local,
-            variability: None,
-            initial: None,
-            can_handle_multiple_set_per_time_instant: None,
-            intermediate_update: None,
             value,
+            ..Default::default()
         }
     }
 
@@ -178,6 +160,13 @@ pub enum VariableValue {
     String(StringVariable),
 }
 
+/// An empty Float64 element.
+impl Default for VariableValue {
+    fn default() -> Self {
+        VariableValue::float64(None)
+    }
+}
+
 impl VariableValue {
     pub fn value_type(&self) -> ValueType {
         match self {
@@ -207,24 +196,25 @@ impl VariableValue {
     }
 }
 
-/// `<Float32>` / `<Float64>`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct FloatVariable {
-    /// `true` for `<Float32>`.
-    pub single: bool,
-    pub declared_type: Option<String>,
-    pub quantity: Option<String>,
-    pub unit: Option<String>,
-    pub display_unit: Option<String>,
-    pub relative_quantity: Option<bool>,
-    pub unbounded: Option<bool>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    pub nominal: Option<f64>,
-    pub start: Option<f64>,
-    /// Value reference of the variable this one is the derivative of.
-    pub derivative: Option<u32>,
-    pub reinit: Option<bool>,
+crate::common::element! {
+    /// `<Float32>` / `<Float64>`.
+    FloatVariable {
+        /// `true` for `<Float32>`.
+        single: bool,
+        declared_type: Option<String> = "declaredType",
+        quantity: Option<String> = "quantity",
+        unit: Option<String> = "unit",
+        display_unit: Option<String> = "displayUnit",
+        relative_quantity: Option<bool> = "relativeQuantity",
+        unbounded: Option<bool> = "unbounded",
+        min: Option<f64> = "min",
+        max: Option<f64> = "max",
+        nominal: Option<f64> = "nominal",
+        start: Option<f64> = "start",
+        /// Value reference of the variable this one is the derivative of.
+        derivative: Option<u32> = "derivative",
+        reinit: Option<bool> = "reinit",
+    }
 }
 
 /// `<Int8>` ... `<UInt64>`.
@@ -261,13 +251,14 @@ pub struct ModelStructure {
     pub event_indicators: Vec<Unknown>,
 }
 
-/// `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` or `<EventIndicator>`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Unknown {
-    pub value_reference: u32,
-    /// `None`: attribute absent (may depend on every known); `Some(vec![])`: on none.
-    pub dependencies: Option<Vec<u32>>,
-    pub dependencies_kind: Option<Vec<DependencyKind>>,
+crate::common::element! {
+    /// `<Output>`, `<ContinuousStateDerivative>`, `<InitialUnknown>` or `<EventIndicator>`.
+    Unknown {
+        value_reference: u32 = "valueReference",
+        /// `None`: attribute absent (may depend on every known); `Some(vec![])`: on none.
+        dependencies: Option<Vec<u32>> = "dependencies",
+        dependencies_kind: Option<Vec<DependencyKind>> = "dependenciesKind",
+    }
 }
 
 impl Unknown {

@@ -6,9 +6,10 @@
 
 use super::types::*;
 use crate::rules::{
-    case_of, is_initial_unknown, known_at_initialization, spellings, InitialCase, Problems,
+    case_of, dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings,
+    InitialCase, Problems,
 };
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeSet, HashMap, HashSet};
 
 pub use crate::rules::{Problem, Rule};
 
@@ -175,8 +176,8 @@ fn check_variables(c: &mut Checker<'_>) {
                 );
                 None
             }
-            Some(allowed) => match v.initial {
-                Some(i) if !allowed.contains(&i) => {
+            Some(allowed) => {
+                if let Some(i) = v.initial.filter(|i| !allowed.contains(i)) {
                     c.report(
                         Rule::Initial,
                         name,
@@ -190,11 +191,9 @@ fn check_variables(c: &mut Checker<'_>) {
                             }
                         ),
                     );
-                    Some(i)
                 }
-                Some(i) => Some(i),
-                None => allowed.first().copied(),
-            },
+                v.initial.or(allowed.first().copied())
+            }
         };
         let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
             || matches!(
@@ -271,19 +270,8 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
     let name = v.name.as_str();
     match &v.value {
         VariableValue::Float(f) => {
-            if let (Some(min), Some(max)) = (f.min, f.max) {
-                if !(min <= max) {
-                    c.report(Rule::MinMax, name, format!("min {min} > max {max}"));
-                }
-            }
+            check_range(c, name, f.min, f.max, f.start);
             if let Some(start) = f.start {
-                if f.min.is_some_and(|m| start < m) || f.max.is_some_and(|m| start > m) {
-                    c.report(
-                        Rule::StartOutOfRange,
-                        name,
-                        format!("start {start} is outside [min, max]"),
-                    );
-                }
                 if f.single && start.is_finite() && (start as f32).is_infinite() {
                     c.report(
                         Rule::StartOutOfRange,
@@ -302,23 +290,32 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
                 }
             }
         }
-        VariableValue::Integer(i) => {
-            if let (Some(min), Some(max)) = (i.min, i.max) {
-                if min > max {
-                    c.report(Rule::MinMax, name, format!("min {min} > max {max}"));
-                }
-            }
-            if let Some(start) = i.start {
-                if i.min.is_some_and(|m| start < m) || i.max.is_some_and(|m| start > m) {
-                    c.report(
-                        Rule::StartOutOfRange,
-                        name,
-                        format!("start {start} is outside [min, max]"),
-                    );
-                }
-            }
-        }
+        VariableValue::Integer(i) => check_range(c, name, i.min, i.max, i.start),
         VariableValue::Boolean(_) | VariableValue::String(_) => {}
+    }
+}
+
+/// `min <= max` (false for a NaN bound) and `min <= start <= max` (a NaN start passes).
+fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
+    c: &mut Checker<'_>,
+    name: &str,
+    min: Option<T>,
+    max: Option<T>,
+    start: Option<T>,
+) {
+    if let (Some(min), Some(max)) = (min, max) {
+        if !(min <= max) {
+            c.report(Rule::MinMax, name, format!("min {min} > max {max}"));
+        }
+    }
+    if let Some(start) = start {
+        if min.is_some_and(|m| start < m) || max.is_some_and(|m| start > m) {
+            c.report(
+                Rule::StartOutOfRange,
+                name,
+                format!("start {start} is outside [min, max]"),
+            );
+        }
     }
 }
 
@@ -332,7 +329,7 @@ fn check_structure(c: &mut Checker<'_>) {
         .collect();
 
     // Outputs: exactly the variables with causality output, each once.
-    let expected: HashSet<u32> = md
+    let expected: BTreeSet<u32> = md
         .model_variables
         .iter()
         .filter(|v| v.causality == Causality::Output)
@@ -341,7 +338,8 @@ fn check_structure(c: &mut Checker<'_>) {
     check_list(c, "Output", &ms.outputs, &expected, Rule::Outputs);
 
     // State derivatives and the states they belong to.
-    let mut states_and_derivatives = Vec::new();
+    let mut derivatives = Vec::new();
+    let mut continuous_states = HashSet::new();
     for u in &ms.continuous_state_derivatives {
         match by_reference.get(&u.value_reference) {
             Some(v) => match &v.value {
@@ -349,8 +347,8 @@ fn check_structure(c: &mut Checker<'_>) {
                     derivative: Some(state),
                     ..
                 }) => {
-                    states_and_derivatives.push(*state);
-                    states_and_derivatives.push(v.value_reference);
+                    continuous_states.insert(*state);
+                    derivatives.push(v.value_reference);
                 }
                 _ => c.report(
                     Rule::StateDerivatives,
@@ -368,23 +366,13 @@ fn check_structure(c: &mut Checker<'_>) {
 
     // InitialUnknowns: outputs with initial approx/calculated, calculated parameters, and states
     // and state derivatives with initial approx/calculated.
-    let unknown_initial = |v: &Variable| {
-        matches!(
-            v.effective_initial(),
-            Some(Initial::Approx | Initial::Calculated)
-        )
-    };
-    let mut expected: HashSet<u32> = md
-        .model_variables
-        .iter()
-        .filter(|v| is_initial_unknown(v.causality, v.effective_initial()))
-        .map(|v| v.value_reference)
-        .collect();
-    for vr in states_and_derivatives {
-        if by_reference.get(&vr).is_some_and(|v| unknown_initial(v)) {
-            expected.insert(vr);
-        }
-    }
+    let expected = initial_unknowns(
+        md.model_variables
+            .iter()
+            .map(|v| (v.value_reference, v.causality, v.effective_initial())),
+        continuous_states.iter().chain(&derivatives).copied(),
+        |vr| by_reference.get(&vr).and_then(|v| v.effective_initial()),
+    );
     check_list(
         c,
         "InitialUnknown",
@@ -394,16 +382,6 @@ fn check_structure(c: &mut Checker<'_>) {
     );
 
     // Dependencies: references to knowns, kinds matching in number.
-    let continuous_states: HashSet<u32> = ms
-        .continuous_state_derivatives
-        .iter()
-        .filter_map(
-            |u| match by_reference.get(&u.value_reference).map(|v| &v.value) {
-                Some(VariableValue::Float(f)) => f.derivative,
-                _ => None,
-            },
-        )
-        .collect();
     for (list_name, list, initial) in [
         ("Output", &ms.outputs, false),
         (
@@ -417,22 +395,14 @@ fn check_structure(c: &mut Checker<'_>) {
             let subject = by_reference
                 .get(&u.value_reference)
                 .map_or(list_name, |v| v.name.as_str());
-            match (&u.dependencies, &u.dependencies_kind) {
-                (None, Some(_)) => c.report(
+            if let Some(problem) =
+                dependencies_kind_problem(u.dependencies.as_deref(), &u.dependencies_kind)
+            {
+                c.report(
                     Rule::DependenciesKind,
                     subject,
-                    format!("{list_name}: dependenciesKind without dependencies"),
-                ),
-                (Some(d), Some(k)) if d.len() != k.len() => c.report(
-                    Rule::DependenciesKind,
-                    subject,
-                    format!(
-                        "{list_name}: {} dependencies but {} dependenciesKind entries",
-                        d.len(),
-                        k.len()
-                    ),
-                ),
-                _ => {}
+                    format!("{list_name}: {problem}"),
+                );
             }
             for dep in u.dependencies.iter().flatten() {
                 let Some(known) = by_reference.get(dep) else {
@@ -478,7 +448,7 @@ fn check_list(
     c: &mut Checker<'_>,
     list_name: &str,
     list: &[Unknown],
-    expected: &HashSet<u32>,
+    expected: &BTreeSet<u32>,
     rule: Rule,
 ) {
     let md = c.md;
@@ -504,9 +474,7 @@ fn check_list(
             );
         }
     }
-    let mut missing: Vec<u32> = expected.difference(&seen).copied().collect();
-    missing.sort_unstable();
-    for vr in missing {
+    for &vr in expected.iter().filter(|vr| !seen.contains(*vr)) {
         c.report(rule, list_name, format!("{} is missing", name_of(vr)));
     }
 }
