@@ -42,12 +42,28 @@ impl KnownStatus {
     ];
 }
 
-/// The bit masks of a state table's states (`$state`, a fieldless enum of at most 16 states):
-/// `$state::bit` and the `const fn mask` of a list of states, written once for both versions'
-/// tables.
-macro_rules! state_masks {
-    ($state:ident) => {
+/// A co-simulation state table: the states (a fieldless enum of at most 16 states, with `ALL`
+/// and each state's `bit` in the state masks), the `const fn mask` of a list of states, and the
+/// functions (an enum with `ALL`, `NAMES`, `c_name` and `allowed_in`), one row per function
+/// giving the mask of the states in which the standard allows the call. Written once for both
+/// versions' tables; each version gives its C prefix and its rows.
+macro_rules! state_table {
+    (
+        $(#[$state_doc:meta])*
+        $state:ident { $($(#[$s_doc:meta])* $s:ident),+ $(,)? }
+        $(#[$func_doc:meta])*
+        $func:ident($prefix:literal) { $($f:ident => $allowed:expr),+ $(,)? }
+    ) => {
+        $(#[$state_doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $state {
+            $($(#[$s_doc])* $s),+
+        }
+
         impl $state {
+            /// Every state, in declaration order.
+            pub const ALL: [$state; [$($state::$s),+].len()] = [$($state::$s),+];
+
             /// This state's bit in the state masks.
             pub const fn bit(self) -> u16 {
                 1 << (self as u16)
@@ -64,9 +80,49 @@ macro_rules! state_masks {
             }
             m
         }
+
+        $(#[$func_doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $func {
+            $($f),+
+        }
+
+        impl $func {
+            /// Every function, in declaration order.
+            pub const ALL: [$func; [$($func::$f),+].len()] = [$($func::$f),+];
+            /// The C names, in declaration order: each variant's name after the prefix.
+            pub const NAMES: [&'static str; [$($func::$f),+].len()] =
+                [$(concat!($prefix, stringify!($f))),+];
+            /// `ALLOWED[f as usize]`: the set of states in which `f` may be called.
+            const ALLOWED: [u16; [$($func::$f),+].len()] = [$($allowed),+];
+
+            /// Whether the standard allows calling this function in `state`.
+            pub const fn allowed_in(self, state: $state) -> bool {
+                Self::ALLOWED[self as usize] & state.bit() != 0
+            }
+
+            /// The C name, e.g. `"fmi3DoStep"`.
+            pub fn c_name(self) -> &'static str {
+                Self::NAMES[self as usize]
+            }
+        }
     };
 }
-pub(crate) use state_masks;
+pub(crate) use state_table;
+
+/// The `N` names of `names` from index `start` on: a slice of a constant list as an array.
+pub(crate) const fn names<const N: usize>(
+    names: &[&'static str],
+    start: usize,
+) -> [&'static str; N] {
+    let mut out = [""; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = names[start + i];
+        i += 1;
+    }
+    out
+}
 
 /// A C enum as a transparent `c_int` (see the crate docs) whose values are 0, 1, ... in the
 /// order of the standard's names given, each a constant of that name; `name()` gives it back.

@@ -192,34 +192,9 @@ pub type fmi2GetBooleanStatusTYPE = unsafe extern "C" fn(
 pub type fmi2GetStringStatusTYPE =
     unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
 
-/// The 25 functions common to Model Exchange and Co-Simulation.
-pub const COMMON_FUNCTIONS: [&str; 25] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-];
+/// The 25 functions common to Model Exchange and Co-Simulation (the first of the state
+/// table's functions).
+pub const COMMON_FUNCTIONS: [&str; 25] = crate::names(&state_machine::Func::NAMES, 0);
 
 /// The 10 functions specific to Model Exchange (not exported by a co-simulation FMU, not
 /// typed here: listed so that the header check can account for every declaration).
@@ -236,18 +211,8 @@ pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = [
     "fmi2GetNominalsOfContinuousStates",
 ];
 
-/// The 9 functions specific to Co-Simulation.
-pub const COSIMULATION_FUNCTIONS: [&str; 9] = [
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
+/// The 9 functions specific to Co-Simulation (the rest of the state table's functions).
+pub const COSIMULATION_FUNCTIONS: [&str; 9] = crate::names(&state_machine::Func::NAMES, 25);
 
 pub mod host;
 pub mod state_machine;

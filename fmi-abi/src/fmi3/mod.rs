@@ -401,114 +401,19 @@ pub type fmi3ActivateModelPartitionTYPE = unsafe extern "C" fn(
 ) -> fmi3Status;
 
 /// The 61 functions of `fmi3Functions.h` common to all interface types, in the header's order.
-pub const COMMON_FUNCTIONS: [&str; 61] = [
-    "fmi3GetVersion",
-    "fmi3SetDebugLogging",
-    "fmi3InstantiateModelExchange",
-    "fmi3InstantiateCoSimulation",
-    "fmi3InstantiateScheduledExecution",
-    "fmi3FreeInstance",
-    "fmi3EnterInitializationMode",
-    "fmi3ExitInitializationMode",
-    "fmi3EnterEventMode",
-    "fmi3Terminate",
-    "fmi3Reset",
-    "fmi3GetFloat32",
-    "fmi3GetFloat64",
-    "fmi3GetInt8",
-    "fmi3GetUInt8",
-    "fmi3GetInt16",
-    "fmi3GetUInt16",
-    "fmi3GetInt32",
-    "fmi3GetUInt32",
-    "fmi3GetInt64",
-    "fmi3GetUInt64",
-    "fmi3GetBoolean",
-    "fmi3GetString",
-    "fmi3GetBinary",
-    "fmi3GetClock",
-    "fmi3SetFloat32",
-    "fmi3SetFloat64",
-    "fmi3SetInt8",
-    "fmi3SetUInt8",
-    "fmi3SetInt16",
-    "fmi3SetUInt16",
-    "fmi3SetInt32",
-    "fmi3SetUInt32",
-    "fmi3SetInt64",
-    "fmi3SetUInt64",
-    "fmi3SetBoolean",
-    "fmi3SetString",
-    "fmi3SetBinary",
-    "fmi3SetClock",
-    "fmi3GetNumberOfVariableDependencies",
-    "fmi3GetVariableDependencies",
-    "fmi3GetFMUState",
-    "fmi3SetFMUState",
-    "fmi3FreeFMUState",
-    "fmi3SerializedFMUStateSize",
-    "fmi3SerializeFMUState",
-    "fmi3DeserializeFMUState",
-    "fmi3GetDirectionalDerivative",
-    "fmi3GetAdjointDerivative",
-    "fmi3EnterConfigurationMode",
-    "fmi3ExitConfigurationMode",
-    "fmi3GetIntervalDecimal",
-    "fmi3GetIntervalFraction",
-    "fmi3GetShiftDecimal",
-    "fmi3GetShiftFraction",
-    "fmi3SetIntervalDecimal",
-    "fmi3SetIntervalFraction",
-    "fmi3SetShiftDecimal",
-    "fmi3SetShiftFraction",
-    "fmi3EvaluateDiscreteStates",
-    "fmi3UpdateDiscreteStates",
-];
-
+pub const COMMON_FUNCTIONS: [&str; 61] = crate::names(&ALL_FUNCTIONS, 0);
 /// The 10 functions specific to Model Exchange.
-pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = [
-    "fmi3EnterContinuousTimeMode",
-    "fmi3CompletedIntegratorStep",
-    "fmi3SetTime",
-    "fmi3SetContinuousStates",
-    "fmi3GetContinuousStateDerivatives",
-    "fmi3GetEventIndicators",
-    "fmi3GetContinuousStates",
-    "fmi3GetNominalsOfContinuousStates",
-    "fmi3GetNumberOfEventIndicators",
-    "fmi3GetNumberOfContinuousStates",
-];
-
+pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = crate::names(&ALL_FUNCTIONS, 61);
 /// The 3 functions specific to Co-Simulation.
-pub const CO_SIMULATION_FUNCTIONS: [&str; 3] = [
-    "fmi3EnterStepMode",
-    "fmi3GetOutputDerivatives",
-    "fmi3DoStep",
-];
-
+pub const CO_SIMULATION_FUNCTIONS: [&str; 3] = crate::names(&ALL_FUNCTIONS, 71);
 /// The function specific to Scheduled Execution.
-pub const SCHEDULED_EXECUTION_FUNCTIONS: [&str; 1] = ["fmi3ActivateModelPartition"];
+pub const SCHEDULED_EXECUTION_FUNCTIONS: [&str; 1] = crate::names(&ALL_FUNCTIONS, 74);
 
-/// Every function of `fmi3Functions.h`, in the header's order (75 names). A co-simulation FMU
-/// exports all of them: FMPy 0.3.32 resolves every one when it loads a binary, whatever the
-/// interface type, and an importer must never meet a missing symbol.
-pub const ALL_FUNCTIONS: [&str; 75] = {
-    let mut names = [""; 75];
-    let mut i = 0;
-    while i < 75 {
-        names[i] = if i < 61 {
-            COMMON_FUNCTIONS[i]
-        } else if i < 71 {
-            MODEL_EXCHANGE_FUNCTIONS[i - 61]
-        } else if i < 74 {
-            CO_SIMULATION_FUNCTIONS[i - 71]
-        } else {
-            SCHEDULED_EXECUTION_FUNCTIONS[i - 74]
-        };
-        i += 1;
-    }
-    names
-};
+/// Every function of `fmi3Functions.h`, in the header's order (75 names, those of the state
+/// table's functions). A co-simulation FMU exports all of them: FMPy 0.3.32 resolves every one
+/// when it loads a binary, whatever the interface type, and an importer must never meet a
+/// missing symbol.
+pub const ALL_FUNCTIONS: [&str; 75] = state_machine::Func::NAMES;
 
 pub mod state_machine;
 

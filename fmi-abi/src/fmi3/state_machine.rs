@@ -20,142 +20,7 @@
 //! * A call that returns `fmi3Error` moves the instance to Terminated ([`State::after_error`]);
 //!   `fmi3Fatal` leaves it unusable except for `fmi3FreeInstance`.
 
-/// The states of an FMI 3.0 co-simulation instance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum State {
-    /// No instance (before instantiation, after freeing).
-    StartAndEnd,
-    Instantiated,
-    ConfigurationMode,
-    InitializationMode,
-    EventMode,
-    StepMode,
-    IntermediateUpdateMode,
-    ReconfigurationMode,
-    Terminated,
-}
-
-impl State {
-    /// Every state, in the order of the columns of the tests' table.
-    pub const ALL: [State; 9] = [
-        State::StartAndEnd,
-        State::Instantiated,
-        State::ConfigurationMode,
-        State::InitializationMode,
-        State::EventMode,
-        State::StepMode,
-        State::IntermediateUpdateMode,
-        State::ReconfigurationMode,
-        State::Terminated,
-    ];
-
-    /// The state after a call that returned `fmi3Error`: the standard sends every instance of
-    /// the super state "FMU State Settable" to Terminated.
-    pub fn after_error(self) -> State {
-        match self {
-            State::StartAndEnd => State::StartAndEnd,
-            _ => State::Terminated,
-        }
-    }
-}
-
-macro_rules! functions {
-    ($($variant:ident),* $(,)?) => {
-        /// The 75 functions of `fmi3Functions.h`, in the header's order (that of
-        /// [`super::ALL_FUNCTIONS`]).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-        pub enum Func {
-            $($variant),*
-        }
-
-        impl Func {
-            /// Every function, in the header's order.
-            pub const ALL: [Func; 75] = [$(Func::$variant),*];
-        }
-    };
-}
-
-functions!(
-    GetVersion,
-    SetDebugLogging,
-    InstantiateModelExchange,
-    InstantiateCoSimulation,
-    InstantiateScheduledExecution,
-    FreeInstance,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    EnterEventMode,
-    Terminate,
-    Reset,
-    GetFloat32,
-    GetFloat64,
-    GetInt8,
-    GetUInt8,
-    GetInt16,
-    GetUInt16,
-    GetInt32,
-    GetUInt32,
-    GetInt64,
-    GetUInt64,
-    GetBoolean,
-    GetString,
-    GetBinary,
-    GetClock,
-    SetFloat32,
-    SetFloat64,
-    SetInt8,
-    SetUInt8,
-    SetInt16,
-    SetUInt16,
-    SetInt32,
-    SetUInt32,
-    SetInt64,
-    SetUInt64,
-    SetBoolean,
-    SetString,
-    SetBinary,
-    SetClock,
-    GetNumberOfVariableDependencies,
-    GetVariableDependencies,
-    GetFMUState,
-    SetFMUState,
-    FreeFMUState,
-    SerializedFMUStateSize,
-    SerializeFMUState,
-    DeserializeFMUState,
-    GetDirectionalDerivative,
-    GetAdjointDerivative,
-    EnterConfigurationMode,
-    ExitConfigurationMode,
-    GetIntervalDecimal,
-    GetIntervalFraction,
-    GetShiftDecimal,
-    GetShiftFraction,
-    SetIntervalDecimal,
-    SetIntervalFraction,
-    SetShiftDecimal,
-    SetShiftFraction,
-    EvaluateDiscreteStates,
-    UpdateDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetContinuousStateDerivatives,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetNominalsOfContinuousStates,
-    GetNumberOfEventIndicators,
-    GetNumberOfContinuousStates,
-    EnterStepMode,
-    GetOutputDerivatives,
-    DoStep,
-    ActivateModelPartition,
-);
-
 use State::*;
-
-crate::state_masks!(State);
 
 const NONE: u16 = 0;
 const ANY: u16 = mask(&State::ALL);
@@ -180,73 +45,120 @@ const SETTERS: u16 = mask(&[
     IntermediateUpdateMode,
     ReconfigurationMode,
 ]);
+/// Clocks are active in Event Mode only.
+const CLOCKS: u16 = mask(&[EventMode]);
 const DEPENDENCIES: u16 = GETTERS;
 const DERIVATIVES: u16 = mask(&[InitializationMode, EventMode, StepMode, Terminated]);
 
-impl Func {
-    /// The set of states in which the standard allows the call, as a bit mask.
-    const fn allowed_mask(self) -> u16 {
-        use Func::*;
+crate::state_table! {
+    /// The states of an FMI 3.0 co-simulation instance, in the order of the columns of the
+    /// tests' table.
+    State {
+        /// No instance (before instantiation, after freeing).
+        StartAndEnd,
+        Instantiated,
+        ConfigurationMode,
+        InitializationMode,
+        EventMode,
+        StepMode,
+        IntermediateUpdateMode,
+        ReconfigurationMode,
+        Terminated,
+    }
+    /// The 75 functions of `fmi3Functions.h`, in the header's order (that of
+    /// [`super::ALL_FUNCTIONS`]).
+    Func("fmi3") {
+        GetVersion => ANY,
+        SetDebugLogging => SETTABLE,
+        // This interface type only: the others need their own XML elements.
+        InstantiateModelExchange => NONE,
+        InstantiateCoSimulation => mask(&[StartAndEnd]),
+        InstantiateScheduledExecution => NONE,
+        FreeInstance => SETTABLE,
+        EnterInitializationMode => mask(&[Instantiated]),
+        ExitInitializationMode => mask(&[InitializationMode]),
+        EnterEventMode => mask(&[StepMode]),
+        Terminate => mask(&[EventMode, StepMode]),
+        Reset => SETTABLE,
+        GetFloat32 => GETTERS,
+        GetFloat64 => GETTERS,
+        GetInt8 => GETTERS,
+        GetUInt8 => GETTERS,
+        GetInt16 => GETTERS,
+        GetUInt16 => GETTERS,
+        GetInt32 => GETTERS,
+        GetUInt32 => GETTERS,
+        GetInt64 => GETTERS,
+        GetUInt64 => GETTERS,
+        GetBoolean => GETTERS,
+        GetString => GETTERS,
+        GetBinary => GETTERS,
+        GetClock => CLOCKS,
+        SetFloat32 => SETTERS,
+        SetFloat64 => SETTERS,
+        SetInt8 => SETTERS,
+        SetUInt8 => SETTERS,
+        SetInt16 => SETTERS,
+        SetUInt16 => SETTERS,
+        SetInt32 => SETTERS,
+        SetUInt32 => SETTERS,
+        SetInt64 => SETTERS,
+        SetUInt64 => SETTERS,
+        SetBoolean => SETTERS,
+        SetString => SETTERS,
+        SetBinary => SETTERS,
+        SetClock => CLOCKS,
+        GetNumberOfVariableDependencies => DEPENDENCIES,
+        GetVariableDependencies => DEPENDENCIES,
+        GetFMUState => SETTABLE,
+        SetFMUState => SETTABLE,
+        FreeFMUState => SETTABLE,
+        SerializedFMUStateSize => SETTABLE,
+        SerializeFMUState => SETTABLE,
+        DeserializeFMUState => SETTABLE,
+        GetDirectionalDerivative => DERIVATIVES,
+        GetAdjointDerivative => DERIVATIVES,
+        EnterConfigurationMode => mask(&[Instantiated, EventMode, StepMode]),
+        ExitConfigurationMode => mask(&[ConfigurationMode, ReconfigurationMode]),
+        GetIntervalDecimal => mask(&[InitializationMode, EventMode]),
+        GetIntervalFraction => mask(&[InitializationMode, EventMode]),
+        GetShiftDecimal => mask(&[InitializationMode]),
+        GetShiftFraction => mask(&[InitializationMode]),
+        SetIntervalDecimal => mask(&[InitializationMode]),
+        SetIntervalFraction => mask(&[InitializationMode]),
+        SetShiftDecimal => mask(&[InitializationMode]),
+        SetShiftFraction => mask(&[InitializationMode]),
+        EvaluateDiscreteStates => mask(&[EventMode]),
+        UpdateDiscreteStates => mask(&[EventMode]),
+        EnterContinuousTimeMode => NONE,
+        CompletedIntegratorStep => NONE,
+        SetTime => NONE,
+        SetContinuousStates => NONE,
+        GetContinuousStateDerivatives => NONE,
+        GetEventIndicators => NONE,
+        GetContinuousStates => NONE,
+        GetNominalsOfContinuousStates => NONE,
+        GetNumberOfEventIndicators => NONE,
+        GetNumberOfContinuousStates => NONE,
+        EnterStepMode => mask(&[EventMode]),
+        GetOutputDerivatives => mask(&[StepMode, IntermediateUpdateMode, Terminated]),
+        DoStep => mask(&[StepMode]),
+        ActivateModelPartition => NONE,
+    }
+}
+
+impl State {
+    /// The state after a call that returned `fmi3Error`: the standard sends every instance of
+    /// the super state "FMU State Settable" to Terminated.
+    pub fn after_error(self) -> State {
         match self {
-            GetVersion => ANY,
-            SetDebugLogging => SETTABLE,
-            InstantiateCoSimulation => mask(&[StartAndEnd]),
-            // This interface type only: the others need their own XML elements.
-            InstantiateModelExchange | InstantiateScheduledExecution => NONE,
-            FreeInstance | Reset => SETTABLE,
-            EnterInitializationMode => mask(&[Instantiated]),
-            ExitInitializationMode => mask(&[InitializationMode]),
-            EnterEventMode => mask(&[StepMode]),
-            Terminate => mask(&[EventMode, StepMode]),
-            GetFloat32 | GetFloat64 | GetInt8 | GetUInt8 | GetInt16 | GetUInt16 | GetInt32
-            | GetUInt32 | GetInt64 | GetUInt64 | GetBoolean | GetString | GetBinary => GETTERS,
-            SetFloat32 | SetFloat64 | SetInt8 | SetUInt8 | SetInt16 | SetUInt16 | SetInt32
-            | SetUInt32 | SetInt64 | SetUInt64 | SetBoolean | SetString | SetBinary => SETTERS,
-            // Clocks are active in Event Mode only.
-            GetClock | SetClock => mask(&[EventMode]),
-            GetNumberOfVariableDependencies | GetVariableDependencies => DEPENDENCIES,
-            GetFMUState
-            | SetFMUState
-            | FreeFMUState
-            | SerializedFMUStateSize
-            | SerializeFMUState
-            | DeserializeFMUState => SETTABLE,
-            GetDirectionalDerivative | GetAdjointDerivative => DERIVATIVES,
-            EnterConfigurationMode => mask(&[Instantiated, EventMode, StepMode]),
-            ExitConfigurationMode => mask(&[ConfigurationMode, ReconfigurationMode]),
-            GetIntervalDecimal | GetIntervalFraction => mask(&[InitializationMode, EventMode]),
-            GetShiftDecimal | GetShiftFraction => mask(&[InitializationMode]),
-            SetIntervalDecimal | SetIntervalFraction | SetShiftDecimal | SetShiftFraction => {
-                mask(&[InitializationMode])
-            }
-            EvaluateDiscreteStates | UpdateDiscreteStates => mask(&[EventMode]),
-            EnterContinuousTimeMode
-            | CompletedIntegratorStep
-            | SetTime
-            | SetContinuousStates
-            | GetContinuousStateDerivatives
-            | GetEventIndicators
-            | GetContinuousStates
-            | GetNominalsOfContinuousStates
-            | GetNumberOfEventIndicators
-            | GetNumberOfContinuousStates => NONE,
-            EnterStepMode => mask(&[EventMode]),
-            GetOutputDerivatives => mask(&[StepMode, IntermediateUpdateMode, Terminated]),
-            DoStep => mask(&[StepMode]),
-            ActivateModelPartition => NONE,
+            State::StartAndEnd => State::StartAndEnd,
+            _ => State::Terminated,
         }
     }
+}
 
-    /// Whether the standard allows calling this function in `state` (co-simulation).
-    pub const fn allowed_in(self, state: State) -> bool {
-        self.allowed_mask() & state.bit() != 0
-    }
-
-    /// The C name, e.g. `"fmi3DoStep"`.
-    pub fn c_name(self) -> &'static str {
-        super::ALL_FUNCTIONS[self as usize]
-    }
-
+impl Func {
     /// The state after a successful call (`fmi3OK` or `fmi3Warning`) made in `state`, where it
     /// is allowed; `None` where it is not. `event_mode_used` is the flag the instance was
     /// created with.
