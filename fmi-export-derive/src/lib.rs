@@ -64,7 +64,7 @@ pub fn derive_variables(input: TokenStream) -> TokenStream {
     }
 }
 
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum VarType {
     Real,
     Integer,
@@ -97,6 +97,32 @@ struct Decl {
     initial_depends_on: Option<DepsSpec>,
     /// The name of the state this variable is the derivative of.
     derivative: Option<LitStr>,
+}
+
+impl Decl {
+    /// A declaration with no key given yet (causality and variability placeholders that the
+    /// caller sets): the keys are filled in afterwards.
+    fn new(access: Tokens, name: String, span: Span, var_type: VarType) -> Decl {
+        Decl {
+            access,
+            name,
+            span,
+            var_type,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            initial: None,
+            start: None,
+            min: None,
+            max: None,
+            unit: None,
+            display_unit: None,
+            quantity: None,
+            description: String::new(),
+            depends_on: None,
+            initial_depends_on: None,
+            derivative: None,
+        }
+    }
 }
 
 fn err<T>(span: Span, message: impl std::fmt::Display) -> syn::Result<T> {
@@ -183,20 +209,17 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
         return Ok(None);
     };
     let ident = field.ident.clone().expect("named field");
-    let var_type = var_type_of(&field.ty)?;
-    let mut name = None;
+    let span = ident.span();
+    let mut d = Decl::new(
+        quote!(#ident),
+        ident.to_string(),
+        span,
+        var_type_of(&field.ty)?,
+    );
+    d.description = doc_text(&field.attrs);
     let mut causality: Option<Causality> = None;
     let mut variability = None;
     let mut initial = None;
-    let mut start = None;
-    let mut min = None;
-    let mut max = None;
-    let mut unit = None;
-    let mut display_unit = None;
-    let mut quantity = None;
-    let mut depends_on = None;
-    let mut initial_depends_on = None;
-    let mut derivative = None;
     attr.parse_nested_meta(|meta| {
         let key = meta
             .path
@@ -204,32 +227,35 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
             .map(|i| i.to_string())
             .unwrap_or_default();
         match key.as_str() {
-            "name" => name = Some(meta.value()?.parse::<LitStr>()?),
+            "name" => {
+                let lit = meta.value()?.parse::<LitStr>()?;
+                (d.name, d.span) = (lit.value(), lit.span());
+            }
             "causality" => causality = Some(keyword(&meta.value()?.parse()?)?),
             "variability" => variability = Some(keyword(&meta.value()?.parse()?)?),
             "initial" => initial = Some(keyword(&meta.value()?.parse()?)?),
-            "start" => start = Some(meta.value()?.parse::<Expr>()?),
-            "min" => min = Some(meta.value()?.parse::<Expr>()?),
-            "max" => max = Some(meta.value()?.parse::<Expr>()?),
-            "unit" => unit = Some(meta.value()?.parse::<LitStr>()?),
-            "display_unit" => display_unit = Some(meta.value()?.parse::<LitStr>()?),
-            "quantity" => quantity = Some(meta.value()?.parse::<LitStr>()?),
-            "depends_on" => depends_on = Some(parse_deps(&meta)?),
-            "initial_depends_on" => initial_depends_on = Some(parse_deps(&meta)?),
-            "derivative" => derivative = Some(meta.value()?.parse::<LitStr>()?),
+            "start" => d.start = Some(meta.value()?.parse::<Expr>()?),
+            "min" => d.min = Some(meta.value()?.parse::<Expr>()?),
+            "max" => d.max = Some(meta.value()?.parse::<Expr>()?),
+            "unit" => d.unit = Some(meta.value()?.parse::<LitStr>()?),
+            "display_unit" => d.display_unit = Some(meta.value()?.parse::<LitStr>()?),
+            "quantity" => d.quantity = Some(meta.value()?.parse::<LitStr>()?),
+            "depends_on" => d.depends_on = Some(parse_deps(&meta)?),
+            "initial_depends_on" => d.initial_depends_on = Some(parse_deps(&meta)?),
+            "derivative" => d.derivative = Some(meta.value()?.parse::<LitStr>()?),
             _ => return Err(meta.error(format!("unknown variable key `{key}`"))),
         }
         Ok(())
     })?;
-    let span = ident.span();
     let Some(causality) = causality else {
         return err(span, "a variable needs `causality = ...`");
     };
-    let variability = variability.unwrap_or(match causality {
+    d.causality = causality;
+    d.variability = variability.unwrap_or(match causality {
         Causality::Parameter | Causality::CalculatedParameter => Variability::Fixed,
         _ => Variability::Continuous,
     });
-    let initial = initial.or(match causality {
+    d.initial = initial.or(match causality {
         Causality::Parameter => Some(Initial::Exact),
         Causality::Output | Causality::CalculatedParameter | Causality::Local => {
             Some(Initial::Calculated)
@@ -237,31 +263,8 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
         // structuralParameter (FMI 3.0 only) fails the FMI 2.0 table in `check_rules`.
         Causality::Input | Causality::Independent | Causality::StructuralParameter => None,
     });
-    let (name, name_span) = match name {
-        Some(lit) => (lit.value(), lit.span()),
-        None => (ident.to_string(), span),
-    };
-    let decl = Decl {
-        access: quote!(#ident),
-        name,
-        span: name_span,
-        var_type,
-        causality,
-        variability,
-        initial,
-        start,
-        min,
-        max,
-        unit,
-        display_unit,
-        quantity,
-        description: doc_text(&field.attrs),
-        depends_on,
-        initial_depends_on,
-        derivative,
-    };
-    check_rules(&decl)?;
-    Ok(Some(decl))
+    check_rules(&d)?;
+    Ok(Some(d))
 }
 
 /// The two tunable parameters `rtol` and `atol` that a field `#[tolerances] name: Tolerances`
@@ -281,23 +284,14 @@ fn tolerance_decls(field: &syn::Field) -> syn::Result<Option<[Decl; 2]>> {
     let decl = |name: &str, part: &str, min: Expr, max: Option<Expr>, description: &str| {
         let part = Ident::new(part, span);
         Decl {
-            access: quote!(#ident.#part),
-            name: name.to_string(),
-            span,
-            var_type: VarType::Real,
             causality: Causality::Parameter,
             variability: Variability::Tunable,
             initial: Some(Initial::Exact),
             start: Some(syn::parse_quote!(::fmi_export::ode::Tolerances::DEFAULT.#part)),
             min: Some(min),
             max,
-            unit: None,
-            display_unit: None,
-            quantity: None,
             description: description.to_string(),
-            depends_on: None,
-            initial_depends_on: None,
-            derivative: None,
+            ..Decl::new(quote!(#ident.#part), name.to_string(), span, VarType::Real)
         }
     };
     Ok(Some([
@@ -406,19 +400,17 @@ fn parse_model_attrs(attrs: &[syn::Attribute]) -> syn::Result<ModelAttrs> {
     Ok(ModelAttrs { dependency_sets })
 }
 
-fn opt_str(value: &Option<LitStr>) -> Tokens {
+/// `Some(tokens)` or `None` in the generated code.
+fn opt(value: Option<impl quote::ToTokens>) -> Tokens {
     match value {
-        Some(s) => quote!(::core::option::Option::Some(#s)),
+        Some(t) => quote!(::core::option::Option::Some(#t)),
         None => quote!(::core::option::Option::None),
     }
 }
 
 fn value_tokens(var_type: VarType, expr: &Expr) -> Tokens {
-    match var_type {
-        VarType::Real => quote!(::fmi_export::Value::Real(#expr)),
-        VarType::Integer => quote!(::fmi_export::Value::Integer(#expr)),
-        VarType::Boolean => quote!(::fmi_export::Value::Boolean(#expr)),
-    }
+    let variant = format_ident!("{var_type:?}");
+    quote!(::fmi_export::Value::#variant(#expr))
 }
 
 fn enum_tokens<T: std::fmt::Debug>(type_name: &str, value: T) -> Tokens {
@@ -576,54 +568,32 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
     for (vr, d) in decls.iter().enumerate() {
         let vr = vr as u32;
         let name = &d.name;
-        let var_type = match d.var_type {
-            VarType::Real => quote!(::fmi_export::VarType::Real),
-            VarType::Integer => quote!(::fmi_export::VarType::Integer),
-            VarType::Boolean => quote!(::fmi_export::VarType::Boolean),
-        };
+        let var_type = enum_tokens("VarType", d.var_type);
         let causality = enum_tokens("Causality", d.causality);
         let variability = enum_tokens("Variability", d.variability);
-        let initial = match d.initial {
-            Some(i) => {
-                let i = enum_tokens("Initial", i);
-                quote!(::core::option::Option::Some(#i))
-            }
-            None => quote!(::core::option::Option::None),
-        };
-        let start = match &d.start {
-            Some(expr) => {
-                let value = value_tokens(d.var_type, expr);
-                quote!(::core::option::Option::Some({
-                    fn start() -> ::fmi_export::Value {
-                        #value
-                    }
-                    start as fn() -> ::fmi_export::Value
-                }))
-            }
-            None => quote!(::core::option::Option::None),
-        };
-        let bound = |b: &Option<Expr>| match b {
-            Some(expr) => {
-                let value = value_tokens(d.var_type, expr);
-                quote!(::core::option::Option::Some(#value))
-            }
-            None => quote!(::core::option::Option::None),
-        };
+        let initial = opt(d.initial.map(|i| enum_tokens("Initial", i)));
+        let start = opt(d.start.as_ref().map(|expr| {
+            let value = value_tokens(d.var_type, expr);
+            quote!({
+                fn start() -> ::fmi_export::Value {
+                    #value
+                }
+                start as fn() -> ::fmi_export::Value
+            })
+        }));
+        let bound = |b: &Option<Expr>| opt(b.as_ref().map(|expr| value_tokens(d.var_type, expr)));
         let (min, max) = (bound(&d.min), bound(&d.max));
-        let unit = opt_str(&d.unit);
-        let display_unit = opt_str(&d.display_unit);
-        let quantity = opt_str(&d.quantity);
+        let unit = opt(d.unit.as_ref());
+        let display_unit = opt(d.display_unit.as_ref());
+        let quantity = opt(d.quantity.as_ref());
         let description = &d.description;
         let dependencies = resolve_deps(&d.depends_on, &names, &model_attrs.dependency_sets)?;
         let initial_dependencies =
             resolve_deps(&d.initial_depends_on, &names, &model_attrs.dependency_sets)?;
-        let derivative = match &d.derivative {
-            Some(state) => {
-                let state = names.iter().position(|n| *n == state.value()).unwrap_or(0) as u32;
-                quote!(::core::option::Option::Some(#state))
-            }
-            None => quote!(::core::option::Option::None),
-        };
+        let derivative = opt(d
+            .derivative
+            .as_ref()
+            .map(|state| names.iter().position(|n| *n == state.value()).unwrap_or(0) as u32));
         entries.push(quote! {
             ::fmi_export::Variable {
                 name: #name,
@@ -667,7 +637,9 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             || matches!(d.initial, Some(Initial::Exact | Initial::Approx)))
             && d.variability != Variability::Constant
     };
-    let accessors = |t: VarType, rust: Tokens, get: Ident, set: Ident| {
+    let accessors = |t: VarType, rust: Tokens| {
+        let get = format_ident!("get_{}", format!("{t:?}").to_lowercase());
+        let set = format_ident!("set_{}", format!("{t:?}").to_lowercase());
         let get_arms = decls
             .iter()
             .enumerate()
@@ -704,36 +676,18 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             }
         }
     };
-    let real = accessors(
-        VarType::Real,
-        quote!(f64),
-        format_ident!("get_real"),
-        format_ident!("set_real"),
-    );
-    let integer = accessors(
-        VarType::Integer,
-        quote!(i32),
-        format_ident!("get_integer"),
-        format_ident!("set_integer"),
-    );
-    let boolean = accessors(
-        VarType::Boolean,
-        quote!(bool),
-        format_ident!("get_boolean"),
-        format_ident!("set_boolean"),
-    );
+    let real = accessors(VarType::Real, quote!(f64));
+    let integer = accessors(VarType::Integer, quote!(i32));
+    let boolean = accessors(VarType::Boolean, quote!(bool));
 
     let state_arms = states.iter().map(|&vr| {
         let access = &decls[vr as usize].access;
         quote!(#vr => { self.#access = value; true })
     });
-    let tolerances = match tolerances {
-        Some(rtol) => {
-            let atol = rtol + 1;
-            quote!(::core::option::Option::Some([#rtol, #atol]))
-        }
-        None => quote!(::core::option::Option::None),
-    };
+    let tolerances = opt(tolerances.map(|rtol| {
+        let atol = rtol + 1;
+        quote!([#rtol, #atol])
+    }));
 
     let ident = &input.ident;
     let vis = &input.vis;
