@@ -124,6 +124,23 @@ pub(crate) const fn names<const N: usize>(
     out
 }
 
+/// The function-pointer types of the functions that take the instance first and return the
+/// status (most of `fmiNFunctionTypes.h`): `$name(args)` (optionally generic over one type)
+/// is `unsafe extern "C" fn($instance: $handle, args) -> $status`.
+macro_rules! instance_functions {
+    (
+        $instance:ident: $handle:ty => $status:ty;
+        $($(#[$doc:meta])* $name:ident $(<$t:ident>)? ($($arg:ident: $ty:ty),* $(,)?);)*
+    ) => {
+        $(
+            $(#[$doc])*
+            pub type $name $(<$t>)? =
+                unsafe extern "C" fn($instance: $handle, $($arg: $ty),*) -> $status;
+        )*
+    };
+}
+pub(crate) use instance_functions;
+
 /// A C enum as a transparent `c_int` (see the crate docs) whose values are 0, 1, ... in the
 /// order of the standard's names given, each a constant of that name; `name()` gives it back.
 macro_rules! c_enum {

@@ -70,15 +70,11 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
-// Function types of fmi2FunctionTypes.h (common functions).
+// Function types of fmi2FunctionTypes.h: those that take no instance or return no status, and
+// the aliases of shared shapes; the others (common, then co-simulation functions) follow in
+// `instance_functions!`.
 pub type fmi2GetTypesPlatformTYPE = unsafe extern "C" fn() -> *const c_char;
 pub type fmi2GetVersionTYPE = unsafe extern "C" fn() -> *const c_char;
-pub type fmi2SetDebugLoggingTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    loggingOn: fmi2Boolean,
-    nCategories: usize,
-    categories: *const fmi2String,
-) -> fmi2Status;
 pub type fmi2InstantiateTYPE = unsafe extern "C" fn(
     instanceName: fmi2String,
     fmuType: fmi2Type,
@@ -89,32 +85,6 @@ pub type fmi2InstantiateTYPE = unsafe extern "C" fn(
     loggingOn: fmi2Boolean,
 ) -> fmi2Component;
 pub type fmi2FreeInstanceTYPE = unsafe extern "C" fn(c: fmi2Component);
-pub type fmi2SetupExperimentTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    toleranceDefined: fmi2Boolean,
-    tolerance: fmi2Real,
-    startTime: fmi2Real,
-    stopTimeDefined: fmi2Boolean,
-    stopTime: fmi2Real,
-) -> fmi2Status;
-pub type fmi2EnterInitializationModeTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
-pub type fmi2ExitInitializationModeTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
-pub type fmi2TerminateTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
-pub type fmi2ResetTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
-/// `fmi2Get{T}TYPE` for a value type `T`.
-pub type GetValuesTYPE<T> = unsafe extern "C" fn(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut T,
-) -> fmi2Status;
-/// `fmi2Set{T}TYPE` for a value type `T`.
-pub type SetValuesTYPE<T> = unsafe extern "C" fn(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const T,
-) -> fmi2Status;
 pub type fmi2GetRealTYPE = GetValuesTYPE<fmi2Real>;
 pub type fmi2GetIntegerTYPE = GetValuesTYPE<fmi2Integer>;
 pub type fmi2GetBooleanTYPE = GetValuesTYPE<fmi2Boolean>;
@@ -123,74 +93,75 @@ pub type fmi2SetRealTYPE = SetValuesTYPE<fmi2Real>;
 pub type fmi2SetIntegerTYPE = SetValuesTYPE<fmi2Integer>;
 pub type fmi2SetBooleanTYPE = SetValuesTYPE<fmi2Boolean>;
 pub type fmi2SetStringTYPE = SetValuesTYPE<fmi2String>;
-pub type fmi2GetFMUstateTYPE =
-    unsafe extern "C" fn(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
-pub type fmi2SetFMUstateTYPE =
-    unsafe extern "C" fn(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status;
-pub type fmi2FreeFMUstateTYPE =
-    unsafe extern "C" fn(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
-pub type fmi2SerializedFMUstateSizeTYPE =
-    unsafe extern "C" fn(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status;
-pub type fmi2SerializeFMUstateTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-    serializedState: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status;
-pub type fmi2DeSerializeFMUstateTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    serializedState: *const fmi2Byte,
-    size: usize,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status;
-pub type fmi2GetDirectionalDerivativeTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    vUnknown_ref: *const fmi2ValueReference,
-    nUnknown: usize,
-    vKnown_ref: *const fmi2ValueReference,
-    nKnown: usize,
-    dvKnown: *const fmi2Real,
-    dvUnknown: *mut fmi2Real,
-) -> fmi2Status;
 
-// Function types of fmi2FunctionTypes.h (co-simulation functions).
-pub type fmi2SetRealInputDerivativesTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    order: *const fmi2Integer,
-    value: *const fmi2Real,
-) -> fmi2Status;
-pub type fmi2GetRealOutputDerivativesTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    order: *const fmi2Integer,
-    value: *mut fmi2Real,
-) -> fmi2Status;
-pub type fmi2DoStepTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    currentCommunicationPoint: fmi2Real,
-    communicationStepSize: fmi2Real,
-    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
-) -> fmi2Status;
-pub type fmi2CancelStepTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
-pub type fmi2GetStatusTYPE =
-    unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status;
-pub type fmi2GetRealStatusTYPE =
-    unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status;
-pub type fmi2GetIntegerStatusTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Integer,
-) -> fmi2Status;
-pub type fmi2GetBooleanStatusTYPE = unsafe extern "C" fn(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Boolean,
-) -> fmi2Status;
-pub type fmi2GetStringStatusTYPE =
-    unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
+crate::instance_functions! {
+    c: fmi2Component => fmi2Status;
+    /// `fmi2Get{T}TYPE` for a value type `T`.
+    GetValuesTYPE<T>(vr: *const fmi2ValueReference, nvr: usize, value: *mut T);
+    /// `fmi2Set{T}TYPE` for a value type `T`.
+    SetValuesTYPE<T>(vr: *const fmi2ValueReference, nvr: usize, value: *const T);
+
+    fmi2SetDebugLoggingTYPE(
+        loggingOn: fmi2Boolean,
+        nCategories: usize,
+        categories: *const fmi2String,
+    );
+
+    fmi2SetupExperimentTYPE(
+        toleranceDefined: fmi2Boolean,
+        tolerance: fmi2Real,
+        startTime: fmi2Real,
+        stopTimeDefined: fmi2Boolean,
+        stopTime: fmi2Real,
+    );
+    fmi2EnterInitializationModeTYPE();
+    fmi2ExitInitializationModeTYPE();
+    fmi2TerminateTYPE();
+    fmi2ResetTYPE();
+
+    fmi2GetFMUstateTYPE(FMUstate: *mut fmi2FMUstate);
+    fmi2SetFMUstateTYPE(FMUstate: fmi2FMUstate);
+    fmi2FreeFMUstateTYPE(FMUstate: *mut fmi2FMUstate);
+    fmi2SerializedFMUstateSizeTYPE(FMUstate: fmi2FMUstate, size: *mut usize);
+    fmi2SerializeFMUstateTYPE(FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize);
+    fmi2DeSerializeFMUstateTYPE(
+        serializedState: *const fmi2Byte,
+        size: usize,
+        FMUstate: *mut fmi2FMUstate,
+    );
+    fmi2GetDirectionalDerivativeTYPE(
+        vUnknown_ref: *const fmi2ValueReference,
+        nUnknown: usize,
+        vKnown_ref: *const fmi2ValueReference,
+        nKnown: usize,
+        dvKnown: *const fmi2Real,
+        dvUnknown: *mut fmi2Real,
+    );
+
+    fmi2SetRealInputDerivativesTYPE(
+        vr: *const fmi2ValueReference,
+        nvr: usize,
+        order: *const fmi2Integer,
+        value: *const fmi2Real,
+    );
+    fmi2GetRealOutputDerivativesTYPE(
+        vr: *const fmi2ValueReference,
+        nvr: usize,
+        order: *const fmi2Integer,
+        value: *mut fmi2Real,
+    );
+    fmi2DoStepTYPE(
+        currentCommunicationPoint: fmi2Real,
+        communicationStepSize: fmi2Real,
+        noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    );
+    fmi2CancelStepTYPE();
+    fmi2GetStatusTYPE(s: fmi2StatusKind, value: *mut fmi2Status);
+    fmi2GetRealStatusTYPE(s: fmi2StatusKind, value: *mut fmi2Real);
+    fmi2GetIntegerStatusTYPE(s: fmi2StatusKind, value: *mut fmi2Integer);
+    fmi2GetBooleanStatusTYPE(s: fmi2StatusKind, value: *mut fmi2Boolean);
+    fmi2GetStringStatusTYPE(s: fmi2StatusKind, value: *mut fmi2String);
+}
 
 /// The 25 functions common to Model Exchange and Co-Simulation (the first of the state
 /// table's functions).

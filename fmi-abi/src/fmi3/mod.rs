@@ -79,14 +79,9 @@ pub type fmi3IntermediateUpdateCallback = unsafe extern "C" fn(
 pub type fmi3LockPreemptionCallback = unsafe extern "C" fn();
 pub type fmi3UnlockPreemptionCallback = unsafe extern "C" fn();
 
-// Function types of fmi3FunctionTypes.h: common functions.
+// Function types of fmi3FunctionTypes.h: those that take no instance or return no status, and
+// the aliases of shared shapes; the others follow in `instance_functions!`.
 pub type fmi3GetVersionTYPE = unsafe extern "C" fn() -> *const c_char;
-pub type fmi3SetDebugLoggingTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    loggingOn: fmi3Boolean,
-    nCategories: usize,
-    categories: *const fmi3String,
-) -> fmi3Status;
 pub type fmi3InstantiateModelExchangeTYPE = unsafe extern "C" fn(
     instanceName: fmi3String,
     instantiationToken: fmi3String,
@@ -123,36 +118,6 @@ pub type fmi3InstantiateScheduledExecutionTYPE = unsafe extern "C" fn(
     unlockPreemption: Option<fmi3UnlockPreemptionCallback>,
 ) -> fmi3Instance;
 pub type fmi3FreeInstanceTYPE = unsafe extern "C" fn(instance: fmi3Instance);
-pub type fmi3EnterInitializationModeTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    toleranceDefined: fmi3Boolean,
-    tolerance: fmi3Float64,
-    startTime: fmi3Float64,
-    stopTimeDefined: fmi3Boolean,
-    stopTime: fmi3Float64,
-) -> fmi3Status;
-pub type fmi3ExitInitializationModeTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-pub type fmi3EnterEventModeTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-pub type fmi3TerminateTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-pub type fmi3ResetTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-
-/// `fmi3Get{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
-pub type GetValuesTYPE<T> = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut T,
-    nValues: usize,
-) -> fmi3Status;
-/// `fmi3Set{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
-pub type SetValuesTYPE<T> = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const T,
-    nValues: usize,
-) -> fmi3Status;
 
 pub type fmi3GetFloat32TYPE = GetValuesTYPE<fmi3Float32>;
 pub type fmi3GetFloat64TYPE = GetValuesTYPE<fmi3Float64>;
@@ -166,20 +131,6 @@ pub type fmi3GetInt64TYPE = GetValuesTYPE<fmi3Int64>;
 pub type fmi3GetUInt64TYPE = GetValuesTYPE<fmi3UInt64>;
 pub type fmi3GetBooleanTYPE = GetValuesTYPE<fmi3Boolean>;
 pub type fmi3GetStringTYPE = GetValuesTYPE<fmi3String>;
-pub type fmi3GetBinaryTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    valueSizes: *mut usize,
-    values: *mut fmi3Binary,
-    nValues: usize,
-) -> fmi3Status;
-pub type fmi3GetClockTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Clock,
-) -> fmi3Status;
 pub type fmi3SetFloat32TYPE = SetValuesTYPE<fmi3Float32>;
 pub type fmi3SetFloat64TYPE = SetValuesTYPE<fmi3Float64>;
 pub type fmi3SetInt8TYPE = SetValuesTYPE<fmi3Int8>;
@@ -192,213 +143,203 @@ pub type fmi3SetInt64TYPE = SetValuesTYPE<fmi3Int64>;
 pub type fmi3SetUInt64TYPE = SetValuesTYPE<fmi3UInt64>;
 pub type fmi3SetBooleanTYPE = SetValuesTYPE<fmi3Boolean>;
 pub type fmi3SetStringTYPE = SetValuesTYPE<fmi3String>;
-pub type fmi3SetBinaryTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    valueSizes: *const usize,
-    values: *const fmi3Binary,
-    nValues: usize,
-) -> fmi3Status;
-pub type fmi3SetClockTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Clock,
-) -> fmi3Status;
-
-pub type fmi3GetNumberOfVariableDependenciesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReference: fmi3ValueReference,
-    nDependencies: *mut usize,
-) -> fmi3Status;
-pub type fmi3GetVariableDependenciesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    dependent: fmi3ValueReference,
-    elementIndicesOfDependent: *mut usize,
-    independents: *mut fmi3ValueReference,
-    elementIndicesOfIndependents: *mut usize,
-    dependencyKinds: *mut fmi3DependencyKind,
-    nDependencies: usize,
-) -> fmi3Status;
-
-pub type fmi3GetFMUStateTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status;
-pub type fmi3SetFMUStateTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status;
-pub type fmi3FreeFMUStateTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status;
-pub type fmi3SerializedFMUStateSizeTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    size: *mut usize,
-) -> fmi3Status;
-pub type fmi3SerializeFMUStateTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    FMUState: fmi3FMUState,
-    serializedState: *mut fmi3Byte,
-    size: usize,
-) -> fmi3Status;
-pub type fmi3DeserializeFMUStateTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    serializedState: *const fmi3Byte,
-    size: usize,
-    FMUState: *mut fmi3FMUState,
-) -> fmi3Status;
-
-/// `fmi3GetDirectionalDerivativeTYPE` and `fmi3GetAdjointDerivativeTYPE` share this shape.
-pub type DerivativeTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    unknowns: *const fmi3ValueReference,
-    nUnknowns: usize,
-    knowns: *const fmi3ValueReference,
-    nKnowns: usize,
-    seed: *const fmi3Float64,
-    nSeed: usize,
-    sensitivity: *mut fmi3Float64,
-    nSensitivity: usize,
-) -> fmi3Status;
 pub type fmi3GetDirectionalDerivativeTYPE = DerivativeTYPE;
 pub type fmi3GetAdjointDerivativeTYPE = DerivativeTYPE;
 
-pub type fmi3EnterConfigurationModeTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-pub type fmi3ExitConfigurationModeTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
+crate::instance_functions! {
+    instance: fmi3Instance => fmi3Status;
+    /// `fmi3Get{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
+    GetValuesTYPE<T>(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        values: *mut T,
+        nValues: usize,
+    );
+    /// `fmi3Set{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
+    SetValuesTYPE<T>(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        values: *const T,
+        nValues: usize,
+    );
 
-pub type fmi3GetIntervalDecimalTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    intervals: *mut fmi3Float64,
-    qualifiers: *mut fmi3IntervalQualifier,
-) -> fmi3Status;
-pub type fmi3GetIntervalFractionTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    counters: *mut fmi3UInt64,
-    resolutions: *mut fmi3UInt64,
-    qualifiers: *mut fmi3IntervalQualifier,
-) -> fmi3Status;
-pub type fmi3GetShiftDecimalTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    shifts: *mut fmi3Float64,
-) -> fmi3Status;
-pub type fmi3GetShiftFractionTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    counters: *mut fmi3UInt64,
-    resolutions: *mut fmi3UInt64,
-) -> fmi3Status;
-pub type fmi3SetIntervalDecimalTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    intervals: *const fmi3Float64,
-) -> fmi3Status;
-pub type fmi3SetIntervalFractionTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    counters: *const fmi3UInt64,
-    resolutions: *const fmi3UInt64,
-) -> fmi3Status;
-pub type fmi3SetShiftDecimalTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    shifts: *const fmi3Float64,
-) -> fmi3Status;
-pub type fmi3SetShiftFractionTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    counters: *const fmi3UInt64,
-    resolutions: *const fmi3UInt64,
-) -> fmi3Status;
-pub type fmi3EvaluateDiscreteStatesTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-pub type fmi3UpdateDiscreteStatesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    discreteStatesNeedUpdate: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-    nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
-    valuesOfContinuousStatesChanged: *mut fmi3Boolean,
-    nextEventTimeDefined: *mut fmi3Boolean,
-    nextEventTime: *mut fmi3Float64,
-) -> fmi3Status;
+    fmi3SetDebugLoggingTYPE(
+        loggingOn: fmi3Boolean,
+        nCategories: usize,
+        categories: *const fmi3String,
+    );
 
-// Model Exchange functions.
-pub type fmi3EnterContinuousTimeModeTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-pub type fmi3CompletedIntegratorStepTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
-    enterEventMode: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-) -> fmi3Status;
-pub type fmi3SetTimeTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status;
-pub type fmi3SetContinuousStatesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    continuousStates: *const fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status;
-pub type fmi3GetContinuousStateDerivativesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    derivatives: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status;
-pub type fmi3GetEventIndicatorsTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    eventIndicators: *mut fmi3Float64,
-    nEventIndicators: usize,
-) -> fmi3Status;
-pub type fmi3GetContinuousStatesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    continuousStates: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status;
-pub type fmi3GetNominalsOfContinuousStatesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    nominals: *mut fmi3Float64,
-    nContinuousStates: usize,
-) -> fmi3Status;
-pub type fmi3GetNumberOfEventIndicatorsTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status;
-pub type fmi3GetNumberOfContinuousStatesTYPE =
-    unsafe extern "C" fn(instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status;
+    fmi3EnterInitializationModeTYPE(
+        toleranceDefined: fmi3Boolean,
+        tolerance: fmi3Float64,
+        startTime: fmi3Float64,
+        stopTimeDefined: fmi3Boolean,
+        stopTime: fmi3Float64,
+    );
+    fmi3ExitInitializationModeTYPE();
+    fmi3EnterEventModeTYPE();
+    fmi3TerminateTYPE();
+    fmi3ResetTYPE();
 
-// Co-Simulation functions.
-pub type fmi3EnterStepModeTYPE = unsafe extern "C" fn(instance: fmi3Instance) -> fmi3Status;
-pub type fmi3GetOutputDerivativesTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    orders: *const fmi3Int32,
-    values: *mut fmi3Float64,
-    nValues: usize,
-) -> fmi3Status;
-pub type fmi3DoStepTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    currentCommunicationPoint: fmi3Float64,
-    communicationStepSize: fmi3Float64,
-    noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
-    eventHandlingNeeded: *mut fmi3Boolean,
-    terminateSimulation: *mut fmi3Boolean,
-    earlyReturn: *mut fmi3Boolean,
-    lastSuccessfulTime: *mut fmi3Float64,
-) -> fmi3Status;
+    fmi3GetBinaryTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        valueSizes: *mut usize,
+        values: *mut fmi3Binary,
+        nValues: usize,
+    );
+    fmi3GetClockTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        values: *mut fmi3Clock,
+    );
 
-// Scheduled Execution functions.
-pub type fmi3ActivateModelPartitionTYPE = unsafe extern "C" fn(
-    instance: fmi3Instance,
-    clockReference: fmi3ValueReference,
-    activationTime: fmi3Float64,
-) -> fmi3Status;
+    fmi3SetBinaryTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        valueSizes: *const usize,
+        values: *const fmi3Binary,
+        nValues: usize,
+    );
+    fmi3SetClockTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        values: *const fmi3Clock,
+    );
+
+    fmi3GetNumberOfVariableDependenciesTYPE(
+        valueReference: fmi3ValueReference,
+        nDependencies: *mut usize,
+    );
+    fmi3GetVariableDependenciesTYPE(
+        dependent: fmi3ValueReference,
+        elementIndicesOfDependent: *mut usize,
+        independents: *mut fmi3ValueReference,
+        elementIndicesOfIndependents: *mut usize,
+        dependencyKinds: *mut fmi3DependencyKind,
+        nDependencies: usize,
+    );
+
+    fmi3GetFMUStateTYPE(FMUState: *mut fmi3FMUState);
+    fmi3SetFMUStateTYPE(FMUState: fmi3FMUState);
+    fmi3FreeFMUStateTYPE(FMUState: *mut fmi3FMUState);
+    fmi3SerializedFMUStateSizeTYPE(FMUState: fmi3FMUState, size: *mut usize);
+    fmi3SerializeFMUStateTYPE(FMUState: fmi3FMUState, serializedState: *mut fmi3Byte, size: usize);
+    fmi3DeserializeFMUStateTYPE(
+        serializedState: *const fmi3Byte,
+        size: usize,
+        FMUState: *mut fmi3FMUState,
+    );
+
+    /// `fmi3GetDirectionalDerivativeTYPE` and `fmi3GetAdjointDerivativeTYPE` share this shape.
+    DerivativeTYPE(
+        unknowns: *const fmi3ValueReference,
+        nUnknowns: usize,
+        knowns: *const fmi3ValueReference,
+        nKnowns: usize,
+        seed: *const fmi3Float64,
+        nSeed: usize,
+        sensitivity: *mut fmi3Float64,
+        nSensitivity: usize,
+    );
+
+    fmi3EnterConfigurationModeTYPE();
+    fmi3ExitConfigurationModeTYPE();
+
+    fmi3GetIntervalDecimalTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        intervals: *mut fmi3Float64,
+        qualifiers: *mut fmi3IntervalQualifier,
+    );
+    fmi3GetIntervalFractionTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        counters: *mut fmi3UInt64,
+        resolutions: *mut fmi3UInt64,
+        qualifiers: *mut fmi3IntervalQualifier,
+    );
+    fmi3GetShiftDecimalTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        shifts: *mut fmi3Float64,
+    );
+    fmi3GetShiftFractionTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        counters: *mut fmi3UInt64,
+        resolutions: *mut fmi3UInt64,
+    );
+    fmi3SetIntervalDecimalTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        intervals: *const fmi3Float64,
+    );
+    fmi3SetIntervalFractionTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        counters: *const fmi3UInt64,
+        resolutions: *const fmi3UInt64,
+    );
+    fmi3SetShiftDecimalTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        shifts: *const fmi3Float64,
+    );
+    fmi3SetShiftFractionTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        counters: *const fmi3UInt64,
+        resolutions: *const fmi3UInt64,
+    );
+    fmi3EvaluateDiscreteStatesTYPE();
+    fmi3UpdateDiscreteStatesTYPE(
+        discreteStatesNeedUpdate: *mut fmi3Boolean,
+        terminateSimulation: *mut fmi3Boolean,
+        nominalsOfContinuousStatesChanged: *mut fmi3Boolean,
+        valuesOfContinuousStatesChanged: *mut fmi3Boolean,
+        nextEventTimeDefined: *mut fmi3Boolean,
+        nextEventTime: *mut fmi3Float64,
+    );
+
+    // Model Exchange functions.
+    fmi3EnterContinuousTimeModeTYPE();
+    fmi3CompletedIntegratorStepTYPE(
+        noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+        enterEventMode: *mut fmi3Boolean,
+        terminateSimulation: *mut fmi3Boolean,
+    );
+    fmi3SetTimeTYPE(time: fmi3Float64);
+    fmi3SetContinuousStatesTYPE(continuousStates: *const fmi3Float64, nContinuousStates: usize);
+    fmi3GetContinuousStateDerivativesTYPE(derivatives: *mut fmi3Float64, nContinuousStates: usize);
+    fmi3GetEventIndicatorsTYPE(eventIndicators: *mut fmi3Float64, nEventIndicators: usize);
+    fmi3GetContinuousStatesTYPE(continuousStates: *mut fmi3Float64, nContinuousStates: usize);
+    fmi3GetNominalsOfContinuousStatesTYPE(nominals: *mut fmi3Float64, nContinuousStates: usize);
+    fmi3GetNumberOfEventIndicatorsTYPE(nEventIndicators: *mut usize);
+    fmi3GetNumberOfContinuousStatesTYPE(nContinuousStates: *mut usize);
+
+    // Co-Simulation functions.
+    fmi3EnterStepModeTYPE();
+    fmi3GetOutputDerivativesTYPE(
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        orders: *const fmi3Int32,
+        values: *mut fmi3Float64,
+        nValues: usize,
+    );
+    fmi3DoStepTYPE(
+        currentCommunicationPoint: fmi3Float64,
+        communicationStepSize: fmi3Float64,
+        noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
+        eventHandlingNeeded: *mut fmi3Boolean,
+        terminateSimulation: *mut fmi3Boolean,
+        earlyReturn: *mut fmi3Boolean,
+        lastSuccessfulTime: *mut fmi3Float64,
+    );
+
+    // Scheduled Execution functions.
+    fmi3ActivateModelPartitionTYPE(clockReference: fmi3ValueReference, activationTime: fmi3Float64);
+}
 
 /// The 61 functions of `fmi3Functions.h` common to all interface types, in the header's order.
 pub const COMMON_FUNCTIONS: [&str; 61] = crate::names(&ALL_FUNCTIONS, 0);
