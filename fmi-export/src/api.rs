@@ -19,6 +19,7 @@ use fmi_abi::KnownStatus;
 
 use crate::barrier::{self, run};
 use crate::ffi::{slice, slice_mut, texts};
+use crate::instance::Instance;
 use crate::version::FmiVersion;
 use crate::{Model, ModelError, Value, VarType};
 
@@ -47,28 +48,38 @@ pub unsafe fn free_instance<M: Model, V: FmiVersion>(c: *mut c_void) {
     barrier::free_instance::<M, V>(c)
 }
 
-pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    run::<M, V>(c, V::EXIT_INITIALIZATION, |inst| {
-        inst.log_call(|| V::c_name(V::EXIT_INITIALIZATION).to_string());
-        inst.exit_initialization()?;
+/// A call logged by its name alone that returns OK when `body` succeeds.
+fn named<M: Model, V: FmiVersion>(
+    c: *mut c_void,
+    func: V::Func,
+    body: impl FnOnce(&mut Instance<M, V>) -> Result<(), ModelError>,
+) -> V::Status {
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| V::c_name(func).to_string());
+        body(inst)?;
         Ok(KnownStatus::OK)
     })
 }
 
+pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
+    named::<M, V>(c, V::EXIT_INITIALIZATION, Instance::exit_initialization)
+}
+
 pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    run::<M, V>(c, V::TERMINATE, |inst| {
-        inst.log_call(|| V::c_name(V::TERMINATE).to_string());
+    named::<M, V>(c, V::TERMINATE, |inst| {
         inst.terminate();
-        Ok(KnownStatus::OK)
+        Ok(())
     })
 }
 
 pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    run::<M, V>(c, V::RESET, |inst| {
-        inst.log_call(|| V::c_name(V::RESET).to_string());
-        inst.reset()?;
-        Ok(KnownStatus::OK)
-    })
+    named::<M, V>(c, V::RESET, Instance::reset)
+}
+
+/// A function of a capability this FMU does not have, with the reason from
+/// [`FmiVersion::not_provided`] (see [`barrier::decline`]).
+pub unsafe fn decline<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
+    barrier::decline::<M, V>(c, func, V::not_provided(func).unwrap_or("not provided"))
 }
 
 /// Every variable is a scalar: one value per value reference (FMI 3.0 passes both counts).
@@ -232,35 +243,23 @@ pub unsafe fn get_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
     state: *mut *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::GET_STATE, |inst| {
-        inst.log_call(|| V::c_name(V::GET_STATE).to_string());
-        // SAFETY: the output pointer of the calling contract.
-        unsafe { inst.get_state(state) }?;
-        Ok(KnownStatus::OK)
-    })
+    // SAFETY: the output pointer of the calling contract.
+    named::<M, V>(c, V::GET_STATE, |inst| unsafe { inst.get_state(state) })
 }
 
 pub unsafe fn set_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
     state: *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::SET_STATE, |inst| {
-        inst.log_call(|| V::c_name(V::SET_STATE).to_string());
-        inst.set_state(state)?;
-        Ok(KnownStatus::OK)
-    })
+    named::<M, V>(c, V::SET_STATE, |inst| inst.set_state(state))
 }
 
 pub unsafe fn free_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
     state: *mut *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::FREE_STATE, |inst| {
-        inst.log_call(|| V::c_name(V::FREE_STATE).to_string());
-        // SAFETY: the in/out pointer of the calling contract.
-        unsafe { inst.free_state(state) }?;
-        Ok(KnownStatus::OK)
-    })
+    // SAFETY: the in/out pointer of the calling contract.
+    named::<M, V>(c, V::FREE_STATE, |inst| unsafe { inst.free_state(state) })
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
@@ -268,15 +267,14 @@ pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
     state: *mut c_void,
     size: *mut usize,
 ) -> V::Status {
-    run::<M, V>(c, V::STATE_SIZE, |inst| {
-        inst.log_call(|| V::c_name(V::STATE_SIZE).to_string());
+    named::<M, V>(c, V::STATE_SIZE, |inst| {
         if size.is_null() {
             return Err(ModelError::error("argument `size` is NULL"));
         }
         let bytes = inst.serialized(state)?;
         // SAFETY: non-NULL output pointer (calling contract).
         unsafe { *size = bytes.len() };
-        Ok(KnownStatus::OK)
+        Ok(())
     })
 }
 

@@ -42,6 +42,10 @@ pub trait FmiVersion: Version + Sized {
         .contains(&state)
     }
 
+    /// Why this FMU does not provide `func` (the one table behind every function it declines,
+    /// see [`crate::api::decline`]), or `None` for a function it provides.
+    fn not_provided(func: Self::Func) -> Option<&'static str>;
+
     /// The version's element name of a variable type ("Real", "Float64", ...).
     fn type_name(var_type: VarType) -> &'static str;
 

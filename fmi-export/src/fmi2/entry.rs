@@ -1,7 +1,6 @@
 //! The FMI 2.0 functions whose arguments differ from FMI 3.0's, as generic Rust functions
 //! instantiated for a model by [`crate::export_fmi2!`] (the others are [`crate::api`]'s):
-//! instantiation, the experiment's times, doStep, the declined optional functions and the
-//! status getters. Each decodes its C arguments and calls the shared instance through the
+//! instantiation, the experiment's times, doStep and the status getters. Each decodes its C arguments and calls the shared instance through the
 //! barrier (registry look-up, re-entrancy guard, state table, panics).
 //!
 //! # Safety (all functions)
@@ -24,7 +23,7 @@ use fmi_abi::fmi2::*;
 use fmi_abi::KnownStatus;
 
 use super::Fmi2;
-use crate::barrier::{self, decline, run};
+use crate::barrier::{self, run};
 use crate::ffi::text;
 use crate::{Model, ModelError};
 
@@ -100,30 +99,6 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
     })
 }
 
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::GetDirectionalDerivative,
-        "directional derivatives are not provided (providesDirectionalDerivative=\"false\"); the output is not written",
-    )
-}
-
-pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::SetRealInputDerivatives,
-        "this FMU cannot interpolate inputs (canInterpolateInputs=\"false\"): inputs are held constant over each step",
-    )
-}
-
-pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::GetRealOutputDerivatives,
-        "output derivatives are not provided (maxOutputDerivativeOrder=\"0\"); the output is not written",
-    )
-}
-
 pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     current_communication_point: fmi2Real,
@@ -137,16 +112,6 @@ pub unsafe fn do_step<M: Model>(
         inst.do_step(current_communication_point, communication_step_size)?;
         Ok(KnownStatus::OK)
     })
-}
-
-/// Only meaningful while an asynchronous step is pending (fmi2DoStep returned fmi2Pending),
-/// which never happens here: doStep is synchronous. So there is nothing to cancel.
-pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::CancelStep,
-        "no asynchronous step is pending (fmi2DoStep is synchronous and never returns fmi2Pending): nothing to cancel",
-    )
 }
 
 /// Common body of the five status getters: `answer` returns Some(value) for the kinds it

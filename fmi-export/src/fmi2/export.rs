@@ -45,11 +45,11 @@ macro_rules! export_fmi2 {
                 fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status = a::serialized_fmu_state_size::<M, V>(c, s, size);
                 fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status = a::serialize_fmu_state::<M, V>(c, s, bytes as *mut u8, size);
                 fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status = a::deserialize_fmu_state::<M, V>(c, bytes as *const u8, size, s);
-                fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize, _k: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status = e::get_directional_derivative::<M>(c);
-                fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status = e::set_real_input_derivatives::<M>(c);
-                fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status = e::get_real_output_derivatives::<M>(c);
+                fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize, _k: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::GetDirectionalDerivative);
+                fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::SetRealInputDerivatives);
+                fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::GetRealOutputDerivatives);
                 fmi2DoStep: fmi2DoStepTYPE(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status = e::do_step::<M>(c, t, h, no_prior);
-                fmi2CancelStep: fmi2CancelStepTYPE(c: fmi2Component) -> fmi2Status = e::cancel_step::<M>(c);
+                fmi2CancelStep: fmi2CancelStepTYPE(c: fmi2Component) -> fmi2Status = a::decline::<M, V>(c, Func::CancelStep);
                 fmi2GetStatus: fmi2GetStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status = e::get_status::<M>(c, kind, v);
                 fmi2GetRealStatus: fmi2GetRealStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status = e::get_real_status::<M>(c, kind, v);
                 fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status = e::get_integer_status::<M>(c, kind, v);

@@ -61,6 +61,26 @@ impl FmiVersion for Fmi2 {
     const STATE_SIZE: Func = Func::SerializedFMUstateSize;
     const SERIALIZE_STATE: Func = Func::SerializeFMUstate;
     const DESERIALIZE_STATE: Func = Func::DeSerializeFMUstate;
+
+    fn not_provided(func: Func) -> Option<&'static str> {
+        Some(match func {
+            Func::GetDirectionalDerivative => {
+                "directional derivatives are not provided (providesDirectionalDerivative=\"false\"); the output is not written"
+            }
+            Func::SetRealInputDerivatives => {
+                "this FMU cannot interpolate inputs (canInterpolateInputs=\"false\"): inputs are held constant over each step"
+            }
+            Func::GetRealOutputDerivatives => {
+                "output derivatives are not provided (maxOutputDerivativeOrder=\"0\"); the output is not written"
+            }
+            // Only meaningful while an asynchronous step is pending (fmi2DoStep returned
+            // fmi2Pending), which never happens here: doStep is synchronous.
+            Func::CancelStep => {
+                "no asynchronous step is pending (fmi2DoStep is synchronous and never returns fmi2Pending): nothing to cancel"
+            }
+            _ => return None,
+        })
+    }
 }
 
 impl Describe for Fmi2 {

@@ -1,7 +1,6 @@
 //! The FMI 3.0 functions whose arguments differ from FMI 2.0's, as generic Rust functions
 //! instantiated for a model by [`crate::export_fmi3!`] (the others are [`crate::api`]'s):
-//! instantiation, entering initialization and doStep; [`decline`] answers the functions this
-//! FMU does not provide, with the reason from [`super::not_provided`].
+//! instantiation, entering initialization and doStep.
 //!
 //! # Safety (all functions)
 //! The caller keeps the FMI 3.0 calling contract for pointer arguments: an array argument
@@ -22,9 +21,10 @@ use fmi_abi::fmi3::state_machine::Func;
 use fmi_abi::fmi3::*;
 use fmi_abi::KnownStatus;
 
-use super::{not_provided, Fmi3};
+use super::Fmi3;
 use crate::barrier::{self, run};
 use crate::ffi::text;
+use crate::version::FmiVersion;
 use crate::{Model, ModelError};
 
 pub fn get_version() -> *const c_char {
@@ -89,7 +89,7 @@ pub unsafe fn instantiate_other(
     log: Option<fmi3LogMessageCallback>,
 ) -> fmi3Instance {
     barrier::instantiating(|| {
-        let reason = not_provided(func).unwrap_or("not provided");
+        let reason = Fmi3::not_provided(func).unwrap_or("not provided");
         // SAFETY: the host's callback for this call (contract).
         unsafe {
             crate::instance::log_to::<Fmi3>(
@@ -166,9 +166,4 @@ pub unsafe fn do_step<M: Model>(
         outcome?;
         Ok(KnownStatus::OK)
     })
-}
-
-/// A function of a capability this FMU does not have (see [`super::not_provided`]).
-pub unsafe fn decline<M: Model>(i: fmi3Instance, func: Func) -> fmi3Status {
-    barrier::decline::<M, Fmi3>(i, func, not_provided(func).unwrap_or("not provided"))
 }

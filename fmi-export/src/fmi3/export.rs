@@ -3,7 +3,7 @@
 /// Emits all 75 functions of `fmi3Functions.h` for a model type (`unsafe extern "C"`: the
 /// caller keeps the standard's pointer contract, see [`crate::fmi3::entry`]), each checked
 /// against its type in `fmi3FunctionTypes.h`: the provided ones over the shared instance, the
-/// others declined with the reason from [`crate::fmi3::not_provided`]; the non-FMI symbols
+/// others declined by [`crate::api::decline`]; the non-FMI symbols
 /// `fopid_fmu3_model_description` and `fopid_fmu3_documentation` for the packer; and the test
 /// `model_description_follows_the_standard`. The FMI 2.0 and 3.0 symbols have
 /// different names, so one binary carries both. Use once per cdylib, at the crate root (or
@@ -23,7 +23,7 @@ macro_rules! export_fmi3 {
                 fmi3FreeInstance: fmi3FreeInstanceTYPE(i: fmi3Instance) -> () = a::free_instance::<M, V>(i);
                 fmi3EnterInitializationMode: fmi3EnterInitializationModeTYPE(i: fmi3Instance, tol_defined: fmi3Boolean, tol: fmi3Float64, start: fmi3Float64, stop_defined: fmi3Boolean, stop: fmi3Float64) -> fmi3Status = e::enter_initialization_mode::<M>(i, tol_defined, tol, start, stop_defined, stop);
                 fmi3ExitInitializationMode: fmi3ExitInitializationModeTYPE(i: fmi3Instance) -> fmi3Status = a::exit_initialization_mode::<M, V>(i);
-                fmi3EnterEventMode: fmi3EnterEventModeTYPE(i: fmi3Instance) -> fmi3Status = e::decline::<M>(i, Func::EnterEventMode);
+                fmi3EnterEventMode: fmi3EnterEventModeTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::EnterEventMode);
                 fmi3Terminate: fmi3TerminateTYPE(i: fmi3Instance) -> fmi3Status = a::terminate::<M, V>(i);
                 fmi3Reset: fmi3ResetTYPE(i: fmi3Instance) -> fmi3Status = a::reset::<M, V>(i);
                 fmi3GetFloat32: fmi3GetFloat32TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3Float32, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetFloat32, "Float32", vr, nvr);
@@ -54,42 +54,42 @@ macro_rules! export_fmi3 {
                 fmi3SetString: fmi3SetStringTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3String, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetString, "String", vr, nvr);
                 fmi3SetBinary: fmi3SetBinaryTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _s: *const usize, _v: *const fmi3Binary, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetBinary, "Binary", vr, nvr);
                 fmi3SetClock: fmi3SetClockTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3Clock) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetClock, "Clock", vr, nvr);
-                fmi3GetNumberOfVariableDependencies: fmi3GetNumberOfVariableDependenciesTYPE(i: fmi3Instance, _vr: fmi3ValueReference, _n: *mut usize) -> fmi3Status = e::decline::<M>(i, Func::GetNumberOfVariableDependencies);
-                fmi3GetVariableDependencies: fmi3GetVariableDependenciesTYPE(i: fmi3Instance, _d: fmi3ValueReference, _e: *mut usize, _ind: *mut fmi3ValueReference, _ei: *mut usize, _k: *mut fmi3DependencyKind, _n: usize) -> fmi3Status = e::decline::<M>(i, Func::GetVariableDependencies);
+                fmi3GetNumberOfVariableDependencies: fmi3GetNumberOfVariableDependenciesTYPE(i: fmi3Instance, _vr: fmi3ValueReference, _n: *mut usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetNumberOfVariableDependencies);
+                fmi3GetVariableDependencies: fmi3GetVariableDependenciesTYPE(i: fmi3Instance, _d: fmi3ValueReference, _e: *mut usize, _ind: *mut fmi3ValueReference, _ei: *mut usize, _k: *mut fmi3DependencyKind, _n: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetVariableDependencies);
                 fmi3GetFMUState: fmi3GetFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::get_fmu_state::<M, V>(i, s);
                 fmi3SetFMUState: fmi3SetFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState) -> fmi3Status = a::set_fmu_state::<M, V>(i, s);
                 fmi3FreeFMUState: fmi3FreeFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::free_fmu_state::<M, V>(i, s);
                 fmi3SerializedFMUStateSize: fmi3SerializedFMUStateSizeTYPE(i: fmi3Instance, s: fmi3FMUState, size: *mut usize) -> fmi3Status = a::serialized_fmu_state_size::<M, V>(i, s, size);
                 fmi3SerializeFMUState: fmi3SerializeFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState, bytes: *mut fmi3Byte, size: usize) -> fmi3Status = a::serialize_fmu_state::<M, V>(i, s, bytes, size);
                 fmi3DeserializeFMUState: fmi3DeserializeFMUStateTYPE(i: fmi3Instance, bytes: *const fmi3Byte, size: usize, s: *mut fmi3FMUState) -> fmi3Status = a::deserialize_fmu_state::<M, V>(i, bytes, size, s);
-                fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE(i: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize, _k: *const fmi3ValueReference, _nk: usize, _s: *const fmi3Float64, _ns: usize, _o: *mut fmi3Float64, _no: usize) -> fmi3Status = e::decline::<M>(i, Func::GetDirectionalDerivative);
-                fmi3GetAdjointDerivative: fmi3GetAdjointDerivativeTYPE(i: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize, _k: *const fmi3ValueReference, _nk: usize, _s: *const fmi3Float64, _ns: usize, _o: *mut fmi3Float64, _no: usize) -> fmi3Status = e::decline::<M>(i, Func::GetAdjointDerivative);
-                fmi3EnterConfigurationMode: fmi3EnterConfigurationModeTYPE(i: fmi3Instance) -> fmi3Status = e::decline::<M>(i, Func::EnterConfigurationMode);
-                fmi3ExitConfigurationMode: fmi3ExitConfigurationModeTYPE(i: fmi3Instance) -> fmi3Status = e::decline::<M>(i, Func::ExitConfigurationMode);
-                fmi3GetIntervalDecimal: fmi3GetIntervalDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *mut fmi3Float64, _q: *mut fmi3IntervalQualifier) -> fmi3Status = e::decline::<M>(i, Func::GetIntervalDecimal);
-                fmi3GetIntervalFraction: fmi3GetIntervalFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *mut fmi3UInt64, _r: *mut fmi3UInt64, _q: *mut fmi3IntervalQualifier) -> fmi3Status = e::decline::<M>(i, Func::GetIntervalFraction);
-                fmi3GetShiftDecimal: fmi3GetShiftDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *mut fmi3Float64) -> fmi3Status = e::decline::<M>(i, Func::GetShiftDecimal);
-                fmi3GetShiftFraction: fmi3GetShiftFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *mut fmi3UInt64, _r: *mut fmi3UInt64) -> fmi3Status = e::decline::<M>(i, Func::GetShiftFraction);
-                fmi3SetIntervalDecimal: fmi3SetIntervalDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *const fmi3Float64) -> fmi3Status = e::decline::<M>(i, Func::SetIntervalDecimal);
-                fmi3SetIntervalFraction: fmi3SetIntervalFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *const fmi3UInt64, _r: *const fmi3UInt64) -> fmi3Status = e::decline::<M>(i, Func::SetIntervalFraction);
-                fmi3SetShiftDecimal: fmi3SetShiftDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *const fmi3Float64) -> fmi3Status = e::decline::<M>(i, Func::SetShiftDecimal);
-                fmi3SetShiftFraction: fmi3SetShiftFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *const fmi3UInt64, _r: *const fmi3UInt64) -> fmi3Status = e::decline::<M>(i, Func::SetShiftFraction);
-                fmi3EvaluateDiscreteStates: fmi3EvaluateDiscreteStatesTYPE(i: fmi3Instance) -> fmi3Status = e::decline::<M>(i, Func::EvaluateDiscreteStates);
-                fmi3UpdateDiscreteStates: fmi3UpdateDiscreteStatesTYPE(i: fmi3Instance, _a: *mut fmi3Boolean, _b: *mut fmi3Boolean, _c: *mut fmi3Boolean, _d: *mut fmi3Boolean, _e: *mut fmi3Boolean, _t: *mut fmi3Float64) -> fmi3Status = e::decline::<M>(i, Func::UpdateDiscreteStates);
-                fmi3EnterContinuousTimeMode: fmi3EnterContinuousTimeModeTYPE(i: fmi3Instance) -> fmi3Status = e::decline::<M>(i, Func::EnterContinuousTimeMode);
-                fmi3CompletedIntegratorStep: fmi3CompletedIntegratorStepTYPE(i: fmi3Instance, _n: fmi3Boolean, _e: *mut fmi3Boolean, _t: *mut fmi3Boolean) -> fmi3Status = e::decline::<M>(i, Func::CompletedIntegratorStep);
-                fmi3SetTime: fmi3SetTimeTYPE(i: fmi3Instance, _t: fmi3Float64) -> fmi3Status = e::decline::<M>(i, Func::SetTime);
-                fmi3SetContinuousStates: fmi3SetContinuousStatesTYPE(i: fmi3Instance, _x: *const fmi3Float64, _n: usize) -> fmi3Status = e::decline::<M>(i, Func::SetContinuousStates);
-                fmi3GetContinuousStateDerivatives: fmi3GetContinuousStateDerivativesTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = e::decline::<M>(i, Func::GetContinuousStateDerivatives);
-                fmi3GetEventIndicators: fmi3GetEventIndicatorsTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = e::decline::<M>(i, Func::GetEventIndicators);
-                fmi3GetContinuousStates: fmi3GetContinuousStatesTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = e::decline::<M>(i, Func::GetContinuousStates);
-                fmi3GetNominalsOfContinuousStates: fmi3GetNominalsOfContinuousStatesTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = e::decline::<M>(i, Func::GetNominalsOfContinuousStates);
-                fmi3GetNumberOfEventIndicators: fmi3GetNumberOfEventIndicatorsTYPE(i: fmi3Instance, _n: *mut usize) -> fmi3Status = e::decline::<M>(i, Func::GetNumberOfEventIndicators);
-                fmi3GetNumberOfContinuousStates: fmi3GetNumberOfContinuousStatesTYPE(i: fmi3Instance, _n: *mut usize) -> fmi3Status = e::decline::<M>(i, Func::GetNumberOfContinuousStates);
-                fmi3EnterStepMode: fmi3EnterStepModeTYPE(i: fmi3Instance) -> fmi3Status = e::decline::<M>(i, Func::EnterStepMode);
-                fmi3GetOutputDerivatives: fmi3GetOutputDerivativesTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _o: *const fmi3Int32, _v: *mut fmi3Float64, _nv: usize) -> fmi3Status = e::decline::<M>(i, Func::GetOutputDerivatives);
+                fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE(i: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize, _k: *const fmi3ValueReference, _nk: usize, _s: *const fmi3Float64, _ns: usize, _o: *mut fmi3Float64, _no: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetDirectionalDerivative);
+                fmi3GetAdjointDerivative: fmi3GetAdjointDerivativeTYPE(i: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize, _k: *const fmi3ValueReference, _nk: usize, _s: *const fmi3Float64, _ns: usize, _o: *mut fmi3Float64, _no: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetAdjointDerivative);
+                fmi3EnterConfigurationMode: fmi3EnterConfigurationModeTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::EnterConfigurationMode);
+                fmi3ExitConfigurationMode: fmi3ExitConfigurationModeTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::ExitConfigurationMode);
+                fmi3GetIntervalDecimal: fmi3GetIntervalDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *mut fmi3Float64, _q: *mut fmi3IntervalQualifier) -> fmi3Status = a::decline::<M, V>(i, Func::GetIntervalDecimal);
+                fmi3GetIntervalFraction: fmi3GetIntervalFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *mut fmi3UInt64, _r: *mut fmi3UInt64, _q: *mut fmi3IntervalQualifier) -> fmi3Status = a::decline::<M, V>(i, Func::GetIntervalFraction);
+                fmi3GetShiftDecimal: fmi3GetShiftDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *mut fmi3Float64) -> fmi3Status = a::decline::<M, V>(i, Func::GetShiftDecimal);
+                fmi3GetShiftFraction: fmi3GetShiftFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *mut fmi3UInt64, _r: *mut fmi3UInt64) -> fmi3Status = a::decline::<M, V>(i, Func::GetShiftFraction);
+                fmi3SetIntervalDecimal: fmi3SetIntervalDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *const fmi3Float64) -> fmi3Status = a::decline::<M, V>(i, Func::SetIntervalDecimal);
+                fmi3SetIntervalFraction: fmi3SetIntervalFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *const fmi3UInt64, _r: *const fmi3UInt64) -> fmi3Status = a::decline::<M, V>(i, Func::SetIntervalFraction);
+                fmi3SetShiftDecimal: fmi3SetShiftDecimalTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _x: *const fmi3Float64) -> fmi3Status = a::decline::<M, V>(i, Func::SetShiftDecimal);
+                fmi3SetShiftFraction: fmi3SetShiftFractionTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _c: *const fmi3UInt64, _r: *const fmi3UInt64) -> fmi3Status = a::decline::<M, V>(i, Func::SetShiftFraction);
+                fmi3EvaluateDiscreteStates: fmi3EvaluateDiscreteStatesTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::EvaluateDiscreteStates);
+                fmi3UpdateDiscreteStates: fmi3UpdateDiscreteStatesTYPE(i: fmi3Instance, _a: *mut fmi3Boolean, _b: *mut fmi3Boolean, _c: *mut fmi3Boolean, _d: *mut fmi3Boolean, _e: *mut fmi3Boolean, _t: *mut fmi3Float64) -> fmi3Status = a::decline::<M, V>(i, Func::UpdateDiscreteStates);
+                fmi3EnterContinuousTimeMode: fmi3EnterContinuousTimeModeTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::EnterContinuousTimeMode);
+                fmi3CompletedIntegratorStep: fmi3CompletedIntegratorStepTYPE(i: fmi3Instance, _n: fmi3Boolean, _e: *mut fmi3Boolean, _t: *mut fmi3Boolean) -> fmi3Status = a::decline::<M, V>(i, Func::CompletedIntegratorStep);
+                fmi3SetTime: fmi3SetTimeTYPE(i: fmi3Instance, _t: fmi3Float64) -> fmi3Status = a::decline::<M, V>(i, Func::SetTime);
+                fmi3SetContinuousStates: fmi3SetContinuousStatesTYPE(i: fmi3Instance, _x: *const fmi3Float64, _n: usize) -> fmi3Status = a::decline::<M, V>(i, Func::SetContinuousStates);
+                fmi3GetContinuousStateDerivatives: fmi3GetContinuousStateDerivativesTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetContinuousStateDerivatives);
+                fmi3GetEventIndicators: fmi3GetEventIndicatorsTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetEventIndicators);
+                fmi3GetContinuousStates: fmi3GetContinuousStatesTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetContinuousStates);
+                fmi3GetNominalsOfContinuousStates: fmi3GetNominalsOfContinuousStatesTYPE(i: fmi3Instance, _x: *mut fmi3Float64, _n: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetNominalsOfContinuousStates);
+                fmi3GetNumberOfEventIndicators: fmi3GetNumberOfEventIndicatorsTYPE(i: fmi3Instance, _n: *mut usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetNumberOfEventIndicators);
+                fmi3GetNumberOfContinuousStates: fmi3GetNumberOfContinuousStatesTYPE(i: fmi3Instance, _n: *mut usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetNumberOfContinuousStates);
+                fmi3EnterStepMode: fmi3EnterStepModeTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::EnterStepMode);
+                fmi3GetOutputDerivatives: fmi3GetOutputDerivativesTYPE(i: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _o: *const fmi3Int32, _v: *mut fmi3Float64, _nv: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetOutputDerivatives);
                 fmi3DoStep: fmi3DoStepTYPE(i: fmi3Instance, t: fmi3Float64, h: fmi3Float64, no_prior: fmi3Boolean, event: *mut fmi3Boolean, terminate: *mut fmi3Boolean, early: *mut fmi3Boolean, last: *mut fmi3Float64) -> fmi3Status = e::do_step::<M>(i, t, h, no_prior, event, terminate, early, last);
-                fmi3ActivateModelPartition: fmi3ActivateModelPartitionTYPE(i: fmi3Instance, _c: fmi3ValueReference, _t: fmi3Float64) -> fmi3Status = e::decline::<M>(i, Func::ActivateModelPartition);
+                fmi3ActivateModelPartition: fmi3ActivateModelPartitionTYPE(i: fmi3Instance, _c: fmi3ValueReference, _t: fmi3Float64) -> fmi3Status = a::decline::<M, V>(i, Func::ActivateModelPartition);
             }
         }
     };

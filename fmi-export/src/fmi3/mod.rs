@@ -4,7 +4,7 @@
 //! C argument decoding ([`entry`]) and [`crate::export_fmi3!`], which emits all 75 functions
 //! of `fmi3Functions.h` (FMPy resolves every one when it loads a binary): the provided ones
 //! over the shared instance, the others from one table of what this FMU does not have
-//! ([`not_provided`]).
+//! ([`FmiVersion::not_provided`]).
 
 // The C boundary: raw pointers from the host, checked before use.
 #![allow(unsafe_code)]
@@ -59,47 +59,45 @@ impl FmiVersion for Fmi3 {
     const STATE_SIZE: Func = Func::SerializedFMUStateSize;
     const SERIALIZE_STATE: Func = Func::SerializeFMUState;
     const DESERIALIZE_STATE: Func = Func::DeserializeFMUState;
-}
 
-/// Why this FMU does not provide `func` (the one table behind every function it declines),
-/// or `None` for a function it provides.
-pub fn not_provided(func: Func) -> Option<&'static str> {
-    use Func::*;
-    Some(match func {
-        InstantiateModelExchange
-        | InstantiateScheduledExecution
-        | ActivateModelPartition
-        | EnterContinuousTimeMode
-        | CompletedIntegratorStep
-        | SetTime
-        | SetContinuousStates
-        | GetContinuousStateDerivatives
-        | GetEventIndicators
-        | GetContinuousStates
-        | GetNominalsOfContinuousStates
-        | GetNumberOfEventIndicators
-        | GetNumberOfContinuousStates => {
-            "this FMU implements the Co-Simulation interface only (no <ModelExchange> or <ScheduledExecution> element)"
-        }
-        GetDirectionalDerivative | GetAdjointDerivative => {
-            "directional and adjoint derivatives are not provided (providesDirectionalDerivatives = providesAdjointDerivatives = false)"
-        }
-        EnterConfigurationMode | ExitConfigurationMode => {
-            "this FMU has no structural parameters, hence no Configuration Mode"
-        }
-        GetIntervalDecimal | GetIntervalFraction | GetShiftDecimal | GetShiftFraction
-        | SetIntervalDecimal | SetIntervalFraction | SetShiftDecimal | SetShiftFraction => {
-            "this FMU has no clocks"
-        }
-        EvaluateDiscreteStates | UpdateDiscreteStates | EnterEventMode | EnterStepMode => {
-            "this FMU has no Event Mode (hasEventMode = false)"
-        }
-        GetNumberOfVariableDependencies | GetVariableDependencies => {
-            "per-element dependencies are not provided (providesPerElementDependencies = false); the ModelStructure lists every dependency"
-        }
-        GetOutputDerivatives => "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
-        _ => return None,
-    })
+    fn not_provided(func: Func) -> Option<&'static str> {
+        use Func::*;
+        Some(match func {
+            InstantiateModelExchange
+            | InstantiateScheduledExecution
+            | ActivateModelPartition
+            | EnterContinuousTimeMode
+            | CompletedIntegratorStep
+            | SetTime
+            | SetContinuousStates
+            | GetContinuousStateDerivatives
+            | GetEventIndicators
+            | GetContinuousStates
+            | GetNominalsOfContinuousStates
+            | GetNumberOfEventIndicators
+            | GetNumberOfContinuousStates => {
+                "this FMU implements the Co-Simulation interface only (no <ModelExchange> or <ScheduledExecution> element)"
+            }
+            GetDirectionalDerivative | GetAdjointDerivative => {
+                "directional and adjoint derivatives are not provided (providesDirectionalDerivatives = providesAdjointDerivatives = false)"
+            }
+            EnterConfigurationMode | ExitConfigurationMode => {
+                "this FMU has no structural parameters, hence no Configuration Mode"
+            }
+            GetIntervalDecimal | GetIntervalFraction | GetShiftDecimal | GetShiftFraction
+            | SetIntervalDecimal | SetIntervalFraction | SetShiftDecimal | SetShiftFraction => {
+                "this FMU has no clocks"
+            }
+            EvaluateDiscreteStates | UpdateDiscreteStates | EnterEventMode | EnterStepMode => {
+                "this FMU has no Event Mode (hasEventMode = false)"
+            }
+            GetNumberOfVariableDependencies | GetVariableDependencies => {
+                "per-element dependencies are not provided (providesPerElementDependencies = false); the ModelStructure lists every dependency"
+            }
+            GetOutputDerivatives => "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
+            _ => return None,
+        })
+    }
 }
 
 impl Describe for Fmi3 {
