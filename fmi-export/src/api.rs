@@ -226,13 +226,7 @@ pub unsafe fn absent_type<M: Model, V: FmiVersion>(
         let Some(&vr) = vrs.first() else {
             return Ok(KnownStatus::OK);
         };
-        let what = match M::variable(vr) {
-            Some(var) => format!("`{}`, a {} variable", var.name, V::type_name(var.var_type)),
-            None if V::TIME_VARIABLE && vr as usize == M::VARIABLES.len() => {
-                format!("`time`, a {} variable", V::type_name(VarType::Real))
-            }
-            None => "unknown".into(),
-        };
+        let what = Instance::<M, V>::what_is(vr).unwrap_or_else(|| "unknown".into());
         Err(ModelError::error(format!(
             "value reference {vr} is {what}; this model has no {type_label} variables"
         )))

@@ -21,7 +21,7 @@ pub const TIME_TOLERANCE: f64 = 1e-9;
 const GET_BATCH: usize = 8;
 
 /// What an FMU state captures: the model, the state machine's state and the times.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Core<M, V: FmiVersion> {
     pub(crate) model: M,
     pub(crate) state: V::State,
@@ -29,18 +29,6 @@ pub struct Core<M, V: FmiVersion> {
     pub(crate) stop_time: Option<f64>,
     /// The end of the last successful step (the start time before the first).
     pub(crate) time: f64,
-}
-
-impl<M: Clone, V: FmiVersion> Clone for Core<M, V> {
-    fn clone(&self) -> Self {
-        Core {
-            model: self.model.clone(),
-            state: self.state,
-            start_time: self.start_time,
-            stop_time: self.stop_time,
-            time: self.time,
-        }
-    }
 }
 
 /// One instance; its address is the `fmi2Component` or `fmi3Instance` (registered in
@@ -274,21 +262,23 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
 
     #[cold]
     fn not_of_type(vr: u32, wanted: VarType) -> ModelError {
-        let name = V::type_name;
-        ModelError::error(match M::variable(vr) {
-            Some(var) => format!(
-                "value reference {vr} is `{}`, a {} variable, not a {} one",
-                var.name,
-                name(var.var_type),
-                name(wanted)
-            ),
-            None if Self::is_time(vr) => format!(
-                "value reference {vr} is `time`, a {} variable, not a {} one",
-                name(VarType::Real),
-                name(wanted)
+        ModelError::error(match Self::what_is(vr) {
+            Some(what) => format!(
+                "value reference {vr} is {what}, not a {} one",
+                V::type_name(wanted)
             ),
             None => format!("unknown value reference {vr}"),
         })
+    }
+
+    /// The variable `vr` names, for messages ("`x`, a Float64 variable"); `None` if unknown.
+    pub(crate) fn what_is(vr: u32) -> Option<String> {
+        let (name, var_type) = match M::variable(vr) {
+            Some(var) => (var.name, var.var_type),
+            None if Self::is_time(vr) => ("time", VarType::Real),
+            None => return None,
+        };
+        Some(format!("`{name}`, a {} variable", V::type_name(var_type)))
     }
 
     /// One value set when every check passes without a word to say (known, of the wanted

@@ -34,6 +34,7 @@
 //! finite, fails with Error.
 
 use std::cell::RefCell;
+use std::cmp::Ordering;
 
 use differential_equations::interpolate::Interpolation;
 use differential_equations::methods::ExplicitRungeKutta;
@@ -385,17 +386,13 @@ impl<M: OdeModel> Model for Ode<M> {
     }
 
     fn check_set(&self, var: &'static Variable, value: Value) -> Result<(), ModelError> {
-        let below = |bound: Option<Value>| match (bound, value) {
-            (Some(Value::Real(b)), Value::Real(x)) => x < b,
-            (Some(Value::Integer(b)), Value::Integer(x)) => x < b,
+        // Whether `value` lies on `side` of `bound` (never for NaN).
+        let beyond = |bound: Option<Value>, side: Ordering| match (bound, value) {
+            (Some(Value::Real(b)), Value::Real(x)) => x.partial_cmp(&b) == Some(side),
+            (Some(Value::Integer(b)), Value::Integer(x)) => x.cmp(&b) == side,
             _ => false,
         };
-        let above = |bound: Option<Value>| match (bound, value) {
-            (Some(Value::Real(b)), Value::Real(x)) => x > b,
-            (Some(Value::Integer(b)), Value::Integer(x)) => x > b,
-            _ => false,
-        };
-        if below(var.min) || above(var.max) {
+        if beyond(var.min, Ordering::Less) || beyond(var.max, Ordering::Greater) {
             let show = |b: Option<Value>| b.map_or("-".to_string(), |b| b.to_string());
             return Err(ModelError::error(format!(
                 "{} = {value} is outside [{}, {}]",

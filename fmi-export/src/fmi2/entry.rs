@@ -114,10 +114,10 @@ pub unsafe fn do_step<M: Model>(
     })
 }
 
-/// Common body of the five status getters: `answer` returns Some(value) for the kinds it
-/// provides; other kinds give fmi2Discard, as the standard asks for a status the slave cannot
-/// provide.
-unsafe fn status_query<M: Model, T>(
+/// The five status getters: `answer` returns Some(value) for the kinds it provides (the
+/// functions below); other kinds give fmi2Discard, as the standard asks for a status the
+/// slave cannot provide.
+pub unsafe fn status_query<M: Model, T>(
     c: fmi2Component,
     func: Func,
     kind: fmi2StatusKind,
@@ -148,57 +148,18 @@ unsafe fn status_query<M: Model, T>(
     })
 }
 
-pub unsafe fn get_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Status,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe { status_query::<M, _>(c, Func::GetStatus, kind, value, |_, _| None) }
+/// The answer for the kinds no getter of this value type provides.
+pub fn none<T>(_time: f64, _kind: fmi2StatusKind) -> Option<T> {
+    None
 }
 
-/// fmi2LastSuccessfulTime: the end of the last successful step.
-pub unsafe fn get_real_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe {
-        status_query::<M, _>(c, Func::GetRealStatus, kind, value, |time, kind| {
-            (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(time)
-        })
-    }
+/// fmi2GetRealStatus(fmi2LastSuccessfulTime): the end of the last successful step.
+pub fn last_successful_time(time: f64, kind: fmi2StatusKind) -> Option<fmi2Real> {
+    (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(time)
 }
 
-pub unsafe fn get_integer_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe { status_query::<M, _>(c, Func::GetIntegerStatus, kind, value, |_, _| None) }
-}
-
-/// fmi2Terminated: the slave never asks to end the simulation, so always fmi2False.
-pub unsafe fn get_boolean_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe {
-        status_query::<M, _>(c, Func::GetBooleanStatus, kind, value, |_, kind| {
-            (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
-        })
-    }
-}
-
-pub unsafe fn get_string_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe { status_query::<M, _>(c, Func::GetStringStatus, kind, value, |_, _| None) }
+/// fmi2GetBooleanStatus(fmi2Terminated): the slave never asks to end the simulation, so
+/// always fmi2False.
+pub fn terminated(_time: f64, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
+    (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
 }

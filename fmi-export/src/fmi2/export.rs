@@ -50,11 +50,11 @@ macro_rules! export_fmi2 {
                 fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::GetRealOutputDerivatives);
                 fmi2DoStep: fmi2DoStepTYPE(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status = e::do_step::<M>(c, t, h, no_prior);
                 fmi2CancelStep: fmi2CancelStepTYPE(c: fmi2Component) -> fmi2Status = a::decline::<M, V>(c, Func::CancelStep);
-                fmi2GetStatus: fmi2GetStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status = e::get_status::<M>(c, kind, v);
-                fmi2GetRealStatus: fmi2GetRealStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status = e::get_real_status::<M>(c, kind, v);
-                fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status = e::get_integer_status::<M>(c, kind, v);
-                fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status = e::get_boolean_status::<M>(c, kind, v);
-                fmi2GetStringStatus: fmi2GetStringStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status = e::get_string_status::<M>(c, kind, v);
+                fmi2GetStatus: fmi2GetStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status = e::status_query::<M, _>(c, Func::GetStatus, kind, v, e::none);
+                fmi2GetRealStatus: fmi2GetRealStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status = e::status_query::<M, _>(c, Func::GetRealStatus, kind, v, e::last_successful_time);
+                fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status = e::status_query::<M, _>(c, Func::GetIntegerStatus, kind, v, e::none);
+                fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status = e::status_query::<M, _>(c, Func::GetBooleanStatus, kind, v, e::terminated);
+                fmi2GetStringStatus: fmi2GetStringStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status = e::status_query::<M, _>(c, Func::GetStringStatus, kind, v, e::none);
             }
         }
     };
