@@ -2,6 +2,8 @@
 //! model and the version: logging, leaving initialization, terminate, reset, free, typed
 //! get/set and the FMU-state functions. The version modules add only what differs
 //! (instantiation, entering initialization, doStep's outputs, FMI 2.0's status getters).
+//! Each takes the version's function it stands for (`func`, from the export macros) for the
+//! state table and the log.
 //!
 //! # Safety (all functions)
 //! The caller keeps the standard's calling contract for pointer arguments: an array argument
@@ -25,11 +27,12 @@ use crate::{Model, ModelError, Value, VarType};
 
 pub unsafe fn set_debug_logging<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     logging_on: bool,
     n_categories: usize,
     categories: *const *const c_char,
 ) -> V::Status {
-    run::<M, V>(c, V::SET_DEBUG_LOGGING, |inst| {
+    run::<M, V>(c, func, |inst| {
         // SAFETY: an array of strings (calling contract).
         let names = unsafe { texts(categories, n_categories) }?;
         // Logged under the new switches: switching logCalls off logs nothing.
@@ -37,7 +40,7 @@ pub unsafe fn set_debug_logging<M: Model, V: FmiVersion>(
         inst.log_call(|| {
             format!(
                 "{}(loggingOn={logging_on}, categories={names:?})",
-                V::c_name(V::SET_DEBUG_LOGGING)
+                V::c_name(func)
             )
         });
         Ok(KnownStatus::OK)
@@ -61,19 +64,22 @@ fn named<M: Model, V: FmiVersion>(
     })
 }
 
-pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    named::<M, V>(c, V::EXIT_INITIALIZATION, Instance::exit_initialization)
+pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(
+    c: *mut c_void,
+    func: V::Func,
+) -> V::Status {
+    named::<M, V>(c, func, Instance::exit_initialization)
 }
 
-pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    named::<M, V>(c, V::TERMINATE, |inst| {
+pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
+    named::<M, V>(c, func, |inst| {
         inst.terminate();
         Ok(())
     })
 }
 
-pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    named::<M, V>(c, V::RESET, Instance::reset)
+pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
+    named::<M, V>(c, func, Instance::reset)
 }
 
 /// A function of a capability this FMU does not have, with the reason from
@@ -235,25 +241,28 @@ pub unsafe fn absent_type<M: Model, V: FmiVersion>(
 
 pub unsafe fn get_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut *mut c_void,
 ) -> V::Status {
     // SAFETY: the output pointer of the calling contract.
-    named::<M, V>(c, V::GET_STATE, |inst| unsafe { inst.get_state(state) })
+    named::<M, V>(c, func, |inst| unsafe { inst.get_state(state) })
 }
 
 pub unsafe fn set_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut c_void,
 ) -> V::Status {
-    named::<M, V>(c, V::SET_STATE, |inst| inst.set_state(state))
+    named::<M, V>(c, func, |inst| inst.set_state(state))
 }
 
 pub unsafe fn free_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut *mut c_void,
 ) -> V::Status {
     // SAFETY: the in/out pointer of the calling contract.
-    named::<M, V>(c, V::FREE_STATE, |inst| unsafe { inst.free_state(state) })
+    named::<M, V>(c, func, |inst| unsafe { inst.free_state(state) })
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
@@ -275,12 +284,13 @@ pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
 /// SerializeFMUstate: the bytes into the host's buffer of `size` bytes.
 pub unsafe fn serialize_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut c_void,
     buffer: *mut u8,
     size: usize,
 ) -> V::Status {
-    run::<M, V>(c, V::SERIALIZE_STATE, |inst| {
-        inst.log_call(|| format!("{}(size={size})", V::c_name(V::SERIALIZE_STATE)));
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| format!("{}(size={size})", V::c_name(func)));
         let bytes = inst.serialized(state)?;
         if size < bytes.len() {
             return Err(ModelError::error(format!(
@@ -298,12 +308,13 @@ pub unsafe fn serialize_fmu_state<M: Model, V: FmiVersion>(
 
 pub unsafe fn deserialize_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     serialized: *const u8,
     size: usize,
     state: *mut *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::DESERIALIZE_STATE, |inst| {
-        inst.log_call(|| format!("{}(size={size})", V::c_name(V::DESERIALIZE_STATE)));
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| format!("{}(size={size})", V::c_name(func)));
         // SAFETY: the host's buffer of `size` bytes (calling contract).
         let bytes = unsafe { slice(serialized, size, "serializedState") }?;
         // SAFETY: the output pointer of the calling contract.

@@ -62,20 +62,12 @@ pub trait FmiVersion: Version + Sized {
         text: LogText<'_>,
     );
 
-    /// The functions the shared C functions of [`crate::api`] stand for.
-    const SET_DEBUG_LOGGING: Self::Func;
     /// The function that gives the stop time (for messages).
     const SET_EXPERIMENT: Self::Func;
+    /// FreeInstance, whose checks and log line the barrier writes itself.
     const FREE_INSTANCE: Self::Func;
-    const EXIT_INITIALIZATION: Self::Func;
-    const TERMINATE: Self::Func;
-    const RESET: Self::Func;
-    const GET_STATE: Self::Func;
-    const SET_STATE: Self::Func;
-    const FREE_STATE: Self::Func;
+    /// The function that gives a serialized FMU state's size (for messages).
     const STATE_SIZE: Self::Func;
-    const SERIALIZE_STATE: Self::Func;
-    const DESERIALIZE_STATE: Self::Func;
 }
 
 /// What the host's logger receives besides the status.

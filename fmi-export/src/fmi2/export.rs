@@ -23,14 +23,14 @@ macro_rules! export_fmi2 {
             $crate::__c_functions! {
                 fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE() -> *const c_char = e::get_types_platform();
                 fmi2GetVersion: fmi2GetVersionTYPE() -> *const c_char = e::get_version();
-                fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status = a::set_debug_logging::<M, V>(c, on != fmi2False, n, cats);
+                fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status = a::set_debug_logging::<M, V>(c, Func::SetDebugLogging, on != fmi2False, n, cats);
                 fmi2Instantiate: fmi2InstantiateTYPE(name: fmi2String, kind: fmi2Type, guid: fmi2String, resources: fmi2String, functions: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component = e::instantiate::<M>(name, kind, guid, resources, functions, visible, logging_on);
                 fmi2FreeInstance: fmi2FreeInstanceTYPE(c: fmi2Component) -> () = a::free_instance::<M, V>(c);
                 fmi2SetupExperiment: fmi2SetupExperimentTYPE(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real, start: fmi2Real, stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status = e::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop);
                 fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE(c: fmi2Component) -> fmi2Status = e::enter_initialization_mode::<M>(c);
-                fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE(c: fmi2Component) -> fmi2Status = a::exit_initialization_mode::<M, V>(c);
-                fmi2Terminate: fmi2TerminateTYPE(c: fmi2Component) -> fmi2Status = a::terminate::<M, V>(c);
-                fmi2Reset: fmi2ResetTYPE(c: fmi2Component) -> fmi2Status = a::reset::<M, V>(c);
+                fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE(c: fmi2Component) -> fmi2Status = a::exit_initialization_mode::<M, V>(c, Func::ExitInitializationMode);
+                fmi2Terminate: fmi2TerminateTYPE(c: fmi2Component) -> fmi2Status = a::terminate::<M, V>(c, Func::Terminate);
+                fmi2Reset: fmi2ResetTYPE(c: fmi2Component) -> fmi2Status = a::reset::<M, V>(c, Func::Reset);
                 fmi2GetReal: fmi2GetRealTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status = a::get::<M, V, _>(c, Func::GetReal, VarType::Real, vr, n, v, n, cv::to_real);
                 fmi2GetInteger: fmi2GetIntegerTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status = a::get::<M, V, _>(c, Func::GetInteger, VarType::Integer, vr, n, v, n, cv::to_integer);
                 fmi2GetBoolean: fmi2GetBooleanTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status = a::get::<M, V, _>(c, Func::GetBoolean, VarType::Boolean, vr, n, v, n, cv::to_int_boolean);
@@ -39,12 +39,12 @@ macro_rules! export_fmi2 {
                 fmi2SetInteger: fmi2SetIntegerTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status = a::set::<M, V, _>(c, Func::SetInteger, VarType::Integer, vr, n, v, n, $crate::Value::Integer);
                 fmi2SetBoolean: fmi2SetBooleanTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status = a::set::<M, V, _>(c, Func::SetBoolean, VarType::Boolean, vr, n, v, n, cv::from_int_boolean);
                 fmi2SetString: fmi2SetStringTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status = a::absent_type::<M, V>(c, Func::SetString, "String", vr, n);
-                fmi2GetFMUstate: fmi2GetFMUstateTYPE(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status = a::get_fmu_state::<M, V>(c, s);
-                fmi2SetFMUstate: fmi2SetFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status = a::set_fmu_state::<M, V>(c, s);
-                fmi2FreeFMUstate: fmi2FreeFMUstateTYPE(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status = a::free_fmu_state::<M, V>(c, s);
+                fmi2GetFMUstate: fmi2GetFMUstateTYPE(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status = a::get_fmu_state::<M, V>(c, Func::GetFMUstate, s);
+                fmi2SetFMUstate: fmi2SetFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status = a::set_fmu_state::<M, V>(c, Func::SetFMUstate, s);
+                fmi2FreeFMUstate: fmi2FreeFMUstateTYPE(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status = a::free_fmu_state::<M, V>(c, Func::FreeFMUstate, s);
                 fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status = a::serialized_fmu_state_size::<M, V>(c, s, size);
-                fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status = a::serialize_fmu_state::<M, V>(c, s, bytes as *mut u8, size);
-                fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status = a::deserialize_fmu_state::<M, V>(c, bytes as *const u8, size, s);
+                fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status = a::serialize_fmu_state::<M, V>(c, Func::SerializeFMUstate, s, bytes as *mut u8, size);
+                fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status = a::deserialize_fmu_state::<M, V>(c, Func::DeSerializeFMUstate, bytes as *const u8, size, s);
                 fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize, _k: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::GetDirectionalDerivative);
                 fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::SetRealInputDerivatives);
                 fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::GetRealOutputDerivatives);

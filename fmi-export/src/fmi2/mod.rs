@@ -49,18 +49,9 @@ impl FmiVersion for Fmi2 {
         }
     }
 
-    const SET_DEBUG_LOGGING: Func = Func::SetDebugLogging;
     const SET_EXPERIMENT: Func = Func::SetupExperiment;
     const FREE_INSTANCE: Func = Func::FreeInstance;
-    const EXIT_INITIALIZATION: Func = Func::ExitInitializationMode;
-    const TERMINATE: Func = Func::Terminate;
-    const RESET: Func = Func::Reset;
-    const GET_STATE: Func = Func::GetFMUstate;
-    const SET_STATE: Func = Func::SetFMUstate;
-    const FREE_STATE: Func = Func::FreeFMUstate;
     const STATE_SIZE: Func = Func::SerializedFMUstateSize;
-    const SERIALIZE_STATE: Func = Func::SerializeFMUstate;
-    const DESERIALIZE_STATE: Func = Func::DeSerializeFMUstate;
 
     fn not_provided(func: Func) -> Option<&'static str> {
         Some(match func {

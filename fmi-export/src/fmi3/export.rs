@@ -16,16 +16,16 @@ macro_rules! export_fmi3 {
 
             $crate::__c_functions! {
                 fmi3GetVersion: fmi3GetVersionTYPE() -> *const c_char = e::get_version();
-                fmi3SetDebugLogging: fmi3SetDebugLoggingTYPE(i: fmi3Instance, on: fmi3Boolean, n: usize, cats: *const fmi3String) -> fmi3Status = a::set_debug_logging::<M, V>(i, on, n, cats);
+                fmi3SetDebugLogging: fmi3SetDebugLoggingTYPE(i: fmi3Instance, on: fmi3Boolean, n: usize, cats: *const fmi3String) -> fmi3Status = a::set_debug_logging::<M, V>(i, Func::SetDebugLogging, on, n, cats);
                 fmi3InstantiateModelExchange: fmi3InstantiateModelExchangeTYPE(_name: fmi3String, _token: fmi3String, _resources: fmi3String, _visible: fmi3Boolean, _logging: fmi3Boolean, env: fmi3InstanceEnvironment, log: Option<fmi3LogMessageCallback>) -> fmi3Instance = e::instantiate_other(Func::InstantiateModelExchange, env, log);
                 fmi3InstantiateCoSimulation: fmi3InstantiateCoSimulationTYPE(name: fmi3String, token: fmi3String, resources: fmi3String, visible: fmi3Boolean, logging: fmi3Boolean, event_mode: fmi3Boolean, early_return: fmi3Boolean, required: *const fmi3ValueReference, n_required: usize, env: fmi3InstanceEnvironment, log: Option<fmi3LogMessageCallback>, intermediate: Option<fmi3IntermediateUpdateCallback>) -> fmi3Instance = e::instantiate_co_simulation::<M>(name, token, resources, visible, logging, event_mode, early_return, required, n_required, env, log, intermediate);
                 fmi3InstantiateScheduledExecution: fmi3InstantiateScheduledExecutionTYPE(_name: fmi3String, _token: fmi3String, _resources: fmi3String, _visible: fmi3Boolean, _logging: fmi3Boolean, env: fmi3InstanceEnvironment, log: Option<fmi3LogMessageCallback>, _clock: Option<fmi3ClockUpdateCallback>, _lock: Option<fmi3LockPreemptionCallback>, _unlock: Option<fmi3UnlockPreemptionCallback>) -> fmi3Instance = e::instantiate_other(Func::InstantiateScheduledExecution, env, log);
                 fmi3FreeInstance: fmi3FreeInstanceTYPE(i: fmi3Instance) -> () = a::free_instance::<M, V>(i);
                 fmi3EnterInitializationMode: fmi3EnterInitializationModeTYPE(i: fmi3Instance, tol_defined: fmi3Boolean, tol: fmi3Float64, start: fmi3Float64, stop_defined: fmi3Boolean, stop: fmi3Float64) -> fmi3Status = e::enter_initialization_mode::<M>(i, tol_defined, tol, start, stop_defined, stop);
-                fmi3ExitInitializationMode: fmi3ExitInitializationModeTYPE(i: fmi3Instance) -> fmi3Status = a::exit_initialization_mode::<M, V>(i);
+                fmi3ExitInitializationMode: fmi3ExitInitializationModeTYPE(i: fmi3Instance) -> fmi3Status = a::exit_initialization_mode::<M, V>(i, Func::ExitInitializationMode);
                 fmi3EnterEventMode: fmi3EnterEventModeTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::EnterEventMode);
-                fmi3Terminate: fmi3TerminateTYPE(i: fmi3Instance) -> fmi3Status = a::terminate::<M, V>(i);
-                fmi3Reset: fmi3ResetTYPE(i: fmi3Instance) -> fmi3Status = a::reset::<M, V>(i);
+                fmi3Terminate: fmi3TerminateTYPE(i: fmi3Instance) -> fmi3Status = a::terminate::<M, V>(i, Func::Terminate);
+                fmi3Reset: fmi3ResetTYPE(i: fmi3Instance) -> fmi3Status = a::reset::<M, V>(i, Func::Reset);
                 fmi3GetFloat32: fmi3GetFloat32TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3Float32, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetFloat32, "Float32", vr, nvr);
                 fmi3GetFloat64: fmi3GetFloat64TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, v: *mut fmi3Float64, nv: usize) -> fmi3Status = a::get::<M, V, _>(i, Func::GetFloat64, VarType::Real, vr, nvr, v, nv, cv::to_real);
                 fmi3GetInt8: fmi3GetInt8TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3Int8, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetInt8, "Int8", vr, nvr);
@@ -56,12 +56,12 @@ macro_rules! export_fmi3 {
                 fmi3SetClock: fmi3SetClockTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3Clock) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetClock, "Clock", vr, nvr);
                 fmi3GetNumberOfVariableDependencies: fmi3GetNumberOfVariableDependenciesTYPE(i: fmi3Instance, _vr: fmi3ValueReference, _n: *mut usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetNumberOfVariableDependencies);
                 fmi3GetVariableDependencies: fmi3GetVariableDependenciesTYPE(i: fmi3Instance, _d: fmi3ValueReference, _e: *mut usize, _ind: *mut fmi3ValueReference, _ei: *mut usize, _k: *mut fmi3DependencyKind, _n: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetVariableDependencies);
-                fmi3GetFMUState: fmi3GetFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::get_fmu_state::<M, V>(i, s);
-                fmi3SetFMUState: fmi3SetFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState) -> fmi3Status = a::set_fmu_state::<M, V>(i, s);
-                fmi3FreeFMUState: fmi3FreeFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::free_fmu_state::<M, V>(i, s);
+                fmi3GetFMUState: fmi3GetFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::get_fmu_state::<M, V>(i, Func::GetFMUState, s);
+                fmi3SetFMUState: fmi3SetFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState) -> fmi3Status = a::set_fmu_state::<M, V>(i, Func::SetFMUState, s);
+                fmi3FreeFMUState: fmi3FreeFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::free_fmu_state::<M, V>(i, Func::FreeFMUState, s);
                 fmi3SerializedFMUStateSize: fmi3SerializedFMUStateSizeTYPE(i: fmi3Instance, s: fmi3FMUState, size: *mut usize) -> fmi3Status = a::serialized_fmu_state_size::<M, V>(i, s, size);
-                fmi3SerializeFMUState: fmi3SerializeFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState, bytes: *mut fmi3Byte, size: usize) -> fmi3Status = a::serialize_fmu_state::<M, V>(i, s, bytes, size);
-                fmi3DeserializeFMUState: fmi3DeserializeFMUStateTYPE(i: fmi3Instance, bytes: *const fmi3Byte, size: usize, s: *mut fmi3FMUState) -> fmi3Status = a::deserialize_fmu_state::<M, V>(i, bytes, size, s);
+                fmi3SerializeFMUState: fmi3SerializeFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState, bytes: *mut fmi3Byte, size: usize) -> fmi3Status = a::serialize_fmu_state::<M, V>(i, Func::SerializeFMUState, s, bytes, size);
+                fmi3DeserializeFMUState: fmi3DeserializeFMUStateTYPE(i: fmi3Instance, bytes: *const fmi3Byte, size: usize, s: *mut fmi3FMUState) -> fmi3Status = a::deserialize_fmu_state::<M, V>(i, Func::DeserializeFMUState, bytes, size, s);
                 fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE(i: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize, _k: *const fmi3ValueReference, _nk: usize, _s: *const fmi3Float64, _ns: usize, _o: *mut fmi3Float64, _no: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetDirectionalDerivative);
                 fmi3GetAdjointDerivative: fmi3GetAdjointDerivativeTYPE(i: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize, _k: *const fmi3ValueReference, _nk: usize, _s: *const fmi3Float64, _ns: usize, _o: *mut fmi3Float64, _no: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetAdjointDerivative);
                 fmi3EnterConfigurationMode: fmi3EnterConfigurationModeTYPE(i: fmi3Instance) -> fmi3Status = a::decline::<M, V>(i, Func::EnterConfigurationMode);

@@ -47,18 +47,9 @@ impl FmiVersion for Fmi3 {
         unsafe { logger(env, s, t.category.as_ptr(), t.message.as_ptr()) }
     }
 
-    const SET_DEBUG_LOGGING: Func = Func::SetDebugLogging;
     const SET_EXPERIMENT: Func = Func::EnterInitializationMode;
     const FREE_INSTANCE: Func = Func::FreeInstance;
-    const EXIT_INITIALIZATION: Func = Func::ExitInitializationMode;
-    const TERMINATE: Func = Func::Terminate;
-    const RESET: Func = Func::Reset;
-    const GET_STATE: Func = Func::GetFMUState;
-    const SET_STATE: Func = Func::SetFMUState;
-    const FREE_STATE: Func = Func::FreeFMUState;
     const STATE_SIZE: Func = Func::SerializedFMUStateSize;
-    const SERIALIZE_STATE: Func = Func::SerializeFMUState;
-    const DESERIALIZE_STATE: Func = Func::DeserializeFMUState;
 
     fn not_provided(func: Func) -> Option<&'static str> {
         use Func::*;
