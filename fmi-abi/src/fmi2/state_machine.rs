@@ -6,34 +6,12 @@
 use Mode::*;
 
 const ALL: u16 = mask(&Mode::ALL);
-const DEBUG_LOGGING: u16 = mask(&[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepInProgress,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-]);
-/// FreeInstance, Reset and the FMU-state functions.
-const LIFECYCLE: u16 = mask(&[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-]);
-const GETTERS: u16 = mask(&[
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-]);
+/// Every state of an instance that is not Fatal.
+const DEBUG_LOGGING: u16 = ALL & !mask(&[StartAndEnd, Fatal]);
+/// FreeInstance, Reset and the FMU-state functions: as SetDebugLogging, but not while a step
+/// is in progress.
+const LIFECYCLE: u16 = DEBUG_LOGGING & !StepInProgress.bit();
+const GETTERS: u16 = LIFECYCLE & !Instantiated.bit();
 /// Which variables may be set in which of these states is refined per variable by the
 /// footnotes of the standard's table (the export layer's `Variable::settable_in`).
 const SETTERS: u16 = mask(&[Instantiated, InitializationMode, StepComplete]);

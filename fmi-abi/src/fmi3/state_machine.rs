@@ -36,15 +36,8 @@ const GETTERS: u16 = mask(&[
     IntermediateUpdateMode,
     Terminated,
 ]);
-const SETTERS: u16 = mask(&[
-    Instantiated,
-    ConfigurationMode,
-    InitializationMode,
-    EventMode,
-    StepMode,
-    IntermediateUpdateMode,
-    ReconfigurationMode,
-]);
+/// Every state of an instance but Terminated.
+const SETTERS: u16 = INSTANCE & !Terminated.bit();
 /// Clocks are active in Event Mode only.
 const CLOCKS: u16 = mask(&[EventMode]);
 const DEPENDENCIES: u16 = GETTERS;
