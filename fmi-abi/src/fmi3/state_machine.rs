@@ -28,14 +28,8 @@ const ANY: u16 = mask(&State::ALL);
 const INSTANCE: u16 = ANY & !StartAndEnd.bit();
 /// Super state "FMU State Settable": Reset, FreeInstance, the FMU-state functions.
 const SETTABLE: u16 = INSTANCE & !IntermediateUpdateMode.bit();
-const GETTERS: u16 = mask(&[
-    Instantiated,
-    InitializationMode,
-    EventMode,
-    StepMode,
-    IntermediateUpdateMode,
-    Terminated,
-]);
+/// Every state of an instance but the configuration modes.
+const GETTERS: u16 = INSTANCE & !mask(&[ConfigurationMode, ReconfigurationMode]);
 /// Every state of an instance but Terminated.
 const SETTERS: u16 = INSTANCE & !Terminated.bit();
 /// Clocks are active in Event Mode only.
