@@ -2,6 +2,8 @@
 //! model and the version: logging, leaving initialization, terminate, reset, free, typed
 //! get/set and the FMU-state functions. The version modules add only what differs
 //! (instantiation, entering initialization, doStep's outputs, FMI 2.0's status getters).
+//! Each takes the version's function it stands for (`func`, from the export macros) for the
+//! state table and the log.
 //!
 //! # Safety (all functions)
 //! The caller keeps the standard's calling contract for pointer arguments: an array argument
@@ -19,16 +21,18 @@ use fmi_abi::KnownStatus;
 
 use crate::barrier::{self, run};
 use crate::ffi::{slice, slice_mut, texts};
+use crate::instance::Instance;
 use crate::version::FmiVersion;
 use crate::{Model, ModelError, Value, VarType};
 
 pub unsafe fn set_debug_logging<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     logging_on: bool,
     n_categories: usize,
     categories: *const *const c_char,
 ) -> V::Status {
-    run::<M, V>(c, V::SET_DEBUG_LOGGING, |inst| {
+    run::<M, V>(c, func, |inst| {
         // SAFETY: an array of strings (calling contract).
         let names = unsafe { texts(categories, n_categories) }?;
         // Logged under the new switches: switching logCalls off logs nothing.
@@ -36,7 +40,7 @@ pub unsafe fn set_debug_logging<M: Model, V: FmiVersion>(
         inst.log_call(|| {
             format!(
                 "{}(loggingOn={logging_on}, categories={names:?})",
-                V::c_name(V::SET_DEBUG_LOGGING)
+                V::c_name(func)
             )
         });
         Ok(KnownStatus::OK)
@@ -47,28 +51,41 @@ pub unsafe fn free_instance<M: Model, V: FmiVersion>(c: *mut c_void) {
     barrier::free_instance::<M, V>(c)
 }
 
-pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    run::<M, V>(c, V::EXIT_INITIALIZATION, |inst| {
-        inst.log_call(|| V::c_name(V::EXIT_INITIALIZATION).to_string());
-        inst.exit_initialization()?;
+/// A call logged by its name alone that returns OK when `body` succeeds.
+fn named<M: Model, V: FmiVersion>(
+    c: *mut c_void,
+    func: V::Func,
+    body: impl FnOnce(&mut Instance<M, V>) -> Result<(), ModelError>,
+) -> V::Status {
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| V::c_name(func).to_string());
+        body(inst)?;
         Ok(KnownStatus::OK)
     })
 }
 
-pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    run::<M, V>(c, V::TERMINATE, |inst| {
-        inst.log_call(|| V::c_name(V::TERMINATE).to_string());
+pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(
+    c: *mut c_void,
+    func: V::Func,
+) -> V::Status {
+    named::<M, V>(c, func, Instance::exit_initialization)
+}
+
+pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
+    named::<M, V>(c, func, |inst| {
         inst.terminate();
-        Ok(KnownStatus::OK)
+        Ok(())
     })
 }
 
-pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void) -> V::Status {
-    run::<M, V>(c, V::RESET, |inst| {
-        inst.log_call(|| V::c_name(V::RESET).to_string());
-        inst.reset()?;
-        Ok(KnownStatus::OK)
-    })
+pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
+    named::<M, V>(c, func, Instance::reset)
+}
+
+/// A function of a capability this FMU does not have, with the reason from
+/// [`FmiVersion::not_provided`] (see [`barrier::decline`]).
+pub unsafe fn decline<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
+    barrier::decline::<M, V>(c, func, V::not_provided(func).unwrap_or("not provided"))
 }
 
 /// Every variable is a scalar: one value per value reference (FMI 3.0 passes both counts).
@@ -215,13 +232,7 @@ pub unsafe fn absent_type<M: Model, V: FmiVersion>(
         let Some(&vr) = vrs.first() else {
             return Ok(KnownStatus::OK);
         };
-        let what = match M::variable(vr) {
-            Some(var) => format!("`{}`, a {} variable", var.name, V::type_name(var.var_type)),
-            None if V::TIME_VARIABLE && vr as usize == M::VARIABLES.len() => {
-                format!("`time`, a {} variable", V::type_name(VarType::Real))
-            }
-            None => "unknown".into(),
-        };
+        let what = Instance::<M, V>::what_is(vr).unwrap_or_else(|| "unknown".into());
         Err(ModelError::error(format!(
             "value reference {vr} is {what}; this model has no {type_label} variables"
         )))
@@ -230,37 +241,28 @@ pub unsafe fn absent_type<M: Model, V: FmiVersion>(
 
 pub unsafe fn get_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::GET_STATE, |inst| {
-        inst.log_call(|| V::c_name(V::GET_STATE).to_string());
-        // SAFETY: the output pointer of the calling contract.
-        unsafe { inst.get_state(state) }?;
-        Ok(KnownStatus::OK)
-    })
+    // SAFETY: the output pointer of the calling contract.
+    named::<M, V>(c, func, |inst| unsafe { inst.get_state(state) })
 }
 
 pub unsafe fn set_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::SET_STATE, |inst| {
-        inst.log_call(|| V::c_name(V::SET_STATE).to_string());
-        inst.set_state(state)?;
-        Ok(KnownStatus::OK)
-    })
+    named::<M, V>(c, func, |inst| inst.set_state(state))
 }
 
 pub unsafe fn free_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::FREE_STATE, |inst| {
-        inst.log_call(|| V::c_name(V::FREE_STATE).to_string());
-        // SAFETY: the in/out pointer of the calling contract.
-        unsafe { inst.free_state(state) }?;
-        Ok(KnownStatus::OK)
-    })
+    // SAFETY: the in/out pointer of the calling contract.
+    named::<M, V>(c, func, |inst| unsafe { inst.free_state(state) })
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
@@ -268,27 +270,27 @@ pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
     state: *mut c_void,
     size: *mut usize,
 ) -> V::Status {
-    run::<M, V>(c, V::STATE_SIZE, |inst| {
-        inst.log_call(|| V::c_name(V::STATE_SIZE).to_string());
+    named::<M, V>(c, V::STATE_SIZE, |inst| {
         if size.is_null() {
             return Err(ModelError::error("argument `size` is NULL"));
         }
         let bytes = inst.serialized(state)?;
         // SAFETY: non-NULL output pointer (calling contract).
         unsafe { *size = bytes.len() };
-        Ok(KnownStatus::OK)
+        Ok(())
     })
 }
 
 /// SerializeFMUstate: the bytes into the host's buffer of `size` bytes.
 pub unsafe fn serialize_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     state: *mut c_void,
     buffer: *mut u8,
     size: usize,
 ) -> V::Status {
-    run::<M, V>(c, V::SERIALIZE_STATE, |inst| {
-        inst.log_call(|| format!("{}(size={size})", V::c_name(V::SERIALIZE_STATE)));
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| format!("{}(size={size})", V::c_name(func)));
         let bytes = inst.serialized(state)?;
         if size < bytes.len() {
             return Err(ModelError::error(format!(
@@ -306,12 +308,13 @@ pub unsafe fn serialize_fmu_state<M: Model, V: FmiVersion>(
 
 pub unsafe fn deserialize_fmu_state<M: Model, V: FmiVersion>(
     c: *mut c_void,
+    func: V::Func,
     serialized: *const u8,
     size: usize,
     state: *mut *mut c_void,
 ) -> V::Status {
-    run::<M, V>(c, V::DESERIALIZE_STATE, |inst| {
-        inst.log_call(|| format!("{}(size={size})", V::c_name(V::DESERIALIZE_STATE)));
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| format!("{}(size={size})", V::c_name(func)));
         // SAFETY: the host's buffer of `size` bytes (calling contract).
         let bytes = unsafe { slice(serialized, size, "serializedState") }?;
         // SAFETY: the output pointer of the calling contract.

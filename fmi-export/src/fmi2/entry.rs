@@ -1,7 +1,6 @@
 //! The FMI 2.0 functions whose arguments differ from FMI 3.0's, as generic Rust functions
 //! instantiated for a model by [`crate::export_fmi2!`] (the others are [`crate::api`]'s):
-//! instantiation, the experiment's times, doStep, the declined optional functions and the
-//! status getters. Each decodes its C arguments and calls the shared instance through the
+//! instantiation, the experiment's times, doStep and the status getters. Each decodes its C arguments and calls the shared instance through the
 //! barrier (registry look-up, re-entrancy guard, state table, panics).
 //!
 //! # Safety (all functions)
@@ -24,7 +23,7 @@ use fmi_abi::fmi2::*;
 use fmi_abi::KnownStatus;
 
 use super::Fmi2;
-use crate::barrier::{self, decline, run};
+use crate::barrier::{self, run};
 use crate::ffi::text;
 use crate::{Model, ModelError};
 
@@ -100,30 +99,6 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
     })
 }
 
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::GetDirectionalDerivative,
-        "directional derivatives are not provided (providesDirectionalDerivative=\"false\"); the output is not written",
-    )
-}
-
-pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::SetRealInputDerivatives,
-        "this FMU cannot interpolate inputs (canInterpolateInputs=\"false\"): inputs are held constant over each step",
-    )
-}
-
-pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::GetRealOutputDerivatives,
-        "output derivatives are not provided (maxOutputDerivativeOrder=\"0\"); the output is not written",
-    )
-}
-
 pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     current_communication_point: fmi2Real,
@@ -139,20 +114,10 @@ pub unsafe fn do_step<M: Model>(
     })
 }
 
-/// Only meaningful while an asynchronous step is pending (fmi2DoStep returned fmi2Pending),
-/// which never happens here: doStep is synchronous. So there is nothing to cancel.
-pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    decline::<M, Fmi2>(
-        c,
-        Func::CancelStep,
-        "no asynchronous step is pending (fmi2DoStep is synchronous and never returns fmi2Pending): nothing to cancel",
-    )
-}
-
-/// Common body of the five status getters: `answer` returns Some(value) for the kinds it
-/// provides; other kinds give fmi2Discard, as the standard asks for a status the slave cannot
-/// provide.
-unsafe fn status_query<M: Model, T>(
+/// The five status getters: `answer` returns Some(value) for the kinds it provides (the
+/// functions below); other kinds give fmi2Discard, as the standard asks for a status the
+/// slave cannot provide.
+pub unsafe fn status_query<M: Model, T>(
     c: fmi2Component,
     func: Func,
     kind: fmi2StatusKind,
@@ -183,57 +148,18 @@ unsafe fn status_query<M: Model, T>(
     })
 }
 
-pub unsafe fn get_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Status,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe { status_query::<M, _>(c, Func::GetStatus, kind, value, |_, _| None) }
+/// The answer for the kinds no getter of this value type provides.
+pub fn none<T>(_time: f64, _kind: fmi2StatusKind) -> Option<T> {
+    None
 }
 
-/// fmi2LastSuccessfulTime: the end of the last successful step.
-pub unsafe fn get_real_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe {
-        status_query::<M, _>(c, Func::GetRealStatus, kind, value, |time, kind| {
-            (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(time)
-        })
-    }
+/// fmi2GetRealStatus(fmi2LastSuccessfulTime): the end of the last successful step.
+pub fn last_successful_time(time: f64, kind: fmi2StatusKind) -> Option<fmi2Real> {
+    (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(time)
 }
 
-pub unsafe fn get_integer_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe { status_query::<M, _>(c, Func::GetIntegerStatus, kind, value, |_, _| None) }
-}
-
-/// fmi2Terminated: the slave never asks to end the simulation, so always fmi2False.
-pub unsafe fn get_boolean_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe {
-        status_query::<M, _>(c, Func::GetBooleanStatus, kind, value, |_, kind| {
-            (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
-        })
-    }
-}
-
-pub unsafe fn get_string_status<M: Model>(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    // SAFETY: the caller's contract is passed on unchanged.
-    unsafe { status_query::<M, _>(c, Func::GetStringStatus, kind, value, |_, _| None) }
+/// fmi2GetBooleanStatus(fmi2Terminated): the slave never asks to end the simulation, so
+/// always fmi2False.
+pub fn terminated(_time: f64, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
+    (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
 }
