@@ -25,7 +25,7 @@ use model_description::{BaseType, Initial, ModelDescription, Rule, ScalarVariabl
 use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
 use crate::importer::FmuSlave;
 use crate::log::FmuLog;
-use crate::model::{Causality, DisplayUnitInfo, UnitInfo, ValueKind, Variability};
+use crate::model::{Causality, ValueKind, Variability};
 
 /// An instantiated FMI 2.0 FMU.
 pub type Fmu2Slave = FmuSlave<Fmi2>;
@@ -78,18 +78,11 @@ unsafe extern "C" fn receive_log(
     category: *const c_char,
     message: *const c_char,
 ) {
-    // A panic must not unwind into the FMU's C frames.
-    let _ = std::panic::catch_unwind(|| {
-        if env.is_null() {
-            return;
-        }
-        // SAFETY: `env` is the boxed Environment handed over at instantiation, alive as long
-        // as the instance; the strings are NUL-terminated or NULL (FMI contract).
-        let env = unsafe { &*(env as *const Environment) };
-        // SAFETY: the trampoline passes NULL or NUL-terminated strings valid during the call.
-        let (category, message) = unsafe { (lossy_string(category), lossy_string(message)) };
-        env.log.record(status, &category, &message);
-    });
+    // SAFETY: `env` is NULL or the boxed Environment handed over at instantiation, alive as
+    // long as the instance.
+    let env = unsafe { (env as *const Environment).as_ref() };
+    let log = env.map_or(std::ptr::null(), |env| &env.log as *const FmuLog);
+    FmuLog::record_c(log, status, category, message);
 }
 
 extern "C" {
@@ -182,14 +175,6 @@ impl FmiApi for Fmi2 {
                 .or_else(|| declared.and_then(|d| d.relative_quantity))
                 .unwrap_or(false),
         )
-    }
-    fn units(description: &ModelDescription) -> Vec<UnitInfo> {
-        UnitInfo::all(&description.unit_definitions, |d| DisplayUnitInfo {
-            name: d.name.clone(),
-            factor: d.factor,
-            offset: d.offset,
-            inverse: false,
-        })
     }
 
     type Boolean = fmi2Boolean;
@@ -301,11 +286,12 @@ impl FmiApi for Fmi2 {
             Call::CancelStep => (f.cancel_step)(i),
             Call::Terminate => (f.terminate)(i),
             Call::Reset => (f.reset)(i),
+            Call::FreeInstance => {
+                (f.free_instance)(i);
+                fmi2Status::fmi2OK
+            }
+            Call::Instantiate => unreachable!("instantiated by FmiApi::instantiate"),
         };
         status.0
-    }
-
-    unsafe fn free_instance(functions: &Functions, instance: Instance) {
-        (functions.free_instance)(instance)
     }
 }

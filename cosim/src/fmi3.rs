@@ -26,7 +26,7 @@ use model_description::fmi3::{Initial, ModelDescription, Rule, ValueType, Variab
 use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
 use crate::importer::FmuSlave;
 use crate::log::FmuLog;
-use crate::model::{Causality, DisplayUnitInfo, UnitInfo, ValueKind, Variability};
+use crate::model::{Causality, ValueKind, Variability};
 
 /// An instantiated FMI 3.0 co-simulation FMU.
 pub type Fmu3Slave = FmuSlave<Fmi3>;
@@ -62,25 +62,15 @@ functions!(Functions {
     do_step: fmi3DoStepTYPE,
 });
 
-/// The FMU's log callback; its `instanceEnvironment` is the instance's boxed [`FmuLog`].
+/// The FMU's log callback; its `instanceEnvironment` is the instance's boxed [`FmuLog`], alive
+/// as long as the instance.
 unsafe extern "C" fn receive_log(
     env: *mut c_void,
     status: fmi3Status,
     category: fmi3String,
     message: fmi3String,
 ) {
-    // A panic must not unwind into the FMU's C frames.
-    let _ = std::panic::catch_unwind(|| {
-        if env.is_null() {
-            return;
-        }
-        // SAFETY: `env` is the boxed FmuLog handed over at instantiation, alive as long as
-        // the instance.
-        let log = unsafe { &*(env as *const FmuLog) };
-        // SAFETY: NULL or NUL-terminated strings valid during the call (FMI contract).
-        let (category, message) = unsafe { (lossy_string(category), lossy_string(message)) };
-        log.record(status.0, &category, &message);
-    });
+    FmuLog::record_c(env as *const FmuLog, status.0, category, message);
 }
 
 impl FmiApi for Fmi3 {
@@ -134,14 +124,6 @@ impl FmiApi for Fmi3 {
             }
             _ => (None, false),
         }
-    }
-    fn units(description: &ModelDescription) -> Vec<UnitInfo> {
-        UnitInfo::all(&description.unit_definitions, |d| DisplayUnitInfo {
-            name: d.name.clone(),
-            factor: d.factor,
-            offset: d.offset,
-            inverse: d.inverse,
-        })
     }
 
     /// C `bool`, read as a byte.
@@ -276,14 +258,14 @@ impl FmiApi for Fmi3 {
             }
             Call::Terminate => (f.terminate)(i),
             Call::Reset => (f.reset)(i),
-            // No FMI 3.0 function (see `func`): never invoked.
-            Call::SetupExperiment(..) | Call::CancelStep => fmi3Status::fmi3OK,
+            Call::FreeInstance => {
+                (f.free_instance)(i);
+                fmi3Status::fmi3OK
+            }
+            // No FMI 3.0 function (see `func`), or instantiated by `instantiate`: never invoked.
+            Call::SetupExperiment(..) | Call::CancelStep | Call::Instantiate => fmi3Status::fmi3OK,
         };
         status.0
-    }
-
-    unsafe fn free_instance(functions: &Functions, instance: Instance) {
-        (functions.free_instance)(instance)
     }
 }
 

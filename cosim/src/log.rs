@@ -3,9 +3,12 @@
 
 use std::collections::VecDeque;
 use std::io::Write;
+use std::os::raw::c_char;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::Mutex;
+
+use fmi_abi::fmi2::host::lossy_string;
 
 use crate::Error;
 
@@ -107,6 +110,28 @@ impl FmuLog {
             }
             recent.push_back(format!("{category}: {message}"));
         }
+    }
+
+    /// What both importers' log callbacks do with a message.
+    ///
+    /// # Safety
+    /// `log` is NULL or a live log; the strings are NULL or NUL-terminated and valid during the
+    /// call (FMI contract).
+    pub(crate) unsafe fn record_c(
+        log: *const FmuLog,
+        status: i32,
+        category: *const c_char,
+        message: *const c_char,
+    ) {
+        // A panic must not unwind into the FMU's C frames.
+        let _ = std::panic::catch_unwind(|| {
+            // SAFETY: see the function's contract.
+            let Some(log) = (unsafe { log.as_ref() }) else {
+                return;
+            };
+            let (category, message) = unsafe { (lossy_string(category), lossy_string(message)) };
+            log.record(status, &category, &message);
+        });
     }
 
     /// The kept lines, oldest first; the log keeps none after this.

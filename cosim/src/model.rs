@@ -79,23 +79,6 @@ pub struct DisplayUnitInfo {
     pub inverse: bool,
 }
 
-impl UnitInfo {
-    /// The unit definitions of a description of either FMI version; `display` reads one of its
-    /// version's display units.
-    pub(crate) fn all<D>(
-        units: &[model_description::UnitDefinition<D>],
-        display: impl Fn(&D) -> DisplayUnitInfo,
-    ) -> Vec<UnitInfo> {
-        (units.iter())
-            .map(|u| UnitInfo {
-                name: u.name.clone(),
-                base_unit: u.base_unit.clone(),
-                display_units: u.display_units.iter().map(&display).collect(),
-            })
-            .collect()
-    }
-}
-
 /// A component's model as the master sees it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelInfo {

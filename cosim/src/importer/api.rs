@@ -16,14 +16,17 @@ use fmi_abi::{KnownStatus, Version};
 use model_description::{DefaultExperiment, Initial, LogCategory, Problem, Rule};
 
 use crate::log::FmuLog;
-use crate::model::{Causality, ModelInfo, UnitInfo, ValueKind, Variability, VariableInfo};
+use crate::model::{
+    Causality, DisplayUnitInfo, ModelInfo, UnitInfo, ValueKind, Variability, VariableInfo,
+};
 
 /// An instance of either version (`fmi2Component`, `fmi3Instance`).
 pub type Instance = *mut c_void;
 
-/// Declares [`Op`] with the list of all its variants.
+/// Declares [`Op`] with the list of all its variants, and [`Call`]: one variant per op with
+/// the op's arguments.
 macro_rules! ops {
-    ($($op:ident),* $(,)?) => {
+    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))?),* $(,)?) => {
         /// What the slave asks of an FMU, in version-neutral terms.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub enum Op {
@@ -34,25 +37,43 @@ macro_rules! ops {
             /// Every op, in declaration order.
             pub const ALL: [Op; 16] = [$(Op::$op),*];
         }
+
+        /// One call of the slave with its arguments; value buffers have one element per value
+        /// reference (the slave checks). `Instantiate` is never invoked
+        /// ([`FmiApi::instantiate`] takes its arguments).
+        pub enum Call<'a, B> {
+            $($(#[$doc])* $op $(($($arg),*))?),*
+        }
+
+        impl<B> Call<'_, B> {
+            #[inline(always)]
+            pub fn op(&self) -> Op {
+                match self {
+                    $(Call::$op { .. } => Op::$op),*
+                }
+            }
+        }
     };
 }
 
 ops!(
     Instantiate,
-    SetDebugLogging,
-    SetupExperiment,
-    EnterInitializationMode,
+    SetDebugLogging(bool, &'a [*const c_char]),
+    SetupExperiment(f64, Option<f64>),
+    EnterInitializationMode(f64, Option<f64>),
     ExitInitializationMode,
-    GetReal,
-    SetReal,
-    GetInteger,
-    SetInteger,
-    GetBoolean,
-    SetBoolean,
-    DoStep,
+    GetReal(&'a [u32], &'a mut [f64]),
+    SetReal(&'a [u32], &'a [f64]),
+    GetInteger(&'a [u32], &'a mut [i32]),
+    SetInteger(&'a [u32], &'a [i32]),
+    GetBoolean(&'a [u32], &'a mut [B]),
+    SetBoolean(&'a [u32], &'a [B]),
+    /// From `t` by `h`, with `noSetFMUStatePriorToCurrentPoint` true; FMI 3.0 fills the flags.
+    DoStep(f64, f64, &'a mut StepFlags),
     CancelStep,
     Terminate,
     Reset,
+    /// The instance must not be used afterwards; called at most once per instance.
     FreeInstance,
 );
 
@@ -73,48 +94,6 @@ pub struct StepFlags {
     pub terminate_simulation: u8,
     pub early_return: u8,
     pub last_successful_time: f64,
-}
-
-/// One call of the slave with its arguments; value buffers have one element per value
-/// reference (the slave checks).
-pub enum Call<'a, B> {
-    SetDebugLogging(bool, &'a [*const c_char]),
-    SetupExperiment(f64, Option<f64>),
-    EnterInitializationMode(f64, Option<f64>),
-    ExitInitializationMode,
-    GetReal(&'a [u32], &'a mut [f64]),
-    SetReal(&'a [u32], &'a [f64]),
-    GetInteger(&'a [u32], &'a mut [i32]),
-    SetInteger(&'a [u32], &'a [i32]),
-    GetBoolean(&'a [u32], &'a mut [B]),
-    SetBoolean(&'a [u32], &'a [B]),
-    /// From `t` by `h`, with `noSetFMUStatePriorToCurrentPoint` true; FMI 3.0 fills the flags.
-    DoStep(f64, f64, &'a mut StepFlags),
-    CancelStep,
-    Terminate,
-    Reset,
-}
-
-impl<B> Call<'_, B> {
-    #[inline(always)]
-    pub fn op(&self) -> Op {
-        match self {
-            Call::SetDebugLogging(..) => Op::SetDebugLogging,
-            Call::SetupExperiment(..) => Op::SetupExperiment,
-            Call::EnterInitializationMode(..) => Op::EnterInitializationMode,
-            Call::ExitInitializationMode => Op::ExitInitializationMode,
-            Call::GetReal(..) => Op::GetReal,
-            Call::SetReal(..) => Op::SetReal,
-            Call::GetInteger(..) => Op::GetInteger,
-            Call::SetInteger(..) => Op::SetInteger,
-            Call::GetBoolean(..) => Op::GetBoolean,
-            Call::SetBoolean(..) => Op::SetBoolean,
-            Call::DoStep(..) => Op::DoStep,
-            Call::CancelStep => Op::CancelStep,
-            Call::Terminate => Op::Terminate,
-            Call::Reset => Op::Reset,
-        }
-    }
 }
 
 /// A model description with what the load path and the slave read from it.
@@ -153,12 +132,15 @@ pub trait DescriptionView: Sized {
     fn variable(v: &Self::Variable) -> (&str, u32, Causality);
     /// A variable's `initial` in force.
     fn initial(v: &Self::Variable) -> Option<Initial>;
+    /// The description's unit definitions, for converting SSP parameter values.
+    fn units(&self) -> Vec<UnitInfo>;
 }
 
 /// Implements [`DescriptionView`] for a version's description type `$md` with variables of type
-/// `$variable`, whose token is the field `$token`.
+/// `$variable`, whose token is the field `$token`; `$inverse` reads a display unit (of type
+/// `$display`)'s `inverse`, which only FMI 3.0 has.
 macro_rules! description_view {
-    ($md:ty, $variable:ty, $token:ident) => {
+    ($md:ty, $variable:ty, $token:ident, $display:ty, $inverse:expr) => {
         impl DescriptionView for $md {
             type Variable = $variable;
             fn from_xml_bytes(bytes: &[u8]) -> Result<Self, model_description::Error> {
@@ -185,18 +167,37 @@ macro_rules! description_view {
             fn initial(v: &$variable) -> Option<Initial> {
                 v.effective_initial()
             }
+            fn units(&self) -> Vec<UnitInfo> {
+                let display = |d: &$display| DisplayUnitInfo {
+                    name: d.name.clone(),
+                    factor: d.factor,
+                    offset: d.offset,
+                    inverse: $inverse(d),
+                };
+                (self.unit_definitions.iter())
+                    .map(|u| UnitInfo {
+                        name: u.name.clone(),
+                        base_unit: u.base_unit.clone(),
+                        display_units: u.display_units.iter().map(display).collect(),
+                    })
+                    .collect()
+            }
         }
     };
 }
 description_view!(
     model_description::ModelDescription,
     model_description::ScalarVariable,
-    guid
+    guid,
+    model_description::DisplayUnit,
+    |_| false
 );
 description_view!(
     model_description::fmi3::ModelDescription,
     model_description::fmi3::Variable,
-    instantiation_token
+    instantiation_token,
+    model_description::fmi3::DisplayUnit,
+    |d: &model_description::fmi3::DisplayUnit| d.inverse
 );
 
 /// The description's problems that make loading unsafe or meaningless in both versions (each
@@ -268,7 +269,7 @@ pub fn model_info<V: FmiApi>(description: &V::Description) -> ModelInfo {
         info.default_stop = e.stop_time;
         info.default_step = e.step_size;
     }
-    info.units = V::units(description);
+    info.units = description.units();
     info
 }
 
@@ -361,8 +362,6 @@ pub trait FmiApi: Version + sealed::Sealed {
     /// A Real's (Float64's) unit and relativeQuantity, `(None, false)` for other types.
     fn unit(description: &Self::Description, variable: &VariableOf<Self>)
         -> (Option<String>, bool);
-    /// The description's unit definitions, for converting SSP parameter values.
-    fn units(description: &Self::Description) -> Vec<UnitInfo>;
 
     /// A boolean as it crosses the C boundary, read as an integer (never as a Rust `bool`, which
     /// an FMU could fill with a value other than 0 and 1); false is the default.
@@ -397,7 +396,8 @@ pub trait FmiApi: Version + sealed::Sealed {
     /// as an error); `None` after a fatal error, when no function may be called any more.
     fn after(func: Self::Func, state: Self::State, status: KnownStatus) -> Option<Self::State>;
 
-    /// Makes the call; returns the raw status. Never given an op without a function.
+    /// Makes the call; returns the raw status (OK for FreeInstance, which returns nothing).
+    /// Never given an op without a function, nor Instantiate.
     ///
     /// # Safety
     /// See "Safety of the calls" above.
@@ -406,11 +406,6 @@ pub trait FmiApi: Version + sealed::Sealed {
         instance: Instance,
         call: Call<'_, Self::Boolean>,
     ) -> c_int;
-    /// Frees the instance, which must not be used afterwards.
-    ///
-    /// # Safety
-    /// See "Safety of the calls" above; called at most once per instance.
-    unsafe fn free_instance(functions: &Self::Functions, instance: Instance);
 }
 
 /// The variable element of version `V`'s description.

@@ -70,6 +70,15 @@ fn is_c_identifier(name: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// ELF `e_machine` values: (value, Rust's name of the architecture, the name for messages).
+const ELF_MACHINES: [(u16, &str, &str); 5] = [
+    (3, "x86", "x86 (32-bit)"),
+    (40, "arm", "ARM (32-bit)"),
+    (62, "x86_64", "x86-64"),
+    (183, "aarch64", "AArch64"),
+    (243, "riscv64", "RISC-V"),
+];
+
 /// The machine an ELF file was built for, from its header, when it is not this one's.
 fn elf_machine_mismatch(binary: &Path) -> Option<String> {
     use std::io::Read;
@@ -86,22 +95,11 @@ fn elf_machine_mismatch(binary: &Path) -> Option<String> {
     } else {
         u16::from_le_bytes([header[18], header[19]])
     };
-    let name = match machine {
-        3 => "x86 (32-bit)",
-        40 => "ARM (32-bit)",
-        62 => "x86-64",
-        183 => "AArch64",
-        243 => "RISC-V",
-        _ => "another machine",
-    };
-    let native = match std::env::consts::ARCH {
-        "x86_64" => 62,
-        "aarch64" => 183,
-        "x86" => 3,
-        "arm" => 40,
-        "riscv64" => 243,
-        _ => return None,
-    };
+    let name = (ELF_MACHINES.iter().find(|m| m.0 == machine)).map_or("another machine", |m| m.2);
+    let native = ELF_MACHINES
+        .iter()
+        .find(|m| m.1 == std::env::consts::ARCH)?
+        .0;
     (machine != native).then(|| {
         format!(
             "it is built for {name} (ELF machine {machine}), this host is {}",
@@ -479,16 +477,12 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
 impl<V: FmiApi> Drop for FmuSlave<V> {
     fn drop(&mut self) {
         // Each of these the table allows now, in this order: a pending step (FMI 2.0) is
-        // canceled, an initialized instance terminated, the instance freed; nothing after a
-        // fatal error. Failures change the state like any call's.
-        for call in [Call::CancelStep, Call::Terminate] {
+        // canceled, an initialized instance terminated, the instance freed (exactly once,
+        // here); nothing after a fatal error. Failures change the state like any call's.
+        for call in [Call::CancelStep, Call::Terminate, Call::FreeInstance] {
             if self.allowed & call.op().bit() != 0 {
                 let _ = self.call(call);
             }
-        }
-        if self.allowed & Op::FreeInstance.bit() != 0 {
-            // SAFETY: the instance is live; it is freed exactly once, here.
-            unsafe { V::free_instance(&self.functions, self.instance) };
         }
     }
 }
