@@ -76,10 +76,6 @@ pub enum Error {
     /// A signal that cannot be parsed or evaluated.
     #[error("signal '{spec}': {message}")]
     Signal { spec: String, message: String },
-
-    /// The metrics of the core crate could not be computed.
-    #[error("metrics of {variable}: {message}")]
-    Metrics { variable: String, message: String },
 }
 
 /// `Result` with the crate's [`Error`].

@@ -121,17 +121,13 @@ impl ExtractedFmu {
 pub fn load_fmu(path: &Path, instance_name: &str, options: &LoadOptions) -> Result<Box<dyn Slave>> {
     let extracted = ExtractedFmu::extract(path, options)?;
     let version = extracted.fmi_version()?;
+    fn boxed<V: FmiApi>(fmu: ExtractedFmu, name: &str, level: LogLevel) -> Result<Box<dyn Slave>> {
+        Ok(Box::new(FmuSlave::<V>::from_extracted(fmu, name, level)?))
+    }
+    let level = options.log_level;
     match version.as_str() {
-        v if v == "2.0" || v.starts_with("2.0.") => Ok(Box::new(FmuSlave::<Fmi2>::from_extracted(
-            extracted,
-            instance_name,
-            options.log_level,
-        )?)),
-        v if v.starts_with("3.") => Ok(Box::new(FmuSlave::<Fmi3>::from_extracted(
-            extracted,
-            instance_name,
-            options.log_level,
-        )?)),
+        v if v == "2.0" || v.starts_with("2.0.") => boxed::<Fmi2>(extracted, instance_name, level),
+        v if v.starts_with("3.") => boxed::<Fmi3>(extracted, instance_name, level),
         other => Err(Error::fmu(
             path,
             format!("modelDescription.xml: fmiVersion \"{other}\" is not supported (this master imports FMI 2.0 and 3.0)"),

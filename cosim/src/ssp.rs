@@ -233,6 +233,17 @@ fn parse_f64(path: &Path, what: &str, text: &str) -> Result<f64> {
         .map_err(|_| Error::system(path, format!("{what}=\"{text}\" is not a number")))
 }
 
+/// The attribute `name` of `node` as a number, if present.
+fn optional_f64(path: &Path, node: Node<'_>, name: &str) -> Result<Option<f64>> {
+    (node.attr(name).map(|text| parse_f64(path, name, text))).transpose()
+}
+
+/// The attribute `name` of `node`; the error for its absence says `missing`.
+fn required<'a>(path: &Path, node: Node<'a>, name: &str, missing: &str) -> Result<&'a str> {
+    node.attr(name)
+        .ok_or_else(|| Error::system(path, missing.to_string()))
+}
+
 fn parse_kind(path: &Path, connector: &str, kind: &str) -> Result<ConnectorKind> {
     Ok(match kind {
         "input" => ConnectorKind::Input,
@@ -253,12 +264,13 @@ fn connectors(path: &Path, element: Node<'_>) -> Result<Vec<ConnectorDecl>> {
     let mut out = Vec::new();
     if let Some(list) = element.child("Connectors") {
         for c in list.children_named("Connector") {
-            let name = c
-                .attr("name")
-                .ok_or_else(|| Error::system(path, "a Connector lacks its name"))?;
-            let kind = c
-                .attr("kind")
-                .ok_or_else(|| Error::system(path, format!("connector '{name}' lacks its kind")))?;
+            let name = required(path, c, "name", "a Connector lacks its name")?;
+            let kind = required(
+                path,
+                c,
+                "kind",
+                &format!("connector '{name}' lacks its kind"),
+            )?;
             out.push(ConnectorDecl {
                 name: name.to_string(),
                 kind: parse_kind(path, name, kind)?,
@@ -273,9 +285,7 @@ fn connectors(path: &Path, element: Node<'_>) -> Result<Vec<ConnectorDecl>> {
 fn unit_table(path: &Path, units: Option<Node<'_>>) -> Result<UnitTable> {
     let mut out = Vec::new();
     for unit in units.iter().flat_map(|u| u.children_named("Unit")) {
-        let name = unit
-            .attr("name")
-            .ok_or_else(|| Error::system(path, "an ssc:Unit lacks its name"))?;
+        let name = required(path, unit, "name", "an ssc:Unit lacks its name")?;
         let Some(base) = unit.child("BaseUnit") else {
             continue;
         };
@@ -325,18 +335,12 @@ fn parameter_set(
     };
     let set_units = unit_table(path, set.child("Units"))?;
     for p in list.children_named("Parameter") {
-        let name = p
-            .attr("name")
-            .ok_or_else(|| Error::system(path, "an ssv:Parameter lacks its name"))?;
+        let name = required(path, p, "name", "an ssv:Parameter lacks its name")?;
         let typed = p.children().next().ok_or_else(|| {
             Error::system(path, format!("parameter '{name}' has no value element"))
         })?;
-        let raw = typed.attr("value").ok_or_else(|| {
-            Error::system(
-                path,
-                format!("parameter '{name}' lacks the value attribute"),
-            )
-        })?;
+        let lacks_value = format!("parameter '{name}' lacks the value attribute");
+        let raw = required(path, typed, "value", &lacks_value)?;
         let bad = |expected: &str| {
             Error::system(
                 path,
@@ -470,18 +474,15 @@ pub fn parse_ssd_within(
         for element in elements.children() {
             match element.name() {
                 "Component" => {
-                    let name = element
-                        .attr("name")
-                        .ok_or_else(|| Error::system(path, "a Component lacks its name"))?;
+                    let name = required(path, element, "name", "a Component lacks its name")?;
                     if components.iter().any(|c: &ComponentDecl| c.name == name) {
                         return Err(Error::system(
                             path,
                             format!("two components are named '{name}'"),
                         ));
                     }
-                    let source = element.attr("source").ok_or_else(|| {
-                        Error::system(path, format!("component '{name}' lacks its source"))
-                    })?;
+                    let lacks_source = format!("component '{name}' lacks its source");
+                    let source = required(path, element, "source", &lacks_source)?;
                     if let Some(kind) = element.attr("type") {
                         if kind != "application/x-fmu-sharedlibrary" {
                             return Err(Error::system(
@@ -535,24 +536,16 @@ pub fn parse_ssd_within(
     if let Some(list) = system.child("Connections") {
         for c in list.children_named("Connection") {
             let endpoint = |element: &str, connector: &str| -> Result<Endpoint> {
+                let missing = format!("a Connection lacks its {connector}");
                 Ok(Endpoint {
                     element: c.attr(element).map(str::to_string),
-                    connector: c
-                        .attr(connector)
-                        .ok_or_else(|| {
-                            Error::system(path, format!("a Connection lacks its {connector}"))
-                        })?
-                        .to_string(),
+                    connector: required(path, c, connector, &missing)?.to_string(),
                 })
             };
             let (mut factor, mut offset) = (1.0, 0.0);
             if let Some(t) = c.child("LinearTransformation") {
-                if let Some(f) = t.attr("factor") {
-                    factor = parse_f64(path, "factor", f)?;
-                }
-                if let Some(o) = t.attr("offset") {
-                    offset = parse_f64(path, "offset", o)?;
-                }
+                factor = optional_f64(path, t, "factor")?.unwrap_or(factor);
+                offset = optional_f64(path, t, "offset")?.unwrap_or(offset);
             }
             connections.push(Connection {
                 start: endpoint("startElement", "startConnector")?,
@@ -564,12 +557,8 @@ pub fn parse_ssd_within(
     }
     let (mut start_time, mut stop_time, mut step_size) = (None, None, None);
     if let Some(experiment) = root.child("DefaultExperiment") {
-        if let Some(t) = experiment.attr("startTime") {
-            start_time = Some(parse_f64(path, "startTime", t)?);
-        }
-        if let Some(t) = experiment.attr("stopTime") {
-            stop_time = Some(parse_f64(path, "stopTime", t)?);
-        }
+        start_time = optional_f64(path, experiment, "startTime")?;
+        stop_time = optional_f64(path, experiment, "stopTime")?;
         step_size = osp_base_step(path, experiment)?;
     }
     Ok(SystemStructure {

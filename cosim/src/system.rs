@@ -8,7 +8,7 @@ use crate::importer::{load_fmu, LoadOptions};
 use crate::model::{Causality, ValueKind, VariableInfo};
 use crate::ssp::{parse_ssd_within, resolve_reference, ConnectorKind, SystemStructure};
 use crate::temp::TempFolder;
-use crate::{Error, LogLevel, Result, Slave, Value, VariableName};
+use crate::{Error, Result, Slave, Value, VariableName};
 
 /// One component: its SSD name, its slave and the parameter values the SSD binds to it.
 pub struct Component {
@@ -138,6 +138,21 @@ impl System {
             })
             .collect();
         let mut driven: Vec<(usize, u32, String)> = Vec::new();
+        // A connected variable's value reference: it must exist, be Real and have `causality`.
+        let connected = |c: usize, name: &str, connector: &str, causality, role| {
+            let var = variable(components[c].slave.as_ref(), name, connector)
+                .map_err(|e| e.to_string())?;
+            if var.causality != causality {
+                return Err(format!(
+                    "{name}.{connector} is not an {role} (causality {})",
+                    var.causality.as_str()
+                ));
+            }
+            if var.kind != ValueKind::Real {
+                return Err("only Real variables can be connected".to_string());
+            }
+            Ok(var.value_reference)
+        };
         for connection in &structure.connections {
             let describe = format!(
                 "connection {}.{} -> {}.{}",
@@ -152,72 +167,33 @@ impl System {
                 continue;
             };
             let to = index_of(end_name).ok_or_else(|| bad(format!("no component '{end_name}'")))?;
-            let end_var = variable(
-                components[to].slave.as_ref(),
-                end_name,
-                &connection.end.connector,
-            )
-            .map_err(|e| bad(e.to_string()))?;
-            if end_var.causality != Causality::Input {
-                return Err(bad(format!(
-                    "{end_name}.{} is not an input (causality {})",
-                    connection.end.connector,
-                    end_var.causality.as_str()
-                )));
-            }
-            if end_var.kind != ValueKind::Real {
-                return Err(bad("only Real variables can be connected".to_string()));
-            }
-            let to_vr = end_var.value_reference;
+            let end = &connection.end.connector;
+            let to_vr = connected(to, end_name, end, Causality::Input, "input").map_err(bad)?;
             if let Some((_, _, by)) = driven.iter().find(|(c, vr, _)| *c == to && *vr == to_vr) {
                 return Err(bad(format!("input already driven by {by}")));
             }
+            let start = &connection.start.connector;
             match connection.start.element.as_deref() {
                 None => {
-                    let port = ports
-                        .iter_mut()
-                        .find(|p| p.name == connection.start.connector)
-                        .ok_or_else(|| {
-                            bad(format!(
-                                "no system input connector '{}'",
-                                connection.start.connector
-                            ))
-                        })?;
+                    let port = (ports.iter_mut().find(|p| &p.name == start))
+                        .ok_or_else(|| bad(format!("no system input connector '{start}'")))?;
                     port.targets
                         .push((to, to_vr, connection.factor, connection.offset));
                 }
                 Some(start_name) => {
                     let from = index_of(start_name)
                         .ok_or_else(|| bad(format!("no component '{start_name}'")))?;
-                    let start_var = variable(
-                        components[from].slave.as_ref(),
-                        start_name,
-                        &connection.start.connector,
-                    )
-                    .map_err(|e| bad(e.to_string()))?;
-                    if start_var.causality != Causality::Output {
-                        return Err(bad(format!(
-                            "{start_name}.{} is not an output (causality {})",
-                            connection.start.connector,
-                            start_var.causality.as_str()
-                        )));
-                    }
-                    if start_var.kind != ValueKind::Real {
-                        return Err(bad("only Real variables can be connected".to_string()));
-                    }
+                    let from_vr = connected(from, start_name, start, Causality::Output, "output")
+                        .map_err(bad)?;
                     links.push(Link {
                         from_component: from,
-                        from_vr: start_var.value_reference,
+                        from_vr,
                         to_component: to,
                         to_vr,
                         factor: connection.factor,
                         offset: connection.offset,
                     });
-                    driven.push((
-                        to,
-                        to_vr,
-                        format!("{start_name}.{}", connection.start.connector),
-                    ));
+                    driven.push((to, to_vr, format!("{start_name}.{start}")));
                 }
             }
         }
@@ -225,12 +201,7 @@ impl System {
         // source of a component-to-component connection in the SSD's <Connections> list, then
         // the others in <Elements> order.
         let mut order = Vec::with_capacity(components.len());
-        for link in &links {
-            if !order.contains(&link.from_component) {
-                order.push(link.from_component);
-            }
-        }
-        for c in 0..components.len() {
+        for c in (links.iter().map(|l| l.from_component)).chain(0..components.len()) {
             if !order.contains(&c) {
                 order.push(c);
             }
@@ -248,14 +219,9 @@ impl System {
     }
 
     /// Reads a `.ssd` file or `.ssp` archive and loads every component's FMU, with the FMUs'
-    /// log messages shown from [`LogLevel::Warning`] up.
+    /// log messages shown from [`crate::LogLevel::Warning`] up.
     pub fn load(path: &Path) -> Result<Self> {
         Self::load_with(path, &LoadOptions::default())
-    }
-
-    /// [`System::load`] with a chosen log level for the FMUs' messages.
-    pub fn load_with_log(path: &Path, level: LogLevel) -> Result<Self> {
-        Self::load_with(path, &LoadOptions::with_log_level(level))
     }
 
     /// Reads a `.ssd` file or `.ssp` archive and loads every component's FMU. References
@@ -344,11 +310,6 @@ impl System {
         &self.components
     }
 
-    /// Resolved component-to-component connections.
-    pub fn links(&self) -> &[Link] {
-        &self.links
-    }
-
     /// Component names in the Gauss–Seidel stepping order: the order in which components first
     /// appear as the *source* (`startElement`) of a component-to-component connection in the
     /// SSD's `<Connections>` list, followed by the remaining components in `<Elements>` order.
@@ -373,21 +334,26 @@ impl System {
             })
     }
 
+    /// The component of the variable `name` and the variable, as its model declares it;
+    /// `context` names the use in the error for an unknown component.
+    pub(crate) fn resolve(
+        &self,
+        name: &VariableName,
+        context: &str,
+    ) -> Result<(usize, &VariableInfo)> {
+        let c = self.component_index(&name.component, context)?;
+        let slave = self.components[c].slave.as_ref();
+        Ok((c, variable(slave, &name.component, &name.variable)?))
+    }
+
     /// The variable `name`, as its component's model declares it.
     pub fn variable(&self, name: &VariableName) -> Result<&VariableInfo> {
-        let c = self.component_index(&name.component, &name.to_string())?;
-        variable(
-            self.components[c].slave.as_ref(),
-            &name.component,
-            &name.variable,
-        )
+        Ok(self.resolve(name, &name.to_string())?.1)
     }
 
     /// Reads a Real variable now (e.g. after a run, in the terminated state).
     pub fn get_real(&mut self, name: &VariableName) -> Result<f64> {
-        let c = self.component_index(&name.component, &name.to_string())?;
-        let slave = self.components[c].slave.as_mut();
-        let var = variable(slave, &name.component, &name.variable)?;
+        let (c, var) = self.resolve(name, &name.to_string())?;
         if var.kind != ValueKind::Real {
             return Err(Error::variable(
                 &name.component,
@@ -397,7 +363,7 @@ impl System {
         }
         let vr = var.value_reference;
         let mut value = [0.0];
-        slave.get_real(&[vr], &mut value)?;
+        self.components[c].slave.get_real(&[vr], &mut value)?;
         Ok(value[0])
     }
 }

@@ -24,17 +24,17 @@ pub struct TempFolder {
 impl TempFolder {
     /// Creates a folder named `<prefix>XXXXXX` in the system's temporary directory.
     pub fn new(prefix: &str) -> std::io::Result<TempFolder> {
-        let dir = tempfile::Builder::new().prefix(prefix).tempdir()?;
-        if let Ok(mut live) = registry().lock() {
-            live.push(dir.path().to_path_buf());
-        }
-        Ok(TempFolder { dir: Some(dir) })
+        Self::registered(tempfile::Builder::new().prefix(prefix).tempdir()?)
     }
 
     /// Creates a folder named `<prefix>XXXXXX` in `parent` (to be renamed into place beside
     /// it: a rename does not cross file systems).
     pub fn new_in(parent: &Path, prefix: &str) -> std::io::Result<TempFolder> {
-        let dir = tempfile::Builder::new().prefix(prefix).tempdir_in(parent)?;
+        Self::registered(tempfile::Builder::new().prefix(prefix).tempdir_in(parent)?)
+    }
+
+    /// Lists `dir` among the live folders.
+    fn registered(dir: tempfile::TempDir) -> std::io::Result<TempFolder> {
         if let Ok(mut live) = registry().lock() {
             live.push(dir.path().to_path_buf());
         }

@@ -5,11 +5,12 @@
 use super::options::{
     Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT,
 };
-use crate::model::{Causality, ValueKind};
+use crate::model::{Causality, ModelInfo, ValueKind};
 use crate::system::variable;
 use crate::{Error, Result, Signal, System};
 
 /// Per-component wiring, resolved once.
+#[derive(Default)]
 pub(super) struct Wiring {
     /// Value references read after each step (connection sources and recorded variables).
     pub fetch_vrs: Vec<u32>,
@@ -51,16 +52,13 @@ pub(super) struct Plan {
 }
 
 fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64, u64)> {
-    let (mut fmu_stop, mut fmu_step) = (None::<f64>, None::<f64>);
-    for c in &system.components {
-        let model = c.slave.model();
-        if let Some(s) = model.default_stop {
-            fmu_stop = Some(fmu_stop.map_or(s, |v| v.min(s)));
-        }
-        if let Some(s) = model.default_step {
-            fmu_step = Some(fmu_step.map_or(s, |v| v.min(s)));
-        }
-    }
+    // The smallest value the FMUs' DefaultExperiments state.
+    let smallest = |of: fn(&ModelInfo) -> Option<f64>| {
+        (system.components.iter())
+            .filter_map(|c| of(c.slave.model()))
+            .reduce(f64::min)
+    };
+    let (fmu_stop, fmu_step) = (smallest(|m| m.default_stop), smallest(|m| m.default_step));
     let start = options.start.or(system.structure.start_time).unwrap_or(0.0);
     let stop = options
         .stop
@@ -128,13 +126,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
     let mut wiring: Vec<Wiring> = system
         .components
         .iter()
-        .map(|_| Wiring {
-            fetch_vrs: Vec::new(),
-            input_vrs: Vec::new(),
-            input_sources: Vec::new(),
-            external_vrs: Vec::new(),
-            external_signals: Vec::new(),
-        })
+        .map(|_| Wiring::default())
         .collect();
     for link in &system.links {
         let slot = wiring[link.from_component].fetch_slot(link.from_vr);
@@ -150,12 +142,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         value,
     } in &options.parameters
     {
-        let c = system.component_index(&name.component, &format!("parameter {name}"))?;
-        let var = variable(
-            system.components[c].slave.as_ref(),
-            &name.component,
-            &name.variable,
-        )?;
+        let (c, var) = system.resolve(name, &format!("parameter {name}"))?;
         check_settable(&name.component, var, "parameter")?;
         parameters.push((c, name.variable.clone(), value.clone()));
     }
@@ -207,8 +194,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
             }
             InputTarget::Variable(name) => {
                 let (component, var_name) = (name.component.as_str(), name.variable.as_str());
-                let c = system.component_index(component, &format!("input {name}"))?;
-                let var = variable(system.components[c].slave.as_ref(), component, var_name)?;
+                let (c, var) = system.resolve(name, &format!("input {name}"))?;
                 if var.causality != Causality::Input {
                     return Err(Error::variable(
                         component,
@@ -252,12 +238,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         if name.component.is_empty() || name.variable.is_empty() {
             return Err(not_of_form("recorded variable", &name.to_string()));
         }
-        let c = system.component_index(&name.component, &format!("recorded variable {name}"))?;
-        let var = variable(
-            system.components[c].slave.as_ref(),
-            &name.component,
-            &name.variable,
-        )?;
+        let (c, var) = system.resolve(name, &format!("recorded variable {name}"))?;
         if var.kind != ValueKind::Real {
             return Err(Error::variable(
                 &name.component,
