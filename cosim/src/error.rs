@@ -81,27 +81,20 @@ pub enum Error {
 /// `Result` with the crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// Declares the constructors of the errors that name a file: `$name(path, message)`.
+macro_rules! path_errors {
+    ($($name:ident => $variant:ident),*) => {
+        $(pub(crate) fn $name(path: &Path, message: impl fmt::Display) -> Self {
+            Error::$variant {
+                path: path.to_path_buf(),
+                message: message.to_string(),
+            }
+        })*
+    };
+}
+
 impl Error {
-    pub(crate) fn io(path: &Path, err: impl fmt::Display) -> Self {
-        Error::Io {
-            path: path.to_path_buf(),
-            message: err.to_string(),
-        }
-    }
-
-    pub(crate) fn system(path: &Path, message: impl Into<String>) -> Self {
-        Error::System {
-            path: path.to_path_buf(),
-            message: message.into(),
-        }
-    }
-
-    pub(crate) fn fmu(path: &Path, message: impl Into<String>) -> Self {
-        Error::Fmu {
-            path: path.to_path_buf(),
-            message: message.into(),
-        }
-    }
+    path_errors!(io => Io, system => System, fmu => Fmu);
 
     pub(crate) fn option(option: impl Into<String>, message: impl Into<String>) -> Self {
         Error::InvalidOption {

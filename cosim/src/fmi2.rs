@@ -85,17 +85,10 @@ unsafe extern "C" fn receive_log(
     FmuLog::record_c(log, status, category, message);
 }
 
+// The C library's allocator, handed to the FMU as its memory callbacks.
 extern "C" {
     fn calloc(nobj: usize, size: usize) -> *mut c_void;
     fn free(obj: *mut c_void);
-}
-
-unsafe extern "C" fn allocate_memory(nobj: usize, size: usize) -> *mut c_void {
-    calloc(nobj, size)
-}
-
-unsafe extern "C" fn free_memory(obj: *mut c_void) {
-    free(obj)
 }
 
 /// Percent-encodes a path into a `file://` URI (RFC 3986 unreserved characters and `/` kept).
@@ -191,8 +184,8 @@ impl FmiApi for Fmi2 {
             log,
             callbacks: fmi2CallbackFunctions {
                 logger: Some(host_logger()),
-                allocateMemory: Some(allocate_memory),
-                freeMemory: Some(free_memory),
+                allocateMemory: Some(calloc),
+                freeMemory: Some(free),
                 stepFinished: None,
                 // Set by `instantiate`, from the environment's final address.
                 componentEnvironment: std::ptr::null_mut(),

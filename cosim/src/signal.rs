@@ -93,12 +93,10 @@ impl Signal {
                 })
             }
             "csv" => {
-                let (file, interpolation) = if let Some(f) = rest.strip_suffix(":linear") {
-                    (f, Interpolation::Linear)
-                } else if let Some(f) = rest.strip_suffix(":hold") {
-                    (f, Interpolation::Hold)
-                } else {
-                    (rest, Interpolation::Hold)
+                let (file, interpolation) = match rest.rsplit_once(':') {
+                    Some((f, "linear")) => (f, Interpolation::Linear),
+                    Some((f, "hold")) => (f, Interpolation::Hold),
+                    _ => (rest, Interpolation::Hold),
                 };
                 if file.is_empty() {
                     return Err(bad("missing file name after csv:".to_string()));
@@ -194,8 +192,8 @@ fn lerp(v0: f64, v1: f64, f: f64) -> f64 {
 fn parse_table(text: &str) -> std::result::Result<(Vec<f64>, Vec<f64>), String> {
     let mut times = Vec::new();
     let mut values = Vec::new();
-    for (number, line) in text.lines().enumerate() {
-        let line = line.trim();
+    for (index, line) in text.lines().enumerate() {
+        let (n, line) = (index + 1, line.trim());
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
@@ -204,30 +202,22 @@ fn parse_table(text: &str) -> std::result::Result<(Vec<f64>, Vec<f64>), String> 
             .filter(|f| !f.is_empty());
         let first = fields.next().unwrap_or("");
         let Ok(time) = first.parse::<f64>() else {
-            if times.is_empty() && values.is_empty() {
+            if times.is_empty() {
                 continue; // a header line
             }
-            return Err(format!(
-                "line {}: time '{first}' is not a number",
-                number + 1
-            ));
+            return Err(format!("line {n}: time '{first}' is not a number"));
         };
         let second = fields
             .next()
-            .ok_or_else(|| format!("line {}: missing the value column", number + 1))?;
+            .ok_or_else(|| format!("line {n}: missing the value column"))?;
         let value = second
             .parse::<f64>()
-            .map_err(|_| format!("line {}: value '{second}' is not a number", number + 1))?;
+            .map_err(|_| format!("line {n}: value '{second}' is not a number"))?;
         if !time.is_finite() {
-            return Err(format!("line {}: time {time} is not finite", number + 1));
+            return Err(format!("line {n}: time {time} is not finite"));
         }
-        if let Some(&last) = times.last() {
-            if time < last {
-                return Err(format!(
-                    "line {}: time {time} goes back before {last}",
-                    number + 1
-                ));
-            }
+        if let Some(&last) = times.last().filter(|&&last| time < last) {
+            return Err(format!("line {n}: time {time} goes back before {last}"));
         }
         times.push(time);
         values.push(value);

@@ -35,6 +35,14 @@ pub(crate) fn convert(
         .as_ref()
         .or_else(|| model.unit(&unit.name).and_then(|u| u.base_unit.as_ref()));
     let target_base = target_unit.and_then(|u| u.base_unit.as_ref());
+    // A relative quantity (a difference) takes no offsets.
+    let offset = |offset: f64| {
+        if variable.relative_quantity {
+            0.0
+        } else {
+            offset
+        }
+    };
     let converted = match (source_base, target_base) {
         (Some(from), Some(to)) => {
             check_scale(&given, &unit.name, from.factor, from.offset)?;
@@ -47,12 +55,7 @@ pub(crate) fn convert(
                     dimension(to)
                 ));
             }
-            let (from_offset, to_offset) = if variable.relative_quantity {
-                (0.0, 0.0)
-            } else {
-                (from.offset, to.offset)
-            };
-            (from.factor * value + from_offset - to_offset) / to.factor
+            (from.factor * value + offset(from.offset) - offset(to.offset)) / to.factor
         }
         _ => {
             let display = target_unit.and_then(|u| {
@@ -75,12 +78,7 @@ pub(crate) fn convert(
                 ));
             };
             check_scale(&given, &unit.name, display.factor, display.offset)?;
-            let offset = if variable.relative_quantity {
-                0.0
-            } else {
-                display.offset
-            };
-            (value - offset) / display.factor
+            (value - offset(display.offset)) / display.factor
         }
     };
     if !converted.is_finite() {

@@ -13,7 +13,7 @@ use std::os::raw::{c_char, c_int, c_void};
 use std::path::Path;
 
 use fmi_abi::{KnownStatus, Version};
-use model_description::{DefaultExperiment, Initial, LogCategory, Problem, Rule};
+use model_description::{Initial, Problem, Rule};
 
 use crate::log::FmuLog;
 use crate::model::{
@@ -107,19 +107,6 @@ pub struct Described<D> {
     pub model: ModelInfo,
 }
 
-/// What the load path reads of a version's description.
-pub struct DescriptionParts<'a, V> {
-    pub fmi_version: &'a str,
-    /// The GUID or instantiationToken.
-    pub token: &'a str,
-    /// The co-simulation modelIdentifier; `None` without a co-simulation interface.
-    pub co_simulation: Option<&'a str>,
-    pub model_name: &'a str,
-    pub log_categories: &'a [LogCategory],
-    pub default_experiment: Option<&'a DefaultExperiment>,
-    pub variables: &'a [V],
-}
-
 /// A version's model description as the load path reads it: both versions'
 /// `model-description` types name these elements alike (`description_view!`).
 pub trait DescriptionView: Sized {
@@ -127,13 +114,11 @@ pub trait DescriptionView: Sized {
     type Variable;
     fn from_xml_bytes(bytes: &[u8]) -> Result<Self, model_description::Error>;
     fn validate(&self) -> Result<(), Vec<Problem>>;
-    fn parts(&self) -> DescriptionParts<'_, Self::Variable>;
-    /// A variable's name, value reference and causality.
-    fn variable(v: &Self::Variable) -> (&str, u32, Causality);
-    /// A variable's `initial` in force.
-    fn initial(v: &Self::Variable) -> Option<Initial>;
-    /// The description's unit definitions, for converting SSP parameter values.
-    fn units(&self) -> Vec<UnitInfo>;
+    /// The `fmiVersion`, the GUID or instantiationToken, the co-simulation modelIdentifier
+    /// (`None` without a co-simulation interface) and the log categories' names.
+    fn loading(&self) -> (&str, &str, Option<&str>, Vec<String>);
+    /// The master's view of the description ([`model_info`]).
+    fn model_info<V: FmiApi<Description = Self>>(&self) -> ModelInfo;
 }
 
 /// Implements [`DescriptionView`] for a version's description type `$md` with variables of type
@@ -149,38 +134,55 @@ macro_rules! description_view {
             fn validate(&self) -> Result<(), Vec<Problem>> {
                 <$md>::validate(self)
             }
-            fn parts(&self) -> DescriptionParts<'_, $variable> {
-                DescriptionParts {
-                    fmi_version: &self.fmi_version,
-                    token: &self.$token,
-                    co_simulation: (self.co_simulation.as_ref())
-                        .map(|cs| cs.model_identifier.as_str()),
-                    model_name: &self.model_name,
-                    log_categories: &self.log_categories,
-                    default_experiment: self.default_experiment.as_ref(),
-                    variables: &self.model_variables,
+            fn loading(&self) -> (&str, &str, Option<&str>, Vec<String>) {
+                (
+                    &self.fmi_version,
+                    &self.$token,
+                    (self.co_simulation.as_ref()).map(|cs| cs.model_identifier.as_str()),
+                    self.log_categories.iter().map(|c| c.name.clone()).collect(),
+                )
+            }
+            fn model_info<V: FmiApi<Description = Self>>(&self) -> ModelInfo {
+                let variables = (self.model_variables.iter())
+                    .map(|v| {
+                        let (causality, variability) = (v.causality, V::variability(v));
+                        let initial = v.effective_initial();
+                        let (unit, relative_quantity) = V::unit(self, v);
+                        VariableInfo {
+                            name: v.name.clone(),
+                            value_reference: v.value_reference,
+                            causality,
+                            variability,
+                            kind: V::kind(v),
+                            settable_at_start: V::settable_at_start(
+                                causality,
+                                variability,
+                                initial,
+                            ),
+                            unit,
+                            relative_quantity,
+                        }
+                    })
+                    .collect();
+                let mut info = ModelInfo::new(&self.model_name, &self.fmi_version, variables);
+                if let Some(e) = &self.default_experiment {
+                    info.default_stop = e.stop_time;
+                    info.default_step = e.step_size;
                 }
-            }
-            fn variable(v: &$variable) -> (&str, u32, Causality) {
-                (&v.name, v.value_reference, v.causality)
-            }
-            fn initial(v: &$variable) -> Option<Initial> {
-                v.effective_initial()
-            }
-            fn units(&self) -> Vec<UnitInfo> {
                 let display = |d: &$display| DisplayUnitInfo {
                     name: d.name.clone(),
                     factor: d.factor,
                     offset: d.offset,
                     inverse: $inverse(d),
                 };
-                (self.unit_definitions.iter())
+                info.units = (self.unit_definitions.iter())
                     .map(|u| UnitInfo {
                         name: u.name.clone(),
                         base_unit: u.base_unit.clone(),
                         display_units: u.display_units.iter().map(display).collect(),
                     })
-                    .collect()
+                    .collect();
+                info
             }
         }
     };
@@ -210,15 +212,14 @@ pub(crate) fn read_description<V: FmiApi>(
     bytes: &[u8],
 ) -> Result<Described<V::Description>, String> {
     let description = V::Description::from_xml_bytes(bytes).map_err(|e| e.to_string())?;
-    let parts = description.parts();
-    if !V::reads(parts.fmi_version) {
+    let (fmi_version, token, identifier, log_categories) = description.loading();
+    if !V::reads(fmi_version) {
         return Err(format!(
-            "fmiVersion \"{}\" is not {}",
-            parts.fmi_version,
+            "fmiVersion \"{fmi_version}\" is not {}",
             V::FMI_VERSIONS
         ));
     }
-    let Some(identifier) = parts.co_simulation else {
+    let Some(identifier) = identifier else {
         return Err("the FMU does not support co-simulation".to_string());
     };
     if let Err(problems) = description.validate() {
@@ -232,45 +233,16 @@ pub(crate) fn read_description<V: FmiApi>(
     }
     Ok(Described {
         identifier: identifier.to_string(),
-        token: parts.token.to_string(),
-        log_categories: parts
-            .log_categories
-            .iter()
-            .map(|c| c.name.clone())
-            .collect(),
-        model: model_info::<V>(&description),
+        token: token.to_string(),
+        log_categories,
+        model: description.model_info::<V>(),
         description,
     })
 }
 
 /// The master's view of a model description of version `V`.
 pub fn model_info<V: FmiApi>(description: &V::Description) -> ModelInfo {
-    let parts = description.parts();
-    let variables = (parts.variables.iter())
-        .map(|v| {
-            let (name, value_reference, causality) = V::Description::variable(v);
-            let variability = V::variability(v);
-            let initial = V::Description::initial(v);
-            let (unit, relative_quantity) = V::unit(description, v);
-            VariableInfo {
-                name: name.to_string(),
-                value_reference,
-                causality,
-                variability,
-                kind: V::kind(v),
-                settable_at_start: V::settable_at_start(causality, variability, initial),
-                unit,
-                relative_quantity,
-            }
-        })
-        .collect();
-    let mut info = ModelInfo::new(parts.model_name, parts.fmi_version, variables);
-    if let Some(e) = parts.default_experiment {
-        info.default_stop = e.stop_time;
-        info.default_step = e.step_size;
-    }
-    info.units = description.units();
-    info
+    description.model_info::<V>()
 }
 
 /// The functions a version's slave calls, typed by `fmi_abi`, resolved from a loaded library.
@@ -295,30 +267,16 @@ macro_rules! functions {
         impl $crate::importer::api::Functions for $table {
             unsafe fn resolve(library: &libloading::Library) -> Result<Self, &'static str> {
                 Ok($table {
-                    $($field: $crate::importer::api::symbol(
-                        library,
-                        stringify!($type).trim_end_matches("TYPE"),
-                    )?,)*
+                    $($field: {
+                        let name = stringify!($type).trim_end_matches("TYPE");
+                        *library.get::<$type>(name.as_bytes()).map_err(|_| name)?
+                    },)*
                 })
             }
         }
     };
 }
 pub(crate) use functions;
-
-/// The symbol `name` of `library` as a `T`.
-///
-/// # Safety
-/// `T` must be the type of the symbol.
-pub(crate) unsafe fn symbol<T: Copy>(
-    library: &libloading::Library,
-    name: &'static str,
-) -> Result<T, &'static str> {
-    library
-        .get::<T>(name.as_bytes())
-        .map(|s| *s)
-        .map_err(|_| name)
-}
 
 /// One FMI version, as the importer needs it, over its ABI's names, status type and state
 /// table ([`Version`]). Implemented by `fmi_abi`'s [`crate::fmi2::Fmi2`] and

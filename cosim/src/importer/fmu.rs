@@ -152,11 +152,8 @@ impl<V: FmiApi> FmuSlave<V> {
                 "no binary for this platform: {relative} is missing"
             )));
         }
-        let inside = match (binary.canonicalize(), folder.path().canonicalize()) {
-            (Ok(b), Ok(f)) => b.starts_with(f),
-            _ => false,
-        };
-        if !inside {
+        let resolved = (binary.canonicalize(), folder.path().canonicalize());
+        if !matches!(resolved, (Ok(b), Ok(f)) if b.starts_with(&f)) {
             return Err(fail(format!(
                 "{relative} resolves outside the extracted FMU"
             )));

@@ -103,7 +103,7 @@ pub fn simulate_with(
     debug_assert_eq!(slaves.len(), by_component.len());
     for &s in &component_order {
         // Constant signals are evaluated here once; the others again at every step.
-        schedule.stages[s].set_external_all(&mut *slaves[s], &schedule.signals, start)?;
+        schedule.stages[s].set_external(&mut *slaves[s], &schedule.signals, start, true)?;
     }
     for &s in &component_order {
         slaves[s].enter_initialization_mode()?;
@@ -148,7 +148,7 @@ pub fn simulate_with(
             Algorithm::GaussSeidel => {
                 for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
                     stage.set_connected(*slave, outputs)?;
-                    stage.set_external(*slave, signals, t)?;
+                    stage.set_external(*slave, signals, t, false)?;
                     slave.do_step(t, step)?;
                     stage.fetch(*slave, outputs)?;
                 }
@@ -156,7 +156,7 @@ pub fn simulate_with(
             Algorithm::Jacobi => {
                 for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
                     stage.set_connected(*slave, outputs)?;
-                    stage.set_external(*slave, signals, t)?;
+                    stage.set_external(*slave, signals, t, false)?;
                     slave.do_step(t, step)?;
                 }
                 for (stage, slave) in stages.iter().zip(slaves.iter_mut()) {

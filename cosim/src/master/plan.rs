@@ -164,24 +164,17 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         };
         match &input.target {
             InputTarget::Connector(connector) => {
-                let port = system
-                    .ports
-                    .iter()
-                    .find(|p| &p.name == connector)
-                    .ok_or_else(|| {
-                        Error::option(
-                            "input",
-                            format!(
-                                "'{connector}' is not a system input connector (the system has: {})",
-                                system
-                                    .ports
-                                    .iter()
-                                    .map(|p| p.name.as_str())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        )
-                    })?;
+                let port = system.ports.iter().find(|p| &p.name == connector);
+                let port = port.ok_or_else(|| {
+                    let known: Vec<&str> = system.ports.iter().map(|p| p.name.as_str()).collect();
+                    Error::option(
+                        "input",
+                        format!(
+                            "'{connector}' is not a system input connector (the system has: {})",
+                            known.join(", ")
+                        ),
+                    )
+                })?;
                 for &(c, vr, factor, offset) in &port.targets {
                     if factor != 1.0 || offset != 0.0 {
                         return Err(Error::option(

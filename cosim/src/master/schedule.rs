@@ -48,34 +48,22 @@ impl Stage {
         slave.set_real(&self.input_vrs, &self.input_vals)
     }
 
-    /// Evaluates the external signals at `t` (unless constant) and writes them.
+    /// Evaluates the external signals at `t` (the constant ones only if `all`) and writes
+    /// them.
     #[inline(always)]
     pub(super) fn set_external(
         &mut self,
         slave: &mut dyn Slave,
         signals: &[(String, Signal)],
         t: f64,
+        all: bool,
     ) -> Result<()> {
         if self.external_vrs.is_empty() {
             return Ok(());
         }
-        if !self.externals_constant {
+        if all || !self.externals_constant {
             self.evaluate_external(signals, t)?;
         }
-        slave.set_real(&self.external_vrs, &self.external_vals)
-    }
-
-    /// Evaluates every external signal at `t`, constant or not, and writes them.
-    pub(super) fn set_external_all(
-        &mut self,
-        slave: &mut dyn Slave,
-        signals: &[(String, Signal)],
-        t: f64,
-    ) -> Result<()> {
-        if self.external_vrs.is_empty() {
-            return Ok(());
-        }
-        self.evaluate_external(signals, t)?;
         slave.set_real(&self.external_vrs, &self.external_vals)
     }
 
