@@ -219,24 +219,7 @@ impl FmiApi for Fmi2 {
 
     #[inline(always)]
     fn func(op: Op) -> Option<Func> {
-        Some(match op {
-            Op::Instantiate => Func::Instantiate,
-            Op::SetDebugLogging => Func::SetDebugLogging,
-            Op::SetupExperiment => Func::SetupExperiment,
-            Op::EnterInitializationMode => Func::EnterInitializationMode,
-            Op::ExitInitializationMode => Func::ExitInitializationMode,
-            Op::GetReal => Func::GetReal,
-            Op::SetReal => Func::SetReal,
-            Op::GetInteger => Func::GetInteger,
-            Op::SetInteger => Func::SetInteger,
-            Op::GetBoolean => Func::GetBoolean,
-            Op::SetBoolean => Func::SetBoolean,
-            Op::DoStep => Func::DoStep,
-            Op::CancelStep => Func::CancelStep,
-            Op::Terminate => Func::Terminate,
-            Op::Reset => Func::Reset,
-            Op::FreeInstance => Func::FreeInstance,
-        })
+        op.fmi2()
     }
 
     fn after(func: Func, mode: Mode, status: KnownStatus) -> Option<Mode> {

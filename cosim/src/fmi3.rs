@@ -169,25 +169,7 @@ impl FmiApi for Fmi3 {
 
     #[inline(always)]
     fn func(op: Op) -> Option<Func> {
-        Some(match op {
-            Op::Instantiate => Func::InstantiateCoSimulation,
-            Op::SetDebugLogging => Func::SetDebugLogging,
-            Op::EnterInitializationMode => Func::EnterInitializationMode,
-            Op::ExitInitializationMode => Func::ExitInitializationMode,
-            Op::GetReal => Func::GetFloat64,
-            Op::SetReal => Func::SetFloat64,
-            Op::GetInteger => Func::GetInt32,
-            Op::SetInteger => Func::SetInt32,
-            Op::GetBoolean => Func::GetBoolean,
-            Op::SetBoolean => Func::SetBoolean,
-            Op::DoStep => Func::DoStep,
-            Op::Terminate => Func::Terminate,
-            Op::Reset => Func::Reset,
-            Op::FreeInstance => Func::FreeInstance,
-            // The times go to fmi3EnterInitializationMode; with eventModeUsed = false and
-            // earlyReturnAllowed = false no step is ever in progress.
-            Op::SetupExperiment | Op::CancelStep => return None,
-        })
+        op.fmi3()
     }
 
     fn after(func: Func, state: State, status: KnownStatus) -> Option<State> {

@@ -261,23 +261,18 @@ fn parse_kind(path: &Path, connector: &str, kind: &str) -> Result<ConnectorKind>
 }
 
 fn connectors(path: &Path, element: Node<'_>) -> Result<Vec<ConnectorDecl>> {
-    let mut out = Vec::new();
-    if let Some(list) = element.child("Connectors") {
-        for c in list.children_named("Connector") {
+    let list = element.child("Connectors");
+    (list.iter().flat_map(|l| l.children_named("Connector")))
+        .map(|c| {
             let name = required(path, c, "name", "a Connector lacks its name")?;
-            let kind = required(
-                path,
-                c,
-                "kind",
-                &format!("connector '{name}' lacks its kind"),
-            )?;
-            out.push(ConnectorDecl {
+            let lacks_kind = format!("connector '{name}' lacks its kind");
+            let kind = required(path, c, "kind", &lacks_kind)?;
+            Ok(ConnectorDecl {
                 name: name.to_string(),
                 kind: parse_kind(path, name, kind)?,
-            });
-        }
-    }
-    Ok(out)
+            })
+        })
+        .collect()
 }
 
 /// The `ssc:Unit` definitions of a `Units` element (an `ssc:Unit` without its `ssc:BaseUnit`
@@ -416,14 +411,12 @@ fn bindings(
                 ));
             }
             parameter_set(&file, root, document_units)?
-        } else if let Some(inline) = binding.child("ParameterValues") {
-            let mut values = Vec::new();
-            for set in inline.children_named("ParameterSet") {
-                values.extend(parameter_set(path, set, document_units)?);
-            }
-            values
         } else {
-            Vec::new()
+            let inline = binding.child("ParameterValues");
+            (inline.iter().flat_map(|v| v.children_named("ParameterSet")))
+                .map(|set| parameter_set(path, set, document_units))
+                .collect::<Result<Vec<_>>>()?
+                .concat()
         };
         for (name, value, unit) in values {
             if let Some(stripped) = name.strip_prefix(prefix) {

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use crate::archive::extract_safely;
 use crate::importer::{load_fmu, LoadOptions};
 use crate::model::{Causality, ValueKind, VariableInfo};
-use crate::ssp::{parse_ssd_within, resolve_reference, ConnectorKind, SystemStructure};
+use crate::ssp::{
+    parse_ssd_within, resolve_reference, ConnectorKind, SystemStructure, MAX_SSD_BYTES,
+};
 use crate::temp::TempFolder;
 use crate::{Error, Result, Slave, Value, VariableName};
 
@@ -232,24 +234,14 @@ impl System {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("ssp"));
         // The error names `path` once; inside an archive also the entry.
-        let read_ssd = |file: &Path, entry: Option<&str>| {
-            crate::fsutil::read_text_bounded(file, crate::ssp::MAX_SSD_BYTES).map_err(|e| {
-                Error::system(
-                    path,
-                    match entry {
-                        Some(entry) => format!("{entry}: {e}"),
-                        None => e,
-                    },
-                )
-            })
-        };
+        let read_ssd = |file: &Path| crate::fsutil::read_text_bounded(file, MAX_SSD_BYTES);
         let (text, base_dir, root, archive) = if is_archive {
             if !path.is_file() {
                 return Err(Error::system(path, "no such SSP archive"));
             }
             let folder = TempFolder::new("cosim-ssp-").map_err(|e| Error::io(path, e))?;
             extract_safely(path, folder.path(), options.max_extracted_bytes)
-                .map_err(|e| Error::system(path, e.to_string()))?;
+                .map_err(|e| Error::system(path, e))?;
             let ssd = folder.path().join("SystemStructure.ssd");
             if !ssd.is_file() {
                 return Err(Error::system(
@@ -257,14 +249,15 @@ impl System {
                     "the archive has no SystemStructure.ssd",
                 ));
             }
-            let text = read_ssd(&ssd, Some("SystemStructure.ssd"))?;
+            let text = read_ssd(&ssd)
+                .map_err(|e| Error::system(path, format!("SystemStructure.ssd: {e}")))?;
             let base = folder.path().to_path_buf();
             (text, base.clone(), base, Some(folder))
         } else {
             if !path.is_file() {
                 return Err(Error::system(path, "no such system structure file"));
             }
-            let text = read_ssd(path, None)?;
+            let text = read_ssd(path).map_err(|e| Error::system(path, e))?;
             let base = path
                 .parent()
                 .filter(|p| !p.as_os_str().is_empty())

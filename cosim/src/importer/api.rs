@@ -12,6 +12,8 @@ use std::ffi::CStr;
 use std::os::raw::{c_char, c_int, c_void};
 use std::path::Path;
 
+use fmi_abi::fmi2::state_machine::Func as Func2;
+use fmi_abi::fmi3::state_machine::Func as Func3;
 use fmi_abi::{KnownStatus, Version};
 use model_description::{Initial, Problem, Rule};
 
@@ -23,10 +25,20 @@ use crate::model::{
 /// An instance of either version (`fmi2Component`, `fmi3Instance`).
 pub type Instance = *mut c_void;
 
-/// Declares [`Op`] with the list of all its variants, and [`Call`]: one variant per op with
-/// the op's arguments.
+/// `Some` of the function `$f` of the table `$func`, `None` without one.
+macro_rules! function {
+    ($func:ident) => {
+        None
+    };
+    ($func:ident $f:ident) => {
+        Some($func::$f)
+    };
+}
+
+/// Declares [`Op`] with the list of all its variants, [`Call`]: one variant per op with the
+/// op's arguments, and the function of each version's state table that performs an op.
 macro_rules! ops {
-    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))?),* $(,)?) => {
+    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))? => [$($f2:ident)?] [$($f3:ident)?]),* $(,)?) => {
         /// What the slave asks of an FMU, in version-neutral terms.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub enum Op {
@@ -36,6 +48,28 @@ macro_rules! ops {
         impl Op {
             /// Every op, in declaration order.
             pub const ALL: [Op; 16] = [$(Op::$op),*];
+
+            /// This op's bit in the slave's masks.
+            #[inline(always)]
+            pub const fn bit(self) -> u32 {
+                1 << self as u32
+            }
+
+            /// The FMI 2.0 function that performs this op.
+            #[inline(always)]
+            pub fn fmi2(self) -> Option<Func2> {
+                match self {
+                    $(Op::$op => function!(Func2 $($f2)?)),*
+                }
+            }
+
+            /// The FMI 3.0 function that performs this op, if any.
+            #[inline(always)]
+            pub fn fmi3(self) -> Option<Func3> {
+                match self {
+                    $(Op::$op => function!(Func3 $($f3)?)),*
+                }
+            }
         }
 
         /// One call of the slave with its arguments; value buffers have one element per value
@@ -56,34 +90,29 @@ macro_rules! ops {
     };
 }
 
+// Each op with its arguments, then its FMI 2.0 and its FMI 3.0 function. FMI 3.0 has no
+// SetupExperiment (the times go to fmi3EnterInitializationMode) and no CancelStep (with
+// eventModeUsed = false and earlyReturnAllowed = false no step is ever in progress).
 ops!(
-    Instantiate,
-    SetDebugLogging(bool, &'a [*const c_char]),
-    SetupExperiment(f64, Option<f64>),
-    EnterInitializationMode(f64, Option<f64>),
-    ExitInitializationMode,
-    GetReal(&'a [u32], &'a mut [f64]),
-    SetReal(&'a [u32], &'a [f64]),
-    GetInteger(&'a [u32], &'a mut [i32]),
-    SetInteger(&'a [u32], &'a [i32]),
-    GetBoolean(&'a [u32], &'a mut [B]),
-    SetBoolean(&'a [u32], &'a [B]),
+    Instantiate => [Instantiate] [InstantiateCoSimulation],
+    SetDebugLogging(bool, &'a [*const c_char]) => [SetDebugLogging] [SetDebugLogging],
+    SetupExperiment(f64, Option<f64>) => [SetupExperiment] [],
+    EnterInitializationMode(f64, Option<f64>) => [EnterInitializationMode] [EnterInitializationMode],
+    ExitInitializationMode => [ExitInitializationMode] [ExitInitializationMode],
+    GetReal(&'a [u32], &'a mut [f64]) => [GetReal] [GetFloat64],
+    SetReal(&'a [u32], &'a [f64]) => [SetReal] [SetFloat64],
+    GetInteger(&'a [u32], &'a mut [i32]) => [GetInteger] [GetInt32],
+    SetInteger(&'a [u32], &'a [i32]) => [SetInteger] [SetInt32],
+    GetBoolean(&'a [u32], &'a mut [B]) => [GetBoolean] [GetBoolean],
+    SetBoolean(&'a [u32], &'a [B]) => [SetBoolean] [SetBoolean],
     /// From `t` by `h`, with `noSetFMUStatePriorToCurrentPoint` true; FMI 3.0 fills the flags.
-    DoStep(f64, f64, &'a mut StepFlags),
-    CancelStep,
-    Terminate,
-    Reset,
+    DoStep(f64, f64, &'a mut StepFlags) => [DoStep] [DoStep],
+    CancelStep => [CancelStep] [],
+    Terminate => [Terminate] [Terminate],
+    Reset => [Reset] [Reset],
     /// The instance must not be used afterwards; called at most once per instance.
-    FreeInstance,
+    FreeInstance => [FreeInstance] [FreeInstance],
 );
-
-impl Op {
-    /// This op's bit in the slave's masks.
-    #[inline(always)]
-    pub const fn bit(self) -> u32 {
-        1 << self as u32
-    }
-}
 
 /// What `fmi3DoStep` returns besides its status (FMI 2.0's doStep returns nothing else): its
 /// booleans as the bytes the FMU writes, read as integers (so that a value other than 0 and 1
