@@ -191,14 +191,10 @@ impl FmiApi for Fmi3 {
             Call::SetDebugLogging(on, categories) => {
                 (f.set_debug_logging)(i, on, categories.len(), or_null(categories))
             }
-            Call::EnterInitializationMode(start, stop) => (f.enter_initialization_mode)(
-                i,
-                false,
-                0.0,
-                start,
-                stop.is_some(),
-                stop.unwrap_or(0.0),
-            ),
+            Call::EnterInitializationMode(start, stop) => {
+                let (stop_defined, stop) = (stop.is_some(), stop.unwrap_or(0.0));
+                (f.enter_initialization_mode)(i, false, 0.0, start, stop_defined, stop)
+            }
             Call::ExitInitializationMode => (f.exit_initialization_mode)(i),
             Call::GetReal(vrs, v) => {
                 (f.get_float64)(i, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len())
@@ -222,21 +218,11 @@ impl FmiApi for Fmi3 {
             }
             Call::DoStep(t, h, out) => {
                 let byte = |b: &mut u8| b as *mut u8 as *mut bool;
-                let (event, terminate) = (
-                    byte(&mut out.event_handling_needed),
-                    byte(&mut out.terminate_simulation),
-                );
+                let event = byte(&mut out.event_handling_needed);
+                let terminate = byte(&mut out.terminate_simulation);
                 let early = byte(&mut out.early_return);
-                (f.do_step)(
-                    i,
-                    t,
-                    h,
-                    true,
-                    event,
-                    terminate,
-                    early,
-                    &mut out.last_successful_time,
-                )
+                let last = &mut out.last_successful_time;
+                (f.do_step)(i, t, h, true, event, terminate, early, last)
             }
             Call::Terminate => (f.terminate)(i),
             Call::Reset => (f.reset)(i),

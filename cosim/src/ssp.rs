@@ -476,13 +476,12 @@ pub fn parse_ssd_within(
                     }
                     let lacks_source = format!("component '{name}' lacks its source");
                     let source = required(path, element, "source", &lacks_source)?;
-                    if let Some(kind) = element.attr("type") {
-                        if kind != "application/x-fmu-sharedlibrary" {
-                            return Err(Error::system(
-                                path,
-                                format!("component '{name}': unsupported type \"{kind}\""),
-                            ));
-                        }
+                    let fmu = "application/x-fmu-sharedlibrary";
+                    if let Some(kind) = element.attr("type").filter(|&kind| kind != fmu) {
+                        return Err(Error::system(
+                            path,
+                            format!("component '{name}': unsupported type \"{kind}\""),
+                        ));
                     }
                     let (parameters, parameter_units) =
                         bindings(path, base_dir, root_dir, element, &document_units)?

@@ -59,21 +59,12 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
             .reduce(f64::min)
     };
     let (fmu_stop, fmu_step) = (smallest(|m| m.default_stop), smallest(|m| m.default_step));
+    let none = |what| move || Error::option(what, "none given and none in the system or its FMUs");
     let start = options.start.or(system.structure.start_time).unwrap_or(0.0);
-    let stop = options
-        .stop
-        .or(system.structure.stop_time)
-        .or(fmu_stop)
-        .ok_or_else(|| {
-            Error::option("stop time", "none given and none in the system or its FMUs")
-        })?;
-    let step = options
-        .step
-        .or(system.structure.step_size)
-        .or(fmu_step)
-        .ok_or_else(|| {
-            Error::option("step size", "none given and none in the system or its FMUs")
-        })?;
+    let stop = options.stop.or(system.structure.stop_time).or(fmu_stop);
+    let stop = stop.ok_or_else(none("stop time"))?;
+    let step = options.step.or(system.structure.step_size).or(fmu_step);
+    let step = step.ok_or_else(none("step size"))?;
     if !start.is_finite() {
         return Err(Error::option(
             "start time",
@@ -114,20 +105,10 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
     Ok((start, stop, step, count as u64))
 }
 
-fn not_of_form(what: &str, text: &str) -> Error {
-    Error::option(
-        what,
-        format!("'{text}' is not of the form component.variable"),
-    )
-}
-
 pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
     let (start, stop, step, steps) = times(system, options)?;
-    let mut wiring: Vec<Wiring> = system
-        .components
-        .iter()
-        .map(|_| Wiring::default())
-        .collect();
+    let mut wiring = Vec::new();
+    wiring.resize_with(system.components.len(), Wiring::default);
     for link in &system.links {
         let slot = wiring[link.from_component].fetch_slot(link.from_vr);
         let w = &mut wiring[link.to_component];
@@ -229,7 +210,8 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
     let mut record = Vec::with_capacity(names.len());
     for name in &names {
         if name.component.is_empty() || name.variable.is_empty() {
-            return Err(not_of_form("recorded variable", &name.to_string()));
+            let message = format!("'{name}' is not of the form component.variable");
+            return Err(Error::option("recorded variable", message));
         }
         let (c, var) = system.resolve(name, &format!("recorded variable {name}"))?;
         if var.kind != ValueKind::Real {
