@@ -202,14 +202,11 @@ impl<V: FmiApi> FmuSlave<V> {
         };
         if instance.is_null() {
             let log = V::log(&environment).take();
+            let log = (!log.is_empty()).then(|| format!("; FMU log: {}", log.join(" | ")));
             return Err(fail(format!(
                 "{} returned NULL ({token_name} {token} rejected, or instantiation refused){}",
                 V::c_name(instantiate),
-                if log.is_empty() {
-                    String::new()
-                } else {
-                    format!("; FMU log: {}", log.join(" | "))
-                }
+                log.unwrap_or_default()
             )));
         }
         let mut slave = FmuSlave {
@@ -265,6 +262,11 @@ impl<V: FmiApi> FmuSlave<V> {
         }
     }
 
+    /// Moves to the state after `func` returned `status` (none after a fatal error).
+    fn enter_after(&mut self, func: V::Func, status: KnownStatus) {
+        self.enter(self.state.and_then(|s| V::after(func, s, status)));
+    }
+
     /// Makes `call` if the table allows it in the current state, and follows the state it
     /// leads to; OK and Warning are success. An op without a function in `V` is no call.
     #[inline(always)]
@@ -293,10 +295,7 @@ impl<V: FmiApi> FmuSlave<V> {
             return Ok(());
         };
         let (known, name) = V::classify(status);
-        let state = self
-            .state
-            .and_then(|s| V::after(func, s, known.unwrap_or(KnownStatus::Error)));
-        self.enter(state);
+        self.enter_after(func, known.unwrap_or(KnownStatus::Error));
         let function = V::c_name(func);
         match (known, name) {
             (Some(KnownStatus::OK | KnownStatus::Warning), _) => Ok(()),
@@ -322,10 +321,7 @@ impl<V: FmiApi> FmuSlave<V> {
         Error::NotAllowed {
             component: self.name.clone(),
             function: V::func(op).map(V::c_name).unwrap_or("?"),
-            state: match self.state {
-                Some(state) => format!("{state:?}"),
-                None => "Fatal".to_string(),
-            },
+            state: (self.state).map_or_else(|| "Fatal".to_string(), |s| format!("{s:?}")),
         }
     }
 
@@ -340,10 +336,7 @@ impl<V: FmiApi> FmuSlave<V> {
     fn step_request(&mut self, t: f64, flags: StepFlags) -> Error {
         let do_step = V::func(Op::DoStep).expect("every version steps");
         let message = if flags.event_handling_needed | flags.early_return != 0 {
-            let state = self
-                .state
-                .and_then(|s| V::after(do_step, s, KnownStatus::Error));
-            self.enter(state);
+            self.enter_after(do_step, KnownStatus::Error);
             format!(
                 "{}: {} at t = {t} returned eventHandlingNeeded = {} / earlyReturn = {}, which the FMU must not signal when instantiated with eventModeUsed = earlyReturnAllowed = false",
                 self.name,
