@@ -222,9 +222,17 @@ pub fn resolve_reference(
     Ok(resolved)
 }
 
-/// Parses SSD text into the shared element tree (bounded in size and depth).
-fn parse_tree(path: &Path, text: &str) -> Result<Document> {
-    Document::parse(text).map_err(|e| Error::system(path, format!("malformed XML: {e}")))
+/// Parses XML text into the shared element tree (bounded in size and depth), whose root
+/// element must be `root` (`shown` names it in the error).
+fn parse_tree(path: &Path, text: &str, root: &str, shown: &str) -> Result<Document> {
+    let document =
+        Document::parse(text).map_err(|e| Error::system(path, format!("malformed XML: {e}")))?;
+    let name = document.root().name();
+    if name != root {
+        let message = format!("root element is <{name}>, expected <{shown}>");
+        return Err(Error::system(path, message));
+    }
+    Ok(document)
 }
 
 fn parse_f64(path: &Path, what: &str, text: &str) -> Result<f64> {
@@ -399,18 +407,8 @@ fn bindings(
                 .map_err(|m| Error::system(path, format!("ParameterBinding source {m}")))?;
             let text = crate::fsutil::read_text_bounded(&file, MAX_PARAMETER_FILE_BYTES)
                 .map_err(|m| Error::system(&file, m))?;
-            let document = parse_tree(&file, &text)?;
-            let root = document.root();
-            if root.name() != "ParameterSet" {
-                return Err(Error::system(
-                    &file,
-                    format!(
-                        "root element is <{}>, expected <ssv:ParameterSet>",
-                        root.name()
-                    ),
-                ));
-            }
-            parameter_set(&file, root, document_units)?
+            let document = parse_tree(&file, &text, "ParameterSet", "ssv:ParameterSet")?;
+            parameter_set(&file, document.root(), document_units)?
         } else {
             let inline = binding.child("ParameterValues");
             (inline.iter().flat_map(|v| v.children_named("ParameterSet")))
@@ -440,17 +438,9 @@ pub fn parse_ssd_within(
     base_dir: &Path,
     root_dir: &Path,
 ) -> Result<SystemStructure> {
-    let document = parse_tree(path, text)?;
+    let root = "SystemStructureDescription";
+    let document = parse_tree(path, text, root, "ssd:SystemStructureDescription")?;
     let root = document.root();
-    if root.name() != "SystemStructureDescription" {
-        return Err(Error::system(
-            path,
-            format!(
-                "root element is <{}>, expected <ssd:SystemStructureDescription>",
-                root.name()
-            ),
-        ));
-    }
     let version = root.attr("version").unwrap_or("").to_string();
     if !(version.starts_with("1.") || version.starts_with("2.")) {
         return Err(Error::system(
