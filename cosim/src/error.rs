@@ -76,36 +76,25 @@ pub enum Error {
     /// A signal that cannot be parsed or evaluated.
     #[error("signal '{spec}': {message}")]
     Signal { spec: String, message: String },
-
-    /// The metrics of the core crate could not be computed.
-    #[error("metrics of {variable}: {message}")]
-    Metrics { variable: String, message: String },
 }
 
 /// `Result` with the crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// Declares the constructors of the errors that name a file: `$name(path, message)`.
+macro_rules! path_errors {
+    ($($name:ident => $variant:ident),*) => {
+        $(pub(crate) fn $name(path: &Path, message: impl fmt::Display) -> Self {
+            Error::$variant {
+                path: path.to_path_buf(),
+                message: message.to_string(),
+            }
+        })*
+    };
+}
+
 impl Error {
-    pub(crate) fn io(path: &Path, err: impl fmt::Display) -> Self {
-        Error::Io {
-            path: path.to_path_buf(),
-            message: err.to_string(),
-        }
-    }
-
-    pub(crate) fn system(path: &Path, message: impl Into<String>) -> Self {
-        Error::System {
-            path: path.to_path_buf(),
-            message: message.into(),
-        }
-    }
-
-    pub(crate) fn fmu(path: &Path, message: impl Into<String>) -> Self {
-        Error::Fmu {
-            path: path.to_path_buf(),
-            message: message.into(),
-        }
-    }
+    path_errors!(io => Io, system => System, fmu => Fmu);
 
     pub(crate) fn option(option: impl Into<String>, message: impl Into<String>) -> Self {
         Error::InvalidOption {

@@ -25,7 +25,7 @@ use model_description::{BaseType, Initial, ModelDescription, Rule, ScalarVariabl
 use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
 use crate::importer::FmuSlave;
 use crate::log::FmuLog;
-use crate::model::{Causality, DisplayUnitInfo, UnitInfo, ValueKind, Variability};
+use crate::model::{Causality, ValueKind, Variability};
 
 /// An instantiated FMI 2.0 FMU.
 pub type Fmu2Slave = FmuSlave<Fmi2>;
@@ -78,31 +78,17 @@ unsafe extern "C" fn receive_log(
     category: *const c_char,
     message: *const c_char,
 ) {
-    // A panic must not unwind into the FMU's C frames.
-    let _ = std::panic::catch_unwind(|| {
-        if env.is_null() {
-            return;
-        }
-        // SAFETY: `env` is the boxed Environment handed over at instantiation, alive as long
-        // as the instance; the strings are NUL-terminated or NULL (FMI contract).
-        let env = unsafe { &*(env as *const Environment) };
-        // SAFETY: the trampoline passes NULL or NUL-terminated strings valid during the call.
-        let (category, message) = unsafe { (lossy_string(category), lossy_string(message)) };
-        env.log.record(status, &category, &message);
-    });
+    // SAFETY: `env` is NULL or the boxed Environment handed over at instantiation, alive as
+    // long as the instance.
+    let env = unsafe { (env as *const Environment).as_ref() };
+    let log = env.map_or(std::ptr::null(), |env| &env.log as *const FmuLog);
+    FmuLog::record_c(log, status, category, message);
 }
 
+// The C library's allocator, handed to the FMU as its memory callbacks.
 extern "C" {
     fn calloc(nobj: usize, size: usize) -> *mut c_void;
     fn free(obj: *mut c_void);
-}
-
-unsafe extern "C" fn allocate_memory(nobj: usize, size: usize) -> *mut c_void {
-    calloc(nobj, size)
-}
-
-unsafe extern "C" fn free_memory(obj: *mut c_void) {
-    free(obj)
 }
 
 /// Percent-encodes a path into a `file://` URI (RFC 3986 unreserved characters and `/` kept).
@@ -183,14 +169,6 @@ impl FmiApi for Fmi2 {
                 .unwrap_or(false),
         )
     }
-    fn units(description: &ModelDescription) -> Vec<UnitInfo> {
-        UnitInfo::all(&description.unit_definitions, |d| DisplayUnitInfo {
-            name: d.name.clone(),
-            factor: d.factor,
-            offset: d.offset,
-            inverse: false,
-        })
-    }
 
     type Boolean = fmi2Boolean;
     type Environment = Environment;
@@ -206,8 +184,8 @@ impl FmiApi for Fmi2 {
             log,
             callbacks: fmi2CallbackFunctions {
                 logger: Some(host_logger()),
-                allocateMemory: Some(allocate_memory),
-                freeMemory: Some(free_memory),
+                allocateMemory: Some(calloc),
+                freeMemory: Some(free),
                 stepFinished: None,
                 // Set by `instantiate`, from the environment's final address.
                 componentEnvironment: std::ptr::null_mut(),
@@ -241,24 +219,7 @@ impl FmiApi for Fmi2 {
 
     #[inline(always)]
     fn func(op: Op) -> Option<Func> {
-        Some(match op {
-            Op::Instantiate => Func::Instantiate,
-            Op::SetDebugLogging => Func::SetDebugLogging,
-            Op::SetupExperiment => Func::SetupExperiment,
-            Op::EnterInitializationMode => Func::EnterInitializationMode,
-            Op::ExitInitializationMode => Func::ExitInitializationMode,
-            Op::GetReal => Func::GetReal,
-            Op::SetReal => Func::SetReal,
-            Op::GetInteger => Func::GetInteger,
-            Op::SetInteger => Func::SetInteger,
-            Op::GetBoolean => Func::GetBoolean,
-            Op::SetBoolean => Func::SetBoolean,
-            Op::DoStep => Func::DoStep,
-            Op::CancelStep => Func::CancelStep,
-            Op::Terminate => Func::Terminate,
-            Op::Reset => Func::Reset,
-            Op::FreeInstance => Func::FreeInstance,
-        })
+        op.fmi2()
     }
 
     fn after(func: Func, mode: Mode, status: KnownStatus) -> Option<Mode> {
@@ -301,11 +262,12 @@ impl FmiApi for Fmi2 {
             Call::CancelStep => (f.cancel_step)(i),
             Call::Terminate => (f.terminate)(i),
             Call::Reset => (f.reset)(i),
+            Call::FreeInstance => {
+                (f.free_instance)(i);
+                fmi2Status::fmi2OK
+            }
+            Call::Instantiate => unreachable!("instantiated by FmiApi::instantiate"),
         };
         status.0
-    }
-
-    unsafe fn free_instance(functions: &Functions, instance: Instance) {
-        (functions.free_instance)(instance)
     }
 }

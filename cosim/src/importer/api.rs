@@ -12,18 +12,33 @@ use std::ffi::CStr;
 use std::os::raw::{c_char, c_int, c_void};
 use std::path::Path;
 
+use fmi_abi::fmi2::state_machine::Func as Func2;
+use fmi_abi::fmi3::state_machine::Func as Func3;
 use fmi_abi::{KnownStatus, Version};
-use model_description::{DefaultExperiment, Initial, LogCategory, Problem, Rule};
+use model_description::{Initial, Problem, Rule};
 
 use crate::log::FmuLog;
-use crate::model::{Causality, ModelInfo, UnitInfo, ValueKind, Variability, VariableInfo};
+use crate::model::{
+    Causality, DisplayUnitInfo, ModelInfo, UnitInfo, ValueKind, Variability, VariableInfo,
+};
 
 /// An instance of either version (`fmi2Component`, `fmi3Instance`).
 pub type Instance = *mut c_void;
 
-/// Declares [`Op`] with the list of all its variants.
+/// `Some` of the function `$f` of the table `$func`, `None` without one.
+macro_rules! function {
+    ($func:ident) => {
+        None
+    };
+    ($func:ident $f:ident) => {
+        Some($func::$f)
+    };
+}
+
+/// Declares [`Op`] with the list of all its variants, [`Call`]: one variant per op with the
+/// op's arguments, and the function of each version's state table that performs an op.
 macro_rules! ops {
-    ($($op:ident),* $(,)?) => {
+    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))? => [$($f2:ident)?] [$($f3:ident)?]),* $(,)?) => {
         /// What the slave asks of an FMU, in version-neutral terms.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub enum Op {
@@ -33,36 +48,71 @@ macro_rules! ops {
         impl Op {
             /// Every op, in declaration order.
             pub const ALL: [Op; 16] = [$(Op::$op),*];
+
+            /// This op's bit in the slave's masks.
+            #[inline(always)]
+            pub const fn bit(self) -> u32 {
+                1 << self as u32
+            }
+
+            /// The FMI 2.0 function that performs this op.
+            #[inline(always)]
+            pub fn fmi2(self) -> Option<Func2> {
+                match self {
+                    $(Op::$op => function!(Func2 $($f2)?)),*
+                }
+            }
+
+            /// The FMI 3.0 function that performs this op, if any.
+            #[inline(always)]
+            pub fn fmi3(self) -> Option<Func3> {
+                match self {
+                    $(Op::$op => function!(Func3 $($f3)?)),*
+                }
+            }
+        }
+
+        /// One call of the slave with its arguments; value buffers have one element per value
+        /// reference (the slave checks). `Instantiate` is never invoked
+        /// ([`FmiApi::instantiate`] takes its arguments).
+        pub enum Call<'a, B> {
+            $($(#[$doc])* $op $(($($arg),*))?),*
+        }
+
+        impl<B> Call<'_, B> {
+            #[inline(always)]
+            pub fn op(&self) -> Op {
+                match self {
+                    $(Call::$op { .. } => Op::$op),*
+                }
+            }
         }
     };
 }
 
+// Each op with its arguments, then its FMI 2.0 and its FMI 3.0 function. FMI 3.0 has no
+// SetupExperiment (the times go to fmi3EnterInitializationMode) and no CancelStep (with
+// eventModeUsed = false and earlyReturnAllowed = false no step is ever in progress).
 ops!(
-    Instantiate,
-    SetDebugLogging,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    GetReal,
-    SetReal,
-    GetInteger,
-    SetInteger,
-    GetBoolean,
-    SetBoolean,
-    DoStep,
-    CancelStep,
-    Terminate,
-    Reset,
-    FreeInstance,
+    Instantiate => [Instantiate] [InstantiateCoSimulation],
+    SetDebugLogging(bool, &'a [*const c_char]) => [SetDebugLogging] [SetDebugLogging],
+    SetupExperiment(f64, Option<f64>) => [SetupExperiment] [],
+    EnterInitializationMode(f64, Option<f64>) => [EnterInitializationMode] [EnterInitializationMode],
+    ExitInitializationMode => [ExitInitializationMode] [ExitInitializationMode],
+    GetReal(&'a [u32], &'a mut [f64]) => [GetReal] [GetFloat64],
+    SetReal(&'a [u32], &'a [f64]) => [SetReal] [SetFloat64],
+    GetInteger(&'a [u32], &'a mut [i32]) => [GetInteger] [GetInt32],
+    SetInteger(&'a [u32], &'a [i32]) => [SetInteger] [SetInt32],
+    GetBoolean(&'a [u32], &'a mut [B]) => [GetBoolean] [GetBoolean],
+    SetBoolean(&'a [u32], &'a [B]) => [SetBoolean] [SetBoolean],
+    /// From `t` by `h`, with `noSetFMUStatePriorToCurrentPoint` true; FMI 3.0 fills the flags.
+    DoStep(f64, f64, &'a mut StepFlags) => [DoStep] [DoStep],
+    CancelStep => [CancelStep] [],
+    Terminate => [Terminate] [Terminate],
+    Reset => [Reset] [Reset],
+    /// The instance must not be used afterwards; called at most once per instance.
+    FreeInstance => [FreeInstance] [FreeInstance],
 );
-
-impl Op {
-    /// This op's bit in the slave's masks.
-    #[inline(always)]
-    pub const fn bit(self) -> u32 {
-        1 << self as u32
-    }
-}
 
 /// What `fmi3DoStep` returns besides its status (FMI 2.0's doStep returns nothing else): its
 /// booleans as the bytes the FMU writes, read as integers (so that a value other than 0 and 1
@@ -73,48 +123,6 @@ pub struct StepFlags {
     pub terminate_simulation: u8,
     pub early_return: u8,
     pub last_successful_time: f64,
-}
-
-/// One call of the slave with its arguments; value buffers have one element per value
-/// reference (the slave checks).
-pub enum Call<'a, B> {
-    SetDebugLogging(bool, &'a [*const c_char]),
-    SetupExperiment(f64, Option<f64>),
-    EnterInitializationMode(f64, Option<f64>),
-    ExitInitializationMode,
-    GetReal(&'a [u32], &'a mut [f64]),
-    SetReal(&'a [u32], &'a [f64]),
-    GetInteger(&'a [u32], &'a mut [i32]),
-    SetInteger(&'a [u32], &'a [i32]),
-    GetBoolean(&'a [u32], &'a mut [B]),
-    SetBoolean(&'a [u32], &'a [B]),
-    /// From `t` by `h`, with `noSetFMUStatePriorToCurrentPoint` true; FMI 3.0 fills the flags.
-    DoStep(f64, f64, &'a mut StepFlags),
-    CancelStep,
-    Terminate,
-    Reset,
-}
-
-impl<B> Call<'_, B> {
-    #[inline(always)]
-    pub fn op(&self) -> Op {
-        match self {
-            Call::SetDebugLogging(..) => Op::SetDebugLogging,
-            Call::SetupExperiment(..) => Op::SetupExperiment,
-            Call::EnterInitializationMode(..) => Op::EnterInitializationMode,
-            Call::ExitInitializationMode => Op::ExitInitializationMode,
-            Call::GetReal(..) => Op::GetReal,
-            Call::SetReal(..) => Op::SetReal,
-            Call::GetInteger(..) => Op::GetInteger,
-            Call::SetInteger(..) => Op::SetInteger,
-            Call::GetBoolean(..) => Op::GetBoolean,
-            Call::SetBoolean(..) => Op::SetBoolean,
-            Call::DoStep(..) => Op::DoStep,
-            Call::CancelStep => Op::CancelStep,
-            Call::Terminate => Op::Terminate,
-            Call::Reset => Op::Reset,
-        }
-    }
 }
 
 /// A model description with what the load path and the slave read from it.
@@ -128,19 +136,6 @@ pub struct Described<D> {
     pub model: ModelInfo,
 }
 
-/// What the load path reads of a version's description.
-pub struct DescriptionParts<'a, V> {
-    pub fmi_version: &'a str,
-    /// The GUID or instantiationToken.
-    pub token: &'a str,
-    /// The co-simulation modelIdentifier; `None` without a co-simulation interface.
-    pub co_simulation: Option<&'a str>,
-    pub model_name: &'a str,
-    pub log_categories: &'a [LogCategory],
-    pub default_experiment: Option<&'a DefaultExperiment>,
-    pub variables: &'a [V],
-}
-
 /// A version's model description as the load path reads it: both versions'
 /// `model-description` types name these elements alike (`description_view!`).
 pub trait DescriptionView: Sized {
@@ -148,17 +143,18 @@ pub trait DescriptionView: Sized {
     type Variable;
     fn from_xml_bytes(bytes: &[u8]) -> Result<Self, model_description::Error>;
     fn validate(&self) -> Result<(), Vec<Problem>>;
-    fn parts(&self) -> DescriptionParts<'_, Self::Variable>;
-    /// A variable's name, value reference and causality.
-    fn variable(v: &Self::Variable) -> (&str, u32, Causality);
-    /// A variable's `initial` in force.
-    fn initial(v: &Self::Variable) -> Option<Initial>;
+    /// The `fmiVersion`, the GUID or instantiationToken, the co-simulation modelIdentifier
+    /// (`None` without a co-simulation interface) and the log categories' names.
+    fn loading(&self) -> (&str, &str, Option<&str>, Vec<String>);
+    /// The master's view of the description ([`model_info`]).
+    fn model_info<V: FmiApi<Description = Self>>(&self) -> ModelInfo;
 }
 
 /// Implements [`DescriptionView`] for a version's description type `$md` with variables of type
-/// `$variable`, whose token is the field `$token`.
+/// `$variable`, whose token is the field `$token`; `$inverse` reads a display unit (of type
+/// `$display`)'s `inverse`, which only FMI 3.0 has.
 macro_rules! description_view {
-    ($md:ty, $variable:ty, $token:ident) => {
+    ($md:ty, $variable:ty, $token:ident, $display:ty, $inverse:expr) => {
         impl DescriptionView for $md {
             type Variable = $variable;
             fn from_xml_bytes(bytes: &[u8]) -> Result<Self, model_description::Error> {
@@ -167,23 +163,55 @@ macro_rules! description_view {
             fn validate(&self) -> Result<(), Vec<Problem>> {
                 <$md>::validate(self)
             }
-            fn parts(&self) -> DescriptionParts<'_, $variable> {
-                DescriptionParts {
-                    fmi_version: &self.fmi_version,
-                    token: &self.$token,
-                    co_simulation: (self.co_simulation.as_ref())
-                        .map(|cs| cs.model_identifier.as_str()),
-                    model_name: &self.model_name,
-                    log_categories: &self.log_categories,
-                    default_experiment: self.default_experiment.as_ref(),
-                    variables: &self.model_variables,
+            fn loading(&self) -> (&str, &str, Option<&str>, Vec<String>) {
+                (
+                    &self.fmi_version,
+                    &self.$token,
+                    (self.co_simulation.as_ref()).map(|cs| cs.model_identifier.as_str()),
+                    self.log_categories.iter().map(|c| c.name.clone()).collect(),
+                )
+            }
+            fn model_info<V: FmiApi<Description = Self>>(&self) -> ModelInfo {
+                let variables = (self.model_variables.iter())
+                    .map(|v| {
+                        let (causality, variability) = (v.causality, V::variability(v));
+                        let initial = v.effective_initial();
+                        let (unit, relative_quantity) = V::unit(self, v);
+                        VariableInfo {
+                            name: v.name.clone(),
+                            value_reference: v.value_reference,
+                            causality,
+                            variability,
+                            kind: V::kind(v),
+                            settable_at_start: V::settable_at_start(
+                                causality,
+                                variability,
+                                initial,
+                            ),
+                            unit,
+                            relative_quantity,
+                        }
+                    })
+                    .collect();
+                let mut info = ModelInfo::new(&self.model_name, &self.fmi_version, variables);
+                if let Some(e) = &self.default_experiment {
+                    info.default_stop = e.stop_time;
+                    info.default_step = e.step_size;
                 }
-            }
-            fn variable(v: &$variable) -> (&str, u32, Causality) {
-                (&v.name, v.value_reference, v.causality)
-            }
-            fn initial(v: &$variable) -> Option<Initial> {
-                v.effective_initial()
+                let display = |d: &$display| DisplayUnitInfo {
+                    name: d.name.clone(),
+                    factor: d.factor,
+                    offset: d.offset,
+                    inverse: $inverse(d),
+                };
+                info.units = (self.unit_definitions.iter())
+                    .map(|u| UnitInfo {
+                        name: u.name.clone(),
+                        base_unit: u.base_unit.clone(),
+                        display_units: u.display_units.iter().map(display).collect(),
+                    })
+                    .collect();
+                info
             }
         }
     };
@@ -191,12 +219,16 @@ macro_rules! description_view {
 description_view!(
     model_description::ModelDescription,
     model_description::ScalarVariable,
-    guid
+    guid,
+    model_description::DisplayUnit,
+    |_| false
 );
 description_view!(
     model_description::fmi3::ModelDescription,
     model_description::fmi3::Variable,
-    instantiation_token
+    instantiation_token,
+    model_description::fmi3::DisplayUnit,
+    |d: &model_description::fmi3::DisplayUnit| d.inverse
 );
 
 /// The description's problems that make loading unsafe or meaningless in both versions (each
@@ -209,15 +241,14 @@ pub(crate) fn read_description<V: FmiApi>(
     bytes: &[u8],
 ) -> Result<Described<V::Description>, String> {
     let description = V::Description::from_xml_bytes(bytes).map_err(|e| e.to_string())?;
-    let parts = description.parts();
-    if !V::reads(parts.fmi_version) {
+    let (fmi_version, token, identifier, log_categories) = description.loading();
+    if !V::reads(fmi_version) {
         return Err(format!(
-            "fmiVersion \"{}\" is not {}",
-            parts.fmi_version,
+            "fmiVersion \"{fmi_version}\" is not {}",
             V::FMI_VERSIONS
         ));
     }
-    let Some(identifier) = parts.co_simulation else {
+    let Some(identifier) = identifier else {
         return Err("the FMU does not support co-simulation".to_string());
     };
     if let Err(problems) = description.validate() {
@@ -231,45 +262,16 @@ pub(crate) fn read_description<V: FmiApi>(
     }
     Ok(Described {
         identifier: identifier.to_string(),
-        token: parts.token.to_string(),
-        log_categories: parts
-            .log_categories
-            .iter()
-            .map(|c| c.name.clone())
-            .collect(),
-        model: model_info::<V>(&description),
+        token: token.to_string(),
+        log_categories,
+        model: description.model_info::<V>(),
         description,
     })
 }
 
 /// The master's view of a model description of version `V`.
 pub fn model_info<V: FmiApi>(description: &V::Description) -> ModelInfo {
-    let parts = description.parts();
-    let variables = (parts.variables.iter())
-        .map(|v| {
-            let (name, value_reference, causality) = V::Description::variable(v);
-            let variability = V::variability(v);
-            let initial = V::Description::initial(v);
-            let (unit, relative_quantity) = V::unit(description, v);
-            VariableInfo {
-                name: name.to_string(),
-                value_reference,
-                causality,
-                variability,
-                kind: V::kind(v),
-                settable_at_start: V::settable_at_start(causality, variability, initial),
-                unit,
-                relative_quantity,
-            }
-        })
-        .collect();
-    let mut info = ModelInfo::new(parts.model_name, parts.fmi_version, variables);
-    if let Some(e) = parts.default_experiment {
-        info.default_stop = e.stop_time;
-        info.default_step = e.step_size;
-    }
-    info.units = V::units(description);
-    info
+    description.model_info::<V>()
 }
 
 /// The functions a version's slave calls, typed by `fmi_abi`, resolved from a loaded library.
@@ -294,30 +296,16 @@ macro_rules! functions {
         impl $crate::importer::api::Functions for $table {
             unsafe fn resolve(library: &libloading::Library) -> Result<Self, &'static str> {
                 Ok($table {
-                    $($field: $crate::importer::api::symbol(
-                        library,
-                        stringify!($type).trim_end_matches("TYPE"),
-                    )?,)*
+                    $($field: {
+                        let name = stringify!($type).trim_end_matches("TYPE");
+                        *library.get::<$type>(name.as_bytes()).map_err(|_| name)?
+                    },)*
                 })
             }
         }
     };
 }
 pub(crate) use functions;
-
-/// The symbol `name` of `library` as a `T`.
-///
-/// # Safety
-/// `T` must be the type of the symbol.
-pub(crate) unsafe fn symbol<T: Copy>(
-    library: &libloading::Library,
-    name: &'static str,
-) -> Result<T, &'static str> {
-    library
-        .get::<T>(name.as_bytes())
-        .map(|s| *s)
-        .map_err(|_| name)
-}
 
 /// One FMI version, as the importer needs it, over its ABI's names, status type and state
 /// table ([`Version`]). Implemented by `fmi_abi`'s [`crate::fmi2::Fmi2`] and
@@ -361,8 +349,6 @@ pub trait FmiApi: Version + sealed::Sealed {
     /// A Real's (Float64's) unit and relativeQuantity, `(None, false)` for other types.
     fn unit(description: &Self::Description, variable: &VariableOf<Self>)
         -> (Option<String>, bool);
-    /// The description's unit definitions, for converting SSP parameter values.
-    fn units(description: &Self::Description) -> Vec<UnitInfo>;
 
     /// A boolean as it crosses the C boundary, read as an integer (never as a Rust `bool`, which
     /// an FMU could fill with a value other than 0 and 1); false is the default.
@@ -397,7 +383,8 @@ pub trait FmiApi: Version + sealed::Sealed {
     /// as an error); `None` after a fatal error, when no function may be called any more.
     fn after(func: Self::Func, state: Self::State, status: KnownStatus) -> Option<Self::State>;
 
-    /// Makes the call; returns the raw status. Never given an op without a function.
+    /// Makes the call; returns the raw status (OK for FreeInstance, which returns nothing).
+    /// Never given an op without a function, nor Instantiate.
     ///
     /// # Safety
     /// See "Safety of the calls" above.
@@ -406,11 +393,6 @@ pub trait FmiApi: Version + sealed::Sealed {
         instance: Instance,
         call: Call<'_, Self::Boolean>,
     ) -> c_int;
-    /// Frees the instance, which must not be used afterwards.
-    ///
-    /// # Safety
-    /// See "Safety of the calls" above; called at most once per instance.
-    unsafe fn free_instance(functions: &Self::Functions, instance: Instance);
 }
 
 /// The variable element of version `V`'s description.

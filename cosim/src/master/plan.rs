@@ -5,11 +5,12 @@
 use super::options::{
     Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT,
 };
-use crate::model::{Causality, ValueKind};
+use crate::model::{Causality, ModelInfo, ValueKind};
 use crate::system::variable;
 use crate::{Error, Result, Signal, System};
 
 /// Per-component wiring, resolved once.
+#[derive(Default)]
 pub(super) struct Wiring {
     /// Value references read after each step (connection sources and recorded variables).
     pub fetch_vrs: Vec<u32>,
@@ -51,31 +52,19 @@ pub(super) struct Plan {
 }
 
 fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64, u64)> {
-    let (mut fmu_stop, mut fmu_step) = (None::<f64>, None::<f64>);
-    for c in &system.components {
-        let model = c.slave.model();
-        if let Some(s) = model.default_stop {
-            fmu_stop = Some(fmu_stop.map_or(s, |v| v.min(s)));
-        }
-        if let Some(s) = model.default_step {
-            fmu_step = Some(fmu_step.map_or(s, |v| v.min(s)));
-        }
-    }
+    // The smallest value the FMUs' DefaultExperiments state.
+    let smallest = |of: fn(&ModelInfo) -> Option<f64>| {
+        (system.components.iter())
+            .filter_map(|c| of(c.slave.model()))
+            .reduce(f64::min)
+    };
+    let (fmu_stop, fmu_step) = (smallest(|m| m.default_stop), smallest(|m| m.default_step));
+    let none = |what| move || Error::option(what, "none given and none in the system or its FMUs");
     let start = options.start.or(system.structure.start_time).unwrap_or(0.0);
-    let stop = options
-        .stop
-        .or(system.structure.stop_time)
-        .or(fmu_stop)
-        .ok_or_else(|| {
-            Error::option("stop time", "none given and none in the system or its FMUs")
-        })?;
-    let step = options
-        .step
-        .or(system.structure.step_size)
-        .or(fmu_step)
-        .ok_or_else(|| {
-            Error::option("step size", "none given and none in the system or its FMUs")
-        })?;
+    let stop = options.stop.or(system.structure.stop_time).or(fmu_stop);
+    let stop = stop.ok_or_else(none("stop time"))?;
+    let step = options.step.or(system.structure.step_size).or(fmu_step);
+    let step = step.ok_or_else(none("step size"))?;
     if !start.is_finite() {
         return Err(Error::option(
             "start time",
@@ -116,26 +105,10 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
     Ok((start, stop, step, count as u64))
 }
 
-fn not_of_form(what: &str, text: &str) -> Error {
-    Error::option(
-        what,
-        format!("'{text}' is not of the form component.variable"),
-    )
-}
-
 pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
     let (start, stop, step, steps) = times(system, options)?;
-    let mut wiring: Vec<Wiring> = system
-        .components
-        .iter()
-        .map(|_| Wiring {
-            fetch_vrs: Vec::new(),
-            input_vrs: Vec::new(),
-            input_sources: Vec::new(),
-            external_vrs: Vec::new(),
-            external_signals: Vec::new(),
-        })
-        .collect();
+    let mut wiring = Vec::new();
+    wiring.resize_with(system.components.len(), Wiring::default);
     for link in &system.links {
         let slot = wiring[link.from_component].fetch_slot(link.from_vr);
         let w = &mut wiring[link.to_component];
@@ -150,12 +123,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         value,
     } in &options.parameters
     {
-        let c = system.component_index(&name.component, &format!("parameter {name}"))?;
-        let var = variable(
-            system.components[c].slave.as_ref(),
-            &name.component,
-            &name.variable,
-        )?;
+        let (c, var) = system.resolve(name, &format!("parameter {name}"))?;
         check_settable(&name.component, var, "parameter")?;
         parameters.push((c, name.variable.clone(), value.clone()));
     }
@@ -177,24 +145,17 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         };
         match &input.target {
             InputTarget::Connector(connector) => {
-                let port = system
-                    .ports
-                    .iter()
-                    .find(|p| &p.name == connector)
-                    .ok_or_else(|| {
-                        Error::option(
-                            "input",
-                            format!(
-                                "'{connector}' is not a system input connector (the system has: {})",
-                                system
-                                    .ports
-                                    .iter()
-                                    .map(|p| p.name.as_str())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        )
-                    })?;
+                let port = system.ports.iter().find(|p| &p.name == connector);
+                let port = port.ok_or_else(|| {
+                    let known: Vec<&str> = system.ports.iter().map(|p| p.name.as_str()).collect();
+                    Error::option(
+                        "input",
+                        format!(
+                            "'{connector}' is not a system input connector (the system has: {})",
+                            known.join(", ")
+                        ),
+                    )
+                })?;
                 for &(c, vr, factor, offset) in &port.targets {
                     if factor != 1.0 || offset != 0.0 {
                         return Err(Error::option(
@@ -207,8 +168,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
             }
             InputTarget::Variable(name) => {
                 let (component, var_name) = (name.component.as_str(), name.variable.as_str());
-                let c = system.component_index(component, &format!("input {name}"))?;
-                let var = variable(system.components[c].slave.as_ref(), component, var_name)?;
+                let (c, var) = system.resolve(name, &format!("input {name}"))?;
                 if var.causality != Causality::Input {
                     return Err(Error::variable(
                         component,
@@ -250,14 +210,10 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
     let mut record = Vec::with_capacity(names.len());
     for name in &names {
         if name.component.is_empty() || name.variable.is_empty() {
-            return Err(not_of_form("recorded variable", &name.to_string()));
+            let message = format!("'{name}' is not of the form component.variable");
+            return Err(Error::option("recorded variable", message));
         }
-        let c = system.component_index(&name.component, &format!("recorded variable {name}"))?;
-        let var = variable(
-            system.components[c].slave.as_ref(),
-            &name.component,
-            &name.variable,
-        )?;
+        let (c, var) = system.resolve(name, &format!("recorded variable {name}"))?;
         if var.kind != ValueKind::Real {
             return Err(Error::variable(
                 &name.component,
