@@ -1,10 +1,10 @@
 //! `fmu-package`: the `.fmu` archives of `fopid pack`, kept out of the runtime that FMUs link.
 //!
-//! * [`pack_library`] writes `modelDescription.xml`, `binaries/linux64/<id>.so` and
-//!   `documentation/index.html`, taken from a built FMU library through its non-FMI symbols
-//!   (emitted by `fmi_export::export_fmi2!`; [`pack_library_as`] with [`FmiVersion::V3`] the
-//!   FMI 3.0 archive with `binaries/x86_64-linux/<id>.so`, from `fmi_export::export_fmi3!`),
-//!   with the binary's debug sections stripped;
+//! * [`pack_library_as`] with [`FmiVersion::V2`] writes `modelDescription.xml`,
+//!   `binaries/linux64/<id>.so` and `documentation/index.html`, taken from a built FMU library
+//!   through its non-FMI symbols (emitted by `fmi_export::export_fmi2!`; with
+//!   [`FmiVersion::V3`] the FMI 3.0 archive with `binaries/x86_64-linux/<id>.so`, from
+//!   `fmi_export::export_fmi3!`), with the binary's debug sections stripped;
 //!   [`read_fmu`] reads such an archive back.
 //! * [`workspace_fmus`] is the one list of the workspace's FMUs: `[workspace.metadata.fopid]`
 //!   `fmus` in the workspace's Cargo.toml, read through `cargo metadata`.
@@ -114,15 +114,18 @@ pub fn check_entry_name(name: &str) -> Result<(), PackageError> {
     }
 }
 
+/// Maps an I/O error on `path` to [`PackageError::Io`].
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> PackageError + '_ {
+    move |source| PackageError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
 fn valid_identifier(id: &str) -> bool {
     !id.is_empty()
         && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !id.starts_with(|c: char| c.is_ascii_digit())
-}
-
-/// Reads identifier, FMI 2.0 modelDescription and documentation from a built FMU library.
-pub fn read_library(library: &Path, binary: Vec<u8>) -> Result<FmuContents, PackageError> {
-    read_library_as(library, binary, FmiVersion::V2)
 }
 
 /// Reads identifier, modelDescription and documentation of the given FMI version.
@@ -184,11 +187,6 @@ pub fn strip_debug_info(binary: &[u8]) -> Result<Vec<u8>, String> {
     Ok(stripped)
 }
 
-/// The FMI 2.0 archive's bytes.
-pub fn fmu_bytes(contents: &FmuContents) -> Result<Vec<u8>, PackageError> {
-    fmu_bytes_as(contents, FmiVersion::V2)
-}
-
 /// The archive's bytes, the binary in the platform folder of `version`.
 pub fn fmu_bytes_as(contents: &FmuContents, version: FmiVersion) -> Result<Vec<u8>, PackageError> {
     if !valid_identifier(&contents.model_identifier) {
@@ -219,41 +217,30 @@ pub fn fmu_bytes_as(contents: &FmuContents, version: FmiVersion) -> Result<Vec<u
     for (name, data) in entries {
         check_entry_name(name)?;
         zip.start_file(name, options)?;
-        zip.write_all(data).map_err(|source| PackageError::Io {
-            path: PathBuf::from(name),
-            source,
-        })?;
+        zip.write_all(data).map_err(io_error(Path::new(name)))?;
     }
     Ok(zip.finish()?.into_inner())
 }
 
-/// Writes `<out_dir>/<modelIdentifier>.fmu` from a built library (its binary stripped of debug
-/// information, see [`strip_debug_info`]), atomically through `atomic-write` (temporary file in
-/// the same directory, fsync, rename; removed on error). Returns the path written.
-pub fn pack_library(library: &Path, out_dir: &Path) -> Result<PathBuf, PackageError> {
-    pack_library_as(library, out_dir, FmiVersion::V2)
-}
-
-/// [`pack_library`] for the given FMI version.
+/// Writes `<out_dir>/<modelIdentifier>.fmu` of the given FMI version from a built library (its
+/// binary stripped of debug information, see [`strip_debug_info`]), atomically through
+/// `atomic-write` (temporary file in the same directory, fsync, rename; removed on error).
+/// Returns the path written.
 pub fn pack_library_as(
     library: &Path,
     out_dir: &Path,
     version: FmiVersion,
 ) -> Result<PathBuf, PackageError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| PackageError::Io { path, source }
-    };
-    let binary = std::fs::read(library).map_err(io(library))?;
+    let binary = std::fs::read(library).map_err(io_error(library))?;
     let binary = strip_debug_info(&binary).map_err(|message| PackageError::Strip {
         path: library.to_path_buf(),
         message,
     })?;
     let contents = read_library_as(library, binary, version)?;
     let bytes = fmu_bytes_as(&contents, version)?;
-    std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
+    std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
     let target = out_dir.join(format!("{}.fmu", contents.model_identifier));
-    atomic_write::write(&target, &bytes).map_err(io(&target))?;
+    atomic_write::write(&target, &bytes).map_err(io_error(&target))?;
     Ok(target)
 }
 
@@ -264,49 +251,48 @@ pub struct ReadFmu {
     pub contents: FmuContents,
 }
 
-/// Reads an `.fmu` written by [`pack_library`] (or any FMU with the same three entries),
+/// Reads an `.fmu` written by [`pack_library_as`] (or any FMU with the same three entries),
 /// rejecting unsafe entry names.
 pub fn read_fmu(path: &Path) -> Result<ReadFmu, PackageError> {
     use std::io::Read;
-    let io = |source| PackageError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
+    let file = std::fs::File::open(path).map_err(io_error(path))?;
     let mut archive = zip::ZipArchive::new(file)?;
-    let mut entry_names = Vec::new();
-    let mut model_description = None;
-    let mut documentation_html = None;
-    let mut binary = None;
+    let mut entries = Vec::new();
     for i in 0..archive.len() {
         let mut entry = archive.by_index(i)?;
         let name = entry.name()?.to_string();
         check_entry_name(&name)?;
         let mut data = Vec::new();
-        entry.read_to_end(&mut data).map_err(io)?;
-        if name == "modelDescription.xml" {
-            model_description = Some(String::from_utf8_lossy(&data).into_owned());
-        } else if name == "documentation/index.html" {
-            documentation_html = Some(String::from_utf8_lossy(&data).into_owned());
-        } else if let Some(id) = name
-            .strip_prefix("binaries/linux64/")
-            .and_then(|n| n.strip_suffix(".so"))
-        {
-            binary = Some((id.to_string(), data));
-        }
-        entry_names.push(name);
+        entry.read_to_end(&mut data).map_err(io_error(path))?;
+        entries.push((name, data));
     }
     let missing = |what: &str| PackageError::BadEntryName(format!("(missing {what})"));
-    let (model_identifier, binary) = binary.ok_or_else(|| missing("binaries/linux64/*.so"))?;
+    // A name's last entry counts.
+    let text = |wanted: &str| {
+        let (_, data) = entries
+            .iter()
+            .rfind(|(name, _)| name == wanted)
+            .ok_or_else(|| missing(wanted))?;
+        Ok::<_, PackageError>(String::from_utf8_lossy(data).into_owned())
+    };
+    let (model_identifier, binary) = entries
+        .iter()
+        .rev()
+        .find_map(|(name, data)| {
+            let id = name
+                .strip_prefix("binaries/linux64/")?
+                .strip_suffix(".so")?;
+            Some((id.to_string(), data.clone()))
+        })
+        .ok_or_else(|| missing("binaries/linux64/*.so"))?;
     Ok(ReadFmu {
-        entry_names,
         contents: FmuContents {
             model_identifier,
-            model_description: model_description.ok_or_else(|| missing("modelDescription.xml"))?,
-            documentation_html: documentation_html
-                .ok_or_else(|| missing("documentation/index.html"))?,
+            model_description: text("modelDescription.xml")?,
+            documentation_html: text("documentation/index.html")?,
             binary,
         },
+        entry_names: entries.into_iter().map(|(name, _)| name).collect(),
     })
 }
 
@@ -332,7 +318,7 @@ mod tests {
             documentation_html: "<html/>".into(),
             binary: vec![1, 2, 3, 0, 255],
         };
-        let bytes = fmu_bytes(&contents).unwrap();
+        let bytes = fmu_bytes_as(&contents, FmiVersion::V2).unwrap();
         let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
         let mut names: Vec<String> = (0..archive.len())
             .map(|i| archive.by_index(i).unwrap().name().unwrap().to_string())
@@ -358,7 +344,7 @@ mod tests {
             ..contents
         };
         assert!(matches!(
-            fmu_bytes(&bad),
+            fmu_bytes_as(&bad, FmiVersion::V2),
             Err(PackageError::BadIdentifier(_))
         ));
     }
