@@ -71,15 +71,11 @@ pub fn fmus_from_metadata(metadata: &serde_json::Value) -> Result<Vec<FmuCrate>,
     let mut fmus = Vec::new();
     for entry in list {
         let field = |key: &str| {
-            entry
-                .get(key)
-                .and_then(|v| v.as_str())
-                .map(str::to_string)
-                .ok_or_else(|| {
-                    bad(&format!(
-                        "an entry of fmus lacks the string `{key}`: {entry}"
-                    ))
-                })
+            crate::manifest::json_string(entry, key).ok_or_else(|| {
+                bad(&format!(
+                    "an entry of fmus lacks the string `{key}`: {entry}"
+                ))
+            })
         };
         let package = field("crate")?;
         let Some((_, dir)) = packages.iter().find(|(name, _)| *name == package) else {

@@ -62,6 +62,17 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// Whether a target's `kind` array lists `cdylib`.
+fn is_cdylib(kind: Option<&serde_json::Value>) -> bool {
+    kind.and_then(|k| k.as_array())
+        .is_some_and(|kinds| kinds.iter().any(|k| k.as_str() == Some("cdylib")))
+}
+
+/// The string `value[key]`, if there is one.
+pub(crate) fn json_string(value: &serde_json::Value, key: &str) -> Option<String> {
+    value.get(key).and_then(|v| v.as_str()).map(str::to_string)
+}
+
 /// The package whose manifest is `manifest`, from `metadata` (the JSON of `cargo metadata
 /// --format-version 1 --no-deps --manifest-path <manifest>`).
 pub fn manifest_crate_from_metadata(
@@ -77,10 +88,7 @@ pub fn manifest_crate_from_metadata(
         .and_then(|p| p.as_array())
         .ok_or_else(|| bad("no array `packages`"))?;
     let string = |value: &serde_json::Value, key: &str| {
-        value
-            .get(key)
-            .and_then(|v| v.as_str())
-            .map(str::to_string)
+        json_string(value, key)
             .ok_or_else(|| bad(&format!("a package or target lacks the string `{key}`")))
     };
     let mut own = Vec::new();
@@ -89,14 +97,16 @@ pub fn manifest_crate_from_metadata(
             own.push(package);
         }
     }
+    let names = |list: &[&serde_json::Value]| {
+        list.iter()
+            .map(|p| string(p, "name"))
+            .collect::<Result<Vec<_>, _>>()
+    };
     let package = match own.as_slice() {
         [one] => *one,
         [] => {
             // Not the manifest of any package: a workspace root without a [package].
-            let mut members = packages
-                .iter()
-                .map(|p| string(p, "name"))
-                .collect::<Result<Vec<_>, _>>()?;
+            let mut members = names(&packages.iter().collect::<Vec<_>>())?;
             members.sort();
             return Err(ManifestError::Virtual {
                 path: manifest.to_path_buf(),
@@ -110,11 +120,7 @@ pub fn manifest_crate_from_metadata(
         several => {
             return Err(ManifestError::Several {
                 path: manifest.to_path_buf(),
-                packages: several
-                    .iter()
-                    .map(|p| string(p, "name"))
-                    .collect::<Result<Vec<_>, _>>()?
-                    .join(", "),
+                packages: names(several)?.join(", "),
             })
         }
     };
@@ -123,13 +129,7 @@ pub fn manifest_crate_from_metadata(
         .get("targets")
         .and_then(|t| t.as_array())
         .ok_or_else(|| bad("a package lacks the array `targets`"))?;
-    let is_cdylib = |target: &&serde_json::Value| {
-        target
-            .get("kind")
-            .and_then(|k| k.as_array())
-            .is_some_and(|kinds| kinds.iter().any(|k| k.as_str() == Some("cdylib")))
-    };
-    let Some(library) = targets.iter().find(is_cdylib) else {
+    let Some(library) = targets.iter().find(|t| is_cdylib(t.get("kind"))) else {
         return Err(ManifestError::NoCdylib {
             package: name,
             path: manifest.to_path_buf(),
@@ -179,9 +179,7 @@ pub fn built_library(messages: &str, krate: &ManifestCrate) -> Option<PathBuf> {
         .filter(|m| {
             m.get("reason").and_then(|r| r.as_str()) == Some("compiler-artifact")
                 && m.get("package_id").and_then(|p| p.as_str()) == Some(krate.id.as_str())
-                && m.pointer("/target/kind")
-                    .and_then(|k| k.as_array())
-                    .is_some_and(|kinds| kinds.iter().any(|k| k.as_str() == Some("cdylib")))
+                && is_cdylib(m.pointer("/target/kind"))
         })
         .flat_map(|m| {
             m.get("filenames")
