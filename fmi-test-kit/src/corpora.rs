@@ -102,18 +102,17 @@ macro_rules! fuzz_replay_tests {
             }
         )*
     };
+    // The FMU of one version, built on first use (`$get` is also the name of its macro).
+    (@fmu $get:ident: $version:ident = $fmu:ident) => {
+        fn $get() -> &'static $crate::Fmu<$crate::$version> {
+            static FMU: ::std::sync::OnceLock<$crate::Fmu<$crate::$version>> =
+                ::std::sync::OnceLock::new();
+            FMU.get_or_init(|| $crate::$get!($fmu))
+        }
+    };
     ($fmu:ident, $short:literal, $model:literal) => {
-        fn fmu2() -> &'static $crate::Fmu<$crate::Fmi2> {
-            static FMU: ::std::sync::OnceLock<$crate::Fmu<$crate::Fmi2>> =
-                ::std::sync::OnceLock::new();
-            FMU.get_or_init(|| $crate::fmu2!($fmu))
-        }
-
-        fn fmu3() -> &'static $crate::Fmu<$crate::Fmi3> {
-            static FMU: ::std::sync::OnceLock<$crate::Fmu<$crate::Fmi3>> =
-                ::std::sync::OnceLock::new();
-            FMU.get_or_init(|| $crate::fmu3!($fmu))
-        }
+        $crate::fuzz_replay_tests!(@fmu fmu2: Fmi2 = $fmu);
+        $crate::fuzz_replay_tests!(@fmu fmu3: Fmi3 = $fmu);
 
         fn repo_root() -> ::std::path::PathBuf {
             ::std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -139,17 +138,11 @@ macro_rules! fuzz_replay_tests {
         #[test]
         #[ignore]
         fn write_seed_corpus() {
-            let root = repo_root();
-            let (api2, state2) = (
-                concat!("api_sequence_", $short),
-                concat!("fmu_state_", $short),
-            );
-            $crate::write_seed_corpus(&root, fmu2(), api2, state2).unwrap();
-            let (api3, state3) = (
-                concat!("api_sequence3_", $short),
-                concat!("fmu_state3_", $short),
-            );
-            $crate::write_seed_corpus(&root, fmu3(), api3, state3).unwrap();
+            let (root, target) = (repo_root(), |prefix: &str| format!("{prefix}{}", $short));
+            let (api2, state2) = (target("api_sequence_"), target("fmu_state_"));
+            $crate::write_seed_corpus(&root, fmu2(), &api2, &state2).unwrap();
+            let (api3, state3) = (target("api_sequence3_"), target("fmu_state3_"));
+            $crate::write_seed_corpus(&root, fmu3(), &api3, &state3).unwrap();
         }
     };
 }

@@ -70,6 +70,16 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
     // The start, `calls` and the end.
     let run = |calls: &[&[u8]]| join(&[&start, &calls.concat(), &END]);
     let ts = E::<V>::steps(&[H_TS]);
+    // FMI 2.0: each optional function (which, value reference, order, value) and four status
+    // getters (which, kind); FMI 3.0 reads the same bytes as its own.
+    let optional: Vec<u8> = [[0, 0, 1, 2], [1, 2, 1, 2], [2, 2, 1, 2], [3, 0, 0, 0]]
+        .iter()
+        .flat_map(|args| [&[OPTIONAL_FUNCTIONS][..], args].concat())
+        .collect();
+    let extra: Vec<u8> = [[0, 0], [1, 2], [3, 3], [4, 1]]
+        .iter()
+        .flat_map(|args| [VERSION_EXTRA, args[0], args[1]])
+        .collect();
     let mut seeds = vec![
         ("normal_run", run(&[&E::<V>::steps(&[H_TS; 4])])),
         (
@@ -88,20 +98,7 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
                 &[SET_FMU_STATE, 0, FREE_FMU_STATE, 0, FREE_FMU_STATE, 1],
             ]),
         ),
-        (
-            "optional_functions",
-            run(&[
-                &[OPTIONAL_FUNCTIONS, 0, 0, 1, 2],
-                &[OPTIONAL_FUNCTIONS, 1, 2, 1, 2],
-                &[OPTIONAL_FUNCTIONS, 2, 2, 1, 2],
-                &[OPTIONAL_FUNCTIONS, 3, 0, 0, 0],
-                &[VERSION_EXTRA, 0, 0],
-                &[VERSION_EXTRA, 1, 2],
-                &[VERSION_EXTRA, 3, 3],
-                &[VERSION_EXTRA, 4, 1],
-                &ts,
-            ]),
-        ),
+        ("optional_functions", run(&[&optional, &extra, &ts])),
         (
             "two_instances_and_reset",
             run(&[

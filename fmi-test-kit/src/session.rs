@@ -62,6 +62,9 @@ pub mod op {
     pub const COUNT: u8 = 26;
 }
 
+/// A call of [`Fmi`] on an FMU state slot.
+type StateCall<V> = fn(&<V as Fmi>::Functions, Instance, &mut State) -> Status;
+
 /// Largest number of calls decoded from one input (keeps each input short in time).
 pub const MAX_CALLS: usize = 256;
 /// FMU state slots of a session.
@@ -343,20 +346,16 @@ impl<'f, V: Fmi> Session<'f, V> {
                 } else {
                     r.real()
                 };
-                let no_prior = (flags >> 1) & 1 != 0;
-                let status = self.call("DoStep", |f, c| {
-                    V::do_step(f, c, t, h, no_prior, flags >> 2)
-                });
-                if status == OK {
-                    let slot = self.slot();
-                    slot.now = t + h;
-                    slot.stepped_ok = true;
-                }
+                self.step(t, h, (flags >> 1) & 1 != 0, flags >> 2);
             }
-            op::GET_FMU_STATE => {
+            op::GET_FMU_STATE | op::FREE_FMU_STATE => {
                 let i = r.byte() as usize % STATES;
+                let (what, call): (_, StateCall<V>) = match code {
+                    op::GET_FMU_STATE => ("GetFMUState", V::get_state),
+                    _ => ("FreeFMUState", V::free_state),
+                };
                 let mut s = self.states[i];
-                self.call("GetFMUState", |f, c| V::get_state(f, c, &mut s));
+                self.call(what, |f, c| call(f, c, &mut s));
                 self.states[i] = s;
             }
             op::SET_FMU_STATE => {
@@ -364,12 +363,6 @@ impl<'f, V: Fmi> Session<'f, V> {
                 if self.call("SetFMUState", |f, c| V::set_state(f, c, s)) == OK {
                     self.after_state_set();
                 }
-            }
-            op::FREE_FMU_STATE => {
-                let i = r.byte() as usize % STATES;
-                let mut s = self.states[i];
-                self.call("FreeFMUState", |f, c| V::free_state(f, c, &mut s));
-                self.states[i] = s;
             }
             op::SERIALIZE => {
                 let s = self.states[r.byte() as usize % STATES];
@@ -417,9 +410,7 @@ impl<'f, V: Fmi> Session<'f, V> {
                         return;
                     }
                 }
-                let status = self.call("DeserializeFMUState", |f, c| {
-                    V::deserialize(f, c, &bytes, &mut s)
-                });
+                let status = self.deserialize(&bytes, &mut s);
                 self.states[i] = if status == OK { s } else { ptr::null_mut() };
             }
             op::MUTATE_BUFFER => {
@@ -530,11 +521,23 @@ impl<'f, V: Fmi> Session<'f, V> {
         self.slot().now
     }
 
-    /// Records a successful step to `t`.
-    pub(crate) fn stepped_to(&mut self, t: f64) {
-        let slot = self.slot();
-        slot.now = t;
-        slot.stepped_ok = true;
+    /// A step from `t` over `h` (see [`Fmi::do_step`]); a successful one moves the current
+    /// instance's time to `t + h`.
+    pub(crate) fn step(&mut self, t: f64, h: f64, no_prior: bool, null_outputs: u8) -> Status {
+        let status = self.call("DoStep", |f, c| {
+            V::do_step(f, c, t, h, no_prior, null_outputs)
+        });
+        if status == OK {
+            let slot = self.slot();
+            slot.now = t + h;
+            slot.stepped_ok = true;
+        }
+        status
+    }
+
+    /// fmi…DeserializeFMUState of `bytes` into `s`.
+    pub(crate) fn deserialize(&mut self, bytes: &[u8], s: &mut State) -> Status {
+        self.call("DeserializeFMUState", |f, c| V::deserialize(f, c, bytes, s))
     }
 }
 

@@ -260,9 +260,7 @@ pub fn run_fmu_state<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
     let mut session = Session::new(fmu);
     session.start();
     let mut s = std::ptr::null_mut();
-    let status = session.call("DeserializeFMUState", |f, c| {
-        V::deserialize(f, c, &bytes, &mut s)
-    });
+    let status = session.deserialize(&bytes, &mut s);
     assert!(
         status == OK || !unchanged,
         "{name}: a real state, re-signed unchanged, is refused"
@@ -273,10 +271,9 @@ pub fn run_fmu_state<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
             session.after_state_set();
             for _ in 0..3 {
                 let t = session.now();
-                if session.call("DoStep", |f, c| V::do_step(f, c, t, 1e-4, false, 0)) != OK {
+                if session.step(t, 1e-4, false, 0) != OK {
                     break;
                 }
-                session.stepped_to(t + 1e-4);
                 for vr in fmu.real_outputs() {
                     let mut v = [f64::NAN];
                     if session.call("GetReal", |f, c| (V::GET_REAL)(f, c, &[vr], &mut v, 1)) == OK {
@@ -299,9 +296,7 @@ pub fn run_fmu_state<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
             V::serialize(f, c, s, &mut again, size)
         });
         let mut s2 = std::ptr::null_mut();
-        let read = session.call("DeserializeFMUState", |f, c| {
-            V::deserialize(f, c, &again, &mut s2)
-        });
+        let read = session.deserialize(&again, &mut s2);
         let refused = "the bytes of an accepted state are refused when read back";
         assert_eq!(read, OK, "{name}: {refused}");
         session.states[1] = s2;

@@ -30,11 +30,14 @@ macro_rules! __table {
     };
 }
 
-/// The 34 FMI 2.0 co-simulation functions.
-#[doc(hidden)]
+/// The [`Fmi2Functions`] of the FMU crate `$fmu` (an rlib that exports the `fmi2…` symbols at
+/// its root); `@` and a mode expand the list of the 34 FMI 2.0 co-simulation functions into `__table!`.
 #[macro_export]
-macro_rules! __fmi2_list {
-    ($($mode:tt)*) => {
+macro_rules! fmi2_functions {
+    ($fmu:ident) => {
+        $crate::fmi2_functions!(@ fill Fmi2Functions $fmu)
+    };
+    (@ $($mode:tt)*) => {
         $crate::__table! { [$($mode)*] fmi2 typed [
             fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
             fmi2GetVersion: fmi2GetVersionTYPE,
@@ -75,11 +78,14 @@ macro_rules! __fmi2_list {
     };
 }
 
-/// The 75 functions of `fmi3Functions.h`.
-#[doc(hidden)]
+/// The [`Fmi3Functions`] of the FMU crate `$fmu` (an rlib that exports the `fmi3…` symbols at
+/// its root); `@` and a mode expand the list of the 75 functions of `fmi3Functions.h` into `__table!`.
 #[macro_export]
-macro_rules! __fmi3_list {
-    ($($mode:tt)*) => {
+macro_rules! fmi3_functions {
+    ($fmu:ident) => {
+        $crate::fmi3_functions!(@ fill Fmi3Functions $fmu)
+    };
+    (@ $($mode:tt)*) => {
         $crate::__table! { [$($mode)*] fmi3 typed [
             fmi3GetVersion: fmi3GetVersionTYPE,
             fmi3SetDebugLogging: fmi3SetDebugLoggingTYPE,
@@ -160,23 +166,5 @@ macro_rules! __fmi3_list {
     };
 }
 
-__fmi2_list!(struct Fmi2Functions);
-__fmi3_list!(struct Fmi3Functions);
-
-/// The [`Fmi2Functions`] of the FMU crate `$fmu` (an rlib that exports the `fmi2…` symbols at
-/// its root).
-#[macro_export]
-macro_rules! fmi2_functions {
-    ($fmu:ident) => {
-        $crate::__fmi2_list!(fill Fmi2Functions $fmu)
-    };
-}
-
-/// The [`Fmi3Functions`] of the FMU crate `$fmu` (an rlib that exports the `fmi3…` symbols at
-/// its root).
-#[macro_export]
-macro_rules! fmi3_functions {
-    ($fmu:ident) => {
-        $crate::__fmi3_list!(fill Fmi3Functions $fmu)
-    };
-}
+fmi2_functions!(@ struct Fmi2Functions);
+fmi3_functions!(@ struct Fmi3Functions);
