@@ -26,7 +26,7 @@ use model_description::fmi3::{Initial, ModelDescription, Rule, ValueType, Variab
 use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
 use crate::importer::FmuSlave;
 use crate::log::FmuLog;
-use crate::model::{Causality, DisplayUnitInfo, UnitInfo, ValueKind, Variability};
+use crate::model::{Causality, ValueKind, Variability};
 
 /// An instantiated FMI 3.0 co-simulation FMU.
 pub type Fmu3Slave = FmuSlave<Fmi3>;
@@ -62,25 +62,15 @@ functions!(Functions {
     do_step: fmi3DoStepTYPE,
 });
 
-/// The FMU's log callback; its `instanceEnvironment` is the instance's boxed [`FmuLog`].
+/// The FMU's log callback; its `instanceEnvironment` is the instance's boxed [`FmuLog`], alive
+/// as long as the instance.
 unsafe extern "C" fn receive_log(
     env: *mut c_void,
     status: fmi3Status,
     category: fmi3String,
     message: fmi3String,
 ) {
-    // A panic must not unwind into the FMU's C frames.
-    let _ = std::panic::catch_unwind(|| {
-        if env.is_null() {
-            return;
-        }
-        // SAFETY: `env` is the boxed FmuLog handed over at instantiation, alive as long as
-        // the instance.
-        let log = unsafe { &*(env as *const FmuLog) };
-        // SAFETY: NULL or NUL-terminated strings valid during the call (FMI contract).
-        let (category, message) = unsafe { (lossy_string(category), lossy_string(message)) };
-        log.record(status.0, &category, &message);
-    });
+    FmuLog::record_c(env as *const FmuLog, status.0, category, message);
 }
 
 impl FmiApi for Fmi3 {
@@ -135,14 +125,6 @@ impl FmiApi for Fmi3 {
             _ => (None, false),
         }
     }
-    fn units(description: &ModelDescription) -> Vec<UnitInfo> {
-        UnitInfo::all(&description.unit_definitions, |d| DisplayUnitInfo {
-            name: d.name.clone(),
-            factor: d.factor,
-            offset: d.offset,
-            inverse: d.inverse,
-        })
-    }
 
     /// C `bool`, read as a byte.
     type Boolean = u8;
@@ -187,25 +169,7 @@ impl FmiApi for Fmi3 {
 
     #[inline(always)]
     fn func(op: Op) -> Option<Func> {
-        Some(match op {
-            Op::Instantiate => Func::InstantiateCoSimulation,
-            Op::SetDebugLogging => Func::SetDebugLogging,
-            Op::EnterInitializationMode => Func::EnterInitializationMode,
-            Op::ExitInitializationMode => Func::ExitInitializationMode,
-            Op::GetReal => Func::GetFloat64,
-            Op::SetReal => Func::SetFloat64,
-            Op::GetInteger => Func::GetInt32,
-            Op::SetInteger => Func::SetInt32,
-            Op::GetBoolean => Func::GetBoolean,
-            Op::SetBoolean => Func::SetBoolean,
-            Op::DoStep => Func::DoStep,
-            Op::Terminate => Func::Terminate,
-            Op::Reset => Func::Reset,
-            Op::FreeInstance => Func::FreeInstance,
-            // The times go to fmi3EnterInitializationMode; with eventModeUsed = false and
-            // earlyReturnAllowed = false no step is ever in progress.
-            Op::SetupExperiment | Op::CancelStep => return None,
-        })
+        op.fmi3()
     }
 
     fn after(func: Func, state: State, status: KnownStatus) -> Option<State> {
@@ -227,14 +191,10 @@ impl FmiApi for Fmi3 {
             Call::SetDebugLogging(on, categories) => {
                 (f.set_debug_logging)(i, on, categories.len(), or_null(categories))
             }
-            Call::EnterInitializationMode(start, stop) => (f.enter_initialization_mode)(
-                i,
-                false,
-                0.0,
-                start,
-                stop.is_some(),
-                stop.unwrap_or(0.0),
-            ),
+            Call::EnterInitializationMode(start, stop) => {
+                let (stop_defined, stop) = (stop.is_some(), stop.unwrap_or(0.0));
+                (f.enter_initialization_mode)(i, false, 0.0, start, stop_defined, stop)
+            }
             Call::ExitInitializationMode => (f.exit_initialization_mode)(i),
             Call::GetReal(vrs, v) => {
                 (f.get_float64)(i, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len())
@@ -258,32 +218,22 @@ impl FmiApi for Fmi3 {
             }
             Call::DoStep(t, h, out) => {
                 let byte = |b: &mut u8| b as *mut u8 as *mut bool;
-                let (event, terminate) = (
-                    byte(&mut out.event_handling_needed),
-                    byte(&mut out.terminate_simulation),
-                );
+                let event = byte(&mut out.event_handling_needed);
+                let terminate = byte(&mut out.terminate_simulation);
                 let early = byte(&mut out.early_return);
-                (f.do_step)(
-                    i,
-                    t,
-                    h,
-                    true,
-                    event,
-                    terminate,
-                    early,
-                    &mut out.last_successful_time,
-                )
+                let last = &mut out.last_successful_time;
+                (f.do_step)(i, t, h, true, event, terminate, early, last)
             }
             Call::Terminate => (f.terminate)(i),
             Call::Reset => (f.reset)(i),
-            // No FMI 3.0 function (see `func`): never invoked.
-            Call::SetupExperiment(..) | Call::CancelStep => fmi3Status::fmi3OK,
+            Call::FreeInstance => {
+                (f.free_instance)(i);
+                fmi3Status::fmi3OK
+            }
+            // No FMI 3.0 function (see `func`), or instantiated by `instantiate`: never invoked.
+            Call::SetupExperiment(..) | Call::CancelStep | Call::Instantiate => fmi3Status::fmi3OK,
         };
         status.0
-    }
-
-    unsafe fn free_instance(functions: &Functions, instance: Instance) {
-        (functions.free_instance)(instance)
     }
 }
 
