@@ -131,19 +131,14 @@ fn err<T>(span: Span, message: impl std::fmt::Display) -> syn::Result<T> {
 
 /// `snake_case` keyword → the standard's camelCase spelling.
 fn camel(word: &str) -> String {
-    let mut out = String::new();
-    let mut upper = false;
-    for c in word.chars() {
-        if c == '_' {
-            upper = true;
-        } else if upper {
-            out.push(c.to_ascii_uppercase());
-            upper = false;
-        } else {
-            out.push(c);
-        }
-    }
-    out
+    let mut parts = word.split('_');
+    let first = parts.next().unwrap_or_default().to_string();
+    parts.fold(first, |mut out, part| {
+        let mut chars = part.chars();
+        out.extend(chars.next().map(|c| c.to_ascii_uppercase()));
+        out.extend(chars);
+        out
+    })
 }
 
 fn keyword<T: FromStr>(ident: &Ident) -> syn::Result<T>

@@ -1,7 +1,7 @@
 //! The C functions whose arguments mean the same in both versions, once, generic over the
 //! model and the version: logging, leaving initialization, terminate, reset, free, typed
-//! get/set and the FMU-state functions. The version modules add only what differs
-//! (instantiation, entering initialization, doStep's outputs, FMI 2.0's status getters).
+//! get/set, the experiment's times and the FMU-state functions. The version modules add only
+//! what differs (instantiation, doStep's outputs, FMI 2.0's status getters).
 //! Each takes the version's function it stands for (`func`, from the export macros) for the
 //! state table and the log.
 //!
@@ -80,6 +80,36 @@ pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) 
 
 pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
     named::<M, V>(c, func, Instance::reset)
+}
+
+/// FMI 2.0's SetupExperiment, or FMI 3.0's EnterInitializationMode (`enter`), which takes the
+/// same arguments and then enters initialization; `defined` reads the version's Boolean.
+pub unsafe fn experiment<M: Model, V: FmiVersion, B: Copy + std::fmt::Display>(
+    c: *mut c_void,
+    func: V::Func,
+    tolerance_defined: B,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: B,
+    stop_time: f64,
+    defined: fn(B) -> bool,
+    enter: bool,
+) -> V::Status {
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| {
+            format!("{}(toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})", V::c_name(func))
+        });
+        let stop = defined(stop_time_defined).then_some(stop_time);
+        inst.set_experiment(
+            start_time,
+            stop,
+            defined(tolerance_defined).then_some(tolerance),
+        )?;
+        if enter {
+            inst.enter_initialization();
+        }
+        Ok(KnownStatus::OK)
+    })
 }
 
 /// A function of a capability this FMU does not have, with the reason from

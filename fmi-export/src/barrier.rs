@@ -168,25 +168,23 @@ impl<M: Model, V: FmiVersion> Drop for Entered<M, V> {
 #[cold]
 #[inline(never)]
 fn free_deferred<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) {
-    slow(|| {
-        if INSTANCES.remove::<(M, V)>(slot as usize) {
-            // SAFETY: unregistered just now, so nothing else reaches it, and the call that
-            // held it has ended.
-            let _ = catch_unwind(AssertUnwindSafe(|| unsafe { free_slot(slot) }));
-        }
-    })
+    slow(|| unregister(slot))
 }
 
-/// Frees an instance allocated by [`register_instance`], with the FMU states it owns.
-///
-/// # Safety
-/// `slot` came from `register_instance::<M, V>` and was unregistered, once.
-unsafe fn free_slot<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) {
-    // SAFETY: the caller's contract: allocated with Box::into_raw, freed exactly once.
-    let slot = unsafe { Box::from_raw(slot as *mut Slot<M, V>) };
-    // In place: a state knows its owner by the instance's address.
-    // SAFETY: the box is the only reference.
-    unsafe { &*slot.instance.get() }.free_owned_states();
+/// Unregisters and frees an instance allocated by [`register_instance`], with the FMU states
+/// it owns, unless it is no longer registered (then it was freed already). The caller holds no
+/// call on it.
+fn unregister<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) {
+    if INSTANCES.remove::<(M, V)>(slot as usize) {
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            // SAFETY: allocated with Box::into_raw and unregistered just now, so freed exactly
+            // once, and nothing else reaches it.
+            let slot = unsafe { Box::from_raw(slot as *mut Slot<M, V>) };
+            // In place: a state knows its owner by the instance's address.
+            // SAFETY: the box is the only reference.
+            unsafe { &*slot.instance.get() }.free_owned_states();
+        }));
+    }
 }
 
 /// Runs a slow-path call (an instantiation, a free) marked on the thread for the panic hook.
@@ -250,10 +248,7 @@ pub(crate) fn free_instance<M: Model, V: FmiVersion>(c: *mut c_void) {
         // Unregistered after the last log line, and freed once, whether or not the logger
         // freed it meanwhile.
         call.store(0, Relaxed);
-        if INSTANCES.remove::<(M, V)>(slot as usize) {
-            // SAFETY: unregistered just now; no call holds it.
-            let _ = catch_unwind(AssertUnwindSafe(|| unsafe { free_slot(slot) }));
-        }
+        unregister(slot);
     });
 }
 
@@ -536,13 +531,10 @@ fn install_panic_hook() {
 }
 
 fn payload_text(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".to_string()
-    }
+    let text = payload.downcast_ref::<&str>().copied();
+    (text.or_else(|| payload.downcast_ref::<String>().map(String::as_str)))
+        .unwrap_or("unknown panic")
+        .to_string()
 }
 
 /// The message (with location) of the panic the hook kept on this thread, if any.

@@ -371,39 +371,31 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         warning.map_or(Ok(()), Err)
     }
 
-    /// In initialization mode, the model as initialised from the values set so far, computed
-    /// once until the next set. A model that cannot be initialised from them yet (a
+    /// In initialization mode, the model as initialised from the values set so far (kept in
+    /// `preview`), computed once until the next set. A model that cannot be initialised from them yet (a
     /// half-edited set of parameters) makes the get Discard: the host may set more and ask
     /// again, and the instance stays as it is.
     #[cold]
     #[inline(never)]
-    fn preview_model(&mut self) -> Result<&M, ModelError> {
-        if self.preview.is_none() {
-            let mut preview = self.core.model.clone();
-            match preview.exit_initialization(self.core.start_time) {
-                Ok(()) => {}
-                Err(e) if e.status == Status::Warning => {}
-                Err(e) => {
-                    let status = match e.status {
-                        Status::Fatal => Status::Fatal,
-                        _ => Status::Discard,
-                    };
-                    return Err(ModelError::new(
-                        status,
-                        format!(
-                            "calculated values cannot be computed from the values set so far: {e}"
-                        ),
-                    ));
-                }
+    fn preview_model(&mut self) -> Result<(), ModelError> {
+        if self.preview.is_some() {
+            return Ok(());
+        }
+        let mut preview = self.core.model.clone();
+        match preview.exit_initialization(self.core.start_time) {
+            Err(e) if e.status != Status::Warning => {
+                let status = match e.status {
+                    Status::Fatal => Status::Fatal,
+                    _ => Status::Discard,
+                };
+                return Err(ModelError::new(
+                    status,
+                    format!("calculated values cannot be computed from the values set so far: {e}"),
+                ));
             }
-            self.preview = Some(preview);
+            _ => self.preview = Some(preview),
         }
-        match &self.preview {
-            Some(preview) => Ok(preview),
-            None => Err(ModelError::fatal(
-                "internal error: no initialization preview",
-            )),
-        }
+        Ok(())
     }
 
     /// Up to [`GET_BATCH`] values outside initialization mode, every one known and of the
@@ -557,10 +549,8 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
     /// changed.
     pub(crate) fn exit_initialization(&mut self) -> Result<(), ModelError> {
         let outcome = self.core.model.exit_initialization(self.core.start_time);
-        if let Err(e) = &outcome {
-            if e.status != Status::Warning {
-                return outcome;
-            }
+        if outcome.as_ref().is_err_and(|e| e.status != Status::Warning) {
+            return outcome;
         }
         self.preview = None;
         self.core.state = V::STEPPING;

@@ -228,38 +228,22 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
     (before.iter().zip(after)).any(|(a, b)| (*a >= 0.0) != (*b >= 0.0))
 }
 
-/// How an integration ended.
-enum Reached {
-    /// The end of the interval.
-    End,
-    /// A state event at this time.
-    StateEvent(f64),
-}
-
 impl<M: OdeModel> Ode<M> {
     /// The tolerances in force: the model's, `rtol` tightened by the experiment's.
     fn tolerances(&self) -> Tolerances {
-        let mut tolerances = match M::TOLERANCES {
-            Some([rtol, atol]) => Tolerances {
-                relative: self
-                    .model
-                    .get_real(rtol)
-                    .unwrap_or(Tolerances::DEFAULT.relative),
-                absolute: self
-                    .model
-                    .get_real(atol)
-                    .unwrap_or(Tolerances::DEFAULT.absolute),
-            },
-            None => Tolerances::DEFAULT,
+        // The parameter `rtol` (0) or `atol` (1), or its default.
+        let read = |i: usize, default: f64| {
+            (M::TOLERANCES.and_then(|vrs| self.model.get_real(vrs[i]))).unwrap_or(default)
         };
-        if let Some(experiment) = self.experiment_tolerance {
-            tolerances.relative = tolerances.relative.min(experiment);
+        let relative = read(0, Tolerances::DEFAULT.relative);
+        Tolerances {
+            relative: (self.experiment_tolerance).map_or(relative, |e| relative.min(e)),
+            absolute: read(1, Tolerances::DEFAULT.absolute),
         }
-        tolerances
     }
 
-    /// Integrates from `(from, x)` towards `to`, stopping early at a state event; `x` is left
-    /// at the point reached.
+    /// Integrates from `(from, x)` towards `to`, stopping early at a state event (whose time it
+    /// returns); `x` is left at the point reached.
     fn integrate(
         &mut self,
         layout: &[(u32, u32)],
@@ -267,7 +251,7 @@ impl<M: OdeModel> Ode<M> {
         from: f64,
         to: f64,
         budget: &mut usize,
-    ) -> Result<Reached, ModelError> {
+    ) -> Result<Option<f64>, ModelError> {
         let tolerances = self.tolerances();
         let hint = self.step_hint;
         let rhs = Rhs {
@@ -321,14 +305,14 @@ impl<M: OdeModel> Ode<M> {
                     let event = locate(&rhs, &mut solver, t_prev, t_event, &z_before, n)?;
                     *x = solver.interpolate(event).map_err(|e| failed(event, &e))?;
                     self.step_hint = solver.h();
-                    return Ok(Reached::StateEvent(event));
+                    return Ok(Some(event));
                 }
                 std::mem::swap(&mut z_before, &mut z_after);
             }
         }
         x.clone_from(solver.y());
         self.step_hint = solver.h();
-        Ok(Reached::End)
+        Ok(None)
     }
 }
 
@@ -432,23 +416,14 @@ impl<M: OdeModel> Model for Ode<M> {
         while now < end {
             let time_event = (self.model.next_time_event(now)).filter(|&te| te > now && te <= end);
             let stop = time_event.unwrap_or(end);
-            let reached = if layout.is_empty() {
-                Reached::End
+            let state_event = if layout.is_empty() {
+                None
             } else {
                 self.integrate(&layout, &mut x, now, stop, &mut budget)?
             };
             write_states(&mut self.model, &layout, &x);
-            let event = match reached {
-                Reached::StateEvent(te) => {
-                    now = te;
-                    true
-                }
-                Reached::End => {
-                    now = stop;
-                    time_event.is_some()
-                }
-            };
-            if event {
+            now = state_event.unwrap_or(stop);
+            if state_event.is_some() || time_event.is_some() {
                 events += 1;
                 if events > MAX_EVENTS_PER_STEP {
                     return Err(ModelError::error(format!(

@@ -63,27 +63,25 @@ fn take<'a>(bytes: &'a [u8], pos: &mut usize, n: usize, what: &str) -> Result<&'
     Ok(slice)
 }
 
+/// Reads the `N` bytes of a fixed-size field at `*pos` (see [`take`]).
+fn field<const N: usize>(bytes: &[u8], pos: &mut usize, what: &str) -> Result<[u8; N], String> {
+    let slice = take(bytes, pos, N, what)?;
+    Ok(slice.try_into().expect("take returns N bytes"))
+}
+
 /// Deserializes an FMU state written by [`serialize`] for the model with `guid`.
 pub fn deserialize<T: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<T, String> {
     let mut pos = 0;
-    if take(bytes, &mut pos, 8, "the magic number")? != MAGIC {
+    if field(bytes, &mut pos, "the magic number")? != *MAGIC {
         return Err("serialized FMU state does not start with the magic number FMI2SNAP".into());
     }
-    let version = u32::from_le_bytes(
-        take(bytes, &mut pos, 4, "the format version")?
-            .try_into()
-            .map_err(|_| "bad version field")?,
-    );
+    let version = u32::from_le_bytes(field(bytes, &mut pos, "the format version")?);
     if version != FORMAT_VERSION {
         return Err(format!(
             "serialized FMU state has format version {version}, this FMU reads version {FORMAT_VERSION}"
         ));
     }
-    let guid_len = u16::from_le_bytes(
-        take(bytes, &mut pos, 2, "the GUID length")?
-            .try_into()
-            .map_err(|_| "bad GUID length field")?,
-    ) as usize;
+    let guid_len = u16::from_le_bytes(field(bytes, &mut pos, "the GUID length")?) as usize;
     let stored_guid = take(bytes, &mut pos, guid_len, "the GUID")?;
     if stored_guid != guid.as_bytes() {
         return Err(format!(
@@ -91,16 +89,12 @@ pub fn deserialize<T: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<T, S
             String::from_utf8_lossy(stored_guid)
         ));
     }
-    let payload_len = u64::from_le_bytes(
-        take(bytes, &mut pos, 8, "the payload length")?
-            .try_into()
-            .map_err(|_| "bad payload length field")?,
-    );
+    let payload_len = u64::from_le_bytes(field(bytes, &mut pos, "the payload length")?);
     let payload_len = usize::try_from(payload_len)
         .map_err(|_| format!("serialized FMU state payload length {payload_len} is too large"))?;
     let payload = take(bytes, &mut pos, payload_len, "the payload")?;
     let body_end = pos;
-    let stored_sum = take(bytes, &mut pos, 8, "the checksum")?;
+    let stored_sum: [u8; 8] = field(bytes, &mut pos, "the checksum")?;
     if pos != bytes.len() {
         return Err(format!(
             "serialized FMU state has {} trailing bytes after the checksum",

@@ -82,15 +82,13 @@ pub struct LogText<'a> {
 
 /// The setting phase of `state` (`None`: no variable may be set in it).
 pub(crate) fn phase<V: FmiVersion>(state: V::State) -> Option<Phase> {
-    if state == V::INSTANTIATED {
-        Some(Phase::Instantiated)
-    } else if state == V::INITIALIZATION {
-        Some(Phase::Initialization)
-    } else if state == V::STEPPING {
-        Some(Phase::Stepping)
-    } else {
-        None
-    }
+    [
+        (V::INSTANTIATED, Phase::Instantiated),
+        (V::INITIALIZATION, Phase::Initialization),
+        (V::STEPPING, Phase::Stepping),
+    ]
+    .into_iter()
+    .find_map(|(s, phase)| (s == state).then_some(phase))
 }
 
 /// The name of `state` as saved in FMU states (its `Debug` name).

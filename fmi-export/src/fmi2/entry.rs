@@ -1,6 +1,6 @@
 //! The FMI 2.0 functions whose arguments differ from FMI 3.0's, as generic Rust functions
 //! instantiated for a model by [`crate::export_fmi2!`] (the others are [`crate::api`]'s):
-//! instantiation, the experiment's times, doStep and the status getters. Each decodes its C arguments and calls the shared instance through the
+//! instantiation, entering initialization, doStep and the status getters. Each decodes its C arguments and calls the shared instance through the
 //! barrier (registry look-up, re-entrancy guard, state table, panics).
 //!
 //! # Safety (all functions)
@@ -70,25 +70,6 @@ pub unsafe fn instantiate<M: Model>(
             }
         },
     )
-}
-
-pub unsafe fn setup_experiment<M: Model>(
-    c: fmi2Component,
-    tolerance_defined: fmi2Boolean,
-    tolerance: fmi2Real,
-    start_time: fmi2Real,
-    stop_time_defined: fmi2Boolean,
-    stop_time: fmi2Real,
-) -> fmi2Status {
-    run::<M, Fmi2>(c, Func::SetupExperiment, |inst| {
-        inst.log_call(|| {
-            format!("fmi2SetupExperiment(toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})")
-        });
-        let stop = (stop_time_defined != fmi2False).then_some(stop_time);
-        let tolerance = (tolerance_defined != fmi2False).then_some(tolerance);
-        inst.set_experiment(start_time, stop, tolerance)?;
-        Ok(KnownStatus::OK)
-    })
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {

@@ -26,7 +26,7 @@ macro_rules! export_fmi2 {
                 fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status = a::set_debug_logging::<M, V>(c, Func::SetDebugLogging, on != fmi2False, n, cats);
                 fmi2Instantiate: fmi2InstantiateTYPE(name: fmi2String, kind: fmi2Type, guid: fmi2String, resources: fmi2String, functions: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component = e::instantiate::<M>(name, kind, guid, resources, functions, visible, logging_on);
                 fmi2FreeInstance: fmi2FreeInstanceTYPE(c: fmi2Component) -> () = a::free_instance::<M, V>(c);
-                fmi2SetupExperiment: fmi2SetupExperimentTYPE(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real, start: fmi2Real, stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status = e::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop);
+                fmi2SetupExperiment: fmi2SetupExperimentTYPE(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real, start: fmi2Real, stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status = a::experiment::<M, V, _>(c, Func::SetupExperiment, tol_defined, tol, start, stop_defined, stop, |b| b != fmi2False, false);
                 fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE(c: fmi2Component) -> fmi2Status = e::enter_initialization_mode::<M>(c);
                 fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE(c: fmi2Component) -> fmi2Status = a::exit_initialization_mode::<M, V>(c, Func::ExitInitializationMode);
                 fmi2Terminate: fmi2TerminateTYPE(c: fmi2Component) -> fmi2Status = a::terminate::<M, V>(c, Func::Terminate);

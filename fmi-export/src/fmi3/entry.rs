@@ -1,6 +1,6 @@
 //! The FMI 3.0 functions whose arguments differ from FMI 2.0's, as generic Rust functions
 //! instantiated for a model by [`crate::export_fmi3!`] (the others are [`crate::api`]'s):
-//! instantiation, entering initialization and doStep.
+//! instantiation and doStep.
 //!
 //! # Safety (all functions)
 //! The caller keeps the FMI 3.0 calling contract for pointer arguments: an array argument
@@ -102,28 +102,6 @@ pub unsafe fn instantiate_other(
             )
         };
         ptr::null_mut()
-    })
-}
-
-pub unsafe fn enter_initialization_mode<M: Model>(
-    instance: fmi3Instance,
-    tolerance_defined: fmi3Boolean,
-    tolerance: fmi3Float64,
-    start_time: fmi3Float64,
-    stop_time_defined: fmi3Boolean,
-    stop_time: fmi3Float64,
-) -> fmi3Status {
-    run::<M, Fmi3>(instance, Func::EnterInitializationMode, |inst| {
-        inst.log_call(|| {
-            format!("fmi3EnterInitializationMode(toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})")
-        });
-        inst.set_experiment(
-            start_time,
-            stop_time_defined.then_some(stop_time),
-            tolerance_defined.then_some(tolerance),
-        )?;
-        inst.enter_initialization();
-        Ok(KnownStatus::OK)
     })
 }
 
