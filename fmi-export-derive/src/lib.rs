@@ -632,35 +632,19 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             || matches!(d.initial, Some(Initial::Exact | Initial::Approx)))
             && d.variability != Variability::Constant
     };
-    let accessors = |t: VarType, rust: Tokens| {
-        let get = format_ident!("get_{}", format!("{t:?}").to_lowercase());
-        let set = format_ident!("set_{}", format!("{t:?}").to_lowercase());
-        let get_arms = decls
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| d.var_type == t)
-            .map(|(vr, d)| {
-                let vr = vr as u32;
-                let access = &d.access;
-                quote!(#vr => ::core::option::Option::Some(self.#access),)
-            });
-        let set_arms = decls
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| d.var_type == t && settable(d))
-            .map(|(vr, d)| {
-                let vr = vr as u32;
-                let access = &d.access;
-                quote!(#vr => { self.#access = value; true })
-            });
+    // The match arms `vr => ...` of the declarations `keep` accepts, in declaration order.
+    let arms = |keep: &dyn Fn(usize, &Decl) -> bool, arm: fn(u32, &Tokens) -> Tokens| {
+        (decls.iter().enumerate())
+            .filter(|&(vr, d)| keep(vr, d))
+            .map(|(vr, d)| arm(vr as u32, &d.access))
+            .collect::<Vec<_>>()
+    };
+    let setter = |set: Ident, rust: &Tokens, keep: &dyn Fn(usize, &Decl) -> bool| {
+        let set_arms = arms(
+            keep,
+            |vr, access| quote!(#vr => { self.#access = value; true }),
+        );
         quote! {
-            #[inline]
-            fn #get(&self, vr: u32) -> ::core::option::Option<#rust> {
-                match vr {
-                    #(#get_arms)*
-                    _ => ::core::option::Option::None,
-                }
-            }
             #[inline]
             #[allow(unreachable_code, unused_variables)]
             fn #set(&mut self, vr: u32, value: #rust) -> bool {
@@ -671,13 +655,30 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             }
         }
     };
+    let accessors = |t: VarType, rust: Tokens| {
+        let get = format_ident!("get_{}", format!("{t:?}").to_lowercase());
+        let set = format_ident!("set_{}", format!("{t:?}").to_lowercase());
+        let get_arms = arms(
+            &|_, d| d.var_type == t,
+            |vr, access| quote!(#vr => ::core::option::Option::Some(self.#access),),
+        );
+        let setter = setter(set, &rust, &|_, d| d.var_type == t && settable(&d));
+        quote! {
+            #[inline]
+            fn #get(&self, vr: u32) -> ::core::option::Option<#rust> {
+                match vr {
+                    #(#get_arms)*
+                    _ => ::core::option::Option::None,
+                }
+            }
+            #setter
+        }
+    };
     let real = accessors(VarType::Real, quote!(f64));
     let integer = accessors(VarType::Integer, quote!(i32));
     let boolean = accessors(VarType::Boolean, quote!(bool));
-
-    let state_arms = states.iter().map(|&vr| {
-        let access = &decls[vr as usize].access;
-        quote!(#vr => { self.#access = value; true })
+    let set_state = setter(format_ident!("set_state"), &quote!(f64), &|vr, _| {
+        states.contains(&(vr as u32))
     });
     let tolerances = opt(tolerances.map(|rtol| {
         let atol = rtol + 1;
@@ -693,14 +694,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         impl #impl_generics ::fmi_export::Variables for #ident #ty_generics #where_clause {
             const VARIABLES: &'static [::fmi_export::Variable] = &[#(#entries),*];
             const TOLERANCES: ::core::option::Option<[u32; 2]> = #tolerances;
-            #[inline]
-            #[allow(unreachable_code, unused_variables)]
-            fn set_state(&mut self, vr: u32, value: f64) -> bool {
-                match vr {
-                    #(#state_arms)*
-                    _ => false,
-                }
-            }
+            #set_state
             #real
             #integer
             #boolean

@@ -64,22 +64,51 @@ fn named<M: Model, V: FmiVersion>(
     })
 }
 
-pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-) -> V::Status {
-    named::<M, V>(c, func, Instance::exit_initialization)
+/// The calls logged by their name alone that return OK when their body succeeds ([`named`]):
+/// `name(instance, arguments) => body;`, each taking the instance and the function it stands
+/// for first.
+macro_rules! named_calls {
+    ($($(#[$doc:meta])* $name:ident($inst:ident $(, $arg:ident: $ty:ty)*) => $body:expr;)*) => {$(
+        $(#[$doc])*
+        pub unsafe fn $name<M: Model, V: FmiVersion>(
+            c: *mut c_void,
+            func: V::Func,
+            $($arg: $ty),*
+        ) -> V::Status {
+            named::<M, V>(c, func, |$inst| $body)
+        }
+    )*};
 }
 
-pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
-    named::<M, V>(c, func, |inst| {
+named_calls! {
+    enter_initialization_mode(inst) => {
+        inst.enter_initialization();
+        Ok(())
+    };
+    exit_initialization_mode(inst) => inst.exit_initialization();
+    terminate(inst) => {
         inst.terminate();
         Ok(())
-    })
-}
-
-pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
-    named::<M, V>(c, func, Instance::reset)
+    };
+    reset(inst) => inst.reset();
+    get_fmu_state(inst, state: *mut *mut c_void) => {
+        // SAFETY: the output pointer of the calling contract.
+        unsafe { inst.get_state(state) }
+    };
+    set_fmu_state(inst, state: *mut c_void) => inst.set_state(state);
+    free_fmu_state(inst, state: *mut *mut c_void) => {
+        // SAFETY: the in/out pointer of the calling contract.
+        unsafe { inst.free_state(state) }
+    };
+    serialized_fmu_state_size(inst, state: *mut c_void, size: *mut usize) => {
+        if size.is_null() {
+            return Err(ModelError::error("argument `size` is NULL"));
+        }
+        let bytes = inst.serialized(state)?;
+        // SAFETY: non-NULL output pointer (calling contract).
+        unsafe { *size = bytes.len() };
+        Ok(())
+    };
 }
 
 /// FMI 2.0's SetupExperiment, or FMI 3.0's EnterInitializationMode (`enter`), which takes the
@@ -266,48 +295,6 @@ pub unsafe fn absent_type<M: Model, V: FmiVersion>(
         Err(ModelError::error(format!(
             "value reference {vr} is {what}; this model has no {type_label} variables"
         )))
-    })
-}
-
-pub unsafe fn get_fmu_state<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-    state: *mut *mut c_void,
-) -> V::Status {
-    // SAFETY: the output pointer of the calling contract.
-    named::<M, V>(c, func, |inst| unsafe { inst.get_state(state) })
-}
-
-pub unsafe fn set_fmu_state<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-    state: *mut c_void,
-) -> V::Status {
-    named::<M, V>(c, func, |inst| inst.set_state(state))
-}
-
-pub unsafe fn free_fmu_state<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-    state: *mut *mut c_void,
-) -> V::Status {
-    // SAFETY: the in/out pointer of the calling contract.
-    named::<M, V>(c, func, |inst| unsafe { inst.free_state(state) })
-}
-
-pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    state: *mut c_void,
-    size: *mut usize,
-) -> V::Status {
-    named::<M, V>(c, V::STATE_SIZE, |inst| {
-        if size.is_null() {
-            return Err(ModelError::error("argument `size` is NULL"));
-        }
-        let bytes = inst.serialized(state)?;
-        // SAFETY: non-NULL output pointer (calling contract).
-        unsafe { *size = bytes.len() };
-        Ok(())
     })
 }
 

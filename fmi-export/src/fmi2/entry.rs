@@ -1,6 +1,6 @@
 //! The FMI 2.0 functions whose arguments differ from FMI 3.0's, as generic Rust functions
 //! instantiated for a model by [`crate::export_fmi2!`] (the others are [`crate::api`]'s):
-//! instantiation, entering initialization, doStep and the status getters. Each decodes its C arguments and calls the shared instance through the
+//! instantiation, doStep and the status getters. Each decodes its C arguments and calls the shared instance through the
 //! barrier (registry look-up, re-entrancy guard, state table, panics).
 //!
 //! # Safety (all functions)
@@ -70,14 +70,6 @@ pub unsafe fn instantiate<M: Model>(
             }
         },
     )
-}
-
-pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    run::<M, Fmi2>(c, Func::EnterInitializationMode, |inst| {
-        inst.log_call(|| "fmi2EnterInitializationMode".into());
-        inst.enter_initialization();
-        Ok(KnownStatus::OK)
-    })
 }
 
 pub unsafe fn do_step<M: Model>(

@@ -27,7 +27,7 @@ macro_rules! export_fmi2 {
                 fmi2Instantiate: fmi2InstantiateTYPE(name: fmi2String, kind: fmi2Type, guid: fmi2String, resources: fmi2String, functions: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component = e::instantiate::<M>(name, kind, guid, resources, functions, visible, logging_on);
                 fmi2FreeInstance: fmi2FreeInstanceTYPE(c: fmi2Component) -> () = a::free_instance::<M, V>(c);
                 fmi2SetupExperiment: fmi2SetupExperimentTYPE(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real, start: fmi2Real, stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status = a::experiment::<M, V, _>(c, Func::SetupExperiment, tol_defined, tol, start, stop_defined, stop, |b| b != fmi2False, false);
-                fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE(c: fmi2Component) -> fmi2Status = e::enter_initialization_mode::<M>(c);
+                fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE(c: fmi2Component) -> fmi2Status = a::enter_initialization_mode::<M, V>(c, Func::EnterInitializationMode);
                 fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE(c: fmi2Component) -> fmi2Status = a::exit_initialization_mode::<M, V>(c, Func::ExitInitializationMode);
                 fmi2Terminate: fmi2TerminateTYPE(c: fmi2Component) -> fmi2Status = a::terminate::<M, V>(c, Func::Terminate);
                 fmi2Reset: fmi2ResetTYPE(c: fmi2Component) -> fmi2Status = a::reset::<M, V>(c, Func::Reset);
@@ -42,7 +42,7 @@ macro_rules! export_fmi2 {
                 fmi2GetFMUstate: fmi2GetFMUstateTYPE(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status = a::get_fmu_state::<M, V>(c, Func::GetFMUstate, s);
                 fmi2SetFMUstate: fmi2SetFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status = a::set_fmu_state::<M, V>(c, Func::SetFMUstate, s);
                 fmi2FreeFMUstate: fmi2FreeFMUstateTYPE(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status = a::free_fmu_state::<M, V>(c, Func::FreeFMUstate, s);
-                fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status = a::serialized_fmu_state_size::<M, V>(c, s, size);
+                fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status = a::serialized_fmu_state_size::<M, V>(c, Func::SerializedFMUstateSize, s, size);
                 fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status = a::serialize_fmu_state::<M, V>(c, Func::SerializeFMUstate, s, bytes as *mut u8, size);
                 fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE(c: fmi2Component, bytes: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status = a::deserialize_fmu_state::<M, V>(c, Func::DeSerializeFMUstate, bytes as *const u8, size, s);
                 fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize, _k: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::GetDirectionalDerivative);

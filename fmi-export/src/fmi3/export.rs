@@ -59,7 +59,7 @@ macro_rules! export_fmi3 {
                 fmi3GetFMUState: fmi3GetFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::get_fmu_state::<M, V>(i, Func::GetFMUState, s);
                 fmi3SetFMUState: fmi3SetFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState) -> fmi3Status = a::set_fmu_state::<M, V>(i, Func::SetFMUState, s);
                 fmi3FreeFMUState: fmi3FreeFMUStateTYPE(i: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status = a::free_fmu_state::<M, V>(i, Func::FreeFMUState, s);
-                fmi3SerializedFMUStateSize: fmi3SerializedFMUStateSizeTYPE(i: fmi3Instance, s: fmi3FMUState, size: *mut usize) -> fmi3Status = a::serialized_fmu_state_size::<M, V>(i, s, size);
+                fmi3SerializedFMUStateSize: fmi3SerializedFMUStateSizeTYPE(i: fmi3Instance, s: fmi3FMUState, size: *mut usize) -> fmi3Status = a::serialized_fmu_state_size::<M, V>(i, Func::SerializedFMUStateSize, s, size);
                 fmi3SerializeFMUState: fmi3SerializeFMUStateTYPE(i: fmi3Instance, s: fmi3FMUState, bytes: *mut fmi3Byte, size: usize) -> fmi3Status = a::serialize_fmu_state::<M, V>(i, Func::SerializeFMUState, s, bytes, size);
                 fmi3DeserializeFMUState: fmi3DeserializeFMUStateTYPE(i: fmi3Instance, bytes: *const fmi3Byte, size: usize, s: *mut fmi3FMUState) -> fmi3Status = a::deserialize_fmu_state::<M, V>(i, Func::DeserializeFMUState, bytes, size, s);
                 fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE(i: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize, _k: *const fmi3ValueReference, _nk: usize, _s: *const fmi3Float64, _ns: usize, _o: *mut fmi3Float64, _no: usize) -> fmi3Status = a::decline::<M, V>(i, Func::GetDirectionalDerivative);
