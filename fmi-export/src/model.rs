@@ -143,14 +143,8 @@ pub fn check_values<M: Model>(model: &M) -> Result<(), ModelError> {
 }
 
 /// Messages of the front end's own checks (NULL arguments, wrong phase, ...) are errors.
-impl From<String> for ModelError {
-    fn from(message: String) -> Self {
-        ModelError::error(message)
-    }
-}
-
-impl From<&str> for ModelError {
-    fn from(message: &str) -> Self {
+impl<S: Into<String>> From<S> for ModelError {
+    fn from(message: S) -> Self {
         ModelError::error(message)
     }
 }

@@ -70,23 +70,23 @@ impl Registry {
         self.live.write().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// The slots of the lock-free table where `address` may sit, from its home on.
+    fn probes(&self, address: usize) -> impl Iterator<Item = &AtomicUsize> {
+        (0..HOT_PROBES).map(move |k| &self.hot[(home(address) + k) % HOT_SLOTS])
+    }
+
     /// Records a newly allocated object of model type `M`.
     pub fn insert<M: 'static>(&self, address: usize) {
         let mut live = self.write();
         let at = live.partition_point(|&(a, _)| a < address);
         live.insert(at, (address, TypeId::of::<M>()));
         // Published after the object was written (Release): a thread that finds the address
-        // sees the object. No free slot near its home: the list alone holds it.
-        if address > REMOVED {
-            let mut i = home(address);
-            for _ in 0..HOT_PROBES {
-                let slot = &self.hot[i];
-                if matches!(slot.load(Ordering::Relaxed), EMPTY | REMOVED) {
-                    slot.store(address, Ordering::Release);
-                    break;
-                }
-                i = (i + 1) % HOT_SLOTS;
-            }
+        // sees the object. No free slot near its home: the list alone holds it (as it does the
+        // two markers, which are never objects).
+        let free = |slot: &&AtomicUsize| matches!(slot.load(Ordering::Relaxed), EMPTY | REMOVED);
+        match self.probes(address).find(free) {
+            Some(slot) if address > REMOVED => slot.store(address, Ordering::Release),
+            _ => {}
         }
     }
 
@@ -137,13 +137,9 @@ impl Registry {
         let mut live = self.write();
         match live.binary_search_by_key(&address, |&(a, _)| a) {
             Ok(i) if live[i].1 == TypeId::of::<M>() => {
-                let mut slot = home(address);
-                for _ in 0..HOT_PROBES {
-                    if self.hot[slot].load(Ordering::Relaxed) == address {
-                        self.hot[slot].store(REMOVED, Ordering::Release);
-                        break;
-                    }
-                    slot = (slot + 1) % HOT_SLOTS;
+                let held = |slot: &&AtomicUsize| slot.load(Ordering::Relaxed) == address;
+                if let Some(slot) = self.probes(address).find(held) {
+                    slot.store(REMOVED, Ordering::Release);
                 }
                 live.remove(i);
                 if live.is_empty() {
