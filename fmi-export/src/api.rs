@@ -1,7 +1,7 @@
 //! The C functions whose arguments mean the same in both versions, once, generic over the
 //! model and the version: logging, leaving initialization, terminate, reset, free, typed
-//! get/set and the FMU-state functions. The version modules add only what differs
-//! (instantiation, entering initialization, doStep's outputs, FMI 2.0's status getters).
+//! get/set, the experiment's times and the FMU-state functions. The version modules add only
+//! what differs (instantiation, doStep's outputs, FMI 2.0's status getters).
 //! Each takes the version's function it stands for (`func`, from the export macros) for the
 //! state table and the log.
 //!
@@ -64,22 +64,81 @@ fn named<M: Model, V: FmiVersion>(
     })
 }
 
-pub unsafe fn exit_initialization_mode<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-) -> V::Status {
-    named::<M, V>(c, func, Instance::exit_initialization)
+/// The calls logged by their name alone that return OK when their body succeeds ([`named`]):
+/// `name(instance, arguments) => body;`, each taking the instance and the function it stands
+/// for first.
+macro_rules! named_calls {
+    ($($(#[$doc:meta])* $name:ident($inst:ident $(, $arg:ident: $ty:ty)*) => $body:expr;)*) => {$(
+        $(#[$doc])*
+        pub unsafe fn $name<M: Model, V: FmiVersion>(
+            c: *mut c_void,
+            func: V::Func,
+            $($arg: $ty),*
+        ) -> V::Status {
+            named::<M, V>(c, func, |$inst| $body)
+        }
+    )*};
 }
 
-pub unsafe fn terminate<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
-    named::<M, V>(c, func, |inst| {
+named_calls! {
+    enter_initialization_mode(inst) => {
+        inst.enter_initialization();
+        Ok(())
+    };
+    exit_initialization_mode(inst) => inst.exit_initialization();
+    terminate(inst) => {
         inst.terminate();
         Ok(())
-    })
+    };
+    reset(inst) => inst.reset();
+    get_fmu_state(inst, state: *mut *mut c_void) => {
+        // SAFETY: the output pointer of the calling contract.
+        unsafe { inst.get_state(state) }
+    };
+    set_fmu_state(inst, state: *mut c_void) => inst.set_state(state);
+    free_fmu_state(inst, state: *mut *mut c_void) => {
+        // SAFETY: the in/out pointer of the calling contract.
+        unsafe { inst.free_state(state) }
+    };
+    serialized_fmu_state_size(inst, state: *mut c_void, size: *mut usize) => {
+        if size.is_null() {
+            return Err(ModelError::error("argument `size` is NULL"));
+        }
+        let bytes = inst.serialized(state)?;
+        // SAFETY: non-NULL output pointer (calling contract).
+        unsafe { *size = bytes.len() };
+        Ok(())
+    };
 }
 
-pub unsafe fn reset<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
-    named::<M, V>(c, func, Instance::reset)
+/// FMI 2.0's SetupExperiment, or FMI 3.0's EnterInitializationMode (`enter`), which takes the
+/// same arguments and then enters initialization; `defined` reads the version's Boolean.
+pub unsafe fn experiment<M: Model, V: FmiVersion, B: Copy + std::fmt::Display>(
+    c: *mut c_void,
+    func: V::Func,
+    tolerance_defined: B,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: B,
+    stop_time: f64,
+    defined: fn(B) -> bool,
+    enter: bool,
+) -> V::Status {
+    run::<M, V>(c, func, |inst| {
+        inst.log_call(|| {
+            format!("{}(toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})", V::c_name(func))
+        });
+        let stop = defined(stop_time_defined).then_some(stop_time);
+        inst.set_experiment(
+            start_time,
+            stop,
+            defined(tolerance_defined).then_some(tolerance),
+        )?;
+        if enter {
+            inst.enter_initialization();
+        }
+        Ok(KnownStatus::OK)
+    })
 }
 
 /// A function of a capability this FMU does not have, with the reason from
@@ -236,48 +295,6 @@ pub unsafe fn absent_type<M: Model, V: FmiVersion>(
         Err(ModelError::error(format!(
             "value reference {vr} is {what}; this model has no {type_label} variables"
         )))
-    })
-}
-
-pub unsafe fn get_fmu_state<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-    state: *mut *mut c_void,
-) -> V::Status {
-    // SAFETY: the output pointer of the calling contract.
-    named::<M, V>(c, func, |inst| unsafe { inst.get_state(state) })
-}
-
-pub unsafe fn set_fmu_state<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-    state: *mut c_void,
-) -> V::Status {
-    named::<M, V>(c, func, |inst| inst.set_state(state))
-}
-
-pub unsafe fn free_fmu_state<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    func: V::Func,
-    state: *mut *mut c_void,
-) -> V::Status {
-    // SAFETY: the in/out pointer of the calling contract.
-    named::<M, V>(c, func, |inst| unsafe { inst.free_state(state) })
-}
-
-pub unsafe fn serialized_fmu_state_size<M: Model, V: FmiVersion>(
-    c: *mut c_void,
-    state: *mut c_void,
-    size: *mut usize,
-) -> V::Status {
-    named::<M, V>(c, V::STATE_SIZE, |inst| {
-        if size.is_null() {
-            return Err(ModelError::error("argument `size` is NULL"));
-        }
-        let bytes = inst.serialized(state)?;
-        // SAFETY: non-NULL output pointer (calling contract).
-        unsafe { *size = bytes.len() };
-        Ok(())
     })
 }
 
