@@ -10,33 +10,23 @@ use std::io;
 use std::path::{Component, Path, PathBuf};
 
 /// Why an archive could not be extracted (the caller adds the archive's path).
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub(crate) enum ExtractError {
     /// The file is not a readable zip archive.
+    #[error("not a valid zip archive: {0}")]
     NotAnArchive(String),
     /// An entry whose name would escape the extraction folder or is otherwise unsafe.
+    #[error("rejected archive entry '{name}': {reason}")]
     UnsafeEntry { name: String, reason: &'static str },
     /// The entries together would extract to more than the limit.
+    #[error(
+        "the archive extracts to more than the limit of {limit} bytes (raise it with {}=BYTES)",
+        crate::importer::MAX_EXTRACTED_BYTES_ENV
+    )]
     TooLarge { limit: u64 },
     /// Reading an entry or writing it to disk failed (the message names the entry).
+    #[error("cannot extract: {0}")]
     Io(String),
-}
-
-impl std::fmt::Display for ExtractError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ExtractError::NotAnArchive(m) => write!(f, "not a valid zip archive: {m}"),
-            ExtractError::UnsafeEntry { name, reason } => {
-                write!(f, "rejected archive entry '{name}': {reason}")
-            }
-            ExtractError::TooLarge { limit } => write!(
-                f,
-                "the archive extracts to more than the limit of {limit} bytes (raise it with {}=BYTES)",
-                crate::importer::MAX_EXTRACTED_BYTES_ENV
-            ),
-            ExtractError::Io(m) => write!(f, "cannot extract: {m}"),
-        }
-    }
 }
 
 /// Checks one raw entry name; returns the relative path to write it to.

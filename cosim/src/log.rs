@@ -30,18 +30,13 @@ pub enum LogLevel {
 impl FromStr for LogLevel {
     type Err = Error;
     fn from_str(text: &str) -> Result<Self, Error> {
-        Ok(match text {
-            "error" => LogLevel::Error,
-            "warning" => LogLevel::Warning,
-            "info" => LogLevel::Info,
-            "debug" => LogLevel::Debug,
-            other => {
-                return Err(Error::option(
-                    "log level",
-                    format!("'{other}' is not one of error, warning, info, debug"),
-                ))
-            }
-        })
+        [Self::Error, Self::Warning, Self::Info, Self::Debug]
+            .into_iter()
+            .find(|level| level.as_str() == text)
+            .ok_or_else(|| {
+                let message = format!("'{text}' is not one of error, warning, info, debug");
+                Error::option("log level", message)
+            })
     }
 }
 
@@ -56,13 +51,9 @@ impl LogLevel {
         }
     }
 
+    /// The name a user gives the level.
     pub fn as_str(self) -> &'static str {
-        match self {
-            LogLevel::Error => "error",
-            LogLevel::Warning => "warning",
-            LogLevel::Info => "info",
-            LogLevel::Debug => "debug",
-        }
+        ["error", "warning", "info", "debug"][self as usize]
     }
 }
 
