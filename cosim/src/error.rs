@@ -116,6 +116,15 @@ impl Error {
     }
 }
 
+/// `Error::$kind(args, format!(message))`: a constructor above with its message formatted in
+/// place, e.g. `error!(system(path), "no component '{name}'")`.
+macro_rules! error {
+    ($kind:ident($($arg:expr),+), $($message:tt)+) => {
+        $crate::Error::$kind($($arg),+, format!($($message)+))
+    };
+}
+pub(crate) use error;
+
 /// Renders the FMU's last log lines on the same line as the error.
 struct LastLog<'a>(&'a [String]);
 

@@ -12,6 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::archive::extract_safely;
+use crate::error::error;
 use crate::fmi2::Fmi2;
 use crate::fmi3::Fmi3;
 use crate::temp::TempFolder;
@@ -106,7 +107,7 @@ impl ExtractedFmu {
     /// The `fmiVersion` attribute of the description's root element.
     pub fn fmi_version(&self) -> Result<String> {
         model_description::xml::root_attribute(&self.description, "fmiVersion")
-            .map_err(|e| Error::fmu(&self.path, format!("modelDescription.xml: {e}")))?
+            .map_err(|e| error!(fmu(&self.path), "modelDescription.xml: {e}"))?
             .ok_or_else(|| {
                 Error::fmu(
                     &self.path,
@@ -128,9 +129,6 @@ pub fn load_fmu(path: &Path, instance_name: &str, options: &LoadOptions) -> Resu
     match version.as_str() {
         v if v == "2.0" || v.starts_with("2.0.") => boxed::<Fmi2>(extracted, instance_name, level),
         v if v.starts_with("3.") => boxed::<Fmi3>(extracted, instance_name, level),
-        other => Err(Error::fmu(
-            path,
-            format!("modelDescription.xml: fmiVersion \"{other}\" is not supported (this master imports FMI 2.0 and 3.0)"),
-        )),
+        other => Err(error!(fmu(path), "modelDescription.xml: fmiVersion \"{other}\" is not supported (this master imports FMI 2.0 and 3.0)")),
     }
 }

@@ -4,6 +4,7 @@
 //! [`crate::importer`]); tests implement it with in-process fakes so the master's algorithm can
 //! be checked without any FMU.
 
+use crate::error::error;
 use crate::model::ModelInfo;
 use crate::{Error, LogLevel, Result};
 
@@ -48,8 +49,8 @@ pub(crate) fn check_lengths(vrs: usize, values: usize) -> Result<()> {
 
 #[cold]
 fn length_mismatch(vrs: usize, values: usize) -> Error {
-    Error::option(
-        "value buffer",
-        format!("{vrs} value references but {values} values"),
+    error!(
+        option("value buffer"),
+        "{vrs} value references but {values} values"
     )
 }

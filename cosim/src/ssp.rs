@@ -26,6 +26,7 @@ use std::path::{Component as PathComponent, Path, PathBuf};
 
 use model_description::xml::{Document, Element as Node};
 
+use crate::error::error;
 use crate::model::BaseUnit;
 use crate::{Error, Result, Value};
 
@@ -225,8 +226,7 @@ pub fn resolve_reference(
 /// Parses XML text into the shared element tree (bounded in size and depth), whose root
 /// element must be `root` (`shown` names it in the error).
 fn parse_tree(path: &Path, text: &str, root: &str, shown: &str) -> Result<Document> {
-    let document =
-        Document::parse(text).map_err(|e| Error::system(path, format!("malformed XML: {e}")))?;
+    let document = Document::parse(text).map_err(|e| error!(system(path), "malformed XML: {e}"))?;
     let name = document.root().name();
     if name != root {
         let message = format!("root element is <{name}>, expected <{shown}>");
@@ -238,7 +238,7 @@ fn parse_tree(path: &Path, text: &str, root: &str, shown: &str) -> Result<Docume
 fn parse_f64(path: &Path, what: &str, text: &str) -> Result<f64> {
     text.trim()
         .parse::<f64>()
-        .map_err(|_| Error::system(path, format!("{what}=\"{text}\" is not a number")))
+        .map_err(|_| error!(system(path), "{what}=\"{text}\" is not a number"))
 }
 
 /// The attribute `name` of `node` as a number, if present.
@@ -260,9 +260,9 @@ fn parse_kind(path: &Path, connector: &str, kind: &str) -> Result<ConnectorKind>
         "parameter" => ConnectorKind::Parameter,
         "calculatedParameter" => ConnectorKind::CalculatedParameter,
         other => {
-            return Err(Error::system(
-                path,
-                format!("connector '{connector}' has unknown kind=\"{other}\""),
+            return Err(error!(
+                system(path),
+                "connector '{connector}' has unknown kind=\"{other}\""
             ))
         }
     })
@@ -295,9 +295,9 @@ fn unit_table(path: &Path, units: Option<Node<'_>>) -> Result<UnitTable> {
         let exponent = |attr: &str| -> Result<i32> {
             base.attr(attr).map_or(Ok(0), |text| {
                 text.trim().parse().map_err(|_| {
-                    Error::system(
-                        path,
-                        format!("unit '{name}': {attr}=\"{text}\" is not an integer exponent"),
+                    error!(
+                        system(path),
+                        "unit '{name}': {attr}=\"{text}\" is not an integer exponent"
                     )
                 })
             })
@@ -339,15 +339,16 @@ fn parameter_set(
     let set_units = unit_table(path, set.child("Units"))?;
     for p in list.children_named("Parameter") {
         let name = required(path, p, "name", "an ssv:Parameter lacks its name")?;
-        let typed = p.children().next().ok_or_else(|| {
-            Error::system(path, format!("parameter '{name}' has no value element"))
-        })?;
+        let typed = p
+            .children()
+            .next()
+            .ok_or_else(|| error!(system(path), "parameter '{name}' has no value element"))?;
         let lacks_value = format!("parameter '{name}' lacks the value attribute");
         let raw = required(path, typed, "value", &lacks_value)?;
         let bad = |expected: &str| {
-            Error::system(
-                path,
-                format!("parameter '{name}': value=\"{raw}\" is not {expected}"),
+            error!(
+                system(path),
+                "parameter '{name}': value=\"{raw}\" is not {expected}"
             )
         };
         let mut unit = None;
@@ -373,9 +374,9 @@ fn parameter_set(
             }),
             "String" => ParameterValue::String(raw.to_string()),
             other => {
-                return Err(Error::system(
-                    path,
-                    format!("parameter '{name}': unsupported type {other}"),
+                return Err(error!(
+                    system(path),
+                    "parameter '{name}': unsupported type {other}"
                 ))
             }
         };
@@ -404,7 +405,7 @@ fn bindings(
         let prefix = binding.attr("prefix").unwrap_or("");
         let values = if let Some(source) = binding.attr("source") {
             let file = resolve_reference(base_dir, root_dir, source)
-                .map_err(|m| Error::system(path, format!("ParameterBinding source {m}")))?;
+                .map_err(|m| error!(system(path), "ParameterBinding source {m}"))?;
             let text = crate::fsutil::read_text_bounded(&file, MAX_PARAMETER_FILE_BYTES)
                 .map_err(|m| Error::system(&file, m))?;
             let document = parse_tree(&file, &text, "ParameterSet", "ssv:ParameterSet")?;
@@ -443,9 +444,9 @@ pub fn parse_ssd_within(
     let root = document.root();
     let version = root.attr("version").unwrap_or("").to_string();
     if !(version.starts_with("1.") || version.starts_with("2.")) {
-        return Err(Error::system(
-            path,
-            format!("unsupported SSD version \"{version}\" (expected 1.x or 2.x)"),
+        return Err(error!(
+            system(path),
+            "unsupported SSD version \"{version}\" (expected 1.x or 2.x)"
         ));
     }
     let system = root
@@ -459,18 +460,15 @@ pub fn parse_ssd_within(
                 "Component" => {
                     let name = required(path, element, "name", "a Component lacks its name")?;
                     if components.iter().any(|c: &ComponentDecl| c.name == name) {
-                        return Err(Error::system(
-                            path,
-                            format!("two components are named '{name}'"),
-                        ));
+                        return Err(error!(system(path), "two components are named '{name}'"));
                     }
                     let lacks_source = format!("component '{name}' lacks its source");
                     let source = required(path, element, "source", &lacks_source)?;
                     let fmu = "application/x-fmu-sharedlibrary";
                     if let Some(kind) = element.attr("type").filter(|&kind| kind != fmu) {
-                        return Err(Error::system(
-                            path,
-                            format!("component '{name}': unsupported type \"{kind}\""),
+                        return Err(error!(
+                            system(path),
+                            "component '{name}': unsupported type \"{kind}\""
                         ));
                     }
                     let (parameters, parameter_units) =
@@ -497,18 +495,18 @@ pub fn parse_ssd_within(
     // System-level bindings name parameters `component.variable`.
     for (name, value, unit) in bindings(path, base_dir, root_dir, system, &document_units)? {
         let (component, variable) = name.split_once('.').ok_or_else(|| {
-            Error::system(
-                path,
-                format!("system parameter '{name}' is not of the form component.variable"),
+            error!(
+                system(path),
+                "system parameter '{name}' is not of the form component.variable"
             )
         })?;
         let target = components
             .iter_mut()
             .find(|c| c.name == component)
             .ok_or_else(|| {
-                Error::system(
-                    path,
-                    format!("system parameter '{name}': no component '{component}'"),
+                error!(
+                    system(path),
+                    "system parameter '{name}': no component '{component}'"
                 )
             })?;
         target.parameters.push((variable.to_string(), value));
@@ -583,9 +581,9 @@ fn osp_base_step(path: &Path, experiment: Node<'_>) -> Result<Option<f64>> {
             };
             let step = parse_f64(path, "baseStepSize", text)?;
             if !(step.is_finite() && step > 0.0) {
-                return Err(Error::system(
-                    path,
-                    format!("baseStepSize=\"{text}\" must be a finite number > 0"),
+                return Err(error!(
+                    system(path),
+                    "baseStepSize=\"{text}\" must be a finite number > 0"
                 ));
             }
             return Ok(Some(step));

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::archive::extract_safely;
+use crate::error::error;
 use crate::importer::{load_fmu, LoadOptions};
 use crate::model::{Causality, ValueKind, VariableInfo};
 use crate::ssp::{
@@ -88,37 +89,33 @@ impl System {
         slaves: Vec<Box<dyn Slave>>,
     ) -> Result<Self> {
         if slaves.len() != structure.components.len() {
-            return Err(Error::system(
-                path,
-                format!(
-                    "{} components but {} slaves",
-                    structure.components.len(),
-                    slaves.len()
-                ),
+            return Err(error!(
+                system(path),
+                "{} components but {} slaves",
+                structure.components.len(),
+                slaves.len()
             ));
         }
         let mut components = Vec::with_capacity(slaves.len());
         for (decl, slave) in structure.components.iter().zip(slaves) {
             if slave.instance_name() != decl.name {
-                return Err(Error::system(
-                    path,
-                    format!(
-                        "slave '{}' given for component '{}'",
-                        slave.instance_name(),
-                        decl.name
-                    ),
+                return Err(error!(
+                    system(path),
+                    "slave '{}' given for component '{}'",
+                    slave.instance_name(),
+                    decl.name
                 ));
             }
             let mut parameters = decl.parameters.clone();
             for (i, (name, value)) in parameters.iter_mut().enumerate() {
                 let var = variable(slave.as_ref(), &decl.name, name)
-                    .map_err(|e| Error::system(path, format!("parameter binding: {e}")))?;
+                    .map_err(|e| error!(system(path), "parameter binding: {e}"))?;
                 // A Real value given in a unit: in the variable's unit from here on.
                 if let (Value::Real(v), Some(Some(unit)), ValueKind::Real) =
                     (&mut *value, decl.parameter_units.get(i), var.kind)
                 {
                     *v = crate::units::convert(*v, unit, slave.model(), var).map_err(|m| {
-                        Error::system(path, format!("parameter binding {}.{name}: {m}", decl.name))
+                        error!(system(path), "parameter binding {}.{name}: {m}", decl.name)
                     })?;
                 }
             }
@@ -163,7 +160,7 @@ impl System {
                 connection.end.element.as_deref().unwrap_or(""),
                 connection.end.connector
             );
-            let bad = |m: String| Error::system(path, format!("{describe}: {m}"));
+            let bad = |m: String| error!(system(path), "{describe}: {m}");
             let Some(end_name) = connection.end.element.as_deref() else {
                 // Ends at a system output connector: nothing for the master to do.
                 continue;
@@ -249,8 +246,8 @@ impl System {
                     "the archive has no SystemStructure.ssd",
                 ));
             }
-            let text = read_ssd(&ssd)
-                .map_err(|e| Error::system(path, format!("SystemStructure.ssd: {e}")))?;
+            let text =
+                read_ssd(&ssd).map_err(|e| error!(system(path), "SystemStructure.ssd: {e}"))?;
             let base = folder.path().to_path_buf();
             (text, base.clone(), base, Some(folder))
         } else {
@@ -273,9 +270,8 @@ impl System {
         let structure = parse_ssd_within(&text, path, &base_dir, &root)?;
         let mut slaves: Vec<Box<dyn Slave>> = Vec::with_capacity(structure.components.len());
         for decl in &structure.components {
-            let fmu = resolve_reference(&base_dir, &root, &decl.source).map_err(|m| {
-                Error::system(path, format!("component '{}': source {m}", decl.name))
-            })?;
+            let fmu = resolve_reference(&base_dir, &root, &decl.source)
+                .map_err(|m| error!(system(path), "component '{}': source {m}", decl.name))?;
             slaves.push(load_fmu(&fmu, &decl.name, options)?);
         }
         let mut system = System::new(path, structure, slaves)?;

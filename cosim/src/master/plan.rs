@@ -5,6 +5,7 @@
 use super::options::{
     Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT,
 };
+use crate::error::error;
 use crate::model::{Causality, ModelInfo, ValueKind};
 use crate::system::variable;
 use crate::{Error, Result, Signal, System};
@@ -66,28 +67,23 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
     let step = options.step.or(system.structure.step_size).or(fmu_step);
     let step = step.ok_or_else(none("step size"))?;
     if !start.is_finite() {
-        return Err(Error::option(
-            "start time",
-            format!("{start} is not finite"),
-        ));
+        return Err(error!(option("start time"), "{start} is not finite"));
     }
     if !stop.is_finite() || stop <= start {
-        return Err(Error::option(
-            "stop time",
-            format!("{stop} must be finite and after the start time {start}"),
+        return Err(error!(
+            option("stop time"),
+            "{stop} must be finite and after the start time {start}"
         ));
     }
     if !step.is_finite() || step <= 0.0 {
-        return Err(Error::option("step size", format!("{step} must be > 0")));
+        return Err(error!(option("step size"), "{step} must be > 0"));
     }
     let limit = options.max_steps.min(MAX_STEPS_LIMIT);
     if options.max_steps > MAX_STEPS_LIMIT {
-        return Err(Error::option(
-            "step limit",
-            format!(
-                "{} is more than {MAX_STEPS_LIMIT} (2^53, where the step counter stops being exact)",
-                options.max_steps
-            ),
+        return Err(error!(
+            option("step limit"),
+            "{} is more than {MAX_STEPS_LIMIT} (2^53, where the step counter stops being exact)",
+            options.max_steps
         ));
     }
     // Within 1e-9 of a whole number of steps, the last step is a full one.
@@ -95,12 +91,7 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
     // NaN cannot occur (finite stop, start, step > 0); a count beyond the limit, or infinite
     // (span/step overflows), is refused.
     if count > limit as f64 {
-        return Err(Error::option(
-            "step count",
-            format!(
-                "{start} to {stop} s in steps of {step} s is {count:.3e} communication steps, more than the limit of {limit}"
-            ),
-        ));
+        return Err(error!(option("step count"), "{start} to {stop} s in steps of {step} s is {count:.3e} communication steps, more than the limit of {limit}"));
     }
     Ok((start, stop, step, count as u64))
 }
@@ -134,9 +125,9 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         let mut add = |c: usize, vr: u32, name: &str| -> Result<()> {
             let w = &mut wiring[c];
             if w.input_vrs.contains(&vr) || w.external_vrs.contains(&vr) {
-                return Err(Error::option(
-                    "input",
-                    format!("{name} is already driven by a connection or another input"),
+                return Err(error!(
+                    option("input"),
+                    "{name} is already driven by a connection or another input"
                 ));
             }
             w.external_vrs.push(vr);
@@ -148,20 +139,15 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
                 let port = system.ports.iter().find(|p| &p.name == connector);
                 let port = port.ok_or_else(|| {
                     let known: Vec<&str> = system.ports.iter().map(|p| p.name.as_str()).collect();
-                    Error::option(
-                        "input",
-                        format!(
-                            "'{connector}' is not a system input connector (the system has: {})",
-                            known.join(", ")
-                        ),
+                    error!(
+                        option("input"),
+                        "'{connector}' is not a system input connector (the system has: {})",
+                        known.join(", ")
                     )
                 })?;
                 for &(c, vr, factor, offset) in &port.targets {
                     if factor != 1.0 || offset != 0.0 {
-                        return Err(Error::option(
-                            "input",
-                            format!("system connector '{connector}' has a LinearTransformation, which is not supported for external signals"),
-                        ));
+                        return Err(error!(option("input"), "system connector '{connector}' has a LinearTransformation, which is not supported for external signals"));
                     }
                     add(c, vr, &format!("{}.{vr}", system.components[c].name))?;
                 }
@@ -170,13 +156,10 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
                 let (component, var_name) = (name.component.as_str(), name.variable.as_str());
                 let (c, var) = system.resolve(name, &format!("input {name}"))?;
                 if var.causality != Causality::Input {
-                    return Err(Error::variable(
-                        component,
-                        var_name,
-                        format!(
-                            "is not an input (causality {}), so no signal can drive it",
-                            var.causality.as_str()
-                        ),
+                    return Err(error!(
+                        variable(component, var_name),
+                        "is not an input (causality {}), so no signal can drive it",
+                        var.causality.as_str()
                     ));
                 }
                 if var.kind != ValueKind::Real {
@@ -241,15 +224,9 @@ fn check_settable(component: &str, var: &crate::model::VariableInfo, context: &s
     if var.settable_at_start {
         return Ok(());
     }
-    Err(Error::variable(
-        component,
-        &var.name,
-        format!(
-            "cannot be set ({context}): causality {}, variability {}; only inputs and variables with initial exact/approx can",
+    Err(error!(variable(component, &var.name), "cannot be set ({context}): causality {}, variability {}; only inputs and variables with initial exact/approx can",
             var.causality.as_str(),
-            var.variability.as_str()
-        ),
-    ))
+            var.variability.as_str()))
 }
 
 /// Writes a start value/parameter into a slave, converting between numeric kinds where exact.
@@ -267,17 +244,15 @@ pub(super) fn apply_value(
     let vr = [var.value_reference];
     let kind = var.kind;
     let mismatch = || {
-        Error::variable(
-            &component,
-            var_name,
-            format!("{context}: value {value:?} does not fit a {kind} variable"),
+        error!(
+            variable(&component, var_name),
+            "{context}: value {value:?} does not fit a {kind} variable"
         )
     };
     match (kind, value) {
-        (_, Value::Real(v)) if !v.is_finite() => Err(Error::variable(
-            &component,
-            var_name,
-            format!("{context}: value {v} is not a finite number"),
+        (_, Value::Real(v)) if !v.is_finite() => Err(error!(
+            variable(&component, var_name),
+            "{context}: value {v} is not a finite number"
         )),
         (ValueKind::Real, Value::Real(v)) => slave.set_real(&vr, &[*v]),
         (ValueKind::Real, Value::Integer(v)) if (*v as f64) as i64 == *v => {
