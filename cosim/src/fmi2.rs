@@ -1,7 +1,7 @@
 //! The FMI 2.0 importer: [`Fmi2`]'s side of the version trait [`FmiApi`] (types, function
 //! types, names and the state table from `fmi_abi::fmi2`; the description read with
-//! `model-description`, and what its variables are to the master). An [`Fmu2Slave`] is the
-//! importer's one slave for this version.
+//! `model-description`, and what its variables are to the master). `FmuSlave<Fmi2>` is the
+//! importer's one slave for this version ([`crate::importer::FmuSlave`]).
 //!
 //! What is FMI 2.0's own: `fmi2GetTypesPlatform` is checked too; the logger is C-variadic, so
 //! it is `fmi_abi`'s trampoline, which hands the formatted text to `receive_log`; the GUID and
@@ -23,21 +23,8 @@ use fmi_abi::KnownStatus;
 use model_description::{BaseType, Initial, ModelDescription, Rule, ScalarVariable};
 
 use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
-use crate::importer::FmuSlave;
 use crate::log::FmuLog;
 use crate::model::{Causality, ValueKind, Variability};
-
-/// An instantiated FMI 2.0 FMU.
-pub type Fmu2Slave = FmuSlave<Fmi2>;
-
-/// The FMI 2.0 platform folder of this build.
-pub const PLATFORM: &str = if cfg!(target_os = "linux") {
-    "linux64"
-} else if cfg!(target_os = "macos") {
-    "darwin64"
-} else {
-    "win64"
-};
 
 functions!(Functions {
     get_types_platform: fmi2GetTypesPlatformTYPE,
@@ -105,7 +92,14 @@ fn file_uri(path: &Path) -> String {
 }
 
 impl FmiApi for Fmi2 {
-    const PLATFORM: &'static str = PLATFORM;
+    /// The FMI 2.0 platform folder of this build.
+    const PLATFORM: &'static str = if cfg!(target_os = "linux") {
+        "linux64"
+    } else if cfg!(target_os = "macos") {
+        "darwin64"
+    } else {
+        "win64"
+    };
     const ALL_FUNCTIONS: &'static [&'static [&'static str]] =
         &[&COMMON_FUNCTIONS, &COSIMULATION_FUNCTIONS];
     type Functions = Functions;

@@ -2,7 +2,7 @@
 //! types, names and the state table from `fmi_abi::fmi3`; the description read with
 //! `model_description::fmi3`, and what its variables are to the master: Float64 is the
 //! master's Real, Int32 its Integer; the other FMI 3.0 types are [`ValueKind::Other`], which
-//! the master neither reads nor writes). An [`Fmu3Slave`] is the importer's one slave for this
+//! the master neither reads nor writes). `FmuSlave<Fmi3>` is the importer's one slave for this
 //! version; the master steps it exactly like an FMI 2.0 component, and one system may mix both.
 //!
 //! What is FMI 3.0's own: the instance is created with `eventModeUsed = false` and
@@ -24,25 +24,8 @@ use fmi_abi::fmi3::*;
 use model_description::fmi3::{Initial, ModelDescription, Rule, ValueType, Variable};
 
 use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
-use crate::importer::FmuSlave;
 use crate::log::FmuLog;
 use crate::model::{Causality, ValueKind, Variability};
-
-/// An instantiated FMI 3.0 co-simulation FMU.
-pub type Fmu3Slave = FmuSlave<Fmi3>;
-
-/// The FMI 3.0 platform tuple of this build (`<arch>-<os>`, section 2.5.1.4 of the standard).
-pub const PLATFORM: &str = if cfg!(all(target_arch = "x86_64", target_os = "linux")) {
-    "x86_64-linux"
-} else if cfg!(all(target_arch = "aarch64", target_os = "linux")) {
-    "aarch64-linux"
-} else if cfg!(all(target_arch = "x86_64", target_os = "macos")) {
-    "x86_64-darwin"
-} else if cfg!(all(target_arch = "aarch64", target_os = "macos")) {
-    "aarch64-darwin"
-} else {
-    "x86_64-windows"
-};
 
 functions!(Functions {
     get_version: fmi3GetVersionTYPE,
@@ -74,7 +57,18 @@ unsafe extern "C" fn receive_log(
 }
 
 impl FmiApi for Fmi3 {
-    const PLATFORM: &'static str = PLATFORM;
+    /// The FMI 3.0 platform tuple of this build (`<arch>-<os>`, section 2.5.1.4 of the standard).
+    const PLATFORM: &'static str = if cfg!(all(target_arch = "x86_64", target_os = "linux")) {
+        "x86_64-linux"
+    } else if cfg!(all(target_arch = "aarch64", target_os = "linux")) {
+        "aarch64-linux"
+    } else if cfg!(all(target_arch = "x86_64", target_os = "macos")) {
+        "x86_64-darwin"
+    } else if cfg!(all(target_arch = "aarch64", target_os = "macos")) {
+        "aarch64-darwin"
+    } else {
+        "x86_64-windows"
+    };
     const ALL_FUNCTIONS: &'static [&'static [&'static str]] = &[&ALL_FUNCTIONS];
     type Functions = Functions;
     unsafe fn check_binary(functions: &Functions) -> Result<(), String> {
@@ -239,13 +233,15 @@ impl FmiApi for Fmi3 {
 
 #[cfg(test)]
 mod tests {
+    use super::{Fmi3, FmiApi};
+
     #[test]
     fn the_platform_tuple_of_this_build() {
         if cfg!(all(target_arch = "x86_64", target_os = "linux")) {
-            assert_eq!(super::PLATFORM, "x86_64-linux");
+            assert_eq!(Fmi3::PLATFORM, "x86_64-linux");
         }
         if cfg!(all(target_arch = "aarch64", target_os = "macos")) {
-            assert_eq!(super::PLATFORM, "aarch64-darwin");
+            assert_eq!(Fmi3::PLATFORM, "aarch64-darwin");
         }
     }
 }

@@ -1,7 +1,7 @@
 //! What the master knows about a component's model, independent of the FMI version.
 //!
 //! The importer translates each FMI version's model description
-//! ([`crate::importer::model_info`]) into a [`ModelInfo`] once, at load; the master, the system
+//! ([`crate::importer::DescriptionView::model_info`]) into a [`ModelInfo`] once, at load; the master, the system
 //! checks and the CLI read only this, so they never depend on the FMI version.
 
 use std::collections::HashMap;

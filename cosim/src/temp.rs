@@ -64,17 +64,6 @@ pub fn live_folders() -> Vec<PathBuf> {
     registry().lock().map(|l| l.clone()).unwrap_or_default()
 }
 
-/// Removes every live folder (for an exit that skips destructors).
-pub fn remove_all() {
-    let folders = registry()
-        .lock()
-        .map(|mut l| std::mem::take(&mut *l))
-        .unwrap_or_default();
-    for folder in folders {
-        let _ = std::fs::remove_dir_all(folder);
-    }
-}
-
 /// Installs (once per process) the SIGINT/SIGTERM handler that removes the live folders and
 /// exits with 130 or 143. Call it from a program's `main`, not from a library.
 pub fn remove_on_signals() -> std::io::Result<()> {
@@ -88,7 +77,11 @@ pub fn remove_on_signals() -> std::io::Result<()> {
         .name("cosim-signals".into())
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
-                remove_all();
+                // The exit skips destructors: every live folder is removed here.
+                let live = registry().lock().map(|mut l| std::mem::take(&mut *l));
+                for folder in live.unwrap_or_default() {
+                    let _ = std::fs::remove_dir_all(folder);
+                }
                 std::process::exit(128 + signal);
             }
         })?;

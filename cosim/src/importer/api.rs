@@ -269,11 +269,6 @@ pub(crate) fn read_description<V: FmiApi>(
     })
 }
 
-/// The master's view of a model description of version `V`.
-pub fn model_info<V: FmiApi>(description: &V::Description) -> ModelInfo {
-    description.model_info::<V>()
-}
-
 /// The functions a version's slave calls, typed by `fmi_abi`, resolved from a loaded library.
 pub trait Functions: Sized {
     /// Resolves every function of the table by its C name; `Err(name)` for one missing.

@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use cosim::fmi2::Fmu2Slave as FmuSlave;
+type FmuSlave = cosim::importer::FmuSlave<cosim::fmi2::Fmi2>;
 use cosim::{LogLevel, Slave};
 
 const GOOD_MD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>

@@ -7,6 +7,7 @@
 
 use std::path::Path;
 
+use cosim::importer::DescriptionView;
 use cosim::model::ModelInfo;
 use cosim::ssp::{parse_ssd, SystemStructure};
 use cosim::{
@@ -63,7 +64,7 @@ impl Fake {
         ];
         Fake {
             name: name.into(),
-            info: cosim::importer::model_info::<cosim::fmi2::Fmi2>(&md),
+            info: md.model_info::<cosim::fmi2::Fmi2>(),
             values: vec![0.0, 0.0, 0.0],
             kind: Kind::Integrator,
             fail_at: None,
@@ -81,7 +82,7 @@ impl Fake {
         ];
         Fake {
             name: name.into(),
-            info: cosim::importer::model_info::<cosim::fmi2::Fmi2>(&md),
+            info: md.model_info::<cosim::fmi2::Fmi2>(),
             values: vec![0.0, 0.0, 0.0, 1.0],
             kind: Kind::Controller,
             fail_at: None,
