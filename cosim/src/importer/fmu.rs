@@ -51,9 +51,8 @@ pub struct FmuSlave<V: FmiApi> {
     time: f64,
     name: String,
     path: PathBuf,
-    description: V::Description,
-    log_categories: Vec<String>,
-    model: ModelInfo,
+    /// The description as read, with what loading took from it.
+    described: Described<V::Description>,
     booleans: Vec<V::Boolean>,
     // Kept alive while the instance exists; dropped in this order after `Drop::drop`.
     environment: Box<V::Environment>,
@@ -128,14 +127,9 @@ impl<V: FmiApi> FmuSlave<V> {
             description: bytes,
         } = extracted;
         let fail = |message: String| Error::fmu(&path, message);
-        let Described {
-            description,
-            identifier,
-            token,
-            log_categories,
-            model,
-        } = read_description::<V>(&bytes)
+        let described = read_description::<V>(&bytes)
             .map_err(|e| fail(format!("modelDescription.xml: {e}")))?;
+        let (identifier, token) = (&described.identifier, &described.token);
         let token_name = V::TOKEN_NAME;
         drop(bytes);
         if !is_c_identifier(&identifier) {
@@ -220,9 +214,7 @@ impl<V: FmiApi> FmuSlave<V> {
             time: 0.0,
             name: instance_name.to_string(),
             path: path.clone(),
-            model,
-            description,
-            log_categories,
+            described,
             booleans: Vec::new(),
             environment,
             _library: library,
@@ -240,7 +232,7 @@ impl<V: FmiApi> FmuSlave<V> {
 
     /// The model description as read from the archive.
     pub fn model_description(&self) -> &V::Description {
-        &self.description
+        &self.described.description
     }
 
     /// Moves to `state` and derives from the table what may be called there.
@@ -250,14 +242,12 @@ impl<V: FmiApi> FmuSlave<V> {
         self.keeps = 0;
         let Some(state) = state else { return };
         for op in Op::ALL {
-            match V::func(op) {
-                Some(func) if V::allowed(func, state) => {
-                    self.allowed |= op.bit();
-                    if V::after(func, state, KnownStatus::OK) == Some(state) {
-                        self.keeps |= op.bit();
-                    }
-                }
-                _ => {}
+            let Some(func) = V::func(op).filter(|&func| V::allowed(func, state)) else {
+                continue;
+            };
+            self.allowed |= op.bit();
+            if V::after(func, state, KnownStatus::OK) == Some(state) {
+                self.keeps |= op.bit();
             }
         }
     }
@@ -360,7 +350,7 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
     }
 
     fn model(&self) -> &ModelInfo {
-        &self.model
+        &self.described.model
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
@@ -445,13 +435,13 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
 
     fn set_log_level(&mut self, level: LogLevel) -> Result<()> {
         V::log(&self.environment).set_level(level);
-        if self.log_categories.is_empty() {
+        if self.described.log_categories.is_empty() {
             // No declared categories: all or nothing.
             return self.call(Call::SetDebugLogging(level >= LogLevel::Info, &[]));
         }
         // Switch everything off, then on only the categories this level shows.
         self.call(Call::SetDebugLogging(false, &[]))?;
-        let declared = self.log_categories.iter().map(String::as_str);
+        let declared = self.described.log_categories.iter().map(String::as_str);
         let names: Vec<CString> = categories_for(declared, level)
             .into_iter()
             .filter_map(|n| CString::new(n).ok())
