@@ -53,8 +53,8 @@ pub use error::{Error, Result};
 pub use importer::{load_fmu, LoadOptions};
 pub use log::LogLevel;
 pub use master::{
-    simulate, simulate_with, Algorithm, Assignment, Input, InputTarget, NoSink, RowSink,
-    RunSummary, SimResult, SimulationOptions, Trajectories, Value, VariableName,
+    simulate, simulate_with, Algorithm, Assignment, Input, InputTarget, RowSink, RunSummary,
+    SimResult, SimulationOptions, Trajectories, Value, VariableName,
 };
 pub use signal::Signal;
 pub use slave::Slave;

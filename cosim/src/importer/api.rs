@@ -176,6 +176,8 @@ macro_rules! description_view {
                     .map(|v| {
                         let (causality, variability) = (v.causality, V::variability(v));
                         let initial = v.effective_initial();
+                        let settable_at_start =
+                            V::settable_at_start(causality, variability, initial);
                         let (unit, relative_quantity) = V::unit(self, v);
                         VariableInfo {
                             name: v.name.clone(),
@@ -183,11 +185,7 @@ macro_rules! description_view {
                             causality,
                             variability,
                             kind: V::kind(v),
-                            settable_at_start: V::settable_at_start(
-                                causality,
-                                variability,
-                                initial,
-                            ),
+                            settable_at_start,
                             unit,
                             relative_quantity,
                         }

@@ -40,7 +40,7 @@ pub use options::{
     Algorithm, Assignment, Input, InputTarget, SimulationOptions, Value, VariableName,
     DEFAULT_MAX_STEPS, MAX_STEPS_LIMIT,
 };
-pub use recorder::{NoSink, RowSink, RunSummary, SimResult, Trajectories};
+pub use recorder::{RowSink, RunSummary, SimResult, Trajectories};
 
 use plan::{apply_value, build_plan};
 use schedule::{propagate, Schedule, Slaves};

@@ -15,21 +15,6 @@ pub trait RowSink {
     }
 }
 
-/// A sink that drops everything.
-pub struct NoSink;
-
-impl RowSink for NoSink {
-    fn header(&mut self, _names: &[String]) -> Result<()> {
-        Ok(())
-    }
-    fn row(&mut self, _time: f64, _values: &[f64]) -> Result<()> {
-        Ok(())
-    }
-    fn wants_rows(&self) -> bool {
-        false
-    }
-}
-
 impl<A: RowSink + ?Sized, B: RowSink + ?Sized> RowSink for (&mut A, &mut B) {
     fn header(&mut self, names: &[String]) -> Result<()> {
         self.0.header(names)?;
