@@ -152,18 +152,14 @@ mod tests {
             display_units: Vec::new(),
         };
         let mut rpm = unit("rpm", Some(base(-1, 1, RPM, 0.0)));
-        rpm.display_units.push(DisplayUnitInfo {
-            name: "rad/s".into(),
-            factor: RPM,
-            offset: 0.0,
-            inverse: false,
-        });
-        rpm.display_units.push(DisplayUnitInfo {
-            name: "rev/min".into(),
-            factor: 1.0,
-            offset: 0.0,
-            inverse: false,
-        });
+        rpm.display_units = [("rad/s", RPM), ("rev/min", 1.0)]
+            .map(|(name, factor)| DisplayUnitInfo {
+                name: name.into(),
+                factor,
+                offset: 0.0,
+                inverse: false,
+            })
+            .to_vec();
         let kelvin = BaseUnit {
             k: 1,
             ..BaseUnit::default()
