@@ -298,16 +298,12 @@ mod tests {
     fn tables_hold_or_interpolate() {
         let (times, values) = parse_table("time,value\n0,0\n1,10\n# c\n2;30\n").unwrap();
         assert_eq!(times, vec![0.0, 1.0, 2.0]);
-        let hold = Signal::Table {
+        let table = |interpolation| Signal::Table {
             times: times.clone(),
             values: values.clone(),
-            interpolation: Interpolation::Hold,
+            interpolation,
         };
-        let linear = Signal::Table {
-            times,
-            values,
-            interpolation: Interpolation::Linear,
-        };
+        let (hold, linear) = (table(Interpolation::Hold), table(Interpolation::Linear));
         assert_eq!(hold.value_at(-1.0), 0.0);
         assert_eq!(hold.value_at(0.5), 0.0);
         assert_eq!(hold.value_at(1.5), 10.0);
