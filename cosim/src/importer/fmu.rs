@@ -70,6 +70,15 @@ fn is_c_identifier(name: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// ELF `e_machine` values: (value, Rust's name of the architecture, the name for messages).
+const ELF_MACHINES: [(u16, &str, &str); 5] = [
+    (3, "x86", "x86 (32-bit)"),
+    (40, "arm", "ARM (32-bit)"),
+    (62, "x86_64", "x86-64"),
+    (183, "aarch64", "AArch64"),
+    (243, "riscv64", "RISC-V"),
+];
+
 /// The machine an ELF file was built for, from its header, when it is not this one's.
 fn elf_machine_mismatch(binary: &Path) -> Option<String> {
     use std::io::Read;
@@ -86,22 +95,11 @@ fn elf_machine_mismatch(binary: &Path) -> Option<String> {
     } else {
         u16::from_le_bytes([header[18], header[19]])
     };
-    let name = match machine {
-        3 => "x86 (32-bit)",
-        40 => "ARM (32-bit)",
-        62 => "x86-64",
-        183 => "AArch64",
-        243 => "RISC-V",
-        _ => "another machine",
-    };
-    let native = match std::env::consts::ARCH {
-        "x86_64" => 62,
-        "aarch64" => 183,
-        "x86" => 3,
-        "arm" => 40,
-        "riscv64" => 243,
-        _ => return None,
-    };
+    let name = (ELF_MACHINES.iter().find(|m| m.0 == machine)).map_or("another machine", |m| m.2);
+    let native = ELF_MACHINES
+        .iter()
+        .find(|m| m.1 == std::env::consts::ARCH)?
+        .0;
     (machine != native).then(|| {
         format!(
             "it is built for {name} (ELF machine {machine}), this host is {}",
@@ -154,11 +152,8 @@ impl<V: FmiApi> FmuSlave<V> {
                 "no binary for this platform: {relative} is missing"
             )));
         }
-        let inside = match (binary.canonicalize(), folder.path().canonicalize()) {
-            (Ok(b), Ok(f)) => b.starts_with(f),
-            _ => false,
-        };
-        if !inside {
+        let resolved = (binary.canonicalize(), folder.path().canonicalize());
+        if !matches!(resolved, (Ok(b), Ok(f)) if b.starts_with(&f)) {
             return Err(fail(format!(
                 "{relative} resolves outside the extracted FMU"
             )));
@@ -207,14 +202,11 @@ impl<V: FmiApi> FmuSlave<V> {
         };
         if instance.is_null() {
             let log = V::log(&environment).take();
+            let log = (!log.is_empty()).then(|| format!("; FMU log: {}", log.join(" | ")));
             return Err(fail(format!(
                 "{} returned NULL ({token_name} {token} rejected, or instantiation refused){}",
                 V::c_name(instantiate),
-                if log.is_empty() {
-                    String::new()
-                } else {
-                    format!("; FMU log: {}", log.join(" | "))
-                }
+                log.unwrap_or_default()
             )));
         }
         let mut slave = FmuSlave {
@@ -270,6 +262,11 @@ impl<V: FmiApi> FmuSlave<V> {
         }
     }
 
+    /// Moves to the state after `func` returned `status` (none after a fatal error).
+    fn enter_after(&mut self, func: V::Func, status: KnownStatus) {
+        self.enter(self.state.and_then(|s| V::after(func, s, status)));
+    }
+
     /// Makes `call` if the table allows it in the current state, and follows the state it
     /// leads to; OK and Warning are success. An op without a function in `V` is no call.
     #[inline(always)]
@@ -298,10 +295,7 @@ impl<V: FmiApi> FmuSlave<V> {
             return Ok(());
         };
         let (known, name) = V::classify(status);
-        let state = self
-            .state
-            .and_then(|s| V::after(func, s, known.unwrap_or(KnownStatus::Error)));
-        self.enter(state);
+        self.enter_after(func, known.unwrap_or(KnownStatus::Error));
         let function = V::c_name(func);
         match (known, name) {
             (Some(KnownStatus::OK | KnownStatus::Warning), _) => Ok(()),
@@ -327,10 +321,7 @@ impl<V: FmiApi> FmuSlave<V> {
         Error::NotAllowed {
             component: self.name.clone(),
             function: V::func(op).map(V::c_name).unwrap_or("?"),
-            state: match self.state {
-                Some(state) => format!("{state:?}"),
-                None => "Fatal".to_string(),
-            },
+            state: (self.state).map_or_else(|| "Fatal".to_string(), |s| format!("{s:?}")),
         }
     }
 
@@ -345,10 +336,7 @@ impl<V: FmiApi> FmuSlave<V> {
     fn step_request(&mut self, t: f64, flags: StepFlags) -> Error {
         let do_step = V::func(Op::DoStep).expect("every version steps");
         let message = if flags.event_handling_needed | flags.early_return != 0 {
-            let state = self
-                .state
-                .and_then(|s| V::after(do_step, s, KnownStatus::Error));
-            self.enter(state);
+            self.enter_after(do_step, KnownStatus::Error);
             format!(
                 "{}: {} at t = {t} returned eventHandlingNeeded = {} / earlyReturn = {}, which the FMU must not signal when instantiated with eventModeUsed = earlyReturnAllowed = false",
                 self.name,
@@ -479,16 +467,12 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
 impl<V: FmiApi> Drop for FmuSlave<V> {
     fn drop(&mut self) {
         // Each of these the table allows now, in this order: a pending step (FMI 2.0) is
-        // canceled, an initialized instance terminated, the instance freed; nothing after a
-        // fatal error. Failures change the state like any call's.
-        for call in [Call::CancelStep, Call::Terminate] {
+        // canceled, an initialized instance terminated, the instance freed (exactly once,
+        // here); nothing after a fatal error. Failures change the state like any call's.
+        for call in [Call::CancelStep, Call::Terminate, Call::FreeInstance] {
             if self.allowed & call.op().bit() != 0 {
                 let _ = self.call(call);
             }
-        }
-        if self.allowed & Op::FreeInstance.bit() != 0 {
-            // SAFETY: the instance is live; it is freed exactly once, here.
-            unsafe { V::free_instance(&self.functions, self.instance) };
         }
     }
 }
