@@ -186,13 +186,9 @@ impl<'d> Element<'d> {
     }
 
     pub(crate) fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
-        match self.raw(name) {
-            None => Ok(None),
-            Some(raw) => match T::parse_attribute(raw) {
-                Some(v) => Ok(Some(v)),
-                None => Err(self.invalid(name, raw, T::expected())),
-            },
-        }
+        let parse =
+            |raw| T::parse_attribute(raw).ok_or_else(|| self.invalid(name, raw, T::expected()));
+        self.raw(name).map(parse).transpose()
     }
 
     /// The error for an attribute whose `value` is not `expected`.

@@ -107,9 +107,7 @@ impl Out {
     }
 
     fn start_tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
-        for _ in 0..self.depth {
-            self.text.push_str("  ");
-        }
+        self.text.push_str(&"  ".repeat(self.depth));
         self.text.push('<');
         self.text.push_str(name);
         for (key, value) in attrs.0 {
@@ -150,9 +148,7 @@ impl Out {
 
     pub(crate) fn close(&mut self, name: &str) {
         self.depth -= 1;
-        for _ in 0..self.depth {
-            self.text.push_str("  ");
-        }
+        self.text.push_str(&"  ".repeat(self.depth));
         self.text.push_str("</");
         self.text.push_str(name);
         self.text.push_str(">\n");

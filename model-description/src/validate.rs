@@ -64,19 +64,14 @@ impl<'m> Checker<'m> {
                 ),
             );
         }
-        if md.guid.trim().is_empty() {
-            self.report(
-                Rule::EmptyRequiredAttribute,
-                "fmiModelDescription",
-                "fmiModelDescription: the guid attribute is empty".into(),
-            );
-        }
-        if md.model_name.trim().is_empty() {
-            self.report(
-                Rule::EmptyRequiredAttribute,
-                "fmiModelDescription",
-                "fmiModelDescription: the modelName attribute is empty".into(),
-            );
+        for (attribute, value) in [("guid", &md.guid), ("modelName", &md.model_name)] {
+            if value.trim().is_empty() {
+                self.report(
+                    Rule::EmptyRequiredAttribute,
+                    "fmiModelDescription",
+                    format!("fmiModelDescription: the {attribute} attribute is empty"),
+                );
+            }
         }
         if md.model_exchange.is_none() && md.co_simulation.is_none() {
             self.report(

@@ -144,8 +144,9 @@ xml_enum!(
 );
 
 xml_enum!(
-    /// The variable types of FMI 3.0 that this crate represents (the element's name).
-    ValueType {
+    /// The variable types of FMI 3.0 that this crate represents (the element's name). The
+    /// default, `Int32`, is that of an empty [`crate::fmi3::IntegerVariable`].
+    ValueType = Int32 {
         Float32 => "Float32",
         Float64 => "Float64",
         Int8 => "Int8",

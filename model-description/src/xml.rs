@@ -172,11 +172,7 @@ impl Document {
         let mut open: Vec<usize> = Vec::new();
         let mut root_closed = false;
         loop {
-            let offset = reader.buffer_position() as usize;
-            let event = reader.read_event().map_err(|e| XmlError::Malformed {
-                offset: reader.error_position() as usize,
-                message: e.to_string(),
-            })?;
+            let (offset, event) = next_event(&mut reader)?;
             let (start, is_empty) = match event {
                 Event::Start(start) => (start, false),
                 Event::Empty(start) => (start, true),
@@ -189,10 +185,7 @@ impl Document {
                 }
                 Event::Text(t) => {
                     if open.is_empty() && !t.trim().is_empty() {
-                        return Err(XmlError::Malformed {
-                            offset,
-                            message: "text outside the root element".into(),
-                        });
+                        return Err(malformed(offset, "text outside the root element"));
                     }
                     continue;
                 }
@@ -200,10 +193,9 @@ impl Document {
                 _ => continue,
             };
             if open.is_empty() && (root_closed || !elements.is_empty()) {
-                return Err(XmlError::Malformed {
-                    offset,
-                    message: format!("a second root element <{}>", start.local_name().as_ref()),
-                });
+                let name = start.local_name();
+                let message = format!("a second root element <{}>", name.as_ref());
+                return Err(malformed(offset, message));
             }
             if open.len() >= limits.max_depth {
                 return Err(XmlError::TooDeep {
@@ -231,19 +223,12 @@ impl Document {
             }
         }
         if let Some(&innermost) = open.last() {
-            return Err(XmlError::Malformed {
-                offset: text.len(),
-                message: format!(
-                    "unexpected end of document: <{}> is not closed",
-                    elements[innermost].name
-                ),
-            });
+            let name = &elements[innermost].name;
+            let message = format!("unexpected end of document: <{name}> is not closed");
+            return Err(malformed(text.len(), message));
         }
         if elements.is_empty() {
-            return Err(XmlError::Malformed {
-                offset: text.len(),
-                message: "the document has no root element".into(),
-            });
+            return Err(malformed(text.len(), NO_ROOT));
         }
         Ok(Document { elements })
     }
@@ -257,17 +242,33 @@ impl Document {
     }
 }
 
-fn element_data(start: &BytesStart<'_>, offset: usize) -> Result<ElementData, XmlError> {
-    let malformed = |e: &dyn std::fmt::Display| XmlError::Malformed {
+const NO_ROOT: &str = "the document has no root element";
+
+/// A [`XmlError::Malformed`] at `offset`.
+fn malformed(offset: usize, message: impl ToString) -> XmlError {
+    XmlError::Malformed {
         offset,
-        message: e.to_string(),
-    };
+        message: message.to_string(),
+    }
+}
+
+/// The next event of `reader` with the byte offset it starts at.
+fn next_event<'t>(reader: &mut Reader<&'t [u8]>) -> Result<(usize, Event<'t>), XmlError> {
+    let offset = reader.buffer_position() as usize;
+    let event = reader.read_event();
+    Ok((
+        offset,
+        event.map_err(|e| malformed(reader.error_position() as usize, e))?,
+    ))
+}
+
+fn element_data(start: &BytesStart<'_>, offset: usize) -> Result<ElementData, XmlError> {
     let mut attributes = Vec::new();
     for attribute in start.attributes() {
-        let attribute = attribute.map_err(|e| malformed(&e))?;
+        let attribute = attribute.map_err(|e| malformed(offset, e))?;
         let value = attribute
             .normalized_value(XmlVersion::Explicit1_0)
-            .map_err(|e| malformed(&e))?;
+            .map_err(|e| malformed(offset, e))?;
         attributes.push((
             attribute.key.local_name().as_ref().to_string(),
             value.into_owned(),
@@ -290,18 +291,12 @@ pub fn text_of(bytes: &[u8]) -> Result<&str, std::str::Utf8Error> {
 /// The value of one attribute of the root element, reading no further than the root's start
 /// tag (e.g. `fmiVersion`, to choose a reader before parsing the whole document).
 pub fn root_attribute(bytes: &[u8], name: &str) -> Result<Option<String>, XmlError> {
-    let text = text_of(bytes).map_err(|e| XmlError::Malformed {
-        offset: e.valid_up_to(),
-        message: format!("not valid UTF-8: {e}"),
-    })?;
+    let text =
+        text_of(bytes).map_err(|e| malformed(e.valid_up_to(), format!("not valid UTF-8: {e}")))?;
     let mut reader = Reader::from_str(text);
     loop {
-        let offset = reader.buffer_position() as usize;
-        match reader.read_event().map_err(|e| XmlError::Malformed {
-            offset: reader.error_position() as usize,
-            message: e.to_string(),
-        })? {
-            Event::Start(start) | Event::Empty(start) => {
+        match next_event(&mut reader)? {
+            (offset, Event::Start(start) | Event::Empty(start)) => {
                 let data = element_data(&start, offset)?;
                 return Ok(data
                     .attributes
@@ -309,12 +304,7 @@ pub fn root_attribute(bytes: &[u8], name: &str) -> Result<Option<String>, XmlErr
                     .find(|(k, _)| k == name)
                     .map(|(_, v)| v));
             }
-            Event::Eof => {
-                return Err(XmlError::Malformed {
-                    offset,
-                    message: "the document has no root element".into(),
-                })
-            }
+            (offset, Event::Eof) => return Err(malformed(offset, NO_ROOT)),
             _ => {}
         }
     }

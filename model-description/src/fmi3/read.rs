@@ -95,24 +95,17 @@ fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
         }),
         integer => {
             let (low, high) = integer.integer_range().expect("an integer type");
-            let ranged = |name: &'static str| -> Result<Option<i128>, Error> {
-                let v: Option<i128> = e.opt(name)?;
-                match v {
-                    Some(x) if x < low || x > high => Err(e.invalid(
-                        name,
-                        &x.to_string(),
-                        format!("an integer in [{low}, {high}] ({integer})"),
-                    )),
-                    v => Ok(v),
+            // Only min, max and start can fail to read, each checked here in that order: so
+            // an out-of-range value is reported before a later attribute's parse error.
+            for name in ["min", "max", "start"] {
+                if let Some(x) = e.opt::<i128>(name)?.filter(|x| *x < low || *x > high) {
+                    let expected = format!("an integer in [{low}, {high}] ({integer})");
+                    return Err(e.invalid(name, &x.to_string(), expected));
                 }
-            };
+            }
             VariableValue::Integer(IntegerVariable {
                 value_type: integer,
-                declared_type: e.opt("declaredType")?,
-                quantity: e.opt("quantity")?,
-                min: ranged("min")?,
-                max: ranged("max")?,
-                start: ranged("start")?,
+                ..IntegerVariable::read(e)?
             })
         }
     };

@@ -217,15 +217,17 @@ crate::common::element! {
     }
 }
 
-/// `<Int8>` ... `<UInt64>`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct IntegerVariable {
-    pub value_type: ValueType,
-    pub declared_type: Option<String>,
-    pub quantity: Option<String>,
-    pub min: Option<i128>,
-    pub max: Option<i128>,
-    pub start: Option<i128>,
+crate::common::element! {
+    /// `<Int8>` ... `<UInt64>`.
+    IntegerVariable {
+        /// Which of them (not an attribute: the element name).
+        value_type: ValueType,
+        declared_type: Option<String> = "declaredType",
+        quantity: Option<String> = "quantity",
+        min: Option<i128> = "min",
+        max: Option<i128> = "max",
+        start: Option<i128> = "start",
+    }
 }
 
 impl IntegerVariable {
@@ -233,11 +235,8 @@ impl IntegerVariable {
     pub fn new(value_type: ValueType, start: Option<i128>) -> Self {
         IntegerVariable {
             value_type,
-            declared_type: None,
-            quantity: None,
-            min: None,
-            max: None,
             start,
+            ..Default::default()
         }
     }
 }

@@ -59,12 +59,7 @@ impl ModelDescription {
 fn write_variable(out: &mut Out, v: &Variable) {
     let element = match &v.value {
         VariableValue::Float(f) => f.write(Attrs::default()),
-        VariableValue::Integer(i) => Attrs::default()
-            .opt("declaredType", &i.declared_type)
-            .opt("quantity", &i.quantity)
-            .opt("min", &i.min)
-            .opt("max", &i.max)
-            .opt("start", &i.start),
+        VariableValue::Integer(i) => i.write(Attrs::default()),
         VariableValue::Boolean(b) => b.write(Attrs::default()),
         // The start value is a child element.
         VariableValue::String(s) => Attrs::default().opt("declaredType", &s.declared_type),
