@@ -1,5 +1,6 @@
 //! What both validators share: the one list of rules ([`Rule`]), the [`Problem`] they report,
-//! and the table of `initial` by causality and variability ([`initial_case`]).
+//! the [`Checker`] that collects them, the table of `initial` by causality and variability
+//! ([`initial_case`]) and the rules written once for both versions.
 
 use std::collections::BTreeSet;
 use std::fmt;
@@ -238,25 +239,57 @@ impl fmt::Display for Problem {
     }
 }
 
-/// The problems a validator has found so far.
-#[derive(Default)]
-pub(crate) struct Problems(Vec<Problem>);
+/// A validator at work, the same for both versions: the description it checks and the problems
+/// found so far, in the order found.
+pub(crate) struct Checker<'m, M> {
+    pub(crate) md: &'m M,
+    problems: Vec<Problem>,
+}
 
-impl Problems {
+impl<'m, M> Checker<'m, M> {
+    /// Runs `checks` over `md`: `Ok` when they find nothing, else every problem in the order
+    /// found.
+    pub(crate) fn run(md: &'m M, checks: impl FnOnce(&mut Self)) -> Result<(), Vec<Problem>> {
+        let mut checker = Checker {
+            md,
+            problems: Vec::new(),
+        };
+        checks(&mut checker);
+        match checker.problems.is_empty() {
+            true => Ok(()),
+            false => Err(checker.problems),
+        }
+    }
+
     pub(crate) fn report(&mut self, rule: Rule, subject: &str, message: impl Into<String>) {
-        self.0.push(Problem {
+        self.problems.push(Problem {
             rule,
             subject: subject.to_string(),
             message: message.into(),
         });
     }
 
-    /// `Ok` when nothing was found, else every problem in the order found.
-    pub(crate) fn into_result(self) -> Result<(), Vec<Problem>> {
-        if self.0.is_empty() {
-            Ok(())
-        } else {
-            Err(self.0)
+    /// The range rules, one for both versions: `min <= max`, which a NaN bound breaks, and
+    /// `min <= start <= max`, which a NaN start or bound breaks in FMI 2.0 (`nan_outside`) but
+    /// not in FMI 3.0. The messages are the version's: `min_max(min, max)`, `outside(start)`.
+    pub(crate) fn range_rules<T: PartialOrd + Copy>(
+        &mut self,
+        subject: &str,
+        [min, max, start]: [Option<T>; 3],
+        nan_outside: bool,
+        min_max: impl FnOnce(T, T) -> String,
+        outside: impl FnOnce(T) -> String,
+    ) {
+        if let (Some(lo), Some(hi)) = (min, max) {
+            if !(lo <= hi) {
+                self.report(Rule::MinMax, subject, min_max(lo, hi));
+            }
+        }
+        let beyond = |a: T, b: T| if nan_outside { !(a <= b) } else { a > b };
+        if let Some(s) = start {
+            if min.is_some_and(|lo| beyond(lo, s)) || max.is_some_and(|hi| beyond(s, hi)) {
+                self.report(Rule::StartOutOfRange, subject, outside(s));
+            }
         }
     }
 }

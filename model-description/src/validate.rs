@@ -6,7 +6,7 @@
 //! concerned.
 
 use crate::rules::{
-    dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings, Problems,
+    self, dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings,
 };
 use crate::types::*;
 use std::collections::{HashMap, HashSet};
@@ -24,27 +24,12 @@ pub fn is_c_identifier(name: &str) -> bool {
     chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
-/// `a <= b`, false when either is NaN (so NaN bounds and starts are reported).
-fn not_greater<T: PartialOrd>(a: T, b: T) -> bool {
-    matches!(
-        a.partial_cmp(&b),
-        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
-    )
-}
-
 /// A ModelStructure list, its unknowns, which indices are its knowns, and the knowns in words.
 type DependencyList<'a> = (&'a str, &'a [Unknown], &'a dyn Fn(u32) -> bool, &'a str);
 
-struct Checker<'m> {
-    md: &'m ModelDescription,
-    problems: Problems,
-}
+type Checker<'m> = rules::Checker<'m, ModelDescription>;
 
-impl<'m> Checker<'m> {
-    fn report(&mut self, rule: Rule, subject: &str, message: String) {
-        self.problems.report(rule, subject, message);
-    }
-
+impl Checker<'_> {
     fn name_at(&self, index: u32) -> String {
         match self.md.variable_at(index) {
             Some(v) => format!("\"{}\" (index {index})", v.name),
@@ -77,7 +62,7 @@ impl<'m> Checker<'m> {
             self.report(
                 Rule::NoInterface,
                 "fmiModelDescription",
-                "fmiModelDescription: neither ModelExchange nor CoSimulation is present".into(),
+                "fmiModelDescription: neither ModelExchange nor CoSimulation is present",
             );
         }
         let identifiers = [
@@ -301,7 +286,7 @@ impl<'m> Checker<'m> {
                 let unit = r.unit.as_deref().or(t.unit.as_deref());
                 let display_unit = r.display_unit.as_deref().or(t.display_unit.as_deref());
                 self.check_units(name, unit, display_unit);
-                self.check_range(name, r.min.or(t.min), r.max.or(t.max), r.start);
+                self.check_range(name, [r.min.or(t.min), r.max.or(t.max), r.start]);
                 if let Some(state) = r.derivative {
                     match md.variable_at(state) {
                         None => self.report(
@@ -327,7 +312,7 @@ impl<'m> Checker<'m> {
                     Some(SimpleTypeKind::Integer(t)) => t,
                     _ => &none,
                 };
-                self.check_range(name, i.min.or(t.min), i.max.or(t.max), i.start);
+                self.check_range(name, [i.min.or(t.min), i.max.or(t.max), i.start]);
             }
             VariableValue::Enumeration(e) => {
                 let items = match declared {
@@ -339,7 +324,7 @@ impl<'m> Checker<'m> {
                 // Without min/max the range of an enumeration is that of its items.
                 let min = e.min.or(items.iter().copied().min());
                 let max = e.max.or(items.iter().copied().max());
-                self.check_range(name, min, max, e.start);
+                self.check_range(name, [min, max, e.start]);
             }
             VariableValue::Boolean(_) | VariableValue::String(_) => {}
         }
@@ -380,38 +365,21 @@ impl<'m> Checker<'m> {
         }
     }
 
+    /// The range rules ([`rules::Checker::range_rules`]) of `[min, max, start]`.
     fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
         &mut self,
         name: &str,
-        min: Option<T>,
-        max: Option<T>,
-        start: Option<T>,
+        range: [Option<T>; 3],
     ) {
-        if let (Some(lo), Some(hi)) = (min, max) {
-            if !not_greater(lo, hi) {
-                self.report(
-                    Rule::MinMax,
-                    name,
-                    format!("variable \"{name}\": min={lo} is greater than max={hi}"),
-                );
-            }
-        }
-        if let Some(s) = start {
-            let below = min.is_some_and(|lo| !not_greater(lo, s));
-            let above = max.is_some_and(|hi| !not_greater(s, hi));
-            if below || above {
-                let bound = |b: Option<T>| b.map(|b| b.to_string()).unwrap_or_else(|| "-".into());
-                self.report(
-                    Rule::StartOutOfRange,
-                    name,
-                    format!(
-                        "variable \"{name}\": start={s} is outside [min, max] = [{}, {}]",
-                        bound(min),
-                        bound(max)
-                    ),
-                );
-            }
-        }
+        let bound = |b: Option<T>| b.map_or_else(|| "-".to_string(), |b| b.to_string());
+        let (lo, hi) = (bound(range[0]), bound(range[1]));
+        self.range_rules(
+            name,
+            range,
+            true,
+            |min, max| format!("variable \"{name}\": min={min} is greater than max={max}"),
+            |s| format!("variable \"{name}\": start={s} is outside [min, max] = [{lo}, {hi}]"),
+        );
     }
 
     fn check_type_definitions(&mut self) {
@@ -420,9 +388,9 @@ impl<'m> Checker<'m> {
             match &t.kind {
                 SimpleTypeKind::Real(r) => {
                     self.check_units(&subject, r.unit.as_deref(), r.display_unit.as_deref());
-                    self.check_range(&subject, r.min, r.max, None);
+                    self.check_range(&subject, [r.min, r.max, None]);
                 }
-                SimpleTypeKind::Integer(i) => self.check_range(&subject, i.min, i.max, None),
+                SimpleTypeKind::Integer(i) => self.check_range(&subject, [i.min, i.max, None]),
                 _ => {}
             }
         }
@@ -645,37 +613,34 @@ impl<'m> Checker<'m> {
 impl ModelDescription {
     /// Checks the standard's static rules; all problems are reported, not just the first.
     pub fn validate(&self) -> Result<(), Vec<Problem>> {
-        let mut checker = Checker {
-            md: self,
-            problems: Problems::default(),
-        };
-        checker.check_root();
-        checker.check_names_and_references();
-        for v in &self.model_variables {
-            checker.check_variable(v);
-        }
-        let independents: Vec<&str> = self
-            .model_variables
-            .iter()
-            .filter(|v| v.causality == Causality::Independent)
-            .map(|v| v.name.as_str())
-            .collect();
-        if independents.len() > 1 {
-            checker.report(
-                Rule::IndependentVariable,
-                independents[1],
-                format!(
-                    "variables {} are all independent; at most one may be",
-                    independents
-                        .iter()
-                        .map(|n| format!("\"{n}\""))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            );
-        }
-        checker.check_type_definitions();
-        checker.check_model_structure();
-        checker.problems.into_result()
+        Checker::run(self, |checker| {
+            checker.check_root();
+            checker.check_names_and_references();
+            for v in &self.model_variables {
+                checker.check_variable(v);
+            }
+            let independents: Vec<&str> = self
+                .model_variables
+                .iter()
+                .filter(|v| v.causality == Causality::Independent)
+                .map(|v| v.name.as_str())
+                .collect();
+            if independents.len() > 1 {
+                checker.report(
+                    Rule::IndependentVariable,
+                    independents[1],
+                    format!(
+                        "variables {} are all independent; at most one may be",
+                        independents
+                            .iter()
+                            .map(|n| format!("\"{n}\""))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                );
+            }
+            checker.check_type_definitions();
+            checker.check_model_structure();
+        })
     }
 }

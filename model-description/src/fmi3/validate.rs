@@ -7,7 +7,7 @@
 use super::types::*;
 use crate::rules::{
     case_of, dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings,
-    InitialCase, Problems,
+    InitialCase,
 };
 use std::collections::{BTreeSet, HashMap, HashSet};
 
@@ -25,28 +25,16 @@ pub fn allowed_initials(
     case_of(causality, variability).map(InitialCase::allowed_in_fmi3)
 }
 
-struct Checker<'m> {
-    md: &'m ModelDescription,
-    problems: Problems,
-}
-
-impl Checker<'_> {
-    fn report(&mut self, rule: Rule, subject: &str, message: impl Into<String>) {
-        self.problems.report(rule, subject, message);
-    }
-}
+type Checker<'m> = crate::rules::Checker<'m, ModelDescription>;
 
 impl ModelDescription {
     /// Checks the standard's static rules; `Err` lists every problem found.
     pub fn validate(&self) -> Result<(), Vec<Problem>> {
-        let mut c = Checker {
-            md: self,
-            problems: Problems::default(),
-        };
-        check_header(&mut c);
-        check_variables(&mut c);
-        check_structure(&mut c);
-        c.problems.into_result()
+        Checker::run(self, |c| {
+            check_header(c);
+            check_variables(c);
+            check_structure(c);
+        })
     }
 }
 
@@ -270,7 +258,7 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
     let name = v.name.as_str();
     match &v.value {
         VariableValue::Float(f) => {
-            check_range(c, name, f.min, f.max, f.start);
+            check_range(c, name, [f.min, f.max, f.start]);
             if let Some(start) = f.start {
                 if f.single && start.is_finite() && (start as f32).is_infinite() {
                     c.report(
@@ -290,7 +278,7 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
                 }
             }
         }
-        VariableValue::Integer(i) => check_range(c, name, i.min, i.max, i.start),
+        VariableValue::Integer(i) => check_range(c, name, [i.min, i.max, i.start]),
         VariableValue::Boolean(_) | VariableValue::String(_) => {}
     }
 }
@@ -299,24 +287,15 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
 fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
     c: &mut Checker<'_>,
     name: &str,
-    min: Option<T>,
-    max: Option<T>,
-    start: Option<T>,
+    range: [Option<T>; 3],
 ) {
-    if let (Some(min), Some(max)) = (min, max) {
-        if !(min <= max) {
-            c.report(Rule::MinMax, name, format!("min {min} > max {max}"));
-        }
-    }
-    if let Some(start) = start {
-        if min.is_some_and(|m| start < m) || max.is_some_and(|m| start > m) {
-            c.report(
-                Rule::StartOutOfRange,
-                name,
-                format!("start {start} is outside [min, max]"),
-            );
-        }
-    }
+    c.range_rules(
+        name,
+        range,
+        false,
+        |min, max| format!("min {min} > max {max}"),
+        |start| format!("start {start} is outside [min, max]"),
+    );
 }
 
 fn check_structure(c: &mut Checker<'_>) {
