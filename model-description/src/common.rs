@@ -96,6 +96,26 @@ macro_rules! model_description {
                 self.unit_definitions.iter().find(|u| u.name == name)
             }
 
+            /// The unit rule both versions check on a unit and display unit named together:
+            /// `UndefinedDisplayUnit` for a display unit without a unit (`unit` is `None`) or
+            /// one not defined under its unit, `UndefinedUnit` for a unit not in
+            /// UnitDefinitions.
+            pub(crate) fn unit_rule(
+                &self,
+                unit: Option<&str>,
+                display: Option<&str>,
+            ) -> Option<crate::rules::Rule> {
+                use crate::rules::Rule;
+                match (unit.map(|u| self.unit(u)), display) {
+                    (None, Some(_)) => Some(Rule::UndefinedDisplayUnit),
+                    (Some(None), _) => Some(Rule::UndefinedUnit),
+                    (Some(Some(u)), Some(d)) if !u.display_units.iter().any(|x| x.name == d) => {
+                        Some(Rule::UndefinedDisplayUnit)
+                    }
+                    _ => None,
+                }
+            }
+
             /// The root's text attributes (all but `variableNamingConvention`, whose spellings
             /// the versions read differently), the rest of the description empty.
             pub(crate) fn read_header(

@@ -331,38 +331,22 @@ impl Checker<'_> {
     }
 
     fn check_units(&mut self, name: &str, unit: Option<&str>, display_unit: Option<&str>) {
-        let Some(unit_name) = unit else {
-            if let Some(d) = display_unit {
-                self.report(
-                    Rule::UndefinedDisplayUnit,
-                    name,
-                    format!("variable \"{name}\": displayUnit \"{d}\" is given without a unit"),
-                );
-            }
+        let Some(rule) = self.md.unit_rule(unit, display_unit) else {
             return;
         };
-        match self.md.unit(unit_name) {
-            None => self.report(
-                Rule::UndefinedUnit,
-                name,
-                format!(
-                    "variable \"{name}\": unit \"{unit_name}\" is not defined in UnitDefinitions"
-                ),
-            ),
-            Some(u) => {
-                if let Some(d) = display_unit {
-                    if !u.display_units.iter().any(|du| du.name == d) {
-                        self.report(
-                            Rule::UndefinedDisplayUnit,
-                            name,
-                            format!(
-                                "variable \"{name}\": displayUnit \"{d}\" is not defined for unit \"{unit_name}\""
-                            ),
-                        );
-                    }
-                }
+        let (u, d) = (unit.unwrap_or_default(), display_unit.unwrap_or_default());
+        let message = match (rule, unit) {
+            (Rule::UndefinedUnit, _) => {
+                format!("variable \"{name}\": unit \"{u}\" is not defined in UnitDefinitions")
             }
-        }
+            (_, None) => {
+                format!("variable \"{name}\": displayUnit \"{d}\" is given without a unit")
+            }
+            _ => {
+                format!("variable \"{name}\": displayUnit \"{d}\" is not defined for unit \"{u}\"")
+            }
+        };
+        self.report(rule, name, message);
     }
 
     /// The range rules ([`rules::Checker::range_rules`]) of `[min, max, start]`.
@@ -575,24 +559,16 @@ impl Checker<'_> {
             let v = md.variable_at(d).expect("index checked");
             known_at_initialization(v.causality, v.effective_initial())
         };
+        let runtime = "an input, a continuous state or the independent variable";
+        let init = "an input, the independent variable or a variable with initial=\"exact\"";
         let lists: [DependencyList<'_>; 3] = [
-            (
-                "Outputs",
-                &ms.outputs,
-                &known_at_runtime,
-                "an input, a continuous state or the independent variable",
-            ),
-            (
-                "Derivatives",
-                &ms.derivatives,
-                &known_at_runtime,
-                "an input, a continuous state or the independent variable",
-            ),
+            ("Outputs", &ms.outputs, &known_at_runtime, runtime),
+            ("Derivatives", &ms.derivatives, &known_at_runtime, runtime),
             (
                 "InitialUnknowns",
                 &ms.initial_unknowns,
                 &known_at_init,
-                "an input, the independent variable or a variable with initial=\"exact\"",
+                init,
             ),
         ];
         for (list, unknowns, is_known, knowns) in lists {

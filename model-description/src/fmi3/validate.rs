@@ -207,31 +207,15 @@ fn check_variables(c: &mut Checker<'_>) {
         }
         check_bounds(c, v);
         if let VariableValue::Float(f) = &v.value {
-            if let Some(unit) = &f.unit {
-                match md.unit(unit) {
-                    None => c.report(
-                        Rule::UndefinedUnit,
-                        name,
-                        format!("unit \"{unit}\" is not in UnitDefinitions"),
-                    ),
-                    Some(u) => {
-                        if let Some(display) = &f.display_unit {
-                            if !u.display_units.iter().any(|d| &d.name == display) {
-                                c.report(
-                                    Rule::UndefinedDisplayUnit,
-                                    name,
-                                    format!("display unit \"{display}\" is not defined under unit \"{unit}\""),
-                                );
-                            }
-                        }
-                    }
-                }
-            } else if f.display_unit.is_some() {
-                c.report(
-                    Rule::UndefinedDisplayUnit,
-                    name,
-                    "displayUnit given without unit",
-                );
+            let (unit, display) = (f.unit.as_deref(), f.display_unit.as_deref());
+            if let Some(rule) = md.unit_rule(unit, display) {
+                let (u, d) = (unit.unwrap_or_default(), display.unwrap_or_default());
+                let message = match (rule, unit) {
+                    (Rule::UndefinedUnit, _) => format!("unit \"{u}\" is not in UnitDefinitions"),
+                    (_, None) => "displayUnit given without unit".to_string(),
+                    _ => format!("display unit \"{d}\" is not defined under unit \"{u}\""),
+                };
+                c.report(rule, name, message);
             }
             if let Some(state) = f.derivative {
                 match md.variable_by_reference(state) {
