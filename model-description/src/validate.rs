@@ -177,23 +177,21 @@ impl Checker<'_> {
                 ),
             ),
             Some(case) => {
-                if let Some(initial) = v.initial {
-                    if !case.allowed().contains(&initial) {
-                        let allowed = case.allowed();
-                        let hint = if allowed.is_empty() {
-                            "no initial attribute is allowed".to_string()
-                        } else {
-                            format!("allowed: {}", spellings(allowed))
-                        };
-                        self.report(
-                            Rule::Initial,
-                            name,
-                            format!(
-                                "variable \"{name}\": initial=\"{initial}\" is not allowed for causality=\"{}\", variability=\"{}\" ({hint})",
-                                v.causality, v.variability
-                            ),
-                        );
-                    }
+                let allowed = case.allowed();
+                if let Some(initial) = v.initial.filter(|i| !allowed.contains(i)) {
+                    let hint = if allowed.is_empty() {
+                        "no initial attribute is allowed".to_string()
+                    } else {
+                        format!("allowed: {}", spellings(allowed))
+                    };
+                    self.report(
+                        Rule::Initial,
+                        name,
+                        format!(
+                            "variable \"{name}\": initial=\"{initial}\" is not allowed for causality=\"{}\", variability=\"{}\" ({hint})",
+                            v.causality, v.variability
+                        ),
+                    );
                 }
             }
         }

@@ -379,13 +379,11 @@ fn check_structure(c: &mut Checker<'_>) {
                 let is_known = if initial {
                     known_at_initialization(known.causality, known.effective_initial())
                 } else {
-                    known.causality == Causality::Input
-                        || known.causality == Causality::Independent
-                        || continuous_states.contains(dep)
-                        || matches!(
-                            known.causality,
-                            Causality::Parameter | Causality::StructuralParameter
-                        )
+                    use Causality::*;
+                    matches!(
+                        known.causality,
+                        Input | Independent | Parameter | StructuralParameter
+                    ) || continuous_states.contains(dep)
                 };
                 if !is_known {
                     c.report(
