@@ -136,6 +136,12 @@ pub(crate) fn dependencies_kind_problem(
     }
 }
 
+/// Names as a readable list, each in quotes: `"a", "b"`.
+pub(crate) fn quoted<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let names: Vec<String> = names.map(|n| format!("\"{n}\"")).collect();
+    names.join(", ")
+}
+
 /// `initial` values as a readable list, e.g. `exact, approx`.
 pub(crate) fn spellings(initials: &[Initial]) -> String {
     initials

@@ -337,17 +337,15 @@ impl Unknown {
     pub fn new(index: u32) -> Self {
         Unknown {
             index,
-            dependencies: None,
-            dependencies_kind: None,
+            ..Default::default()
         }
     }
 
     /// An unknown with an explicit (possibly empty) dependency list and no kinds.
     pub fn with_dependencies(index: u32, dependencies: Vec<u32>) -> Self {
         Unknown {
-            index,
             dependencies: Some(dependencies),
-            dependencies_kind: None,
+            ..Unknown::new(index)
         }
     }
 }

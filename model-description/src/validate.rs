@@ -6,7 +6,7 @@
 //! concerned.
 
 use crate::rules::{
-    self, dependencies_kind_problem, initial_unknowns, known_at_initialization, spellings,
+    self, dependencies_kind_problem, initial_unknowns, known_at_initialization, quoted, spellings,
 };
 use crate::types::*;
 use std::collections::{HashMap, HashSet};
@@ -136,11 +136,7 @@ impl Checker<'_> {
             .collect();
         sets.sort_by_key(|((t, vr), _)| (*t, *vr));
         for ((base_type, vr), set) in sets {
-            let names = set
-                .iter()
-                .map(|v| format!("\"{}\"", v.name))
-                .collect::<Vec<_>>()
-                .join(", ");
+            let names = quoted(set.iter().map(|v| v.name.as_str()));
             let with_start = set.iter().filter(|v| v.has_start()).count();
             let settable = set
                 .iter()
@@ -605,11 +601,7 @@ impl ModelDescription {
                     independents[1],
                     format!(
                         "variables {} are all independent; at most one may be",
-                        independents
-                            .iter()
-                            .map(|n| format!("\"{n}\""))
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        quoted(independents.iter().copied())
                     ),
                 );
             }

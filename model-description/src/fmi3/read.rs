@@ -27,12 +27,13 @@ pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     };
     let mut md = ModelDescription::read_header(root)?;
     md.variable_naming_convention = naming;
-    if let Some(node) = root.child("ModelExchange") {
-        md.model_exchange_identifier = Some(root.sub(node).req("modelIdentifier")?);
-    }
-    if let Some(node) = root.child("ScheduledExecution") {
-        md.scheduled_execution_identifier = Some(root.sub(node).req("modelIdentifier")?);
-    }
+    // Of ModelExchange and ScheduledExecution only the modelIdentifier is kept.
+    let identifier = |element| {
+        root.child(element)
+            .map(|node| root.sub(node).req("modelIdentifier"))
+    };
+    md.model_exchange_identifier = identifier("ModelExchange").transpose()?;
+    md.scheduled_execution_identifier = identifier("ScheduledExecution").transpose()?;
     if let Some(node) = root.child("CoSimulation") {
         md.co_simulation = Some(CoSimulation::read(&root.sub(node))?);
     }

@@ -266,7 +266,7 @@ impl Unknown {
         Unknown {
             value_reference,
             dependencies: Some(dependencies),
-            dependencies_kind: None,
+            ..Default::default()
         }
     }
 }
