@@ -389,19 +389,17 @@ impl Checker<'_> {
                     ),
                 );
             }
-            if let Some(deps) = &u.dependencies {
-                for &d in deps {
-                    if d == 0 || d > n {
-                        ok = false;
-                        self.report(
-                            Rule::UnknownIndex,
-                            list,
-                            format!(
-                                "ModelStructure/{list}: unknown {} depends on index {d}, outside 1..={n}",
-                                self.name_at(u.index)
-                            ),
-                        );
-                    }
+            for &d in u.dependencies.iter().flatten() {
+                if d == 0 || d > n {
+                    ok = false;
+                    self.report(
+                        Rule::UnknownIndex,
+                        list,
+                        format!(
+                            "ModelStructure/{list}: unknown {} depends on index {d}, outside 1..={n}",
+                            self.name_at(u.index)
+                        ),
+                    );
                 }
             }
             if let Some(problem) =
