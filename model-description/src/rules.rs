@@ -261,9 +261,10 @@ impl<'m, M> Checker<'m, M> {
             problems: Vec::new(),
         };
         checks(&mut checker);
-        match checker.problems.is_empty() {
-            true => Ok(()),
-            false => Err(checker.problems),
+        if checker.problems.is_empty() {
+            Ok(())
+        } else {
+            Err(checker.problems)
         }
     }
 
