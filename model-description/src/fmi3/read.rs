@@ -27,12 +27,13 @@ pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     };
     let mut md = ModelDescription::read_header(root)?;
     md.variable_naming_convention = naming;
-    if let Some(node) = root.child("ModelExchange") {
-        md.model_exchange_identifier = Some(root.sub(node).req("modelIdentifier")?);
-    }
-    if let Some(node) = root.child("ScheduledExecution") {
-        md.scheduled_execution_identifier = Some(root.sub(node).req("modelIdentifier")?);
-    }
+    // Of ModelExchange and ScheduledExecution only the modelIdentifier is kept.
+    let identifier = |element| {
+        root.child(element)
+            .map(|node| root.sub(node).req("modelIdentifier"))
+    };
+    md.model_exchange_identifier = identifier("ModelExchange").transpose()?;
+    md.scheduled_execution_identifier = identifier("ScheduledExecution").transpose()?;
     if let Some(node) = root.child("CoSimulation") {
         md.co_simulation = Some(CoSimulation::read(&root.sub(node))?);
     }
@@ -95,24 +96,17 @@ fn read_variable(e: &Element<'_>) -> Result<Variable, Error> {
         }),
         integer => {
             let (low, high) = integer.integer_range().expect("an integer type");
-            let ranged = |name: &'static str| -> Result<Option<i128>, Error> {
-                let v: Option<i128> = e.opt(name)?;
-                match v {
-                    Some(x) if x < low || x > high => Err(e.invalid(
-                        name,
-                        &x.to_string(),
-                        format!("an integer in [{low}, {high}] ({integer})"),
-                    )),
-                    v => Ok(v),
+            // Only min, max and start can fail to read, each checked here in that order: so
+            // an out-of-range value is reported before a later attribute's parse error.
+            for name in ["min", "max", "start"] {
+                if let Some(x) = e.opt::<i128>(name)?.filter(|x| *x < low || *x > high) {
+                    let expected = format!("an integer in [{low}, {high}] ({integer})");
+                    return Err(e.invalid(name, &x.to_string(), expected));
                 }
-            };
+            }
             VariableValue::Integer(IntegerVariable {
                 value_type: integer,
-                declared_type: e.opt("declaredType")?,
-                quantity: e.opt("quantity")?,
-                min: ranged("min")?,
-                max: ranged("max")?,
-                start: ranged("start")?,
+                ..IntegerVariable::read(e)?
             })
         }
     };
