@@ -8,7 +8,7 @@ use std::ffi::{c_char, CStr, CString};
 use std::sync::Mutex;
 
 use fmi_export::abi::fmi3::*;
-use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, Variables};
+use fmi_export::{DefaultExperiment, Model, ModelError, ModelInfo, Value, Variable, Variables};
 use serde::{Deserialize, Serialize};
 
 /// y integrates k·u; `n` steps per call are counted; `flag` makes a huge input panic (to test
@@ -79,15 +79,11 @@ impl Model for Accumulator {
         Ok(())
     }
 
-    fn check_set(
-        &self,
-        var: &'static fmi_export::Variable,
-        value: fmi_export::Value,
-    ) -> Result<(), ModelError> {
+    fn check_set(&self, var: &'static Variable, value: Value) -> Result<(), ModelError> {
         match (var.value_reference, value) {
-            (vr::K, fmi_export::Value::Real(k)) if k.abs() > 1e3 => Err(ModelError::error(
-                format!("k = {k} is out of range: |k| must be at most 1000"),
-            )),
+            (vr::K, Value::Real(k)) if k.abs() > 1e3 => Err(ModelError::error(format!(
+                "k = {k} is out of range: |k| must be at most 1000"
+            ))),
             _ => Ok(()),
         }
     }
@@ -233,6 +229,6 @@ pub fn step(i: fmi3Instance, t: f64, h: f64) -> (fmi3Status, f64, [bool; 3]) {
     (s, last, [event, terminate, early])
 }
 
-pub fn variables() -> &'static [fmi_export::Variable] {
+pub fn variables() -> &'static [Variable] {
     Accumulator::VARIABLES
 }

@@ -273,13 +273,9 @@ fn check_range<T: PartialOrd + std::fmt::Display + Copy>(
     name: &str,
     range: [Option<T>; 3],
 ) {
-    c.range_rules(
-        name,
-        range,
-        false,
-        |min, max| format!("min {min} > max {max}"),
-        |start| format!("start {start} is outside [min, max]"),
-    );
+    let min_max = |min: T, max: T| format!("min {min} > max {max}");
+    let outside = |start: T| format!("start {start} is outside [min, max]");
+    c.range_rules(name, range, false, min_max, outside);
 }
 
 fn check_structure(c: &mut Checker<'_>) {
