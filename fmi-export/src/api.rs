@@ -142,7 +142,7 @@ pub unsafe fn experiment<M: Model, V: FmiVersion, B: Copy + std::fmt::Display>(
 }
 
 /// A function of a capability this FMU does not have, with the reason from
-/// [`FmiVersion::not_provided`] (see [`barrier::decline`]).
+/// [`FmiVersion::not_provided`] (see `barrier::decline`).
 pub unsafe fn decline<M: Model, V: FmiVersion>(c: *mut c_void, func: V::Func) -> V::Status {
     barrier::decline::<M, V>(c, func, V::not_provided(func).unwrap_or("not provided"))
 }
