@@ -45,14 +45,15 @@ impl KnownStatus {
 /// A co-simulation state table: the states (a fieldless enum of at most 16 states, with `ALL`
 /// and each state's `bit` in the state masks), the `const fn mask` of a list of states, and the
 /// functions (an enum with `ALL`, `NAMES`, `c_name` and `allowed_in`), one row per function
-/// giving the mask of the states in which the standard allows the call. Written once for both
-/// versions' tables; each version gives its C prefix and its rows.
+/// giving its C name and type and the mask of the states in which the standard allows the call.
+/// Written once for both versions' tables; each version's function list gives the rows
+/// (`fmi2_function_list!`, `fmi3_function_list!`).
 macro_rules! state_table {
     (
         $(#[$state_doc:meta])*
         $state:ident { $($(#[$s_doc:meta])* $s:ident),+ $(,)? }
         $(#[$func_doc:meta])*
-        $func:ident($prefix:literal) { $($f:ident => $allowed:expr),+ $(,)? }
+        $func:ident [$($f:ident $c_name:ident: $type:ident $(as $_by:ident)? => $allowed:expr),+ $(,)?]
     ) => {
         $(#[$state_doc])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -90,9 +91,8 @@ macro_rules! state_table {
         impl $func {
             /// Every function, in declaration order.
             pub const ALL: [$func; [$($func::$f),+].len()] = [$($func::$f),+];
-            /// The C names, in declaration order: each variant's name after the prefix.
-            pub const NAMES: [&'static str; [$($func::$f),+].len()] =
-                [$(concat!($prefix, stringify!($f))),+];
+            /// The C names, in declaration order.
+            pub const NAMES: [&'static str; [$($func::$f),+].len()] = [$(stringify!($c_name)),+];
             /// `ALLOWED[f as usize]`: the set of states in which `f` may be called.
             const ALLOWED: [u16; [$($func::$f),+].len()] = [$($allowed),+];
 
@@ -110,33 +110,29 @@ macro_rules! state_table {
 }
 pub(crate) use state_table;
 
-/// The `N` names of `names` from index `start` on: a slice of a constant list as an array.
-pub(crate) const fn names<const N: usize>(
-    names: &[&'static str],
-    start: usize,
-) -> [&'static str; N] {
-    let mut out = [""; N];
-    let mut i = 0;
-    while i < N {
-        out[i] = names[start + i];
-        i += 1;
-    }
-    out
-}
-
 /// The function-pointer types of the functions that take the instance first and return the
 /// status (most of `fmiNFunctionTypes.h`): `$name(args)` (optionally generic over one type)
-/// is `unsafe extern "C" fn($instance: $handle, args) -> $status`.
+/// is `unsafe extern "C" fn($instance: $handle, args) -> $status`, and `$name[vrs](args)` the
+/// same with the version's value references and their number (`vrs`) before `args`.
 macro_rules! instance_functions {
     (
         $instance:ident: $handle:ty => $status:ty;
-        $($(#[$doc:meta])* $name:ident $(<$t:ident>)? ($($arg:ident: $ty:ty),* $(,)?);)*
+        vrs: $vrs:tt;
+        $($(#[$doc:meta])* $name:ident $(<$t:ident>)? $([$by:ident])? ($($arg:tt)*);)*
     ) => {
         $(
-            $(#[$doc])*
-            pub type $name $(<$t>)? =
-                unsafe extern "C" fn($instance: $handle, $($arg: $ty),*) -> $status;
+            $crate::instance_functions!(@ [$($by)?] $vrs $(#[$doc])* $name [$($t)?]
+                ($instance: $handle,) ($($arg)*) -> $status);
         )*
+    };
+    (@ [] $vrs:tt $(#[$doc:meta])* $name:ident [$($t:ident)?]
+        ($($head:tt)*) ($($arg:tt)*) -> $status:ty) => {
+        $(#[$doc])*
+        pub type $name $(<$t>)? = unsafe extern "C" fn($($head)* $($arg)*) -> $status;
+    };
+    // The value references go after the instance.
+    (@ [vrs] [$($vrs:tt)*] $(#[$doc:meta])* $name:ident $t:tt ($($head:tt)*) $($rest:tt)*) => {
+        $crate::instance_functions!(@ [] [] $(#[$doc])* $name $t ($($head)* $($vrs)*) $($rest)*);
     };
 }
 pub(crate) use instance_functions;

@@ -96,10 +96,11 @@ pub type fmi2SetStringTYPE = SetValuesTYPE<fmi2String>;
 
 crate::instance_functions! {
     c: fmi2Component => fmi2Status;
+    vrs: [vr: *const fmi2ValueReference, nvr: usize,];
     /// `fmi2Get{T}TYPE` for a value type `T`.
-    GetValuesTYPE<T>(vr: *const fmi2ValueReference, nvr: usize, value: *mut T);
+    GetValuesTYPE<T>[vrs](value: *mut T);
     /// `fmi2Set{T}TYPE` for a value type `T`.
-    SetValuesTYPE<T>(vr: *const fmi2ValueReference, nvr: usize, value: *const T);
+    SetValuesTYPE<T>[vrs](value: *const T);
 
     fmi2SetDebugLoggingTYPE(
         loggingOn: fmi2Boolean,
@@ -138,18 +139,8 @@ crate::instance_functions! {
         dvUnknown: *mut fmi2Real,
     );
 
-    fmi2SetRealInputDerivativesTYPE(
-        vr: *const fmi2ValueReference,
-        nvr: usize,
-        order: *const fmi2Integer,
-        value: *const fmi2Real,
-    );
-    fmi2GetRealOutputDerivativesTYPE(
-        vr: *const fmi2ValueReference,
-        nvr: usize,
-        order: *const fmi2Integer,
-        value: *mut fmi2Real,
-    );
+    fmi2SetRealInputDerivativesTYPE[vrs](order: *const fmi2Integer, value: *const fmi2Real);
+    fmi2GetRealOutputDerivativesTYPE[vrs](order: *const fmi2Integer, value: *mut fmi2Real);
     fmi2DoStepTYPE(
         currentCommunicationPoint: fmi2Real,
         communicationStepSize: fmi2Real,
@@ -165,7 +156,7 @@ crate::instance_functions! {
 
 /// The 25 functions common to Model Exchange and Co-Simulation (the first of the state
 /// table's functions).
-pub const COMMON_FUNCTIONS: [&str; 25] = crate::names(&state_machine::Func::NAMES, 0);
+pub const COMMON_FUNCTIONS: [&str; 25] = *state_machine::Func::NAMES.first_chunk().unwrap();
 
 /// The 10 functions specific to Model Exchange (not exported by a co-simulation FMU, not
 /// typed here: listed so that the header check can account for every declaration).
@@ -183,7 +174,7 @@ pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = [
 ];
 
 /// The 9 functions specific to Co-Simulation (the rest of the state table's functions).
-pub const COSIMULATION_FUNCTIONS: [&str; 9] = crate::names(&state_machine::Func::NAMES, 25);
+pub const COSIMULATION_FUNCTIONS: [&str; 9] = *state_machine::Func::NAMES.last_chunk().unwrap();
 
 pub mod host;
 pub mod state_machine;

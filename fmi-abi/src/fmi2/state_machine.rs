@@ -18,7 +18,53 @@ const SETTERS: u16 = mask(&[Instantiated, InitializationMode, StepComplete]);
 const OUTPUT_DERIVATIVES: u16 = mask(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 const STATUS: u16 = mask(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 
-crate::state_table! {
+/// The 34 functions of the FMI 2.0 co-simulation API, the common ones first: per function its
+/// variant of [`Func`], its C name and type (of [`crate::fmi2`]; `as c_enum`: it takes a C enum
+/// by value) and the states in which the standard allows it (the state table's row).
+/// `fmi2_function_list!([callback] args)` expands to `callback! { args [rows] }`.
+#[macro_export]
+macro_rules! fmi2_function_list {
+    ([$($callback:tt)*] $($args:tt)*) => {
+        $($callback)*! { $($args)* [
+            GetTypesPlatform fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE => ALL,
+            GetVersion fmi2GetVersion: fmi2GetVersionTYPE => ALL,
+            SetDebugLogging fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE => DEBUG_LOGGING,
+            Instantiate fmi2Instantiate: fmi2InstantiateTYPE as c_enum => mask(&[StartAndEnd]),
+            FreeInstance fmi2FreeInstance: fmi2FreeInstanceTYPE => LIFECYCLE,
+            SetupExperiment fmi2SetupExperiment: fmi2SetupExperimentTYPE => mask(&[Instantiated]),
+            EnterInitializationMode fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE => mask(&[Instantiated]),
+            ExitInitializationMode fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE => mask(&[InitializationMode]),
+            Terminate fmi2Terminate: fmi2TerminateTYPE => mask(&[StepComplete, StepFailed]),
+            Reset fmi2Reset: fmi2ResetTYPE => LIFECYCLE,
+            GetReal fmi2GetReal: fmi2GetRealTYPE => GETTERS,
+            GetInteger fmi2GetInteger: fmi2GetIntegerTYPE => GETTERS,
+            GetBoolean fmi2GetBoolean: fmi2GetBooleanTYPE => GETTERS,
+            GetString fmi2GetString: fmi2GetStringTYPE => GETTERS,
+            SetReal fmi2SetReal: fmi2SetRealTYPE => SETTERS,
+            SetInteger fmi2SetInteger: fmi2SetIntegerTYPE => SETTERS,
+            SetBoolean fmi2SetBoolean: fmi2SetBooleanTYPE => SETTERS,
+            SetString fmi2SetString: fmi2SetStringTYPE => SETTERS,
+            GetFMUstate fmi2GetFMUstate: fmi2GetFMUstateTYPE => LIFECYCLE,
+            SetFMUstate fmi2SetFMUstate: fmi2SetFMUstateTYPE => LIFECYCLE,
+            FreeFMUstate fmi2FreeFMUstate: fmi2FreeFMUstateTYPE => LIFECYCLE,
+            SerializedFMUstateSize fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE => LIFECYCLE,
+            SerializeFMUstate fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE => LIFECYCLE,
+            DeSerializeFMUstate fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE => LIFECYCLE,
+            GetDirectionalDerivative fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE => GETTERS,
+            SetRealInputDerivatives fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE => mask(&[Instantiated, InitializationMode, StepComplete]),
+            GetRealOutputDerivatives fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE => OUTPUT_DERIVATIVES,
+            DoStep fmi2DoStep: fmi2DoStepTYPE => mask(&[StepComplete]),
+            CancelStep fmi2CancelStep: fmi2CancelStepTYPE => mask(&[StepInProgress]),
+            GetStatus fmi2GetStatus: fmi2GetStatusTYPE as c_enum => STATUS,
+            GetRealStatus fmi2GetRealStatus: fmi2GetRealStatusTYPE as c_enum => STATUS,
+            GetIntegerStatus fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE as c_enum => STATUS,
+            GetBooleanStatus fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE as c_enum => STATUS,
+            GetStringStatus fmi2GetStringStatus: fmi2GetStringStatusTYPE as c_enum => STATUS,
+        ] }
+    };
+}
+
+crate::fmi2_function_list! { [crate::state_table]
     /// The states of a co-simulation slave.
     Mode {
         StartAndEnd,
@@ -34,42 +80,7 @@ crate::state_table! {
     }
     /// The functions of the FMI 2.0 co-simulation API: the common functions of the ABI's
     /// lists, then the co-simulation ones.
-    Func("fmi2") {
-        GetTypesPlatform => ALL,
-        GetVersion => ALL,
-        SetDebugLogging => DEBUG_LOGGING,
-        Instantiate => mask(&[StartAndEnd]),
-        FreeInstance => LIFECYCLE,
-        SetupExperiment => mask(&[Instantiated]),
-        EnterInitializationMode => mask(&[Instantiated]),
-        ExitInitializationMode => mask(&[InitializationMode]),
-        Terminate => mask(&[StepComplete, StepFailed]),
-        Reset => LIFECYCLE,
-        GetReal => GETTERS,
-        GetInteger => GETTERS,
-        GetBoolean => GETTERS,
-        GetString => GETTERS,
-        SetReal => SETTERS,
-        SetInteger => SETTERS,
-        SetBoolean => SETTERS,
-        SetString => SETTERS,
-        GetFMUstate => LIFECYCLE,
-        SetFMUstate => LIFECYCLE,
-        FreeFMUstate => LIFECYCLE,
-        SerializedFMUstateSize => LIFECYCLE,
-        SerializeFMUstate => LIFECYCLE,
-        DeSerializeFMUstate => LIFECYCLE,
-        GetDirectionalDerivative => GETTERS,
-        SetRealInputDerivatives => mask(&[Instantiated, InitializationMode, StepComplete]),
-        GetRealOutputDerivatives => OUTPUT_DERIVATIVES,
-        DoStep => mask(&[StepComplete]),
-        CancelStep => mask(&[StepInProgress]),
-        GetStatus => STATUS,
-        GetRealStatus => STATUS,
-        GetIntegerStatus => STATUS,
-        GetBooleanStatus => STATUS,
-        GetStringStatus => STATUS,
-    }
+    Func
 }
 
 impl Mode {

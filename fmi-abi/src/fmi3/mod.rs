@@ -148,20 +148,11 @@ pub type fmi3GetAdjointDerivativeTYPE = DerivativeTYPE;
 
 crate::instance_functions! {
     instance: fmi3Instance => fmi3Status;
+    vrs: [valueReferences: *const fmi3ValueReference, nValueReferences: usize,];
     /// `fmi3Get{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
-    GetValuesTYPE<T>(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        values: *mut T,
-        nValues: usize,
-    );
+    GetValuesTYPE<T>[vrs](values: *mut T, nValues: usize);
     /// `fmi3Set{T}TYPE` for a value type `T` (all but Binary and Clock share this shape).
-    SetValuesTYPE<T>(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        values: *const T,
-        nValues: usize,
-    );
+    SetValuesTYPE<T>[vrs](values: *const T, nValues: usize);
 
     fmi3SetDebugLoggingTYPE(
         loggingOn: fmi3Boolean,
@@ -181,31 +172,11 @@ crate::instance_functions! {
     fmi3TerminateTYPE();
     fmi3ResetTYPE();
 
-    fmi3GetBinaryTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        valueSizes: *mut usize,
-        values: *mut fmi3Binary,
-        nValues: usize,
-    );
-    fmi3GetClockTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        values: *mut fmi3Clock,
-    );
+    fmi3GetBinaryTYPE[vrs](valueSizes: *mut usize, values: *mut fmi3Binary, nValues: usize);
+    fmi3GetClockTYPE[vrs](values: *mut fmi3Clock);
 
-    fmi3SetBinaryTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        valueSizes: *const usize,
-        values: *const fmi3Binary,
-        nValues: usize,
-    );
-    fmi3SetClockTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        values: *const fmi3Clock,
-    );
+    fmi3SetBinaryTYPE[vrs](valueSizes: *const usize, values: *const fmi3Binary, nValues: usize);
+    fmi3SetClockTYPE[vrs](values: *const fmi3Clock);
 
     fmi3GetNumberOfVariableDependenciesTYPE(
         valueReference: fmi3ValueReference,
@@ -246,52 +217,21 @@ crate::instance_functions! {
     fmi3EnterConfigurationModeTYPE();
     fmi3ExitConfigurationModeTYPE();
 
-    fmi3GetIntervalDecimalTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
+    fmi3GetIntervalDecimalTYPE[vrs](
         intervals: *mut fmi3Float64,
         qualifiers: *mut fmi3IntervalQualifier,
     );
-    fmi3GetIntervalFractionTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
+    fmi3GetIntervalFractionTYPE[vrs](
         counters: *mut fmi3UInt64,
         resolutions: *mut fmi3UInt64,
         qualifiers: *mut fmi3IntervalQualifier,
     );
-    fmi3GetShiftDecimalTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        shifts: *mut fmi3Float64,
-    );
-    fmi3GetShiftFractionTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        counters: *mut fmi3UInt64,
-        resolutions: *mut fmi3UInt64,
-    );
-    fmi3SetIntervalDecimalTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        intervals: *const fmi3Float64,
-    );
-    fmi3SetIntervalFractionTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        counters: *const fmi3UInt64,
-        resolutions: *const fmi3UInt64,
-    );
-    fmi3SetShiftDecimalTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        shifts: *const fmi3Float64,
-    );
-    fmi3SetShiftFractionTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
-        counters: *const fmi3UInt64,
-        resolutions: *const fmi3UInt64,
-    );
+    fmi3GetShiftDecimalTYPE[vrs](shifts: *mut fmi3Float64);
+    fmi3GetShiftFractionTYPE[vrs](counters: *mut fmi3UInt64, resolutions: *mut fmi3UInt64);
+    fmi3SetIntervalDecimalTYPE[vrs](intervals: *const fmi3Float64);
+    fmi3SetIntervalFractionTYPE[vrs](counters: *const fmi3UInt64, resolutions: *const fmi3UInt64);
+    fmi3SetShiftDecimalTYPE[vrs](shifts: *const fmi3Float64);
+    fmi3SetShiftFractionTYPE[vrs](counters: *const fmi3UInt64, resolutions: *const fmi3UInt64);
     fmi3EvaluateDiscreteStatesTYPE();
     fmi3UpdateDiscreteStatesTYPE(
         discreteStatesNeedUpdate: *mut fmi3Boolean,
@@ -320,9 +260,7 @@ crate::instance_functions! {
 
     // Co-Simulation functions.
     fmi3EnterStepModeTYPE();
-    fmi3GetOutputDerivativesTYPE(
-        valueReferences: *const fmi3ValueReference,
-        nValueReferences: usize,
+    fmi3GetOutputDerivativesTYPE[vrs](
         orders: *const fmi3Int32,
         values: *mut fmi3Float64,
         nValues: usize,
@@ -342,13 +280,14 @@ crate::instance_functions! {
 }
 
 /// The 61 functions of `fmi3Functions.h` common to all interface types, in the header's order.
-pub const COMMON_FUNCTIONS: [&str; 61] = crate::names(&ALL_FUNCTIONS, 0);
+pub const COMMON_FUNCTIONS: [&str; 61] = *ALL_FUNCTIONS.first_chunk().unwrap();
 /// The 10 functions specific to Model Exchange.
-pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = crate::names(&ALL_FUNCTIONS, 61);
+pub const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] =
+    *ALL_FUNCTIONS.split_at(61).1.first_chunk().unwrap();
 /// The 3 functions specific to Co-Simulation.
-pub const CO_SIMULATION_FUNCTIONS: [&str; 3] = crate::names(&ALL_FUNCTIONS, 71);
+pub const CO_SIMULATION_FUNCTIONS: [&str; 3] = *ALL_FUNCTIONS.split_at(71).1.first_chunk().unwrap();
 /// The function specific to Scheduled Execution.
-pub const SCHEDULED_EXECUTION_FUNCTIONS: [&str; 1] = crate::names(&ALL_FUNCTIONS, 74);
+pub const SCHEDULED_EXECUTION_FUNCTIONS: [&str; 1] = *ALL_FUNCTIONS.last_chunk().unwrap();
 
 /// Every function of `fmi3Functions.h`, in the header's order (75 names, those of the state
 /// table's functions). A co-simulation FMU exports all of them: FMPy 0.3.32 resolves every one
