@@ -49,7 +49,8 @@ pub enum PackageError {
 }
 
 /// The FMI version of an archive: which description and documentation symbols are read from
-/// the library and which platform folder the binary goes into. One library carries both
+/// the library and which platform folder the binary goes into (each a table indexed by the
+/// version). One library carries both
 /// front ends (`export_fmi2!` and `export_fmi3!`), so both archives ship the same code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FmiVersion {
@@ -60,35 +61,26 @@ pub enum FmiVersion {
 impl FmiVersion {
     /// The symbols with the modelDescription.xml and documentation/index.html texts.
     fn symbols(self) -> (&'static str, &'static str) {
-        match self {
-            FmiVersion::V2 => ("fopid_fmu_model_description", "fopid_fmu_documentation"),
-            FmiVersion::V3 => ("fopid_fmu3_model_description", "fopid_fmu3_documentation"),
-        }
+        [
+            ("fopid_fmu_model_description", "fopid_fmu_documentation"),
+            ("fopid_fmu3_model_description", "fopid_fmu3_documentation"),
+        ][self as usize]
     }
 
     /// The binary's folder: FMI 2.0's `linux64`, FMI 3.0's platform tuple `x86_64-linux`.
     pub fn platform_folder(self) -> &'static str {
-        match self {
-            FmiVersion::V2 => "linux64",
-            FmiVersion::V3 => "x86_64-linux",
-        }
+        ["linux64", "x86_64-linux"][self as usize]
     }
 
     /// The `fmiVersion` attribute of the archive's description.
     pub fn fmi_version(self) -> &'static str {
-        match self {
-            FmiVersion::V2 => "2.0",
-            FmiVersion::V3 => "3.0",
-        }
+        ["2.0", "3.0"][self as usize]
     }
 
     /// Where `fopid pack` puts this version's archives, relative to its output folder: FMI 2.0
     /// at the top (the layout every earlier tool and script reads), FMI 3.0 in `fmi3/`.
     pub fn packed_subfolder(self) -> &'static str {
-        match self {
-            FmiVersion::V2 => "",
-            FmiVersion::V3 => "fmi3",
-        }
+        ["", "fmi3"][self as usize]
     }
 }
 
