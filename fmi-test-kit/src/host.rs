@@ -20,7 +20,7 @@ pub struct Host<'a, V: Fmi> {
 impl<'a, V: Fmi> Host<'a, V> {
     pub fn new(fmu: &'a Fmu<V>) -> Self {
         let log = LogRecorder::new();
-        let (c, _) = V::instantiate(&fmu.functions, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
+        let (c, _) = (V::INSTANTIATE)(&fmu.functions, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
         assert!(!c.is_null(), "instantiation: {:?}", log.last_error());
         Host { fmu, c, log }
     }
@@ -64,7 +64,7 @@ impl<'a, V: Fmi> Host<'a, V> {
 
     /// Out of initialization mode; must succeed.
     pub fn exit(&self) {
-        let status = V::exit_initialization_mode(self.f(), self.c);
+        let status = (V::EXIT_INITIALIZATION_MODE)(self.f(), self.c);
         assert_eq!(status, OK, "{:?}", self.log.take());
     }
 
@@ -76,37 +76,40 @@ impl<'a, V: Fmi> Host<'a, V> {
 
     /// A step (noSetFMUStatePriorToCurrentPoint = true).
     pub fn step(&self, t: f64, h: f64) -> V::CStatus {
-        V::c_status(V::do_step(self.f(), self.c, t, h, true, 0))
+        V::c_status((V::DO_STEP)(self.f(), self.c, t, h, true, 0))
     }
 
     /// The instance's state, serialized (the state freed again).
     pub fn serialized(&self) -> Vec<u8> {
         let mut state = ptr::null_mut();
-        assert_eq!(V::get_state(self.f(), self.c, &mut state), OK);
+        assert_eq!((V::GET_STATE)(self.f(), self.c, &mut state), OK);
         let mut size = 0;
-        assert_eq!(V::state_size(self.f(), self.c, state, &mut size), OK);
+        assert_eq!((V::STATE_SIZE)(self.f(), self.c, state, &mut size), OK);
         let mut bytes = vec![0; size];
-        assert_eq!(V::serialize(self.f(), self.c, state, &mut bytes, size), OK);
-        assert_eq!(V::free_state(self.f(), self.c, &mut state), OK);
+        assert_eq!(
+            (V::SERIALIZE)(self.f(), self.c, state, &mut bytes, size),
+            OK
+        );
+        assert_eq!((V::FREE_STATE)(self.f(), self.c, &mut state), OK);
         bytes
     }
 
     /// Deserializes and sets `bytes`; the logged message if the FMU refuses them.
     pub fn restore(&self, bytes: &[u8]) -> Result<(), String> {
         let mut state = ptr::null_mut();
-        let status = V::deserialize(self.f(), self.c, bytes, &mut state);
+        let status = (V::DESERIALIZE)(self.f(), self.c, bytes, &mut state);
         if status != OK {
             assert_eq!(status, crate::ERROR);
             return Err(self.log.last_error().expect("a refusal without a message"));
         }
-        assert_eq!(V::set_state(self.f(), self.c, state), OK);
-        assert_eq!(V::free_state(self.f(), self.c, &mut state), OK);
+        assert_eq!((V::SET_STATE)(self.f(), self.c, state), OK);
+        assert_eq!((V::FREE_STATE)(self.f(), self.c, &mut state), OK);
         Ok(())
     }
 }
 
 impl<V: Fmi> Drop for Host<'_, V> {
     fn drop(&mut self) {
-        V::free_instance(self.f(), self.c);
+        (V::FREE_INSTANCE)(self.f(), self.c);
     }
 }

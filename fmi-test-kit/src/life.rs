@@ -15,7 +15,7 @@ use crate::{Fmi, Fmu, LogRecorder, Value, OK};
 pub fn life_cycle<V: Fmi>(fmu: &Fmu<V>, settings: &[(u32, Value)], step: f64) {
     let f = &fmu.functions;
     let log = LogRecorder::new();
-    let (c, _) = V::instantiate(f, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
+    let (c, _) = (V::INSTANTIATE)(f, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
     assert!(
         !c.is_null(),
         "{}Instantiate: {:?}",
@@ -32,32 +32,32 @@ pub fn life_cycle<V: Fmi>(fmu: &Fmu<V>, settings: &[(u32, Value)], step: f64) {
     }
     V::enter(f, c, &Experiment::default());
     assert_eq!(
-        V::exit_initialization_mode(f, c),
+        (V::EXIT_INITIALIZATION_MODE)(f, c),
         OK,
         "{:?}",
         log.last_error()
     );
     for n in 0..5 {
-        let status = V::do_step(f, c, f64::from(n) * step, step, true, 0);
+        let status = (V::DO_STEP)(f, c, f64::from(n) * step, step, true, 0);
         assert_eq!(status, OK, "step {n}: {:?}", log.last_error());
     }
     let mut state = ptr::null_mut();
-    assert_eq!(V::get_state(f, c, &mut state), OK);
+    assert_eq!((V::GET_STATE)(f, c, &mut state), OK);
     let mut size = 0;
-    assert_eq!(V::state_size(f, c, state, &mut size), OK);
+    assert_eq!((V::STATE_SIZE)(f, c, state, &mut size), OK);
     let mut bytes = vec![0u8; size];
-    assert_eq!(V::serialize(f, c, state, &mut bytes, size), OK);
+    assert_eq!((V::SERIALIZE)(f, c, state, &mut bytes, size), OK);
     let mut restored = ptr::null_mut();
-    let status = V::deserialize(f, c, &bytes, &mut restored);
+    let status = (V::DESERIALIZE)(f, c, &bytes, &mut restored);
     assert_eq!(status, OK, "{:?}", log.last_error());
-    assert_eq!(V::set_state(f, c, restored), OK);
-    assert_eq!(V::free_state(f, c, &mut state), OK);
-    assert_eq!(V::free_state(f, c, &mut restored), OK);
+    assert_eq!((V::SET_STATE)(f, c, restored), OK);
+    assert_eq!((V::FREE_STATE)(f, c, &mut state), OK);
+    assert_eq!((V::FREE_STATE)(f, c, &mut restored), OK);
     // An error path too (its message is logged and then dropped).
-    assert_ne!(V::do_step(f, c, 5.0 * step, -1.0, true, 0), OK);
+    assert_ne!((V::DO_STEP)(f, c, 5.0 * step, -1.0, true, 0), OK);
     assert!(
         log.count(crate::ERROR) > 0,
         "the refused step logged nothing"
     );
-    V::free_instance(f, c);
+    (V::FREE_INSTANCE)(f, c);
 }

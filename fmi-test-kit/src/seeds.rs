@@ -1,7 +1,6 @@
 //! Seed inputs of the fuzz targets: ordinary sessions a fuzzer starts from, encoded for the
 //! version's decoder, and real serialized states of the FMU (raw, as a payload, re-signed).
 
-use std::marker::PhantomData;
 use std::path::Path;
 
 use crate::session::op::*;
@@ -18,34 +17,33 @@ const V_1000: u8 = 12;
 /// Index of 1 in the reader's table of integers.
 const I_ONE: u8 = 1;
 
-/// Encodes calls for `V`'s decoder.
-struct Encoder<V>(PhantomData<V>);
+// The encoders of calls for `V`'s decoder.
 
-impl<V: Fmi> Encoder<V> {
-    /// A get/set of `n` value references: FMI 3.0 reads an `nValues` byte (0: as many).
-    fn values(code: u8, n: u8, rest: &[u8]) -> Vec<u8> {
-        let n_values: &[u8] = if V::N_VALUES { &[0] } else { &[] };
-        [&[code, n][..], n_values, rest].concat()
-    }
-    /// Instantiate, `settings` (encoded calls), initialize, reference/iq_ref := 1000.
-    fn start(settings: &[u8]) -> Vec<u8> {
-        let setup = [SETUP_EXPERIMENT, 0, 0, 0, 0, ENTER_INITIALIZATION];
-        let set = Self::values(SET_REAL, 1, &[0, V_1000]);
-        [
-            &[INSTANTIATE, 0][..],
-            settings,
-            &setup,
-            &set,
-            &[EXIT_INITIALIZATION],
-        ]
-        .concat()
-    }
-    /// A step of table value `h` from the current time, then a get of value reference 2.
-    fn steps(hs: &[u8]) -> Vec<u8> {
-        hs.iter()
-            .flat_map(|&h| [vec![DO_STEP, 0, h], Self::values(GET_REAL, 1, &[2])].concat())
-            .collect()
-    }
+/// A get/set of `n` value references: FMI 3.0 reads an `nValues` byte (0: as many).
+fn values<V: Fmi>(code: u8, n: u8, rest: &[u8]) -> Vec<u8> {
+    let n_values: &[u8] = if V::N_VALUES { &[0] } else { &[] };
+    [&[code, n][..], n_values, rest].concat()
+}
+
+/// Instantiate, `settings` (encoded calls), initialize, reference/iq_ref := 1000.
+fn begin<V: Fmi>(settings: &[u8]) -> Vec<u8> {
+    let setup = [SETUP_EXPERIMENT, 0, 0, 0, 0, ENTER_INITIALIZATION];
+    let set = values::<V>(SET_REAL, 1, &[0, V_1000]);
+    [
+        &[INSTANTIATE, 0][..],
+        settings,
+        &setup,
+        &set,
+        &[EXIT_INITIALIZATION],
+    ]
+    .concat()
+}
+
+/// A step of table value `h` from the current time, then a get of value reference 2.
+fn steps<V: Fmi>(hs: &[u8]) -> Vec<u8> {
+    hs.iter()
+        .flat_map(|&h| [vec![DO_STEP, 0, h], values::<V>(GET_REAL, 1, &[2])].concat())
+        .collect()
 }
 
 const END: [u8; 2] = [TERMINATE, FREE_INSTANCE];
@@ -55,7 +53,7 @@ fn booleans_on<V: Fmi>(fmu: &Fmu<V>) -> Vec<u8> {
     fmu.references(Kind::Boolean, "parameter")
         .iter()
         .filter(|&&vr| vr < 48)
-        .flat_map(|&vr| Encoder::<V>::values(SET_BOOLEAN, 1, &[vr as u8, I_ONE]))
+        .flat_map(|&vr| values::<V>(SET_BOOLEAN, 1, &[vr as u8, I_ONE]))
         .collect()
 }
 
@@ -64,12 +62,11 @@ fn booleans_on<V: Fmi>(fmu: &Fmu<V>) -> Vec<u8> {
 /// parameters switched on, if there are any; FMI 3.0's own functions and NULL step outputs.
 /// Each entry is (file name, bytes).
 pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> {
-    type E<V> = Encoder<V>;
-    let start = E::<V>::start(&[]);
+    let start = begin::<V>(&[]);
     let join = |parts: &[&[u8]]| parts.concat();
     // The start, `calls` and the end.
     let run = |calls: &[&[u8]]| join(&[&start, &calls.concat(), &END]);
-    let ts = E::<V>::steps(&[H_TS]);
+    let ts = steps::<V>(&[H_TS]);
     // FMI 2.0: each optional function (which, value reference, order, value) and four status
     // getters (which, kind); FMI 3.0 reads the same bytes as its own.
     let optional: Vec<u8> = [[0, 0, 1, 2], [1, 2, 1, 2], [2, 2, 1, 2], [3, 0, 0, 0]]
@@ -81,15 +78,15 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
         .flat_map(|args| [VERSION_EXTRA, args[0], args[1]])
         .collect();
     let mut seeds = vec![
-        ("normal_run", run(&[&E::<V>::steps(&[H_TS; 4])])),
+        ("normal_run", run(&[&steps::<V>(&[H_TS; 4])])),
         (
             "irregular_steps",
-            run(&[&E::<V>::steps(&[H_25, H_15, H_37, H_TS, H_37, H_25])]),
+            run(&[&steps::<V>(&[H_25, H_15, H_37, H_TS, H_37, H_25])]),
         ),
         (
             "state_round_trip",
             run(&[
-                &E::<V>::steps(&[H_TS, H_TS]),
+                &steps::<V>(&[H_TS, H_TS]),
                 &[GET_FMU_STATE, 0],
                 &[SERIALIZE, 0, 0],
                 &[DESERIALIZE, 1, 0],
@@ -114,11 +111,8 @@ pub fn api_sequence_seeds<V: Fmi>(fmu: &Fmu<V>) -> Vec<(&'static str, Vec<u8>)> 
     ];
     let booleans = booleans_on(fmu);
     if !booleans.is_empty() {
-        let steps = E::<V>::steps(&[H_TS, H_25, H_TS, H_37]);
-        seeds.push((
-            "booleans_on",
-            join(&[&E::<V>::start(&booleans), &steps, &END]),
-        ));
+        let steps = steps::<V>(&[H_TS, H_25, H_TS, H_37]);
+        seeds.push(("booleans_on", join(&[&begin::<V>(&booleans), &steps, &END])));
     }
     if V::N_VALUES {
         seeds.push((

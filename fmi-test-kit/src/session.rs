@@ -24,7 +24,7 @@ use std::ptr;
 use std::time::Duration;
 
 use crate::reader::Reader;
-use crate::version::{Experiment, Get, Instance, Set, State};
+use crate::version::{Experiment, Get, Instance, Set, State, StateCall};
 use crate::{state, Fmi, Fmu, LogRecorder, Status, ERROR, FATAL, OK};
 
 /// Opcodes of [`run_api_sequence`] (the first byte of each call, modulo their number).
@@ -61,9 +61,6 @@ pub mod op {
     pub const SELECT_INSTANCE: u8 = 25;
     pub const COUNT: u8 = 26;
 }
-
-/// A call of [`Fmi`] on an FMU state slot.
-type StateCall<V> = fn(&<V as Fmi>::Functions, Instance, &mut State) -> Status;
 
 /// Largest number of calls decoded from one input (keeps each input short in time).
 pub const MAX_CALLS: usize = 256;
@@ -172,7 +169,7 @@ impl<'f, V: Fmi> Session<'f, V> {
         let flags = r.byte();
         let log = LogRecorder::new();
         let (c, has_logger) =
-            V::instantiate(&self.fmu.functions, &self.fmu.token_c, &log, flags, r);
+            (V::INSTANTIATE)(&self.fmu.functions, &self.fmu.token_c, &log, flags, r);
         let slot = self.slot();
         *slot = Slot {
             c,
@@ -190,7 +187,7 @@ impl<'f, V: Fmi> Session<'f, V> {
         }
         for s in &mut self.states {
             if !s.is_null() {
-                V::free_state(&self.fmu.functions, c, s);
+                (V::FREE_STATE)(&self.fmu.functions, c, s);
             }
         }
     }
@@ -198,7 +195,7 @@ impl<'f, V: Fmi> Session<'f, V> {
     fn free_instance(&mut self) {
         let c = self.slot().c;
         if !c.is_null() {
-            V::free_instance(&self.fmu.functions, c);
+            (V::FREE_INSTANCE)(&self.fmu.functions, c);
             *self.slot() = Slot::empty();
         }
     }
@@ -277,29 +274,29 @@ impl<'f, V: Fmi> Session<'f, V> {
                     stop,
                 };
                 self.experiment = e;
-                if V::SETUP_EXPERIMENT
-                    && self.call("SetupExperiment", |f, c| V::setup_experiment(f, c, &e)) == OK
-                {
-                    self.slot().now = e.start;
+                if let Some(setup) = V::SETUP_EXPERIMENT {
+                    if self.call("SetupExperiment", |f, c| setup(f, c, &e)) == OK {
+                        self.slot().now = e.start;
+                    }
                 }
             }
             op::ENTER_INITIALIZATION => {
                 let e = self.experiment;
                 let status = self.call("EnterInitializationMode", |f, c| {
-                    V::enter_initialization_mode(f, c, &e)
+                    (V::ENTER_INITIALIZATION_MODE)(f, c, &e)
                 });
-                if !V::SETUP_EXPERIMENT && status == OK {
+                if V::SETUP_EXPERIMENT.is_none() && status == OK {
                     self.slot().now = e.start;
                 }
             }
             op::EXIT_INITIALIZATION => {
-                self.call("ExitInitializationMode", V::exit_initialization_mode);
+                self.call("ExitInitializationMode", V::EXIT_INITIALIZATION_MODE);
             }
             op::TERMINATE => {
-                self.call("Terminate", V::terminate);
+                self.call("Terminate", V::TERMINATE);
             }
             op::RESET => {
-                if self.call("Reset", V::reset) == OK {
+                if self.call("Reset", V::RESET) == OK {
                     self.slot().now = 0.0;
                     self.slot().stepped_ok = false;
                 }
@@ -351,8 +348,8 @@ impl<'f, V: Fmi> Session<'f, V> {
             op::GET_FMU_STATE | op::FREE_FMU_STATE => {
                 let i = r.byte() as usize % STATES;
                 let (what, call): (_, StateCall<V>) = match code {
-                    op::GET_FMU_STATE => ("GetFMUState", V::get_state),
-                    _ => ("FreeFMUState", V::free_state),
+                    op::GET_FMU_STATE => ("GetFMUState", V::GET_STATE),
+                    _ => ("FreeFMUState", V::FREE_STATE),
                 };
                 let mut s = self.states[i];
                 self.call(what, |f, c| call(f, c, &mut s));
@@ -360,7 +357,7 @@ impl<'f, V: Fmi> Session<'f, V> {
             }
             op::SET_FMU_STATE => {
                 let s = self.states[r.byte() as usize % STATES];
-                if self.call("SetFMUState", |f, c| V::set_state(f, c, s)) == OK {
+                if self.call("SetFMUState", |f, c| (V::SET_STATE)(f, c, s)) == OK {
                     self.after_state_set();
                 }
             }
@@ -368,7 +365,7 @@ impl<'f, V: Fmi> Session<'f, V> {
                 let s = self.states[r.byte() as usize % STATES];
                 let mut size = 0usize;
                 if self.call("SerializedFMUStateSize", |f, c| {
-                    V::state_size(f, c, s, &mut size)
+                    (V::STATE_SIZE)(f, c, s, &mut size)
                 }) == OK
                 {
                     assert!(
@@ -380,7 +377,7 @@ impl<'f, V: Fmi> Session<'f, V> {
                     let mut buffer = vec![0u8; size];
                     let given = if shorter { size - 1 } else { size };
                     if self.call("SerializeFMUState", |f, c| {
-                        V::serialize(f, c, s, &mut buffer, given)
+                        (V::SERIALIZE)(f, c, s, &mut buffer, given)
                     }) == OK
                     {
                         self.buffer = buffer;
@@ -405,7 +402,7 @@ impl<'f, V: Fmi> Session<'f, V> {
                 let mut s = self.states[i];
                 if !s.is_null() {
                     // Deserializing overwrites the slot: free what was there first.
-                    self.call("FreeFMUState", |f, c| V::free_state(f, c, &mut s));
+                    self.call("FreeFMUState", |f, c| (V::FREE_STATE)(f, c, &mut s));
                     if !s.is_null() {
                         return;
                     }
@@ -436,7 +433,7 @@ impl<'f, V: Fmi> Session<'f, V> {
                 let n = ((flags >> 1) % 5) as usize;
                 let names = &names[..n.min(names.len())];
                 self.call("SetDebugLogging", |f, c| {
-                    V::set_debug_logging(f, c, flags & 1 == 1, names)
+                    (V::SET_DEBUG_LOGGING)(f, c, flags & 1 == 1, names)
                 });
             }
             op::FOREIGN_OBJECT => {
@@ -449,11 +446,11 @@ impl<'f, V: Fmi> Session<'f, V> {
                 let junk = self.junk.as_mut_ptr() as *mut c_void;
                 let name = self.fmu.name.clone();
                 let status = match r.byte() % 3 {
-                    0 => V::do_step(&f, junk, 0.0, 1e-4, false, 0),
-                    1 => V::exit_initialization_mode(&f, junk),
+                    0 => (V::DO_STEP)(&f, junk, 0.0, 1e-4, false, 0),
+                    1 => (V::EXIT_INITIALIZATION_MODE)(&f, junk),
                     _ => {
                         let status =
-                            self.call("SetFMUState(foreign)", |f, c| V::set_state(f, c, junk));
+                            self.call("SetFMUState(foreign)", |f, c| (V::SET_STATE)(f, c, junk));
                         assert_ne!(status, OK, "{name}: a foreign FMU state was accepted");
                         return;
                     }
@@ -507,13 +504,13 @@ impl<'f, V: Fmi> Session<'f, V> {
             V::PREFIX
         );
         let e = Experiment::default();
-        if V::SETUP_EXPERIMENT {
-            self.call_ok("SetupExperiment", |f, c| V::setup_experiment(f, c, &e));
+        if let Some(setup) = V::SETUP_EXPERIMENT {
+            self.call_ok("SetupExperiment", |f, c| setup(f, c, &e));
         }
         self.call_ok("EnterInitializationMode", |f, c| {
-            V::enter_initialization_mode(f, c, &e)
+            (V::ENTER_INITIALIZATION_MODE)(f, c, &e)
         });
-        self.call_ok("ExitInitializationMode", V::exit_initialization_mode);
+        self.call_ok("ExitInitializationMode", V::EXIT_INITIALIZATION_MODE);
     }
 
     /// The current instance's time of the last successful step (or start).
@@ -521,11 +518,11 @@ impl<'f, V: Fmi> Session<'f, V> {
         self.slot().now
     }
 
-    /// A step from `t` over `h` (see [`Fmi::do_step`]); a successful one moves the current
+    /// A step from `t` over `h` (see [`Fmi::DO_STEP`]); a successful one moves the current
     /// instance's time to `t + h`.
     pub(crate) fn step(&mut self, t: f64, h: f64, no_prior: bool, null_outputs: u8) -> Status {
         let status = self.call("DoStep", |f, c| {
-            V::do_step(f, c, t, h, no_prior, null_outputs)
+            (V::DO_STEP)(f, c, t, h, no_prior, null_outputs)
         });
         if status == OK {
             let slot = self.slot();
@@ -537,7 +534,9 @@ impl<'f, V: Fmi> Session<'f, V> {
 
     /// fmi…DeserializeFMUState of `bytes` into `s`.
     pub(crate) fn deserialize(&mut self, bytes: &[u8], s: &mut State) -> Status {
-        self.call("DeserializeFMUState", |f, c| V::deserialize(f, c, bytes, s))
+        self.call("DeserializeFMUState", |f, c| {
+            (V::DESERIALIZE)(f, c, bytes, s)
+        })
     }
 }
 

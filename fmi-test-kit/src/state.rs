@@ -235,18 +235,18 @@ fn state_bytes<V: Fmi>(fmu: &Fmu<V>, r: &mut Reader) -> (Vec<u8>, bool) {
 pub fn offer_state<V: Fmi>(fmu: &Fmu<V>, bytes: &[u8]) -> (Status, Vec<LogRecord>) {
     let f = &fmu.functions;
     let log = LogRecorder::new();
-    let (c, _) = V::instantiate(f, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
+    let (c, _) = (V::INSTANTIATE)(f, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
     assert!(!c.is_null(), "{}: {:?}", fmu.name, log.take());
     V::enter(f, c, &Experiment::default());
-    assert_eq!(V::exit_initialization_mode(f, c), OK);
+    assert_eq!((V::EXIT_INITIALIZATION_MODE)(f, c), OK);
     log.take();
     let mut s = std::ptr::null_mut();
-    let status = V::deserialize(f, c, bytes, &mut s);
+    let status = (V::DESERIALIZE)(f, c, bytes, &mut s);
     let records = log.take();
     if !s.is_null() {
-        V::free_state(f, c, &mut s);
+        (V::FREE_STATE)(f, c, &mut s);
     }
-    V::free_instance(f, c);
+    (V::FREE_INSTANCE)(f, c);
     (status, records)
 }
 
@@ -267,7 +267,7 @@ pub fn run_fmu_state<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
     );
     if status == OK {
         session.states[0] = s;
-        if session.call("SetFMUState", |f, c| V::set_state(f, c, s)) == OK {
+        if session.call("SetFMUState", |f, c| (V::SET_STATE)(f, c, s)) == OK {
             session.after_state_set();
             for _ in 0..3 {
                 let t = session.now();
@@ -288,12 +288,12 @@ pub fn run_fmu_state<V: Fmi>(fmu: &Fmu<V>, data: &[u8]) {
         // An accepted state must serialize, and its bytes must be accepted again.
         let mut size = 0;
         let sized = session.call("SerializedFMUStateSize", |f, c| {
-            V::state_size(f, c, s, &mut size)
+            (V::STATE_SIZE)(f, c, s, &mut size)
         });
         assert_eq!(sized, OK, "{name}: an accepted state does not serialize");
         let mut again = vec![0u8; size];
         session.call_ok("SerializeFMUState", |f, c| {
-            V::serialize(f, c, s, &mut again, size)
+            (V::SERIALIZE)(f, c, s, &mut again, size)
         });
         let mut s2 = std::ptr::null_mut();
         let read = session.deserialize(&again, &mut s2);

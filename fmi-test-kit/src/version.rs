@@ -69,6 +69,17 @@ fn token(flags: u8, token: &CStr) -> *const c_char {
 pub type Get<V, T> = fn(&<V as Fmi>::Functions, Instance, &[u32], &mut [T], usize) -> Status;
 /// A set of [`Fmi`]: value references, values, `nValues`.
 pub type Set<V, T> = fn(&<V as Fmi>::Functions, Instance, &[u32], &[T], usize) -> Status;
+/// A call of [`Fmi`] on an instance, with no further arguments.
+pub type Call<V> = fn(&<V as Fmi>::Functions, Instance) -> Status;
+/// A call of [`Fmi`] on an FMU state slot.
+pub type StateCall<V> = fn(&<V as Fmi>::Functions, Instance, &mut State) -> Status;
+/// [`Fmi::INSTANTIATE`].
+pub type Instantiate<V> =
+    fn(&<V as Fmi>::Functions, &CStr, &LogRecorder, u8, &mut Reader) -> (Instance, bool);
+/// [`Fmi::SETUP_EXPERIMENT`] and [`Fmi::ENTER_INITIALIZATION_MODE`].
+pub type WithExperiment<V> = fn(&<V as Fmi>::Functions, Instance, &Experiment) -> Status;
+/// [`Fmi::DO_STEP`]: t, h, noSetFMUStatePriorToCurrentPoint and the NULL outputs.
+pub type DoStep<V> = fn(&<V as Fmi>::Functions, Instance, f64, f64, bool, u8) -> Status;
 
 /// One FMI version as a host sees it.
 pub trait Fmi: Sized + 'static {
@@ -78,8 +89,6 @@ pub trait Fmi: Sized + 'static {
     const PREFIX: &'static str;
     /// The root attribute the instantiation must repeat (`guid`, `instantiationToken`).
     const TOKEN_ATTRIBUTE: &'static str;
-    /// Whether the experiment goes to its own function (FMI 2.0's `fmi2SetupExperiment`).
-    const SETUP_EXPERIMENT: bool;
     /// Whether get/set calls pass the number of values (FMI 3.0's `nValues`); the hostile host
     /// then reads one byte more per call.
     const N_VALUES: bool;
@@ -90,36 +99,28 @@ pub trait Fmi: Sized + 'static {
     /// A raw status as the version's type.
     fn c_status(raw: Status) -> Self::CStatus;
 
-    /// Instantiates a co-simulation instance with the recorder as environment. `flags` 0 is
-    /// the ordinary instantiation; bits of [`flag`] and the version's own (which may read
-    /// `r`) make it hostile. Returns the instance and whether its errors must reach the log.
-    fn instantiate(
-        f: &Self::Functions,
-        token: &CStr,
-        log: &LogRecorder,
-        flags: u8,
-        r: &mut Reader,
-    ) -> (Instance, bool);
-    fn free_instance(f: &Self::Functions, c: Instance);
-    fn set_debug_logging(
-        f: &Self::Functions,
-        c: Instance,
-        on: bool,
-        cats: &[*const c_char],
-    ) -> Status;
-    /// `fmi2SetupExperiment` (FMI 3.0: never called, see [`Fmi::SETUP_EXPERIMENT`]).
-    fn setup_experiment(f: &Self::Functions, c: Instance, e: &Experiment) -> Status;
-    fn enter_initialization_mode(f: &Self::Functions, c: Instance, e: &Experiment) -> Status;
+    /// Instantiates a co-simulation instance (of the GUID / instantiationToken given) with the
+    /// recorder as environment. Flags 0 is the ordinary instantiation; bits of [`flag`] and
+    /// the version's own (which may read the [`Reader`]) make it hostile. Returns the instance
+    /// and whether its errors must reach the log.
+    const INSTANTIATE: Instantiate<Self>;
+    const FREE_INSTANCE: fn(&Self::Functions, Instance);
+    /// loggingOn and the categories.
+    const SET_DEBUG_LOGGING: fn(&Self::Functions, Instance, bool, &[*const c_char]) -> Status;
+    /// FMI 2.0's `fmi2SetupExperiment`; FMI 3.0 passes the experiment to
+    /// fmi3EnterInitializationMode instead.
+    const SETUP_EXPERIMENT: Option<WithExperiment<Self>>;
+    const ENTER_INITIALIZATION_MODE: WithExperiment<Self>;
     /// The experiment set up (FMI 2.0) and initialization mode entered; both must succeed.
     fn enter(f: &Self::Functions, c: Instance, e: &Experiment) {
-        if Self::SETUP_EXPERIMENT {
-            assert_eq!(Self::setup_experiment(f, c, e), OK);
+        if let Some(setup) = Self::SETUP_EXPERIMENT {
+            assert_eq!(setup(f, c, e), OK);
         }
-        assert_eq!(Self::enter_initialization_mode(f, c, e), OK);
+        assert_eq!((Self::ENTER_INITIALIZATION_MODE)(f, c, e), OK);
     }
-    fn exit_initialization_mode(f: &Self::Functions, c: Instance) -> Status;
-    fn terminate(f: &Self::Functions, c: Instance) -> Status;
-    fn reset(f: &Self::Functions, c: Instance) -> Status;
+    const EXIT_INITIALIZATION_MODE: Call<Self>;
+    const TERMINATE: Call<Self>;
+    const RESET: Call<Self>;
     /// Get/set with `vrs.len()` value references and `n` values (FMI 2.0 passes no `n`);
     /// `values` has at least as many elements as both.
     const GET_REAL: Get<Self, f64>;
@@ -131,29 +132,16 @@ pub trait Fmi: Sized + 'static {
     const SET_BOOLEAN: Set<Self, c_int>;
     const GET_STRING: Get<Self, *const c_char>;
     const SET_STRING: Set<Self, *const c_char>;
-    /// A step; FMI 3.0 passes NULL for its output argument `k` when bit `k` of `null_outputs`
-    /// is set.
-    fn do_step(
-        f: &Self::Functions,
-        c: Instance,
-        t: f64,
-        h: f64,
-        no_prior: bool,
-        null_outputs: u8,
-    ) -> Status;
-    fn get_state(f: &Self::Functions, c: Instance, s: &mut State) -> Status;
-    fn set_state(f: &Self::Functions, c: Instance, s: State) -> Status;
-    fn free_state(f: &Self::Functions, c: Instance, s: &mut State) -> Status;
-    fn state_size(f: &Self::Functions, c: Instance, s: State, size: &mut usize) -> Status;
-    /// Serializes into the first `size` bytes of `bytes` (`size <= bytes.len()`).
-    fn serialize(
-        f: &Self::Functions,
-        c: Instance,
-        s: State,
-        bytes: &mut [u8],
-        size: usize,
-    ) -> Status;
-    fn deserialize(f: &Self::Functions, c: Instance, bytes: &[u8], s: &mut State) -> Status;
+    /// A step; FMI 3.0 passes NULL for its output argument `k` when bit `k` of the last
+    /// argument is set.
+    const DO_STEP: DoStep<Self>;
+    const GET_STATE: StateCall<Self>;
+    const SET_STATE: fn(&Self::Functions, Instance, State) -> Status;
+    const FREE_STATE: StateCall<Self>;
+    const STATE_SIZE: fn(&Self::Functions, Instance, State, &mut usize) -> Status;
+    /// Serializes into the first `size` bytes of the buffer (`size <= len`).
+    const SERIALIZE: fn(&Self::Functions, Instance, State, &mut [u8], usize) -> Status;
+    const DESERIALIZE: fn(&Self::Functions, Instance, &[u8], &mut State) -> Status;
     /// The instance's time into `t` (FMI 2.0: `fmi2LastSuccessfulTime`; FMI 3.0: the
     /// independent variable, left alone if the description has none).
     fn time(fmu: &Fmu<Self>, c: Instance, t: &mut f64) -> Status;
@@ -162,41 +150,27 @@ pub trait Fmi: Sized + 'static {
     /// The hostile session's version operation `VERSION_EXTRA`.
     fn extra(s: &mut Session<Self>, r: &mut Reader);
 }
-/// Methods whose C calls have one shape in both versions, from the version's C names (booleans
+/// Constants whose C calls have one shape in both versions, from the version's C names (booleans
 /// converted with `into`, byte pointers cast to the version's byte type).
 macro_rules! same_shape {
     (free: $free:ident, debug: $debug:ident, instance: [$($m:ident: $call:ident),*],
      states: [$get:ident, $set:ident, $release:ident, $size:ident, $ser:ident, $de:ident]) => {
-        fn free_instance(f: &Self::Functions, c: Instance) {
-            unsafe { (f.$free)(c) }
-        }
-        fn set_debug_logging(f: &Self::Functions, c: Instance, on: bool, cats: &[*const c_char])
-            -> Status {
-            unsafe { (f.$debug)(c, on.into(), cats.len(), cats.as_ptr()).0 }
-        }
-        $(fn $m(f: &Self::Functions, c: Instance) -> Status {
-            unsafe { (f.$call)(c).0 }
-        })*
-        fn get_state(f: &Self::Functions, c: Instance, s: &mut State) -> Status {
-            unsafe { (f.$get)(c, s).0 }
-        }
-        fn set_state(f: &Self::Functions, c: Instance, s: State) -> Status {
-            unsafe { (f.$set)(c, s).0 }
-        }
-        fn free_state(f: &Self::Functions, c: Instance, s: &mut State) -> Status {
-            unsafe { (f.$release)(c, s).0 }
-        }
-        fn state_size(f: &Self::Functions, c: Instance, s: State, size: &mut usize) -> Status {
-            unsafe { (f.$size)(c, s, size).0 }
-        }
-        fn serialize(f: &Self::Functions, c: Instance, s: State, bytes: &mut [u8], size: usize)
-            -> Status {
-            let size = size.min(bytes.len());
-            unsafe { (f.$ser)(c, s, bytes.as_mut_ptr() as _, size).0 }
-        }
-        fn deserialize(f: &Self::Functions, c: Instance, bytes: &[u8], s: &mut State) -> Status {
-            unsafe { (f.$de)(c, bytes.as_ptr() as _, bytes.len(), s).0 }
-        }
+        const FREE_INSTANCE: fn(&Self::Functions, Instance) = |f, c| unsafe { (f.$free)(c) };
+        const SET_DEBUG_LOGGING: fn(&Self::Functions, Instance, bool, &[*const c_char]) -> Status =
+            |f, c, on, cats| unsafe { (f.$debug)(c, on.into(), cats.len(), cats.as_ptr()).0 };
+        $(const $m: Call<Self> = |f, c| unsafe { (f.$call)(c).0 };)*
+        const GET_STATE: StateCall<Self> = |f, c, s| unsafe { (f.$get)(c, s).0 };
+        const SET_STATE: fn(&Self::Functions, Instance, State) -> Status =
+            |f, c, s| unsafe { (f.$set)(c, s).0 };
+        const FREE_STATE: StateCall<Self> = |f, c, s| unsafe { (f.$release)(c, s).0 };
+        const STATE_SIZE: fn(&Self::Functions, Instance, State, &mut usize) -> Status =
+            |f, c, s, size| unsafe { (f.$size)(c, s, size).0 };
+        const SERIALIZE: fn(&Self::Functions, Instance, State, &mut [u8], usize) -> Status =
+            |f, c, s, bytes, size| unsafe {
+                (f.$ser)(c, s, bytes.as_mut_ptr() as _, size.min(bytes.len())).0
+            };
+        const DESERIALIZE: fn(&Self::Functions, Instance, &[u8], &mut State) -> Status =
+            |f, c, bytes, s| unsafe { (f.$de)(c, bytes.as_ptr() as _, bytes.len(), s).0 };
     };
 }
 
@@ -238,7 +212,6 @@ impl Fmi for Fmi2 {
     const NAME: &'static str = "FMI 2.0";
     const PREFIX: &'static str = "fmi2";
     const TOKEN_ATTRIBUTE: &'static str = "guid";
-    const SETUP_EXPERIMENT: bool = true;
     const N_VALUES: bool = false;
     type Functions = Fmi2Functions;
     type CStatus = fmi_abi::fmi2::fmi2Status;
@@ -247,14 +220,8 @@ impl Fmi for Fmi2 {
         fmi_abi::fmi2::fmi2Status(raw)
     }
 
-    /// Own flags: 8 = fmuType read from `r`, 16 = callbacks NULL.
-    fn instantiate(
-        f: &Fmi2Functions,
-        guid: &CStr,
-        log: &LogRecorder,
-        flags: u8,
-        r: &mut Reader,
-    ) -> (Instance, bool) {
+    /// Own flags: 8 = fmuType read from the reader, 16 = callbacks NULL.
+    const INSTANTIATE: Instantiate<Self> = |f, guid, log, flags, r| {
         let mut callbacks: fmi2CallbackFunctions = log.callbacks();
         callbacks.logger = (flags & flag::NO_LOGGER == 0).then(host_logger);
         let kind = if flags & 8 == 0 { 1 } else { r.integer() };
@@ -275,14 +242,14 @@ impl Fmi for Fmi2 {
             )
         };
         (c, flags & (flag::NO_LOGGER | 16) == 0)
-    }
+    };
     same_shape! {
         free: fmi2FreeInstance,
         debug: fmi2SetDebugLogging,
         instance: [
-            exit_initialization_mode: fmi2ExitInitializationMode,
-            terminate: fmi2Terminate,
-            reset: fmi2Reset
+            EXIT_INITIALIZATION_MODE: fmi2ExitInitializationMode,
+            TERMINATE: fmi2Terminate,
+            RESET: fmi2Reset
         ],
         states: [
             fmi2GetFMUstate,
@@ -299,16 +266,14 @@ impl Fmi for Fmi2 {
         GET_BOOLEAN, SET_BOOLEAN: c_int = fmi2GetBoolean, fmi2SetBoolean;
         GET_STRING, SET_STRING: *const c_char = fmi2GetString, fmi2SetString;
     }
-    fn setup_experiment(f: &Fmi2Functions, c: Instance, e: &Experiment) -> Status {
+    const SETUP_EXPERIMENT: Option<WithExperiment<Self>> = Some(|f, c, e| {
         let (tolerance, stop) = (e.tolerance_defined.into(), e.stop_defined.into());
         unsafe { (f.fmi2SetupExperiment)(c, tolerance, e.tolerance, e.start, stop, e.stop).0 }
-    }
-    fn enter_initialization_mode(f: &Fmi2Functions, c: Instance, _: &Experiment) -> Status {
-        unsafe { (f.fmi2EnterInitializationMode)(c).0 }
-    }
-    fn do_step(f: &Fmi2Functions, c: Instance, t: f64, h: f64, no_prior: bool, _: u8) -> Status {
-        unsafe { (f.fmi2DoStep)(c, t, h, no_prior.into()).0 }
-    }
+    });
+    const ENTER_INITIALIZATION_MODE: WithExperiment<Self> =
+        |f, c, _| unsafe { (f.fmi2EnterInitializationMode)(c).0 };
+    const DO_STEP: DoStep<Self> =
+        |f, c, t, h, no_prior, _| unsafe { (f.fmi2DoStep)(c, t, h, no_prior.into()).0 };
     fn time(fmu: &Fmu<Fmi2>, c: Instance, t: &mut f64) -> Status {
         let kind = fmi2StatusKind::fmi2LastSuccessfulTime;
         unsafe { (fmu.functions.fmi2GetRealStatus)(c, kind, t).0 }
@@ -417,7 +382,6 @@ impl Fmi for Fmi3 {
     const NAME: &'static str = "FMI 3.0";
     const PREFIX: &'static str = "fmi3";
     const TOKEN_ATTRIBUTE: &'static str = "instantiationToken";
-    const SETUP_EXPERIMENT: bool = false;
     const N_VALUES: bool = true;
     type Functions = Fmi3Functions;
     type CStatus = fmi_abi::fmi3::fmi3Status;
@@ -429,13 +393,7 @@ impl Fmi for Fmi3 {
     /// Own flags: 8 = read a kind from `r` (0: eventModeUsed, 1: Model Exchange, 2: Scheduled
     /// Execution, 3: a required intermediate variable), 16 = environment NULL (the logger then
     /// cannot record), 64 = visible, 128 = earlyReturnAllowed.
-    fn instantiate(
-        f: &Fmi3Functions,
-        instantiation_token: &CStr,
-        log: &LogRecorder,
-        flags: u8,
-        r: &mut Reader,
-    ) -> (Instance, bool) {
+    const INSTANTIATE: Instantiate<Self> = |f, instantiation_token, log, flags, r| {
         let logger = (flags & flag::NO_LOGGER == 0).then(LogRecorder::fmi3_logger);
         let env = if flags & 16 == 0 {
             log.environment()
@@ -452,14 +410,14 @@ impl Fmi for Fmi3 {
         ];
         let c = instantiate3(f, kind, name, token, bools, required, env, logger);
         (c, flags & (flag::NO_LOGGER | 16) == 0)
-    }
+    };
     same_shape! {
         free: fmi3FreeInstance,
         debug: fmi3SetDebugLogging,
         instance: [
-            exit_initialization_mode: fmi3ExitInitializationMode,
-            terminate: fmi3Terminate,
-            reset: fmi3Reset
+            EXIT_INITIALIZATION_MODE: fmi3ExitInitializationMode,
+            TERMINATE: fmi3Terminate,
+            RESET: fmi3Reset
         ],
         states: [
             fmi3GetFMUState,
@@ -475,22 +433,18 @@ impl Fmi for Fmi3 {
         GET_INTEGER, SET_INTEGER: c_int = fmi3GetInt32, fmi3SetInt32;
         GET_STRING, SET_STRING: *const c_char = fmi3GetString, fmi3SetString;
     }
-    fn setup_experiment(_: &Fmi3Functions, _: Instance, _: &Experiment) -> Status {
-        unreachable!("FMI 3.0 has no fmi2SetupExperiment")
-    }
-    fn enter_initialization_mode(f: &Fmi3Functions, c: Instance, e: &Experiment) -> Status {
-        unsafe {
-            (f.fmi3EnterInitializationMode)(
-                c,
-                e.tolerance_defined,
-                e.tolerance,
-                e.start,
-                e.stop_defined,
-                e.stop,
-            )
-            .0
-        }
-    }
+    const SETUP_EXPERIMENT: Option<WithExperiment<Self>> = None;
+    const ENTER_INITIALIZATION_MODE: WithExperiment<Self> = |f, c, e| unsafe {
+        (f.fmi3EnterInitializationMode)(
+            c,
+            e.tolerance_defined,
+            e.tolerance,
+            e.start,
+            e.stop_defined,
+            e.stop,
+        )
+        .0
+    };
     const GET_BOOLEAN: Get<Self, c_int> = |f, c, vrs, v, n| {
         let mut bytes = bytes_of(v);
         let p = bytes.as_mut_ptr() as *mut bool;
@@ -505,7 +459,7 @@ impl Fmi for Fmi3 {
         let p = bytes.as_ptr() as *const bool;
         unsafe { (f.fmi3SetBoolean)(c, vrs.as_ptr(), vrs.len(), p, n).0 }
     };
-    fn do_step(f: &Fmi3Functions, c: Instance, t: f64, h: f64, no_prior: bool, null: u8) -> Status {
+    const DO_STEP: DoStep<Self> = |f, c, t, h, no_prior, null| {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
         unsafe {
             (f.fmi3DoStep)(
@@ -520,7 +474,7 @@ impl Fmi for Fmi3 {
             )
             .0
         }
-    }
+    };
     fn time(fmu: &Fmu<Fmi3>, c: Instance, t: &mut f64) -> Status {
         match fmu.references(Kind::Real, "independent").first() {
             Some(vr) => (Self::GET_REAL)(&fmu.functions, c, &[*vr], std::slice::from_mut(t), 1),
