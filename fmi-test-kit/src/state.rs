@@ -49,10 +49,7 @@ pub fn split(bytes: &[u8]) -> Option<(&[u8], &[u8])> {
 
 /// `header`, the payload length, `payload`, and the checksum over all of them.
 pub fn sign(header: &[u8], payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(header.len() + payload.len() + 16);
-    out.extend_from_slice(header);
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(payload);
+    let mut out = [header, &(payload.len() as u64).to_le_bytes(), payload].concat();
     let digest = Sha256::digest(&out);
     out.extend_from_slice(&digest[..8]);
     out
@@ -60,10 +57,9 @@ pub fn sign(header: &[u8], payload: &[u8]) -> Vec<u8> {
 
 /// `payload` in a valid envelope for the FMU with GUID / instantiationToken `key`.
 pub fn envelope(key: &str, payload: &[u8]) -> Vec<u8> {
-    let mut header = MAGIC.to_vec();
-    header.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    header.extend_from_slice(&(key.len() as u16).to_le_bytes());
-    header.extend_from_slice(key.as_bytes());
+    let version = FORMAT_VERSION.to_le_bytes();
+    let key_len = (key.len() as u16).to_le_bytes();
+    let header = [&MAGIC[..], &version, &key_len, key.as_bytes()].concat();
     sign(&header, payload)
 }
 

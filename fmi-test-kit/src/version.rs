@@ -49,20 +49,26 @@ pub mod flag {
 
 const WRONG_TOKEN: &CStr = c"{00000000-0000-0000-0000-000000000000}";
 
-fn name(flags: u8) -> *const c_char {
-    if flags & flag::NULL_NAME == 0 {
-        c"hostile".as_ptr()
+/// `values` converted (wrapping) to another type.
+fn cast<S: Copy, T>(values: &[S], convert: impl Fn(S) -> T) -> Vec<T> {
+    values.iter().map(|&x| convert(x)).collect()
+}
+
+/// A pointer argument, or NULL when `null`.
+fn out<T>(p: *mut T, null: bool) -> *mut T {
+    if null {
+        ptr::null_mut()
     } else {
-        ptr::null()
+        p
     }
 }
 
-fn token(flags: u8, token: &CStr) -> *const c_char {
-    if flags & flag::WRONG_TOKEN == 0 {
-        token.as_ptr()
-    } else {
-        WRONG_TOKEN.as_ptr()
-    }
+/// The instanceName and the GUID / instantiationToken that `flags` ask for.
+fn name_and_token(flags: u8, token: &CStr) -> (*const c_char, *const c_char) {
+    let name = (flags & flag::NULL_NAME == 0).then_some(c"hostile");
+    let wrong = flags & flag::WRONG_TOKEN != 0;
+    let token = if wrong { WRONG_TOKEN } else { token };
+    (name.map_or(ptr::null(), CStr::as_ptr), token.as_ptr())
 }
 
 /// A get of [`Fmi`]: value references, values, `nValues`.
@@ -225,16 +231,13 @@ impl Fmi for Fmi2 {
         let mut callbacks: fmi2CallbackFunctions = log.callbacks();
         callbacks.logger = (flags & flag::NO_LOGGER == 0).then(host_logger);
         let kind = if flags & 8 == 0 { 1 } else { r.integer() };
-        let callbacks_ptr = if flags & 16 == 0 {
-            &callbacks as *const fmi2CallbackFunctions
-        } else {
-            ptr::null()
-        };
+        let callbacks_ptr = out(&mut callbacks, flags & 16 != 0);
+        let (name, guid) = name_and_token(flags, guid);
         let c = unsafe {
             (f.fmi2Instantiate)(
-                name(flags),
+                name,
                 fmi2Type(kind),
-                token(flags, guid),
+                guid,
                 ptr::null(),
                 callbacks_ptr,
                 0,
@@ -316,20 +319,6 @@ impl Fmi for Fmi2 {
 /// FMI 3.0.
 pub struct Fmi3;
 
-/// FMI 3.0 Booleans as the bytes a C host may pass (any value, not only 0 and 1).
-fn bytes_of(v: &[c_int]) -> Vec<u8> {
-    v.iter().map(|&x| x as u8).collect()
-}
-
-/// An output argument, or NULL when `null`.
-fn out<T>(p: &mut T, null: bool) -> *mut T {
-    if null {
-        ptr::null_mut()
-    } else {
-        p
-    }
-}
-
 /// `fmi3Instantiate…` of interface `kind`: 1 Model Exchange, 2 Scheduled Execution, any other
 /// Co-Simulation (eventModeUsed when 0, `required` the one required intermediate variable when
 /// 3). `[visible, loggingOn, earlyReturnAllowed]` (the last for Co-Simulation only).
@@ -395,14 +384,10 @@ impl Fmi for Fmi3 {
     /// cannot record), 64 = visible, 128 = earlyReturnAllowed.
     const INSTANTIATE: Instantiate<Self> = |f, instantiation_token, log, flags, r| {
         let logger = (flags & flag::NO_LOGGER == 0).then(LogRecorder::fmi3_logger);
-        let env = if flags & 16 == 0 {
-            log.environment()
-        } else {
-            ptr::null_mut()
-        };
+        let env = out(log.environment(), flags & 16 != 0);
         let kind = if flags & 8 == 0 { -1 } else { r.integer() & 3 };
         let required = [if kind == 3 { r.value_reference() } else { 0 }];
-        let (name, token) = (name(flags), token(flags, instantiation_token));
+        let (name, token) = name_and_token(flags, instantiation_token);
         let bools = [
             flags & 64 != 0,
             flags & flag::LOGGING_ON != 0,
@@ -446,7 +431,8 @@ impl Fmi for Fmi3 {
         .0
     };
     const GET_BOOLEAN: Get<Self, c_int> = |f, c, vrs, v, n| {
-        let mut bytes = bytes_of(v);
+        // Booleans as the bytes a C host may pass (any value, not only 0 and 1).
+        let mut bytes = cast(v, |x| x as u8);
         let p = bytes.as_mut_ptr() as *mut bool;
         let status = unsafe { (f.fmi3GetBoolean)(c, vrs.as_ptr(), vrs.len(), p, n).0 };
         for (x, b) in v.iter_mut().zip(bytes) {
@@ -455,7 +441,7 @@ impl Fmi for Fmi3 {
         status
     };
     const SET_BOOLEAN: Set<Self, c_int> = |f, c, vrs, v, n| {
-        let bytes = bytes_of(v);
+        let bytes = cast(v, |x| x as u8);
         let p = bytes.as_ptr() as *const bool;
         unsafe { (f.fmi3SetBoolean)(c, vrs.as_ptr(), vrs.len(), p, n).0 }
     };

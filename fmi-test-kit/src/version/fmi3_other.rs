@@ -8,11 +8,11 @@
 use std::ffi::{c_int, CStr};
 use std::ptr;
 
-use std::sync::OnceLock;
+use std::sync::LazyLock;
 
 use fmi_abi::fmi3::{GetValuesTYPE, SetValuesTYPE, ALL_FUNCTIONS};
 
-use super::{instantiate3, out};
+use super::{cast, instantiate3, out};
 use crate::reader::Reader;
 use crate::session::Session;
 use crate::{Fmi3, LogRecorder, Status};
@@ -22,18 +22,15 @@ pub const COUNT: usize = 53;
 
 /// The functions [`call`] calls, in the header's order: those of `fmi3Functions.h` not in
 /// [`COMMON`].
-fn names() -> &'static [&'static str] {
-    static NAMES: OnceLock<Vec<&'static str>> = OnceLock::new();
-    NAMES.get_or_init(|| {
-        let names: Vec<&str> = ALL_FUNCTIONS
-            .iter()
-            .copied()
-            .filter(|name| !COMMON.contains(&&name[4..]))
-            .collect();
-        assert_eq!(names.len(), COUNT);
-        names
-    })
-}
+static NAMES: LazyLock<Vec<&str>> = LazyLock::new(|| {
+    let names: Vec<&str> = ALL_FUNCTIONS
+        .iter()
+        .copied()
+        .filter(|name| !COMMON.contains(&&name[4..]))
+        .collect();
+    assert_eq!(names.len(), COUNT);
+    names
+});
 
 /// The functions the session's common operations call (without the prefix `fmi3`).
 pub const COMMON: [&str; 22] = [
@@ -99,11 +96,6 @@ fn set<T: Copy>(s: &mut Session<Fmi3>, what: &str, fp: SetValuesTYPE<T>, a: &Arg
     });
 }
 
-/// `values` converted (wrapping) to another type.
-fn cast<S: Copy, T>(values: &[S], convert: impl Fn(S) -> T) -> Vec<T> {
-    values.iter().map(|&x| convert(x)).collect()
-}
-
 /// Checks that fmi3GetVersion gives "3.0".
 fn check_version(s: &Session<Fmi3>) {
     let version = unsafe { (s.fmu.functions.fmi3GetVersion)() };
@@ -128,9 +120,9 @@ fn other_instance(s: &Session<Fmi3>, kind: c_int, logging_on: bool) {
     unsafe { (f.fmi3FreeInstance)(c) };
 }
 
-/// Calls function `which` of [`names`] with arguments read from `r`.
+/// Calls function `which` of [`NAMES`] with arguments read from `r`.
 pub fn call(s: &mut Session<Fmi3>, which: usize, r: &mut Reader) {
-    let what = &names()[which][4..];
+    let what = &NAMES[which][4..];
     let f = s.fmu.functions;
     let a = Args::read(r);
     let len = a.len();
@@ -250,11 +242,11 @@ mod tests {
 
     #[test]
     fn the_common_operations_and_these_call_every_function_once() {
-        assert_eq!(names().len() + COMMON.len(), ALL_FUNCTIONS.len());
+        assert_eq!(NAMES.len() + COMMON.len(), ALL_FUNCTIONS.len());
         assert!(COMMON
             .iter()
             .all(|c| ALL_FUNCTIONS.contains(&&*format!("fmi3{c}"))));
-        assert_eq!(names()[0], "fmi3GetVersion");
-        assert_eq!(names()[COUNT - 1], "fmi3ActivateModelPartition");
+        assert_eq!(NAMES[0], "fmi3GetVersion");
+        assert_eq!(NAMES[COUNT - 1], "fmi3ActivateModelPartition");
     }
 }
