@@ -1,10 +1,11 @@
 //! What differs between FMI 2.0 and FMI 3.0 for a host: the C signatures, decoded here once per
 //! version behind [`Fmi`], so that the life cycle and the hostile session are written once.
 //!
-//! The methods are safe functions over the FMU's C functions: every pointer they pass is NULL,
-//! one of the caller's live buffers (at least as long as the count passed with it), or an
-//! instance or FMU state handle that the FMU under test must check before use (what the hostile
-//! host tests). Statuses come back as raw integers.
+//! Its per-call constants (function pointers, one per C call) and methods are safe functions
+//! over the FMU's C functions: every pointer they pass is NULL, one of the caller's live
+//! buffers (at least as long as the count passed with it), or an instance or FMU state handle
+//! that the FMU under test must check before use (what the hostile host tests). Statuses come
+//! back as raw integers.
 
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::ptr;
