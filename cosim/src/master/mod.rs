@@ -116,6 +116,7 @@ pub fn simulate_with(
 
     sink.header(&names)?;
     let wants_rows = sink.wants_rows();
+    let gauss_seidel = options.algorithm == Algorithm::GaussSeidel;
     let mut row = vec![0.0; names.len()];
     let fill = |row: &mut [f64], schedule: &Schedule| {
         for (value, &slot) in row.iter_mut().zip(&schedule.record) {
@@ -144,24 +145,19 @@ pub fn simulate_with(
             signals,
             ..
         } = &mut schedule;
-        match options.algorithm {
-            Algorithm::GaussSeidel => {
-                for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
-                    stage.set_connected(*slave, outputs)?;
-                    stage.set_external(*slave, signals, t, false)?;
-                    slave.do_step(t, step)?;
-                    stage.fetch(*slave, outputs)?;
-                }
+        // Gauss–Seidel reads each component's outputs right after its step, Jacobi all of them
+        // after every component stepped.
+        for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
+            stage.set_connected(*slave, outputs)?;
+            stage.set_external(*slave, signals, t, false)?;
+            slave.do_step(t, step)?;
+            if gauss_seidel {
+                stage.fetch(*slave, outputs)?;
             }
-            Algorithm::Jacobi => {
-                for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
-                    stage.set_connected(*slave, outputs)?;
-                    stage.set_external(*slave, signals, t, false)?;
-                    slave.do_step(t, step)?;
-                }
-                for (stage, slave) in stages.iter().zip(slaves.iter_mut()) {
-                    stage.fetch(*slave, outputs)?;
-                }
+        }
+        if !gauss_seidel {
+            for (stage, slave) in stages.iter().zip(slaves.iter_mut()) {
+                stage.fetch(*slave, outputs)?;
             }
         }
         if wants_rows {

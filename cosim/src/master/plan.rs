@@ -5,36 +5,11 @@
 use super::options::{
     Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT,
 };
+use super::schedule::{Source, Stage};
 use crate::error::error;
 use crate::model::{Causality, ModelInfo, ValueKind};
 use crate::system::variable;
 use crate::{Error, Result, Signal, System};
-
-/// Per-component wiring, resolved once.
-#[derive(Default)]
-pub(super) struct Wiring {
-    /// Value references read after each step (connection sources and recorded variables).
-    pub fetch_vrs: Vec<u32>,
-    /// Connected inputs: value references and their sources (component, fetch slot, factor,
-    /// offset).
-    pub input_vrs: Vec<u32>,
-    pub input_sources: Vec<(usize, usize, f64, f64)>,
-    /// Inputs fed by external signals: value references and signal indices.
-    pub external_vrs: Vec<u32>,
-    pub external_signals: Vec<usize>,
-}
-
-impl Wiring {
-    fn fetch_slot(&mut self, vr: u32) -> usize {
-        match self.fetch_vrs.iter().position(|&v| v == vr) {
-            Some(slot) => slot,
-            None => {
-                self.fetch_vrs.push(vr);
-                self.fetch_vrs.len() - 1
-            }
-        }
-    }
-}
 
 pub(super) struct Plan {
     pub start: f64,
@@ -42,7 +17,9 @@ pub(super) struct Plan {
     pub step: f64,
     /// Communication steps from start to stop (the last one possibly shorter).
     pub steps: u64,
-    pub wiring: Vec<Wiring>,
+    /// Each component's stage (in component order; [`super::schedule::Schedule::new`] puts
+    /// them in stepping order).
+    pub stages: Vec<Stage>,
     /// (what it drives, for messages; the signal)
     pub signals: Vec<(String, Signal)>,
     /// (component, fetch slot) per recorded column.
@@ -98,14 +75,23 @@ fn times(system: &System, options: &SimulationOptions) -> Result<(f64, f64, f64,
 
 pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result<Plan> {
     let (start, stop, step, steps) = times(system, options)?;
-    let mut wiring = Vec::new();
-    wiring.resize_with(system.components.len(), Wiring::default);
+    let mut stages: Vec<Stage> = (0..system.components.len())
+        .map(|component| Stage {
+            component,
+            ..Stage::default()
+        })
+        .collect();
     for link in &system.links {
-        let slot = wiring[link.from_component].fetch_slot(link.from_vr);
-        let w = &mut wiring[link.to_component];
-        w.input_vrs.push(link.to_vr);
-        w.input_sources
-            .push((link.from_component, slot, link.factor, link.offset));
+        let component = link.from_component;
+        let slot = stages[component].fetch_slot(link.from_vr);
+        let to = &mut stages[link.to_component];
+        to.input_vrs.push(link.to_vr);
+        to.input_sources.push(Source {
+            component,
+            slot,
+            factor: link.factor,
+            offset: link.offset,
+        });
     }
     // Assignments: the variable must exist and take a value of this kind before initialization.
     let mut parameters = Vec::with_capacity(options.parameters.len());
@@ -123,15 +109,16 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
     for input in &options.inputs {
         let index = signals.len();
         let mut add = |c: usize, vr: u32, name: &str| -> Result<()> {
-            let w = &mut wiring[c];
-            if w.input_vrs.contains(&vr) || w.external_vrs.contains(&vr) {
+            let stage = &mut stages[c];
+            if stage.input_vrs.contains(&vr) || stage.external_vrs.contains(&vr) {
                 return Err(error!(
                     option("input"),
                     "{name} is already driven by a connection or another input"
                 ));
             }
-            w.external_vrs.push(vr);
-            w.external_signals.push(index);
+            stage.external_vrs.push(vr);
+            stage.external_signals.push(index);
+            stage.externals_vary |= !matches!(input.signal, Signal::Constant(_));
             Ok(())
         };
         match &input.target {
@@ -204,7 +191,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
                 "only Real variables can be recorded",
             ));
         }
-        let slot = wiring[c].fetch_slot(var.value_reference);
+        let slot = stages[c].fetch_slot(var.value_reference);
         record.push((c, slot));
     }
     Ok(Plan {
@@ -212,7 +199,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         stop,
         step,
         steps,
-        wiring,
+        stages,
         signals,
         record,
         names: names.iter().map(ToString::to_string).collect(),

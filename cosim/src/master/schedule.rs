@@ -1,41 +1,55 @@
 //! The plan flattened for stepping: one [`Stage`] per component in stepping order, every
 //! fetched value in one array, so that the step loop does no lookups and no allocation.
 
-use super::plan::{Plan, Wiring};
+use super::plan::Plan;
 use crate::{Error, Result, Signal, Slave};
 
 /// A connected input's source: `factor · outputs[slot] + offset`.
 #[derive(Clone, Copy)]
-struct Source {
-    /// Index into [`Schedule::outputs`].
-    slot: usize,
-    factor: f64,
-    offset: f64,
+pub(super) struct Source {
+    /// The component whose fetched value it is: `slot` counts its fetched values (the plan's
+    /// [`Stage::fetch_slot`]) until [`Schedule::new`] makes it an index into
+    /// [`Schedule::outputs`].
+    pub component: usize,
+    pub slot: usize,
+    pub factor: f64,
+    pub offset: f64,
 }
 
 /// One component's share of a communication step, resolved to flat indices once so that the
-/// step loop does no lookups and no nested indexing.
+/// step loop does no lookups and no nested indexing. The plan fills one per component;
+/// [`Schedule::new`] puts them in stepping order and allocates the value buffers.
+#[derive(Default)]
 pub(super) struct Stage {
     /// Index of the component in `System::components`.
     pub component: usize,
     /// Connected inputs: written with one `fmi2SetReal` per step.
-    input_vrs: Vec<u32>,
-    input_vals: Vec<f64>,
-    input_sources: Vec<Source>,
-    /// Inputs fed by external signals: written with one `fmi2SetReal` per step.
-    external_vrs: Vec<u32>,
-    external_vals: Vec<f64>,
-    external_signals: Vec<usize>,
-    /// Every external signal of this stage is a constant: its values are evaluated (and
-    /// checked) once, at the start time, and only written afterwards.
-    externals_constant: bool,
-    /// Value references read with one `fmi2GetReal` after each step, into
-    /// `outputs[output_start..output_start + output_vrs.len()]`.
-    output_vrs: Vec<u32>,
-    output_start: usize,
+    pub input_vrs: Vec<u32>,
+    pub input_vals: Vec<f64>,
+    pub input_sources: Vec<Source>,
+    /// Inputs fed by external signals (signal indices): written with one `fmi2SetReal` per
+    /// step.
+    pub external_vrs: Vec<u32>,
+    pub external_vals: Vec<f64>,
+    pub external_signals: Vec<usize>,
+    /// Some external signal of this stage is not a constant. If none is, their values are
+    /// evaluated (and checked) once, at the start time, and only written afterwards.
+    pub externals_vary: bool,
+    /// Value references read with one `fmi2GetReal` after each step (connection sources and
+    /// recorded variables), into `outputs[output_start..output_start + output_vrs.len()]`.
+    pub output_vrs: Vec<u32>,
+    pub output_start: usize,
 }
 
 impl Stage {
+    /// The index of `vr` among the values read after each step (added if new).
+    pub(super) fn fetch_slot(&mut self, vr: u32) -> usize {
+        (self.output_vrs.iter().position(|&v| v == vr)).unwrap_or_else(|| {
+            self.output_vrs.push(vr);
+            self.output_vrs.len() - 1
+        })
+    }
+
     /// Computes the connected inputs from the latest outputs and writes them.
     #[inline(always)]
     pub(super) fn set_connected(&mut self, slave: &mut dyn Slave, outputs: &[f64]) -> Result<()> {
@@ -61,7 +75,7 @@ impl Stage {
         if self.external_vrs.is_empty() {
             return Ok(());
         }
-        if all || !self.externals_constant {
+        if all || self.externals_vary {
             self.evaluate_external(signals, t)?;
         }
         slave.set_real(&self.external_vrs, &self.external_vals)
@@ -105,53 +119,34 @@ pub(super) struct Schedule {
 
 impl Schedule {
     pub(super) fn new(plan: Plan, order: &[usize]) -> Schedule {
+        let Plan {
+            mut stages,
+            signals,
+            record,
+            ..
+        } = plan;
         // Each component's fetched values go to one contiguous range, in component order.
-        let mut output_start = Vec::with_capacity(plan.wiring.len());
         let mut total = 0;
-        for w in &plan.wiring {
-            output_start.push(total);
-            total += w.fetch_vrs.len();
+        for stage in &mut stages {
+            stage.output_start = total;
+            total += stage.output_vrs.len();
         }
-        let mut wiring: Vec<Option<Wiring>> = plan.wiring.into_iter().map(Some).collect();
-        let stages = order
-            .iter()
-            .filter_map(|&c| {
-                let w = wiring[c].take()?;
-                let externals_constant = w
-                    .external_signals
-                    .iter()
-                    .all(|&s| matches!(plan.signals[s].1, Signal::Constant(_)));
-                Some(Stage {
-                    component: c,
-                    input_sources: w
-                        .input_sources
-                        .iter()
-                        .map(|&(from, slot, factor, offset)| Source {
-                            slot: output_start[from] + slot,
-                            factor,
-                            offset,
-                        })
-                        .collect(),
-                    input_vals: vec![0.0; w.input_vrs.len()],
-                    input_vrs: w.input_vrs,
-                    external_vals: vec![0.0; w.external_vrs.len()],
-                    external_vrs: w.external_vrs,
-                    external_signals: w.external_signals,
-                    externals_constant,
-                    output_vrs: w.fetch_vrs,
-                    output_start: output_start[c],
-                })
-            })
-            .collect();
+        let starts: Vec<usize> = stages.iter().map(|s| s.output_start).collect();
+        for stage in &mut stages {
+            for source in &mut stage.input_sources {
+                source.slot += starts[source.component];
+            }
+            stage.input_vals = vec![0.0; stage.input_vrs.len()];
+            stage.external_vals = vec![0.0; stage.external_vrs.len()];
+        }
         Schedule {
-            stages,
-            outputs: vec![0.0; total],
-            signals: plan.signals,
-            record: plan
-                .record
+            stages: order
                 .iter()
-                .map(|&(c, slot)| output_start[c] + slot)
+                .map(|&c| std::mem::take(&mut stages[c]))
                 .collect(),
+            outputs: vec![0.0; total],
+            signals,
+            record: record.iter().map(|&(c, slot)| starts[c] + slot).collect(),
         }
     }
 
