@@ -14,7 +14,7 @@ use std::path::{Component, Path, PathBuf};
 pub(crate) enum ExtractError {
     /// The file is not a readable zip archive.
     #[error("not a valid zip archive: {0}")]
-    NotAnArchive(String),
+    NotAnArchive(#[from] zip::result::ZipError),
     /// An entry whose name would escape the extraction folder or is otherwise unsafe.
     #[error("rejected archive entry '{name}': {reason}")]
     UnsafeEntry { name: String, reason: &'static str },
@@ -65,16 +65,13 @@ pub(crate) fn extract_safely(
     max_bytes: u64,
 ) -> Result<(), ExtractError> {
     let file = fs::File::open(archive).map_err(|e| ExtractError::Io(e.to_string()))?;
-    let mut zip = zip::ZipArchive::new(io::BufReader::new(file))
-        .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
+    let mut zip = zip::ZipArchive::new(io::BufReader::new(file))?;
     // Check all names and the declared sizes first so that a hostile archive leaves nothing
     // behind; the sizes are checked again while writing (a header may lie).
     let mut paths = Vec::with_capacity(zip.len());
     let mut declared: u64 = 0;
     for i in 0..zip.len() {
-        let entry = zip
-            .by_index(i)
-            .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
+        let entry = zip.by_index(i)?;
         let path = checked_entry_path(entry.name_raw())
             .map_err(|(name, reason)| ExtractError::UnsafeEntry { name, reason })?;
         if entry.is_symlink() {
@@ -101,9 +98,7 @@ pub(crate) fn extract_safely(
         if let Some(parent) = target.parent() {
             fs::create_dir_all(parent).map_err(io_error)?;
         }
-        let entry = zip
-            .by_index(i)
-            .map_err(|e| ExtractError::NotAnArchive(e.to_string()))?;
+        let entry = zip.by_index(i)?;
         let mut out = fs::OpenOptions::new()
             .write(true)
             .create_new(true)

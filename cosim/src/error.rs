@@ -133,14 +133,12 @@ impl fmt::Display for LastLog<'_> {
         if self.0.is_empty() {
             return Ok(());
         }
-        write!(f, "; FMU log: ")?;
-        for (i, line) in self.0.iter().enumerate() {
-            if i > 0 {
-                write!(f, " | ")?;
-            }
-            // Keep the error one line even if the FMU logged line breaks.
-            write!(f, "{}", line.replace(['\n', '\r'], " "))?;
-        }
-        Ok(())
+        // Keep the error one line even if the FMU logged line breaks.
+        let lines: Vec<String> = self
+            .0
+            .iter()
+            .map(|l| l.replace(['\n', '\r'], " "))
+            .collect();
+        write!(f, "; FMU log: {}", lines.join(" | "))
     }
 }

@@ -104,20 +104,17 @@ impl FmiApi for Fmi2 {
         &[&COMMON_FUNCTIONS, &COSIMULATION_FUNCTIONS];
     type Functions = Functions;
     unsafe fn check_binary(functions: &Functions) -> Result<(), String> {
-        // Both return static strings per the standard; NULL is handled.
+        // A static string per the standard; NULL is handled.
         let platform = lossy_string((functions.get_types_platform)());
         if platform != FMI2_TYPES_PLATFORM {
             return Err(format!(
                 "fmi2GetTypesPlatform is \"{platform}\", expected \"{FMI2_TYPES_PLATFORM}\""
             ));
         }
-        let version = lossy_string((functions.get_version)());
-        if version != FMI2_VERSION {
-            return Err(format!(
-                "fmi2GetVersion is \"{version}\", expected \"{FMI2_VERSION}\""
-            ));
-        }
         Ok(())
+    }
+    unsafe fn version(functions: &Functions) -> String {
+        lossy_string((functions.get_version)())
     }
 
     type Description = ModelDescription;

@@ -71,15 +71,8 @@ impl FmiApi for Fmi3 {
     };
     const ALL_FUNCTIONS: &'static [&'static [&'static str]] = &[&ALL_FUNCTIONS];
     type Functions = Functions;
-    unsafe fn check_binary(functions: &Functions) -> Result<(), String> {
-        // A static string per the standard; NULL is handled.
-        let version = lossy_string((functions.get_version)());
-        if !version.starts_with("3.") {
-            return Err(format!(
-                "fmi3GetVersion is \"{version}\", expected \"{FMI3_VERSION}\""
-            ));
-        }
-        Ok(())
+    unsafe fn version(functions: &Functions) -> String {
+        lossy_string((functions.get_version)())
     }
 
     type Description = ModelDescription;

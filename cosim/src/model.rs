@@ -28,16 +28,13 @@ pub enum ValueKind {
     Other,
 }
 
+/// The variant's name, "unsupported" for [`ValueKind::Other`].
 impl fmt::Display for ValueKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            ValueKind::Real => "Real",
-            ValueKind::Integer => "Integer",
-            ValueKind::Boolean => "Boolean",
-            ValueKind::String => "String",
-            ValueKind::Enumeration => "Enumeration",
-            ValueKind::Other => "unsupported",
-        })
+        match self {
+            ValueKind::Other => f.write_str("unsupported"),
+            kind => fmt::Debug::fmt(kind, f),
+        }
     }
 }
 

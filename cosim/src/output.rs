@@ -37,12 +37,10 @@ impl CsvWriter {
 
     /// Writes the complete lines buffered so far to the file.
     pub fn flush(&mut self) -> Result<()> {
-        if let Some(file) = self.file.as_mut() {
-            if !self.buffer.is_empty() {
-                file.write_all(self.buffer.as_bytes())
-                    .map_err(|e| Error::io(&self.path, e))?;
-                self.buffer.clear();
-            }
+        if let (Some(file), false) = (self.file.as_mut(), self.buffer.is_empty()) {
+            file.write_all(self.buffer.as_bytes())
+                .map_err(|e| Error::io(&self.path, e))?;
+            self.buffer.clear();
         }
         Ok(())
     }

@@ -55,13 +55,6 @@ fn reached(t: f64, switch: f64) -> bool {
     t >= switch - 1e-12 * switch.abs().max(1.0)
 }
 
-fn parse_number(spec: &str, what: &str, text: &str) -> Result<f64> {
-    text.trim().parse::<f64>().map_err(|_| Error::Signal {
-        spec: spec.to_string(),
-        message: format!("{what} '{text}' is not a number"),
-    })
-}
-
 impl Signal {
     /// Parses a signal specification; relative CSV paths are taken relative to `base_dir`.
     pub fn parse(spec: &str, base_dir: &Path) -> Result<Signal> {
@@ -69,11 +62,15 @@ impl Signal {
             spec: spec.to_string(),
             message,
         };
+        let number = |what: &str, text: &str| {
+            let not_a_number = || bad(format!("{what} '{text}' is not a number"));
+            text.trim().parse::<f64>().map_err(|_| not_a_number())
+        };
         let (kind, rest) = spec.split_once(':').ok_or_else(|| {
             bad("expected const:V, step:T0:V0:V1 or csv:FILE[:linear|:hold]".to_string())
         })?;
         match kind {
-            "const" => Ok(Signal::Constant(parse_number(spec, "value", rest)?)),
+            "const" => Ok(Signal::Constant(number("value", rest)?)),
             "step" => {
                 let parts: Vec<&str> = rest.split(':').collect();
                 if parts.len() != 3 {
@@ -82,14 +79,14 @@ impl Signal {
                         parts.len()
                     )));
                 }
-                let time = parse_number(spec, "step time", parts[0])?;
+                let time = number("step time", parts[0])?;
                 if !time.is_finite() {
                     return Err(bad(format!("step time {time} is not finite")));
                 }
                 Ok(Signal::Step {
                     time,
-                    before: parse_number(spec, "value before the step", parts[1])?,
-                    after: parse_number(spec, "value after the step", parts[2])?,
+                    before: number("value before the step", parts[1])?,
+                    after: number("value after the step", parts[2])?,
                 })
             }
             "csv" => {
@@ -122,17 +119,8 @@ impl Signal {
     pub fn value_at(&self, t: f64) -> f64 {
         match self {
             Signal::Constant(v) => *v,
-            Signal::Step {
-                time,
-                before,
-                after,
-            } => {
-                if reached(t, *time) {
-                    *after
-                } else {
-                    *before
-                }
-            }
+            &Signal::Step { time, after, .. } if reached(t, time) => after,
+            Signal::Step { before, .. } => *before,
             Signal::Table {
                 times,
                 values,
@@ -146,17 +134,11 @@ impl Signal {
                 if n == times.len() {
                     return values[n - 1];
                 }
+                let (t0, t1, v0, v1) = (times[n - 1], times[n], values[n - 1], values[n]);
                 match interpolation {
-                    Interpolation::Hold => values[n - 1],
-                    Interpolation::Linear => {
-                        let (t0, t1) = (times[n - 1], times[n]);
-                        let (v0, v1) = (values[n - 1], values[n]);
-                        if t1 > t0 {
-                            lerp(v0, v1, fraction(t0, t1, t))
-                        } else {
-                            v1
-                        }
-                    }
+                    Interpolation::Hold => v0,
+                    Interpolation::Linear if t1 > t0 => lerp(v0, v1, fraction(t0, t1, t)),
+                    Interpolation::Linear => v1,
                 }
             }
         }

@@ -6,7 +6,7 @@
 //! `Elements/Component` (name, `source`, `Connectors`, `ParameterBindings` with inline
 //! `ssv:ParameterSet` or a `source` file; an `ssv:Real`'s `unit`, with the definition the
 //! parameter set's `ssv:Units` or the document's `ssd:Units` give it, see
-//! [`ComponentDecl::parameter_units`]), `Connections` (with an
+//! [`ComponentDecl::parameters`]), `Connections` (with an
 //! optional `LinearTransformation`), system-level `ParameterBindings` (parameter names
 //! `component.var`, as FMPy's `simulate_ssp` names them) and `DefaultExperiment` with its
 //! start and stop time and the OSP annotation's step size
@@ -64,12 +64,10 @@ pub struct ComponentDecl {
     pub source: String,
     pub connectors: Vec<ConnectorDecl>,
     /// Parameter values bound to this component, in document order (later ones win), names
-    /// already stripped of any binding `prefix`.
-    pub parameters: Vec<(String, ParameterValue)>,
-    /// The unit each of `parameters` is given in (same order): `Some` for an `ssv:Real` with a
-    /// `unit` attribute. [`crate::System`] converts such a value to its variable's unit, or
-    /// refuses it.
-    pub parameter_units: Vec<Option<ParameterUnit>>,
+    /// already stripped of any binding `prefix`, each with the unit it is given in: `Some` for
+    /// an `ssv:Real` with a `unit` attribute. [`crate::System`] converts such a value to its
+    /// variable's unit, or refuses it.
+    pub parameters: Vec<BoundValue>,
 }
 
 /// The `unit` of an `ssv:Real` parameter value, with the definition the SSP gives it (an
@@ -81,7 +79,7 @@ pub struct ParameterUnit {
 }
 
 /// A parameter as read: name, value and the unit of an `ssv:Real`.
-type BoundValue = (String, ParameterValue, Option<ParameterUnit>);
+pub type BoundValue = (String, ParameterValue, Option<ParameterUnit>);
 
 /// Unit definitions of an `ssd:Units` or `ssv:Units` element, by name.
 type UnitTable = Vec<(String, BaseUnit)>;
@@ -133,16 +131,13 @@ impl SystemStructure {
             .iter()
             .filter(|c| c.kind == ConnectorKind::Output)
             .filter_map(|output| {
-                self.connections.iter().find_map(|connection| {
-                    let ends_here =
-                        connection.end.element.is_none() && connection.end.connector == output.name;
-                    let from = connection.start.element.as_ref()?;
-                    ends_here.then(|| {
-                        (
-                            output.name.as_str(),
-                            format!("{from}.{}", connection.start.connector),
-                        )
-                    })
+                self.connections.iter().find_map(|c| {
+                    let ends_here = c.end.element.is_none() && c.end.connector == output.name;
+                    let from = c.start.element.as_ref().filter(|_| ends_here)?;
+                    Some((
+                        output.name.as_str(),
+                        format!("{from}.{}", c.start.connector),
+                    ))
                 })
             })
             .collect()
@@ -179,16 +174,15 @@ pub fn resolve_reference(
     if relative.starts_with("//") {
         return Err(format!("\"{reference}\" is not a relative reference"));
     }
-    if let Some((scheme, _)) = relative.split_once(':') {
-        if scheme.len() > 1
-            && scheme
-                .chars()
+    let is_scheme = |s: &str| {
+        s.len() > 1
+            && s.chars()
                 .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
-        {
-            return Err(format!(
-                "\"{reference}\": URI scheme \"{scheme}\" is not supported (only relative paths)"
-            ));
-        }
+    };
+    if let Some((scheme, _)) = relative.split_once(':').filter(|(s, _)| is_scheme(s)) {
+        return Err(format!(
+            "\"{reference}\": URI scheme \"{scheme}\" is not supported (only relative paths)"
+        ));
     }
     let path = Path::new(relative);
     if path.is_absolute()
@@ -241,9 +235,10 @@ fn parse_f64(path: &Path, what: &str, text: &str) -> Result<f64> {
         .map_err(|_| error!(system(path), "{what}=\"{text}\" is not a number"))
 }
 
-/// The attribute `name` of `node` as a number, if present.
-fn optional_f64(path: &Path, node: Node<'_>, name: &str) -> Result<Option<f64>> {
-    (node.attr(name).map(|text| parse_f64(path, name, text))).transpose()
+/// The attribute `name` of `node` as a number, if both are present.
+fn optional_f64(path: &Path, node: Option<Node<'_>>, name: &str) -> Result<Option<f64>> {
+    let text = node.and_then(|node| node.attr(name));
+    text.map(|text| parse_f64(path, name, text)).transpose()
 }
 
 /// The attribute `name` of `node`; the error for its absence says `missing`.
@@ -471,17 +466,11 @@ pub fn parse_ssd_within(
                             "component '{name}': unsupported type \"{kind}\""
                         ));
                     }
-                    let (parameters, parameter_units) =
-                        bindings(path, base_dir, root_dir, element, &document_units)?
-                            .into_iter()
-                            .map(|(name, value, unit)| ((name, value), unit))
-                            .unzip();
                     components.push(ComponentDecl {
                         name: name.to_string(),
                         source: source.to_string(),
                         connectors: connectors(path, element)?,
-                        parameters,
-                        parameter_units,
+                        parameters: bindings(path, base_dir, root_dir, element, &document_units)?,
                     });
                 }
                 "System" => {
@@ -509,8 +498,7 @@ pub fn parse_ssd_within(
                     "system parameter '{name}': no component '{component}'"
                 )
             })?;
-        target.parameters.push((variable.to_string(), value));
-        target.parameter_units.push(unit);
+        target.parameters.push((variable.to_string(), value, unit));
     }
     let mut connections = Vec::new();
     if let Some(list) = system.child("Connections") {
@@ -522,11 +510,9 @@ pub fn parse_ssd_within(
                     connector: required(path, c, connector, &missing)?.to_string(),
                 })
             };
-            let (mut factor, mut offset) = (1.0, 0.0);
-            if let Some(t) = c.child("LinearTransformation") {
-                factor = optional_f64(path, t, "factor")?.unwrap_or(factor);
-                offset = optional_f64(path, t, "offset")?.unwrap_or(offset);
-            }
+            let transformation = c.child("LinearTransformation");
+            let factor = optional_f64(path, transformation, "factor")?.unwrap_or(1.0);
+            let offset = optional_f64(path, transformation, "offset")?.unwrap_or(0.0);
             connections.push(Connection {
                 start: endpoint("startElement", "startConnector")?,
                 end: endpoint("endElement", "endConnector")?,
@@ -535,12 +521,12 @@ pub fn parse_ssd_within(
             });
         }
     }
-    let (mut start_time, mut stop_time, mut step_size) = (None, None, None);
-    if let Some(experiment) = root.child("DefaultExperiment") {
-        start_time = optional_f64(path, experiment, "startTime")?;
-        stop_time = optional_f64(path, experiment, "stopTime")?;
-        step_size = osp_base_step(path, experiment)?;
-    }
+    let experiment = root.child("DefaultExperiment");
+    let start_time = optional_f64(path, experiment, "startTime")?;
+    let stop_time = optional_f64(path, experiment, "stopTime")?;
+    let step_size = (experiment.map(|e| osp_base_step(path, e)))
+        .transpose()?
+        .flatten();
     Ok(SystemStructure {
         name: root.attr("name").unwrap_or("").to_string(),
         version,
@@ -573,12 +559,8 @@ fn osp_base_step(path: &Path, experiment: Node<'_>) -> Result<Option<f64>> {
             if algorithm.name() != "FixedStepAlgorithm" {
                 continue;
             }
-            let Some(text) = algorithm.attr("baseStepSize") else {
-                return Err(Error::system(
-                    path,
-                    "osp:FixedStepAlgorithm lacks its baseStepSize",
-                ));
-            };
+            let missing = "osp:FixedStepAlgorithm lacks its baseStepSize";
+            let text = required(path, algorithm, "baseStepSize", missing)?;
             let step = parse_f64(path, "baseStepSize", text)?;
             if !(step.is_finite() && step > 0.0) {
                 return Err(error!(
@@ -643,9 +625,9 @@ mod tests {
         assert_eq!(
             s.components[0].parameters,
             vec![
-                ("k".to_string(), ParameterValue::Real(2.5)),
-                ("n".to_string(), ParameterValue::Integer(3)),
-                ("on".to_string(), ParameterValue::Boolean(true)),
+                ("k".to_string(), ParameterValue::Real(2.5), None),
+                ("n".to_string(), ParameterValue::Integer(3), None),
+                ("on".to_string(), ParameterValue::Boolean(true), None),
             ]
         );
         assert_eq!(s.components[0].connectors[1].kind, ConnectorKind::Input);

@@ -106,18 +106,19 @@ impl System {
                     decl.name
                 ));
             }
-            let mut parameters = decl.parameters.clone();
-            for (i, (name, value)) in parameters.iter_mut().enumerate() {
+            let mut parameters = Vec::with_capacity(decl.parameters.len());
+            for (name, value, unit) in &decl.parameters {
                 let var = variable(slave.as_ref(), &decl.name, name)
                     .map_err(|e| error!(system(path), "parameter binding: {e}"))?;
+                let mut value = value.clone();
                 // A Real value given in a unit: in the variable's unit from here on.
-                if let (Value::Real(v), Some(Some(unit)), ValueKind::Real) =
-                    (&mut *value, decl.parameter_units.get(i), var.kind)
+                if let (Value::Real(v), Some(unit), ValueKind::Real) = (&mut value, unit, var.kind)
                 {
                     *v = crate::units::convert(*v, unit, slave.model(), var).map_err(|m| {
                         error!(system(path), "parameter binding {}.{name}: {m}", decl.name)
                     })?;
                 }
+                parameters.push((name.clone(), value));
             }
             components.push(Component {
                 name: decl.name.clone(),
@@ -312,17 +313,6 @@ impl System {
             .collect()
     }
 
-    pub(crate) fn component_index(&self, name: &str, context: &str) -> Result<usize> {
-        self.components
-            .iter()
-            .position(|c| c.name == name)
-            .ok_or_else(|| Error::UnknownComponent {
-                component: name.to_string(),
-                context: context.to_string(),
-                known: self.component_names().join(", "),
-            })
-    }
-
     /// The component of the variable `name` and the variable, as its model declares it;
     /// `context` names the use in the error for an unknown component.
     pub(crate) fn resolve(
@@ -330,7 +320,13 @@ impl System {
         name: &VariableName,
         context: &str,
     ) -> Result<(usize, &VariableInfo)> {
-        let c = self.component_index(&name.component, context)?;
+        let c = (self.components.iter())
+            .position(|c| c.name == name.component)
+            .ok_or_else(|| Error::UnknownComponent {
+                component: name.component.clone(),
+                context: context.to_string(),
+                known: self.component_names().join(", "),
+            })?;
         let slave = self.components[c].slave.as_ref();
         Ok((c, variable(slave, &name.component, &name.variable)?))
     }

@@ -36,13 +36,8 @@ pub(crate) fn convert(
         .or_else(|| model.unit(&unit.name).and_then(|u| u.base_unit.as_ref()));
     let target_base = target_unit.and_then(|u| u.base_unit.as_ref());
     // A relative quantity (a difference) takes no offsets.
-    let offset = |offset: f64| {
-        if variable.relative_quantity {
-            0.0
-        } else {
-            offset
-        }
-    };
+    let absolute = !variable.relative_quantity;
+    let offset = |offset: f64| if absolute { offset } else { 0.0 };
     let converted = match (source_base, target_base) {
         (Some(from), Some(to)) => {
             check_scale(&given, &unit.name, from.factor, from.offset)?;

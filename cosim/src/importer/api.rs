@@ -25,20 +25,10 @@ use crate::model::{
 /// An instance of either version (`fmi2Component`, `fmi3Instance`).
 pub type Instance = *mut c_void;
 
-/// `Some` of the function `$f` of the table `$func`, `None` without one.
-macro_rules! function {
-    ($func:ident) => {
-        None
-    };
-    ($func:ident $f:ident) => {
-        Some($func::$f)
-    };
-}
-
 /// Declares [`Op`] with the list of all its variants, [`Call`]: one variant per op with the
 /// op's arguments, and the function of each version's state table that performs an op.
 macro_rules! ops {
-    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))? => [$($f2:ident)?] [$($f3:ident)?]),* $(,)?) => {
+    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))? => $f2:expr, $f3:expr),* $(,)?) => {
         /// What the slave asks of an FMU, in version-neutral terms.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub enum Op {
@@ -58,16 +48,18 @@ macro_rules! ops {
             /// The FMI 2.0 function that performs this op.
             #[inline(always)]
             pub fn fmi2(self) -> Option<Func2> {
+                use Func2::*;
                 match self {
-                    $(Op::$op => function!(Func2 $($f2)?)),*
+                    $(Op::$op => $f2),*
                 }
             }
 
             /// The FMI 3.0 function that performs this op, if any.
             #[inline(always)]
             pub fn fmi3(self) -> Option<Func3> {
+                use Func3::*;
                 match self {
-                    $(Op::$op => function!(Func3 $($f3)?)),*
+                    $(Op::$op => $f3),*
                 }
             }
         }
@@ -94,24 +86,24 @@ macro_rules! ops {
 // SetupExperiment (the times go to fmi3EnterInitializationMode) and no CancelStep (with
 // eventModeUsed = false and earlyReturnAllowed = false no step is ever in progress).
 ops!(
-    Instantiate => [Instantiate] [InstantiateCoSimulation],
-    SetDebugLogging(bool, &'a [*const c_char]) => [SetDebugLogging] [SetDebugLogging],
-    SetupExperiment(f64, Option<f64>) => [SetupExperiment] [],
-    EnterInitializationMode(f64, Option<f64>) => [EnterInitializationMode] [EnterInitializationMode],
-    ExitInitializationMode => [ExitInitializationMode] [ExitInitializationMode],
-    GetReal(&'a [u32], &'a mut [f64]) => [GetReal] [GetFloat64],
-    SetReal(&'a [u32], &'a [f64]) => [SetReal] [SetFloat64],
-    GetInteger(&'a [u32], &'a mut [i32]) => [GetInteger] [GetInt32],
-    SetInteger(&'a [u32], &'a [i32]) => [SetInteger] [SetInt32],
-    GetBoolean(&'a [u32], &'a mut [B]) => [GetBoolean] [GetBoolean],
-    SetBoolean(&'a [u32], &'a [B]) => [SetBoolean] [SetBoolean],
+    Instantiate => Some(Instantiate), Some(InstantiateCoSimulation),
+    SetDebugLogging(bool, &'a [*const c_char]) => Some(SetDebugLogging), Some(SetDebugLogging),
+    SetupExperiment(f64, Option<f64>) => Some(SetupExperiment), None,
+    EnterInitializationMode(f64, Option<f64>) => Some(EnterInitializationMode), Some(EnterInitializationMode),
+    ExitInitializationMode => Some(ExitInitializationMode), Some(ExitInitializationMode),
+    GetReal(&'a [u32], &'a mut [f64]) => Some(GetReal), Some(GetFloat64),
+    SetReal(&'a [u32], &'a [f64]) => Some(SetReal), Some(SetFloat64),
+    GetInteger(&'a [u32], &'a mut [i32]) => Some(GetInteger), Some(GetInt32),
+    SetInteger(&'a [u32], &'a [i32]) => Some(SetInteger), Some(SetInt32),
+    GetBoolean(&'a [u32], &'a mut [B]) => Some(GetBoolean), Some(GetBoolean),
+    SetBoolean(&'a [u32], &'a [B]) => Some(SetBoolean), Some(SetBoolean),
     /// From `t` by `h`, with `noSetFMUStatePriorToCurrentPoint` true; FMI 3.0 fills the flags.
-    DoStep(f64, f64, &'a mut StepFlags) => [DoStep] [DoStep],
-    CancelStep => [CancelStep] [],
-    Terminate => [Terminate] [Terminate],
-    Reset => [Reset] [Reset],
+    DoStep(f64, f64, &'a mut StepFlags) => Some(DoStep), Some(DoStep),
+    CancelStep => Some(CancelStep), None,
+    Terminate => Some(Terminate), Some(Terminate),
+    Reset => Some(Reset), Some(Reset),
     /// The instance must not be used afterwards; called at most once per instance.
-    FreeInstance => [FreeInstance] [FreeInstance],
+    FreeInstance => Some(FreeInstance), Some(FreeInstance),
 );
 
 /// What `fmi3DoStep` returns besides its status (FMI 2.0's doStep returns nothing else): its
@@ -315,11 +307,19 @@ pub trait FmiApi: Version + sealed::Sealed {
     /// as `fmi_abi` has them: all of them are looked up at load (as FMPy does).
     const ALL_FUNCTIONS: &'static [&'static [&'static str]];
     type Functions: Functions;
-    /// Checks the binary's own answer about its version (and platform types).
+    /// Checks the binary's own answer about its platform types (FMI 2.0), before its version.
     ///
     /// # Safety
     /// `functions` were resolved from a loaded library.
-    unsafe fn check_binary(functions: &Self::Functions) -> Result<(), String>;
+    unsafe fn check_binary(_functions: &Self::Functions) -> Result<(), String> {
+        Ok(())
+    }
+    /// What the binary's `fmiNGetVersion` returns (a static string per the standard; NULL is
+    /// handled), which must be a version [`FmiApi::reads`].
+    ///
+    /// # Safety
+    /// `functions` were resolved from a loaded library.
+    unsafe fn version(functions: &Self::Functions) -> String;
 
     /// The version's model description.
     type Description: DescriptionView;

@@ -53,7 +53,6 @@ pub struct FmuSlave<V: FmiApi> {
     path: PathBuf,
     /// The description as read, with what loading took from it.
     described: Described<V::Description>,
-    booleans: Vec<V::Boolean>,
     // Kept alive while the instance exists; dropped in this order after `Drop::drop`.
     environment: Box<V::Environment>,
     _library: libloading::Library,
@@ -173,6 +172,14 @@ impl<V: FmiApi> FmuSlave<V> {
         let functions = unsafe { V::Functions::resolve(&library) }.map_err(lacks)?;
         // SAFETY: resolved just above.
         unsafe { V::check_binary(&functions) }.map_err(|e| fail(format!("{relative}: {e}")))?;
+        // SAFETY: as above.
+        let version = unsafe { V::version(&functions) };
+        if !V::reads(&version) {
+            let (prefix, expected) = (V::PREFIX, V::VERSION);
+            return Err(fail(format!(
+                "{relative}: {prefix}GetVersion is \"{version}\", expected \"{expected}\""
+            )));
+        }
         let mut environment = V::environment(FmuLog::new(instance_name, level));
         let c_string = |text: String, what: &str| {
             CString::new(text).map_err(|_| fail(format!("{what} contains a NUL byte")))
@@ -215,7 +222,6 @@ impl<V: FmiApi> FmuSlave<V> {
             name: instance_name.to_string(),
             path: path.clone(),
             described,
-            booleans: Vec::new(),
             environment,
             _library: library,
             _folder: folder,
@@ -390,27 +396,18 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
-        let mut booleans = std::mem::take(&mut self.booleans);
-        booleans.clear();
-        booleans.extend(values.iter().map(|&b| V::Boolean::from(b)));
-        let result = self.call(Call::SetBoolean(vrs, &booleans));
-        self.booleans = booleans;
-        result
+        let booleans: Vec<V::Boolean> = values.iter().map(|&b| b.into()).collect();
+        self.call(Call::SetBoolean(vrs, &booleans))
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
-        let mut booleans = std::mem::take(&mut self.booleans);
-        booleans.clear();
-        booleans.resize(vrs.len(), V::Boolean::default());
-        let result = self.call(Call::GetBoolean(vrs, &mut booleans));
-        if result.is_ok() {
-            for (v, &b) in values.iter_mut().zip(&booleans) {
-                *v = b != V::Boolean::default();
-            }
+        let mut booleans = vec![V::Boolean::default(); vrs.len()];
+        self.call(Call::GetBoolean(vrs, &mut booleans))?;
+        for (v, &b) in values.iter_mut().zip(&booleans) {
+            *v = b != V::Boolean::default();
         }
-        self.booleans = booleans;
-        result
+        Ok(())
     }
 
     #[inline]

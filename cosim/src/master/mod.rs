@@ -45,7 +45,7 @@ pub use recorder::{RowSink, RunSummary, SimResult, Trajectories};
 use plan::{apply_value, build_plan};
 use schedule::{propagate, Schedule, Slaves};
 
-use crate::{Result, Slave, System};
+use crate::{Result, System};
 
 /// Simulates the system and returns the recorded trajectories, kept in memory.
 pub fn simulate(system: &mut System, options: &SimulationOptions) -> Result<SimResult> {
@@ -89,18 +89,13 @@ pub fn simulate_with(
     let names = std::mem::take(&mut plan.names);
     let mut schedule = Schedule::new(plan, &system.order);
     let component_order = schedule.component_order();
-    let mut by_component: Vec<Option<&mut (dyn Slave + 'static)>> = system
-        .components
-        .iter_mut()
-        .map(|c| Some(c.slave.as_mut()))
+    // The slaves in stepping order: component c steps with the stage component_order[c] (the
+    // stepping order is a permutation of the components, System::new builds it so).
+    let mut slaves: Vec<_> = (component_order.iter().zip(&mut system.components))
+        .map(|(&s, c)| (s, c.slave.as_mut()))
         .collect();
-    let mut slaves: Slaves = schedule
-        .stages
-        .iter()
-        .filter_map(|stage| by_component[stage.component].take())
-        .collect();
-    // The stepping order is a permutation of the components (System::new builds it so).
-    debug_assert_eq!(slaves.len(), by_component.len());
+    slaves.sort_by_key(|&(s, _)| s);
+    let mut slaves: Slaves = slaves.into_iter().map(|(_, slave)| slave).collect();
     for &s in &component_order {
         // Constant signals are evaluated here once; the others again at every step.
         schedule.stages[s].set_external(&mut *slaves[s], &schedule.signals, start, true)?;
@@ -167,7 +162,6 @@ pub fn simulate_with(
     }
     fill(&mut row, &schedule);
     drop(slaves);
-    drop(by_component);
     for component in &mut system.components {
         component.slave.terminate()?;
     }

@@ -78,24 +78,25 @@ impl Assignment {
         Assignment { variable, value }
     }
 
-    /// `component.variable` = `value`.
-    fn of(component: &str, variable: &str, value: Value) -> Self {
-        Self::new(VariableName::new(component, variable), value)
-    }
-
     /// `component.variable` = a Real value.
     pub fn real(component: &str, variable: &str, value: f64) -> Self {
-        Self::of(component, variable, Value::Real(value))
+        Self::new(VariableName::new(component, variable), Value::Real(value))
     }
 
     /// `component.variable` = an Integer value.
     pub fn integer(component: &str, variable: &str, value: i64) -> Self {
-        Self::of(component, variable, Value::Integer(value))
+        Self::new(
+            VariableName::new(component, variable),
+            Value::Integer(value),
+        )
     }
 
     /// `component.variable` = a Boolean value.
     pub fn boolean(component: &str, variable: &str, value: bool) -> Self {
-        Self::of(component, variable, Value::Boolean(value))
+        Self::new(
+            VariableName::new(component, variable),
+            Value::Boolean(value),
+        )
     }
 }
 

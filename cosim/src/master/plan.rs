@@ -95,14 +95,10 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
     }
     // Assignments: the variable must exist and take a value of this kind before initialization.
     let mut parameters = Vec::with_capacity(options.parameters.len());
-    for Assignment {
-        variable: name,
-        value,
-    } in &options.parameters
-    {
-        let (c, var) = system.resolve(name, &format!("parameter {name}"))?;
-        check_settable(&name.component, var, "parameter")?;
-        parameters.push((c, name.variable.clone(), value.clone()));
+    for Assignment { variable, value } in &options.parameters {
+        let (c, var) = system.resolve(variable, &format!("parameter {variable}"))?;
+        check_settable(&variable.component, var, "parameter")?;
+        parameters.push((c, variable.variable.clone(), value.clone()));
     }
     // External signals: resolve targets and check nothing is driven twice.
     let mut signals = Vec::new();

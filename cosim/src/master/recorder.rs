@@ -103,13 +103,9 @@ impl Trajectories {
     /// The kept rows with the run's summary, as columns.
     pub fn into_result(self, summary: RunSummary) -> SimResult {
         let width = self.names.len();
-        let columns = if width == 1 {
-            vec![self.rows]
-        } else {
-            (0..width)
-                .map(|j| self.rows.iter().skip(j).step_by(width).copied().collect())
-                .collect()
-        };
+        let columns = (0..width)
+            .map(|j| self.rows.iter().skip(j).step_by(width).copied().collect())
+            .collect();
         SimResult {
             names: summary.names,
             times: self.times,

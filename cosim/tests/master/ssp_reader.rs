@@ -78,8 +78,8 @@ fn the_osp_libcosim_fmpy_layout_is_read_whole() {
     assert_eq!(
         s.components[0].parameters,
         vec![
-            ("reference".to_string(), Value::Real(1000.0)),
-            ("reference".to_string(), Value::Real(1000.0)),
+            ("reference".to_string(), Value::Real(1000.0), None),
+            ("reference".to_string(), Value::Real(1000.0), None),
         ]
     );
     // Without the osp:Algorithm level too; another vendor's annotation is ignored.
@@ -137,7 +137,7 @@ fn parameter_files_resolve_inside_the_package_and_are_bounded() {
     let ok = read("resources/p.ssv").unwrap();
     assert_eq!(
         ok.components[0].parameters[0],
-        ("Kp".to_string(), Value::Real(3.0))
+        ("Kp".to_string(), Value::Real(3.0), None)
     );
     for (source, needle) in [
         ("/etc/passwd", "is an absolute path"),
