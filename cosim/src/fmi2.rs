@@ -22,7 +22,7 @@ use fmi_abi::fmi2::*;
 use fmi_abi::KnownStatus;
 use model_description::{BaseType, Initial, ModelDescription, Rule, ScalarVariable};
 
-use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
+use crate::importer::api::{functions, or_null, Call, FmiApi, Instance};
 use crate::log::FmuLog;
 use crate::model::{Causality, ValueKind, Variability};
 
@@ -206,11 +206,6 @@ impl FmiApi for Fmi2 {
             fmi2False,
             logging_on.into(),
         )
-    }
-
-    #[inline(always)]
-    fn func(op: Op) -> Option<Func> {
-        op.fmi2()
     }
 
     fn after(func: Func, mode: Mode, status: KnownStatus) -> Option<Mode> {

@@ -23,7 +23,7 @@ pub use fmi_abi::fmi3::Fmi3;
 use fmi_abi::fmi3::*;
 use model_description::fmi3::{Initial, ModelDescription, Rule, ValueType, Variable};
 
-use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
+use crate::importer::api::{functions, or_null, Call, FmiApi, Instance};
 use crate::log::FmuLog;
 use crate::model::{Causality, ValueKind, Variability};
 
@@ -154,11 +154,6 @@ impl FmiApi for Fmi3 {
         )
     }
 
-    #[inline(always)]
-    fn func(op: Op) -> Option<Func> {
-        op.fmi3()
-    }
-
     fn after(func: Func, state: State, status: KnownStatus) -> Option<State> {
         match status {
             // eventModeUsed = false.
@@ -217,7 +212,7 @@ impl FmiApi for Fmi3 {
                 (f.free_instance)(i);
                 fmi3Status::fmi3OK
             }
-            // No FMI 3.0 function (see `func`), or instantiated by `instantiate`: never invoked.
+            // No FMI 3.0 function (see `OpFunc::func`), or instantiated by `instantiate`: never invoked.
             Call::SetupExperiment(..) | Call::CancelStep | Call::Instantiate => fmi3Status::fmi3OK,
         };
         status.0

@@ -21,7 +21,7 @@ use crate::{Error, LogLevel, Result, Slave};
 pub(crate) mod api;
 mod fmu;
 
-pub use api::{DescriptionView, FmiApi, Op, StepFlags};
+pub use api::{DescriptionView, FmiApi, Op, OpFunc, StepFlags};
 pub use fmu::FmuSlave;
 
 /// Default bound on the bytes an archive may extract to (all entries together): far above any

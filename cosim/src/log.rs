@@ -134,26 +134,15 @@ impl FmuLog {
     }
 }
 
-/// Which of an FMU's declared log categories a level enables, chosen by their names.
-pub(crate) fn categories_for<'a>(
-    declared: impl IntoIterator<Item = &'a str>,
-    level: LogLevel,
-) -> Vec<String> {
-    declared
-        .into_iter()
-        .filter(|name| {
-            let lower = name.to_ascii_lowercase();
-            match level {
-                LogLevel::Error => lower.contains("error"),
-                LogLevel::Warning => {
-                    lower.contains("error")
-                        || lower.contains("warning")
-                        || lower.contains("discard")
-                }
-                LogLevel::Info => !lower.contains("call") && !lower.contains("debug"),
-                LogLevel::Debug => true,
-            }
-        })
-        .map(str::to_string)
-        .collect()
+/// Whether a level enables an FMU's declared log category, chosen by its name.
+pub(crate) fn enables_category(level: LogLevel, name: &str) -> bool {
+    let lower = name.to_ascii_lowercase();
+    match level {
+        LogLevel::Error => lower.contains("error"),
+        LogLevel::Warning => {
+            lower.contains("error") || lower.contains("warning") || lower.contains("discard")
+        }
+        LogLevel::Info => !lower.contains("call") && !lower.contains("debug"),
+        LogLevel::Debug => true,
+    }
 }

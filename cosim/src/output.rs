@@ -72,9 +72,8 @@ impl RowSink for CsvWriter {
         for name in names {
             self.buffer.push(',');
             if name.contains([',', '"', '\n']) {
-                self.buffer.push('"');
-                self.buffer.push_str(&name.replace('"', "\"\""));
-                self.buffer.push('"');
+                self.buffer
+                    .push_str(&format!("\"{}\"", name.replace('"', "\"\"")));
             } else {
                 self.buffer.push_str(name);
             }

@@ -280,11 +280,6 @@ impl System {
         Ok(system)
     }
 
-    /// The file the system was read from.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// The parsed SSD.
     pub fn structure(&self) -> &SystemStructure {
         &self.structure

@@ -18,7 +18,7 @@ fn registry() -> &'static Mutex<Vec<PathBuf>> {
 /// A temporary folder, removed with its contents on drop.
 #[derive(Debug)]
 pub struct TempFolder {
-    dir: Option<tempfile::TempDir>,
+    dir: tempfile::TempDir,
 }
 
 impl TempFolder {
@@ -38,23 +38,21 @@ impl TempFolder {
         if let Ok(mut live) = registry().lock() {
             live.push(dir.path().to_path_buf());
         }
-        Ok(TempFolder { dir: Some(dir) })
+        Ok(TempFolder { dir })
     }
 
     /// The folder's path.
     pub fn path(&self) -> &Path {
-        self.dir.as_ref().expect("present until drop").path()
+        self.dir.path()
     }
 }
 
 impl Drop for TempFolder {
+    /// Unlists the folder; the `TempDir` removes it right after (best effort: a folder that
+    /// cannot be removed is not worth a panic in drop).
     fn drop(&mut self) {
-        if let Some(dir) = self.dir.take() {
-            if let Ok(mut live) = registry().lock() {
-                live.retain(|p| p != dir.path());
-            }
-            // Best effort: a folder that cannot be removed is not worth a panic in drop.
-            let _ = dir.close();
+        if let Ok(mut live) = registry().lock() {
+            live.retain(|p| p != self.dir.path());
         }
     }
 }

@@ -128,14 +128,16 @@ mod tests {
 
     const RPM: f64 = 0.10471975511965977;
 
-    fn base(s: i32, rad: i32, factor: f64, offset: f64) -> BaseUnit {
-        BaseUnit {
-            s,
-            rad,
-            factor,
-            offset,
-            ..BaseUnit::default()
-        }
+    /// The default base unit (dimensionless, factor 1, offset 0) as `set` changes it.
+    fn si(set: impl FnOnce(&mut BaseUnit)) -> Option<BaseUnit> {
+        let mut unit = BaseUnit::default();
+        set(&mut unit);
+        Some(unit)
+    }
+
+    /// An angular speed of `factor` rad/s.
+    fn angular_speed(factor: f64) -> Option<BaseUnit> {
+        si(|u| (u.s, u.rad, u.factor) = (-1, 1, factor))
     }
 
     /// The controller's units: rpm (with its rad/s display unit), rad/s, A, degC and K.
@@ -146,7 +148,7 @@ mod tests {
             base_unit,
             display_units: Vec::new(),
         };
-        let mut rpm = unit("rpm", Some(base(-1, 1, RPM, 0.0)));
+        let mut rpm = unit("rpm", angular_speed(RPM));
         rpm.display_units = [("rad/s", RPM), ("rev/min", 1.0)]
             .map(|(name, factor)| DisplayUnitInfo {
                 name: name.into(),
@@ -155,28 +157,14 @@ mod tests {
                 inverse: false,
             })
             .to_vec();
-        let kelvin = BaseUnit {
-            k: 1,
-            ..BaseUnit::default()
-        };
-        let celsius = BaseUnit {
-            offset: 273.15,
-            ..kelvin.clone()
-        };
         m.units = vec![
             rpm,
-            unit("rad/s", Some(base(-1, 1, 1.0, 0.0))),
-            unit(
-                "A",
-                Some(BaseUnit {
-                    a: 1,
-                    ..BaseUnit::default()
-                }),
-            ),
-            unit("K", Some(kelvin)),
-            unit("degC", Some(celsius)),
+            unit("rad/s", angular_speed(1.0)),
+            unit("A", si(|u| u.a = 1)),
+            unit("K", si(|u| u.k = 1)),
+            unit("degC", si(|u| (u.k, u.offset) = (1, 273.15))),
             unit("bare", None),
-            unit("zero", Some(base(-1, 1, 0.0, 0.0))),
+            unit("zero", angular_speed(0.0)),
         ];
         m
     }
@@ -214,7 +202,7 @@ mod tests {
         // A unit the SSP defines, unknown to the FMU: 1 rev/s = 60 rpm.
         let rev_per_s = ParameterUnit {
             name: "rev/s".into(),
-            definition: Some(base(-1, 1, std::f64::consts::TAU, 0.0)),
+            definition: angular_speed(std::f64::consts::TAU),
         };
         let v = convert(1.0, &rev_per_s, &m, &speed).unwrap();
         assert!((v - 60.0).abs() < 1e-12, "{v}");
@@ -269,7 +257,7 @@ mod tests {
         // A result beyond f64: refused, not applied as infinity.
         let huge = ParameterUnit {
             name: "fast".into(),
-            definition: Some(base(-1, 1, 1e300, 0.0)),
+            definition: angular_speed(1e300),
         };
         let err = convert(1e300, &huge, &m, &speed).unwrap_err();
         assert!(err.contains("not a finite number"), "{err}");

@@ -5,7 +5,7 @@
 //! signature.
 //!
 //! The slave speaks in [`Op`]s (what the master asks of a component); each version names the
-//! function of its state table that performs an op ([`FmiApi::func`]), answers whether its
+//! function of its state table that performs an op ([`OpFunc::func`]), answers whether its
 //! table allows it in a state, and which state a call leads to.
 
 use std::ffi::CStr;
@@ -44,21 +44,30 @@ macro_rules! ops {
             pub const fn bit(self) -> u32 {
                 1 << self as u32
             }
+        }
 
-            /// The FMI 2.0 function that performs this op.
+        /// The function of a version's state table that performs an op.
+        pub trait OpFunc: Version {
+            /// The table's function that performs `op`; `None` when the version has none (the
+            /// op is then no call at all).
+            fn func(op: Op) -> Option<Self::Func>;
+        }
+
+        impl OpFunc for crate::fmi2::Fmi2 {
             #[inline(always)]
-            pub fn fmi2(self) -> Option<Func2> {
+            fn func(op: Op) -> Option<Func2> {
                 use Func2::*;
-                match self {
+                match op {
                     $(Op::$op => $f2),*
                 }
             }
+        }
 
-            /// The FMI 3.0 function that performs this op, if any.
+        impl OpFunc for crate::fmi3::Fmi3 {
             #[inline(always)]
-            pub fn fmi3(self) -> Option<Func3> {
+            fn func(op: Op) -> Option<Func3> {
                 use Func3::*;
-                match self {
+                match op {
                     $(Op::$op => $f3),*
                 }
             }
@@ -300,7 +309,7 @@ pub(crate) use functions;
 /// Every `unsafe fn` taking `functions` and `instance` requires that `functions` were resolved
 /// from the library that created `instance`, that `instance` is live (not freed), and that
 /// value buffers have one element per value reference.
-pub trait FmiApi: Version + sealed::Sealed {
+pub trait FmiApi: Version + OpFunc + sealed::Sealed {
     /// The `binaries/` folder of this platform.
     const PLATFORM: &'static str;
     /// The functions of the version's header that a co-simulation binary must export, in lists
@@ -369,9 +378,6 @@ pub trait FmiApi: Version + sealed::Sealed {
         logging_on: bool,
     ) -> Instance;
 
-    /// The table's function that performs `op`; `None` when the version has none (the op is
-    /// then no call at all).
-    fn func(op: Op) -> Option<Self::Func>;
     /// The state after `func`, allowed in `state`, returned `status` (an undefined value counts
     /// as an error); `None` after a fatal error, when no function may be called any more.
     fn after(func: Self::Func, state: Self::State, status: KnownStatus) -> Option<Self::State>;

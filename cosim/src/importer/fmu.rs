@@ -30,7 +30,7 @@ use fmi_abi::KnownStatus;
 
 use super::api::{read_description, Call, Described, FmiApi, Functions, Instance, Op, StepFlags};
 use super::{ExtractedFmu, LoadOptions};
-use crate::log::{categories_for, FmuLog};
+use crate::log::{enables_category, FmuLog};
 use crate::model::ModelInfo;
 use crate::slave::check_lengths;
 use crate::temp::TempFolder;
@@ -231,11 +231,6 @@ impl<V: FmiApi> FmuSlave<V> {
         Ok(slave)
     }
 
-    /// The `.fmu` file this instance came from.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// The model description as read from the archive.
     pub fn model_description(&self) -> &V::Description {
         &self.described.description
@@ -268,11 +263,11 @@ impl<V: FmiApi> FmuSlave<V> {
     #[inline(always)]
     fn call(&mut self, call: Call<'_, V::Boolean>) -> Result<()> {
         let op = call.op();
-        if V::func(op).is_none() {
+        let Some(func) = V::func(op) else {
             return Ok(());
-        }
+        };
         if self.allowed & op.bit() == 0 {
-            return Err(self.not_allowed(op));
+            return Err(self.not_allowed(func));
         }
         // SAFETY: `functions` come from the library that created `instance`, which is live
         // until Drop; the slave's buffers have one element per value reference (check_lengths).
@@ -280,16 +275,13 @@ impl<V: FmiApi> FmuSlave<V> {
         if (status as u32) <= 1 && self.keeps & op.bit() != 0 {
             return Ok(());
         }
-        self.after(op, status)
+        self.after(func, status)
     }
 
     /// The state after a call that changes it or failed (kept out of the stepping path).
     #[cold]
     #[inline(never)]
-    fn after(&mut self, op: Op, status: c_int) -> Result<()> {
-        let Some(func) = V::func(op) else {
-            return Ok(());
-        };
+    fn after(&mut self, func: V::Func, status: c_int) -> Result<()> {
         let (known, name) = V::classify(status);
         self.enter_after(func, known.unwrap_or(KnownStatus::Error));
         let function = V::c_name(func);
@@ -313,10 +305,10 @@ impl<V: FmiApi> FmuSlave<V> {
 
     #[cold]
     #[inline(never)]
-    fn not_allowed(&self, op: Op) -> Error {
+    fn not_allowed(&self, func: V::Func) -> Error {
         Error::NotAllowed {
             component: self.name.clone(),
-            function: V::func(op).map(V::c_name).unwrap_or("?"),
+            function: V::c_name(func),
             state: (self.state).map_or_else(|| "Fatal".to_string(), |s| format!("{s:?}")),
         }
     }
@@ -438,10 +430,9 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
         }
         // Switch everything off, then on only the categories this level shows.
         self.call(Call::SetDebugLogging(false, &[]))?;
-        let declared = self.described.log_categories.iter().map(String::as_str);
-        let names: Vec<CString> = categories_for(declared, level)
-            .into_iter()
-            .filter_map(|n| CString::new(n).ok())
+        let names: Vec<CString> = (self.described.log_categories.iter())
+            .filter(|name| enables_category(level, name))
+            .filter_map(|name| CString::new(name.as_str()).ok())
             .collect();
         if names.is_empty() {
             return Ok(());

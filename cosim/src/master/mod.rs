@@ -49,7 +49,7 @@ use crate::{Result, System};
 
 /// Simulates the system and returns the recorded trajectories, kept in memory.
 pub fn simulate(system: &mut System, options: &SimulationOptions) -> Result<SimResult> {
-    let mut trajectories = Trajectories::new();
+    let mut trajectories = Trajectories::default();
     let summary = simulate_with(system, options, &mut trajectories)?;
     Ok(trajectories.into_result(summary))
 }

@@ -15,16 +15,6 @@ pub enum Algorithm {
     Jacobi,
 }
 
-impl Algorithm {
-    /// The name a user gives (`gauss-seidel`, `jacobi`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Algorithm::GaussSeidel => "gauss-seidel",
-            Algorithm::Jacobi => "jacobi",
-        }
-    }
-}
-
 /// `component.variable`: a variable of one component of the system.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct VariableName {

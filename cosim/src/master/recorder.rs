@@ -76,15 +76,6 @@ impl SimResult {
             .position(|n| n == name)
             .map(|i| self.columns[i].as_slice())
     }
-
-    /// The last recorded value of each column.
-    pub fn final_values(&self) -> Vec<(String, f64)> {
-        self.names
-            .iter()
-            .zip(&self.columns)
-            .filter_map(|(n, c)| c.last().map(|v| (n.clone(), *v)))
-            .collect()
-    }
 }
 
 /// A [`RowSink`] that keeps every row, row-major, and splits it into columns at the end.
@@ -96,10 +87,6 @@ pub struct Trajectories {
 }
 
 impl Trajectories {
-    pub fn new() -> Self {
-        Self::default()
-    }
-
     /// The kept rows with the run's summary, as columns.
     pub fn into_result(self, summary: RunSummary) -> SimResult {
         let width = self.names.len();

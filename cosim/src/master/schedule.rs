@@ -167,21 +167,18 @@ pub(super) fn propagate(slaves: &mut Slaves, schedule: &mut Schedule) -> Result<
     let Schedule {
         stages, outputs, ..
     } = schedule;
-    let mut before = Vec::new();
     for _ in 0..=stages.len() {
-        let mut changed = false;
+        // Each stage writes only its own range of `outputs`, once a pass.
+        let before = outputs.clone();
         for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
             stage.set_connected(*slave, outputs)?;
-            let range = stage.output_start..stage.output_start + stage.output_vrs.len();
-            before.clear();
-            before.extend_from_slice(&outputs[range.clone()]);
             stage.fetch(*slave, outputs)?;
-            changed |= before
-                .iter()
-                .zip(&outputs[range])
-                .any(|(a, b)| a.to_bits() != b.to_bits());
         }
-        if !changed {
+        if before
+            .iter()
+            .zip(outputs.iter())
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+        {
             break;
         }
     }
