@@ -113,9 +113,6 @@ impl FmiApi for Fmi2 {
         }
         Ok(())
     }
-    unsafe fn version(functions: &Functions) -> String {
-        lossy_string((functions.get_version)())
-    }
 
     type Description = ModelDescription;
     const FMI_VERSIONS: &'static str = FMI2_VERSION;

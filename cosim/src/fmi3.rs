@@ -17,7 +17,6 @@ use std::ffi::CStr;
 use std::os::raw::{c_int, c_void};
 use std::path::Path;
 
-use fmi_abi::fmi2::host::lossy_string;
 use fmi_abi::fmi3::state_machine::{Func, State};
 pub use fmi_abi::fmi3::Fmi3;
 use fmi_abi::fmi3::*;
@@ -71,9 +70,6 @@ impl FmiApi for Fmi3 {
     };
     const ALL_FUNCTIONS: &'static [&'static [&'static str]] = &[&ALL_FUNCTIONS];
     type Functions = Functions;
-    unsafe fn version(functions: &Functions) -> String {
-        lossy_string((functions.get_version)())
-    }
 
     type Description = ModelDescription;
     const FMI_VERSIONS: &'static str = "3.x";

@@ -21,7 +21,7 @@ use crate::{Error, LogLevel, Result, Slave};
 pub(crate) mod api;
 mod fmu;
 
-pub use api::{DescriptionView, FmiApi, Op, OpFunc, StepFlags};
+pub use api::{DescriptionView, FmiApi, Op, StepFlags};
 pub use fmu::FmuSlave;
 
 /// Default bound on the bytes an archive may extract to (all entries together): far above any
@@ -103,25 +103,17 @@ impl ExtractedFmu {
             description,
         })
     }
-
-    /// The `fmiVersion` attribute of the description's root element.
-    pub fn fmi_version(&self) -> Result<String> {
-        model_description::xml::root_attribute(&self.description, "fmiVersion")
-            .map_err(|e| error!(fmu(&self.path), "modelDescription.xml: {e}"))?
-            .ok_or_else(|| {
-                Error::fmu(
-                    &self.path,
-                    "modelDescription.xml: the root element has no fmiVersion",
-                )
-            })
-    }
 }
 
 /// Loads the FMU at `path` and instantiates it as `instance_name` for co-simulation, with the
 /// importer of its FMI version.
 pub fn load_fmu(path: &Path, instance_name: &str, options: &LoadOptions) -> Result<Box<dyn Slave>> {
     let extracted = ExtractedFmu::extract(path, options)?;
-    let version = extracted.fmi_version()?;
+    // The `fmiVersion` attribute of the description's root element.
+    let version = model_description::xml::root_attribute(&extracted.description, "fmiVersion")
+        .map_err(|e| error!(fmu(path), "modelDescription.xml: {e}"))?;
+    let missing = "modelDescription.xml: the root element has no fmiVersion";
+    let version = version.ok_or_else(|| Error::fmu(path, missing))?;
     fn boxed<V: FmiApi>(fmu: ExtractedFmu, name: &str, level: LogLevel) -> Result<Box<dyn Slave>> {
         Ok(Box::new(FmuSlave::<V>::from_extracted(fmu, name, level)?))
     }

@@ -48,11 +48,10 @@ impl CsvWriter {
     /// Flushes and closes the file.
     pub fn finish(mut self) -> Result<()> {
         self.flush()?;
-        if let Some(file) = self.file.take() {
-            // Devices and pipes (/dev/null, /dev/stdout, a FIFO) cannot be synced.
-            if file.metadata().is_ok_and(|m| m.is_file()) {
-                file.sync_all().map_err(|e| Error::io(&self.path, e))?;
-            }
+        // Devices and pipes (/dev/null, /dev/stdout, a FIFO) cannot be synced.
+        let file = self.file.take();
+        if let Some(file) = file.filter(|f| f.metadata().is_ok_and(|m| m.is_file())) {
+            file.sync_all().map_err(|e| Error::io(&self.path, e))?;
         }
         Ok(())
     }

@@ -5,7 +5,7 @@
 //! signature.
 //!
 //! The slave speaks in [`Op`]s (what the master asks of a component); each version names the
-//! function of its state table that performs an op ([`OpFunc::func`]), answers whether its
+//! function of its state table that performs an op (`OpFunc::func`), answers whether its
 //! table allows it in a state, and which state a call leads to.
 
 use std::ffi::CStr;
@@ -276,10 +276,17 @@ pub trait Functions: Sized {
     /// The library must be a binary of the table's FMI version: each symbol gets the type
     /// `fmi_abi` declares for it.
     unsafe fn resolve(library: &libloading::Library) -> Result<Self, &'static str>;
+    /// What the binary's `fmiNGetVersion` returns (a static string per the standard; NULL is
+    /// handled), which must be a version [`FmiApi::reads`].
+    ///
+    /// # Safety
+    /// The table was resolved from a loaded library.
+    unsafe fn version(&self) -> String;
 }
 
 /// Declares a version's table of [`Functions`]: one field per function, of the function type
-/// `fmi_abi` declares (`fmiNxyzTYPE`), resolved by the C name that type is named after.
+/// `fmi_abi` declares (`fmiNxyzTYPE`), resolved by the C name that type is named after. Every
+/// table has `get_version`.
 macro_rules! functions {
     ($table:ident { $($field:ident: $type:ident),* $(,)? }) => {
         /// The functions of this version that the slave calls, resolved at load.
@@ -296,6 +303,9 @@ macro_rules! functions {
                     },)*
                 })
             }
+            unsafe fn version(&self) -> String {
+                fmi_abi::fmi2::host::lossy_string((self.get_version)())
+            }
         }
     };
 }
@@ -303,13 +313,14 @@ pub(crate) use functions;
 
 /// One FMI version, as the importer needs it, over its ABI's names, status type and state
 /// table ([`Version`]). Implemented by `fmi_abi`'s [`crate::fmi2::Fmi2`] and
-/// [`crate::fmi3::Fmi3`] only.
+/// [`crate::fmi3::Fmi3`] only: its supertrait `OpFunc`, which only they implement, cannot be
+/// named outside this crate.
 ///
 /// # Safety of the calls
 /// Every `unsafe fn` taking `functions` and `instance` requires that `functions` were resolved
 /// from the library that created `instance`, that `instance` is live (not freed), and that
 /// value buffers have one element per value reference.
-pub trait FmiApi: Version + OpFunc + sealed::Sealed {
+pub trait FmiApi: Version + OpFunc {
     /// The `binaries/` folder of this platform.
     const PLATFORM: &'static str;
     /// The functions of the version's header that a co-simulation binary must export, in lists
@@ -323,12 +334,6 @@ pub trait FmiApi: Version + OpFunc + sealed::Sealed {
     unsafe fn check_binary(_functions: &Self::Functions) -> Result<(), String> {
         Ok(())
     }
-    /// What the binary's `fmiNGetVersion` returns (a static string per the standard; NULL is
-    /// handled), which must be a version [`FmiApi::reads`].
-    ///
-    /// # Safety
-    /// `functions` were resolved from a loaded library.
-    unsafe fn version(functions: &Self::Functions) -> String;
 
     /// The version's model description.
     type Description: DescriptionView;
@@ -396,13 +401,6 @@ pub trait FmiApi: Version + OpFunc + sealed::Sealed {
 
 /// The variable element of version `V`'s description.
 pub type VariableOf<V> = <<V as FmiApi>::Description as DescriptionView>::Variable;
-
-pub(crate) mod sealed {
-    /// Only this crate's versions implement [`super::FmiApi`].
-    pub trait Sealed {}
-    impl Sealed for crate::fmi2::Fmi2 {}
-    impl Sealed for crate::fmi3::Fmi3 {}
-}
 
 /// The slice's address, NULL for an empty one (as FMI's array arguments expect).
 pub(crate) fn or_null<T>(slice: &[T]) -> *const T {

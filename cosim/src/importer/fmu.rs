@@ -173,7 +173,7 @@ impl<V: FmiApi> FmuSlave<V> {
         // SAFETY: resolved just above.
         unsafe { V::check_binary(&functions) }.map_err(|e| fail(format!("{relative}: {e}")))?;
         // SAFETY: as above.
-        let version = unsafe { V::version(&functions) };
+        let version = unsafe { functions.version() };
         if !V::reads(&version) {
             let (prefix, expected) = (V::PREFIX, V::VERSION);
             return Err(fail(format!(
