@@ -86,8 +86,7 @@ pub fn simulate_with(
     for (c, name, value) in std::mem::take(&mut plan.parameters) {
         apply_value(system, c, &name, &value, "parameter")?;
     }
-    let names = std::mem::take(&mut plan.names);
-    let mut schedule = Schedule::new(plan, &system.order);
+    let (names, mut schedule) = (plan.names, plan.schedule);
     let component_order = schedule.component_order();
     // The slaves in stepping order: component c steps with the stage component_order[c] (the
     // stepping order is a permutation of the components, System::new builds it so).

@@ -5,7 +5,7 @@
 use super::options::{
     Assignment, InputTarget, SimulationOptions, Value, VariableName, MAX_STEPS_LIMIT,
 };
-use super::schedule::{Source, Stage};
+use super::schedule::{Schedule, Source, Stage};
 use crate::error::error;
 use crate::model::{Causality, ModelInfo, ValueKind};
 use crate::system::variable;
@@ -17,13 +17,8 @@ pub(super) struct Plan {
     pub step: f64,
     /// Communication steps from start to stop (the last one possibly shorter).
     pub steps: u64,
-    /// Each component's stage (in component order; [`super::schedule::Schedule::new`] puts
-    /// them in stepping order).
-    pub stages: Vec<Stage>,
-    /// (what it drives, for messages; the signal)
-    pub signals: Vec<(String, Signal)>,
-    /// (component, fetch slot) per recorded column.
-    pub record: Vec<(usize, usize)>,
+    /// The wiring and the signals, flattened for stepping.
+    pub schedule: Schedule,
     pub names: Vec<String>,
     /// The assignments resolved to component indices, in order.
     pub parameters: Vec<(usize, String, Value)>,
@@ -195,9 +190,7 @@ pub(super) fn build_plan(system: &System, options: &SimulationOptions) -> Result
         stop,
         step,
         steps,
-        stages,
-        signals,
-        record,
+        schedule: Schedule::new(stages, signals, &record, &system.order),
         names: names.iter().map(ToString::to_string).collect(),
         parameters,
     })

@@ -1,7 +1,6 @@
 //! The plan flattened for stepping: one [`Stage`] per component in stepping order, every
 //! fetched value in one array, so that the step loop does no lookups and no allocation.
 
-use super::plan::Plan;
 use crate::{Error, Result, Signal, Slave};
 
 /// A connected input's source: `factor · outputs[slot] + offset`.
@@ -118,13 +117,15 @@ pub(super) struct Schedule {
 }
 
 impl Schedule {
-    pub(super) fn new(plan: Plan, order: &[usize]) -> Schedule {
-        let Plan {
-            mut stages,
-            signals,
-            record,
-            ..
-        } = plan;
+    /// The stages (one per component, in component order) in stepping `order`, their value
+    /// buffers allocated; `signals` as the plan lists them; each recorded column as (component,
+    /// fetch slot).
+    pub(super) fn new(
+        mut stages: Vec<Stage>,
+        signals: Vec<(String, Signal)>,
+        record: &[(usize, usize)],
+        order: &[usize],
+    ) -> Schedule {
         // Each component's fetched values go to one contiguous range, in component order.
         let mut total = 0;
         for stage in &mut stages {
