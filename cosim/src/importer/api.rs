@@ -147,7 +147,7 @@ pub trait DescriptionView: Sized {
     /// The `fmiVersion`, the GUID or instantiationToken, the co-simulation modelIdentifier
     /// (`None` without a co-simulation interface) and the log categories' names.
     fn loading(&self) -> (&str, &str, Option<&str>, Vec<String>);
-    /// The master's view of the description ([`model_info`]).
+    /// The master's view of the description (a [`ModelInfo`]).
     fn model_info<V: FmiApi<Description = Self>>(&self) -> ModelInfo;
 }
 
