@@ -22,7 +22,7 @@ use fmi_abi::fmi2::*;
 use fmi_abi::KnownStatus;
 use model_description::{BaseType, Initial, ModelDescription, Rule, ScalarVariable};
 
-use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
+use crate::importer::api::{functions, or_null, Call, FmiApi, Instance};
 use crate::log::FmuLog;
 use crate::model::{Causality, ValueKind, Variability};
 
@@ -104,17 +104,11 @@ impl FmiApi for Fmi2 {
         &[&COMMON_FUNCTIONS, &COSIMULATION_FUNCTIONS];
     type Functions = Functions;
     unsafe fn check_binary(functions: &Functions) -> Result<(), String> {
-        // Both return static strings per the standard; NULL is handled.
+        // A static string per the standard; NULL is handled.
         let platform = lossy_string((functions.get_types_platform)());
         if platform != FMI2_TYPES_PLATFORM {
             return Err(format!(
                 "fmi2GetTypesPlatform is \"{platform}\", expected \"{FMI2_TYPES_PLATFORM}\""
-            ));
-        }
-        let version = lossy_string((functions.get_version)());
-        if version != FMI2_VERSION {
-            return Err(format!(
-                "fmi2GetVersion is \"{version}\", expected \"{FMI2_VERSION}\""
             ));
         }
         Ok(())
@@ -209,11 +203,6 @@ impl FmiApi for Fmi2 {
             fmi2False,
             logging_on.into(),
         )
-    }
-
-    #[inline(always)]
-    fn func(op: Op) -> Option<Func> {
-        op.fmi2()
     }
 
     fn after(func: Func, mode: Mode, status: KnownStatus) -> Option<Mode> {

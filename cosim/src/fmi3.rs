@@ -17,13 +17,12 @@ use std::ffi::CStr;
 use std::os::raw::{c_int, c_void};
 use std::path::Path;
 
-use fmi_abi::fmi2::host::lossy_string;
 use fmi_abi::fmi3::state_machine::{Func, State};
 pub use fmi_abi::fmi3::Fmi3;
 use fmi_abi::fmi3::*;
 use model_description::fmi3::{Initial, ModelDescription, Rule, ValueType, Variable};
 
-use crate::importer::api::{functions, or_null, Call, FmiApi, Instance, Op};
+use crate::importer::api::{functions, or_null, Call, FmiApi, Instance};
 use crate::log::FmuLog;
 use crate::model::{Causality, ValueKind, Variability};
 
@@ -71,16 +70,6 @@ impl FmiApi for Fmi3 {
     };
     const ALL_FUNCTIONS: &'static [&'static [&'static str]] = &[&ALL_FUNCTIONS];
     type Functions = Functions;
-    unsafe fn check_binary(functions: &Functions) -> Result<(), String> {
-        // A static string per the standard; NULL is handled.
-        let version = lossy_string((functions.get_version)());
-        if !version.starts_with("3.") {
-            return Err(format!(
-                "fmi3GetVersion is \"{version}\", expected \"{FMI3_VERSION}\""
-            ));
-        }
-        Ok(())
-    }
 
     type Description = ModelDescription;
     const FMI_VERSIONS: &'static str = "3.x";
@@ -161,11 +150,6 @@ impl FmiApi for Fmi3 {
         )
     }
 
-    #[inline(always)]
-    fn func(op: Op) -> Option<Func> {
-        op.fmi3()
-    }
-
     fn after(func: Func, state: State, status: KnownStatus) -> Option<State> {
         match status {
             // eventModeUsed = false.
@@ -224,7 +208,7 @@ impl FmiApi for Fmi3 {
                 (f.free_instance)(i);
                 fmi3Status::fmi3OK
             }
-            // No FMI 3.0 function (see `func`), or instantiated by `instantiate`: never invoked.
+            // No FMI 3.0 function (see `OpFunc::func`), or instantiated by `instantiate`: never invoked.
             Call::SetupExperiment(..) | Call::CancelStep | Call::Instantiate => fmi3Status::fmi3OK,
         };
         status.0

@@ -37,12 +37,10 @@ impl CsvWriter {
 
     /// Writes the complete lines buffered so far to the file.
     pub fn flush(&mut self) -> Result<()> {
-        if let Some(file) = self.file.as_mut() {
-            if !self.buffer.is_empty() {
-                file.write_all(self.buffer.as_bytes())
-                    .map_err(|e| Error::io(&self.path, e))?;
-                self.buffer.clear();
-            }
+        if let (Some(file), false) = (self.file.as_mut(), self.buffer.is_empty()) {
+            file.write_all(self.buffer.as_bytes())
+                .map_err(|e| Error::io(&self.path, e))?;
+            self.buffer.clear();
         }
         Ok(())
     }
@@ -50,11 +48,10 @@ impl CsvWriter {
     /// Flushes and closes the file.
     pub fn finish(mut self) -> Result<()> {
         self.flush()?;
-        if let Some(file) = self.file.take() {
-            // Devices and pipes (/dev/null, /dev/stdout, a FIFO) cannot be synced.
-            if file.metadata().is_ok_and(|m| m.is_file()) {
-                file.sync_all().map_err(|e| Error::io(&self.path, e))?;
-            }
+        // Devices and pipes (/dev/null, /dev/stdout, a FIFO) cannot be synced.
+        let file = self.file.take();
+        if let Some(file) = file.filter(|f| f.metadata().is_ok_and(|m| m.is_file())) {
+            file.sync_all().map_err(|e| Error::io(&self.path, e))?;
         }
         Ok(())
     }
@@ -74,9 +71,8 @@ impl RowSink for CsvWriter {
         for name in names {
             self.buffer.push(',');
             if name.contains([',', '"', '\n']) {
-                self.buffer.push('"');
-                self.buffer.push_str(&name.replace('"', "\"\""));
-                self.buffer.push('"');
+                self.buffer
+                    .push_str(&format!("\"{}\"", name.replace('"', "\"\"")));
             } else {
                 self.buffer.push_str(name);
             }

@@ -5,7 +5,7 @@
 //! signature.
 //!
 //! The slave speaks in [`Op`]s (what the master asks of a component); each version names the
-//! function of its state table that performs an op ([`FmiApi::func`]), answers whether its
+//! function of its state table that performs an op (`OpFunc::func`), answers whether its
 //! table allows it in a state, and which state a call leads to.
 
 use std::ffi::CStr;
@@ -25,20 +25,10 @@ use crate::model::{
 /// An instance of either version (`fmi2Component`, `fmi3Instance`).
 pub type Instance = *mut c_void;
 
-/// `Some` of the function `$f` of the table `$func`, `None` without one.
-macro_rules! function {
-    ($func:ident) => {
-        None
-    };
-    ($func:ident $f:ident) => {
-        Some($func::$f)
-    };
-}
-
 /// Declares [`Op`] with the list of all its variants, [`Call`]: one variant per op with the
 /// op's arguments, and the function of each version's state table that performs an op.
 macro_rules! ops {
-    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))? => [$($f2:ident)?] [$($f3:ident)?]),* $(,)?) => {
+    ($($(#[$doc:meta])* $op:ident $(($($arg:ty),*))? => $f2:expr, $f3:expr),* $(,)?) => {
         /// What the slave asks of an FMU, in version-neutral terms.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         pub enum Op {
@@ -54,20 +44,31 @@ macro_rules! ops {
             pub const fn bit(self) -> u32 {
                 1 << self as u32
             }
+        }
 
-            /// The FMI 2.0 function that performs this op.
+        /// The function of a version's state table that performs an op.
+        pub trait OpFunc: Version {
+            /// The table's function that performs `op`; `None` when the version has none (the
+            /// op is then no call at all).
+            fn func(op: Op) -> Option<Self::Func>;
+        }
+
+        impl OpFunc for crate::fmi2::Fmi2 {
             #[inline(always)]
-            pub fn fmi2(self) -> Option<Func2> {
-                match self {
-                    $(Op::$op => function!(Func2 $($f2)?)),*
+            fn func(op: Op) -> Option<Func2> {
+                use Func2::*;
+                match op {
+                    $(Op::$op => $f2),*
                 }
             }
+        }
 
-            /// The FMI 3.0 function that performs this op, if any.
+        impl OpFunc for crate::fmi3::Fmi3 {
             #[inline(always)]
-            pub fn fmi3(self) -> Option<Func3> {
-                match self {
-                    $(Op::$op => function!(Func3 $($f3)?)),*
+            fn func(op: Op) -> Option<Func3> {
+                use Func3::*;
+                match op {
+                    $(Op::$op => $f3),*
                 }
             }
         }
@@ -94,24 +95,24 @@ macro_rules! ops {
 // SetupExperiment (the times go to fmi3EnterInitializationMode) and no CancelStep (with
 // eventModeUsed = false and earlyReturnAllowed = false no step is ever in progress).
 ops!(
-    Instantiate => [Instantiate] [InstantiateCoSimulation],
-    SetDebugLogging(bool, &'a [*const c_char]) => [SetDebugLogging] [SetDebugLogging],
-    SetupExperiment(f64, Option<f64>) => [SetupExperiment] [],
-    EnterInitializationMode(f64, Option<f64>) => [EnterInitializationMode] [EnterInitializationMode],
-    ExitInitializationMode => [ExitInitializationMode] [ExitInitializationMode],
-    GetReal(&'a [u32], &'a mut [f64]) => [GetReal] [GetFloat64],
-    SetReal(&'a [u32], &'a [f64]) => [SetReal] [SetFloat64],
-    GetInteger(&'a [u32], &'a mut [i32]) => [GetInteger] [GetInt32],
-    SetInteger(&'a [u32], &'a [i32]) => [SetInteger] [SetInt32],
-    GetBoolean(&'a [u32], &'a mut [B]) => [GetBoolean] [GetBoolean],
-    SetBoolean(&'a [u32], &'a [B]) => [SetBoolean] [SetBoolean],
+    Instantiate => Some(Instantiate), Some(InstantiateCoSimulation),
+    SetDebugLogging(bool, &'a [*const c_char]) => Some(SetDebugLogging), Some(SetDebugLogging),
+    SetupExperiment(f64, Option<f64>) => Some(SetupExperiment), None,
+    EnterInitializationMode(f64, Option<f64>) => Some(EnterInitializationMode), Some(EnterInitializationMode),
+    ExitInitializationMode => Some(ExitInitializationMode), Some(ExitInitializationMode),
+    GetReal(&'a [u32], &'a mut [f64]) => Some(GetReal), Some(GetFloat64),
+    SetReal(&'a [u32], &'a [f64]) => Some(SetReal), Some(SetFloat64),
+    GetInteger(&'a [u32], &'a mut [i32]) => Some(GetInteger), Some(GetInt32),
+    SetInteger(&'a [u32], &'a [i32]) => Some(SetInteger), Some(SetInt32),
+    GetBoolean(&'a [u32], &'a mut [B]) => Some(GetBoolean), Some(GetBoolean),
+    SetBoolean(&'a [u32], &'a [B]) => Some(SetBoolean), Some(SetBoolean),
     /// From `t` by `h`, with `noSetFMUStatePriorToCurrentPoint` true; FMI 3.0 fills the flags.
-    DoStep(f64, f64, &'a mut StepFlags) => [DoStep] [DoStep],
-    CancelStep => [CancelStep] [],
-    Terminate => [Terminate] [Terminate],
-    Reset => [Reset] [Reset],
+    DoStep(f64, f64, &'a mut StepFlags) => Some(DoStep), Some(DoStep),
+    CancelStep => Some(CancelStep), None,
+    Terminate => Some(Terminate), Some(Terminate),
+    Reset => Some(Reset), Some(Reset),
     /// The instance must not be used afterwards; called at most once per instance.
-    FreeInstance => [FreeInstance] [FreeInstance],
+    FreeInstance => Some(FreeInstance), Some(FreeInstance),
 );
 
 /// What `fmi3DoStep` returns besides its status (FMI 2.0's doStep returns nothing else): its
@@ -146,7 +147,7 @@ pub trait DescriptionView: Sized {
     /// The `fmiVersion`, the GUID or instantiationToken, the co-simulation modelIdentifier
     /// (`None` without a co-simulation interface) and the log categories' names.
     fn loading(&self) -> (&str, &str, Option<&str>, Vec<String>);
-    /// The master's view of the description ([`model_info`]).
+    /// The master's view of the description (a [`ModelInfo`]).
     fn model_info<V: FmiApi<Description = Self>>(&self) -> ModelInfo;
 }
 
@@ -275,10 +276,17 @@ pub trait Functions: Sized {
     /// The library must be a binary of the table's FMI version: each symbol gets the type
     /// `fmi_abi` declares for it.
     unsafe fn resolve(library: &libloading::Library) -> Result<Self, &'static str>;
+    /// What the binary's `fmiNGetVersion` returns (a static string per the standard; NULL is
+    /// handled), which must be a version [`FmiApi::reads`].
+    ///
+    /// # Safety
+    /// The table was resolved from a loaded library.
+    unsafe fn version(&self) -> String;
 }
 
 /// Declares a version's table of [`Functions`]: one field per function, of the function type
-/// `fmi_abi` declares (`fmiNxyzTYPE`), resolved by the C name that type is named after.
+/// `fmi_abi` declares (`fmiNxyzTYPE`), resolved by the C name that type is named after. Every
+/// table has `get_version`.
 macro_rules! functions {
     ($table:ident { $($field:ident: $type:ident),* $(,)? }) => {
         /// The functions of this version that the slave calls, resolved at load.
@@ -295,6 +303,9 @@ macro_rules! functions {
                     },)*
                 })
             }
+            unsafe fn version(&self) -> String {
+                fmi_abi::fmi2::host::lossy_string((self.get_version)())
+            }
         }
     };
 }
@@ -302,24 +313,27 @@ pub(crate) use functions;
 
 /// One FMI version, as the importer needs it, over its ABI's names, status type and state
 /// table ([`Version`]). Implemented by `fmi_abi`'s [`crate::fmi2::Fmi2`] and
-/// [`crate::fmi3::Fmi3`] only.
+/// [`crate::fmi3::Fmi3`] only: its supertrait `OpFunc`, which only they implement, cannot be
+/// named outside this crate.
 ///
 /// # Safety of the calls
 /// Every `unsafe fn` taking `functions` and `instance` requires that `functions` were resolved
 /// from the library that created `instance`, that `instance` is live (not freed), and that
 /// value buffers have one element per value reference.
-pub trait FmiApi: Version + sealed::Sealed {
+pub trait FmiApi: Version + OpFunc {
     /// The `binaries/` folder of this platform.
     const PLATFORM: &'static str;
     /// The functions of the version's header that a co-simulation binary must export, in lists
     /// as `fmi_abi` has them: all of them are looked up at load (as FMPy does).
     const ALL_FUNCTIONS: &'static [&'static [&'static str]];
     type Functions: Functions;
-    /// Checks the binary's own answer about its version (and platform types).
+    /// Checks the binary's own answer about its platform types (FMI 2.0), before its version.
     ///
     /// # Safety
     /// `functions` were resolved from a loaded library.
-    unsafe fn check_binary(functions: &Self::Functions) -> Result<(), String>;
+    unsafe fn check_binary(_functions: &Self::Functions) -> Result<(), String> {
+        Ok(())
+    }
 
     /// The version's model description.
     type Description: DescriptionView;
@@ -369,9 +383,6 @@ pub trait FmiApi: Version + sealed::Sealed {
         logging_on: bool,
     ) -> Instance;
 
-    /// The table's function that performs `op`; `None` when the version has none (the op is
-    /// then no call at all).
-    fn func(op: Op) -> Option<Self::Func>;
     /// The state after `func`, allowed in `state`, returned `status` (an undefined value counts
     /// as an error); `None` after a fatal error, when no function may be called any more.
     fn after(func: Self::Func, state: Self::State, status: KnownStatus) -> Option<Self::State>;
@@ -390,13 +401,6 @@ pub trait FmiApi: Version + sealed::Sealed {
 
 /// The variable element of version `V`'s description.
 pub type VariableOf<V> = <<V as FmiApi>::Description as DescriptionView>::Variable;
-
-pub(crate) mod sealed {
-    /// Only this crate's versions implement [`super::FmiApi`].
-    pub trait Sealed {}
-    impl Sealed for crate::fmi2::Fmi2 {}
-    impl Sealed for crate::fmi3::Fmi3 {}
-}
 
 /// The slice's address, NULL for an empty one (as FMI's array arguments expect).
 pub(crate) fn or_null<T>(slice: &[T]) -> *const T {

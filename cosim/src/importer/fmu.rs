@@ -30,7 +30,7 @@ use fmi_abi::KnownStatus;
 
 use super::api::{read_description, Call, Described, FmiApi, Functions, Instance, Op, StepFlags};
 use super::{ExtractedFmu, LoadOptions};
-use crate::log::{categories_for, FmuLog};
+use crate::log::{enables_category, FmuLog};
 use crate::model::ModelInfo;
 use crate::slave::check_lengths;
 use crate::temp::TempFolder;
@@ -53,7 +53,6 @@ pub struct FmuSlave<V: FmiApi> {
     path: PathBuf,
     /// The description as read, with what loading took from it.
     described: Described<V::Description>,
-    booleans: Vec<V::Boolean>,
     // Kept alive while the instance exists; dropped in this order after `Drop::drop`.
     environment: Box<V::Environment>,
     _library: libloading::Library,
@@ -173,6 +172,14 @@ impl<V: FmiApi> FmuSlave<V> {
         let functions = unsafe { V::Functions::resolve(&library) }.map_err(lacks)?;
         // SAFETY: resolved just above.
         unsafe { V::check_binary(&functions) }.map_err(|e| fail(format!("{relative}: {e}")))?;
+        // SAFETY: as above.
+        let version = unsafe { functions.version() };
+        if !V::reads(&version) {
+            let (prefix, expected) = (V::PREFIX, V::VERSION);
+            return Err(fail(format!(
+                "{relative}: {prefix}GetVersion is \"{version}\", expected \"{expected}\""
+            )));
+        }
         let mut environment = V::environment(FmuLog::new(instance_name, level));
         let c_string = |text: String, what: &str| {
             CString::new(text).map_err(|_| fail(format!("{what} contains a NUL byte")))
@@ -215,7 +222,6 @@ impl<V: FmiApi> FmuSlave<V> {
             name: instance_name.to_string(),
             path: path.clone(),
             described,
-            booleans: Vec::new(),
             environment,
             _library: library,
             _folder: folder,
@@ -223,11 +229,6 @@ impl<V: FmiApi> FmuSlave<V> {
         slave.enter(V::after(instantiate, V::START, KnownStatus::OK));
         slave.set_log_level(level)?;
         Ok(slave)
-    }
-
-    /// The `.fmu` file this instance came from.
-    pub fn path(&self) -> &Path {
-        &self.path
     }
 
     /// The model description as read from the archive.
@@ -262,11 +263,11 @@ impl<V: FmiApi> FmuSlave<V> {
     #[inline(always)]
     fn call(&mut self, call: Call<'_, V::Boolean>) -> Result<()> {
         let op = call.op();
-        if V::func(op).is_none() {
+        let Some(func) = V::func(op) else {
             return Ok(());
-        }
+        };
         if self.allowed & op.bit() == 0 {
-            return Err(self.not_allowed(op));
+            return Err(self.not_allowed(func));
         }
         // SAFETY: `functions` come from the library that created `instance`, which is live
         // until Drop; the slave's buffers have one element per value reference (check_lengths).
@@ -274,16 +275,13 @@ impl<V: FmiApi> FmuSlave<V> {
         if (status as u32) <= 1 && self.keeps & op.bit() != 0 {
             return Ok(());
         }
-        self.after(op, status)
+        self.after(func, status)
     }
 
     /// The state after a call that changes it or failed (kept out of the stepping path).
     #[cold]
     #[inline(never)]
-    fn after(&mut self, op: Op, status: c_int) -> Result<()> {
-        let Some(func) = V::func(op) else {
-            return Ok(());
-        };
+    fn after(&mut self, func: V::Func, status: c_int) -> Result<()> {
         let (known, name) = V::classify(status);
         self.enter_after(func, known.unwrap_or(KnownStatus::Error));
         let function = V::c_name(func);
@@ -307,10 +305,10 @@ impl<V: FmiApi> FmuSlave<V> {
 
     #[cold]
     #[inline(never)]
-    fn not_allowed(&self, op: Op) -> Error {
+    fn not_allowed(&self, func: V::Func) -> Error {
         Error::NotAllowed {
             component: self.name.clone(),
-            function: V::func(op).map(V::c_name).unwrap_or("?"),
+            function: V::c_name(func),
             state: (self.state).map_or_else(|| "Fatal".to_string(), |s| format!("{s:?}")),
         }
     }
@@ -390,27 +388,18 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
-        let mut booleans = std::mem::take(&mut self.booleans);
-        booleans.clear();
-        booleans.extend(values.iter().map(|&b| V::Boolean::from(b)));
-        let result = self.call(Call::SetBoolean(vrs, &booleans));
-        self.booleans = booleans;
-        result
+        let booleans: Vec<V::Boolean> = values.iter().map(|&b| b.into()).collect();
+        self.call(Call::SetBoolean(vrs, &booleans))
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<()> {
         check_lengths(vrs.len(), values.len())?;
-        let mut booleans = std::mem::take(&mut self.booleans);
-        booleans.clear();
-        booleans.resize(vrs.len(), V::Boolean::default());
-        let result = self.call(Call::GetBoolean(vrs, &mut booleans));
-        if result.is_ok() {
-            for (v, &b) in values.iter_mut().zip(&booleans) {
-                *v = b != V::Boolean::default();
-            }
+        let mut booleans = vec![V::Boolean::default(); vrs.len()];
+        self.call(Call::GetBoolean(vrs, &mut booleans))?;
+        for (v, &b) in values.iter_mut().zip(&booleans) {
+            *v = b != V::Boolean::default();
         }
-        self.booleans = booleans;
-        result
+        Ok(())
     }
 
     #[inline]
@@ -441,10 +430,9 @@ impl<V: FmiApi> Slave for FmuSlave<V> {
         }
         // Switch everything off, then on only the categories this level shows.
         self.call(Call::SetDebugLogging(false, &[]))?;
-        let declared = self.described.log_categories.iter().map(String::as_str);
-        let names: Vec<CString> = categories_for(declared, level)
-            .into_iter()
-            .filter_map(|n| CString::new(n).ok())
+        let names: Vec<CString> = (self.described.log_categories.iter())
+            .filter(|name| enables_category(level, name))
+            .filter_map(|name| CString::new(name.as_str()).ok())
             .collect();
         if names.is_empty() {
             return Ok(());

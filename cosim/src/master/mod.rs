@@ -45,11 +45,11 @@ pub use recorder::{RowSink, RunSummary, SimResult, Trajectories};
 use plan::{apply_value, build_plan};
 use schedule::{propagate, Schedule, Slaves};
 
-use crate::{Result, Slave, System};
+use crate::{Result, System};
 
 /// Simulates the system and returns the recorded trajectories, kept in memory.
 pub fn simulate(system: &mut System, options: &SimulationOptions) -> Result<SimResult> {
-    let mut trajectories = Trajectories::new();
+    let mut trajectories = Trajectories::default();
     let summary = simulate_with(system, options, &mut trajectories)?;
     Ok(trajectories.into_result(summary))
 }
@@ -86,21 +86,15 @@ pub fn simulate_with(
     for (c, name, value) in std::mem::take(&mut plan.parameters) {
         apply_value(system, c, &name, &value, "parameter")?;
     }
-    let names = std::mem::take(&mut plan.names);
-    let mut schedule = Schedule::new(plan, &system.order);
+    let (names, mut schedule) = (plan.names, plan.schedule);
     let component_order = schedule.component_order();
-    let mut by_component: Vec<Option<&mut (dyn Slave + 'static)>> = system
-        .components
-        .iter_mut()
-        .map(|c| Some(c.slave.as_mut()))
+    // The slaves in stepping order: component c steps with the stage component_order[c] (the
+    // stepping order is a permutation of the components, System::new builds it so).
+    let mut slaves: Vec<_> = (component_order.iter().zip(&mut system.components))
+        .map(|(&s, c)| (s, c.slave.as_mut()))
         .collect();
-    let mut slaves: Slaves = schedule
-        .stages
-        .iter()
-        .filter_map(|stage| by_component[stage.component].take())
-        .collect();
-    // The stepping order is a permutation of the components (System::new builds it so).
-    debug_assert_eq!(slaves.len(), by_component.len());
+    slaves.sort_by_key(|&(s, _)| s);
+    let mut slaves: Slaves = slaves.into_iter().map(|(_, slave)| slave).collect();
     for &s in &component_order {
         // Constant signals are evaluated here once; the others again at every step.
         schedule.stages[s].set_external(&mut *slaves[s], &schedule.signals, start, true)?;
@@ -116,6 +110,7 @@ pub fn simulate_with(
 
     sink.header(&names)?;
     let wants_rows = sink.wants_rows();
+    let gauss_seidel = options.algorithm == Algorithm::GaussSeidel;
     let mut row = vec![0.0; names.len()];
     let fill = |row: &mut [f64], schedule: &Schedule| {
         for (value, &slot) in row.iter_mut().zip(&schedule.record) {
@@ -144,24 +139,19 @@ pub fn simulate_with(
             signals,
             ..
         } = &mut schedule;
-        match options.algorithm {
-            Algorithm::GaussSeidel => {
-                for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
-                    stage.set_connected(*slave, outputs)?;
-                    stage.set_external(*slave, signals, t, false)?;
-                    slave.do_step(t, step)?;
-                    stage.fetch(*slave, outputs)?;
-                }
+        // Gauss–Seidel reads each component's outputs right after its step, Jacobi all of them
+        // after every component stepped.
+        for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
+            stage.set_connected(*slave, outputs)?;
+            stage.set_external(*slave, signals, t, false)?;
+            slave.do_step(t, step)?;
+            if gauss_seidel {
+                stage.fetch(*slave, outputs)?;
             }
-            Algorithm::Jacobi => {
-                for (stage, slave) in stages.iter_mut().zip(slaves.iter_mut()) {
-                    stage.set_connected(*slave, outputs)?;
-                    stage.set_external(*slave, signals, t, false)?;
-                    slave.do_step(t, step)?;
-                }
-                for (stage, slave) in stages.iter().zip(slaves.iter_mut()) {
-                    stage.fetch(*slave, outputs)?;
-                }
+        }
+        if !gauss_seidel {
+            for (stage, slave) in stages.iter().zip(slaves.iter_mut()) {
+                stage.fetch(*slave, outputs)?;
             }
         }
         if wants_rows {
@@ -171,7 +161,6 @@ pub fn simulate_with(
     }
     fill(&mut row, &schedule);
     drop(slaves);
-    drop(by_component);
     for component in &mut system.components {
         component.slave.terminate()?;
     }
