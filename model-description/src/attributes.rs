@@ -2,6 +2,7 @@
 //! wrapper that turns a missing or unparsable attribute into an [`Error`] naming the element,
 //! the attribute and the position.
 
+use crate::common::Attributes;
 use crate::error::{Error, Position};
 use crate::xml::{Document, Element as Node, XmlError};
 
@@ -216,6 +217,13 @@ impl<'d> Element<'d> {
 
     pub(crate) fn child(&self, name: &'static str) -> Option<Node<'d>> {
         self.node.child(name)
+    }
+
+    /// The child element `name` read by its [`Attributes`], if there is one.
+    pub(crate) fn read_child<T: Attributes>(&self, name: &'static str) -> Result<Option<T>, Error> {
+        self.child(name)
+            .map(|node| T::read(&self.sub(node)))
+            .transpose()
     }
 
     /// The error for a required child element (described by `child`) that is missing.

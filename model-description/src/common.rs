@@ -367,9 +367,7 @@ pub(crate) fn read_unit_definitions<D: Attributes + Default>(
             ..Default::default()
         };
         let e = e.labelled(e.node, format!("<Unit> \"{}\"", unit.name));
-        if let Some(node) = e.child("BaseUnit") {
-            unit.base_unit = Some(BaseUnit::read(&e.sub(node))?);
-        }
+        unit.base_unit = e.read_child("BaseUnit")?;
         for node in e.node.children_named("DisplayUnit") {
             unit.display_units.push(D::read(&e.sub(node))?);
         }
@@ -377,27 +375,11 @@ pub(crate) fn read_unit_definitions<D: Attributes + Default>(
     })
 }
 
-/// `<LogCategories>` of the root (empty when absent).
-pub(crate) fn read_log_categories(root: &Element<'_>) -> Result<Vec<LogCategory>, Error> {
-    read_list(root, "LogCategories", "Category", LogCategory::read)
-}
-
-/// `<DefaultExperiment>` of the root.
-pub(crate) fn read_default_experiment(
-    root: &Element<'_>,
-) -> Result<Option<DefaultExperiment>, Error> {
-    root.child("DefaultExperiment")
-        .map(|node| DefaultExperiment::read(&root.sub(node)))
-        .transpose()
-}
-
 /// `<UnitDefinitions>` (nothing when there are none).
 pub(crate) fn write_unit_definitions<D: Attributes>(out: &mut Out, units: &[UnitDefinition<D>]) {
     write_list(out, "UnitDefinitions", units, |out, unit| {
-        out.parent("Unit", Attrs::default().text("name", &unit.name), |out| {
-            if let Some(b) = &unit.base_unit {
-                out.empty("BaseUnit", b.write(Attrs::default()));
-            }
+        out.parent("Unit", Attrs::default().attr("name", &unit.name), |out| {
+            out.element("BaseUnit", unit.base_unit.as_ref());
             for d in &unit.display_units {
                 out.empty("DisplayUnit", d.write(Attrs::default()));
             }
@@ -422,11 +404,4 @@ pub(crate) fn write_list<T>(out: &mut Out, list: &str, items: &[T], write: impl 
         write(out, item);
     }
     out.close(list);
-}
-
-/// `<DefaultExperiment>` (nothing when absent).
-pub(crate) fn write_default_experiment(out: &mut Out, experiment: &Option<DefaultExperiment>) {
-    if let Some(de) = experiment {
-        out.empty("DefaultExperiment", de.write(Attrs::default()));
-    }
 }

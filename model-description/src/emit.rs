@@ -2,6 +2,7 @@
 //! the text forms of numbers and attribute values.
 
 use crate::attributes::AttributeValue;
+use crate::common::Attributes;
 
 /// Formats an f64 as an `xs:double` that parses back to the same bits: Rust's shortest
 /// round-trip digits, in exponent form for very large or very small magnitudes, and
@@ -42,10 +43,6 @@ pub fn escape_attribute(text: &str) -> String {
 pub(crate) struct Attrs(Vec<(&'static str, String)>);
 
 impl Attrs {
-    pub(crate) fn text(mut self, name: &'static str, value: &str) -> Self {
-        self.0.push((name, value.to_string()));
-        self
-    }
     pub(crate) fn attr<T: AttributeValue>(mut self, name: &'static str, value: &T) -> Self {
         self.0.push((name, value.text()));
         self
@@ -125,6 +122,13 @@ impl Out {
 
     pub(crate) fn empty(&mut self, name: &str, attrs: Attrs) {
         self.start_tag(name, attrs, true);
+    }
+
+    /// An empty element with the attributes of `element`, if there is one.
+    pub(crate) fn element<T: Attributes>(&mut self, name: &str, element: Option<&T>) {
+        if let Some(element) = element {
+            self.empty(name, element.write(Attrs::default()));
+        }
     }
 
     pub(crate) fn open(&mut self, name: &str, attrs: Attrs) {

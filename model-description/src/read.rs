@@ -8,9 +8,7 @@
 //! reader.
 
 use crate::attributes::{one_of, AttributeValue, Element};
-use crate::common::{
-    read_default_experiment, read_list, read_log_categories, read_unit_definitions, Attributes,
-};
+use crate::common::{read_list, read_unit_definitions, Attributes};
 use crate::error::Error;
 use crate::types::*;
 use crate::xml::Element as Node;
@@ -39,16 +37,12 @@ pub(crate) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
         root.or("variableNamingConvention", VariableNamingConvention::Flat)?;
     md.number_of_event_indicators = root.opt("numberOfEventIndicators")?;
 
-    if let Some(node) = root.child("ModelExchange") {
-        md.model_exchange = Some(ModelExchange::read(&root.sub(node))?);
-    }
-    if let Some(node) = root.child("CoSimulation") {
-        md.co_simulation = Some(CoSimulation::read(&root.sub(node))?);
-    }
+    md.model_exchange = root.read_child("ModelExchange")?;
+    md.co_simulation = root.read_child("CoSimulation")?;
     md.unit_definitions = read_unit_definitions(root)?;
     md.type_definitions = read_list(root, "TypeDefinitions", "SimpleType", read_simple_type)?;
-    md.log_categories = read_log_categories(root)?;
-    md.default_experiment = read_default_experiment(root)?;
+    md.log_categories = read_list(root, "LogCategories", "Category", LogCategory::read)?;
+    md.default_experiment = root.read_child("DefaultExperiment")?;
     let variables = root.required("ModelVariables")?;
     for (i, node) in variables.node.children_named("ScalarVariable").enumerate() {
         md.model_variables

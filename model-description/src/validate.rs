@@ -9,19 +9,16 @@ use crate::rules::{
     self, dependencies_kind_problem, initial_unknowns, known_at_initialization, quoted, spellings,
 };
 use crate::types::*;
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashSet};
 
 pub use crate::rules::{initial_case, InitialCase, Problem, Rule};
 
 /// Whether `name` is a valid C identifier (letters, digits, underscore; not starting with a
 /// digit).
 pub fn is_c_identifier(name: &str) -> bool {
-    let mut chars = name.chars();
-    match chars.next() {
-        Some(c) if c.is_ascii_alphabetic() || c == '_' => {}
-        _ => return false,
-    }
-    chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    !name.is_empty()
+        && !name.starts_with(|c: char| c.is_ascii_digit())
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// A ModelStructure list, its unknowns, which indices are its knowns, and the knowns in words.
@@ -65,25 +62,15 @@ impl Checker<'_> {
                 "fmiModelDescription: neither ModelExchange nor CoSimulation is present",
             );
         }
-        let identifiers = [
-            (
-                "ModelExchange",
-                md.model_exchange.as_ref().map(|me| &me.model_identifier),
-            ),
-            (
-                "CoSimulation",
-                md.co_simulation.as_ref().map(|cs| &cs.model_identifier),
-            ),
-        ];
-        for (element, identifier) in identifiers {
-            if let Some(id) = identifier {
-                if !is_c_identifier(id) {
-                    self.report(
-                        Rule::ModelIdentifier,
-                        element,
-                        format!("{element} modelIdentifier \"{id}\" is not a valid C identifier"),
-                    );
-                }
+        let me = md.model_exchange.as_ref().map(|me| &me.model_identifier);
+        let cs = md.co_simulation.as_ref().map(|cs| &cs.model_identifier);
+        for (element, id) in [("ModelExchange", me), ("CoSimulation", cs)] {
+            if let Some(id) = id.filter(|id| !is_c_identifier(id)) {
+                self.report(
+                    Rule::ModelIdentifier,
+                    element,
+                    format!("{element} modelIdentifier \"{id}\" is not a valid C identifier"),
+                );
             }
         }
     }
@@ -123,19 +110,13 @@ impl Checker<'_> {
             }
         }
 
-        let mut alias_sets: HashMap<(BaseType, u32), Vec<&ScalarVariable>> = HashMap::new();
+        // In order of base type and value reference.
+        let mut alias_sets: BTreeMap<(BaseType, u32), Vec<&ScalarVariable>> = BTreeMap::new();
         for v in &md.model_variables {
-            alias_sets
-                .entry((v.base_type(), v.value_reference))
-                .or_default()
-                .push(v);
+            let key = (v.base_type(), v.value_reference);
+            alias_sets.entry(key).or_default().push(v);
         }
-        let mut sets: Vec<_> = alias_sets
-            .into_iter()
-            .filter(|(_, s)| s.len() > 1)
-            .collect();
-        sets.sort_by_key(|((t, vr), _)| (*t, *vr));
-        for ((base_type, vr), set) in sets {
+        for ((base_type, vr), set) in alias_sets.into_iter().filter(|(_, s)| s.len() > 1) {
             let names = quoted(set.iter().map(|v| v.name.as_str()));
             let with_start = set.iter().filter(|v| v.has_start()).count();
             let settable = set
@@ -157,9 +138,9 @@ impl Checker<'_> {
     fn check_variable(&mut self, v: &ScalarVariable) {
         let md = self.md;
         let name = v.name.as_str();
-        let case = initial_case(v.causality, v.variability);
-        match case {
-            None if v.causality == Causality::StructuralParameter => self.report(
+        let (causality, variability, base_type) = (v.causality, v.variability, v.base_type());
+        match initial_case(causality, variability) {
+            None if causality == Causality::StructuralParameter => self.report(
                 Rule::CausalityVariability,
                 name,
                 format!("variable \"{name}\": causality=\"structuralParameter\" is FMI 3.0 only"),
@@ -167,10 +148,7 @@ impl Checker<'_> {
             None => self.report(
                 Rule::CausalityVariability,
                 name,
-                format!(
-                    "variable \"{name}\": causality=\"{}\" with variability=\"{}\" is not allowed",
-                    v.causality, v.variability
-                ),
+                format!("variable \"{name}\": causality=\"{causality}\" with variability=\"{variability}\" is not allowed"),
             ),
             Some(case) => {
                 let allowed = case.allowed();
@@ -183,10 +161,7 @@ impl Checker<'_> {
                     self.report(
                         Rule::Initial,
                         name,
-                        format!(
-                            "variable \"{name}\": initial=\"{initial}\" is not allowed for causality=\"{}\", variability=\"{}\" ({hint})",
-                            v.causality, v.variability
-                        ),
+                        format!("variable \"{name}\": initial=\"{initial}\" is not allowed for causality=\"{causality}\", variability=\"{variability}\" ({hint})"),
                     );
                 }
             }
@@ -194,25 +169,24 @@ impl Checker<'_> {
 
         let initial = v.effective_initial();
         let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
-            || v.causality == Causality::Input;
-        let forbids_start =
-            initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
+            || causality == Causality::Input;
+        let independent = causality == Causality::Independent;
+        let forbids_start = initial == Some(Initial::Calculated) || independent;
         if needs_start && !v.has_start() {
             self.report(
                 Rule::StartMissing,
                 name,
                 format!(
-                    "variable \"{name}\" needs a start value (causality=\"{}\", initial=\"{}\")",
-                    v.causality,
-                    initial.map(|i| i.as_str()).unwrap_or("none")
+                    "variable \"{name}\" needs a start value (causality=\"{causality}\", initial=\"{}\")",
+                    initial.map_or("none", |i| i.as_str())
                 ),
             );
         }
         if forbids_start && v.has_start() {
-            let why = if v.causality == Causality::Independent {
-                "causality=\"independent\"".to_string()
+            let why = if independent {
+                "causality=\"independent\""
             } else {
-                "initial=\"calculated\"".to_string()
+                "initial=\"calculated\""
             };
             self.report(
                 Rule::StartForbidden,
@@ -221,24 +195,20 @@ impl Checker<'_> {
             );
         }
 
-        if v.variability == Variability::Continuous && v.base_type() != BaseType::Real {
+        if variability == Variability::Continuous && base_type != BaseType::Real {
             self.report(
                 Rule::ContinuousNonReal,
                 name,
                 format!(
-                    "variable \"{name}\" is {} and cannot have variability=\"continuous\"",
-                    v.base_type()
+                    "variable \"{name}\" is {base_type} and cannot have variability=\"continuous\""
                 ),
             );
         }
-        if v.causality == Causality::Independent && v.base_type() != BaseType::Real {
+        if independent && base_type != BaseType::Real {
             self.report(
                 Rule::IndependentVariable,
                 name,
-                format!(
-                    "the independent variable \"{name}\" must be Real, not {}",
-                    v.base_type()
-                ),
+                format!("the independent variable \"{name}\" must be Real, not {base_type}"),
             );
         }
 
@@ -253,13 +223,12 @@ impl Checker<'_> {
                     );
                     None
                 }
-                Some(t) if t.kind.base_type() != v.base_type() => {
+                Some(t) if t.kind.base_type() != base_type => {
                     self.report(
                         Rule::DeclaredTypeMismatch,
                         name,
                         format!(
-                            "variable \"{name}\" is {} but its declaredType \"{type_name}\" is {}",
-                            v.base_type(),
+                            "variable \"{name}\" is {base_type} but its declaredType \"{type_name}\" is {}",
                             t.kind.base_type()
                         ),
                     );
@@ -378,7 +347,7 @@ impl Checker<'_> {
         let n = self.md.model_variables.len() as u32;
         let mut ok = true;
         for u in unknowns {
-            if u.index == 0 || u.index > n {
+            if !(1..=n).contains(&u.index) {
                 ok = false;
                 self.report(
                     Rule::UnknownIndex,
@@ -390,7 +359,7 @@ impl Checker<'_> {
                 );
             }
             for &d in u.dependencies.iter().flatten() {
-                if d == 0 || d > n {
+                if !(1..=n).contains(&d) {
                     ok = false;
                     self.report(
                         Rule::UnknownIndex,
@@ -413,18 +382,16 @@ impl Checker<'_> {
         ok
     }
 
-    fn subject_of(&self, index: u32) -> String {
-        self.md
-            .variable_at(index)
-            .map(|v| v.name.clone())
-            .unwrap_or_else(|| format!("index {index}"))
-    }
-
     /// Reports a problem of the variable at `index`: its name is the subject, and `message`
     /// gets it as by [`Checker::name_at`].
     fn report_at(&mut self, rule: Rule, index: u32, message: impl FnOnce(String) -> String) {
         let message = message(self.name_at(index));
-        self.report(rule, &self.subject_of(index), message);
+        let subject = self.md.variable_at(index).map(|v| v.name.clone());
+        self.report(
+            rule,
+            &subject.unwrap_or_else(|| format!("index {index}")),
+            message,
+        );
     }
 
     /// Compares a list with the expected indices (in ModelVariables order).

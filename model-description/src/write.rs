@@ -1,8 +1,6 @@
 //! The writer: a pretty-printed, UTF-8 `modelDescription.xml` whose numbers read back bit-exact.
 
-use crate::common::{
-    write_default_experiment, write_list, write_log_categories, write_unit_definitions, Attributes,
-};
+use crate::common::{write_list, write_log_categories, write_unit_definitions, Attributes};
 use crate::emit::{Attrs, Out};
 use crate::types::*;
 
@@ -20,12 +18,8 @@ impl ModelDescription {
             .opt("numberOfEventIndicators", &self.number_of_event_indicators);
         out.open("fmiModelDescription", root);
 
-        if let Some(me) = &self.model_exchange {
-            out.empty("ModelExchange", me.write(Attrs::default()));
-        }
-        if let Some(cs) = &self.co_simulation {
-            out.empty("CoSimulation", cs.write(Attrs::default()));
-        }
+        out.element("ModelExchange", self.model_exchange.as_ref());
+        out.element("CoSimulation", self.co_simulation.as_ref());
         write_unit_definitions(&mut out, &self.unit_definitions);
         write_list(
             &mut out,
@@ -34,7 +28,7 @@ impl ModelDescription {
             write_simple_type,
         );
         write_log_categories(&mut out, &self.log_categories);
-        write_default_experiment(&mut out, &self.default_experiment);
+        out.element("DefaultExperiment", self.default_experiment.as_ref());
         out.parent("ModelVariables", Attrs::default(), |out| {
             for variable in &self.model_variables {
                 write_variable(out, variable);
@@ -50,7 +44,7 @@ fn write_simple_type(out: &mut Out, t: &SimpleType) {
     out.open(
         "SimpleType",
         Attrs::default()
-            .text("name", &t.name)
+            .attr("name", &t.name)
             .opt("description", &t.description),
     );
     match &t.kind {

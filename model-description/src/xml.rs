@@ -29,12 +29,6 @@ pub const DEFAULT_LIMITS: Limits = Limits {
     max_elements: 4_000_000,
 };
 
-impl Default for Limits {
-    fn default() -> Self {
-        DEFAULT_LIMITS
-    }
-}
-
 /// Why a text is not an acceptable XML document. `offset` is a byte offset into the text.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum XmlError {
@@ -170,7 +164,6 @@ impl Document {
         let mut elements: Vec<ElementData> = Vec::new();
         // Indices of the open elements, innermost last.
         let mut open: Vec<usize> = Vec::new();
-        let mut root_closed = false;
         loop {
             let (offset, event) = next_event(&mut reader)?;
             let (start, is_empty) = match event {
@@ -178,9 +171,6 @@ impl Document {
                 Event::Empty(start) => (start, true),
                 Event::End(_) => {
                     open.pop();
-                    if open.is_empty() {
-                        root_closed = true;
-                    }
                     continue;
                 }
                 Event::Text(t) => {
@@ -192,7 +182,8 @@ impl Document {
                 Event::Eof => break,
                 _ => continue,
             };
-            if open.is_empty() && (root_closed || !elements.is_empty()) {
+            // Nothing open but an element read: the root is closed.
+            if open.is_empty() && !elements.is_empty() {
                 let name = start.local_name();
                 let message = format!("a second root element <{}>", name.as_ref());
                 return Err(malformed(offset, message));
@@ -214,11 +205,7 @@ impl Document {
             if let Some(&parent) = open.last() {
                 elements[parent].children.push(index);
             }
-            if is_empty {
-                if open.is_empty() {
-                    root_closed = true;
-                }
-            } else {
+            if !is_empty {
                 open.push(index);
             }
         }

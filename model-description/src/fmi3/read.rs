@@ -9,8 +9,7 @@
 
 use super::types::*;
 use crate::attributes::{AttributeValue, Element};
-use crate::common::Attributes;
-use crate::common::{read_default_experiment, read_log_categories, read_unit_definitions};
+use crate::common::{read_list, read_unit_definitions, Attributes};
 use crate::error::Error;
 
 pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
@@ -34,12 +33,10 @@ pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     };
     md.model_exchange_identifier = identifier("ModelExchange").transpose()?;
     md.scheduled_execution_identifier = identifier("ScheduledExecution").transpose()?;
-    if let Some(node) = root.child("CoSimulation") {
-        md.co_simulation = Some(CoSimulation::read(&root.sub(node))?);
-    }
+    md.co_simulation = root.read_child("CoSimulation")?;
     md.unit_definitions = read_unit_definitions(root)?;
-    md.log_categories = read_log_categories(root)?;
-    md.default_experiment = read_default_experiment(root)?;
+    md.log_categories = read_list(root, "LogCategories", "Category", LogCategory::read)?;
+    md.default_experiment = root.read_child("DefaultExperiment")?;
     let vars = root.required("ModelVariables")?;
     for node in vars.node.children() {
         if node.name() == "Annotations" {

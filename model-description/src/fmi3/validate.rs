@@ -77,24 +77,21 @@ fn check_header(c: &mut Checker<'_>) {
         _ => {}
     }
     if let Some(de) = &md.default_experiment {
-        if let (Some(start), Some(stop)) = (de.start_time, de.stop_time) {
-            if !(start < stop) {
+        let times = de.start_time.zip(de.stop_time);
+        if let Some((start, stop)) = times.filter(|(start, stop)| !(start < stop)) {
+            c.report(
+                Rule::DefaultExperiment,
+                "DefaultExperiment",
+                format!("startTime {start} is not before stopTime {stop}"),
+            );
+        }
+        for (name, value) in [("stepSize", de.step_size), ("tolerance", de.tolerance)] {
+            if let Some(v) = value.filter(|v| !(*v > 0.0 && v.is_finite())) {
                 c.report(
                     Rule::DefaultExperiment,
                     "DefaultExperiment",
-                    format!("startTime {start} is not before stopTime {stop}"),
+                    format!("{name} = {v} must be positive and finite"),
                 );
-            }
-        }
-        for (name, value) in [("stepSize", de.step_size), ("tolerance", de.tolerance)] {
-            if let Some(v) = value {
-                if !(v > 0.0 && v.is_finite()) {
-                    c.report(
-                        Rule::DefaultExperiment,
-                        "DefaultExperiment",
-                        format!("{name} = {v} must be positive and finite"),
-                    );
-                }
             }
         }
     }
@@ -243,23 +240,14 @@ fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
     match &v.value {
         VariableValue::Float(f) => {
             check_range(c, name, [f.min, f.max, f.start]);
-            if let Some(start) = f.start {
-                if f.single && start.is_finite() && (start as f32).is_infinite() {
-                    c.report(
-                        Rule::StartOutOfRange,
-                        name,
-                        format!("start {start} overflows Float32"),
-                    );
-                }
+            let overflows = |start: &f64| start.is_finite() && (*start as f32).is_infinite();
+            if let Some(start) = f.start.filter(|s| f.single && overflows(s)) {
+                let message = format!("start {start} overflows Float32");
+                c.report(Rule::StartOutOfRange, name, message);
             }
-            if let Some(nominal) = f.nominal {
-                if !(nominal > 0.0 && nominal.is_finite()) {
-                    c.report(
-                        Rule::Nominal,
-                        name,
-                        format!("nominal {nominal} must be positive"),
-                    );
-                }
+            if let Some(nominal) = f.nominal.filter(|n| !(*n > 0.0 && n.is_finite())) {
+                let message = format!("nominal {nominal} must be positive");
+                c.report(Rule::Nominal, name, message);
             }
         }
         VariableValue::Integer(i) => check_range(c, name, [i.min, i.max, i.start]),

@@ -2,9 +2,7 @@
 //! every number in a form that reads back bit-exact.
 
 use super::types::*;
-use crate::common::{
-    write_default_experiment, write_log_categories, write_unit_definitions, Attributes,
-};
+use crate::common::{write_log_categories, write_unit_definitions, Attributes};
 use crate::emit::{Attrs, Out};
 
 impl ModelDescription {
@@ -12,24 +10,18 @@ impl ModelDescription {
     pub fn to_xml(&self) -> String {
         let mut out = Out::document();
         out.open("fmiModelDescription", self.header_attrs());
+        // Of ModelExchange and ScheduledExecution only the modelIdentifier is kept.
+        let identifier = |id: &String| Attrs::default().attr("modelIdentifier", id);
         if let Some(id) = &self.model_exchange_identifier {
-            out.empty(
-                "ModelExchange",
-                Attrs::default().text("modelIdentifier", id),
-            );
+            out.empty("ModelExchange", identifier(id));
         }
-        if let Some(cs) = &self.co_simulation {
-            out.empty("CoSimulation", cs.write(Attrs::default()));
-        }
+        out.element("CoSimulation", self.co_simulation.as_ref());
         if let Some(id) = &self.scheduled_execution_identifier {
-            out.empty(
-                "ScheduledExecution",
-                Attrs::default().text("modelIdentifier", id),
-            );
+            out.empty("ScheduledExecution", identifier(id));
         }
         write_unit_definitions(&mut out, &self.unit_definitions);
         write_log_categories(&mut out, &self.log_categories);
-        write_default_experiment(&mut out, &self.default_experiment);
+        out.element("DefaultExperiment", self.default_experiment.as_ref());
         out.open("ModelVariables", Attrs::default());
         for v in &self.model_variables {
             write_variable(&mut out, v);
@@ -70,7 +62,7 @@ fn write_variable(out: &mut Out, v: &Variable) {
             start: Some(start), ..
         }) = &v.value
         {
-            out.empty("Start", Attrs::default().text("value", start));
+            out.empty("Start", Attrs::default().attr("value", start));
         }
     });
 }
