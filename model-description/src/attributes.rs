@@ -69,15 +69,10 @@ impl AttributeValue for f64 {
             "INF" | "+INF" => Some(f64::INFINITY),
             "-INF" => Some(f64::NEG_INFINITY),
             "NaN" => Some(f64::NAN),
-            t => {
-                // Rust also accepts "inf"/"nan" spellings, which xs:double does not.
-                let lower = t.to_ascii_lowercase();
-                if lower.contains("inf") || lower.contains("nan") {
-                    None
-                } else {
-                    t.parse().ok()
-                }
-            }
+            // Rust also accepts "inf"/"nan" spellings, which xs:double does not: of the letters
+            // only an exponent's may appear.
+            t if t.contains(|c: char| c.is_ascii_alphabetic() && !"eE".contains(c)) => None,
+            t => t.parse().ok(),
         }
     }
     fn text(&self) -> String {

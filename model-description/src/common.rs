@@ -7,10 +7,11 @@ use crate::attributes::{AttributeValue, Element};
 use crate::emit::{Attrs, Out};
 use crate::error::Error;
 
-/// Declares a version's root element `ModelDescription`: the attributes and elements both
-/// versions have, listed here once, then the version's own fields (`own`, each starting out
-/// empty). A macro rather than a shared struct inside each root, because the fields stay flat
-/// and public (`md.model_name`), as the exporter and importer crates use them.
+/// Declares a version's root element `ModelDescription` as an [`element!`]: the attributes and
+/// elements both versions have, listed here once, then the version's own fields (`own`, each
+/// starting out empty; an attribute where it has a spelling). A macro rather than a shared
+/// struct inside each root, because the fields stay flat and public (`md.model_name`), as the
+/// exporter and importer crates use them.
 macro_rules! model_description {
     (
         $(#[$meta:meta])*
@@ -18,11 +19,11 @@ macro_rules! model_description {
         token: $token:ident = $token_attribute:literal,
         variable: $variable:ty,
         read: $read:path,
-        own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty,)* }
+        own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty $(= $own_attribute:literal)?,)* }
     ) => {
-        crate::common::model_description! {
-            @root $(#[$meta])* $fmi_version, $token = $token_attribute, $variable, $read,
-            attributes: {
+        crate::common::element! {
+            $(#[$meta])*
+            ModelDescription {
                 #[doc = concat!("`fmiVersion`, `\"", $fmi_version, "\"` for this standard.")]
                 fmi_version: String = "fmiVersion",
                 model_name: String = "modelName",
@@ -35,28 +36,16 @@ macro_rules! model_description {
                 license: Option<String> = "license",
                 generation_tool: Option<String> = "generationTool",
                 generation_date_and_time: Option<String> = "generationDateAndTime",
-            },
-            own: { $($(#[$own_meta])* $own: $own_type,)* }
-        }
-    };
-    (
-        @root $(#[$meta:meta])*
-        $fmi_version:literal, $token:ident = $token_attribute:literal, $variable:ty, $read:path,
-        attributes: { $($(#[$attr_meta:meta])* $attr:ident: $attr_type:ty = $spelling:literal,)* },
-        own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty,)* }
-    ) => {
-        $(#[$meta])*
-        #[derive(Debug, Clone, PartialEq, Default)]
-        pub struct ModelDescription {
-            $($(#[$attr_meta])* pub $attr: $attr_type,)*
-            pub variable_naming_convention: crate::vocabulary::VariableNamingConvention,
-            pub co_simulation: Option<CoSimulation>,
-            $($(#[$own_meta])* pub $own: $own_type,)*
-            pub unit_definitions: Vec<Unit>,
-            pub log_categories: Vec<LogCategory>,
-            pub default_experiment: Option<DefaultExperiment>,
-            pub model_variables: Vec<$variable>,
-            pub model_structure: ModelStructure,
+                variable_naming_convention: crate::vocabulary::VariableNamingConvention =
+                    "variableNamingConvention" default Default::default(),
+                co_simulation: Option<CoSimulation>,
+                $($(#[$own_meta])* $own: $own_type $(= $own_attribute)?,)*
+                unit_definitions: Vec<Unit>,
+                log_categories: Vec<LogCategory>,
+                default_experiment: Option<DefaultExperiment>,
+                model_variables: Vec<$variable>,
+                model_structure: ModelStructure,
+            }
         }
 
         impl ModelDescription {
@@ -114,24 +103,6 @@ macro_rules! model_description {
                     }
                     _ => None,
                 }
-            }
-
-            /// The root's text attributes (all but `variableNamingConvention`, whose spellings
-            /// the versions read differently), the rest of the description empty.
-            pub(crate) fn read_header(
-                root: &crate::attributes::Element<'_>,
-            ) -> Result<Self, crate::Error> {
-                Ok(ModelDescription {
-                    $($attr: crate::common::Field::read(root, $spelling)?,)*
-                    ..Default::default()
-                })
-            }
-
-            /// The root's attributes both versions have, in schema order.
-            pub(crate) fn header_attrs(&self) -> crate::emit::Attrs {
-                let attrs = crate::emit::Attrs::default();
-                $(let attrs = crate::common::Field::write(&self.$attr, attrs, $spelling);)*
-                attrs.attr("variableNamingConvention", &self.variable_naming_convention)
             }
         }
     };

@@ -32,10 +32,7 @@ impl AttributeValue for Fmi2Causality {
 }
 
 pub(crate) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
-    let mut md = ModelDescription::read_header(root)?;
-    md.variable_naming_convention =
-        root.or("variableNamingConvention", VariableNamingConvention::Flat)?;
-    md.number_of_event_indicators = root.opt("numberOfEventIndicators")?;
+    let mut md = ModelDescription::read(root)?;
 
     md.model_exchange = root.read_child("ModelExchange")?;
     md.co_simulation = root.read_child("CoSimulation")?;

@@ -57,10 +57,7 @@ impl InitialCase {
 /// The case of a causality/variability combination in FMI 2.0, or `None` if the standard
 /// forbids it (and for `structuralParameter`, which FMI 2.0 does not have).
 pub fn initial_case(causality: Causality, variability: Variability) -> Option<InitialCase> {
-    match causality {
-        Causality::StructuralParameter => None,
-        _ => case_of(causality, variability),
-    }
+    case_of(causality, variability).filter(|_| causality != Causality::StructuralParameter)
 }
 
 /// The case of a combination in either version; a structural parameter (FMI 3.0) is in the
@@ -79,16 +76,6 @@ pub(crate) fn case_of(causality: Causality, variability: Variability) -> Option<
     }
 }
 
-/// Whether a variable is an InitialUnknown in both versions' sense, states and state
-/// derivatives aside: an output with initial approx or calculated, or a calculated parameter.
-fn is_initial_unknown(causality: Causality, initial: Option<Initial>) -> bool {
-    match causality {
-        Causality::Output => matches!(initial, Some(Initial::Approx | Initial::Calculated)),
-        Causality::CalculatedParameter => true,
-        _ => false,
-    }
-}
-
 /// The InitialUnknowns both versions prescribe, in the order of their keys (FMI 2.0: indices,
 /// FMI 3.0: value references): of `variables` (key, causality, `initial` in force) the outputs
 /// with initial approx or calculated and the calculated parameters, and those of the states and
@@ -98,17 +85,16 @@ pub(crate) fn initial_unknowns(
     states: impl Iterator<Item = u32>,
     initial_of: impl Fn(u32) -> Option<Initial>,
 ) -> BTreeSet<u32> {
+    let unknown = |initial| matches!(initial, Some(Initial::Approx | Initial::Calculated));
     let mut expected: BTreeSet<u32> = variables
-        .filter(|&(_, causality, initial)| is_initial_unknown(causality, initial))
+        .filter(|&(_, causality, initial)| match causality {
+            Causality::Output => unknown(initial),
+            Causality::CalculatedParameter => true,
+            _ => false,
+        })
         .map(|(key, ..)| key)
         .collect();
-    let unknown_initial = |key: &u32| {
-        matches!(
-            initial_of(*key),
-            Some(Initial::Approx | Initial::Calculated)
-        )
-    };
-    expected.extend(states.filter(unknown_initial));
+    expected.extend(states.filter(|key| unknown(initial_of(*key))));
     expected
 }
 

@@ -20,7 +20,7 @@ crate::common::model_description! {
     variable: ScalarVariable,
     read: crate::read::read_root,
     own: {
-        number_of_event_indicators: Option<u32>,
+        number_of_event_indicators: Option<u32> = "numberOfEventIndicators",
         model_exchange: Option<ModelExchange>,
         type_definitions: Vec<SimpleType>,
     }

@@ -425,13 +425,10 @@ impl Checker<'_> {
                 });
             }
         }
-        if listed_set == expected_set && listed.len() == expected.len() && listed != expected {
-            let first = listed
-                .iter()
-                .zip(expected)
-                .find(|(a, b)| a != b)
-                .map(|(a, _)| *a)
-                .unwrap_or(0);
+        // The right variables, each once, in another order.
+        let permuted = listed_set == expected_set && listed.len() == expected.len();
+        let first = listed.iter().zip(expected).find(|(a, b)| a != b);
+        if let Some((&first, _)) = first.filter(|_| permuted) {
             self.report_at(rule, first, |v| {
                 format!("ModelStructure/{list} is not in ModelVariables order: variable {v} is out of place")
             });

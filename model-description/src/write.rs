@@ -13,10 +13,7 @@ impl ModelDescription {
     /// the reader refuses it.
     pub fn to_xml(&self) -> String {
         let mut out = Out::document();
-        let root = self
-            .header_attrs()
-            .opt("numberOfEventIndicators", &self.number_of_event_indicators);
-        out.open("fmiModelDescription", root);
+        out.open("fmiModelDescription", self.write(Attrs::default()));
 
         out.element("ModelExchange", self.model_exchange.as_ref());
         out.element("CoSimulation", self.co_simulation.as_ref());
@@ -41,12 +38,8 @@ impl ModelDescription {
 }
 
 fn write_simple_type(out: &mut Out, t: &SimpleType) {
-    out.open(
-        "SimpleType",
-        Attrs::default()
-            .attr("name", &t.name)
-            .opt("description", &t.description),
-    );
+    let attrs = Attrs::default().attr("name", &t.name);
+    out.open("SimpleType", attrs.opt("description", &t.description));
     match &t.kind {
         SimpleTypeKind::Real(r) => out.empty("Real", r.write(Attrs::default())),
         SimpleTypeKind::Integer(i) => out.empty("Integer", i.write(Attrs::default())),

@@ -14,18 +14,16 @@ use crate::error::Error;
 
 pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     // Only the exact spellings: unlike the other enumerations, no surrounding white space.
-    let naming = match root.raw("variableNamingConvention") {
-        None => NamingConvention::Flat,
-        Some(raw) => raw.parse().map_err(|_| {
+    if let Some(raw) = root.raw("variableNamingConvention") {
+        raw.parse::<NamingConvention>().map_err(|_| {
             root.invalid(
                 "variableNamingConvention",
                 raw,
                 NamingConvention::expected(),
             )
-        })?,
-    };
-    let mut md = ModelDescription::read_header(root)?;
-    md.variable_naming_convention = naming;
+        })?;
+    }
+    let mut md = ModelDescription::read(root)?;
     // Of ModelExchange and ScheduledExecution only the modelIdentifier is kept.
     let identifier = |element| {
         root.child(element)

@@ -113,7 +113,8 @@ fn check_variables(c: &mut Checker<'_>) {
     let mut references: HashMap<u32, &str> = HashMap::new();
     let mut independents = 0;
     for v in &md.model_variables {
-        let name = v.name.as_str();
+        let (name, causality, vr) = (v.name.as_str(), v.causality, v.value_reference);
+        let (value_type, float) = (v.value_type(), v.value_type().is_float());
         if !names.insert(name) {
             c.report(
                 Rule::DuplicateName,
@@ -121,20 +122,18 @@ fn check_variables(c: &mut Checker<'_>) {
                 "the name is used by another variable",
             );
         }
-        if let Some(other) = references.insert(v.value_reference, name) {
+        if let Some(other) = references.insert(vr, name) {
             c.report(
                 Rule::DuplicateValueReference,
                 name,
-                format!(
-                    "value reference {} is also used by \"{other}\"",
-                    v.value_reference
-                ),
+                format!("value reference {vr} is also used by \"{other}\""),
             );
         }
         let variability = v.effective_variability();
-        if v.causality == Causality::Independent {
+        let independent = causality == Causality::Independent;
+        if independent {
             independents += 1;
-            if !v.value_type().is_float() {
+            if !float {
                 c.report(
                     Rule::IndependentVariable,
                     name,
@@ -142,21 +141,20 @@ fn check_variables(c: &mut Checker<'_>) {
                 );
             }
         }
-        if variability == Variability::Continuous && !v.value_type().is_float() {
+        if variability == Variability::Continuous && !float {
             c.report(
                 Rule::ContinuousNonReal,
                 name,
-                format!("a {} variable cannot be continuous", v.value_type()),
+                format!("a {value_type} variable cannot be continuous"),
             );
         }
-        let initial = match allowed_initials(v.causality, variability) {
+        let initial = match allowed_initials(causality, variability) {
             None => {
                 c.report(
                     Rule::CausalityVariability,
                     name,
                     format!(
-                        "causality=\"{}\" with variability=\"{variability}\" is not allowed",
-                        v.causality
+                        "causality=\"{causality}\" with variability=\"{variability}\" is not allowed"
                     ),
                 );
                 None
@@ -167,8 +165,7 @@ fn check_variables(c: &mut Checker<'_>) {
                         Rule::Initial,
                         name,
                         format!(
-                            "initial=\"{i}\" is not allowed for causality=\"{}\", variability=\"{variability}\" (allowed: {})",
-                            v.causality,
+                            "initial=\"{i}\" is not allowed for causality=\"{causality}\", variability=\"{variability}\" (allowed: {})",
                             if allowed.is_empty() {
                                 "no initial attribute".to_string()
                             } else {
@@ -182,12 +179,11 @@ fn check_variables(c: &mut Checker<'_>) {
         };
         let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
             || matches!(
-                v.causality,
+                causality,
                 Causality::Input | Causality::Parameter | Causality::StructuralParameter
             )
             || variability == Variability::Constant;
-        let forbids_start =
-            initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
+        let forbids_start = initial == Some(Initial::Calculated) || independent;
         if needs_start && !forbids_start && !v.has_start() {
             c.report(Rule::StartMissing, name, "a start value is required");
         }
@@ -195,7 +191,7 @@ fn check_variables(c: &mut Checker<'_>) {
             c.report(
                 Rule::StartForbidden,
                 name,
-                if v.causality == Causality::Independent {
+                if independent {
                     "the independent variable must not have a start value"
                 } else {
                     "a variable with initial=\"calculated\" must not have a start value"
@@ -214,15 +210,16 @@ fn check_variables(c: &mut Checker<'_>) {
                 };
                 c.report(rule, name, message);
             }
-            if let Some(state) = f.derivative {
-                match md.variable_by_reference(state) {
-                    Some(s) if s.value_type().is_float() => {}
-                    _ => c.report(
-                        Rule::Derivative,
-                        name,
-                        format!("derivative=\"{state}\" does not reference a Float variable"),
-                    ),
-                }
+            let float_state = |s| {
+                md.variable_by_reference(s)
+                    .is_some_and(|s| s.value_type().is_float())
+            };
+            if let Some(state) = f.derivative.filter(|s| !float_state(*s)) {
+                c.report(
+                    Rule::Derivative,
+                    name,
+                    format!("derivative=\"{state}\" does not reference a Float variable"),
+                );
             }
         }
     }
@@ -329,14 +326,19 @@ fn check_structure(c: &mut Checker<'_>) {
     );
 
     // Dependencies: references to knowns, kinds matching in number.
-    for (list_name, list, initial) in [
-        ("Output", &ms.outputs, false),
+    let runtime = "after initialization";
+    for (list_name, list, when) in [
+        ("Output", &ms.outputs, runtime),
         (
             "ContinuousStateDerivative",
             &ms.continuous_state_derivatives,
-            false,
+            runtime,
         ),
-        ("InitialUnknown", &ms.initial_unknowns, true),
+        (
+            "InitialUnknown",
+            &ms.initial_unknowns,
+            "in Initialization Mode",
+        ),
     ] {
         for u in list {
             let subject = by_reference
@@ -360,27 +362,22 @@ fn check_structure(c: &mut Checker<'_>) {
                     );
                     continue;
                 };
-                let is_known = if initial {
-                    known_at_initialization(known.causality, known.effective_initial())
-                } else {
+                let is_known = if when == runtime {
                     use Causality::*;
                     matches!(
                         known.causality,
                         Input | Independent | Parameter | StructuralParameter
                     ) || continuous_states.contains(dep)
+                } else {
+                    known_at_initialization(known.causality, known.effective_initial())
                 };
                 if !is_known {
                     c.report(
                         Rule::Dependencies,
                         subject,
                         format!(
-                            "{list_name}: dependency \"{}\" is not a known {}",
-                            known.name,
-                            if initial {
-                                "in Initialization Mode"
-                            } else {
-                                "after initialization"
-                            }
+                            "{list_name}: dependency \"{}\" is not a known {when}",
+                            known.name
                         ),
                     );
                 }

@@ -9,7 +9,7 @@ impl ModelDescription {
     /// Serialises the description as a complete FMI 3.0 `modelDescription.xml`.
     pub fn to_xml(&self) -> String {
         let mut out = Out::document();
-        out.open("fmiModelDescription", self.header_attrs());
+        out.open("fmiModelDescription", self.write(Attrs::default()));
         // Of ModelExchange and ScheduledExecution only the modelIdentifier is kept.
         let identifier = |id: &String| Attrs::default().attr("modelIdentifier", id);
         if let Some(id) = &self.model_exchange_identifier {
