@@ -1,7 +1,7 @@
 //! What FMI 2.0 and FMI 3.0 have in common, written once: the root element's shared attributes
-//! and elements ([`model_description!`]), the form of the interface elements
-//! ([`interface_element!`]), the unit definitions, log categories, default experiment and the
-//! Boolean and String variable elements, with their reading and writing.
+//! and elements ([`model_description!`]), the form of every attribute element ([`element!`]),
+//! the unit definitions, log categories, default experiment and the Boolean and String variable
+//! elements, with their reading and writing.
 
 use crate::attributes::{AttributeValue, Element};
 use crate::emit::{Attrs, Out};
@@ -109,47 +109,13 @@ macro_rules! model_description {
 }
 pub(crate) use model_description;
 
-/// Declares an interface element (`<ModelExchange>`, `<CoSimulation>`): `modelIdentifier` and
-/// the capability attributes, each listed once with its spelling and default, as an
-/// [`element!`], and its constructor. FMI 2.0 writes every capability (`default`), FMI 3.0
-/// only those that differ from the schema default (`or`).
-macro_rules! interface_element {
-    (
-        $(#[$meta:meta])*
-        $name:ident {
-            $(
-                $(#[$field_meta:meta])*
-                $field:ident: $type:ty = $attribute:literal $($kind:ident $default:expr)?,
-            )*
-        }
-    ) => {
-        crate::common::element! {
-            $(#[$meta])*
-            $name {
-                model_identifier: String = "modelIdentifier",
-                $($(#[$field_meta])* $field: $type = $attribute $($kind $default)?,)*
-            }
-        }
-
-        impl $name {
-            /// The element with this modelIdentifier and every capability at its default (off).
-            pub fn new(model_identifier: impl Into<String>) -> Self {
-                $name {
-                    model_identifier: model_identifier.into(),
-                    ..Default::default()
-                }
-            }
-        }
-    };
-}
-pub(crate) use interface_element;
-
 /// Declares an element whose fields are its attributes, each with its spelling, and reads and
 /// writes them in field order ([`Attributes`]). A field `= "name"` of type `Option<T>` is
 /// optional, of another type required; `= "name" or value` takes `value` when absent and is
 /// written only when it differs from it, `= "name" default value` likewise but is always
 /// written; a field without a spelling is no attribute (read as its default, not written).
-/// The `Default` is every field's default.
+/// The `Default` is every field's default; `new(field: type, ...)` after the fields declares the
+/// constructor that sets those fields and leaves the others at their default.
 macro_rules! element {
     (
         $(#[$meta:meta])*
@@ -159,6 +125,7 @@ macro_rules! element {
                 $field:ident: $type:ty $(= $attribute:literal $($kind:ident $default:expr)?)?,
             )*
         }
+        $($(#[$new_meta:meta])* new($($arg:ident: $arg_type:ty),*);)?
     ) => {
         $(#[$meta])*
         #[derive(Debug, Clone, PartialEq)]
@@ -188,6 +155,16 @@ macro_rules! element {
                 attrs
             }
         }
+
+        $(impl $name {
+            $(#[$new_meta])*
+            pub fn new($($arg: $arg_type),*) -> Self {
+                $name {
+                    $($arg: $arg.into(),)*
+                    ..Default::default()
+                }
+            }
+        })?
     };
     (@default) => { Default::default() };
     (@default $default:expr) => { $default };

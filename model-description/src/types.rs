@@ -55,10 +55,11 @@ impl ModelDescription {
     }
 }
 
-crate::common::interface_element! {
+crate::common::element! {
     /// `ModelExchange` element (read and written so that files describing both interfaces
     /// survive). All flags default to `false`.
     ModelExchange {
+        model_identifier: String = "modelIdentifier",
         needs_execution_tool: bool = "needsExecutionTool" default false,
         completed_integrator_step_not_needed: bool =
             "completedIntegratorStepNotNeeded" default false,
@@ -70,11 +71,14 @@ crate::common::interface_element! {
         can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
         provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
+    /// The element with this modelIdentifier and every capability at its default (off).
+    new(model_identifier: impl Into<String>);
 }
 
-crate::common::interface_element! {
+crate::common::element! {
     /// `CoSimulation` element. All flags default to `false`, `maxOutputDerivativeOrder` to 0.
     CoSimulation {
+        model_identifier: String = "modelIdentifier",
         needs_execution_tool: bool = "needsExecutionTool" default false,
         can_handle_variable_communication_step_size: bool =
             "canHandleVariableCommunicationStepSize" default false,
@@ -90,6 +94,8 @@ crate::common::interface_element! {
         can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
         provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
+    /// The element with this modelIdentifier and every capability at its default (off).
+    new(model_identifier: impl Into<String>);
 }
 
 /// `UnitDefinitions/Unit`.
@@ -184,19 +190,11 @@ crate::common::element! {
         /// The type element (`Real`, `Integer`, ...) with its attributes.
         value: VariableValue,
     }
+    /// A local continuous variable with no description and no initial attribute.
+    new(name: impl Into<String>, value_reference: u32, value: VariableValue);
 }
 
 impl ScalarVariable {
-    /// A local continuous variable with no description and no initial attribute.
-    pub fn new(name: impl Into<String>, value_reference: u32, value: VariableValue) -> Self {
-        ScalarVariable {
-            name: name.into(),
-            value_reference,
-            value,
-            ..Default::default()
-        }
-    }
-
     /// The base type of the variable's type element.
     pub fn base_type(&self) -> BaseType {
         self.value.base_type()
@@ -330,17 +328,11 @@ crate::common::element! {
         dependencies: Option<Vec<u32>> = "dependencies",
         dependencies_kind: Option<Vec<DependencyKind>> = "dependenciesKind",
     }
+    /// An unknown with no dependency information.
+    new(index: u32);
 }
 
 impl Unknown {
-    /// An unknown with no dependency information.
-    pub fn new(index: u32) -> Self {
-        Unknown {
-            index,
-            ..Default::default()
-        }
-    }
-
     /// An unknown with an explicit (possibly empty) dependency list and no kinds.
     pub fn with_dependencies(index: u32, dependencies: Vec<u32>) -> Self {
         Unknown {

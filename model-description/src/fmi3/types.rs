@@ -39,9 +39,10 @@ impl ModelDescription {
     }
 }
 
-crate::common::interface_element! {
+crate::common::element! {
     /// `<CoSimulation>` with its capabilities (schema defaults: false, 0, absent).
     CoSimulation {
+        model_identifier: String = "modelIdentifier",
         needs_execution_tool: bool = "needsExecutionTool" or false,
         can_be_instantiated_only_once_per_process: bool =
             "canBeInstantiatedOnlyOncePerProcess" or false,
@@ -63,6 +64,8 @@ crate::common::interface_element! {
         has_event_mode: bool = "hasEventMode" or false,
         provides_evaluate_discrete_states: bool = "providesEvaluateDiscreteStates" or false,
     }
+    /// The element with this modelIdentifier and every capability at its default (off).
+    new(model_identifier: impl Into<String>);
 }
 
 /// `UnitDefinitions/Unit`.
@@ -99,19 +102,11 @@ crate::common::element! {
         /// The type element with its type-specific attributes.
         value: VariableValue,
     }
+    /// A local variable with no description and default variability and initial.
+    new(name: impl Into<String>, value_reference: u32, value: VariableValue);
 }
 
 impl Variable {
-    /// A local variable with no description and default variability and initial.
-    pub fn new(name: impl Into<String>, value_reference: u32, value: VariableValue) -> Self {
-        Variable {
-            name: name.into(),
-            value_reference,
-            value,
-            ..Default::default()
-        }
-    }
-
     /// The variable's type (the element name).
     pub fn value_type(&self) -> ValueType {
         self.value.value_type()
@@ -228,17 +223,8 @@ crate::common::element! {
         max: Option<i128> = "max",
         start: Option<i128> = "start",
     }
-}
-
-impl IntegerVariable {
     /// An integer element of this type with nothing but the start value.
-    pub fn new(value_type: ValueType, start: Option<i128>) -> Self {
-        IntegerVariable {
-            value_type,
-            start,
-            ..Default::default()
-        }
-    }
+    new(value_type: ValueType, start: Option<i128>);
 }
 
 /// `<ModelStructure>`: the ordered lists of unknowns, by value reference.
