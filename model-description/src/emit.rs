@@ -103,25 +103,9 @@ impl Out {
         self.text
     }
 
-    fn start_tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
-        self.text.push_str(&"  ".repeat(self.depth));
-        self.text.push('<');
-        self.text.push_str(name);
-        for (key, value) in attrs.0 {
-            self.text.push(' ');
-            self.text.push_str(key);
-            self.text.push_str("=\"");
-            self.text.push_str(&escape_attribute(&value));
-            self.text.push('"');
-        }
-        self.text.push_str(if empty { "/>\n" } else { ">\n" });
-        if !empty {
-            self.depth += 1;
-        }
-    }
-
+    /// An element without children: `<name .../>`.
     pub(crate) fn empty(&mut self, name: &str, attrs: Attrs) {
-        self.start_tag(name, attrs, true);
+        self.parent(name, attrs, |_| {});
     }
 
     /// An empty element with the attributes of `element`, if there is one.
@@ -132,7 +116,12 @@ impl Out {
     }
 
     pub(crate) fn open(&mut self, name: &str, attrs: Attrs) {
-        self.start_tag(name, attrs, false);
+        self.text += &format!("{}<{name}", "  ".repeat(self.depth));
+        for (key, value) in attrs.0 {
+            self.text += &format!(" {key}=\"{}\"", escape_attribute(&value));
+        }
+        self.text.push_str(">\n");
+        self.depth += 1;
     }
 
     /// An element with the children `children` writes, or an empty element when it writes
@@ -152,9 +141,6 @@ impl Out {
 
     pub(crate) fn close(&mut self, name: &str) {
         self.depth -= 1;
-        self.text.push_str(&"  ".repeat(self.depth));
-        self.text.push_str("</");
-        self.text.push_str(name);
-        self.text.push_str(">\n");
+        self.text += &format!("{}</{name}>\n", "  ".repeat(self.depth));
     }
 }

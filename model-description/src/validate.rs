@@ -21,9 +21,6 @@ pub fn is_c_identifier(name: &str) -> bool {
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
-/// A ModelStructure list, its unknowns, which indices are its knowns, and the knowns in words.
-type DependencyList<'a> = (&'a str, &'a [Unknown], &'a dyn Fn(u32) -> bool, &'a str);
-
 type Checker<'m> = rules::Checker<'m, ModelDescription>;
 
 impl Checker<'_> {
@@ -35,15 +32,12 @@ impl Checker<'_> {
     }
 
     fn check_root(&mut self) {
-        let md = self.md;
-        if md.fmi_version != "2.0" {
+        let (md, version) = (self.md, &self.md.fmi_version);
+        if version != "2.0" {
             self.report(
                 Rule::FmiVersion,
                 "fmiModelDescription",
-                format!(
-                    "fmiModelDescription: fmiVersion is \"{}\", expected \"2.0\"",
-                    md.fmi_version
-                ),
+                format!("fmiModelDescription: fmiVersion is \"{version}\", expected \"2.0\""),
             );
         }
         for (attribute, value) in [("guid", &md.guid), ("modelName", &md.model_name)] {
@@ -79,33 +73,28 @@ impl Checker<'_> {
         let md = self.md;
         let mut seen = HashSet::new();
         for v in &md.model_variables {
-            if v.name.is_empty() {
+            let (name, vr) = (v.name.as_str(), v.value_reference);
+            if name.is_empty() {
                 self.report(
                     Rule::VariableName,
                     "",
-                    format!(
-                        "the variable with valueReference {} has an empty name",
-                        v.value_reference
-                    ),
+                    format!("the variable with valueReference {vr} has an empty name"),
                 );
             }
             if md.variable_naming_convention == VariableNamingConvention::Flat
-                && v.name.contains(['\r', '\n', '\t'])
+                && name.contains(['\r', '\n', '\t'])
             {
                 self.report(
                     Rule::VariableName,
-                    &v.name,
-                    format!(
-                        "variable {:?} contains a carriage return, line feed or tab, not allowed in a flat name",
-                        v.name
-                    ),
+                    name,
+                    format!("variable {name:?} contains a carriage return, line feed or tab, not allowed in a flat name"),
                 );
             }
-            if !seen.insert(v.name.as_str()) {
+            if !seen.insert(name) {
                 self.report(
                     Rule::DuplicateName,
-                    &v.name,
-                    format!("variable name \"{}\" is not unique", v.name),
+                    name,
+                    format!("variable name \"{name}\" is not unique"),
                 );
             }
         }
@@ -299,17 +288,11 @@ impl Checker<'_> {
         };
         let (u, d) = (unit.unwrap_or_default(), display_unit.unwrap_or_default());
         let message = match (rule, unit) {
-            (Rule::UndefinedUnit, _) => {
-                format!("variable \"{name}\": unit \"{u}\" is not defined in UnitDefinitions")
-            }
-            (_, None) => {
-                format!("variable \"{name}\": displayUnit \"{d}\" is given without a unit")
-            }
-            _ => {
-                format!("variable \"{name}\": displayUnit \"{d}\" is not defined for unit \"{u}\"")
-            }
+            (Rule::UndefinedUnit, _) => format!("unit \"{u}\" is not defined in UnitDefinitions"),
+            (_, None) => format!("displayUnit \"{d}\" is given without a unit"),
+            _ => format!("displayUnit \"{d}\" is not defined for unit \"{u}\""),
         };
-        self.report(rule, name, message);
+        self.report(rule, name, format!("variable \"{name}\": {message}"));
     }
 
     /// The range rules ([`rules::Checker::range_rules`]) of `[min, max, start]`.
@@ -466,9 +449,7 @@ impl Checker<'_> {
                 continue;
             };
             match &v.value {
-                VariableValue::Real(RealVariable { derivative: Some(state), .. }) => {
-                    states.push(*state);
-                }
+                VariableValue::Real(RealVariable { derivative: Some(state), .. }) => states.push(*state),
                 _ => self.report_at(Rule::StateDerivatives, u.index, |v| {
                     format!("ModelStructure/Derivatives lists variable {v}, which has no derivative attribute")
                 }),
@@ -506,31 +487,24 @@ impl Checker<'_> {
         }
         // Dependencies may only name the knowns of each list.
         let state_set: HashSet<u32> = states.iter().copied().collect();
-        let known_at_runtime = |d: u32| {
-            let v = md.variable_at(d).expect("index checked");
-            matches!(v.causality, Causality::Input | Causality::Independent)
-                || state_set.contains(&d)
-        };
-        let known_at_init = |d: u32| {
-            let v = md.variable_at(d).expect("index checked");
-            known_at_initialization(v.causality, v.effective_initial())
-        };
         let runtime = "an input, a continuous state or the independent variable";
         let init = "an input, the independent variable or a variable with initial=\"exact\"";
-        let lists: [DependencyList<'_>; 3] = [
-            ("Outputs", &ms.outputs, &known_at_runtime, runtime),
-            ("Derivatives", &ms.derivatives, &known_at_runtime, runtime),
-            (
-                "InitialUnknowns",
-                &ms.initial_unknowns,
-                &known_at_init,
-                init,
-            ),
+        let lists = [
+            ("Outputs", &ms.outputs, runtime),
+            ("Derivatives", &ms.derivatives, runtime),
+            ("InitialUnknowns", &ms.initial_unknowns, init),
         ];
-        for (list, unknowns, is_known, knowns) in lists {
+        for (list, unknowns, knowns) in lists {
             for u in unknowns {
                 for &d in u.dependencies.iter().flatten() {
-                    if !is_known(d) {
+                    let v = md.variable_at(d).expect("index checked");
+                    let is_known = if knowns == runtime {
+                        matches!(v.causality, Causality::Input | Causality::Independent)
+                            || state_set.contains(&d)
+                    } else {
+                        known_at_initialization(v.causality, v.effective_initial())
+                    };
+                    if !is_known {
                         let known = self.name_at(d);
                         self.report_at(Rule::Dependencies, u.index, |v| {
                             format!("ModelStructure/{list}: variable {v} depends on {known}, which is not {knowns}")

@@ -402,18 +402,11 @@ fn check_list(
     };
     let mut seen = HashSet::new();
     for u in list {
+        let name = name_of(u.value_reference);
         if !seen.insert(u.value_reference) {
-            c.report(
-                rule,
-                list_name,
-                format!("{} is listed twice", name_of(u.value_reference)),
-            );
+            c.report(rule, list_name, format!("{name} is listed twice"));
         } else if !expected.contains(&u.value_reference) {
-            c.report(
-                rule,
-                list_name,
-                format!("{} must not be listed", name_of(u.value_reference)),
-            );
+            c.report(rule, list_name, format!("{name} must not be listed"));
         }
     }
     for &vr in expected.iter().filter(|vr| !seen.contains(*vr)) {
