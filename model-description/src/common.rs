@@ -113,8 +113,9 @@ pub(crate) use model_description;
 /// writes them in field order ([`Attributes`]). A field `= "name"` of type `Option<T>` is
 /// optional, of another type required; `= "name" or value` takes `value` when absent and is
 /// written only when it differs from it, `= "name" default value` likewise but is always
-/// written; a field without a spelling is no attribute (read as its default, not written).
-/// The `Default` is every field's default; `new(field: type, ...)` after the fields declares the
+/// written, `= "name" via Wrapper(value)` likewise but parsed as `Wrapper` (a reader's narrower
+/// spelling) and kept as its `.0`; a field without a spelling is no attribute (read as its
+/// default, not written). The `Default` is every field's default; `new(field: type, ...)` after the fields declares the
 /// constructor that sets those fields and leaves the others at their default.
 macro_rules! element {
     (
@@ -136,7 +137,7 @@ macro_rules! element {
         impl Default for $name {
             fn default() -> Self {
                 $name {
-                    $($field: crate::common::element!(@default $($($default)?)?),)*
+                    $($field: crate::common::element!(@default $($($kind $default)?)?),)*
                 }
             }
         }
@@ -167,9 +168,13 @@ macro_rules! element {
         })?
     };
     (@default) => { Default::default() };
-    (@default $default:expr) => { $default };
+    (@default via $default:expr) => { $default.0 };
+    (@default $kind:ident $default:expr) => { $default };
     (@read $e:ident) => { Default::default() };
     (@read $e:ident, $attribute:literal) => { crate::common::Field::read($e, $attribute)? };
+    (@read $e:ident, $attribute:literal, via $default:expr) => {
+        $e.or($attribute, $default)?.0
+    };
     (@read $e:ident, $attribute:literal, $kind:ident $default:expr) => {
         $e.or($attribute, $default)?
     };
@@ -180,7 +185,7 @@ macro_rules! element {
     (@write $attrs:ident, $value:expr, $attribute:literal, or $default:expr) => {
         $attrs.unless($attribute, $value, &$default)
     };
-    (@write $attrs:ident, $value:expr, $attribute:literal, default $default:expr) => {
+    (@write $attrs:ident, $value:expr, $attribute:literal, $kind:ident $default:expr) => {
         $attrs.attr($attribute, $value)
     };
 }

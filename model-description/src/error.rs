@@ -12,11 +12,8 @@ pub struct Position {
 impl Position {
     /// The line/column of a byte offset into `text` (clamped to the text's end).
     pub fn of_offset(text: &str, offset: usize) -> Position {
-        let mut end = offset.min(text.len());
-        while !text.is_char_boundary(end) {
-            end -= 1;
-        }
-        let before = &text[..end];
+        let end = (0..=offset.min(text.len())).rfind(|&end| text.is_char_boundary(end));
+        let before = &text[..end.unwrap_or(0)];
         let line = before.matches('\n').count() + 1;
         let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
         let column = before[line_start..].chars().count() + 1;

@@ -15,7 +15,7 @@ use crate::xml::Element as Node;
 
 /// `causality` in an FMI 2.0 file: one of [`Causality::FMI2`]; FMI 3.0's
 /// `structuralParameter` is refused like any other spelling FMI 2.0 does not have.
-struct Fmi2Causality(Causality);
+pub(crate) struct Fmi2Causality(pub(crate) Causality);
 
 impl AttributeValue for Fmi2Causality {
     fn expected() -> String {
@@ -106,14 +106,8 @@ fn read_variable(
         _ => VariableValue::Enumeration(EnumerationVariable::read(&t)?),
     };
     Ok(ScalarVariable {
-        name,
-        value_reference: e.req("valueReference")?,
-        description: e.opt("description")?,
-        causality: e.or("causality", Fmi2Causality(Causality::Local))?.0,
-        variability: e.or("variability", Variability::Continuous)?,
-        initial: e.opt("initial")?,
-        can_handle_multiple_set_per_time_instant: e.opt("canHandleMultipleSetPerTimeInstant")?,
         value,
+        ..ScalarVariable::read(&e)?
     })
 }
 

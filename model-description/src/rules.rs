@@ -111,13 +111,11 @@ pub(crate) fn dependencies_kind_problem(
     dependencies: Option<&[u32]>,
     kinds: &Option<Vec<DependencyKind>>,
 ) -> Option<String> {
-    match (dependencies, kinds) {
+    match (dependencies.map(<[u32]>::len), kinds.as_ref().map(Vec::len)) {
         (None, Some(_)) => Some("dependenciesKind without dependencies".to_string()),
-        (Some(d), Some(k)) if d.len() != k.len() => Some(format!(
-            "{} dependencies but {} dependenciesKind entries",
-            d.len(),
-            k.len()
-        )),
+        (Some(d), Some(k)) if d != k => {
+            Some(format!("{d} dependencies but {k} dependenciesKind entries"))
+        }
         _ => None,
     }
 }
@@ -130,11 +128,8 @@ pub(crate) fn quoted<'a>(names: impl Iterator<Item = &'a str>) -> String {
 
 /// `initial` values as a readable list, e.g. `exact, approx`.
 pub(crate) fn spellings(initials: &[Initial]) -> String {
-    initials
-        .iter()
-        .map(|i| i.as_str())
-        .collect::<Vec<_>>()
-        .join(", ")
+    let spellings: Vec<&str> = initials.iter().map(|i| i.as_str()).collect();
+    spellings.join(", ")
 }
 
 /// The rule a [`Problem`] breaks, one list for both versions: a rule of one version only says

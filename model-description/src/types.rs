@@ -179,7 +179,7 @@ crate::common::element! {
         value_reference: u32 = "valueReference",
         description: Option<String> = "description",
         /// Default `local`.
-        causality: Causality = "causality" default Causality::Local,
+        causality: Causality = "causality" via crate::read::Fmi2Causality(Causality::Local),
         /// Default `continuous`.
         variability: Variability = "variability" default Variability::Continuous,
         /// Absent means "the default of the causality/variability combination"; see
@@ -205,11 +205,9 @@ impl ScalarVariable {
     /// combinations that take no `initial` (inputs, the independent variable) and for
     /// combinations the standard forbids.
     pub fn effective_initial(&self) -> Option<Initial> {
-        match self.initial {
-            Some(i) => Some(i),
-            None => crate::validate::initial_case(self.causality, self.variability)
-                .and_then(|case| case.default_initial()),
-        }
+        let case = || crate::validate::initial_case(self.causality, self.variability);
+        self.initial
+            .or_else(|| case().and_then(|case| case.default_initial()))
     }
 
     /// Whether the type element carries a `start` attribute.

@@ -25,10 +25,9 @@ type Checker<'m> = rules::Checker<'m, ModelDescription>;
 
 impl Checker<'_> {
     fn name_at(&self, index: u32) -> String {
-        match self.md.variable_at(index) {
-            Some(v) => format!("\"{}\" (index {index})", v.name),
-            None => format!("index {index}"),
-        }
+        let named = |v: &ScalarVariable| format!("\"{}\" (index {index})", v.name);
+        let v = self.md.variable_at(index);
+        v.map_or_else(|| format!("index {index}"), named)
     }
 
     fn check_root(&mut self) {

@@ -115,16 +115,14 @@ impl Variable {
     /// The variability in force: the attribute, or the standard's default: `fixed` for
     /// parameters, `continuous` for floating-point variables, else `discrete`.
     pub fn effective_variability(&self) -> Variability {
-        if let Some(v) = self.variability {
-            return v;
-        }
-        match self.causality {
+        let default = match self.causality {
             Causality::Parameter
             | Causality::CalculatedParameter
             | Causality::StructuralParameter => Variability::Fixed,
             _ if self.value_type().is_float() => Variability::Continuous,
             _ => Variability::Discrete,
-        }
+        };
+        self.variability.unwrap_or(default)
     }
 
     /// The `initial` in force: the attribute, or the default of the combination (FMI 3.0
