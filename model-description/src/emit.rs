@@ -48,10 +48,7 @@ impl Attrs {
         self
     }
     pub(crate) fn opt<T: AttributeValue>(self, name: &'static str, value: &Option<T>) -> Self {
-        match value {
-            Some(v) => self.attr(name, v),
-            None => self,
-        }
+        value.iter().fold(self, |attrs, v| attrs.attr(name, v))
     }
     /// An attribute written only when its text differs from the schema default's: `-0.0`
     /// differs from a default of `0.0` and is written, so it reads back bit-exact.

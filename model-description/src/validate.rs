@@ -238,23 +238,19 @@ impl Checker<'_> {
                 let display_unit = r.display_unit.as_deref().or(t.display_unit.as_deref());
                 self.check_units(name, unit, display_unit);
                 self.check_range(name, [r.min.or(t.min), r.max.or(t.max), r.start]);
-                if let Some(state) = r.derivative {
-                    match md.variable_at(state) {
-                        None => self.report(
-                            Rule::Derivative,
-                            name,
-                            format!("variable \"{name}\": derivative=\"{state}\" is not a ModelVariables index"),
-                        ),
-                        Some(s) if s.base_type() != BaseType::Real => self.report(
-                            Rule::Derivative,
-                            name,
-                            format!(
-                                "variable \"{name}\": derivative=\"{state}\" points to \"{}\", which is not Real",
-                                s.name
-                            ),
-                        ),
-                        Some(_) => {}
+                let problem = match r.derivative.map(|i| (i, md.variable_at(i))) {
+                    Some((i, None)) => format!("derivative=\"{i}\" is not a ModelVariables index"),
+                    Some((i, Some(s))) if s.base_type() != BaseType::Real => {
+                        format!(
+                            "derivative=\"{i}\" points to \"{}\", which is not Real",
+                            s.name
+                        )
                     }
+                    _ => String::new(),
+                };
+                if !problem.is_empty() {
+                    let message = format!("variable \"{name}\": {problem}");
+                    self.report(Rule::Derivative, name, message);
                 }
             }
             VariableValue::Integer(i) => {
@@ -423,14 +419,12 @@ impl Checker<'_> {
         let in_range = self.check_indices("Outputs", &ms.outputs)
             & self.check_indices("Derivatives", &ms.derivatives)
             & self.check_indices("InitialUnknowns", &ms.initial_unknowns);
-        let index_of = |i: usize| i as u32 + 1;
+        // The variables with their 1-based indices.
+        let indexed = || (1..).zip(&md.model_variables);
 
-        let outputs: Vec<u32> = md
-            .model_variables
-            .iter()
-            .enumerate()
+        let outputs: Vec<u32> = indexed()
             .filter(|(_, v)| v.causality == Causality::Output)
-            .map(|(i, _)| index_of(i))
+            .map(|(i, _)| i)
             .collect();
         self.check_exact_list(
             Rule::Outputs,
@@ -462,9 +456,8 @@ impl Checker<'_> {
 
         // InitialUnknowns (section 2.2.8): outputs with initial approx/calculated, calculated
         // parameters, and the states and state derivatives with initial approx/calculated.
-        let variables = md.model_variables.iter().enumerate();
         let expected: Vec<u32> = initial_unknowns(
-            variables.map(|(i, v)| (index_of(i), v.causality, v.effective_initial())),
+            indexed().map(|(i, v)| (i, v.causality, v.effective_initial())),
             ms.derivatives
                 .iter()
                 .map(|u| u.index)

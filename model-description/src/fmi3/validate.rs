@@ -198,8 +198,32 @@ fn check_variables(c: &mut Checker<'_>) {
                 },
             );
         }
-        check_bounds(c, v);
-        if let VariableValue::Float(f) = &v.value {
+        check_value(c, v);
+    }
+    if independents != 1 {
+        c.report(
+            Rule::IndependentVariable,
+            "ModelVariables",
+            format!("exactly one independent variable must be defined, found {independents}"),
+        );
+    }
+}
+
+/// The rules of a variable's type element: bounds, units, derivative.
+fn check_value(c: &mut Checker<'_>, v: &Variable) {
+    let (md, name) = (c.md, v.name.as_str());
+    match &v.value {
+        VariableValue::Float(f) => {
+            check_range(c, name, [f.min, f.max, f.start]);
+            let overflows = |start: &f64| start.is_finite() && (*start as f32).is_infinite();
+            if let Some(start) = f.start.filter(|s| f.single && overflows(s)) {
+                let message = format!("start {start} overflows Float32");
+                c.report(Rule::StartOutOfRange, name, message);
+            }
+            if let Some(nominal) = f.nominal.filter(|n| !(*n > 0.0 && n.is_finite())) {
+                let message = format!("nominal {nominal} must be positive");
+                c.report(Rule::Nominal, name, message);
+            }
             let (unit, display) = (f.unit.as_deref(), f.display_unit.as_deref());
             if let Some(rule) = md.unit_rule(unit, display) {
                 let (u, d) = (unit.unwrap_or_default(), display.unwrap_or_default());
@@ -220,31 +244,6 @@ fn check_variables(c: &mut Checker<'_>) {
                     name,
                     format!("derivative=\"{state}\" does not reference a Float variable"),
                 );
-            }
-        }
-    }
-    if independents != 1 {
-        c.report(
-            Rule::IndependentVariable,
-            "ModelVariables",
-            format!("exactly one independent variable must be defined, found {independents}"),
-        );
-    }
-}
-
-fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
-    let name = v.name.as_str();
-    match &v.value {
-        VariableValue::Float(f) => {
-            check_range(c, name, [f.min, f.max, f.start]);
-            let overflows = |start: &f64| start.is_finite() && (*start as f32).is_infinite();
-            if let Some(start) = f.start.filter(|s| f.single && overflows(s)) {
-                let message = format!("start {start} overflows Float32");
-                c.report(Rule::StartOutOfRange, name, message);
-            }
-            if let Some(nominal) = f.nominal.filter(|n| !(*n > 0.0 && n.is_finite())) {
-                let message = format!("nominal {nominal} must be positive");
-                c.report(Rule::Nominal, name, message);
             }
         }
         VariableValue::Integer(i) => check_range(c, name, [i.min, i.max, i.start]),
