@@ -325,34 +325,30 @@ impl Checker<'_> {
         let n = self.md.model_variables.len() as u32;
         let mut ok = true;
         for u in unknowns {
-            if !(1..=n).contains(&u.index) {
+            let index = u.index;
+            if !(1..=n).contains(&index) {
                 ok = false;
                 self.report(
                     Rule::UnknownIndex,
                     list,
-                    format!(
-                        "ModelStructure/{list}: index {} is outside 1..={n}",
-                        u.index
-                    ),
+                    format!("ModelStructure/{list}: index {index} is outside 1..={n}"),
                 );
             }
             for &d in u.dependencies.iter().flatten() {
                 if !(1..=n).contains(&d) {
                     ok = false;
+                    let unknown = self.name_at(index);
                     self.report(
                         Rule::UnknownIndex,
                         list,
-                        format!(
-                            "ModelStructure/{list}: unknown {} depends on index {d}, outside 1..={n}",
-                            self.name_at(u.index)
-                        ),
+                        format!("ModelStructure/{list}: unknown {unknown} depends on index {d}, outside 1..={n}"),
                     );
                 }
             }
             if let Some(problem) =
                 dependencies_kind_problem(u.dependencies.as_deref(), &u.dependencies_kind)
             {
-                self.report_at(Rule::DependenciesKind, u.index, |v| {
+                self.report_at(Rule::DependenciesKind, index, |v| {
                     format!("ModelStructure/{list}: unknown {v} has {problem}")
                 });
             }
@@ -523,14 +519,12 @@ impl ModelDescription {
                 .filter(|v| v.causality == Causality::Independent)
                 .map(|v| v.name.as_str())
                 .collect();
-            if independents.len() > 1 {
+            if let [_, second, ..] = independents[..] {
+                let names = quoted(independents.iter().copied());
                 checker.report(
                     Rule::IndependentVariable,
-                    independents[1],
-                    format!(
-                        "variables {} are all independent; at most one may be",
-                        quoted(independents.iter().copied())
-                    ),
+                    second,
+                    format!("variables {names} are all independent; at most one may be"),
                 );
             }
             checker.check_type_definitions();
