@@ -2,6 +2,7 @@
 //! wrapper that turns a missing or unparsable attribute into an [`Error`] naming the element,
 //! the attribute and the position.
 
+use crate::common::Attributes;
 use crate::error::{Error, Position};
 use crate::xml::{Document, Element as Node, XmlError};
 
@@ -68,15 +69,10 @@ impl AttributeValue for f64 {
             "INF" | "+INF" => Some(f64::INFINITY),
             "-INF" => Some(f64::NEG_INFINITY),
             "NaN" => Some(f64::NAN),
-            t => {
-                // Rust also accepts "inf"/"nan" spellings, which xs:double does not.
-                let lower = t.to_ascii_lowercase();
-                if lower.contains("inf") || lower.contains("nan") {
-                    None
-                } else {
-                    t.parse().ok()
-                }
-            }
+            // Rust also accepts "inf"/"nan" spellings, which xs:double does not: of the letters
+            // only an exponent's may appear.
+            t if t.contains(|c: char| c.is_ascii_alphabetic() && !"eE".contains(c)) => None,
+            t => t.parse().ok(),
         }
     }
     fn text(&self) -> String {
@@ -216,6 +212,13 @@ impl<'d> Element<'d> {
 
     pub(crate) fn child(&self, name: &'static str) -> Option<Node<'d>> {
         self.node.child(name)
+    }
+
+    /// The child element `name` read by its [`Attributes`], if there is one.
+    pub(crate) fn read_child<T: Attributes>(&self, name: &'static str) -> Result<Option<T>, Error> {
+        self.child(name)
+            .map(|node| T::read(&self.sub(node)))
+            .transpose()
     }
 
     /// The error for a required child element (described by `child`) that is missing.

@@ -1,16 +1,17 @@
 //! What FMI 2.0 and FMI 3.0 have in common, written once: the root element's shared attributes
-//! and elements ([`model_description!`]), the form of the interface elements
-//! ([`interface_element!`]), the unit definitions, log categories, default experiment and the
-//! Boolean and String variable elements, with their reading and writing.
+//! and elements ([`model_description!`]), the form of every attribute element ([`element!`]),
+//! the unit definitions, log categories, default experiment and the Boolean and String variable
+//! elements, with their reading and writing.
 
 use crate::attributes::{AttributeValue, Element};
 use crate::emit::{Attrs, Out};
 use crate::error::Error;
 
-/// Declares a version's root element `ModelDescription`: the attributes and elements both
-/// versions have, listed here once, then the version's own fields (`own`, each starting out
-/// empty). A macro rather than a shared struct inside each root, because the fields stay flat
-/// and public (`md.model_name`), as the exporter and importer crates use them.
+/// Declares a version's root element `ModelDescription` as an [`element!`]: the attributes and
+/// elements both versions have, listed here once, then the version's own fields (`own`, each
+/// starting out empty; an attribute where it has a spelling). A macro rather than a shared
+/// struct inside each root, because the fields stay flat and public (`md.model_name`), as the
+/// exporter and importer crates use them.
 macro_rules! model_description {
     (
         $(#[$meta:meta])*
@@ -18,11 +19,11 @@ macro_rules! model_description {
         token: $token:ident = $token_attribute:literal,
         variable: $variable:ty,
         read: $read:path,
-        own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty,)* }
+        own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty $(= $own_attribute:literal)?,)* }
     ) => {
-        crate::common::model_description! {
-            @root $(#[$meta])* $fmi_version, $token = $token_attribute, $variable, $read,
-            attributes: {
+        crate::common::element! {
+            $(#[$meta])*
+            ModelDescription {
                 #[doc = concat!("`fmiVersion`, `\"", $fmi_version, "\"` for this standard.")]
                 fmi_version: String = "fmiVersion",
                 model_name: String = "modelName",
@@ -35,28 +36,16 @@ macro_rules! model_description {
                 license: Option<String> = "license",
                 generation_tool: Option<String> = "generationTool",
                 generation_date_and_time: Option<String> = "generationDateAndTime",
-            },
-            own: { $($(#[$own_meta])* $own: $own_type,)* }
-        }
-    };
-    (
-        @root $(#[$meta:meta])*
-        $fmi_version:literal, $token:ident = $token_attribute:literal, $variable:ty, $read:path,
-        attributes: { $($(#[$attr_meta:meta])* $attr:ident: $attr_type:ty = $spelling:literal,)* },
-        own: { $($(#[$own_meta:meta])* $own:ident: $own_type:ty,)* }
-    ) => {
-        $(#[$meta])*
-        #[derive(Debug, Clone, PartialEq, Default)]
-        pub struct ModelDescription {
-            $($(#[$attr_meta])* pub $attr: $attr_type,)*
-            pub variable_naming_convention: crate::vocabulary::VariableNamingConvention,
-            pub co_simulation: Option<CoSimulation>,
-            $($(#[$own_meta])* pub $own: $own_type,)*
-            pub unit_definitions: Vec<Unit>,
-            pub log_categories: Vec<LogCategory>,
-            pub default_experiment: Option<DefaultExperiment>,
-            pub model_variables: Vec<$variable>,
-            pub model_structure: ModelStructure,
+                variable_naming_convention: crate::vocabulary::VariableNamingConvention =
+                    "variableNamingConvention" default Default::default(),
+                co_simulation: Option<CoSimulation>,
+                $($(#[$own_meta])* $own: $own_type $(= $own_attribute)?,)*
+                unit_definitions: Vec<Unit>,
+                log_categories: Vec<LogCategory>,
+                default_experiment: Option<DefaultExperiment>,
+                model_variables: Vec<$variable>,
+                model_structure: ModelStructure,
+            }
         }
 
         impl ModelDescription {
@@ -115,70 +104,19 @@ macro_rules! model_description {
                     _ => None,
                 }
             }
-
-            /// The root's text attributes (all but `variableNamingConvention`, whose spellings
-            /// the versions read differently), the rest of the description empty.
-            pub(crate) fn read_header(
-                root: &crate::attributes::Element<'_>,
-            ) -> Result<Self, crate::Error> {
-                Ok(ModelDescription {
-                    $($attr: crate::common::Field::read(root, $spelling)?,)*
-                    ..Default::default()
-                })
-            }
-
-            /// The root's attributes both versions have, in schema order.
-            pub(crate) fn header_attrs(&self) -> crate::emit::Attrs {
-                let attrs = crate::emit::Attrs::default();
-                $(let attrs = crate::common::Field::write(&self.$attr, attrs, $spelling);)*
-                attrs.attr("variableNamingConvention", &self.variable_naming_convention)
-            }
         }
     };
 }
 pub(crate) use model_description;
 
-/// Declares an interface element (`<ModelExchange>`, `<CoSimulation>`): `modelIdentifier` and
-/// the capability attributes, each listed once with its spelling and default, as an
-/// [`element!`], and its constructor. FMI 2.0 writes every capability (`default`), FMI 3.0
-/// only those that differ from the schema default (`or`).
-macro_rules! interface_element {
-    (
-        $(#[$meta:meta])*
-        $name:ident {
-            $(
-                $(#[$field_meta:meta])*
-                $field:ident: $type:ty = $attribute:literal $($kind:ident $default:expr)?,
-            )*
-        }
-    ) => {
-        crate::common::element! {
-            $(#[$meta])*
-            $name {
-                model_identifier: String = "modelIdentifier",
-                $($(#[$field_meta])* $field: $type = $attribute $($kind $default)?,)*
-            }
-        }
-
-        impl $name {
-            /// The element with this modelIdentifier and every capability at its default (off).
-            pub fn new(model_identifier: impl Into<String>) -> Self {
-                $name {
-                    model_identifier: model_identifier.into(),
-                    ..Default::default()
-                }
-            }
-        }
-    };
-}
-pub(crate) use interface_element;
-
 /// Declares an element whose fields are its attributes, each with its spelling, and reads and
 /// writes them in field order ([`Attributes`]). A field `= "name"` of type `Option<T>` is
 /// optional, of another type required; `= "name" or value` takes `value` when absent and is
 /// written only when it differs from it, `= "name" default value` likewise but is always
-/// written; a field without a spelling is no attribute (read as its default, not written).
-/// The `Default` is every field's default.
+/// written, `= "name" via Wrapper(value)` likewise but parsed as `Wrapper` (a reader's narrower
+/// spelling) and kept as its `.0`; a field without a spelling is no attribute (read as its
+/// default, not written). The `Default` is every field's default; `new(field: type, ...)` after the fields declares the
+/// constructor that sets those fields and leaves the others at their default.
 macro_rules! element {
     (
         $(#[$meta:meta])*
@@ -188,6 +126,7 @@ macro_rules! element {
                 $field:ident: $type:ty $(= $attribute:literal $($kind:ident $default:expr)?)?,
             )*
         }
+        $($(#[$new_meta:meta])* new($($arg:ident: $arg_type:ty),*);)?
     ) => {
         $(#[$meta])*
         #[derive(Debug, Clone, PartialEq)]
@@ -198,7 +137,7 @@ macro_rules! element {
         impl Default for $name {
             fn default() -> Self {
                 $name {
-                    $($field: crate::common::element!(@default $($($default)?)?),)*
+                    $($field: crate::common::element!(@default $($($kind $default)?)?),)*
                 }
             }
         }
@@ -217,11 +156,25 @@ macro_rules! element {
                 attrs
             }
         }
+
+        $(impl $name {
+            $(#[$new_meta])*
+            pub fn new($($arg: $arg_type),*) -> Self {
+                $name {
+                    $($arg: $arg.into(),)*
+                    ..Default::default()
+                }
+            }
+        })?
     };
     (@default) => { Default::default() };
-    (@default $default:expr) => { $default };
+    (@default via $default:expr) => { $default.0 };
+    (@default $kind:ident $default:expr) => { $default };
     (@read $e:ident) => { Default::default() };
     (@read $e:ident, $attribute:literal) => { crate::common::Field::read($e, $attribute)? };
+    (@read $e:ident, $attribute:literal, via $default:expr) => {
+        $e.or($attribute, $default)?.0
+    };
     (@read $e:ident, $attribute:literal, $kind:ident $default:expr) => {
         $e.or($attribute, $default)?
     };
@@ -232,7 +185,7 @@ macro_rules! element {
     (@write $attrs:ident, $value:expr, $attribute:literal, or $default:expr) => {
         $attrs.unless($attribute, $value, &$default)
     };
-    (@write $attrs:ident, $value:expr, $attribute:literal, default $default:expr) => {
+    (@write $attrs:ident, $value:expr, $attribute:literal, $kind:ident $default:expr) => {
         $attrs.attr($attribute, $value)
     };
 }
@@ -367,9 +320,7 @@ pub(crate) fn read_unit_definitions<D: Attributes + Default>(
             ..Default::default()
         };
         let e = e.labelled(e.node, format!("<Unit> \"{}\"", unit.name));
-        if let Some(node) = e.child("BaseUnit") {
-            unit.base_unit = Some(BaseUnit::read(&e.sub(node))?);
-        }
+        unit.base_unit = e.read_child("BaseUnit")?;
         for node in e.node.children_named("DisplayUnit") {
             unit.display_units.push(D::read(&e.sub(node))?);
         }
@@ -377,27 +328,11 @@ pub(crate) fn read_unit_definitions<D: Attributes + Default>(
     })
 }
 
-/// `<LogCategories>` of the root (empty when absent).
-pub(crate) fn read_log_categories(root: &Element<'_>) -> Result<Vec<LogCategory>, Error> {
-    read_list(root, "LogCategories", "Category", LogCategory::read)
-}
-
-/// `<DefaultExperiment>` of the root.
-pub(crate) fn read_default_experiment(
-    root: &Element<'_>,
-) -> Result<Option<DefaultExperiment>, Error> {
-    root.child("DefaultExperiment")
-        .map(|node| DefaultExperiment::read(&root.sub(node)))
-        .transpose()
-}
-
 /// `<UnitDefinitions>` (nothing when there are none).
 pub(crate) fn write_unit_definitions<D: Attributes>(out: &mut Out, units: &[UnitDefinition<D>]) {
     write_list(out, "UnitDefinitions", units, |out, unit| {
-        out.parent("Unit", Attrs::default().text("name", &unit.name), |out| {
-            if let Some(b) = &unit.base_unit {
-                out.empty("BaseUnit", b.write(Attrs::default()));
-            }
+        out.parent("Unit", Attrs::default().attr("name", &unit.name), |out| {
+            out.element("BaseUnit", unit.base_unit.as_ref());
             for d in &unit.display_units {
                 out.empty("DisplayUnit", d.write(Attrs::default()));
             }
@@ -422,11 +357,4 @@ pub(crate) fn write_list<T>(out: &mut Out, list: &str, items: &[T], write: impl 
         write(out, item);
     }
     out.close(list);
-}
-
-/// `<DefaultExperiment>` (nothing when absent).
-pub(crate) fn write_default_experiment(out: &mut Out, experiment: &Option<DefaultExperiment>) {
-    if let Some(de) = experiment {
-        out.empty("DefaultExperiment", de.write(Attrs::default()));
-    }
 }

@@ -2,6 +2,7 @@
 //! the text forms of numbers and attribute values.
 
 use crate::attributes::AttributeValue;
+use crate::common::Attributes;
 
 /// Formats an f64 as an `xs:double` that parses back to the same bits: Rust's shortest
 /// round-trip digits, in exponent form for very large or very small magnitudes, and
@@ -42,19 +43,12 @@ pub fn escape_attribute(text: &str) -> String {
 pub(crate) struct Attrs(Vec<(&'static str, String)>);
 
 impl Attrs {
-    pub(crate) fn text(mut self, name: &'static str, value: &str) -> Self {
-        self.0.push((name, value.to_string()));
-        self
-    }
     pub(crate) fn attr<T: AttributeValue>(mut self, name: &'static str, value: &T) -> Self {
         self.0.push((name, value.text()));
         self
     }
     pub(crate) fn opt<T: AttributeValue>(self, name: &'static str, value: &Option<T>) -> Self {
-        match value {
-            Some(v) => self.attr(name, v),
-            None => self,
-        }
+        value.iter().fold(self, |attrs, v| attrs.attr(name, v))
     }
     /// An attribute written only when its text differs from the schema default's: `-0.0`
     /// differs from a default of `0.0` and is written, so it reads back bit-exact.
@@ -106,29 +100,25 @@ impl Out {
         self.text
     }
 
-    fn start_tag(&mut self, name: &str, attrs: Attrs, empty: bool) {
-        self.text.push_str(&"  ".repeat(self.depth));
-        self.text.push('<');
-        self.text.push_str(name);
-        for (key, value) in attrs.0 {
-            self.text.push(' ');
-            self.text.push_str(key);
-            self.text.push_str("=\"");
-            self.text.push_str(&escape_attribute(&value));
-            self.text.push('"');
-        }
-        self.text.push_str(if empty { "/>\n" } else { ">\n" });
-        if !empty {
-            self.depth += 1;
-        }
+    /// An element without children: `<name .../>`.
+    pub(crate) fn empty(&mut self, name: &str, attrs: Attrs) {
+        self.parent(name, attrs, |_| {});
     }
 
-    pub(crate) fn empty(&mut self, name: &str, attrs: Attrs) {
-        self.start_tag(name, attrs, true);
+    /// An empty element with the attributes of `element`, if there is one.
+    pub(crate) fn element<T: Attributes>(&mut self, name: &str, element: Option<&T>) {
+        if let Some(element) = element {
+            self.empty(name, element.write(Attrs::default()));
+        }
     }
 
     pub(crate) fn open(&mut self, name: &str, attrs: Attrs) {
-        self.start_tag(name, attrs, false);
+        self.text += &format!("{}<{name}", "  ".repeat(self.depth));
+        for (key, value) in attrs.0 {
+            self.text += &format!(" {key}=\"{}\"", escape_attribute(&value));
+        }
+        self.text.push_str(">\n");
+        self.depth += 1;
     }
 
     /// An element with the children `children` writes, or an empty element when it writes
@@ -148,9 +138,6 @@ impl Out {
 
     pub(crate) fn close(&mut self, name: &str) {
         self.depth -= 1;
-        self.text.push_str(&"  ".repeat(self.depth));
-        self.text.push_str("</");
-        self.text.push_str(name);
-        self.text.push_str(">\n");
+        self.text += &format!("{}</{name}>\n", "  ".repeat(self.depth));
     }
 }

@@ -8,16 +8,14 @@
 //! reader.
 
 use crate::attributes::{one_of, AttributeValue, Element};
-use crate::common::{
-    read_default_experiment, read_list, read_log_categories, read_unit_definitions, Attributes,
-};
+use crate::common::{read_list, read_unit_definitions, Attributes};
 use crate::error::Error;
 use crate::types::*;
 use crate::xml::Element as Node;
 
 /// `causality` in an FMI 2.0 file: one of [`Causality::FMI2`]; FMI 3.0's
 /// `structuralParameter` is refused like any other spelling FMI 2.0 does not have.
-struct Fmi2Causality(Causality);
+pub(crate) struct Fmi2Causality(pub(crate) Causality);
 
 impl AttributeValue for Fmi2Causality {
     fn expected() -> String {
@@ -34,21 +32,14 @@ impl AttributeValue for Fmi2Causality {
 }
 
 pub(crate) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
-    let mut md = ModelDescription::read_header(root)?;
-    md.variable_naming_convention =
-        root.or("variableNamingConvention", VariableNamingConvention::Flat)?;
-    md.number_of_event_indicators = root.opt("numberOfEventIndicators")?;
+    let mut md = ModelDescription::read(root)?;
 
-    if let Some(node) = root.child("ModelExchange") {
-        md.model_exchange = Some(ModelExchange::read(&root.sub(node))?);
-    }
-    if let Some(node) = root.child("CoSimulation") {
-        md.co_simulation = Some(CoSimulation::read(&root.sub(node))?);
-    }
+    md.model_exchange = root.read_child("ModelExchange")?;
+    md.co_simulation = root.read_child("CoSimulation")?;
     md.unit_definitions = read_unit_definitions(root)?;
     md.type_definitions = read_list(root, "TypeDefinitions", "SimpleType", read_simple_type)?;
-    md.log_categories = read_log_categories(root)?;
-    md.default_experiment = read_default_experiment(root)?;
+    md.log_categories = read_list(root, "LogCategories", "Category", LogCategory::read)?;
+    md.default_experiment = root.read_child("DefaultExperiment")?;
     let variables = root.required("ModelVariables")?;
     for (i, node) in variables.node.children_named("ScalarVariable").enumerate() {
         md.model_variables
@@ -115,14 +106,8 @@ fn read_variable(
         _ => VariableValue::Enumeration(EnumerationVariable::read(&t)?),
     };
     Ok(ScalarVariable {
-        name,
-        value_reference: e.req("valueReference")?,
-        description: e.opt("description")?,
-        causality: e.or("causality", Fmi2Causality(Causality::Local))?.0,
-        variability: e.or("variability", Variability::Continuous)?,
-        initial: e.opt("initial")?,
-        can_handle_multiple_set_per_time_instant: e.opt("canHandleMultipleSetPerTimeInstant")?,
         value,
+        ..ScalarVariable::read(&e)?
     })
 }
 

@@ -57,10 +57,7 @@ impl InitialCase {
 /// The case of a causality/variability combination in FMI 2.0, or `None` if the standard
 /// forbids it (and for `structuralParameter`, which FMI 2.0 does not have).
 pub fn initial_case(causality: Causality, variability: Variability) -> Option<InitialCase> {
-    match causality {
-        Causality::StructuralParameter => None,
-        _ => case_of(causality, variability),
-    }
+    case_of(causality, variability).filter(|_| causality != Causality::StructuralParameter)
 }
 
 /// The case of a combination in either version; a structural parameter (FMI 3.0) is in the
@@ -79,16 +76,6 @@ pub(crate) fn case_of(causality: Causality, variability: Variability) -> Option<
     }
 }
 
-/// Whether a variable is an InitialUnknown in both versions' sense, states and state
-/// derivatives aside: an output with initial approx or calculated, or a calculated parameter.
-fn is_initial_unknown(causality: Causality, initial: Option<Initial>) -> bool {
-    match causality {
-        Causality::Output => matches!(initial, Some(Initial::Approx | Initial::Calculated)),
-        Causality::CalculatedParameter => true,
-        _ => false,
-    }
-}
-
 /// The InitialUnknowns both versions prescribe, in the order of their keys (FMI 2.0: indices,
 /// FMI 3.0: value references): of `variables` (key, causality, `initial` in force) the outputs
 /// with initial approx or calculated and the calculated parameters, and those of the states and
@@ -98,17 +85,16 @@ pub(crate) fn initial_unknowns(
     states: impl Iterator<Item = u32>,
     initial_of: impl Fn(u32) -> Option<Initial>,
 ) -> BTreeSet<u32> {
+    let unknown = |initial| matches!(initial, Some(Initial::Approx | Initial::Calculated));
     let mut expected: BTreeSet<u32> = variables
-        .filter(|&(_, causality, initial)| is_initial_unknown(causality, initial))
+        .filter(|&(_, causality, initial)| match causality {
+            Causality::Output => unknown(initial),
+            Causality::CalculatedParameter => true,
+            _ => false,
+        })
         .map(|(key, ..)| key)
         .collect();
-    let unknown_initial = |key: &u32| {
-        matches!(
-            initial_of(*key),
-            Some(Initial::Approx | Initial::Calculated)
-        )
-    };
-    expected.extend(states.filter(unknown_initial));
+    expected.extend(states.filter(|key| unknown(initial_of(*key))));
     expected
 }
 
@@ -125,13 +111,11 @@ pub(crate) fn dependencies_kind_problem(
     dependencies: Option<&[u32]>,
     kinds: &Option<Vec<DependencyKind>>,
 ) -> Option<String> {
-    match (dependencies, kinds) {
+    match (dependencies.map(<[u32]>::len), kinds.as_ref().map(Vec::len)) {
         (None, Some(_)) => Some("dependenciesKind without dependencies".to_string()),
-        (Some(d), Some(k)) if d.len() != k.len() => Some(format!(
-            "{} dependencies but {} dependenciesKind entries",
-            d.len(),
-            k.len()
-        )),
+        (Some(d), Some(k)) if d != k => {
+            Some(format!("{d} dependencies but {k} dependenciesKind entries"))
+        }
         _ => None,
     }
 }
@@ -144,11 +128,8 @@ pub(crate) fn quoted<'a>(names: impl Iterator<Item = &'a str>) -> String {
 
 /// `initial` values as a readable list, e.g. `exact, approx`.
 pub(crate) fn spellings(initials: &[Initial]) -> String {
-    initials
-        .iter()
-        .map(|i| i.as_str())
-        .collect::<Vec<_>>()
-        .join(", ")
+    let spellings: Vec<&str> = initials.iter().map(|i| i.as_str()).collect();
+    spellings.join(", ")
 }
 
 /// The rule a [`Problem`] breaks, one list for both versions: a rule of one version only says

@@ -20,7 +20,7 @@ crate::common::model_description! {
     variable: ScalarVariable,
     read: crate::read::read_root,
     own: {
-        number_of_event_indicators: Option<u32>,
+        number_of_event_indicators: Option<u32> = "numberOfEventIndicators",
         model_exchange: Option<ModelExchange>,
         type_definitions: Vec<SimpleType>,
     }
@@ -55,10 +55,11 @@ impl ModelDescription {
     }
 }
 
-crate::common::interface_element! {
+crate::common::element! {
     /// `ModelExchange` element (read and written so that files describing both interfaces
     /// survive). All flags default to `false`.
     ModelExchange {
+        model_identifier: String = "modelIdentifier",
         needs_execution_tool: bool = "needsExecutionTool" default false,
         completed_integrator_step_not_needed: bool =
             "completedIntegratorStepNotNeeded" default false,
@@ -70,11 +71,14 @@ crate::common::interface_element! {
         can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
         provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
+    /// The element with this modelIdentifier and every capability at its default (off).
+    new(model_identifier: impl Into<String>);
 }
 
-crate::common::interface_element! {
+crate::common::element! {
     /// `CoSimulation` element. All flags default to `false`, `maxOutputDerivativeOrder` to 0.
     CoSimulation {
+        model_identifier: String = "modelIdentifier",
         needs_execution_tool: bool = "needsExecutionTool" default false,
         can_handle_variable_communication_step_size: bool =
             "canHandleVariableCommunicationStepSize" default false,
@@ -90,6 +94,8 @@ crate::common::interface_element! {
         can_serialize_fmu_state: bool = "canSerializeFMUstate" default false,
         provides_directional_derivative: bool = "providesDirectionalDerivative" default false,
     }
+    /// The element with this modelIdentifier and every capability at its default (off).
+    new(model_identifier: impl Into<String>);
 }
 
 /// `UnitDefinitions/Unit`.
@@ -173,7 +179,7 @@ crate::common::element! {
         value_reference: u32 = "valueReference",
         description: Option<String> = "description",
         /// Default `local`.
-        causality: Causality = "causality" default Causality::Local,
+        causality: Causality = "causality" via crate::read::Fmi2Causality(Causality::Local),
         /// Default `continuous`.
         variability: Variability = "variability" default Variability::Continuous,
         /// Absent means "the default of the causality/variability combination"; see
@@ -184,19 +190,11 @@ crate::common::element! {
         /// The type element (`Real`, `Integer`, ...) with its attributes.
         value: VariableValue,
     }
+    /// A local continuous variable with no description and no initial attribute.
+    new(name: impl Into<String>, value_reference: u32, value: VariableValue);
 }
 
 impl ScalarVariable {
-    /// A local continuous variable with no description and no initial attribute.
-    pub fn new(name: impl Into<String>, value_reference: u32, value: VariableValue) -> Self {
-        ScalarVariable {
-            name: name.into(),
-            value_reference,
-            value,
-            ..Default::default()
-        }
-    }
-
     /// The base type of the variable's type element.
     pub fn base_type(&self) -> BaseType {
         self.value.base_type()
@@ -207,11 +205,9 @@ impl ScalarVariable {
     /// combinations that take no `initial` (inputs, the independent variable) and for
     /// combinations the standard forbids.
     pub fn effective_initial(&self) -> Option<Initial> {
-        match self.initial {
-            Some(i) => Some(i),
-            None => crate::validate::initial_case(self.causality, self.variability)
-                .and_then(|case| case.default_initial()),
-        }
+        let case = || crate::validate::initial_case(self.causality, self.variability);
+        self.initial
+            .or_else(|| case().and_then(|case| case.default_initial()))
     }
 
     /// Whether the type element carries a `start` attribute.
@@ -330,17 +326,11 @@ crate::common::element! {
         dependencies: Option<Vec<u32>> = "dependencies",
         dependencies_kind: Option<Vec<DependencyKind>> = "dependenciesKind",
     }
+    /// An unknown with no dependency information.
+    new(index: u32);
 }
 
 impl Unknown {
-    /// An unknown with no dependency information.
-    pub fn new(index: u32) -> Self {
-        Unknown {
-            index,
-            ..Default::default()
-        }
-    }
-
     /// An unknown with an explicit (possibly empty) dependency list and no kinds.
     pub fn with_dependencies(index: u32, dependencies: Vec<u32>) -> Self {
         Unknown {

@@ -9,44 +9,34 @@ use crate::rules::{
     self, dependencies_kind_problem, initial_unknowns, known_at_initialization, quoted, spellings,
 };
 use crate::types::*;
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashSet};
 
 pub use crate::rules::{initial_case, InitialCase, Problem, Rule};
 
 /// Whether `name` is a valid C identifier (letters, digits, underscore; not starting with a
 /// digit).
 pub fn is_c_identifier(name: &str) -> bool {
-    let mut chars = name.chars();
-    match chars.next() {
-        Some(c) if c.is_ascii_alphabetic() || c == '_' => {}
-        _ => return false,
-    }
-    chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    !name.is_empty()
+        && !name.starts_with(|c: char| c.is_ascii_digit())
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
-
-/// A ModelStructure list, its unknowns, which indices are its knowns, and the knowns in words.
-type DependencyList<'a> = (&'a str, &'a [Unknown], &'a dyn Fn(u32) -> bool, &'a str);
 
 type Checker<'m> = rules::Checker<'m, ModelDescription>;
 
 impl Checker<'_> {
     fn name_at(&self, index: u32) -> String {
-        match self.md.variable_at(index) {
-            Some(v) => format!("\"{}\" (index {index})", v.name),
-            None => format!("index {index}"),
-        }
+        let named = |v: &ScalarVariable| format!("\"{}\" (index {index})", v.name);
+        let v = self.md.variable_at(index);
+        v.map_or_else(|| format!("index {index}"), named)
     }
 
     fn check_root(&mut self) {
-        let md = self.md;
-        if md.fmi_version != "2.0" {
+        let (md, version) = (self.md, &self.md.fmi_version);
+        if version != "2.0" {
             self.report(
                 Rule::FmiVersion,
                 "fmiModelDescription",
-                format!(
-                    "fmiModelDescription: fmiVersion is \"{}\", expected \"2.0\"",
-                    md.fmi_version
-                ),
+                format!("fmiModelDescription: fmiVersion is \"{version}\", expected \"2.0\""),
             );
         }
         for (attribute, value) in [("guid", &md.guid), ("modelName", &md.model_name)] {
@@ -65,25 +55,15 @@ impl Checker<'_> {
                 "fmiModelDescription: neither ModelExchange nor CoSimulation is present",
             );
         }
-        let identifiers = [
-            (
-                "ModelExchange",
-                md.model_exchange.as_ref().map(|me| &me.model_identifier),
-            ),
-            (
-                "CoSimulation",
-                md.co_simulation.as_ref().map(|cs| &cs.model_identifier),
-            ),
-        ];
-        for (element, identifier) in identifiers {
-            if let Some(id) = identifier {
-                if !is_c_identifier(id) {
-                    self.report(
-                        Rule::ModelIdentifier,
-                        element,
-                        format!("{element} modelIdentifier \"{id}\" is not a valid C identifier"),
-                    );
-                }
+        let me = md.model_exchange.as_ref().map(|me| &me.model_identifier);
+        let cs = md.co_simulation.as_ref().map(|cs| &cs.model_identifier);
+        for (element, id) in [("ModelExchange", me), ("CoSimulation", cs)] {
+            if let Some(id) = id.filter(|id| !is_c_identifier(id)) {
+                self.report(
+                    Rule::ModelIdentifier,
+                    element,
+                    format!("{element} modelIdentifier \"{id}\" is not a valid C identifier"),
+                );
             }
         }
     }
@@ -92,50 +72,39 @@ impl Checker<'_> {
         let md = self.md;
         let mut seen = HashSet::new();
         for v in &md.model_variables {
-            if v.name.is_empty() {
+            let (name, vr) = (v.name.as_str(), v.value_reference);
+            if name.is_empty() {
                 self.report(
                     Rule::VariableName,
                     "",
-                    format!(
-                        "the variable with valueReference {} has an empty name",
-                        v.value_reference
-                    ),
+                    format!("the variable with valueReference {vr} has an empty name"),
                 );
             }
             if md.variable_naming_convention == VariableNamingConvention::Flat
-                && v.name.contains(['\r', '\n', '\t'])
+                && name.contains(['\r', '\n', '\t'])
             {
                 self.report(
                     Rule::VariableName,
-                    &v.name,
-                    format!(
-                        "variable {:?} contains a carriage return, line feed or tab, not allowed in a flat name",
-                        v.name
-                    ),
+                    name,
+                    format!("variable {name:?} contains a carriage return, line feed or tab, not allowed in a flat name"),
                 );
             }
-            if !seen.insert(v.name.as_str()) {
+            if !seen.insert(name) {
                 self.report(
                     Rule::DuplicateName,
-                    &v.name,
-                    format!("variable name \"{}\" is not unique", v.name),
+                    name,
+                    format!("variable name \"{name}\" is not unique"),
                 );
             }
         }
 
-        let mut alias_sets: HashMap<(BaseType, u32), Vec<&ScalarVariable>> = HashMap::new();
+        // In order of base type and value reference.
+        let mut alias_sets: BTreeMap<(BaseType, u32), Vec<&ScalarVariable>> = BTreeMap::new();
         for v in &md.model_variables {
-            alias_sets
-                .entry((v.base_type(), v.value_reference))
-                .or_default()
-                .push(v);
+            let key = (v.base_type(), v.value_reference);
+            alias_sets.entry(key).or_default().push(v);
         }
-        let mut sets: Vec<_> = alias_sets
-            .into_iter()
-            .filter(|(_, s)| s.len() > 1)
-            .collect();
-        sets.sort_by_key(|((t, vr), _)| (*t, *vr));
-        for ((base_type, vr), set) in sets {
+        for ((base_type, vr), set) in alias_sets.into_iter().filter(|(_, s)| s.len() > 1) {
             let names = quoted(set.iter().map(|v| v.name.as_str()));
             let with_start = set.iter().filter(|v| v.has_start()).count();
             let settable = set
@@ -157,9 +126,9 @@ impl Checker<'_> {
     fn check_variable(&mut self, v: &ScalarVariable) {
         let md = self.md;
         let name = v.name.as_str();
-        let case = initial_case(v.causality, v.variability);
-        match case {
-            None if v.causality == Causality::StructuralParameter => self.report(
+        let (causality, variability, base_type) = (v.causality, v.variability, v.base_type());
+        match initial_case(causality, variability) {
+            None if causality == Causality::StructuralParameter => self.report(
                 Rule::CausalityVariability,
                 name,
                 format!("variable \"{name}\": causality=\"structuralParameter\" is FMI 3.0 only"),
@@ -167,10 +136,7 @@ impl Checker<'_> {
             None => self.report(
                 Rule::CausalityVariability,
                 name,
-                format!(
-                    "variable \"{name}\": causality=\"{}\" with variability=\"{}\" is not allowed",
-                    v.causality, v.variability
-                ),
+                format!("variable \"{name}\": causality=\"{causality}\" with variability=\"{variability}\" is not allowed"),
             ),
             Some(case) => {
                 let allowed = case.allowed();
@@ -183,10 +149,7 @@ impl Checker<'_> {
                     self.report(
                         Rule::Initial,
                         name,
-                        format!(
-                            "variable \"{name}\": initial=\"{initial}\" is not allowed for causality=\"{}\", variability=\"{}\" ({hint})",
-                            v.causality, v.variability
-                        ),
+                        format!("variable \"{name}\": initial=\"{initial}\" is not allowed for causality=\"{causality}\", variability=\"{variability}\" ({hint})"),
                     );
                 }
             }
@@ -194,25 +157,24 @@ impl Checker<'_> {
 
         let initial = v.effective_initial();
         let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
-            || v.causality == Causality::Input;
-        let forbids_start =
-            initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
+            || causality == Causality::Input;
+        let independent = causality == Causality::Independent;
+        let forbids_start = initial == Some(Initial::Calculated) || independent;
         if needs_start && !v.has_start() {
             self.report(
                 Rule::StartMissing,
                 name,
                 format!(
-                    "variable \"{name}\" needs a start value (causality=\"{}\", initial=\"{}\")",
-                    v.causality,
-                    initial.map(|i| i.as_str()).unwrap_or("none")
+                    "variable \"{name}\" needs a start value (causality=\"{causality}\", initial=\"{}\")",
+                    initial.map_or("none", |i| i.as_str())
                 ),
             );
         }
         if forbids_start && v.has_start() {
-            let why = if v.causality == Causality::Independent {
-                "causality=\"independent\"".to_string()
+            let why = if independent {
+                "causality=\"independent\""
             } else {
-                "initial=\"calculated\"".to_string()
+                "initial=\"calculated\""
             };
             self.report(
                 Rule::StartForbidden,
@@ -221,24 +183,20 @@ impl Checker<'_> {
             );
         }
 
-        if v.variability == Variability::Continuous && v.base_type() != BaseType::Real {
+        if variability == Variability::Continuous && base_type != BaseType::Real {
             self.report(
                 Rule::ContinuousNonReal,
                 name,
                 format!(
-                    "variable \"{name}\" is {} and cannot have variability=\"continuous\"",
-                    v.base_type()
+                    "variable \"{name}\" is {base_type} and cannot have variability=\"continuous\""
                 ),
             );
         }
-        if v.causality == Causality::Independent && v.base_type() != BaseType::Real {
+        if independent && base_type != BaseType::Real {
             self.report(
                 Rule::IndependentVariable,
                 name,
-                format!(
-                    "the independent variable \"{name}\" must be Real, not {}",
-                    v.base_type()
-                ),
+                format!("the independent variable \"{name}\" must be Real, not {base_type}"),
             );
         }
 
@@ -253,13 +211,12 @@ impl Checker<'_> {
                     );
                     None
                 }
-                Some(t) if t.kind.base_type() != v.base_type() => {
+                Some(t) if t.kind.base_type() != base_type => {
                     self.report(
                         Rule::DeclaredTypeMismatch,
                         name,
                         format!(
-                            "variable \"{name}\" is {} but its declaredType \"{type_name}\" is {}",
-                            v.base_type(),
+                            "variable \"{name}\" is {base_type} but its declaredType \"{type_name}\" is {}",
                             t.kind.base_type()
                         ),
                     );
@@ -281,23 +238,19 @@ impl Checker<'_> {
                 let display_unit = r.display_unit.as_deref().or(t.display_unit.as_deref());
                 self.check_units(name, unit, display_unit);
                 self.check_range(name, [r.min.or(t.min), r.max.or(t.max), r.start]);
-                if let Some(state) = r.derivative {
-                    match md.variable_at(state) {
-                        None => self.report(
-                            Rule::Derivative,
-                            name,
-                            format!("variable \"{name}\": derivative=\"{state}\" is not a ModelVariables index"),
-                        ),
-                        Some(s) if s.base_type() != BaseType::Real => self.report(
-                            Rule::Derivative,
-                            name,
-                            format!(
-                                "variable \"{name}\": derivative=\"{state}\" points to \"{}\", which is not Real",
-                                s.name
-                            ),
-                        ),
-                        Some(_) => {}
+                let problem = match r.derivative.map(|i| (i, md.variable_at(i))) {
+                    Some((i, None)) => format!("derivative=\"{i}\" is not a ModelVariables index"),
+                    Some((i, Some(s))) if s.base_type() != BaseType::Real => {
+                        format!(
+                            "derivative=\"{i}\" points to \"{}\", which is not Real",
+                            s.name
+                        )
                     }
+                    _ => String::new(),
+                };
+                if !problem.is_empty() {
+                    let message = format!("variable \"{name}\": {problem}");
+                    self.report(Rule::Derivative, name, message);
                 }
             }
             VariableValue::Integer(i) => {
@@ -330,17 +283,11 @@ impl Checker<'_> {
         };
         let (u, d) = (unit.unwrap_or_default(), display_unit.unwrap_or_default());
         let message = match (rule, unit) {
-            (Rule::UndefinedUnit, _) => {
-                format!("variable \"{name}\": unit \"{u}\" is not defined in UnitDefinitions")
-            }
-            (_, None) => {
-                format!("variable \"{name}\": displayUnit \"{d}\" is given without a unit")
-            }
-            _ => {
-                format!("variable \"{name}\": displayUnit \"{d}\" is not defined for unit \"{u}\"")
-            }
+            (Rule::UndefinedUnit, _) => format!("unit \"{u}\" is not defined in UnitDefinitions"),
+            (_, None) => format!("displayUnit \"{d}\" is given without a unit"),
+            _ => format!("displayUnit \"{d}\" is not defined for unit \"{u}\""),
         };
-        self.report(rule, name, message);
+        self.report(rule, name, format!("variable \"{name}\": {message}"));
     }
 
     /// The range rules ([`rules::Checker::range_rules`]) of `[min, max, start]`.
@@ -378,34 +325,30 @@ impl Checker<'_> {
         let n = self.md.model_variables.len() as u32;
         let mut ok = true;
         for u in unknowns {
-            if u.index == 0 || u.index > n {
+            let index = u.index;
+            if !(1..=n).contains(&index) {
                 ok = false;
                 self.report(
                     Rule::UnknownIndex,
                     list,
-                    format!(
-                        "ModelStructure/{list}: index {} is outside 1..={n}",
-                        u.index
-                    ),
+                    format!("ModelStructure/{list}: index {index} is outside 1..={n}"),
                 );
             }
             for &d in u.dependencies.iter().flatten() {
-                if d == 0 || d > n {
+                if !(1..=n).contains(&d) {
                     ok = false;
+                    let unknown = self.name_at(index);
                     self.report(
                         Rule::UnknownIndex,
                         list,
-                        format!(
-                            "ModelStructure/{list}: unknown {} depends on index {d}, outside 1..={n}",
-                            self.name_at(u.index)
-                        ),
+                        format!("ModelStructure/{list}: unknown {unknown} depends on index {d}, outside 1..={n}"),
                     );
                 }
             }
             if let Some(problem) =
                 dependencies_kind_problem(u.dependencies.as_deref(), &u.dependencies_kind)
             {
-                self.report_at(Rule::DependenciesKind, u.index, |v| {
+                self.report_at(Rule::DependenciesKind, index, |v| {
                     format!("ModelStructure/{list}: unknown {v} has {problem}")
                 });
             }
@@ -413,18 +356,16 @@ impl Checker<'_> {
         ok
     }
 
-    fn subject_of(&self, index: u32) -> String {
-        self.md
-            .variable_at(index)
-            .map(|v| v.name.clone())
-            .unwrap_or_else(|| format!("index {index}"))
-    }
-
     /// Reports a problem of the variable at `index`: its name is the subject, and `message`
     /// gets it as by [`Checker::name_at`].
     fn report_at(&mut self, rule: Rule, index: u32, message: impl FnOnce(String) -> String) {
         let message = message(self.name_at(index));
-        self.report(rule, &self.subject_of(index), message);
+        let subject = self.md.variable_at(index).map(|v| v.name.clone());
+        self.report(
+            rule,
+            &subject.unwrap_or_else(|| format!("index {index}")),
+            message,
+        );
     }
 
     /// Compares a list with the expected indices (in ModelVariables order).
@@ -458,13 +399,10 @@ impl Checker<'_> {
                 });
             }
         }
-        if listed_set == expected_set && listed.len() == expected.len() && listed != expected {
-            let first = listed
-                .iter()
-                .zip(expected)
-                .find(|(a, b)| a != b)
-                .map(|(a, _)| *a)
-                .unwrap_or(0);
+        // The right variables, each once, in another order.
+        let permuted = listed_set == expected_set && listed.len() == expected.len();
+        let first = listed.iter().zip(expected).find(|(a, b)| a != b);
+        if let Some((&first, _)) = first.filter(|_| permuted) {
             self.report_at(rule, first, |v| {
                 format!("ModelStructure/{list} is not in ModelVariables order: variable {v} is out of place")
             });
@@ -477,14 +415,12 @@ impl Checker<'_> {
         let in_range = self.check_indices("Outputs", &ms.outputs)
             & self.check_indices("Derivatives", &ms.derivatives)
             & self.check_indices("InitialUnknowns", &ms.initial_unknowns);
-        let index_of = |i: usize| i as u32 + 1;
+        // The variables with their 1-based indices.
+        let indexed = || (1..).zip(&md.model_variables);
 
-        let outputs: Vec<u32> = md
-            .model_variables
-            .iter()
-            .enumerate()
+        let outputs: Vec<u32> = indexed()
             .filter(|(_, v)| v.causality == Causality::Output)
-            .map(|(i, _)| index_of(i))
+            .map(|(i, _)| i)
             .collect();
         self.check_exact_list(
             Rule::Outputs,
@@ -502,9 +438,7 @@ impl Checker<'_> {
                 continue;
             };
             match &v.value {
-                VariableValue::Real(RealVariable { derivative: Some(state), .. }) => {
-                    states.push(*state);
-                }
+                VariableValue::Real(RealVariable { derivative: Some(state), .. }) => states.push(*state),
                 _ => self.report_at(Rule::StateDerivatives, u.index, |v| {
                     format!("ModelStructure/Derivatives lists variable {v}, which has no derivative attribute")
                 }),
@@ -518,9 +452,8 @@ impl Checker<'_> {
 
         // InitialUnknowns (section 2.2.8): outputs with initial approx/calculated, calculated
         // parameters, and the states and state derivatives with initial approx/calculated.
-        let variables = md.model_variables.iter().enumerate();
         let expected: Vec<u32> = initial_unknowns(
-            variables.map(|(i, v)| (index_of(i), v.causality, v.effective_initial())),
+            indexed().map(|(i, v)| (i, v.causality, v.effective_initial())),
             ms.derivatives
                 .iter()
                 .map(|u| u.index)
@@ -542,31 +475,24 @@ impl Checker<'_> {
         }
         // Dependencies may only name the knowns of each list.
         let state_set: HashSet<u32> = states.iter().copied().collect();
-        let known_at_runtime = |d: u32| {
-            let v = md.variable_at(d).expect("index checked");
-            matches!(v.causality, Causality::Input | Causality::Independent)
-                || state_set.contains(&d)
-        };
-        let known_at_init = |d: u32| {
-            let v = md.variable_at(d).expect("index checked");
-            known_at_initialization(v.causality, v.effective_initial())
-        };
         let runtime = "an input, a continuous state or the independent variable";
         let init = "an input, the independent variable or a variable with initial=\"exact\"";
-        let lists: [DependencyList<'_>; 3] = [
-            ("Outputs", &ms.outputs, &known_at_runtime, runtime),
-            ("Derivatives", &ms.derivatives, &known_at_runtime, runtime),
-            (
-                "InitialUnknowns",
-                &ms.initial_unknowns,
-                &known_at_init,
-                init,
-            ),
+        let lists = [
+            ("Outputs", &ms.outputs, runtime),
+            ("Derivatives", &ms.derivatives, runtime),
+            ("InitialUnknowns", &ms.initial_unknowns, init),
         ];
-        for (list, unknowns, is_known, knowns) in lists {
+        for (list, unknowns, knowns) in lists {
             for u in unknowns {
                 for &d in u.dependencies.iter().flatten() {
-                    if !is_known(d) {
+                    let v = md.variable_at(d).expect("index checked");
+                    let is_known = if knowns == runtime {
+                        matches!(v.causality, Causality::Input | Causality::Independent)
+                            || state_set.contains(&d)
+                    } else {
+                        known_at_initialization(v.causality, v.effective_initial())
+                    };
+                    if !is_known {
                         let known = self.name_at(d);
                         self.report_at(Rule::Dependencies, u.index, |v| {
                             format!("ModelStructure/{list}: variable {v} depends on {known}, which is not {knowns}")
@@ -593,14 +519,12 @@ impl ModelDescription {
                 .filter(|v| v.causality == Causality::Independent)
                 .map(|v| v.name.as_str())
                 .collect();
-            if independents.len() > 1 {
+            if let [_, second, ..] = independents[..] {
+                let names = quoted(independents.iter().copied());
                 checker.report(
                     Rule::IndependentVariable,
-                    independents[1],
-                    format!(
-                        "variables {} are all independent; at most one may be",
-                        quoted(independents.iter().copied())
-                    ),
+                    second,
+                    format!("variables {names} are all independent; at most one may be"),
                 );
             }
             checker.check_type_definitions();

@@ -77,24 +77,21 @@ fn check_header(c: &mut Checker<'_>) {
         _ => {}
     }
     if let Some(de) = &md.default_experiment {
-        if let (Some(start), Some(stop)) = (de.start_time, de.stop_time) {
-            if !(start < stop) {
+        let times = de.start_time.zip(de.stop_time);
+        if let Some((start, stop)) = times.filter(|(start, stop)| !(start < stop)) {
+            c.report(
+                Rule::DefaultExperiment,
+                "DefaultExperiment",
+                format!("startTime {start} is not before stopTime {stop}"),
+            );
+        }
+        for (name, value) in [("stepSize", de.step_size), ("tolerance", de.tolerance)] {
+            if let Some(v) = value.filter(|v| !(*v > 0.0 && v.is_finite())) {
                 c.report(
                     Rule::DefaultExperiment,
                     "DefaultExperiment",
-                    format!("startTime {start} is not before stopTime {stop}"),
+                    format!("{name} = {v} must be positive and finite"),
                 );
-            }
-        }
-        for (name, value) in [("stepSize", de.step_size), ("tolerance", de.tolerance)] {
-            if let Some(v) = value {
-                if !(v > 0.0 && v.is_finite()) {
-                    c.report(
-                        Rule::DefaultExperiment,
-                        "DefaultExperiment",
-                        format!("{name} = {v} must be positive and finite"),
-                    );
-                }
             }
         }
     }
@@ -116,7 +113,8 @@ fn check_variables(c: &mut Checker<'_>) {
     let mut references: HashMap<u32, &str> = HashMap::new();
     let mut independents = 0;
     for v in &md.model_variables {
-        let name = v.name.as_str();
+        let (name, causality, vr) = (v.name.as_str(), v.causality, v.value_reference);
+        let (value_type, float) = (v.value_type(), v.value_type().is_float());
         if !names.insert(name) {
             c.report(
                 Rule::DuplicateName,
@@ -124,20 +122,18 @@ fn check_variables(c: &mut Checker<'_>) {
                 "the name is used by another variable",
             );
         }
-        if let Some(other) = references.insert(v.value_reference, name) {
+        if let Some(other) = references.insert(vr, name) {
             c.report(
                 Rule::DuplicateValueReference,
                 name,
-                format!(
-                    "value reference {} is also used by \"{other}\"",
-                    v.value_reference
-                ),
+                format!("value reference {vr} is also used by \"{other}\""),
             );
         }
         let variability = v.effective_variability();
-        if v.causality == Causality::Independent {
+        let independent = causality == Causality::Independent;
+        if independent {
             independents += 1;
-            if !v.value_type().is_float() {
+            if !float {
                 c.report(
                     Rule::IndependentVariable,
                     name,
@@ -145,21 +141,20 @@ fn check_variables(c: &mut Checker<'_>) {
                 );
             }
         }
-        if variability == Variability::Continuous && !v.value_type().is_float() {
+        if variability == Variability::Continuous && !float {
             c.report(
                 Rule::ContinuousNonReal,
                 name,
-                format!("a {} variable cannot be continuous", v.value_type()),
+                format!("a {value_type} variable cannot be continuous"),
             );
         }
-        let initial = match allowed_initials(v.causality, variability) {
+        let initial = match allowed_initials(causality, variability) {
             None => {
                 c.report(
                     Rule::CausalityVariability,
                     name,
                     format!(
-                        "causality=\"{}\" with variability=\"{variability}\" is not allowed",
-                        v.causality
+                        "causality=\"{causality}\" with variability=\"{variability}\" is not allowed"
                     ),
                 );
                 None
@@ -170,8 +165,7 @@ fn check_variables(c: &mut Checker<'_>) {
                         Rule::Initial,
                         name,
                         format!(
-                            "initial=\"{i}\" is not allowed for causality=\"{}\", variability=\"{variability}\" (allowed: {})",
-                            v.causality,
+                            "initial=\"{i}\" is not allowed for causality=\"{causality}\", variability=\"{variability}\" (allowed: {})",
                             if allowed.is_empty() {
                                 "no initial attribute".to_string()
                             } else {
@@ -185,12 +179,11 @@ fn check_variables(c: &mut Checker<'_>) {
         };
         let needs_start = matches!(initial, Some(Initial::Exact | Initial::Approx))
             || matches!(
-                v.causality,
+                causality,
                 Causality::Input | Causality::Parameter | Causality::StructuralParameter
             )
             || variability == Variability::Constant;
-        let forbids_start =
-            initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
+        let forbids_start = initial == Some(Initial::Calculated) || independent;
         if needs_start && !forbids_start && !v.has_start() {
             c.report(Rule::StartMissing, name, "a start value is required");
         }
@@ -198,36 +191,14 @@ fn check_variables(c: &mut Checker<'_>) {
             c.report(
                 Rule::StartForbidden,
                 name,
-                if v.causality == Causality::Independent {
+                if independent {
                     "the independent variable must not have a start value"
                 } else {
                     "a variable with initial=\"calculated\" must not have a start value"
                 },
             );
         }
-        check_bounds(c, v);
-        if let VariableValue::Float(f) = &v.value {
-            let (unit, display) = (f.unit.as_deref(), f.display_unit.as_deref());
-            if let Some(rule) = md.unit_rule(unit, display) {
-                let (u, d) = (unit.unwrap_or_default(), display.unwrap_or_default());
-                let message = match (rule, unit) {
-                    (Rule::UndefinedUnit, _) => format!("unit \"{u}\" is not in UnitDefinitions"),
-                    (_, None) => "displayUnit given without unit".to_string(),
-                    _ => format!("display unit \"{d}\" is not defined under unit \"{u}\""),
-                };
-                c.report(rule, name, message);
-            }
-            if let Some(state) = f.derivative {
-                match md.variable_by_reference(state) {
-                    Some(s) if s.value_type().is_float() => {}
-                    _ => c.report(
-                        Rule::Derivative,
-                        name,
-                        format!("derivative=\"{state}\" does not reference a Float variable"),
-                    ),
-                }
-            }
-        }
+        check_value(c, v);
     }
     if independents != 1 {
         c.report(
@@ -238,28 +209,41 @@ fn check_variables(c: &mut Checker<'_>) {
     }
 }
 
-fn check_bounds(c: &mut Checker<'_>, v: &Variable) {
-    let name = v.name.as_str();
+/// The rules of a variable's type element: bounds, units, derivative.
+fn check_value(c: &mut Checker<'_>, v: &Variable) {
+    let (md, name) = (c.md, v.name.as_str());
     match &v.value {
         VariableValue::Float(f) => {
             check_range(c, name, [f.min, f.max, f.start]);
-            if let Some(start) = f.start {
-                if f.single && start.is_finite() && (start as f32).is_infinite() {
-                    c.report(
-                        Rule::StartOutOfRange,
-                        name,
-                        format!("start {start} overflows Float32"),
-                    );
-                }
+            let overflows = |start: &f64| start.is_finite() && (*start as f32).is_infinite();
+            if let Some(start) = f.start.filter(|s| f.single && overflows(s)) {
+                let message = format!("start {start} overflows Float32");
+                c.report(Rule::StartOutOfRange, name, message);
             }
-            if let Some(nominal) = f.nominal {
-                if !(nominal > 0.0 && nominal.is_finite()) {
-                    c.report(
-                        Rule::Nominal,
-                        name,
-                        format!("nominal {nominal} must be positive"),
-                    );
-                }
+            if let Some(nominal) = f.nominal.filter(|n| !(*n > 0.0 && n.is_finite())) {
+                let message = format!("nominal {nominal} must be positive");
+                c.report(Rule::Nominal, name, message);
+            }
+            let (unit, display) = (f.unit.as_deref(), f.display_unit.as_deref());
+            if let Some(rule) = md.unit_rule(unit, display) {
+                let (u, d) = (unit.unwrap_or_default(), display.unwrap_or_default());
+                let message = match (rule, unit) {
+                    (Rule::UndefinedUnit, _) => format!("unit \"{u}\" is not in UnitDefinitions"),
+                    (_, None) => "displayUnit given without unit".to_string(),
+                    _ => format!("display unit \"{d}\" is not defined under unit \"{u}\""),
+                };
+                c.report(rule, name, message);
+            }
+            let float_state = |s| {
+                md.variable_by_reference(s)
+                    .is_some_and(|s| s.value_type().is_float())
+            };
+            if let Some(state) = f.derivative.filter(|s| !float_state(*s)) {
+                c.report(
+                    Rule::Derivative,
+                    name,
+                    format!("derivative=\"{state}\" does not reference a Float variable"),
+                );
             }
         }
         VariableValue::Integer(i) => check_range(c, name, [i.min, i.max, i.start]),
@@ -341,14 +325,19 @@ fn check_structure(c: &mut Checker<'_>) {
     );
 
     // Dependencies: references to knowns, kinds matching in number.
-    for (list_name, list, initial) in [
-        ("Output", &ms.outputs, false),
+    let runtime = "after initialization";
+    for (list_name, list, when) in [
+        ("Output", &ms.outputs, runtime),
         (
             "ContinuousStateDerivative",
             &ms.continuous_state_derivatives,
-            false,
+            runtime,
         ),
-        ("InitialUnknown", &ms.initial_unknowns, true),
+        (
+            "InitialUnknown",
+            &ms.initial_unknowns,
+            "in Initialization Mode",
+        ),
     ] {
         for u in list {
             let subject = by_reference
@@ -372,27 +361,22 @@ fn check_structure(c: &mut Checker<'_>) {
                     );
                     continue;
                 };
-                let is_known = if initial {
-                    known_at_initialization(known.causality, known.effective_initial())
-                } else {
+                let is_known = if when == runtime {
                     use Causality::*;
                     matches!(
                         known.causality,
                         Input | Independent | Parameter | StructuralParameter
                     ) || continuous_states.contains(dep)
+                } else {
+                    known_at_initialization(known.causality, known.effective_initial())
                 };
                 if !is_known {
                     c.report(
                         Rule::Dependencies,
                         subject,
                         format!(
-                            "{list_name}: dependency \"{}\" is not a known {}",
-                            known.name,
-                            if initial {
-                                "in Initialization Mode"
-                            } else {
-                                "after initialization"
-                            }
+                            "{list_name}: dependency \"{}\" is not a known {when}",
+                            known.name
                         ),
                     );
                 }
@@ -417,18 +401,11 @@ fn check_list(
     };
     let mut seen = HashSet::new();
     for u in list {
+        let name = name_of(u.value_reference);
         if !seen.insert(u.value_reference) {
-            c.report(
-                rule,
-                list_name,
-                format!("{} is listed twice", name_of(u.value_reference)),
-            );
+            c.report(rule, list_name, format!("{name} is listed twice"));
         } else if !expected.contains(&u.value_reference) {
-            c.report(
-                rule,
-                list_name,
-                format!("{} must not be listed", name_of(u.value_reference)),
-            );
+            c.report(rule, list_name, format!("{name} must not be listed"));
         }
     }
     for &vr in expected.iter().filter(|vr| !seen.contains(*vr)) {
