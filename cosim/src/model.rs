@@ -57,24 +57,11 @@ pub struct VariableInfo {
     pub relative_quantity: bool,
 }
 
-/// A unit of the description's `UnitDefinitions`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct UnitInfo {
-    pub name: String,
-    /// SI exponents, `factor` and `offset`: value in SI = factor·value + offset.
-    pub base_unit: Option<BaseUnit>,
-    pub display_units: Vec<DisplayUnitInfo>,
-}
-
-/// A `DisplayUnit` of a unit: display value = factor·value + offset (FMI 3.0's `inverse`
-/// display units show 1/that).
-#[derive(Debug, Clone, PartialEq)]
-pub struct DisplayUnitInfo {
-    pub name: String,
-    pub factor: f64,
-    pub offset: f64,
-    pub inverse: bool,
-}
+/// A unit of the description's `UnitDefinitions` (SI exponents, `factor` and `offset`: value in
+/// SI = factor·value + offset) and its display units (display value = factor·value + offset;
+/// `inverse` ones show 1/that): FMI 3.0's types, which hold FMI 2.0's units too (their display
+/// units are never `inverse`).
+pub use model_description::fmi3::{DisplayUnit as DisplayUnitInfo, Unit as UnitInfo};
 
 /// A component's model as the master sees it.
 #[derive(Debug, Clone, PartialEq)]

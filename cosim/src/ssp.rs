@@ -36,9 +36,6 @@ pub const MAX_PARAMETER_FILE_BYTES: u64 = 16 * 1024 * 1024;
 /// Largest `.ssd` read.
 pub const MAX_SSD_BYTES: u64 = model_description::xml::DEFAULT_LIMITS.max_bytes as u64;
 
-/// A parameter value from an `ssv:Parameter` (the master's typed [`Value`]).
-pub type ParameterValue = Value;
-
 /// `kind` of an `ssd:Connector`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ConnectorKind {
@@ -48,6 +45,15 @@ pub enum ConnectorKind {
     Parameter,
     CalculatedParameter,
 }
+
+/// Each `kind` attribute of an `ssd:Connector` with its [`ConnectorKind`].
+const KINDS: [(&str, ConnectorKind); 5] = [
+    ("input", ConnectorKind::Input),
+    ("output", ConnectorKind::Output),
+    ("inout", ConnectorKind::Inout),
+    ("parameter", ConnectorKind::Parameter),
+    ("calculatedParameter", ConnectorKind::CalculatedParameter),
+];
 
 /// An `ssd:Connector`.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,8 +84,9 @@ pub struct ParameterUnit {
     pub definition: Option<BaseUnit>,
 }
 
-/// A parameter as read: name, value and the unit of an `ssv:Real`.
-pub type BoundValue = (String, ParameterValue, Option<ParameterUnit>);
+/// A parameter as read: name, value (the master's typed [`Value`]) and the unit of an
+/// `ssv:Real`.
+pub type BoundValue = (String, Value, Option<ParameterUnit>);
 
 /// Unit definitions of an `ssd:Units` or `ssv:Units` element, by name.
 type UnitTable = Vec<(String, BaseUnit)>;
@@ -247,22 +254,6 @@ fn required<'a>(path: &Path, node: Node<'a>, name: &str, missing: &str) -> Resul
         .ok_or_else(|| Error::system(path, missing.to_string()))
 }
 
-fn parse_kind(path: &Path, connector: &str, kind: &str) -> Result<ConnectorKind> {
-    Ok(match kind {
-        "input" => ConnectorKind::Input,
-        "output" => ConnectorKind::Output,
-        "inout" => ConnectorKind::Inout,
-        "parameter" => ConnectorKind::Parameter,
-        "calculatedParameter" => ConnectorKind::CalculatedParameter,
-        other => {
-            return Err(error!(
-                system(path),
-                "connector '{connector}' has unknown kind=\"{other}\""
-            ))
-        }
-    })
-}
-
 fn connectors(path: &Path, element: Node<'_>) -> Result<Vec<ConnectorDecl>> {
     let list = element.child("Connectors");
     (list.iter().flat_map(|l| l.children_named("Connector")))
@@ -270,10 +261,14 @@ fn connectors(path: &Path, element: Node<'_>) -> Result<Vec<ConnectorDecl>> {
             let name = required(path, c, "name", "a Connector lacks its name")?;
             let lacks_kind = format!("connector '{name}' lacks its kind");
             let kind = required(path, c, "kind", &lacks_kind)?;
-            Ok(ConnectorDecl {
-                name: name.to_string(),
-                kind: parse_kind(path, name, kind)?,
-            })
+            let (_, kind) = (KINDS.iter().find(|(k, _)| *k == kind)).ok_or_else(|| {
+                error!(
+                    system(path),
+                    "connector '{name}' has unknown kind=\"{kind}\""
+                )
+            })?;
+            let name = name.to_string();
+            Ok(ConnectorDecl { name, kind: *kind })
         })
         .collect()
 }
@@ -357,17 +352,17 @@ fn parameter_set(
                         .find(|(n, _)| n == name)
                         .map(|(_, base)| base.clone()),
                 });
-                ParameterValue::Real(raw.trim().parse().map_err(|_| bad("a number"))?)
+                Value::Real(raw.trim().parse().map_err(|_| bad("a number"))?)
             }
             "Integer" | "Enumeration" => {
-                ParameterValue::Integer(raw.trim().parse().map_err(|_| bad("an integer"))?)
+                Value::Integer(raw.trim().parse().map_err(|_| bad("an integer"))?)
             }
-            "Boolean" => ParameterValue::Boolean(match raw.trim() {
+            "Boolean" => Value::Boolean(match raw.trim() {
                 "true" | "1" => true,
                 "false" | "0" => false,
                 _ => return Err(bad("true or false")),
             }),
-            "String" => ParameterValue::String(raw.to_string()),
+            "String" => Value::String(raw.to_string()),
             other => {
                 return Err(error!(
                     system(path),
@@ -625,9 +620,9 @@ mod tests {
         assert_eq!(
             s.components[0].parameters,
             vec![
-                ("k".to_string(), ParameterValue::Real(2.5), None),
-                ("n".to_string(), ParameterValue::Integer(3), None),
-                ("on".to_string(), ParameterValue::Boolean(true), None),
+                ("k".to_string(), Value::Real(2.5), None),
+                ("n".to_string(), Value::Integer(3), None),
+                ("on".to_string(), Value::Boolean(true), None),
             ]
         );
         assert_eq!(s.components[0].connectors[1].kind, ConnectorKind::Input);

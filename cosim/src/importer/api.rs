@@ -152,10 +152,10 @@ pub trait DescriptionView: Sized {
 }
 
 /// Implements [`DescriptionView`] for a version's description type `$md` with variables of type
-/// `$variable`, whose token is the field `$token`; `$inverse` reads a display unit (of type
-/// `$display`)'s `inverse`, which only FMI 3.0 has.
+/// `$variable`, whose token is the field `$token`; `$display` makes a display unit a
+/// [`DisplayUnitInfo`] (FMI 3.0's type).
 macro_rules! description_view {
-    ($md:ty, $variable:ty, $token:ident, $display:ty, $inverse:expr) => {
+    ($md:ty, $variable:ty, $token:ident, $display:expr) => {
         impl DescriptionView for $md {
             type Variable = $variable;
             fn from_xml_bytes(bytes: &[u8]) -> Result<Self, model_description::Error> {
@@ -197,17 +197,11 @@ macro_rules! description_view {
                     info.default_stop = e.stop_time;
                     info.default_step = e.step_size;
                 }
-                let display = |d: &$display| DisplayUnitInfo {
-                    name: d.name.clone(),
-                    factor: d.factor,
-                    offset: d.offset,
-                    inverse: $inverse(d),
-                };
                 info.units = (self.unit_definitions.iter())
                     .map(|u| UnitInfo {
                         name: u.name.clone(),
                         base_unit: u.base_unit.clone(),
-                        display_units: u.display_units.iter().map(display).collect(),
+                        display_units: u.display_units.iter().map($display).collect(),
                     })
                     .collect();
                 info
@@ -219,15 +213,18 @@ description_view!(
     model_description::ModelDescription,
     model_description::ScalarVariable,
     guid,
-    model_description::DisplayUnit,
-    |_| false
+    |d: &model_description::DisplayUnit| DisplayUnitInfo {
+        name: d.name.clone(),
+        factor: d.factor,
+        offset: d.offset,
+        inverse: false,
+    }
 );
 description_view!(
     model_description::fmi3::ModelDescription,
     model_description::fmi3::Variable,
     instantiation_token,
-    model_description::fmi3::DisplayUnit,
-    |d: &model_description::fmi3::DisplayUnit| d.inverse
+    DisplayUnitInfo::clone
 );
 
 /// The description's problems that make loading unsafe or meaningless in both versions (each
