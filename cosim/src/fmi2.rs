@@ -78,19 +78,6 @@ extern "C" {
     fn free(obj: *mut c_void);
 }
 
-/// Percent-encodes a path into a `file://` URI (RFC 3986 unreserved characters and `/` kept).
-fn file_uri(path: &Path) -> String {
-    let mut uri = String::from("file://");
-    for byte in path.to_string_lossy().bytes() {
-        if byte.is_ascii_alphanumeric() || b"-._~/".contains(&byte) {
-            uri.push(byte as char);
-        } else {
-            uri.push_str(&format!("%{byte:02X}"));
-        }
-    }
-    uri
-}
-
 impl FmiApi for Fmi2 {
     /// The FMI 2.0 platform folder of this build.
     const PLATFORM: &'static str = if cfg!(target_os = "linux") {
@@ -160,8 +147,17 @@ impl FmiApi for Fmi2 {
 
     type Boolean = fmi2Boolean;
     type Environment = Environment;
+    /// A `file://` URI, percent-encoded (RFC 3986 unreserved characters and `/` kept).
     fn resource_location(resources: &Path) -> String {
-        file_uri(resources)
+        let mut uri = String::from("file://");
+        for byte in resources.to_string_lossy().bytes() {
+            if byte.is_ascii_alphanumeric() || b"-._~/".contains(&byte) {
+                uri.push(byte as char);
+            } else {
+                uri.push_str(&format!("%{byte:02X}"));
+            }
+        }
+        uri
     }
 
     fn environment(log: FmuLog) -> Box<Environment> {

@@ -192,10 +192,10 @@ pub fn resolve_reference(
         ));
     }
     let path = Path::new(relative);
-    if path.is_absolute()
-        || path
-            .components()
-            .any(|c| matches!(c, PathComponent::RootDir | PathComponent::Prefix(_)))
+    // Every absolute path has a root or a prefix (a drive, a UNC share).
+    if path
+        .components()
+        .any(|c| matches!(c, PathComponent::RootDir | PathComponent::Prefix(_)))
     {
         return Err(format!(
             "\"{reference}\" is an absolute path; references must be relative"
