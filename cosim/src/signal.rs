@@ -73,20 +73,18 @@ impl Signal {
             "const" => Ok(Signal::Constant(number("value", rest)?)),
             "step" => {
                 let parts: Vec<&str> = rest.split(':').collect();
-                if parts.len() != 3 {
-                    return Err(bad(format!(
-                        "a step takes three fields T0:V0:V1, got {}",
-                        parts.len()
-                    )));
-                }
-                let time = number("step time", parts[0])?;
+                let [time, before, after] = parts[..] else {
+                    let n = parts.len();
+                    return Err(bad(format!("a step takes three fields T0:V0:V1, got {n}")));
+                };
+                let time = number("step time", time)?;
                 if !time.is_finite() {
                     return Err(bad(format!("step time {time} is not finite")));
                 }
                 Ok(Signal::Step {
                     time,
-                    before: number("value before the step", parts[1])?,
-                    after: number("value after the step", parts[2])?,
+                    before: number("value before the step", before)?,
+                    after: number("value after the step", after)?,
                 })
             }
             "csv" => {

@@ -225,12 +225,12 @@ pub fn resolve_reference(
 }
 
 /// Parses XML text into the shared element tree (bounded in size and depth), whose root
-/// element must be `root` (`shown` names it in the error).
-fn parse_tree(path: &Path, text: &str, root: &str, shown: &str) -> Result<Document> {
+/// element must be `root` (by its local name; the error names it `prefix:root`).
+fn parse_tree(path: &Path, text: &str, prefix: &str, root: &str) -> Result<Document> {
     let document = Document::parse(text).map_err(|e| error!(system(path), "malformed XML: {e}"))?;
     let name = document.root().name();
     if name != root {
-        let message = format!("root element is <{name}>, expected <{shown}>");
+        let message = format!("root element is <{name}>, expected <{prefix}:{root}>");
         return Err(Error::system(path, message));
     }
     Ok(document)
@@ -398,7 +398,7 @@ fn bindings(
                 .map_err(|m| error!(system(path), "ParameterBinding source {m}"))?;
             let text = crate::fsutil::read_text_bounded(&file, MAX_PARAMETER_FILE_BYTES)
                 .map_err(|m| Error::system(&file, m))?;
-            let document = parse_tree(&file, &text, "ParameterSet", "ssv:ParameterSet")?;
+            let document = parse_tree(&file, &text, "ssv", "ParameterSet")?;
             parameter_set(&file, document.root(), document_units)?
         } else {
             let inline = binding.child("ParameterValues");
@@ -429,8 +429,7 @@ pub fn parse_ssd_within(
     base_dir: &Path,
     root_dir: &Path,
 ) -> Result<SystemStructure> {
-    let root = "SystemStructureDescription";
-    let document = parse_tree(path, text, root, "ssd:SystemStructureDescription")?;
+    let document = parse_tree(path, text, "ssd", "SystemStructureDescription")?;
     let root = document.root();
     let version = root.attr("version").unwrap_or("").to_string();
     if !(version.starts_with("1.") || version.starts_with("2.")) {
