@@ -51,19 +51,17 @@ pub enum FmuListError {
 /// The FMUs listed in `metadata` (the JSON of `cargo metadata --format-version 1`).
 pub fn fmus_from_metadata(metadata: &serde_json::Value) -> Result<Vec<FmuCrate>, FmuListError> {
     let bad = |what: &str| FmuListError::Metadata(what.to_string());
-    let list = metadata
-        .pointer("/metadata/fopid/fmus")
-        .and_then(|v| v.as_array())
+    let list = metadata["metadata"]["fopid"]["fmus"]
+        .as_array()
         .ok_or_else(|| bad("no array [workspace.metadata.fopid] fmus"))?;
     // (name, folder) of every workspace member.
-    let packages: Vec<(&str, PathBuf)> = metadata
-        .get("packages")
-        .and_then(|p| p.as_array())
+    let packages: Vec<(&str, PathBuf)> = metadata["packages"]
+        .as_array()
         .map(|p| {
             p.iter()
                 .filter_map(|p| {
-                    let manifest = Path::new(p.get("manifest_path")?.as_str()?);
-                    Some((p.get("name")?.as_str()?, manifest.parent()?.to_path_buf()))
+                    let manifest = Path::new(p["manifest_path"].as_str()?);
+                    Some((p["name"].as_str()?, manifest.parent()?.to_path_buf()))
                 })
                 .collect()
         })
@@ -71,7 +69,7 @@ pub fn fmus_from_metadata(metadata: &serde_json::Value) -> Result<Vec<FmuCrate>,
     let mut fmus = Vec::new();
     for entry in list {
         let field = |key: &str| {
-            crate::manifest::json_string(entry, key).ok_or_else(|| {
+            entry[key].as_str().map(str::to_string).ok_or_else(|| {
                 bad(&format!(
                     "an entry of fmus lacks the string `{key}`: {entry}"
                 ))

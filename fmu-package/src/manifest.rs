@@ -63,14 +63,9 @@ fn same_file(a: &Path, b: &Path) -> bool {
 }
 
 /// Whether a target's `kind` array lists `cdylib`.
-fn is_cdylib(kind: Option<&serde_json::Value>) -> bool {
-    kind.and_then(|k| k.as_array())
-        .is_some_and(|kinds| kinds.iter().any(|k| k.as_str() == Some("cdylib")))
-}
-
-/// The string `value[key]`, if there is one.
-pub(crate) fn json_string(value: &serde_json::Value, key: &str) -> Option<String> {
-    value.get(key).and_then(|v| v.as_str()).map(str::to_string)
+fn is_cdylib(kind: &serde_json::Value) -> bool {
+    kind.as_array()
+        .is_some_and(|kinds| kinds.iter().any(|k| k == "cdylib"))
 }
 
 /// The package whose manifest is `manifest`, from `metadata` (the JSON of `cargo metadata
@@ -83,12 +78,13 @@ pub fn manifest_crate_from_metadata(
         path: manifest.to_path_buf(),
         message: message.to_string(),
     };
-    let packages = metadata
-        .get("packages")
-        .and_then(|p| p.as_array())
+    let packages = metadata["packages"]
+        .as_array()
         .ok_or_else(|| bad("no array `packages`"))?;
     let string = |value: &serde_json::Value, key: &str| {
-        json_string(value, key)
+        value[key]
+            .as_str()
+            .map(str::to_string)
             .ok_or_else(|| bad(&format!("a package or target lacks the string `{key}`")))
     };
     let mut own = Vec::new();
@@ -125,11 +121,10 @@ pub fn manifest_crate_from_metadata(
         }
     };
     let name = string(package, "name")?;
-    let targets = package
-        .get("targets")
-        .and_then(|t| t.as_array())
+    let targets = package["targets"]
+        .as_array()
         .ok_or_else(|| bad("a package lacks the array `targets`"))?;
-    let Some(library) = targets.iter().find(|t| is_cdylib(t.get("kind"))) else {
+    let Some(library) = targets.iter().find(|t| is_cdylib(&t["kind"])) else {
         return Err(ManifestError::NoCdylib {
             package: name,
             path: manifest.to_path_buf(),
@@ -177,16 +172,11 @@ pub fn built_library(messages: &str, krate: &ManifestCrate) -> Option<PathBuf> {
         .lines()
         .filter_map(|line| serde_json::from_str::<serde_json::Value>(line).ok())
         .filter(|m| {
-            m.get("reason").and_then(|r| r.as_str()) == Some("compiler-artifact")
-                && m.get("package_id").and_then(|p| p.as_str()) == Some(krate.id.as_str())
-                && is_cdylib(m.pointer("/target/kind"))
+            m["reason"] == "compiler-artifact"
+                && m["package_id"] == krate.id.as_str()
+                && is_cdylib(&m["target"]["kind"])
         })
-        .flat_map(|m| {
-            m.get("filenames")
-                .and_then(|f| f.as_array())
-                .cloned()
-                .unwrap_or_default()
-        })
+        .flat_map(|m| m["filenames"].as_array().cloned().unwrap_or_default())
         .filter_map(|f| f.as_str().map(PathBuf::from))
         .rfind(|f| f.to_string_lossy().ends_with(suffix))
 }
