@@ -24,7 +24,7 @@ use std::ptr;
 use std::time::Duration;
 
 use crate::reader::Reader;
-use crate::version::{Experiment, Get, Instance, Set, State, StateCall};
+use crate::version::{Experiment, Instance, Set, State, StateCall};
 use crate::{state, Fmi, Fmu, LogRecorder, Status, ERROR, FATAL, OK};
 
 /// Opcodes of [`run_api_sequence`] (the first byte of each call, modulo their number).
@@ -163,9 +163,7 @@ impl<'f, V: Fmi> Session<'f, V> {
     }
 
     pub(crate) fn instantiate(&mut self, r: &mut Reader) {
-        if !self.slot().c.is_null() {
-            self.free_instance();
-        }
+        self.free_instance(false);
         let flags = r.byte();
         let log = LogRecorder::new();
         let (c, has_logger) =
@@ -179,50 +177,49 @@ impl<'f, V: Fmi> Session<'f, V> {
         };
     }
 
-    fn free_states(&mut self) {
+    /// Frees the current instance, if there is one, and first the FMU states when `states`
+    /// (without an instance to free them with they are kept for the other one).
+    fn free_instance(&mut self, states: bool) {
         let c = self.slot().c;
         if c.is_null() {
-            // No instance to free them with: keep them for the other one.
             return;
         }
-        for s in &mut self.states {
-            if !s.is_null() {
-                (V::FREE_STATE)(&self.fmu.functions, c, s);
-            }
+        for s in self.states.iter_mut().filter(|s| states && !s.is_null()) {
+            (V::FREE_STATE)(&self.fmu.functions, c, s);
         }
+        (V::FREE_INSTANCE)(&self.fmu.functions, c);
+        *self.slot() = Slot::empty();
     }
 
-    fn free_instance(&mut self) {
-        let c = self.slot().c;
-        if !c.is_null() {
-            (V::FREE_INSTANCE)(&self.fmu.functions, c);
-            *self.slot() = Slot::empty();
-        }
-    }
-
-    /// The value references of a get/set (`r.byte() % max` of them) and its `nValues`: as
-    /// many, or for FMI 3.0 sometimes another number.
-    fn references(&self, r: &mut Reader, max: u8) -> (Vec<u32>, usize) {
+    /// A get/set of `r.byte() % max` value references with values `read` from `r`, and its
+    /// `nValues`: as many, or for FMI 3.0 sometimes another number (accepting that for scalar
+    /// value references is a broken promise). Returns the status, the references and values.
+    fn values<'a, T>(
+        &mut self,
+        r: &mut Reader<'a>,
+        what: &str,
+        max: u8,
+        read: impl Fn(&mut Reader<'a>) -> T,
+        call: impl FnOnce(&V::Functions, Instance, &[u32], &mut [T], usize) -> Status,
+    ) -> (Status, Vec<u32>, Vec<T>) {
         let n = (r.byte() % max) as usize;
-        let n_values = match V::N_VALUES.then(|| r.byte()) {
+        let nv = match V::N_VALUES.then(|| r.byte()) {
             Some(b) if b >= 224 => (b % 8) as usize,
             _ => n,
         };
-        (r.value_references(n), n_values)
-    }
-
-    /// An accepted get/set of FMI 3.0 with `nValues` other than the number of (scalar) value
-    /// references is a broken promise.
-    fn check_sizes(&self, what: &str, status: Status, n: usize, n_values: usize) {
+        let vrs = r.value_references(n);
+        let mut values: Vec<T> = (0..n.max(nv)).map(|_| read(r)).collect();
+        let status = self.call(what, |f, c| call(f, c, &vrs, &mut values, nv));
         assert!(
-            !(status == OK && n != n_values && self.fmu.scalars_only),
-            "{}: {}{what} accepted nValues = {n_values} for {n} scalar value references",
+            !(status == OK && n != nv && self.fmu.scalars_only),
+            "{}: {}{what} accepted nValues = {nv} for {n} scalar value references",
             self.fmu.name,
             V::PREFIX
         );
+        (status, vrs, values)
     }
 
-    /// A set of `r.byte() % max` value references to values `read` from `r`, `nValues` checked.
+    /// A set of [`Session::values`].
     fn set<'a, T>(
         &mut self,
         r: &mut Reader<'a>,
@@ -231,26 +228,7 @@ impl<'f, V: Fmi> Session<'f, V> {
         read: fn(&mut Reader<'a>) -> T,
         set: Set<V, T>,
     ) {
-        let (vrs, nv) = self.references(r, max);
-        let values: Vec<T> = (0..vrs.len().max(nv)).map(|_| read(r)).collect();
-        let status = self.call(what, |f, c| set(f, c, &vrs, &values, nv));
-        self.check_sizes(what, status, vrs.len(), nv);
-    }
-
-    /// A get of `r.byte() % max` value references into zeroed values, `nValues` checked:
-    /// returns the status, the references and the values.
-    fn get<T: Copy + Default>(
-        &mut self,
-        r: &mut Reader,
-        what: &str,
-        max: u8,
-        get: Get<V, T>,
-    ) -> (Status, Vec<u32>, Vec<T>) {
-        let (vrs, nv) = self.references(r, max);
-        let mut values = vec![T::default(); vrs.len().max(nv)];
-        let status = self.call(what, |f, c| get(f, c, &vrs, &mut values, nv));
-        self.check_sizes(what, status, vrs.len(), nv);
-        (status, vrs, values)
+        self.values(r, what, max, read, |f, c, vrs, v, n| set(f, c, vrs, v, n));
     }
 
     /// Decodes and runs one call.
@@ -259,10 +237,7 @@ impl<'f, V: Fmi> Session<'f, V> {
         let code = r.byte() % op::COUNT;
         match code {
             op::INSTANTIATE => self.instantiate(r),
-            op::FREE_INSTANCE => {
-                self.free_states();
-                self.free_instance();
-            }
+            op::FREE_INSTANCE => self.free_instance(true),
             op::SETUP_EXPERIMENT => {
                 let flags = r.byte();
                 let (tolerance, start, stop) = (r.real(), r.real(), r.real());
@@ -303,7 +278,7 @@ impl<'f, V: Fmi> Session<'f, V> {
             }
             op::SET_REAL => self.set(r, "SetReal", 4, Reader::real, V::SET_REAL),
             op::GET_REAL => {
-                let (status, vrs, values) = self.get(r, "GetReal", 4, V::GET_REAL);
+                let (status, vrs, values) = self.values(r, "GetReal", 4, |_| 0.0, V::GET_REAL);
                 if status == OK && self.slot().stepped_ok {
                     let outputs = self.fmu.real_outputs();
                     for (vr, v) in vrs.iter().zip(&values) {
@@ -317,11 +292,11 @@ impl<'f, V: Fmi> Session<'f, V> {
             }
             op::SET_INTEGER => self.set(r, "SetInteger", 3, Reader::integer, V::SET_INTEGER),
             op::GET_INTEGER => {
-                self.get(r, "GetInteger", 3, V::GET_INTEGER);
+                self.values(r, "GetInteger", 3, |_| 0, V::GET_INTEGER);
             }
             op::SET_BOOLEAN => self.set(r, "SetBoolean", 3, Reader::integer, V::SET_BOOLEAN),
             op::GET_BOOLEAN => {
-                self.get(r, "GetBoolean", 3, V::GET_BOOLEAN);
+                self.values(r, "GetBoolean", 3, |_| 0, V::GET_BOOLEAN);
             }
             op::STRINGS => {
                 let vr = [r.value_reference()];
@@ -482,15 +457,13 @@ impl<'f, V: Fmi> Session<'f, V> {
     pub(crate) fn finish(&mut self) {
         for which in 0..2 {
             self.current = which;
-            self.free_states();
-            self.free_instance();
+            self.free_instance(true);
         }
         // States left without an instance (both freed first): free them with a fresh one.
         if self.states.iter().any(|s| !s.is_null()) {
             self.current = 0;
             self.instantiate(&mut Reader::new(&[0]));
-            self.free_states();
-            self.free_instance();
+            self.free_instance(true);
         }
     }
 
