@@ -167,19 +167,16 @@ impl Func {
             return None;
         }
         Some(match (self, state) {
-            (InstantiateCoSimulation, _) => Instantiated,
+            (InstantiateCoSimulation | Reset, _) => Instantiated,
+            (ExitConfigurationMode, ConfigurationMode) => Instantiated,
             (FreeInstance, _) => StartAndEnd,
-            (Reset, _) => Instantiated,
             (EnterInitializationMode, _) => InitializationMode,
             (ExitInitializationMode, _) if event_mode_used => EventMode,
-            (ExitInitializationMode, _) => StepMode,
             (EnterEventMode, _) => EventMode,
-            (EnterStepMode, _) => StepMode,
+            (ExitInitializationMode | EnterStepMode | ExitConfigurationMode, _) => StepMode,
             (Terminate, _) => Terminated,
             (EnterConfigurationMode, Instantiated) => ConfigurationMode,
             (EnterConfigurationMode, _) => ReconfigurationMode,
-            (ExitConfigurationMode, ConfigurationMode) => Instantiated,
-            (ExitConfigurationMode, _) => StepMode,
             // Everything else (get/set, doStep, FMU state, ...) stays in its state.
             (_, s) => s,
         })
