@@ -141,7 +141,6 @@ impl<'f, V: Fmi> Session<'f, V> {
             "{name}: {prefix}{what} returned status {status}, which {} does not define",
             V::NAME
         );
-        let slot = &self.instances[self.current];
         if (status == ERROR || status == FATAL) && !slot.c.is_null() && slot.has_logger {
             if let Some(log) = &slot.log {
                 assert!(
