@@ -159,7 +159,9 @@ fn check_counts(n_refs: usize, n_values: usize) -> Result<(), ModelError> {
     }
 }
 
-/// Get{T}: reads `n_values` values of type `wanted` into the host's array.
+/// Get{T}: reads `n_values` values of type `wanted` into the host's array; the usual call
+/// through [`barrier::fast`], anything else (and what it declines) through every check,
+/// logging and failures.
 #[inline(always)]
 pub unsafe fn get<M: Model, V: FmiVersion, T: Copy + Default>(
     c: *mut c_void,
@@ -180,32 +182,14 @@ pub unsafe fn get<M: Model, V: FmiVersion, T: Copy + Default>(
                     std::slice::from_raw_parts_mut(values, n_values),
                 )
             };
-            let done = call
-                .instance()
-                .get_fast(vrs, out, wanted, &convert)
-                .is_some();
-            if let Some(status) = call.finish(done) {
+            let done = call.instance().get_fast(vrs, out, wanted, &convert);
+            if let Some(status) = call.finish(done.is_some()) {
                 return status;
             }
         }
     }
-    // SAFETY: forwarded.
-    unsafe { get_checked::<M, V, T>(c, func, wanted, vr, n_vr, values, n_values, convert) }
-}
-
-/// [`get`] through the whole barrier: every check, logging, failures.
-#[inline(never)]
-unsafe fn get_checked<M: Model, V: FmiVersion, T: Copy + Default>(
-    c: *mut c_void,
-    func: V::Func,
-    wanted: VarType,
-    vr: *const u32,
-    n_vr: usize,
-    values: *mut T,
-    n_values: usize,
-    convert: impl Fn(Value) -> T,
-) -> V::Status {
-    run::<M, V>(c, func, |inst| {
+    // The arguments moved into the closure: by reference they cost the fast path registers.
+    barrier::run_checked::<M, V>(c, func, move |inst| {
         // SAFETY: arrays of the announced lengths or NULL (calling contract).
         let vrs = unsafe { slice(vr, n_vr, V::ARRAY_NAMES.0) }?;
         check_counts(n_vr, n_values)?;
@@ -217,7 +201,8 @@ unsafe fn get_checked<M: Model, V: FmiVersion, T: Copy + Default>(
     })
 }
 
-/// Set{T}: checks every value, then stores them all (or none).
+/// Set{T}: checks every value, then stores them all (or none); the usual call through
+/// [`barrier::fast`], as [`get`].
 #[inline(always)]
 pub unsafe fn set<M: Model, V: FmiVersion, T: Copy + std::fmt::Debug>(
     c: *mut c_void,
@@ -233,29 +218,13 @@ pub unsafe fn set<M: Model, V: FmiVersion, T: Copy + std::fmt::Debug>(
         if let Some(mut call) = barrier::fast::<M, V>(c, func) {
             // SAFETY: non-NULL arrays of one element (calling contract).
             let (vr, raw) = unsafe { (*vr, *values) };
-            let done = call.instance().set_fast(vr, convert(raw), wanted).is_some();
-            if let Some(status) = call.finish(done) {
+            let done = call.instance().set_fast(vr, convert(raw), wanted);
+            if let Some(status) = call.finish(done.is_some()) {
                 return status;
             }
         }
     }
-    // SAFETY: forwarded.
-    unsafe { set_checked::<M, V, T>(c, func, wanted, vr, n_vr, values, n_values, convert) }
-}
-
-/// [`set`] through the whole barrier: every check, logging, failures.
-#[inline(never)]
-unsafe fn set_checked<M: Model, V: FmiVersion, T: Copy + std::fmt::Debug>(
-    c: *mut c_void,
-    func: V::Func,
-    wanted: VarType,
-    vr: *const u32,
-    n_vr: usize,
-    values: *const T,
-    n_values: usize,
-    convert: impl Fn(T) -> Value,
-) -> V::Status {
-    run::<M, V>(c, func, |inst| {
+    barrier::run_checked::<M, V>(c, func, |inst| {
         // SAFETY: arrays of the announced lengths or NULL (calling contract).
         let vrs = unsafe { slice(vr, n_vr, V::ARRAY_NAMES.0) }?;
         check_counts(n_vr, n_values)?;

@@ -130,38 +130,31 @@ fn listed<M: Model, V: FmiVersion>(address: usize) -> bool {
     INSTANCES.contains::<(M, V)>(address)
 }
 
-/// A call on one live instance, entered by [`Entered::enter`] or [`fast`]; dropping it ends the
-/// call and frees the instance if FreeInstance came meanwhile.
-pub(crate) struct Entered<M: Model, V: FmiVersion> {
-    slot: *const Slot<M, V>,
-}
-
-impl<M: Model, V: FmiVersion> Entered<M, V> {
-    /// None when a call on the instance is already in progress (a nested call from its
-    /// logger).
-    #[inline(always)]
-    fn enter(slot: *const Slot<M, V>) -> Option<Self> {
-        // SAFETY: a live slot (found by `find`).
-        let call = unsafe { &(*slot).header.call };
-        if call.load(Relaxed) != 0 {
-            return None;
-        }
+/// Enters a call on the live instance in `slot` (records this thread in its header); false
+/// when a call on it is already in progress (a nested call from its logger).
+#[inline(always)]
+fn enter<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) -> bool {
+    // SAFETY: a live slot (found by `find`).
+    let call = unsafe { &(*slot).header.call };
+    let idle = call.load(Relaxed) == 0;
+    if idle {
         call.store(thread_token(), Relaxed);
-        Some(Entered { slot })
     }
+    idle
 }
 
-impl<M: Model, V: FmiVersion> Drop for Entered<M, V> {
-    #[inline(always)]
-    fn drop(&mut self) {
-        // SAFETY: still live: a FreeInstance during the call only marks it.
-        let call = unsafe { &(*self.slot).header.call };
-        let was = call.load(Relaxed);
-        call.store(0, Relaxed);
-        if was & FREE_PENDING != 0 {
-            free_deferred(self.slot);
-        }
+/// Ends the call [`enter`] (or [`fast`]) entered; true when FreeInstance came meanwhile, which
+/// then frees the instance.
+#[inline(always)]
+fn leave<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) -> bool {
+    // SAFETY: still live: a FreeInstance during the call only marks it.
+    let call = unsafe { &(*slot).header.call };
+    let pending = call.load(Relaxed) & FREE_PENDING != 0;
+    call.store(0, Relaxed);
+    if pending {
+        free_deferred(slot);
     }
+    pending
 }
 
 /// Frees an instance whose FreeInstance came inside the call that just ended.
@@ -277,10 +270,10 @@ pub(crate) fn barrier<M: Model, V: FmiVersion>(
         // No instance, hence no logger to tell: the status is all the host gets.
         return V::status(KnownStatus::Error);
     };
-    let Some(_call) = Entered::enter(slot) else {
+    if !enter(slot) {
         // A callback calling back into the instance it was called from: refused untouched.
         return V::status(KnownStatus::Error);
-    };
+    }
     // SAFETY: a live slot; only this call borrows its instance.
     let ptr = unsafe { (*slot).instance.get() };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
@@ -296,20 +289,22 @@ pub(crate) fn barrier<M: Model, V: FmiVersion>(
         }
         body(inst).map_err(Failure::Model)
     }));
-    V::status(match outcome {
+    let status = V::status(match outcome {
         Ok(Ok(status)) => status,
         Ok(Err(failure)) => failed(ptr, func, failure),
         Err(payload) => failed(ptr, func, Failure::Panic(payload)),
-    })
+    });
+    leave(slot);
+    status
 }
 
 /// The barrier's fast path for the calls a master makes every step: the instance behind `c`,
 /// entered, when the call needs nothing but the guard (a live instance, no call in progress
 /// on it, not after Fatal, `func` allowed in its state, logCalls off). The caller completes
 /// the call, or changes nothing, and ends it with [`Entered::finish`]: OK, or None to go through
-/// [`run`], which does it all again with logging and failure handling. It runs model code only
-/// through [`caught`]. No closure and nothing cold on the way, so that a step's get or set
-/// inlines into a straight line.
+/// [`run_checked`], which does it all again with logging and failure handling. It runs model
+/// code only through [`caught`]. No closure and nothing cold on the way, so that a step's get
+/// or set inlines into a straight line.
 #[inline(always)]
 pub(crate) fn fast<M: Model, V: FmiVersion>(
     c: *mut c_void,
@@ -340,6 +335,11 @@ pub(crate) fn fast<M: Model, V: FmiVersion>(
     Some(Entered { slot })
 }
 
+/// A call on one live instance entered by [`fast`].
+pub(crate) struct Entered<M: Model, V: FmiVersion> {
+    slot: *const Slot<M, V>,
+}
+
 impl<M: Model, V: FmiVersion> Entered<M, V> {
     #[inline(always)]
     pub(crate) fn instance(&mut self) -> &mut Instance<M, V> {
@@ -353,14 +353,7 @@ impl<M: Model, V: FmiVersion> Entered<M, V> {
     /// call then returns its status without going on: an instance that is gone is Error.
     #[inline(always)]
     pub(crate) fn finish(self, done: bool) -> Option<V::Status> {
-        let slot = self.slot;
-        std::mem::forget(self);
-        // SAFETY: a live slot, entered by this call.
-        let call = unsafe { &(*slot).header.call };
-        let was = call.load(Relaxed);
-        call.store(0, Relaxed);
-        if was & FREE_PENDING != 0 {
-            free_deferred(slot);
+        if leave(self.slot) {
             return Some(V::status(if done {
                 KnownStatus::OK
             } else {
@@ -369,6 +362,16 @@ impl<M: Model, V: FmiVersion> Entered<M, V> {
         }
         done.then(|| V::status(KnownStatus::OK))
     }
+}
+
+/// [`run`] out of line: the checked path of the calls whose [`fast`] path is inlined.
+#[inline(never)]
+pub(crate) fn run_checked<M: Model, V: FmiVersion>(
+    c: *mut c_void,
+    func: V::Func,
+    body: impl FnOnce(&mut Instance<M, V>) -> Result<KnownStatus, ModelError>,
+) -> V::Status {
+    run(c, func, body)
 }
 
 /// Model code on [`fast`]'s path: None if it panics, its message dropped, since the barrier
