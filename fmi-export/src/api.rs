@@ -326,18 +326,12 @@ pub mod convert {
         }
     }
     /// FMI 2.0's `fmi2Boolean` (an `int`) and FMI 3.0's `bool` read as a byte hold 0 or 1.
-    pub fn to_int_boolean(v: Value) -> i32 {
-        i32::from(v == Value::Boolean(true))
-    }
-    pub fn to_byte_boolean(v: Value) -> u8 {
-        u8::from(v == Value::Boolean(true))
+    pub fn to_boolean<B: From<bool>>(v: Value) -> B {
+        B::from(v == Value::Boolean(true))
     }
     /// Any non-zero value is true (C convention; for FMI 3.0 a host byte other than 0 or 1
     /// is then no undefined behaviour).
-    pub fn from_int_boolean(b: i32) -> Value {
-        Value::Boolean(b != 0)
-    }
-    pub fn from_byte_boolean(b: u8) -> Value {
-        Value::Boolean(b != 0)
+    pub fn from_boolean<B: Default + PartialEq>(b: B) -> Value {
+        Value::Boolean(b != B::default())
     }
 }

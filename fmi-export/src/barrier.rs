@@ -181,17 +181,14 @@ fn unregister<M: Model, V: FmiVersion>(slot: *const Slot<M, V>) {
 }
 
 /// Runs a slow-path call (an instantiation, a free) marked on the thread for the panic hook.
+/// Every body catches its own panics, so the mark is always taken off again.
 fn slow<T>(body: impl FnOnce() -> T) -> T {
-    struct Marked(bool);
-    impl Drop for Marked {
-        fn drop(&mut self) {
-            if self.0 {
-                let _ = SLOW_DEPTH.try_with(|d| d.set(d.get() - 1));
-            }
-        }
+    let marked = SLOW_DEPTH.try_with(|d| d.set(d.get() + 1)).is_ok();
+    let out = body();
+    if marked {
+        let _ = SLOW_DEPTH.try_with(|d| d.set(d.get() - 1));
     }
-    let _marked = Marked(SLOW_DEPTH.try_with(|d| d.set(d.get() + 1)).is_ok());
-    body()
+    out
 }
 
 /// Allocates and registers an instance; its slot's address is the C handle.

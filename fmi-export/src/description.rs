@@ -75,15 +75,11 @@ pub struct Parts<'a> {
 /// change of the declarations, the capabilities or the layer's version changes it.
 pub fn token<M: Model, V: Describe>() -> String {
     let digest = Sha256::digest(description::<M, V>(TOKEN_PLACEHOLDER).to_xml().as_bytes());
-    let hex: String = digest[..16].iter().map(|b| format!("{b:02x}")).collect();
-    format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &hex[0..8],
-        &hex[8..12],
-        &hex[12..16],
-        &hex[16..20],
-        &hex[20..32]
-    )
+    let mut hex: String = digest[..16].iter().map(|b| format!("{b:02x}")).collect();
+    for at in [20, 16, 12, 8] {
+        hex.insert(at, '-');
+    }
+    format!("{{{hex}}}")
 }
 
 /// The complete modelDescription.xml of `M` in version `V`.

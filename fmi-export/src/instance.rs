@@ -10,7 +10,7 @@ use std::ffi::{c_void, CStr, CString};
 use fmi_abi::KnownStatus;
 
 use crate::log_categories::{self, LogSwitches};
-use crate::version::{phase, FmiVersion, LogText};
+use crate::version::{phases, FmiVersion, LogText};
 use crate::{Initial, Model, ModelError, Status, Value, VarType, Variable};
 
 /// Relative tolerance for `currentCommunicationPoint` against the end of the previous step:
@@ -73,10 +73,9 @@ fn access_table<V: FmiVersion>(variables: &[Variable]) -> Box<[Access]> {
         .iter()
         .map(|var| Access {
             var_type: var.var_type,
-            settable_in: [V::INSTANTIATED, V::INITIALIZATION, V::STEPPING]
-                .into_iter()
-                .filter(|&state| settable::<V>(var, state))
-                .fold(0, |bits, state| bits | V::bit(state)),
+            settable_in: phases::<V>()
+                .filter(|&(_, phase)| var.settable_in(phase))
+                .fold(0, |bits, (state, _)| bits | V::bit(state)),
             calculated: var.causality != crate::Causality::Input
                 && matches!(
                     var.effective_initial(),
@@ -89,7 +88,7 @@ fn access_table<V: FmiVersion>(variables: &[Variable]) -> Box<[Access]> {
 /// Whether `var` may be set in `state` (FMI 2.0.4 section 4.2.4; FMI 3.0 has the same rules
 /// for the states this layer enters).
 pub fn settable<V: FmiVersion>(var: &Variable, state: V::State) -> bool {
-    phase::<V>(state).is_some_and(|phase| var.settable_in(phase))
+    phases::<V>().any(|(s, phase)| s == state && var.settable_in(phase))
 }
 
 /// Turns text into a C string, replacing interior NULs (the message must reach the host).

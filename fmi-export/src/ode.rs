@@ -73,12 +73,6 @@ impl Tolerances {
     pub const MAX_RELATIVE: f64 = 0.1;
 }
 
-impl Default for Tolerances {
-    fn default() -> Self {
-        Tolerances::DEFAULT
-    }
-}
-
 /// A continuous model: what the layer needs besides the variables.
 pub trait OdeModel: Variables + Clone + Serialize + DeserializeOwned + Send + 'static {
     /// `modelIdentifier` and `modelName`; the binary is `<MODEL_IDENTIFIER>.so`.
@@ -151,32 +145,27 @@ impl<M> Ode<M> {
     }
 }
 
-impl<M: OdeModel> Variables for Ode<M> {
-    const VARIABLES: &'static [Variable] = M::VARIABLES;
-    const TOLERANCES: Option<[u32; 2]> = M::TOLERANCES;
-
-    fn get_real(&self, vr: u32) -> Option<f64> {
-        self.model.get_real(vr)
-    }
-    fn set_real(&mut self, vr: u32, value: f64) -> bool {
-        self.model.set_real(vr, value)
-    }
-    fn get_integer(&self, vr: u32) -> Option<i32> {
-        self.model.get_integer(vr)
-    }
-    fn set_integer(&mut self, vr: u32, value: i32) -> bool {
-        self.model.set_integer(vr, value)
-    }
-    fn get_boolean(&self, vr: u32) -> Option<bool> {
-        self.model.get_boolean(vr)
-    }
-    fn set_boolean(&mut self, vr: u32, value: bool) -> bool {
-        self.model.set_boolean(vr, value)
-    }
-    fn set_state(&mut self, vr: u32, value: f64) -> bool {
-        self.model.set_state(vr, value)
-    }
+/// The model's variables, each accessor forwarded to the model inside.
+macro_rules! forward {
+    ($($get:ident: $set:ident($ty:ty)),*) => {
+        impl<M: OdeModel> Variables for Ode<M> {
+            const VARIABLES: &'static [Variable] = M::VARIABLES;
+            const TOLERANCES: Option<[u32; 2]> = M::TOLERANCES;
+            $(
+                fn $get(&self, vr: u32) -> Option<$ty> {
+                    self.model.$get(vr)
+                }
+                fn $set(&mut self, vr: u32, value: $ty) -> bool {
+                    self.model.$set(vr, value)
+                }
+            )*
+            fn set_state(&mut self, vr: u32, value: f64) -> bool {
+                self.model.set_state(vr, value)
+            }
+        }
+    };
 }
+forward!(get_real: set_real(f64), get_integer: set_integer(i32), get_boolean: set_boolean(bool));
 
 /// The states' and their derivatives' value references, in the derivatives' order.
 fn layout<M: Variables>() -> Vec<(u32, u32)> {

@@ -80,15 +80,14 @@ pub struct LogText<'a> {
     pub message: &'a CStr,
 }
 
-/// The setting phase of `state` (`None`: no variable may be set in it).
-pub(crate) fn phase<V: FmiVersion>(state: V::State) -> Option<Phase> {
+/// The states in which variables may be set, with their setting phase.
+pub(crate) fn phases<V: FmiVersion>() -> impl Iterator<Item = (V::State, Phase)> {
     [
         (V::INSTANTIATED, Phase::Instantiated),
         (V::INITIALIZATION, Phase::Initialization),
         (V::STEPPING, Phase::Stepping),
     ]
     .into_iter()
-    .find_map(|(s, phase)| (s == state).then_some(phase))
 }
 
 /// The name of `state` as saved in FMU states (its `Debug` name).

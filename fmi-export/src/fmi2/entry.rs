@@ -15,7 +15,6 @@
 #![allow(unsafe_code)]
 #![allow(clippy::missing_safety_doc)]
 
-use std::ffi::c_char;
 use std::ptr;
 
 use fmi_abi::fmi2::state_machine::Func;
@@ -26,14 +25,6 @@ use super::Fmi2;
 use crate::barrier::{self, run};
 use crate::ffi::text;
 use crate::{Model, ModelError};
-
-pub fn get_types_platform() -> *const c_char {
-    c"default".as_ptr()
-}
-
-pub fn get_version() -> *const c_char {
-    c"2.0".as_ptr()
-}
 
 pub unsafe fn instantiate<M: Model>(
     instance_name: fmi2String,
@@ -87,9 +78,11 @@ pub unsafe fn do_step<M: Model>(
     })
 }
 
-/// The five status getters: `answer` returns Some(value) for the kinds it provides (the
-/// functions below); other kinds give fmi2Discard, as the standard asks for a status the
-/// slave cannot provide.
+/// The five status getters: `answer` returns Some(value) for the kinds it provides (from the
+/// time of the last successful step); other kinds give fmi2Discard, as the standard asks for a
+/// status the slave cannot provide. Provided are fmi2GetRealStatus(fmi2LastSuccessfulTime), the
+/// end of the last successful step, and fmi2GetBooleanStatus(fmi2Terminated), always fmi2False:
+/// the slave never asks to end the simulation.
 pub unsafe fn status_query<M: Model, T>(
     c: fmi2Component,
     func: Func,
@@ -119,20 +112,4 @@ pub unsafe fn status_query<M: Model, T>(
             ))),
         }
     })
-}
-
-/// The answer for the kinds no getter of this value type provides.
-pub fn none<T>(_time: f64, _kind: fmi2StatusKind) -> Option<T> {
-    None
-}
-
-/// fmi2GetRealStatus(fmi2LastSuccessfulTime): the end of the last successful step.
-pub fn last_successful_time(time: f64, kind: fmi2StatusKind) -> Option<fmi2Real> {
-    (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(time)
-}
-
-/// fmi2GetBooleanStatus(fmi2Terminated): the slave never asks to end the simulation, so
-/// always fmi2False.
-pub fn terminated(_time: f64, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
-    (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
 }

@@ -21,8 +21,8 @@ macro_rules! export_fmi2 {
             }
 
             $crate::__c_functions! {
-                fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE() -> *const c_char = e::get_types_platform();
-                fmi2GetVersion: fmi2GetVersionTYPE() -> *const c_char = e::get_version();
+                fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE() -> *const c_char = c"default".as_ptr();
+                fmi2GetVersion: fmi2GetVersionTYPE() -> *const c_char = c"2.0".as_ptr();
                 fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status = a::set_debug_logging::<M, V>(c, Func::SetDebugLogging, on != fmi2False, n, cats);
                 fmi2Instantiate: fmi2InstantiateTYPE(name: fmi2String, kind: fmi2Type, guid: fmi2String, resources: fmi2String, functions: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component = e::instantiate::<M>(name, kind, guid, resources, functions, visible, logging_on);
                 fmi2FreeInstance: fmi2FreeInstanceTYPE(c: fmi2Component) -> () = a::free_instance::<M, V>(c);
@@ -33,11 +33,11 @@ macro_rules! export_fmi2 {
                 fmi2Reset: fmi2ResetTYPE(c: fmi2Component) -> fmi2Status = a::reset::<M, V>(c, Func::Reset);
                 fmi2GetReal: fmi2GetRealTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status = a::get::<M, V, _>(c, Func::GetReal, VarType::Real, vr, n, v, n, cv::to_real);
                 fmi2GetInteger: fmi2GetIntegerTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status = a::get::<M, V, _>(c, Func::GetInteger, VarType::Integer, vr, n, v, n, cv::to_integer);
-                fmi2GetBoolean: fmi2GetBooleanTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status = a::get::<M, V, _>(c, Func::GetBoolean, VarType::Boolean, vr, n, v, n, cv::to_int_boolean);
+                fmi2GetBoolean: fmi2GetBooleanTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status = a::get::<M, V, _>(c, Func::GetBoolean, VarType::Boolean, vr, n, v, n, cv::to_boolean);
                 fmi2GetString: fmi2GetStringTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status = a::absent_type::<M, V>(c, Func::GetString, "String", vr, n);
                 fmi2SetReal: fmi2SetRealTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status = a::set::<M, V, _>(c, Func::SetReal, VarType::Real, vr, n, v, n, $crate::Value::Real);
                 fmi2SetInteger: fmi2SetIntegerTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status = a::set::<M, V, _>(c, Func::SetInteger, VarType::Integer, vr, n, v, n, $crate::Value::Integer);
-                fmi2SetBoolean: fmi2SetBooleanTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status = a::set::<M, V, _>(c, Func::SetBoolean, VarType::Boolean, vr, n, v, n, cv::from_int_boolean);
+                fmi2SetBoolean: fmi2SetBooleanTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status = a::set::<M, V, _>(c, Func::SetBoolean, VarType::Boolean, vr, n, v, n, cv::from_boolean);
                 fmi2SetString: fmi2SetStringTYPE(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status = a::absent_type::<M, V>(c, Func::SetString, "String", vr, n);
                 fmi2GetFMUstate: fmi2GetFMUstateTYPE(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status = a::get_fmu_state::<M, V>(c, Func::GetFMUstate, s);
                 fmi2SetFMUstate: fmi2SetFMUstateTYPE(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status = a::set_fmu_state::<M, V>(c, Func::SetFMUstate, s);
@@ -50,11 +50,11 @@ macro_rules! export_fmi2 {
                 fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status = a::decline::<M, V>(c, Func::GetRealOutputDerivatives);
                 fmi2DoStep: fmi2DoStepTYPE(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status = e::do_step::<M>(c, t, h, no_prior);
                 fmi2CancelStep: fmi2CancelStepTYPE(c: fmi2Component) -> fmi2Status = a::decline::<M, V>(c, Func::CancelStep);
-                fmi2GetStatus: fmi2GetStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status = e::status_query::<M, _>(c, Func::GetStatus, kind, v, e::none);
-                fmi2GetRealStatus: fmi2GetRealStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status = e::status_query::<M, _>(c, Func::GetRealStatus, kind, v, e::last_successful_time);
-                fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status = e::status_query::<M, _>(c, Func::GetIntegerStatus, kind, v, e::none);
-                fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status = e::status_query::<M, _>(c, Func::GetBooleanStatus, kind, v, e::terminated);
-                fmi2GetStringStatus: fmi2GetStringStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status = e::status_query::<M, _>(c, Func::GetStringStatus, kind, v, e::none);
+                fmi2GetStatus: fmi2GetStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status = e::status_query::<M, _>(c, Func::GetStatus, kind, v, |_, _| None);
+                fmi2GetRealStatus: fmi2GetRealStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status = e::status_query::<M, _>(c, Func::GetRealStatus, kind, v, |t, k| (k == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(t));
+                fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status = e::status_query::<M, _>(c, Func::GetIntegerStatus, kind, v, |_, _| None);
+                fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status = e::status_query::<M, _>(c, Func::GetBooleanStatus, kind, v, |_, k| (k == fmi2StatusKind::fmi2Terminated).then_some(fmi2False));
+                fmi2GetStringStatus: fmi2GetStringStatusTYPE(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status = e::status_query::<M, _>(c, Func::GetStringStatus, kind, v, |_, _| None);
             }
         }
     };

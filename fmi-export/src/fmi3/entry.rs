@@ -14,7 +14,6 @@
 #![allow(unsafe_code)]
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use std::ffi::c_char;
 use std::ptr;
 
 use fmi_abi::fmi3::state_machine::Func;
@@ -26,10 +25,6 @@ use crate::barrier::{self, run};
 use crate::ffi::text;
 use crate::version::FmiVersion;
 use crate::{Model, ModelError};
-
-pub fn get_version() -> *const c_char {
-    c"3.0".as_ptr()
-}
 
 pub unsafe fn instantiate_co_simulation<M: Model>(
     instance_name: fmi3String,

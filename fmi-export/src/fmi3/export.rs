@@ -15,7 +15,7 @@ macro_rules! export_fmi3 {
             __fmi3_exports: $model, fmi3::Fmi3, fopid_fmu3_model_description, fopid_fmu3_documentation;
 
             $crate::__c_functions! {
-                fmi3GetVersion: fmi3GetVersionTYPE() -> *const c_char = e::get_version();
+                fmi3GetVersion: fmi3GetVersionTYPE() -> *const c_char = c"3.0".as_ptr();
                 fmi3SetDebugLogging: fmi3SetDebugLoggingTYPE(i: fmi3Instance, on: fmi3Boolean, n: usize, cats: *const fmi3String) -> fmi3Status = a::set_debug_logging::<M, V>(i, Func::SetDebugLogging, on, n, cats);
                 fmi3InstantiateModelExchange: fmi3InstantiateModelExchangeTYPE(_name: fmi3String, _token: fmi3String, _resources: fmi3String, _visible: fmi3Boolean, _logging: fmi3Boolean, env: fmi3InstanceEnvironment, log: Option<fmi3LogMessageCallback>) -> fmi3Instance = e::instantiate_other(Func::InstantiateModelExchange, env, log);
                 fmi3InstantiateCoSimulation: fmi3InstantiateCoSimulationTYPE(name: fmi3String, token: fmi3String, resources: fmi3String, visible: fmi3Boolean, logging: fmi3Boolean, event_mode: fmi3Boolean, early_return: fmi3Boolean, required: *const fmi3ValueReference, n_required: usize, env: fmi3InstanceEnvironment, log: Option<fmi3LogMessageCallback>, intermediate: Option<fmi3IntermediateUpdateCallback>) -> fmi3Instance = e::instantiate_co_simulation::<M>(name, token, resources, visible, logging, event_mode, early_return, required, n_required, env, log, intermediate);
@@ -36,7 +36,7 @@ macro_rules! export_fmi3 {
                 fmi3GetUInt32: fmi3GetUInt32TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3UInt32, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetUInt32, "UInt32", vr, nvr);
                 fmi3GetInt64: fmi3GetInt64TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3Int64, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetInt64, "Int64", vr, nvr);
                 fmi3GetUInt64: fmi3GetUInt64TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3UInt64, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetUInt64, "UInt64", vr, nvr);
-                fmi3GetBoolean: fmi3GetBooleanTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, v: *mut fmi3Boolean, nv: usize) -> fmi3Status = a::get::<M, V, u8>(i, Func::GetBoolean, VarType::Boolean, vr, nvr, v as *mut u8, nv, cv::to_byte_boolean);
+                fmi3GetBoolean: fmi3GetBooleanTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, v: *mut fmi3Boolean, nv: usize) -> fmi3Status = a::get::<M, V, u8>(i, Func::GetBoolean, VarType::Boolean, vr, nvr, v as *mut u8, nv, cv::to_boolean);
                 fmi3GetString: fmi3GetStringTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3String, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetString, "String", vr, nvr);
                 fmi3GetBinary: fmi3GetBinaryTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _s: *mut usize, _v: *mut fmi3Binary, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetBinary, "Binary", vr, nvr);
                 fmi3GetClock: fmi3GetClockTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3Clock) -> fmi3Status = a::absent_type::<M, V>(i, Func::GetClock, "Clock", vr, nvr);
@@ -50,7 +50,7 @@ macro_rules! export_fmi3 {
                 fmi3SetUInt32: fmi3SetUInt32TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3UInt32, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetUInt32, "UInt32", vr, nvr);
                 fmi3SetInt64: fmi3SetInt64TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3Int64, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetInt64, "Int64", vr, nvr);
                 fmi3SetUInt64: fmi3SetUInt64TYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3UInt64, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetUInt64, "UInt64", vr, nvr);
-                fmi3SetBoolean: fmi3SetBooleanTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, v: *const fmi3Boolean, nv: usize) -> fmi3Status = a::set::<M, V, u8>(i, Func::SetBoolean, VarType::Boolean, vr, nvr, v as *const u8, nv, cv::from_byte_boolean);
+                fmi3SetBoolean: fmi3SetBooleanTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, v: *const fmi3Boolean, nv: usize) -> fmi3Status = a::set::<M, V, u8>(i, Func::SetBoolean, VarType::Boolean, vr, nvr, v as *const u8, nv, cv::from_boolean);
                 fmi3SetString: fmi3SetStringTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3String, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetString, "String", vr, nvr);
                 fmi3SetBinary: fmi3SetBinaryTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _s: *const usize, _v: *const fmi3Binary, _nv: usize) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetBinary, "Binary", vr, nvr);
                 fmi3SetClock: fmi3SetClockTYPE(i: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3Clock) -> fmi3Status = a::absent_type::<M, V>(i, Func::SetClock, "Clock", vr, nvr);
