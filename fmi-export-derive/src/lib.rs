@@ -64,8 +64,9 @@ pub fn derive_variables(input: TokenStream) -> TokenStream {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 enum VarType {
+    #[default]
     Real,
     Integer,
     Boolean,
@@ -77,11 +78,14 @@ enum DepsSpec {
     Set(Ident),
 }
 
+/// A declaration; its `Default` has no key given yet (causality and variability as
+/// placeholders the parser sets).
+#[derive(Default)]
 struct Decl {
     /// How the generated code reaches the value: `self.<access>`.
     access: Tokens,
     name: String,
-    span: Span,
+    span: At,
     var_type: VarType,
     causality: Causality,
     variability: Variability,
@@ -99,29 +103,12 @@ struct Decl {
     derivative: Option<LitStr>,
 }
 
-impl Decl {
-    /// A declaration with no key given yet (causality and variability placeholders that the
-    /// caller sets): the keys are filled in afterwards.
-    fn new(access: Tokens, name: String, span: Span, var_type: VarType) -> Decl {
-        Decl {
-            access,
-            name,
-            span,
-            var_type,
-            causality: Causality::Local,
-            variability: Variability::Continuous,
-            initial: None,
-            start: None,
-            min: None,
-            max: None,
-            unit: None,
-            display_unit: None,
-            quantity: None,
-            description: String::new(),
-            depends_on: None,
-            initial_depends_on: None,
-            derivative: None,
-        }
+/// Where a declaration is, for its errors (the call site by default).
+struct At(Span);
+
+impl Default for At {
+    fn default() -> Self {
+        At(Span::call_site())
     }
 }
 
@@ -205,13 +192,14 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
     };
     let ident = field.ident.clone().expect("named field");
     let span = ident.span();
-    let mut d = Decl::new(
-        quote!(#ident),
-        ident.to_string(),
-        span,
-        var_type_of(&field.ty)?,
-    );
-    d.description = doc_text(&field.attrs);
+    let mut d = Decl {
+        access: quote!(#ident),
+        name: ident.to_string(),
+        span: At(span),
+        var_type: var_type_of(&field.ty)?,
+        description: doc_text(&field.attrs),
+        ..Decl::default()
+    };
     let mut causality: Option<Causality> = None;
     let mut variability = None;
     let mut initial = None;
@@ -224,7 +212,7 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
         match key.as_str() {
             "name" => {
                 let lit = meta.value()?.parse::<LitStr>()?;
-                (d.name, d.span) = (lit.value(), lit.span());
+                (d.name, d.span.0) = (lit.value(), lit.span());
             }
             "causality" => causality = Some(keyword(&meta.value()?.parse()?)?),
             "variability" => variability = Some(keyword(&meta.value()?.parse()?)?),
@@ -286,7 +274,10 @@ fn tolerance_decls(field: &syn::Field) -> syn::Result<Option<[Decl; 2]>> {
             min: Some(min),
             max,
             description: description.to_string(),
-            ..Decl::new(quote!(#ident.#part), name.to_string(), span, VarType::Real)
+            access: quote!(#ident.#part),
+            name: name.to_string(),
+            span: At(span),
+            ..Decl::default()
         }
     };
     Ok(Some([
@@ -312,7 +303,7 @@ fn tolerance_decls(field: &syn::Field) -> syn::Result<Option<[Decl; 2]>> {
 fn check_rules(d: &Decl) -> syn::Result<()> {
     let Some(case) = initial_case(d.causality, d.variability) else {
         return err(
-            d.span,
+            d.span.0,
             format!(
                 "`{}`: causality {} with variability {} is not allowed by the standard",
                 d.name, d.causality, d.variability
@@ -320,12 +311,12 @@ fn check_rules(d: &Decl) -> syn::Result<()> {
         );
     };
     if d.causality == Causality::Independent {
-        return err(d.span, "independent variables are not supported");
+        return err(d.span.0, "independent variables are not supported");
     }
     if let Some(initial) = d.initial {
         if !case.allowed().contains(&initial) {
             return err(
-                d.span,
+                d.span.0,
                 format!(
                     "`{}`: initial = {initial} is not allowed for causality {} with variability {}",
                     d.name, d.causality, d.variability
@@ -336,10 +327,10 @@ fn check_rules(d: &Decl) -> syn::Result<()> {
     let needs_start =
         case == InitialCase::D || matches!(d.initial, Some(Initial::Exact | Initial::Approx));
     match (&d.start, needs_start) {
-        (None, true) => return err(d.span, format!("`{}` needs a start value", d.name)),
+        (None, true) => return err(d.span.0, format!("`{}` needs a start value", d.name)),
         (Some(_), false) => {
             return err(
-                d.span,
+                d.span.0,
                 format!(
                     "`{}` is calculated (initial = calculated) and must not have a start value",
                     d.name
@@ -350,18 +341,24 @@ fn check_rules(d: &Decl) -> syn::Result<()> {
     }
     if d.variability == Variability::Continuous && d.var_type != VarType::Real {
         return err(
-            d.span,
+            d.span.0,
             format!("`{}`: only Real variables can be continuous", d.name),
         );
     }
     if d.var_type == VarType::Boolean && (d.min.is_some() || d.max.is_some()) {
-        return err(d.span, format!("`{}`: a Boolean has no min or max", d.name));
+        return err(
+            d.span.0,
+            format!("`{}`: a Boolean has no min or max", d.name),
+        );
     }
     if d.var_type != VarType::Real && (d.unit.is_some() || d.display_unit.is_some()) {
-        return err(d.span, format!("`{}`: only Reals have units", d.name));
+        return err(d.span.0, format!("`{}`: only Reals have units", d.name));
     }
     if d.display_unit.is_some() && d.unit.is_none() {
-        return err(d.span, format!("`{}`: a display_unit needs a unit", d.name));
+        return err(
+            d.span.0,
+            format!("`{}`: a display_unit needs a unit", d.name),
+        );
     }
     Ok(())
 }
@@ -543,7 +540,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
     for (i, d) in decls.iter().enumerate() {
         if names[..i].contains(&d.name) {
             return err(
-                d.span,
+                d.span.0,
                 format!("variable name `{}` is declared twice", d.name),
             );
         }
@@ -612,14 +609,14 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let const_name = const_name(&d.name);
         if vr_names.contains(&const_name) {
             return err(
-                d.span,
+                d.span.0,
                 format!(
                     "`{}` and another variable both give the constant vr::{const_name}",
                     d.name
                 ),
             );
         }
-        let const_ident = Ident::new(&const_name, d.span);
+        let const_ident = Ident::new(&const_name, d.span.0);
         let doc = format!("Value reference of `{}`.", d.name);
         vr_consts.push(quote!(#[doc = #doc] pub const #const_ident: u32 = #vr;));
         vr_names.push(const_name);

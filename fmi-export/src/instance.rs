@@ -10,8 +10,8 @@ use std::ffi::{c_void, CStr, CString};
 use fmi_abi::KnownStatus;
 
 use crate::log_categories::{self, LogSwitches};
-use crate::version::{phases, FmiVersion, LogText};
-use crate::{Initial, Model, ModelError, Status, Value, VarType, Variable};
+use crate::version::{FmiVersion, LogText};
+use crate::{Initial, Model, ModelError, Phase, Status, Value, VarType, Variable};
 
 /// Relative tolerance for `currentCommunicationPoint` against the end of the previous step:
 /// |t − t_end| ≤ 1e-9 · max(|t_end|, h).
@@ -67,15 +67,22 @@ struct Access {
     calculated: bool,
 }
 
-/// The access table of `variables` (value reference = position, as the derive numbers them).
+/// The access table of `variables` (value reference = position, as the derive numbers them):
+/// a variable is settable in the states of the phases it may be set in (FMI 2.0.4 section
+/// 4.2.4; FMI 3.0 has the same rules for the states this layer enters).
 fn access_table<V: FmiVersion>(variables: &[Variable]) -> Box<[Access]> {
     variables
         .iter()
         .map(|var| Access {
             var_type: var.var_type,
-            settable_in: phases::<V>()
-                .filter(|&(_, phase)| var.settable_in(phase))
-                .fold(0, |bits, (state, _)| bits | V::bit(state)),
+            settable_in: [
+                (V::INSTANTIATED, Phase::Instantiated),
+                (V::INITIALIZATION, Phase::Initialization),
+                (V::STEPPING, Phase::Stepping),
+            ]
+            .into_iter()
+            .filter(|&(_, phase)| var.settable_in(phase))
+            .fold(0, |bits, (state, _)| bits | V::bit(state)),
             calculated: var.causality != crate::Causality::Input
                 && matches!(
                     var.effective_initial(),
@@ -83,12 +90,6 @@ fn access_table<V: FmiVersion>(variables: &[Variable]) -> Box<[Access]> {
                 ),
         })
         .collect()
-}
-
-/// Whether `var` may be set in `state` (FMI 2.0.4 section 4.2.4; FMI 3.0 has the same rules
-/// for the states this layer enters).
-pub fn settable<V: FmiVersion>(var: &Variable, state: V::State) -> bool {
-    phases::<V>().any(|(s, phase)| s == state && var.settable_in(phase))
 }
 
 /// Turns text into a C string, replacing interior NULs (the message must reach the host).
@@ -342,7 +343,7 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
                 )));
             }
             let var = Self::lookup(vr, wanted)?;
-            if !settable::<V>(var, state) {
+            if self.access[vr as usize].settable_in & V::bit(state) == 0 {
                 return Err(ModelError::error(format!(
                     "`{}` (value reference {vr}, causality {}, variability {}) cannot be set in state {state:?}",
                     var.name, var.causality, var.variability
@@ -439,14 +440,6 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
         }
     }
 
-    #[inline(always)]
-    fn read(model: &M, vr: u32, wanted: VarType) -> Result<Value, ModelError> {
-        match model.get_value(vr, wanted) {
-            Some(value) => Ok(value),
-            None => Err(Self::no_getter(vr, wanted)),
-        }
-    }
-
     #[cold]
     fn no_getter(vr: u32, wanted: VarType) -> ModelError {
         ModelError::fatal(format!(
@@ -489,7 +482,8 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
                 Some(preview) if initializing && access[vr as usize].calculated => preview,
                 _ => model,
             };
-            Ok(convert(Self::read(source, vr, wanted)?))
+            let value = source.get_value(vr, wanted);
+            Ok(convert(value.ok_or_else(|| Self::no_getter(vr, wanted))?))
         };
         // Staged so that a failing getter leaves the host's buffer as it was.
         if vrs.len() <= GET_BATCH {

@@ -10,7 +10,7 @@ use std::ffi::{c_void, CStr};
 
 use fmi_abi::{KnownStatus, Version};
 
-use crate::{Phase, VarType};
+use crate::VarType;
 
 /// One FMI version's differences, as constants and small functions (no state), over its ABI's
 /// names, status type and state table ([`Version`]).
@@ -78,16 +78,6 @@ pub struct LogText<'a> {
     pub category: &'a CStr,
     /// The finished message.
     pub message: &'a CStr,
-}
-
-/// The states in which variables may be set, with their setting phase.
-pub(crate) fn phases<V: FmiVersion>() -> impl Iterator<Item = (V::State, Phase)> {
-    [
-        (V::INSTANTIATED, Phase::Instantiated),
-        (V::INITIALIZATION, Phase::Initialization),
-        (V::STEPPING, Phase::Stepping),
-    ]
-    .into_iter()
 }
 
 /// The name of `state` as saved in FMU states (its `Debug` name).
