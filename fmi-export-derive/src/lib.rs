@@ -153,24 +153,21 @@ fn var_type_of(ty: &Type) -> syn::Result<VarType> {
 }
 
 fn doc_text(attrs: &[syn::Attribute]) -> String {
-    let mut lines = Vec::new();
-    for attr in attrs {
-        if !attr.path().is_ident("doc") {
-            continue;
-        }
-        if let syn::Meta::NameValue(nv) = &attr.meta {
-            if let Expr::Lit(syn::ExprLit {
-                lit: syn::Lit::Str(s),
+    let lines: Vec<String> = (attrs.iter())
+        .filter(|attr| attr.path().is_ident("doc"))
+        .filter_map(|attr| match &attr.meta {
+            syn::Meta::NameValue(syn::MetaNameValue {
+                value:
+                    Expr::Lit(syn::ExprLit {
+                        lit: syn::Lit::Str(s),
+                        ..
+                    }),
                 ..
-            }) = &nv.value
-            {
-                let line = s.value().trim().to_string();
-                if !line.is_empty() {
-                    lines.push(line);
-                }
-            }
-        }
-    }
+            }) => Some(s.value().trim().to_string()),
+            _ => None,
+        })
+        .filter(|line| !line.is_empty())
+        .collect();
     lines.join(" ")
 }
 
@@ -339,35 +336,25 @@ fn check_rules(d: &Decl) -> syn::Result<()> {
         }
         _ => {}
     }
-    if d.variability == Variability::Continuous && d.var_type != VarType::Real {
-        return err(
-            d.span.0,
-            format!("`{}`: only Real variables can be continuous", d.name),
-        );
-    }
-    if d.var_type == VarType::Boolean && (d.min.is_some() || d.max.is_some()) {
-        return err(
-            d.span.0,
-            format!("`{}`: a Boolean has no min or max", d.name),
-        );
-    }
-    if d.var_type != VarType::Real && (d.unit.is_some() || d.display_unit.is_some()) {
-        return err(d.span.0, format!("`{}`: only Reals have units", d.name));
-    }
-    if d.display_unit.is_some() && d.unit.is_none() {
-        return err(
-            d.span.0,
-            format!("`{}`: a display_unit needs a unit", d.name),
-        );
-    }
-    Ok(())
+    let real = d.var_type == VarType::Real;
+    let rule = if d.variability == Variability::Continuous && !real {
+        "only Real variables can be continuous"
+    } else if d.var_type == VarType::Boolean && (d.min.is_some() || d.max.is_some()) {
+        "a Boolean has no min or max"
+    } else if !real && (d.unit.is_some() || d.display_unit.is_some()) {
+        "only Reals have units"
+    } else if d.display_unit.is_some() && d.unit.is_none() {
+        "a display_unit needs a unit"
+    } else {
+        return Ok(());
+    };
+    err(d.span.0, format!("`{}`: {rule}", d.name))
 }
 
-struct ModelAttrs {
-    dependency_sets: HashMap<String, Vec<LitStr>>,
-}
+/// The struct's `dependency_set`s by name.
+type DependencySets = HashMap<String, Vec<LitStr>>;
 
-fn parse_model_attrs(attrs: &[syn::Attribute]) -> syn::Result<ModelAttrs> {
+fn dependency_sets(attrs: &[syn::Attribute]) -> syn::Result<DependencySets> {
     let mut dependency_sets = HashMap::new();
     for attr in attrs.iter().filter(|a| a.path().is_ident("fmi")) {
         attr.parse_nested_meta(|meta| {
@@ -389,7 +376,7 @@ fn parse_model_attrs(attrs: &[syn::Attribute]) -> syn::Result<ModelAttrs> {
             }
         })?;
     }
-    Ok(ModelAttrs { dependency_sets })
+    Ok(dependency_sets)
 }
 
 /// `Some(tokens)` or `None` in the generated code.
@@ -415,7 +402,7 @@ fn enum_tokens<T: std::fmt::Debug>(type_name: &str, value: T) -> Tokens {
 fn resolve_deps(
     spec: &Option<DepsSpec>,
     names: &[String],
-    sets: &HashMap<String, Vec<LitStr>>,
+    sets: &DependencySets,
 ) -> syn::Result<Tokens> {
     let list = match spec {
         None => return Ok(quote!(::fmi_export::Dependencies::AllKnowns)),
@@ -469,38 +456,27 @@ fn check_derivatives(decls: &[Decl], names: &[String]) -> syn::Result<Vec<u32>> 
     let mut states: Vec<u32> = Vec::new();
     for d in decls {
         let Some(state) = &d.derivative else { continue };
-        let Some(position) = names.iter().position(|n| *n == state.value()) else {
-            return err(
-                state.span(),
-                format!("derivative `{}` is not a declared variable", state.value()),
-            );
+        let name = state.value();
+        let problem = match names.iter().position(|n| *n == name) {
+            None => format!("derivative `{name}` is not a declared variable"),
+            Some(p) if !continuous_real(d) || !continuous_real(&decls[p]) => {
+                format!(
+                    "`{}` and its state `{name}` must both be continuous Reals",
+                    d.name
+                )
+            }
+            Some(p) if decls[p].derivative.is_some() || names[p] == d.name => {
+                format!("`{name}` is a derivative itself; only first-order states are supported")
+            }
+            Some(p) if states.contains(&(p as u32)) => {
+                format!("state `{name}` has two derivatives")
+            }
+            Some(p) => {
+                states.push(p as u32);
+                continue;
+            }
         };
-        if !continuous_real(d) || !continuous_real(&decls[position]) {
-            return err(
-                state.span(),
-                format!(
-                    "`{}` and its state `{}` must both be continuous Reals",
-                    d.name,
-                    state.value()
-                ),
-            );
-        }
-        if decls[position].derivative.is_some() || names[position] == d.name {
-            return err(
-                state.span(),
-                format!(
-                    "`{}` is a derivative itself; only first-order states are supported",
-                    state.value()
-                ),
-            );
-        }
-        if states.contains(&(position as u32)) {
-            return err(
-                state.span(),
-                format!("state `{}` has two derivatives", state.value()),
-            );
-        }
-        states.push(position as u32);
+        return err(state.span(), problem);
     }
     Ok(states)
 }
@@ -518,7 +494,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             "Variables needs a struct with named fields",
         );
     };
-    let model_attrs = parse_model_attrs(&input.attrs)?;
+    let sets = dependency_sets(&input.attrs)?;
     let mut decls = Vec::new();
     let mut tolerances = None;
     for field in &fields.named {
@@ -546,7 +522,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         }
     }
     let states = check_derivatives(&decls, &names)?;
-    for list in model_attrs.dependency_sets.values() {
+    for list in sets.values() {
         resolve_deps(
             &Some(DepsSpec::Names(list.clone())),
             &names,
@@ -579,9 +555,8 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let display_unit = opt(d.display_unit.as_ref());
         let quantity = opt(d.quantity.as_ref());
         let description = &d.description;
-        let dependencies = resolve_deps(&d.depends_on, &names, &model_attrs.dependency_sets)?;
-        let initial_dependencies =
-            resolve_deps(&d.initial_depends_on, &names, &model_attrs.dependency_sets)?;
+        let dependencies = resolve_deps(&d.depends_on, &names, &sets)?;
+        let initial_dependencies = resolve_deps(&d.initial_depends_on, &names, &sets)?;
         let derivative = opt(d
             .derivative
             .as_ref()

@@ -23,10 +23,9 @@ const MAGIC: &[u8; 8] = b"FMI2SNAP";
 const FORMAT_VERSION: u32 = 1;
 
 fn checksum(bytes: &[u8]) -> [u8; 8] {
-    let digest = Sha256::digest(bytes);
-    let mut out = [0u8; 8];
-    out.copy_from_slice(&digest[..8]);
-    out
+    Sha256::digest(bytes)[..8]
+        .try_into()
+        .expect("SHA-256 has 32 bytes")
 }
 
 /// Serializes an FMU state.
