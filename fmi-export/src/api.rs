@@ -189,7 +189,7 @@ pub unsafe fn get<M: Model, V: FmiVersion, T: Copy + Default>(
         }
     }
     // The arguments moved into the closure: by reference they cost the fast path registers.
-    barrier::run_checked::<M, V>(c, func, move |inst| {
+    barrier::run_checked::<M, V>(c, func, &mut move |inst| {
         // SAFETY: arrays of the announced lengths or NULL (calling contract).
         let vrs = unsafe { slice(vr, n_vr, V::ARRAY_NAMES.0) }?;
         check_counts(n_vr, n_values)?;
@@ -224,7 +224,7 @@ pub unsafe fn set<M: Model, V: FmiVersion, T: Copy + std::fmt::Debug>(
             }
         }
     }
-    barrier::run_checked::<M, V>(c, func, |inst| {
+    barrier::run_checked::<M, V>(c, func, &mut |inst| {
         // SAFETY: arrays of the announced lengths or NULL (calling contract).
         let vrs = unsafe { slice(vr, n_vr, V::ARRAY_NAMES.0) }?;
         check_counts(n_vr, n_values)?;

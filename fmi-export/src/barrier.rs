@@ -361,12 +361,13 @@ impl<M: Model, V: FmiVersion> Entered<M, V> {
     }
 }
 
-/// [`run`] out of line: the checked path of the calls whose [`fast`] path is inlined.
+/// [`run`] out of line, one copy per model and version: the checked path of the calls whose
+/// [`fast`] path is inlined.
 #[inline(never)]
 pub(crate) fn run_checked<M: Model, V: FmiVersion>(
     c: *mut c_void,
     func: V::Func,
-    body: impl FnOnce(&mut Instance<M, V>) -> Result<KnownStatus, ModelError>,
+    body: &mut dyn FnMut(&mut Instance<M, V>) -> Result<KnownStatus, ModelError>,
 ) -> V::Status {
     run(c, func, body)
 }
