@@ -64,8 +64,9 @@ pub fn derive_variables(input: TokenStream) -> TokenStream {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 enum VarType {
+    #[default]
     Real,
     Integer,
     Boolean,
@@ -77,11 +78,14 @@ enum DepsSpec {
     Set(Ident),
 }
 
+/// A declaration; its `Default` has no key given yet (causality and variability as
+/// placeholders the parser sets).
+#[derive(Default)]
 struct Decl {
     /// How the generated code reaches the value: `self.<access>`.
     access: Tokens,
     name: String,
-    span: Span,
+    span: At,
     var_type: VarType,
     causality: Causality,
     variability: Variability,
@@ -99,29 +103,12 @@ struct Decl {
     derivative: Option<LitStr>,
 }
 
-impl Decl {
-    /// A declaration with no key given yet (causality and variability placeholders that the
-    /// caller sets): the keys are filled in afterwards.
-    fn new(access: Tokens, name: String, span: Span, var_type: VarType) -> Decl {
-        Decl {
-            access,
-            name,
-            span,
-            var_type,
-            causality: Causality::Local,
-            variability: Variability::Continuous,
-            initial: None,
-            start: None,
-            min: None,
-            max: None,
-            unit: None,
-            display_unit: None,
-            quantity: None,
-            description: String::new(),
-            depends_on: None,
-            initial_depends_on: None,
-            derivative: None,
-        }
+/// Where a declaration is, for its errors (the call site by default).
+struct At(Span);
+
+impl Default for At {
+    fn default() -> Self {
+        At(Span::call_site())
     }
 }
 
@@ -166,24 +153,21 @@ fn var_type_of(ty: &Type) -> syn::Result<VarType> {
 }
 
 fn doc_text(attrs: &[syn::Attribute]) -> String {
-    let mut lines = Vec::new();
-    for attr in attrs {
-        if !attr.path().is_ident("doc") {
-            continue;
-        }
-        if let syn::Meta::NameValue(nv) = &attr.meta {
-            if let Expr::Lit(syn::ExprLit {
-                lit: syn::Lit::Str(s),
+    let lines: Vec<String> = (attrs.iter())
+        .filter(|attr| attr.path().is_ident("doc"))
+        .filter_map(|attr| match &attr.meta {
+            syn::Meta::NameValue(syn::MetaNameValue {
+                value:
+                    Expr::Lit(syn::ExprLit {
+                        lit: syn::Lit::Str(s),
+                        ..
+                    }),
                 ..
-            }) = &nv.value
-            {
-                let line = s.value().trim().to_string();
-                if !line.is_empty() {
-                    lines.push(line);
-                }
-            }
-        }
-    }
+            }) => Some(s.value().trim().to_string()),
+            _ => None,
+        })
+        .filter(|line| !line.is_empty())
+        .collect();
     lines.join(" ")
 }
 
@@ -205,13 +189,14 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
     };
     let ident = field.ident.clone().expect("named field");
     let span = ident.span();
-    let mut d = Decl::new(
-        quote!(#ident),
-        ident.to_string(),
-        span,
-        var_type_of(&field.ty)?,
-    );
-    d.description = doc_text(&field.attrs);
+    let mut d = Decl {
+        access: quote!(#ident),
+        name: ident.to_string(),
+        span: At(span),
+        var_type: var_type_of(&field.ty)?,
+        description: doc_text(&field.attrs),
+        ..Decl::default()
+    };
     let mut causality: Option<Causality> = None;
     let mut variability = None;
     let mut initial = None;
@@ -224,7 +209,7 @@ fn parse_field(field: &syn::Field) -> syn::Result<Option<Decl>> {
         match key.as_str() {
             "name" => {
                 let lit = meta.value()?.parse::<LitStr>()?;
-                (d.name, d.span) = (lit.value(), lit.span());
+                (d.name, d.span.0) = (lit.value(), lit.span());
             }
             "causality" => causality = Some(keyword(&meta.value()?.parse()?)?),
             "variability" => variability = Some(keyword(&meta.value()?.parse()?)?),
@@ -286,7 +271,10 @@ fn tolerance_decls(field: &syn::Field) -> syn::Result<Option<[Decl; 2]>> {
             min: Some(min),
             max,
             description: description.to_string(),
-            ..Decl::new(quote!(#ident.#part), name.to_string(), span, VarType::Real)
+            access: quote!(#ident.#part),
+            name: name.to_string(),
+            span: At(span),
+            ..Decl::default()
         }
     };
     Ok(Some([
@@ -312,7 +300,7 @@ fn tolerance_decls(field: &syn::Field) -> syn::Result<Option<[Decl; 2]>> {
 fn check_rules(d: &Decl) -> syn::Result<()> {
     let Some(case) = initial_case(d.causality, d.variability) else {
         return err(
-            d.span,
+            d.span.0,
             format!(
                 "`{}`: causality {} with variability {} is not allowed by the standard",
                 d.name, d.causality, d.variability
@@ -320,12 +308,12 @@ fn check_rules(d: &Decl) -> syn::Result<()> {
         );
     };
     if d.causality == Causality::Independent {
-        return err(d.span, "independent variables are not supported");
+        return err(d.span.0, "independent variables are not supported");
     }
     if let Some(initial) = d.initial {
         if !case.allowed().contains(&initial) {
             return err(
-                d.span,
+                d.span.0,
                 format!(
                     "`{}`: initial = {initial} is not allowed for causality {} with variability {}",
                     d.name, d.causality, d.variability
@@ -336,10 +324,10 @@ fn check_rules(d: &Decl) -> syn::Result<()> {
     let needs_start =
         case == InitialCase::D || matches!(d.initial, Some(Initial::Exact | Initial::Approx));
     match (&d.start, needs_start) {
-        (None, true) => return err(d.span, format!("`{}` needs a start value", d.name)),
+        (None, true) => return err(d.span.0, format!("`{}` needs a start value", d.name)),
         (Some(_), false) => {
             return err(
-                d.span,
+                d.span.0,
                 format!(
                     "`{}` is calculated (initial = calculated) and must not have a start value",
                     d.name
@@ -348,29 +336,25 @@ fn check_rules(d: &Decl) -> syn::Result<()> {
         }
         _ => {}
     }
-    if d.variability == Variability::Continuous && d.var_type != VarType::Real {
-        return err(
-            d.span,
-            format!("`{}`: only Real variables can be continuous", d.name),
-        );
-    }
-    if d.var_type == VarType::Boolean && (d.min.is_some() || d.max.is_some()) {
-        return err(d.span, format!("`{}`: a Boolean has no min or max", d.name));
-    }
-    if d.var_type != VarType::Real && (d.unit.is_some() || d.display_unit.is_some()) {
-        return err(d.span, format!("`{}`: only Reals have units", d.name));
-    }
-    if d.display_unit.is_some() && d.unit.is_none() {
-        return err(d.span, format!("`{}`: a display_unit needs a unit", d.name));
-    }
-    Ok(())
+    let real = d.var_type == VarType::Real;
+    let rule = if d.variability == Variability::Continuous && !real {
+        "only Real variables can be continuous"
+    } else if d.var_type == VarType::Boolean && (d.min.is_some() || d.max.is_some()) {
+        "a Boolean has no min or max"
+    } else if !real && (d.unit.is_some() || d.display_unit.is_some()) {
+        "only Reals have units"
+    } else if d.display_unit.is_some() && d.unit.is_none() {
+        "a display_unit needs a unit"
+    } else {
+        return Ok(());
+    };
+    err(d.span.0, format!("`{}`: {rule}", d.name))
 }
 
-struct ModelAttrs {
-    dependency_sets: HashMap<String, Vec<LitStr>>,
-}
+/// The struct's `dependency_set`s by name.
+type DependencySets = HashMap<String, Vec<LitStr>>;
 
-fn parse_model_attrs(attrs: &[syn::Attribute]) -> syn::Result<ModelAttrs> {
+fn dependency_sets(attrs: &[syn::Attribute]) -> syn::Result<DependencySets> {
     let mut dependency_sets = HashMap::new();
     for attr in attrs.iter().filter(|a| a.path().is_ident("fmi")) {
         attr.parse_nested_meta(|meta| {
@@ -392,7 +376,7 @@ fn parse_model_attrs(attrs: &[syn::Attribute]) -> syn::Result<ModelAttrs> {
             }
         })?;
     }
-    Ok(ModelAttrs { dependency_sets })
+    Ok(dependency_sets)
 }
 
 /// `Some(tokens)` or `None` in the generated code.
@@ -418,7 +402,7 @@ fn enum_tokens<T: std::fmt::Debug>(type_name: &str, value: T) -> Tokens {
 fn resolve_deps(
     spec: &Option<DepsSpec>,
     names: &[String],
-    sets: &HashMap<String, Vec<LitStr>>,
+    sets: &DependencySets,
 ) -> syn::Result<Tokens> {
     let list = match spec {
         None => return Ok(quote!(::fmi_export::Dependencies::AllKnowns)),
@@ -472,38 +456,27 @@ fn check_derivatives(decls: &[Decl], names: &[String]) -> syn::Result<Vec<u32>> 
     let mut states: Vec<u32> = Vec::new();
     for d in decls {
         let Some(state) = &d.derivative else { continue };
-        let Some(position) = names.iter().position(|n| *n == state.value()) else {
-            return err(
-                state.span(),
-                format!("derivative `{}` is not a declared variable", state.value()),
-            );
+        let name = state.value();
+        let problem = match names.iter().position(|n| *n == name) {
+            None => format!("derivative `{name}` is not a declared variable"),
+            Some(p) if !continuous_real(d) || !continuous_real(&decls[p]) => {
+                format!(
+                    "`{}` and its state `{name}` must both be continuous Reals",
+                    d.name
+                )
+            }
+            Some(p) if decls[p].derivative.is_some() || names[p] == d.name => {
+                format!("`{name}` is a derivative itself; only first-order states are supported")
+            }
+            Some(p) if states.contains(&(p as u32)) => {
+                format!("state `{name}` has two derivatives")
+            }
+            Some(p) => {
+                states.push(p as u32);
+                continue;
+            }
         };
-        if !continuous_real(d) || !continuous_real(&decls[position]) {
-            return err(
-                state.span(),
-                format!(
-                    "`{}` and its state `{}` must both be continuous Reals",
-                    d.name,
-                    state.value()
-                ),
-            );
-        }
-        if decls[position].derivative.is_some() || names[position] == d.name {
-            return err(
-                state.span(),
-                format!(
-                    "`{}` is a derivative itself; only first-order states are supported",
-                    state.value()
-                ),
-            );
-        }
-        if states.contains(&(position as u32)) {
-            return err(
-                state.span(),
-                format!("state `{}` has two derivatives", state.value()),
-            );
-        }
-        states.push(position as u32);
+        return err(state.span(), problem);
     }
     Ok(states)
 }
@@ -521,7 +494,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             "Variables needs a struct with named fields",
         );
     };
-    let model_attrs = parse_model_attrs(&input.attrs)?;
+    let sets = dependency_sets(&input.attrs)?;
     let mut decls = Vec::new();
     let mut tolerances = None;
     for field in &fields.named {
@@ -543,13 +516,13 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
     for (i, d) in decls.iter().enumerate() {
         if names[..i].contains(&d.name) {
             return err(
-                d.span,
+                d.span.0,
                 format!("variable name `{}` is declared twice", d.name),
             );
         }
     }
     let states = check_derivatives(&decls, &names)?;
-    for list in model_attrs.dependency_sets.values() {
+    for list in sets.values() {
         resolve_deps(
             &Some(DepsSpec::Names(list.clone())),
             &names,
@@ -582,9 +555,8 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let display_unit = opt(d.display_unit.as_ref());
         let quantity = opt(d.quantity.as_ref());
         let description = &d.description;
-        let dependencies = resolve_deps(&d.depends_on, &names, &model_attrs.dependency_sets)?;
-        let initial_dependencies =
-            resolve_deps(&d.initial_depends_on, &names, &model_attrs.dependency_sets)?;
+        let dependencies = resolve_deps(&d.depends_on, &names, &sets)?;
+        let initial_dependencies = resolve_deps(&d.initial_depends_on, &names, &sets)?;
         let derivative = opt(d
             .derivative
             .as_ref()
@@ -612,14 +584,14 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let const_name = const_name(&d.name);
         if vr_names.contains(&const_name) {
             return err(
-                d.span,
+                d.span.0,
                 format!(
                     "`{}` and another variable both give the constant vr::{const_name}",
                     d.name
                 ),
             );
         }
-        let const_ident = Ident::new(&const_name, d.span);
+        let const_ident = Ident::new(&const_name, d.span.0);
         let doc = format!("Value reference of `{}`.", d.name);
         vr_consts.push(quote!(#[doc = #doc] pub const #const_ident: u32 = #vr;));
         vr_names.push(const_name);
