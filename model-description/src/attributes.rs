@@ -28,7 +28,12 @@ pub(crate) fn read_document<T>(
             position: Position::of_offset(text, root.offset()),
         });
     }
-    read(&Element::new(root, text))
+    let label = "<fmiModelDescription>".to_string();
+    read(&Element {
+        node: root,
+        text,
+        label,
+    })
 }
 
 /// The text of a `modelDescription.xml` as stored in an FMU archive: UTF-8, with or without a
@@ -46,18 +51,6 @@ pub(crate) trait AttributeValue: Sized {
     fn parse_attribute(text: &str) -> Option<Self>;
     /// The attribute's text, as the writer spells it.
     fn text(&self) -> String;
-}
-
-impl AttributeValue for String {
-    fn expected() -> String {
-        "a string".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        Some(text.to_string())
-    }
-    fn text(&self) -> String {
-        self.clone()
-    }
 }
 
 impl AttributeValue for f64 {
@@ -80,15 +73,16 @@ impl AttributeValue for f64 {
     }
 }
 
-macro_rules! integer_attribute {
-    ($($t:ty => $what:literal),+) => {$(
-        impl AttributeValue for $t {
+/// [`AttributeValue`] for types whose `Display` is the writer's spelling, each with what a
+/// valid value looks like and how the reader parses the attribute's text.
+macro_rules! display_attribute {
+    ($($t:ty => $expected:expr, $parse:expr;)+) => {$(
+        impl crate::attributes::AttributeValue for $t {
             fn expected() -> String {
-                $what.into()
+                $expected.into()
             }
-            /// xs:int and friends: one optional sign, then digits.
             fn parse_attribute(text: &str) -> Option<Self> {
-                text.trim().parse().ok()
+                ($parse)(text)
             }
             fn text(&self) -> String {
                 self.to_string()
@@ -96,27 +90,20 @@ macro_rules! integer_attribute {
         }
     )+};
 }
-integer_attribute!(
-    u32 => "an unsigned 32-bit integer",
-    i32 => "a signed 32-bit integer",
-    i128 => "an integer"
-);
+pub(crate) use display_attribute;
 
-impl AttributeValue for bool {
-    fn expected() -> String {
-        "a boolean (true, false, 1 or 0)".into()
-    }
-    fn parse_attribute(text: &str) -> Option<Self> {
-        match text.trim() {
-            "true" | "1" => Some(true),
-            "false" | "0" => Some(false),
-            _ => None,
-        }
-    }
-    fn text(&self) -> String {
-        self.to_string()
-    }
-}
+display_attribute!(
+    String => "a string", |text: &str| Some(text.to_string());
+    // xs:int and friends: one optional sign, then digits.
+    u32 => "an unsigned 32-bit integer", |text: &str| text.trim().parse().ok();
+    i32 => "a signed 32-bit integer", |text: &str| text.trim().parse().ok();
+    i128 => "an integer", |text: &str| text.trim().parse().ok();
+    bool => "a boolean (true, false, 1 or 0)", |text: &str| match text.trim() {
+        "true" | "1" => Some(true),
+        "false" | "0" => Some(false),
+        _ => None,
+    };
+);
 
 /// The expected value of an enumeration attribute, listing its spellings.
 pub(crate) fn one_of<'a>(spellings: impl IntoIterator<Item = &'a str>) -> String {
@@ -150,15 +137,6 @@ pub(crate) struct Element<'d> {
 }
 
 impl<'d> Element<'d> {
-    /// The element labelled by its name, as `<fmiModelDescription>`.
-    pub(crate) fn new(node: Node<'d>, text: &'d str) -> Self {
-        Element {
-            node,
-            text,
-            label: format!("<{}>", node.name()),
-        }
-    }
-
     /// The element `node` of the same document and reader, with its own label.
     pub(crate) fn labelled(&self, node: Node<'d>, label: String) -> Element<'d> {
         Element {
@@ -177,14 +155,10 @@ impl<'d> Element<'d> {
         Position::of_offset(self.text, self.node.offset())
     }
 
-    pub(crate) fn raw(&self, name: &str) -> Option<&'d str> {
-        self.node.attr(name)
-    }
-
     pub(crate) fn opt<T: AttributeValue>(&self, name: &'static str) -> Result<Option<T>, Error> {
         let parse =
             |raw| T::parse_attribute(raw).ok_or_else(|| self.invalid(name, raw, T::expected()));
-        self.raw(name).map(parse).transpose()
+        self.node.attr(name).map(parse).transpose()
     }
 
     /// The error for an attribute whose `value` is not `expected`.

@@ -56,17 +56,10 @@ macro_rules! xml_enum {
             }
         }
 
-        impl crate::attributes::AttributeValue for $name {
-            fn expected() -> String {
-                crate::attributes::one_of($name::ALL.iter().map(|v| v.as_str()))
-            }
-            fn parse_attribute(text: &str) -> Option<Self> {
-                text.trim().parse().ok()
-            }
-            fn text(&self) -> String {
-                self.as_str().to_string()
-            }
-        }
+        crate::attributes::display_attribute!(
+            $name => crate::attributes::one_of($name::ALL.iter().map(|v| v.as_str())),
+                |text: &str| text.trim().parse().ok();
+        );
     };
 }
 

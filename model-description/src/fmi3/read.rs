@@ -14,7 +14,7 @@ use crate::error::Error;
 
 pub(super) fn read_root(root: &Element<'_>) -> Result<ModelDescription, Error> {
     // Only the exact spellings: unlike the other enumerations, no surrounding white space.
-    if let Some(raw) = root.raw("variableNamingConvention") {
+    if let Some(raw) = root.node.attr("variableNamingConvention") {
         raw.parse::<NamingConvention>().map_err(|_| {
             root.invalid(
                 "variableNamingConvention",
