@@ -105,14 +105,6 @@ display_attribute!(
     };
 );
 
-/// The expected value of an enumeration attribute, listing its spellings.
-pub(crate) fn one_of<'a>(spellings: impl IntoIterator<Item = &'a str>) -> String {
-    format!(
-        "one of {}",
-        spellings.into_iter().collect::<Vec<_>>().join(", ")
-    )
-}
-
 /// A space-separated list attribute (xs:list).
 impl<T: AttributeValue> AttributeValue for Vec<T> {
     fn expected() -> String {

@@ -7,7 +7,7 @@
 //! attributes and the elements both versions have ([`crate::common`]) are read as by the FMI 3.0
 //! reader.
 
-use crate::attributes::{one_of, AttributeValue, Element};
+use crate::attributes::{AttributeValue, Element};
 use crate::common::{read_list, read_unit_definitions, Attributes};
 use crate::error::Error;
 use crate::types::*;
@@ -19,7 +19,7 @@ pub(crate) struct Fmi2Causality(pub(crate) Causality);
 
 impl AttributeValue for Fmi2Causality {
     fn expected() -> String {
-        one_of(Causality::FMI2.iter().map(|c| c.as_str()))
+        format!("one of {}", crate::rules::spellings(Causality::FMI2))
     }
     fn parse_attribute(text: &str) -> Option<Self> {
         Causality::parse_attribute(text)

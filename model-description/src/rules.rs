@@ -126,9 +126,9 @@ pub(crate) fn quoted<'a>(names: impl Iterator<Item = &'a str>) -> String {
     names.join(", ")
 }
 
-/// `initial` values as a readable list, e.g. `exact, approx`.
-pub(crate) fn spellings(initials: &[Initial]) -> String {
-    let spellings: Vec<&str> = initials.iter().map(|i| i.as_str()).collect();
+/// Values of an enumeration as a readable list, e.g. `exact, approx`.
+pub(crate) fn spellings<T: std::fmt::Display>(values: &[T]) -> String {
+    let spellings: Vec<String> = values.iter().map(T::to_string).collect();
     spellings.join(", ")
 }
 

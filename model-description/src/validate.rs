@@ -229,10 +229,9 @@ impl Checker<'_> {
 
         match &v.value {
             VariableValue::Real(r) => {
-                let none = RealType::default();
                 let t = match declared {
                     Some(SimpleTypeKind::Real(t)) => t,
-                    _ => &none,
+                    _ => &RealType::default(),
                 };
                 let unit = r.unit.as_deref().or(t.unit.as_deref());
                 let display_unit = r.display_unit.as_deref().or(t.display_unit.as_deref());
@@ -254,10 +253,9 @@ impl Checker<'_> {
                 }
             }
             VariableValue::Integer(i) => {
-                let none = IntegerType::default();
                 let t = match declared {
                     Some(SimpleTypeKind::Integer(t)) => t,
-                    _ => &none,
+                    _ => &IntegerType::default(),
                 };
                 self.check_range(name, [i.min.or(t.min), i.max.or(t.max), i.start]);
             }

@@ -57,7 +57,7 @@ macro_rules! xml_enum {
         }
 
         crate::attributes::display_attribute!(
-            $name => crate::attributes::one_of($name::ALL.iter().map(|v| v.as_str())),
+            $name => format!("one of {}", crate::rules::spellings($name::ALL)),
                 |text: &str| text.trim().parse().ok();
         );
     };

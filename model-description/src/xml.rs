@@ -243,10 +243,8 @@ fn malformed(offset: usize, message: impl ToString) -> XmlError {
 fn next_event<'t>(reader: &mut Reader<&'t [u8]>) -> Result<(usize, Event<'t>), XmlError> {
     let offset = reader.buffer_position() as usize;
     let event = reader.read_event();
-    Ok((
-        offset,
-        event.map_err(|e| malformed(reader.error_position() as usize, e))?,
-    ))
+    let event = event.map_err(|e| malformed(reader.error_position() as usize, e))?;
+    Ok((offset, event))
 }
 
 fn element_data(start: &BytesStart<'_>, offset: usize) -> Result<ElementData, XmlError> {
