@@ -475,13 +475,7 @@ impl<'f, V: Fmi> Session<'f, V> {
             "{name}: {}Instantiate failed",
             V::PREFIX
         );
-        let e = Experiment::default();
-        if let Some(setup) = V::SETUP_EXPERIMENT {
-            self.call_ok("SetupExperiment", |f, c| setup(f, c, &e));
-        }
-        self.call_ok("EnterInitializationMode", |f, c| {
-            (V::ENTER_INITIALIZATION_MODE)(f, c, &e)
-        });
+        V::enter(&self.fmu.functions, self.instance(), &Experiment::default());
         self.call_ok("ExitInitializationMode", V::EXIT_INITIALIZATION_MODE);
     }
 

@@ -18,8 +18,7 @@ use sha2::{Digest, Sha256};
 use crate::reader::Reader;
 use crate::seeds::state_sessions;
 use crate::session::{serialized_state_after, Session};
-use crate::version::Experiment;
-use crate::{Fmi, Fmu, LogRecord, LogRecorder, Status, OK};
+use crate::{Fmi, Fmu, Host, LogRecord, Status, OK};
 
 pub const MAGIC: &[u8; 8] = b"FMI2SNAP";
 pub const FORMAT_VERSION: u32 = 1;
@@ -229,20 +228,15 @@ fn state_bytes<V: Fmi>(fmu: &Fmu<V>, r: &mut Reader) -> (Vec<u8>, bool) {
 /// Offers `bytes` to a fresh initialized instance of `fmu` (with a logger) and returns the
 /// status of the deserialization and what it logged; an accepted state is freed.
 pub fn offer_state<V: Fmi>(fmu: &Fmu<V>, bytes: &[u8]) -> (Status, Vec<LogRecord>) {
-    let f = &fmu.functions;
-    let log = LogRecorder::new();
-    let (c, _) = (V::INSTANTIATE)(f, &fmu.token_c, &log, 0, &mut Reader::new(&[]));
-    assert!(!c.is_null(), "{}: {:?}", fmu.name, log.take());
-    V::enter(f, c, &Experiment::default());
-    assert_eq!((V::EXIT_INITIALIZATION_MODE)(f, c), OK);
-    log.take();
+    let host = Host::new(fmu);
+    host.init(0.0);
+    host.log.take();
     let mut s = std::ptr::null_mut();
-    let status = (V::DESERIALIZE)(f, c, bytes, &mut s);
-    let records = log.take();
+    let status = (V::DESERIALIZE)(&fmu.functions, host.c, bytes, &mut s);
+    let records = host.log.take();
     if !s.is_null() {
-        (V::FREE_STATE)(f, c, &mut s);
+        (V::FREE_STATE)(&fmu.functions, host.c, &mut s);
     }
-    (V::FREE_INSTANCE)(f, c);
     (status, records)
 }
 
