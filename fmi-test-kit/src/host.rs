@@ -30,7 +30,7 @@ impl<'a, V: Fmi> Host<'a, V> {
     }
 
     fn set_one<T>(&self, set: Set<V, T>, vr: u32, v: T) -> V::CStatus {
-        V::c_status(set(self.f(), self.c, &[vr], &[v], 1))
+        (V::C_STATUS)(set(self.f(), self.c, &[vr], &[v], 1))
     }
 
     pub fn set(&self, vr: u32, v: f64) -> V::CStatus {
@@ -76,7 +76,7 @@ impl<'a, V: Fmi> Host<'a, V> {
 
     /// A step (noSetFMUStatePriorToCurrentPoint = true).
     pub fn step(&self, t: f64, h: f64) -> V::CStatus {
-        V::c_status((V::DO_STEP)(self.f(), self.c, t, h, true, 0))
+        (V::C_STATUS)((V::DO_STEP)(self.f(), self.c, t, h, true, 0))
     }
 
     /// The instance's state, serialized (the state freed again).

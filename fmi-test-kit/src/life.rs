@@ -9,7 +9,7 @@ use crate::{Fmi, Fmu, Host, Value, OK};
 /// the end, so a leak-free FMU leaves nothing behind.
 pub fn life_cycle<V: Fmi>(fmu: &Fmu<V>, settings: &[(u32, Value)], step: f64) {
     let host = Host::new(fmu);
-    let ok = V::c_status(OK);
+    let ok = (V::C_STATUS)(OK);
     for &(vr, value) in settings {
         let status = match value {
             Value::Real(x) => host.set(vr, x),

@@ -1,6 +1,6 @@
 //! A log recorder for both versions: FMI 2.0 calls it through the variadic trampoline
 //! `fmi_abi::fmi2::host::host_logger` ([`LogRecorder::callbacks`]), FMI 3.0 through its plain
-//! callback ([`LogRecorder::fmi3_logger`]), both with the recorder as environment.
+//! callback ([`LogRecorder::FMI3_LOGGER`]), both with the recorder as environment.
 
 use std::ffi::{c_char, c_int, c_void};
 use std::sync::Mutex;
@@ -93,9 +93,7 @@ impl LogRecorder {
     }
 
     /// FMI 3.0's `logMessage`, to pass with [`LogRecorder::environment`].
-    pub fn fmi3_logger() -> fmi3LogMessageCallback {
-        record3
-    }
+    pub const FMI3_LOGGER: fmi3LogMessageCallback = record3;
 
     /// Removes and returns every message recorded so far.
     pub fn take(&self) -> Vec<LogRecord> {
@@ -141,14 +139,14 @@ mod tests {
                 c"%s".as_ptr(),
                 c"two".as_ptr(),
             );
-            LogRecorder::fmi3_logger()(
+            (LogRecorder::FMI3_LOGGER)(
                 log.environment(),
                 fmi3Status::fmi3Warning,
                 c"logStatusWarning".as_ptr(),
                 c"three".as_ptr(),
             );
             // A NULL environment is dropped, not dereferenced.
-            LogRecorder::fmi3_logger()(
+            (LogRecorder::FMI3_LOGGER)(
                 std::ptr::null_mut(),
                 fmi3Status::fmi3OK,
                 c"c".as_ptr(),

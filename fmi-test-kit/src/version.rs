@@ -104,7 +104,7 @@ pub trait Fmi: Sized + 'static {
     type CStatus: Copy + PartialEq + std::fmt::Debug;
 
     /// A raw status as the version's type.
-    fn c_status(raw: Status) -> Self::CStatus;
+    const C_STATUS: fn(Status) -> Self::CStatus;
 
     /// Instantiates a co-simulation instance (of the GUID / instantiationToken given) with the
     /// recorder as environment. Flags 0 is the ordinary instantiation; bits of [`flag`] and
@@ -223,9 +223,7 @@ impl Fmi for Fmi2 {
     type Functions = Fmi2Functions;
     type CStatus = fmi_abi::fmi2::fmi2Status;
 
-    fn c_status(raw: Status) -> Self::CStatus {
-        fmi_abi::fmi2::fmi2Status(raw)
-    }
+    const C_STATUS: fn(Status) -> Self::CStatus = fmi_abi::fmi2::fmi2Status;
 
     /// Own flags: 8 = fmuType read from the reader, 16 = callbacks NULL.
     const INSTANTIATE: Instantiate<Self> = |f, guid, log, flags, r| {
@@ -376,15 +374,13 @@ impl Fmi for Fmi3 {
     type Functions = Fmi3Functions;
     type CStatus = fmi_abi::fmi3::fmi3Status;
 
-    fn c_status(raw: Status) -> Self::CStatus {
-        fmi_abi::fmi3::fmi3Status(raw)
-    }
+    const C_STATUS: fn(Status) -> Self::CStatus = fmi_abi::fmi3::fmi3Status;
 
     /// Own flags: 8 = read a kind from `r` (0: eventModeUsed, 1: Model Exchange, 2: Scheduled
     /// Execution, 3: a required intermediate variable), 16 = environment NULL (the logger then
     /// cannot record), 64 = visible, 128 = earlyReturnAllowed.
     const INSTANTIATE: Instantiate<Self> = |f, instantiation_token, log, flags, r| {
-        let logger = (flags & flag::NO_LOGGER == 0).then(LogRecorder::fmi3_logger);
+        let logger = (flags & flag::NO_LOGGER == 0).then_some(LogRecorder::FMI3_LOGGER);
         let env = out(log.environment(), flags & 16 != 0);
         let kind = if flags & 8 == 0 { -1 } else { r.integer() & 3 };
         let required = [if kind == 3 { r.value_reference() } else { 0 }];

@@ -114,7 +114,7 @@ fn other_instance(s: &Session<Fmi3>, kind: c_int, logging_on: bool) {
     let f = &s.fmu.functions;
     let log = LogRecorder::new();
     let (name, token) = (c"other".as_ptr(), s.fmu.token_c.as_ptr());
-    let (env, logger) = (log.environment(), Some(LogRecorder::fmi3_logger()));
+    let (env, logger) = (log.environment(), Some(LogRecorder::FMI3_LOGGER));
     let bools = [false, logging_on, false];
     let c = instantiate3(f, kind, name, token, bools, [0], env, logger);
     unsafe { (f.fmi3FreeInstance)(c) };
