@@ -138,16 +138,6 @@ fn larger(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The status a model's error carries.
-pub(crate) fn known(status: Status) -> KnownStatus {
-    match status {
-        Status::Warning => KnownStatus::Warning,
-        Status::Discard => KnownStatus::Discard,
-        Status::Error => KnownStatus::Error,
-        Status::Fatal => KnownStatus::Fatal,
-    }
-}
-
 impl<M: Model, V: FmiVersion> Instance<M, V> {
     /// A new instance in the instantiated state with every start value applied.
     pub(crate) fn new(
@@ -234,17 +224,17 @@ impl<M: Model, V: FmiVersion> Instance<M, V> {
     /// freeing is possible. The state changes before the log call, so a logger that calls
     /// back sees the instance as the status describes.
     pub(crate) fn fail(&mut self, error: &ModelError) -> KnownStatus {
-        let status = known(error.status);
-        let category = match error.status {
-            Status::Warning | Status::Discard => log_categories::WARNING,
+        let (status, category) = match error.status {
+            Status::Warning => (KnownStatus::Warning, log_categories::WARNING),
+            Status::Discard => (KnownStatus::Discard, log_categories::WARNING),
             Status::Error => {
                 self.core.state = V::after_error(self.core.state);
                 self.preview = None;
-                log_categories::ERROR
+                (KnownStatus::Error, log_categories::ERROR)
             }
             Status::Fatal => {
                 self.fatal = true;
-                log_categories::ERROR
+                (KnownStatus::Fatal, log_categories::ERROR)
             }
         };
         self.log(status, category, &error.message);

@@ -42,10 +42,9 @@ impl LogSwitches {
         }
         if indices.is_empty() {
             *self = LogSwitches::all(on);
-        } else {
-            for i in indices {
-                self.0[i] = on;
-            }
+        }
+        for i in indices {
+            self.0[i] = on;
         }
         Ok(())
     }
