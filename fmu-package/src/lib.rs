@@ -169,9 +169,7 @@ pub fn read_library_as(
 pub fn strip_debug_info(binary: &[u8]) -> Result<Vec<u8>, String> {
     let mut builder = object::build::elf::Builder::read(binary).map_err(|e| e.to_string())?;
     for section in builder.sections.iter_mut() {
-        if section.name.starts_with(b".debug") {
-            section.delete = true;
-        }
+        section.delete = section.name.starts_with(b".debug");
     }
     builder.delete_orphans();
     let mut stripped = Vec::with_capacity(binary.len() / 4);
