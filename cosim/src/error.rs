@@ -130,15 +130,11 @@ struct LastLog<'a>(&'a [String]);
 
 impl fmt::Display for LastLog<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.0.is_empty() {
-            return Ok(());
+        for (i, line) in self.0.iter().enumerate() {
+            let separator = if i == 0 { "; FMU log: " } else { " | " };
+            // Keep the error one line even if the FMU logged line breaks.
+            write!(f, "{separator}{}", line.replace(['\n', '\r'], " "))?;
         }
-        // Keep the error one line even if the FMU logged line breaks.
-        let lines: Vec<String> = self
-            .0
-            .iter()
-            .map(|l| l.replace(['\n', '\r'], " "))
-            .collect();
-        write!(f, "; FMU log: {}", lines.join(" | "))
+        Ok(())
     }
 }
