@@ -160,7 +160,7 @@ fn check_counts(n_refs: usize, n_values: usize) -> Result<(), ModelError> {
 }
 
 /// Get{T}: reads `n_values` values of type `wanted` into the host's array; the usual call
-/// through [`barrier::fast`], anything else (and what it declines) through every check,
+/// through the barrier's `fast` path, anything else (and what it declines) through every check,
 /// logging and failures.
 #[inline(always)]
 pub unsafe fn get<M: Model, V: FmiVersion, T: Copy + Default>(
@@ -202,7 +202,7 @@ pub unsafe fn get<M: Model, V: FmiVersion, T: Copy + Default>(
 }
 
 /// Set{T}: checks every value, then stores them all (or none); the usual call through
-/// [`barrier::fast`], as [`get`].
+/// the barrier's `fast` path, as [`get`].
 #[inline(always)]
 pub unsafe fn set<M: Model, V: FmiVersion, T: Copy + std::fmt::Debug>(
     c: *mut c_void,
