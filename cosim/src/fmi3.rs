@@ -165,11 +165,11 @@ impl FmiApi for Fmi3 {
     unsafe fn invoke(f: &Functions, i: Instance, call: Call<'_, u8>) -> c_int {
         // Booleans cross as bytes: 0 and 1 from `to_c` are valid C bools, and what the FMU
         // writes is read as an integer, so a value other than 0/1 is no undefined behaviour.
-        // A get or set passes the number of values too: one per value reference (the slave
-        // checks).
+        // A get or set passes the number of values too: the buffer's own length, so the FMU
+        // never reaches past it whatever the caller checked.
         macro_rules! values {
-            ($f:ident, $vrs:expr, $values:expr) => {
-                (f.$f)(i, $vrs.as_ptr(), $vrs.len(), $values, $vrs.len())
+            ($f:ident, $vrs:expr, $v:expr, $ptr:expr) => {
+                (f.$f)(i, $vrs.as_ptr(), $vrs.len(), $ptr, $v.len())
             };
         }
         let status = match call {
@@ -181,12 +181,12 @@ impl FmiApi for Fmi3 {
                 (f.enter_initialization_mode)(i, false, 0.0, start, stop_defined, stop)
             }
             Call::ExitInitializationMode => (f.exit_initialization_mode)(i),
-            Call::GetReal(vrs, v) => values!(get_float64, vrs, v.as_mut_ptr()),
-            Call::SetReal(vrs, v) => values!(set_float64, vrs, v.as_ptr()),
-            Call::GetInteger(vrs, v) => values!(get_int32, vrs, v.as_mut_ptr()),
-            Call::SetInteger(vrs, v) => values!(set_int32, vrs, v.as_ptr()),
-            Call::GetBoolean(vrs, v) => values!(get_boolean, vrs, v.as_mut_ptr() as *mut bool),
-            Call::SetBoolean(vrs, v) => values!(set_boolean, vrs, v.as_ptr() as *const bool),
+            Call::GetReal(vrs, v) => values!(get_float64, vrs, v, v.as_mut_ptr()),
+            Call::SetReal(vrs, v) => values!(set_float64, vrs, v, v.as_ptr()),
+            Call::GetInteger(vrs, v) => values!(get_int32, vrs, v, v.as_mut_ptr()),
+            Call::SetInteger(vrs, v) => values!(set_int32, vrs, v, v.as_ptr()),
+            Call::GetBoolean(vrs, v) => values!(get_boolean, vrs, v, v.as_mut_ptr() as *mut bool),
+            Call::SetBoolean(vrs, v) => values!(set_boolean, vrs, v, v.as_ptr() as *const bool),
             Call::DoStep(t, h, out) => {
                 let byte = |b: &mut u8| b as *mut u8 as *mut bool;
                 let event = byte(&mut out.event_handling_needed);
